@@ -1,0 +1,71 @@
+//! The library's one error type.
+
+use std::path::PathBuf;
+
+/// Everything that can go wrong in bristle, with enough detail to name the
+/// offending input (key, value and allowed range).
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// A file could not be read or written.
+    #[error("cannot access `{path}`: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The operating-system error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// The parameter file is not valid TOML, has an unknown key or a value of the wrong type.
+    #[error("parameter file `{path}`: {message}")]
+    ParamSyntax {
+        /// The file (or `<string>`).
+        path: String,
+        /// What the TOML parser said, including the key.
+        message: String,
+    },
+    /// A parameter is out of its allowed range.
+    #[error("parameter `{key}` = {value} is out of range: allowed {allowed}")]
+    InvalidParameter {
+        /// The key, e.g. `tread.k`.
+        key: String,
+        /// The value that was given.
+        value: f64,
+        /// The allowed range, in words.
+        allowed: &'static str,
+    },
+    /// Two keys were given where exactly one (or neither) is allowed.
+    #[error("parameters `{first}` and `{second}` are mutually exclusive: give one of them")]
+    Conflict {
+        /// The first key.
+        first: &'static str,
+        /// The second key.
+        second: &'static str,
+    },
+    /// An unknown patch shape name.
+    #[error("unknown patch shape `{0}`: allowed \"rectangle\", \"ellipse\", \"superellipse\"")]
+    UnknownShape(String),
+    /// A slip or other numeric input is not finite or out of range.
+    #[error("input `{name}` = {value} is invalid: allowed {allowed}")]
+    InvalidInput {
+        /// The input name, e.g. `sx`.
+        name: String,
+        /// The value that was given.
+        value: f64,
+        /// The allowed range, in words.
+        allowed: &'static str,
+    },
+    /// A discretization option is out of range.
+    #[error("discretization `{name}` = {value} is out of range: allowed {allowed}")]
+    InvalidDiscretization {
+        /// The option name, e.g. `steps`.
+        name: &'static str,
+        /// The value that was given.
+        value: usize,
+        /// The allowed range, in words.
+        allowed: &'static str,
+    },
+}
+
+/// Shorthand for results carrying [`Error`].
+pub type Result<T> = std::result::Result<T, Error>;

@@ -1,0 +1,30 @@
+//! # bristle
+//!
+//! The brush tire model of M. Guiggiani, *The Science of Vehicle Dynamics*, ch. 11
+//! ("the chapter"; equations cited as (11.n)), solved on a discretized contact patch.
+//!
+//! * [`model`]: the tire and its parameter file (data set (11.52) by default);
+//! * [`slip`]: slips σ, φ and the converters from practical slip, slip angle and camber;
+//! * [`steady`]: the steady-state line marcher (f64 CPU reference), patch integration, field;
+//! * [`analytic`]: the chapter's closed forms, the oracles of the tests.
+//!
+//! SI units everywhere: m, N, Pa, N/m³, N·m, rad; slips dimensionless, φ in 1/m. Forces and
+//! moments are those the road applies to the tire.
+//!
+//! ```
+//! use bristle::{model::Tire, slip::Slip, steady::{solve, Discretization}};
+//! let tire = Tire::default(); // data set (11.52)
+//! let r = solve(&tire, &Slip::new(0.05, -0.05, 0.0), &Discretization::default()).unwrap();
+//! assert!((r.fx_n + 0.41).abs() < 0.005 && (r.fy_n - 0.41).abs() < 0.005); // Fig. 11.19a
+//! ```
+
+pub mod analytic;
+pub mod error;
+pub mod model;
+pub mod output;
+pub mod quad;
+pub mod slip;
+pub mod steady;
+pub mod svg;
+
+pub use error::{Error, Result};

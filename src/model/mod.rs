@@ -1,0 +1,8 @@
+//! The tire: contact-patch shape, pressure, friction, stiffnesses, and the
+//! parameter file that sets them (DESIGN §3, a contract).
+
+mod params;
+mod shape;
+
+pub use params::{Tire, DEFAULT_PARAMS_TOML};
+pub use shape::Shape;

@@ -1,0 +1,722 @@
+//! The line marcher: one longitudinal line of the patch, steady state (sect. 11.3).
+//!
+//! This is the readable f64 reference that the GPU shader will mirror. On the line at
+//! lateral position y, with half-length x0 = x0(y), the bristle deflection e(x) is marched
+//! from the leading edge x0 to the trailing edge −x0 through a state machine:
+//!
+//! * **Adhesion** (11.56): e' = λ, λ(x) = (σx + φy, σy − φx) (11.53), integrated in closed
+//!   form from where adhesion began (11.58): e is a quadratic in x.
+//! * **Adhesion → sliding** where |K e| = μ0 p (11.60): a root of a polynomial of degree ≤ 4,
+//!   located to machine precision; then e jumps to (μ1/μ0) e (11.61).
+//! * **Sliding** (11.62): K e = −μ1 p s with the unit sliding direction s = (cos θ, sin θ)
+//!   obeying, isotropic, dθ/dx = −(λ·s⊥)/m with m = μ1 p/k; anisotropic K = diag(kx, ky),
+//!   dθ/dx = −(λ·s⊥ + μ1 p' s⊥ᵀK⁻¹s)/(μ1 p s⊥ᵀK⁻¹s⊥). The stiffness 1/p blows up at both
+//!   edges; in the variable τ = ∫dξ/p (ξ = −x), exact for the parabolic pressure
+//!   (x0/p0 · artanh(x/x0)), the update is unconditionally stable:
+//!   isotropic, the exact solution for λ frozen at the step midpoint,
+//!   tan((θ−θ_λ)/2) ← tan((θ−θ_λ)/2) · exp(−k|λ| Δτ/μ1) (second order, L-stable);
+//!   anisotropic, an exponential Rosenbrock–Euler step in τ (second order, exact for the
+//!   linearization, sub-stepped where the direction turns fast).
+//! * **Sliding → adhesion** (11.68) where the sliding speed (λ − e')·s reaches zero
+//!   (isotropic: k λ·s + μ1 p' = 0); located inside the step by a bracketed secant; the line
+//!   then adheres again from the current e. Any number of zones is allowed.
+//! * **Full sliding from the leading edge** when |K λ(x0)| ≥ 2 μ0 p0/x0: the line starts
+//!   sliding with s along λ(x0) and the stiff update relaxes it at once.
+//!
+//! Stresses are integrated exactly on adhesion pieces (Gauss, the integrand is a
+//! polynomial) and with the exact pressure weight times a linearly interpolated direction
+//! on sliding steps.
+
+use super::poly::{roots_in, Poly};
+use crate::quad::{GL3_W, GL3_X};
+use nalgebra::{Matrix2, Vector2};
+
+type V2 = Vector2<f64>;
+
+/// The sliding model (DESIGN §4): the exact DAE (11.62) or one of the chapter's
+/// approximations. All three coincide when φ = 0 on an isotropic tire.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum SlidingModel {
+    /// The differential–algebraic sliding equations (11.62)–(11.63).
+    #[default]
+    Exact,
+    /// The "fictitious" linear deflection e_f of (11.69), direction taken from e_f.
+    FictitiousLinear,
+    /// The algebraic approximation (11.70): the stress opposes λ pointwise.
+    Algebraic,
+}
+
+impl SlidingModel {
+    /// Parses `exact`, `fictitious` (or `fictitious-linear`), `algebraic`.
+    pub fn parse(s: &str) -> Option<SlidingModel> {
+        match s {
+            "exact" => Some(SlidingModel::Exact),
+            "fictitious" | "fictitious-linear" => Some(SlidingModel::FictitiousLinear),
+            "algebraic" => Some(SlidingModel::Algebraic),
+            _ => None,
+        }
+    }
+
+    /// The name `parse` accepts.
+    pub fn name(&self) -> &'static str {
+        match self {
+            SlidingModel::Exact => "exact",
+            SlidingModel::FictitiousLinear => "fictitious-linear",
+            SlidingModel::Algebraic => "algebraic",
+        }
+    }
+}
+
+/// One longitudinal line and the tire/slip data it needs (SI units).
+#[derive(Debug, Clone, Copy)]
+pub struct Line {
+    /// Lateral position y, m.
+    pub y: f64,
+    /// Half-length x0(y), m.
+    pub x0: f64,
+    /// Peak pressure p0, Pa (11.3).
+    pub p0: f64,
+    /// Static friction μ0.
+    pub mu0: f64,
+    /// Kinetic friction μ1.
+    pub mu1: f64,
+    /// Bristle stiffness k_xx, N/m³.
+    pub kx: f64,
+    /// Bristle stiffness k_yy, N/m³.
+    pub ky: f64,
+    /// σx.
+    pub sx: f64,
+    /// σy.
+    pub sy: f64,
+    /// φ, 1/m.
+    pub phi: f64,
+    /// Sliding model.
+    pub model: SlidingModel,
+    /// Sliding steps per line length 2 x0 (a sliding zone of length ℓ gets ⌈steps·ℓ/2x0⌉).
+    pub steps: usize,
+    /// Use the anisotropic integrator even when kx = ky (for testing the two against each other).
+    pub force_general: bool,
+}
+
+/// What a line contributes, per unit width (integrate over y for the patch).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct LineForces {
+    /// ∫ t_x dx, N/m.
+    pub fx: f64,
+    /// ∫ t_y dx, N/m.
+    pub fy: f64,
+    /// ∫ (x t_y − y t_x) dx, N·m/m (integrand of (11.74)).
+    pub mz: f64,
+    /// Total length of adhesion zones, m.
+    pub adhesion_length: f64,
+    /// The first adhesion → sliding point x_s (x0 if the line slides from the leading
+    /// edge, −x0 if it never slides), m.
+    pub xs: f64,
+    /// Whether the line slides from its leading edge.
+    pub leading_slide: bool,
+    /// Number of zones.
+    pub zones: u32,
+    /// A hash of the zone sequence (and of which root ended each adhesion zone): where it
+    /// changes between neighbouring lines, the line force may jump.
+    pub signature: u64,
+}
+
+/// Receives the solution along a line (for the field output); every method defaults to no-op.
+pub trait LineObserver {
+    /// An adhesion zone from `x_start` down to `x_end` (< x_start) that began with deflection `e0`.
+    fn adhesion(&mut self, _x_start: f64, _x_end: f64, _e0: [f64; 2]) {}
+    /// A node of a sliding zone, at x, with sliding direction s (stress = −μ1 p s).
+    fn sliding_node(&mut self, _x: f64, _s: [f64; 2]) {}
+    /// The sliding zone whose nodes were just reported has ended.
+    fn sliding_end(&mut self) {}
+}
+
+/// An observer that records nothing (the fast path).
+#[derive(Debug, Default, Clone, Copy)]
+pub struct NoObserver;
+impl LineObserver for NoObserver {}
+
+const MAX_ZONES: u32 = 64;
+
+/// Sliding state: unit direction s and, for (11.69), the fictitious deflection.
+#[derive(Clone, Copy)]
+struct Slide {
+    s: V2,
+    ef: V2,
+}
+
+struct Ctx<'a> {
+    l: &'a Line,
+    lx: f64,
+    kinv: Matrix2<f64>,
+    k: Matrix2<f64>,
+    iso: bool,
+}
+
+impl Ctx<'_> {
+    #[inline]
+    fn p(&self, x: f64) -> f64 {
+        let r = x / self.l.x0;
+        (self.l.p0 * (1.0 - r * r)).max(0.0)
+    }
+    #[inline]
+    fn dp(&self, x: f64) -> f64 {
+        -2.0 * self.l.p0 * x / (self.l.x0 * self.l.x0)
+    }
+    #[inline]
+    fn lam(&self, x: f64) -> V2 {
+        V2::new(self.lx, self.l.sy - self.l.phi * x)
+    }
+    /// τ(x) = ∫^x dx/p = (x0/p0) artanh(x/x0); ±∞ at the edges.
+    #[inline]
+    fn tau(&self, x: f64) -> f64 {
+        let u = (x / self.l.x0).clamp(-1.0, 1.0);
+        self.l.x0 / self.l.p0 * u.atanh()
+    }
+
+    /// Deflection of an adhesion zone started at `xa` with `e0`, at x (11.58).
+    #[inline]
+    fn e_adh(&self, xa: f64, e0: V2, x: f64) -> V2 {
+        let d = x - xa;
+        V2::new(
+            e0.x + self.lx * d,
+            e0.y + self.l.sy * d - 0.5 * self.l.phi * (x * x - xa * xa),
+        )
+    }
+
+    /// Unit direction of −K e (the sliding direction at the onset (11.61)).
+    fn dir_from_e(&self, e: V2, x: f64) -> V2 {
+        let ke = self.k * e;
+        let n = ke.norm();
+        if n > 0.0 {
+            -ke / n
+        } else {
+            unit_or(self.lam(x), V2::new(1.0, 0.0))
+        }
+    }
+
+    /// First down-crossing of μ0² p² − |K e_a|² below `xa` (11.60): Some((x_end, branch)),
+    /// or None when the zone adheres to the trailing edge.
+    fn transition(&self, xa: f64, e0: V2, leading: bool) -> Option<(f64, u64)> {
+        let l = self.l;
+        let x0 = l.x0;
+        let iq = 1.0 / (x0 * x0);
+        let lay = l.sy - l.phi * xa;
+        let (kx2, ky2, mu02) = (l.kx * l.kx, l.ky * l.ky, l.mu0 * l.mu0);
+        let h = if leading {
+            // e = t ẽ, p = t p̃: H = μ0² p̃² − |K ẽ|², a quadratic in t = x0 − x.
+            let pt = Poly::new(&[2.0 * l.p0 / x0, -l.p0 * iq]);
+            let ey = Poly::new(&[-lay, -0.5 * l.phi]);
+            let ex2 = kx2 * self.lx * self.lx;
+            pt.mul(&pt)
+                .scale(mu02)
+                .sub(&ey.mul(&ey).scale(ky2))
+                .sub(&Poly::new(&[ex2]))
+        } else {
+            let pa = self.p(xa);
+            let pt = Poly::new(&[pa, 2.0 * l.p0 * xa * iq, -l.p0 * iq]);
+            let ex = Poly::new(&[e0.x, -self.lx]);
+            let ey = Poly::new(&[e0.y, -lay, -0.5 * l.phi]);
+            pt.mul(&pt)
+                .scale(mu02)
+                .sub(&ex.mul(&ex).scale(kx2))
+                .sub(&ey.mul(&ey).scale(ky2))
+        };
+        let tmax = xa + x0;
+        let roots = roots_in(&h, 0.0, tmax);
+        let r = roots.as_slice();
+        // Already violated right at the start (only possible with χ = 0 or on the boundary).
+        let probe = (1e-9 * x0).min(r.first().map_or(tmax, |&f| 0.5 * f));
+        if h.eval(probe) < 0.0 {
+            return Some((xa, 0));
+        }
+        for (i, &t) in r.iter().enumerate() {
+            let next = r.get(i + 1).copied().unwrap_or(tmax);
+            if h.eval(0.5 * (t + next)) < 0.0 {
+                return Some(((xa - t).max(-x0), i as u64 + 1));
+            }
+        }
+        None
+    }
+
+    /// Sliding speed (λ − e')·s along s (11.67); sliding lasts while it is > 0 (11.68).
+    fn speed(&self, x: f64, s: V2) -> f64 {
+        let lam = self.lam(x);
+        let mu1dp = self.l.mu1 * self.dp(x);
+        if self.iso {
+            return lam.dot(&s) + mu1dp * self.kinv[(0, 0)];
+        }
+        let sp = V2::new(-s.y, s.x);
+        let ks = self.kinv * s;
+        let ksp = self.kinv * sp;
+        let a = s.dot(&ks);
+        let b = sp.dot(&ks);
+        let d = sp.dot(&ksp);
+        match self.l.model {
+            SlidingModel::Algebraic => {
+                // θ' is that of λ's direction.
+                let n2 = lam.norm_squared();
+                let th_x = if n2 > 0.0 {
+                    -self.l.phi * self.lx / n2
+                } else {
+                    0.0
+                };
+                lam.dot(&s) + mu1dp * a + self.l.mu1 * self.p(x) * th_x * b
+            }
+            _ => lam.dot(&s) + mu1dp * a - (lam.dot(&sp) + mu1dp * b) * b / d,
+        }
+    }
+
+    /// Advances the sliding state from xn to xn1 < xn.
+    fn advance(&self, st: Slide, xn: f64, xn1: f64) -> Slide {
+        self.advance_dt(st, xn, xn1, self.tau(xn) - self.tau(xn1))
+    }
+
+    /// [`Ctx::advance`] with Δτ = τ(xn) − τ(xn1) already known.
+    fn advance_dt(&self, st: Slide, xn: f64, xn1: f64, dtau: f64) -> Slide {
+        let xm = 0.5 * (xn + xn1);
+        let lam = self.lam(xm);
+        match self.l.model {
+            SlidingModel::Algebraic => Slide {
+                s: unit_or(self.lam(xn1), st.s),
+                ef: st.ef,
+            },
+            SlidingModel::FictitiousLinear => {
+                // (11.69): K e_f = −μ1 p (λ − e_f')/|λ|, i.e. de_f/dτ = −α e_f − p λ with
+                // α_i = k_i |λ|/μ1, integrated exactly for λ and p frozen at the midpoint.
+                let ln = lam.norm();
+                if ln == 0.0 {
+                    return st;
+                }
+                let pm = self.p(xm);
+                let mut ef = st.ef;
+                for i in 0..2 {
+                    let ki = if i == 0 { self.l.kx } else { self.l.ky };
+                    let alpha = ki * ln / self.l.mu1;
+                    let e = (-alpha * dtau).exp();
+                    ef[i] = e * ef[i] - lam[i] * pm * (1.0 - e) / alpha;
+                }
+                let s = self.dir_from_e(ef, xn1);
+                Slide { s, ef }
+            }
+            SlidingModel::Exact if self.iso && !self.l.force_general => {
+                let ln = lam.norm();
+                if ln == 0.0 {
+                    return st;
+                }
+                let c = (self.l.kx * ln / self.l.mu1) * dtau;
+                let e = (-c).exp();
+                // The target direction θ_λ moves along the step (dθ_λ/dξ = φ λx/|λ|²):
+                // relax towards the lagged target of the linearized problem,
+                // θ_λ(mid) + β h g(C), g = 1/2 − 1/C + 1/(e^C − 1) (0 when C → 0, 1/2 when C → ∞).
+                let beta = self.l.phi * lam.x / (ln * ln);
+                let g = if c < 1e-3 {
+                    c / 12.0
+                } else if c.is_finite() {
+                    0.5 - 1.0 / c + 1.0 / c.exp_m1()
+                } else {
+                    0.5
+                };
+                let psi = beta * (xn - xn1) * g;
+                let (sp, cp) = if psi.abs() < 0.05 {
+                    // Taylor to O(ψ⁶) ≈ 2e-11: well inside the step's own error.
+                    let p2 = psi * psi;
+                    (
+                        psi * (1.0 - p2 / 6.0 * (1.0 - p2 / 20.0)),
+                        1.0 - 0.5 * p2 * (1.0 - p2 / 12.0),
+                    )
+                } else {
+                    psi.sin_cos()
+                };
+                let u0 = lam / ln;
+                let u = V2::new(u0.x * cp - u0.y * sp, u0.x * sp + u0.y * cp);
+                Slide {
+                    s: relax_half_angle(st.s, u, e),
+                    ef: st.ef,
+                }
+            }
+            SlidingModel::Exact => {
+                let th = st.s.y.atan2(st.s.x);
+                let th = self.ere(th, xn, xn1, 0);
+                Slide {
+                    s: V2::new(th.cos(), th.sin()),
+                    ef: st.ef,
+                }
+            }
+        }
+    }
+
+    /// dθ/dτ = F(θ) for the anisotropic DAE with λ, p' frozen at `xm`; returns (F, F').
+    fn f_aniso(&self, th: f64, xm: f64) -> (f64, f64) {
+        let lam = self.lam(xm);
+        let mu1 = self.l.mu1;
+        let mu1dp = mu1 * self.dp(xm);
+        let (sn, c) = th.sin_cos();
+        let s = V2::new(c, sn);
+        let sp = V2::new(-sn, c);
+        let ks = self.kinv * s;
+        let ksp = self.kinv * sp;
+        let a = s.dot(&ks);
+        let b = sp.dot(&ks);
+        let d = sp.dot(&ksp);
+        let n = lam.dot(&sp) + mu1dp * b;
+        let dn = -lam.dot(&s) + mu1dp * (d - a);
+        let f = n / (mu1 * d);
+        let df = (dn * d + 2.0 * n * b) / (mu1 * d * d);
+        (f, df)
+    }
+
+    /// Exponential Rosenbrock–Euler step of dθ/dτ = F(θ) from xn to xn1, sub-stepped
+    /// where the direction turns fast; the infinite τ-step into an edge goes to the
+    /// stable equilibrium of the frozen F.
+    fn ere(&self, th: f64, xn: f64, xn1: f64, depth: u32) -> f64 {
+        let xm = 0.5 * (xn + xn1);
+        let dtau = self.tau(xn) - self.tau(xn1);
+        if !dtau.is_finite() {
+            let mut th = th;
+            for _ in 0..60 {
+                let (f, df) = self.f_aniso(th, xm);
+                let d = if df < 0.0 {
+                    (-f / df).clamp(-0.5, 0.5)
+                } else {
+                    0.5 * f.signum()
+                };
+                th += d;
+                if d.abs() < 1e-15 {
+                    break;
+                }
+            }
+            return th;
+        }
+        let (f, df) = self.f_aniso(th, xm);
+        let z = df * dtau;
+        let phi1 = if z.abs() < 1e-6 {
+            1.0 + 0.5 * z + z * z / 6.0
+        } else {
+            z.exp_m1() / z
+        };
+        let d = dtau * phi1 * f;
+        if (d.abs() > 0.3 || z > 1.0) && depth < 16 {
+            let mid = 0.5 * (xn + xn1);
+            let a = self.ere(th, xn, mid, depth + 1);
+            return self.ere(a, mid, xn1, depth + 1);
+        }
+        th + d
+    }
+
+    /// Advances from xa to xb in two half steps and integrates the stress of the piece.
+    fn slide_piece(&self, st: Slide, xa: f64, xb: f64, acc: &mut Acc) -> Slide {
+        let xm = 0.5 * (xa + xb);
+        let tm = self.tau(xm);
+        let mid = self.advance_dt(st, xa, xm, self.tau(xa) - tm);
+        let end = self.advance_dt(mid, xm, xb, tm - self.tau(xb));
+        self.integrate_piece(xa, xb, st.s, mid.s, end.s, acc);
+        end
+    }
+
+    /// ∫ −μ1 p s dx (and its x-moment) over [xb, xa], s quadratic through its values at
+    /// xa, the midpoint and xb (exact 3-point Gauss: the integrand has degree ≤ 5).
+    #[inline]
+    fn integrate_piece(&self, xa: f64, xb: f64, sa: V2, sm: V2, sb: V2, acc: &mut Acc) {
+        let half = 0.5 * (xa - xb);
+        let mid = 0.5 * (xa + xb);
+        let mut f = V2::zeros();
+        let mut m = 0.0;
+        for g in 0..3 {
+            let x = mid + half * GL3_X[g];
+            let s = if self.l.model == SlidingModel::Algebraic {
+                unit_or(self.lam(x), sa)
+            } else {
+                // w = (xa − x)/(xa − xb) ∈ [0, 1]; Lagrange basis on 0, ½, 1.
+                let w = 0.5 * (1.0 - GL3_X[g]);
+                let l0 = 2.0 * (w - 0.5) * (w - 1.0);
+                let l1 = -4.0 * w * (w - 1.0);
+                let l2 = 2.0 * w * (w - 0.5);
+                sa * l0 + sm * l1 + sb * l2
+            };
+            let t = s * (-self.l.mu1 * self.p(x) * GL3_W[g] * half);
+            f += t;
+            m += x * t.y;
+        }
+        acc.add(f, m, self.l.y);
+    }
+
+    /// ∫ K e_a dx and its x-moment over the adhesion piece [xe, xa] (exact: polynomial).
+    fn adh_integral(&self, xa: f64, e0: V2, xe: f64, acc: &mut Acc) {
+        let half = 0.5 * (xa - xe);
+        let mid = 0.5 * (xa + xe);
+        let mut f = V2::zeros();
+        let mut m = 0.0;
+        for g in 0..3 {
+            let x = mid + half * GL3_X[g];
+            let t = self.k * self.e_adh(xa, e0, x) * (GL3_W[g] * half);
+            f += t;
+            m += x * t.y;
+        }
+        acc.add(f, m, self.l.y);
+    }
+}
+
+struct Acc {
+    f: V2,
+    m: f64,
+}
+impl Acc {
+    #[inline]
+    fn add(&mut self, f: V2, xty: f64, y: f64) {
+        self.f += f;
+        self.m += xty - y * f.x;
+    }
+}
+
+#[inline]
+fn unit_or(v: V2, fallback: V2) -> V2 {
+    let n = v.norm();
+    if n > 0.0 {
+        v / n
+    } else {
+        fallback
+    }
+}
+
+/// Rotates unit s towards unit u so that tan(δ/2) is multiplied by `e` ∈ [0, 1],
+/// δ the angle from u to s: the exact solution of dδ/dτ = −c sin δ.
+#[inline]
+fn relax_half_angle(s: V2, u: V2, e: f64) -> V2 {
+    let c = s.dot(&u);
+    let sn = u.x * s.y - u.y * s.x;
+    let t = if c >= 0.0 {
+        e * sn / (1.0 + c)
+    } else if sn != 0.0 {
+        e * (1.0 - c) / sn
+    } else {
+        return s; // exactly opposite: the unstable equilibrium
+    };
+    let up = V2::new(-u.y, u.x);
+    if t.abs() > 1e100 {
+        return -u + up * (2.0 / t);
+    }
+    let t2 = t * t;
+    let cd = (1.0 - t2) / (1.0 + t2);
+    let sd = 2.0 * t / (1.0 + t2);
+    let r = u * cd + up * sd;
+    r / r.norm()
+}
+
+#[inline]
+fn mix(sig: u64, code: u64) -> u64 {
+    (sig ^ code).wrapping_mul(0x0000_0100_0000_01b3)
+}
+
+/// Solves one line; see the module docs for the method.
+pub fn solve_line<O: LineObserver>(l: &Line, obs: &mut O) -> LineForces {
+    let x0 = l.x0;
+    let mut out = LineForces {
+        xs: -x0,
+        signature: 0xcbf2_9ce4_8422_2325,
+        ..Default::default()
+    };
+    if x0.is_nan() || x0 <= 0.0 {
+        return out;
+    }
+    let ctx = Ctx {
+        l,
+        lx: l.sx + l.phi * l.y,
+        k: Matrix2::new(l.kx, 0.0, 0.0, l.ky),
+        kinv: Matrix2::new(1.0 / l.kx, 0.0, 0.0, 1.0 / l.ky),
+        iso: l.kx == l.ky && !l.force_general,
+    };
+    let mut acc = Acc {
+        f: V2::zeros(),
+        m: 0.0,
+    };
+    let steps = l.steps.max(1) as f64;
+
+    enum State {
+        Adh {
+            xa: f64,
+            e0: V2,
+            leading: bool,
+        },
+        Slide {
+            xs: f64,
+            st: Slide,
+            check_start: bool,
+        },
+    }
+
+    // Leading edge: |K λ(x0)| x0 ≥ 2 μ0 p0 means sliding from the first point.
+    let lam0 = ctx.lam(x0);
+    let q = (ctx.k * lam0).norm();
+    let mut state = if q * x0 > 2.0 * l.mu0 * l.p0 {
+        out.leading_slide = true;
+        out.xs = x0;
+        let s = unit_or(lam0, V2::new(1.0, 0.0));
+        State::Slide {
+            xs: x0,
+            st: Slide { s, ef: V2::zeros() },
+            check_start: false,
+        }
+    } else {
+        State::Adh {
+            xa: x0,
+            e0: V2::zeros(),
+            leading: true,
+        }
+    };
+    let mut first_transition = true;
+    loop {
+        out.zones += 1;
+        let last_zone = out.zones >= MAX_ZONES;
+        match state {
+            State::Adh { xa, e0, leading } => {
+                out.signature = mix(out.signature, 1);
+                let end = if last_zone {
+                    None
+                } else {
+                    ctx.transition(xa, e0, leading)
+                };
+                let xe = end.map_or(-x0, |(x, _)| x);
+                ctx.adh_integral(xa, e0, xe, &mut acc);
+                obs.adhesion(xa, xe, [e0.x, e0.y]);
+                out.adhesion_length += xa - xe;
+                match end {
+                    None => break,
+                    Some((xe, branch)) => {
+                        out.signature = mix(out.signature, 16 + branch);
+                        if first_transition {
+                            out.xs = xe;
+                            first_transition = false;
+                        }
+                        let ea = ctx.e_adh(xa, e0, xe);
+                        let mut s = ctx.dir_from_e(ea, xe);
+                        if l.model == SlidingModel::Algebraic {
+                            // (11.70) lets the direction jump to that of λ at the onset.
+                            s = unit_or(ctx.lam(xe), s);
+                        }
+                        // (11.61): e_s = (μ1/μ0) e_a, i.e. K e_s = −μ1 p s.
+                        let ef = ea * (l.mu1 / l.mu0);
+                        state = State::Slide {
+                            xs: xe,
+                            st: Slide { s, ef },
+                            check_start: true,
+                        };
+                    }
+                }
+            }
+            State::Slide {
+                xs,
+                mut st,
+                check_start,
+            } => {
+                out.signature = mix(out.signature, 2);
+                first_transition = false;
+                if check_start && !last_zone && ctx.speed(xs, st.s) <= 0.0 {
+                    // The tip sticks again at once (stick–slip at the onset).
+                    out.signature = mix(out.signature, 7);
+                    let e0 = -(ctx.kinv * st.s) * (l.mu1 * ctx.p(xs));
+                    state = State::Adh {
+                        xa: xs,
+                        e0,
+                        leading: false,
+                    };
+                    continue;
+                }
+                let len = xs + x0;
+                let n = ((steps * len / (2.0 * x0)).ceil() as usize).max(1);
+                let h = len / n as f64;
+                let mut xn = xs;
+                let mut tau_n = ctx.tau(xs);
+                obs.sliding_node(xn, [st.s.x, st.s.y]);
+                let mut readhere = None;
+                for i in 0..n {
+                    let xn1 = if i + 1 == n {
+                        -x0
+                    } else {
+                        xs - (i + 1) as f64 * h
+                    };
+                    let xm = 0.5 * (xn + xn1);
+                    let (tm, tn1) = (ctx.tau(xm), ctx.tau(xn1));
+                    let mid = ctx.advance_dt(st, xn, xm, tau_n - tm);
+                    let next = ctx.advance_dt(mid, xm, xn1, tm - tn1);
+                    if !last_zone
+                        && (ctx.speed(xm, mid.s) <= 0.0
+                            || (xn1 > -x0 && ctx.speed(xn1, next.s) <= 0.0))
+                    {
+                        // Locate (11.68) inside the step.
+                        let hi = if ctx.speed(xm, mid.s) <= 0.0 { xm } else { xn1 };
+                        let xr = locate_readhesion(&ctx, st, xn, hi);
+                        let end = ctx.slide_piece(st, xn, xr, &mut acc);
+                        obs.sliding_node(xr, [end.s.x, end.s.y]);
+                        readhere = Some((xr, end));
+                        break;
+                    }
+                    ctx.integrate_piece(xn, xn1, st.s, mid.s, next.s, &mut acc);
+                    obs.sliding_node(xn1, [next.s.x, next.s.y]);
+                    st = next;
+                    xn = xn1;
+                    tau_n = tn1;
+                }
+                obs.sliding_end();
+                match readhere {
+                    None => break,
+                    Some((xr, sr)) => {
+                        let e0 = -(ctx.kinv * sr.s) * (l.mu1 * ctx.p(xr));
+                        state = State::Adh {
+                            xa: xr,
+                            e0,
+                            leading: false,
+                        };
+                    }
+                }
+            }
+        }
+    }
+    out.fx = acc.f.x;
+    out.fy = acc.f.y;
+    out.mz = acc.m;
+    out
+}
+
+/// Bracketed secant (Illinois) on the sliding speed inside a step: returns x_r.
+fn locate_readhesion(ctx: &Ctx<'_>, st: Slide, xn: f64, xn1: f64) -> f64 {
+    let g = |x: f64| {
+        let s = ctx.advance(st, xn, x);
+        (ctx.speed(x, s.s), s)
+    };
+    let (mut a, mut fa) = (xn, ctx.speed(xn, st.s));
+    let (mut b, (mut fb, _)) = (xn1, g(xn1));
+    if fb > 0.0 || fa <= 0.0 {
+        return b;
+    }
+    let mut side = 0;
+    for _ in 0..60 {
+        if (a - b).abs() <= 1e-14 * ctx.l.x0 {
+            break;
+        }
+        let mut x = (a * fb - b * fa) / (fb - fa);
+        if !(x < a && x > b) {
+            x = 0.5 * (a + b);
+        }
+        let (fx, _) = g(x);
+        if fx > 0.0 {
+            a = x;
+            fa = fx;
+            if side == 1 {
+                fb *= 0.5;
+            }
+            side = 1;
+        } else {
+            b = x;
+            fb = fx;
+            if side == -1 {
+                fa *= 0.5;
+            }
+            side = -1;
+        }
+        if fx == 0.0 {
+            break;
+        }
+    }
+    b
+}

@@ -1,0 +1,9 @@
+//! Steady state (sect. 11.3): the line marcher, patch integration and the field.
+
+pub mod field;
+pub mod line;
+pub mod patch;
+pub(crate) mod poly;
+
+pub use line::{solve_line, Line, LineForces, LineObserver, NoObserver, SlidingModel};
+pub use patch::{make_line, solve, solve_unchecked, Discretization, SteadyResult};

@@ -1,0 +1,175 @@
+//! SVG pictures of the stress field, in the style of Figs. 11.11–11.13 and 11.18–11.20:
+//! the patch outline, stress arrows (adhesion and sliding in two colours), the separation
+//! line and the normalized forces in the title. The leading edge is at the top (x up,
+//! y to the left, as seen from above with z towards the viewer).
+
+use crate::model::Tire;
+use crate::slip::Slip;
+use crate::steady::field::{Field, ZoneState};
+use std::fmt::Write;
+
+/// Colour of adhesion arrows (the chapter's green bristles, Fig. 11.18).
+pub const ADHESION_COLOUR: &str = "#1b9e3e";
+/// Colour of sliding arrows (red bristles).
+pub const SLIDING_COLOUR: &str = "#d62728";
+
+/// Renders the field as a standalone SVG document.
+pub fn field_svg(tire: &Tire, slip: &Slip, field: &Field) -> String {
+    let (a, b) = (tire.a, tire.b);
+    let scale = 360.0 / (2.0 * a.max(b)); // px per m
+    let margin = 70.0;
+    let w = (2.0 * b * scale + 2.0 * margin).max(600.0);
+    let h = 2.0 * a * scale + 2.0 * margin + 60.0;
+    let cx = w / 2.0;
+    let cy = margin + 40.0 + a * scale;
+    // Screen coordinates: x up, y to the left.
+    let sx = |y: f64| cx - y * scale;
+    let sy = |x: f64| cy - x * scale;
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w:.0}" height="{h:.0}" viewBox="0 0 {w:.1} {h:.1}" font-family="sans-serif">"#
+    );
+    let _ = writeln!(s, r#"<rect width="100%" height="100%" fill="white"/>"#);
+    let r = &field.result;
+    let _ = writeln!(
+        s,
+        r#"<text x="{cx:.1}" y="22" text-anchor="middle" font-size="15">(σx, σy, φ) = ({}, {}, {} 1/m)</text>"#,
+        fmt(slip.sx),
+        fmt(slip.sy),
+        fmt(slip.phi)
+    );
+    let _ = writeln!(
+        s,
+        r#"<text x="{cx:.1}" y="42" text-anchor="middle" font-size="15">(Fx/Fz, Fy/Fz) = ({}, {}), Mz_D = {} N·m, {}</text>"#,
+        fixed(r.fx_n, 2),
+        fixed(r.fy_n, 2),
+        fixed(r.mz_d, 1),
+        tire.shape
+    );
+    // Outline.
+    let n = 200;
+    let mut pts = Vec::with_capacity(2 * n + 2);
+    for i in 0..=n {
+        let y = -b + 2.0 * b * i as f64 / n as f64;
+        pts.push((sx(y), sy(tire.shape.x0(a, b, y))));
+    }
+    for i in (0..=n).rev() {
+        let y = -b + 2.0 * b * i as f64 / n as f64;
+        pts.push((sx(y), sy(-tire.shape.x0(a, b, y))));
+    }
+    let path: Vec<String> = pts.iter().map(|(x, y)| format!("{x:.2},{y:.2}")).collect();
+    let _ = writeln!(
+        s,
+        r##"<polygon points="{}" fill="#f4f4f4" stroke="black" stroke-width="1.5"/>"##,
+        path.join(" ")
+    );
+    // Axes.
+    let _ = writeln!(
+        s,
+        r##"<g stroke="#555" stroke-width="1"><line x1="{x1:.1}" y1="{cy:.1}" x2="{x2:.1}" y2="{cy:.1}" stroke-dasharray="4 3"/><line x1="{cx:.1}" y1="{y1:.1}" x2="{cx:.1}" y2="{y2:.1}" stroke-dasharray="4 3"/></g>"##,
+        x1 = sx(b) - 10.0,
+        x2 = sx(-b) + 10.0,
+        y1 = sy(a) - 10.0,
+        y2 = sy(-a) + 10.0
+    );
+    let _ = writeln!(
+        s,
+        r#"<text x="{:.1}" y="{:.1}" font-size="13">x (leading edge up)</text>"#,
+        cx + 6.0,
+        sy(a) - 14.0
+    );
+    let _ = writeln!(
+        s,
+        r#"<text x="{:.1}" y="{:.1}" font-size="13" text-anchor="end">y</text>"#,
+        sx(b) - 14.0,
+        cy + 4.0
+    );
+    // Arrows: length proportional to |t|, the largest one cell long.
+    let tmax = field
+        .points
+        .iter()
+        .map(|p| p.t[0].hypot(p.t[1]))
+        .fold(0.0, f64::max);
+    let cell = (2.0 * a / field.nx as f64).min(2.0 * b / field.ny as f64) * scale * 0.95;
+    let _ = writeln!(s, "<g stroke-width=\"1.3\">");
+    for p in &field.points {
+        let mag = p.t[0].hypot(p.t[1]);
+        let colour = match p.state {
+            ZoneState::Adhesion => ADHESION_COLOUR,
+            ZoneState::Sliding => SLIDING_COLOUR,
+        };
+        let (x0, y0) = (sx(p.y), sy(p.x));
+        if tmax <= 0.0 || mag <= 0.0 {
+            let _ = writeln!(
+                s,
+                r#"<circle cx="{x0:.2}" cy="{y0:.2}" r="1.2" fill="{colour}"/>"#
+            );
+            continue;
+        }
+        let len = cell * mag / tmax;
+        // Stress components (tx along x = up, ty along y = left).
+        let dx = -p.t[1] / mag * len;
+        let dy = -p.t[0] / mag * len;
+        let (x1, y1) = (x0 + dx, y0 + dy);
+        let hl = (0.3 * len).min(5.0);
+        let ang = dy.atan2(dx);
+        let (h1x, h1y) = (x1 - hl * (ang - 0.45).cos(), y1 - hl * (ang - 0.45).sin());
+        let (h2x, h2y) = (x1 - hl * (ang + 0.45).cos(), y1 - hl * (ang + 0.45).sin());
+        let _ = writeln!(
+            s,
+            r#"<path d="M{x0:.2},{y0:.2} L{x1:.2},{y1:.2} M{h1x:.2},{h1y:.2} L{x1:.2},{y1:.2} L{h2x:.2},{h2y:.2}" stroke="{colour}" fill="none"/>"#
+        );
+    }
+    let _ = writeln!(s, "</g>");
+    // Separation line.
+    let sep: Vec<String> = field
+        .separation
+        .iter()
+        .map(|&(y, xs)| format!("{:.2},{:.2}", sx(y), sy(xs)))
+        .collect();
+    let _ = writeln!(
+        s,
+        r##"<polyline points="{}" fill="none" stroke="#1f3fbf" stroke-width="2"/>"##,
+        sep.join(" ")
+    );
+    // Legend.
+    let ly = h - 16.0;
+    let _ = writeln!(
+        s,
+        r##"<g font-size="12"><rect x="12" y="{:.1}" width="12" height="4" fill="{ADHESION_COLOUR}"/><text x="30" y="{:.1}">adhesion</text><rect x="100" y="{:.1}" width="12" height="4" fill="{SLIDING_COLOUR}"/><text x="118" y="{:.1}">sliding</text><rect x="180" y="{:.1}" width="12" height="4" fill="#1f3fbf"/><text x="198" y="{:.1}">separation line x_s(y)</text><text x="12" y="{:.1}">arrows: tangential stress t on the tire, longest {:.3} MPa</text></g>"##,
+        ly - 24.0,
+        ly - 20.0,
+        ly - 24.0,
+        ly - 20.0,
+        ly - 24.0,
+        ly - 20.0,
+        ly,
+        tmax / 1e6
+    );
+    s.push_str("</svg>\n");
+    s
+}
+
+fn fmt(v: f64) -> String {
+    let s = format!("{v:.4}");
+    let s = s.trim_end_matches('0').trim_end_matches('.').to_string();
+    if s == "-0" {
+        "0".into()
+    } else {
+        s
+    }
+}
+
+/// `v` with `d` decimals, without a negative zero.
+fn fixed(v: f64, d: usize) -> String {
+    let s = format!("{v:.d$}");
+    if s.trim_start_matches('-')
+        .chars()
+        .all(|c| c == '0' || c == '.')
+    {
+        s.trim_start_matches('-').to_string()
+    } else {
+        s
+    }
+}
