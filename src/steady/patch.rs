@@ -289,7 +289,7 @@ fn closed_form_patch(
     let map = Map::new(tire);
     let mut edges = uniform_edges(&map, disc.panels.max(2));
     let mut splits = 0;
-    // Lines shorter than 2 μ0 p0/(kσ) slide from the leading edge: split there (a kink).
+    // Lines longer than 2 μ0 p0/(kσ) slide from the leading edge (11.94): split there (a kink).
     if sigma > 0.0 {
         if let Some(ys) =
             tire.shape

@@ -1,0 +1,268 @@
+//! The command line, run as a binary: the contract of DESIGN §8 and bad input.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn bristle(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_bristle"))
+        .args(args)
+        .output()
+        .expect("run bristle")
+}
+
+fn tmpdir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("bristle-cli-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn write(dir: &Path, name: &str, text: &str) -> String {
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p.to_str().unwrap().to_string()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+#[test]
+fn solve_json_contract() {
+    let o = bristle(&["solve", "--sx", "0.05", "--sy", "-0.05", "--engine", "cpu"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    for k in [
+        "fx",
+        "fy",
+        "mz_d",
+        "mz",
+        "fz",
+        "fx_n",
+        "fy_n",
+        "adhesion_fraction",
+        "engine",
+    ] {
+        assert!(v.get(k).is_some(), "missing {k}");
+    }
+    assert_eq!(v["engine"], "cpu");
+    assert!((v["fx_n"].as_f64().unwrap() + 0.406).abs() < 1e-3);
+    assert!((v["fy_n"].as_f64().unwrap() - 0.406).abs() < 1e-3);
+}
+
+#[test]
+fn negative_values_as_typed() {
+    for args in [
+        vec!["solve", "--sx", "-0.1", "--sy", "-0.05", "--phi", "-2.5"],
+        vec!["solve", "--sx=-0.1", "--sy=-0.05", "--phi=-2.5"],
+    ] {
+        let o = bristle(&args);
+        assert!(o.status.success(), "{args:?}: {}", stderr(&o));
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        // Driving (σx < 0) gives Fx > 0; σy < 0 gives Fy > 0.
+        assert!(v["fx"].as_f64().unwrap() > 0.0);
+        assert_eq!(v["phi"].as_f64().unwrap(), -2.5);
+    }
+}
+
+#[test]
+fn auto_engine_says_which_on_stderr_and_table_format() {
+    let o = bristle(&["solve", "--sx", "0", "--sy", "-0.1", "--format", "table"]);
+    assert!(o.status.success());
+    assert!(stderr(&o).contains("cpu"));
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(out.contains("fy_n") && out.contains("engine      cpu"));
+}
+
+#[test]
+fn gpu_engine_refused_clearly() {
+    let o = bristle(&["solve", "--sx", "0", "--sy", "0", "--engine", "gpu"]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("GPU engine"), "{}", stderr(&o));
+}
+
+#[test]
+fn params_roundtrip() {
+    let o = bristle(&["params"]);
+    assert!(o.status.success());
+    let d = tmpdir("params");
+    let p = write(&d, "p.toml", &String::from_utf8_lossy(&o.stdout));
+    let a = bristle(&["solve", "--sx", "0.1", "--sy", "0.0", "--params", &p]);
+    let b = bristle(&["solve", "--sx", "0.1", "--sy", "0.0"]);
+    assert!(a.status.success());
+    assert_eq!(a.stdout, b.stdout);
+}
+
+#[test]
+fn bad_parameters_are_refused_naming_the_cause() {
+    let d = tmpdir("badparams");
+    let cases: &[(&str, &str)] = &[
+        ("[patch]\na = -0.1\n", "patch.a"),
+        ("[patch]\nb = 0.0\n", "patch.b"),
+        ("[tread]\nk = -3e7\n", "tread.k"),
+        ("[tread]\nk = 0\n", "tread.k"),
+        ("[tread]\nkx = 3e7\nky = -1\n", "tread.ky"),
+        ("[carcass]\nwx = -5e5\n", "carcass.wx"),
+        ("[wheel]\nrr = 0.0\n", "wheel.rr"),
+        ("[friction]\nchi = -0.2\n", "friction.chi"),
+        ("[friction]\nmu0 = 0.0\n", "friction.mu0"),
+        ("[pressure]\np0 = 3e5\nfz = 3000.0\n", "pressure.fz"),
+        ("[pressure]\nfz = -3000.0\n", "pressure.fz"),
+        ("[patch]\nsize = 0.1\n", "size"),
+        ("[tyre]\nk = 1.0\n", "tyre"),
+        ("[patch]\nshape = \"triangle\"\n", "triangle"),
+        ("[patch]\nshape = \"superellipse\"\nn = 1.5\n", "patch.n"),
+        ("[patch]\na = \"long\"\n", "a"),
+        ("[patch\n", "parameter file"),
+    ];
+    for (i, (text, needle)) in cases.iter().enumerate() {
+        let p = write(&d, &format!("p{i}.toml"), text);
+        let out = d.join(format!("f{i}.csv"));
+        let o = bristle(&[
+            "field",
+            "--sx",
+            "0.1",
+            "--sy",
+            "0",
+            "--params",
+            &p,
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert!(!o.status.success(), "{text:?} accepted");
+        assert!(stderr(&o).contains(needle), "{text:?}: {}", stderr(&o));
+        assert!(!stderr(&o).contains("panicked"), "{text:?}: {}", stderr(&o));
+        assert!(!out.exists(), "{text:?}: output file left behind");
+    }
+}
+
+#[test]
+fn missing_or_unreadable_file_refused() {
+    let d = tmpdir("missing");
+    let o = bristle(&[
+        "solve",
+        "--sx",
+        "0",
+        "--sy",
+        "0",
+        "--params",
+        "/nonexistent/p.toml",
+    ]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("/nonexistent/p.toml"), "{}", stderr(&o));
+    // A directory is not a readable file.
+    let o = bristle(&[
+        "solve",
+        "--sx",
+        "0",
+        "--sy",
+        "0",
+        "--params",
+        d.to_str().unwrap(),
+    ]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("cannot access"), "{}", stderr(&o));
+}
+
+#[test]
+fn non_finite_slips_refused() {
+    let d = tmpdir("nan");
+    for (flag, v) in [
+        ("--sx", "NaN"),
+        ("--sy", "inf"),
+        ("--phi", "-inf"),
+        ("--sx", "abc"),
+    ] {
+        let out = d.join("f.csv");
+        let mut args = vec![
+            "field",
+            "--sx",
+            "0.1",
+            "--sy",
+            "0",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        let pos = args.iter().position(|a| *a == flag).map(|p| p + 1);
+        match pos {
+            Some(p) => args[p] = v,
+            None => {
+                args.push(flag);
+                args.push(v);
+            }
+        }
+        let o = bristle(&args);
+        assert!(!o.status.success(), "{flag} {v} accepted");
+        let name = flag.trim_start_matches("--");
+        assert!(stderr(&o).contains(name), "{flag} {v}: {}", stderr(&o));
+        assert!(!out.exists());
+    }
+}
+
+#[test]
+fn bad_discretization_refused() {
+    for args in [
+        vec!["solve", "--sx", "0", "--sy", "0", "--steps", "0"],
+        vec!["solve", "--sx", "0", "--sy", "0", "--panels", "100000"],
+        vec!["solve", "--sx", "0", "--sy", "0", "--model", "magic"],
+        vec!["solve", "--sx", "0", "--sy", "0", "--nodes", "-3"],
+    ] {
+        let o = bristle(&args);
+        assert!(!o.status.success(), "{args:?}");
+        assert!(!stderr(&o).contains("panicked"));
+    }
+}
+
+#[test]
+fn field_csv_and_svg() {
+    let d = tmpdir("field");
+    let csv = d.join("f.csv");
+    let svg = d.join("f.svg");
+    let p = write(&d, "e.toml", "[patch]\nshape = \"ellipse\"\n");
+    let o = bristle(&[
+        "field",
+        "--params",
+        &p,
+        "--sx",
+        "0",
+        "--sy",
+        "0",
+        "--phi",
+        "3.33",
+        "--out",
+        csv.to_str().unwrap(),
+        "--svg",
+        svg.to_str().unwrap(),
+        "--nx",
+        "20",
+        "--ny",
+        "10",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next().unwrap(), "x,y,state,ex,ey,tx,ty");
+    let rows: Vec<&str> = lines.collect();
+    assert_eq!(rows.len(), 200);
+    let mut states = std::collections::HashSet::new();
+    for r in &rows {
+        let c: Vec<&str> = r.split(',').collect();
+        assert_eq!(c.len(), 7);
+        states.insert(c[2]);
+        for v in [c[0], c[1], c[3], c[4], c[5], c[6]] {
+            assert!(v.parse::<f64>().unwrap().is_finite());
+        }
+    }
+    assert!(states.contains("adhesion") && states.contains("sliding"));
+    let s = std::fs::read_to_string(&svg).unwrap();
+    assert!(s.starts_with("<svg") && s.trim_end().ends_with("</svg>"));
+    assert!(s.contains("0.61")); // Fy/Fz of Fig. 11.42d in the title
+    assert!(s.contains("separation line"));
+    // No temporary files left.
+    let left: Vec<_> = std::fs::read_dir(&d)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().ends_with(".tmp"))
+        .collect();
+    assert!(left.is_empty());
+}

@@ -1,0 +1,47 @@
+//! Helpers shared by the integration tests.
+#![allow(dead_code, reason = "each test binary uses a different subset")]
+
+use bristle::model::{Shape, Tire};
+
+/// A small deterministic RNG (SplitMix64) so tests need no extra crate and print seeds.
+pub(crate) struct Rng(pub(crate) u64);
+
+impl Rng {
+    pub(crate) fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+    /// Uniform in [lo, hi).
+    pub(crate) fn range(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+pub(crate) fn rect() -> Tire {
+    Tire::default()
+}
+
+pub(crate) fn ellipse() -> Tire {
+    Tire {
+        shape: Shape::Ellipse,
+        ..Tire::default()
+    }
+}
+
+/// The rectangle of the issue where some lines slide from the leading edge and others
+/// adhere first (the switch near y = 0).
+pub(crate) fn hard_rect() -> Tire {
+    Tire {
+        a: 0.1,
+        b: 0.04,
+        mu0: 0.8,
+        chi: 0.25,
+        kx: 60e6,
+        ky: 60e6,
+        p0: 0.4e6,
+        ..Tire::default()
+    }
+}

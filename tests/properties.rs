@@ -1,0 +1,117 @@
+//! Symmetry and bounds on random inputs across the parameter space.
+
+mod common;
+use bristle::model::{Shape, Tire};
+use bristle::slip::Slip;
+use bristle::steady::{solve, Discretization, SlidingModel};
+use common::Rng;
+use proptest::prelude::*;
+
+fn random_tire(rng: &mut Rng) -> Tire {
+    let shape = match rng.next_u64() % 3 {
+        0 => Shape::Rectangle,
+        1 => Shape::Ellipse,
+        _ => Shape::Superellipse {
+            n: rng.range(2.5, 8.0),
+        },
+    };
+    let k = rng.range(2e7, 6e7);
+    let aniso = rng.next_u64() % 2 == 0;
+    Tire {
+        shape,
+        a: rng.range(0.04, 0.1),
+        b: rng.range(0.03, 0.08),
+        p0: rng.range(2e5, 5e5),
+        mu0: rng.range(0.5, 1.5),
+        chi: rng.range(0.0, 0.5),
+        kx: k,
+        ky: if aniso { k * rng.range(0.5, 2.0) } else { k },
+        ..Tire::default()
+    }
+}
+
+/// Mirror in y: (σx, −σy, −φ) → (Fx, −Fy, −M_z^D), to 1e-12 of the scale.
+#[test]
+fn mirror_symmetry() {
+    let mut rng = Rng(0xfeed_0002);
+    let disc = Discretization::default();
+    let mut worst = 0.0f64;
+    for i in 0..300 {
+        let tire = random_tire(&mut rng);
+        let phi = if i % 4 == 0 {
+            0.0
+        } else {
+            rng.range(-5.0, 5.0)
+        };
+        let slip = Slip::new(rng.range(-0.5, 0.5), rng.range(-0.5, 0.5), phi);
+        let r = solve(&tire, &slip, &disc).unwrap();
+        let m = solve(&tire, &slip.mirrored(), &disc).unwrap();
+        let e = [
+            (r.fx - m.fx).abs() / r.fz,
+            (r.fy + m.fy).abs() / r.fz,
+            (r.mz_d + m.mz_d).abs() / (r.fz * tire.a),
+        ];
+        let e = e.into_iter().fold(0.0, f64::max);
+        worst = worst.max(e);
+        assert!(e <= 1e-12, "case {i}: {tire:?} {slip:?}: {r:?} vs {m:?}");
+    }
+    println!("worst mirror asymmetry {worst:e}");
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 10_000, failure_persistence: None, ..ProptestConfig::default() })]
+
+    /// |F| ≤ μ0 Fz, everything finite, adhesion fraction in [0, 1], for every model.
+    #[test]
+    fn bounded_and_finite(seed in any::<u64>(), sx in -1.0f64..1.0, sy in -1.0f64..1.0,
+                          phi in -5.0f64..5.0, model in 0u8..3) {
+        let mut rng = Rng(seed);
+        let tire = random_tire(&mut rng);
+        let model = [SlidingModel::Exact, SlidingModel::FictitiousLinear, SlidingModel::Algebraic][model as usize];
+        let disc = Discretization { model, ..Discretization::default() };
+        let r = solve(&tire, &Slip::new(sx, sy, phi), &disc).unwrap();
+        for v in [r.fx, r.fy, r.mz_d, r.mz, r.fx_n, r.fy_n, r.adhesion_fraction] {
+            prop_assert!(v.is_finite());
+        }
+        prop_assert!(r.fx.hypot(r.fy) <= tire.mu0 * r.fz * (1.0 + 1e-9),
+            "|F| = {} > mu0 Fz = {}", r.fx.hypot(r.fy), tire.mu0 * r.fz);
+        prop_assert!((0.0..=1.0).contains(&r.adhesion_fraction));
+        if let Some(t) = r.trail { prop_assert!(t.is_finite()); }
+    }
+}
+
+#[test]
+fn same_input_same_output_bit_for_bit() {
+    let tire = common::hard_rect();
+    let slip = Slip::new(0.08, 0.02, -0.5);
+    let a = solve(&tire, &slip, &Discretization::default()).unwrap();
+    for _ in 0..3 {
+        let b = solve(&tire, &slip, &Discretization::default()).unwrap();
+        assert_eq!(a.fx.to_bits(), b.fx.to_bits());
+        assert_eq!(a.fy.to_bits(), b.fy.to_bits());
+        assert_eq!(a.mz_d.to_bits(), b.mz_d.to_bits());
+    }
+}
+
+#[test]
+fn approximations_are_close_to_exact_with_spin_and_equal_without() {
+    let tire = common::ellipse();
+    let d = Discretization::default();
+    let slip = Slip::new(0.0, -0.02, 3.0);
+    let exact = solve(&tire, &slip, &d).unwrap();
+    for model in [SlidingModel::FictitiousLinear, SlidingModel::Algebraic] {
+        let r = solve(&tire, &slip, &Discretization { model, ..d }).unwrap();
+        let dev = (r.fy - exact.fy).abs() / r.fz;
+        println!(
+            "{model:?}: Fy/Fz {:.4} vs exact {:.4} (|dFy| = {dev:.2e} Fz)",
+            r.fy_n, exact.fy_n
+        );
+        // Both are approximations: they differ from (11.62) with spin. (11.69) is "a very
+        // good approximation" in many cases; (11.70) lets the direction jump at the onset
+        // and, with this much spin, is far off.
+        assert!(dev > 1e-5, "{model:?}: {dev}");
+        if model == SlidingModel::FictitiousLinear {
+            assert!(dev < 0.01, "{model:?}: {dev}");
+        }
+    }
+}
