@@ -3,7 +3,7 @@
 //! moments in N·m, slips dimensionless, φ in 1/m, lengths in m.
 
 use crate::model::{Shape, Tire};
-use crate::quad::gauss_legendre;
+use crate::quad::gauss_legendre_cached;
 
 /// ∫_{−b}^{b} f(x0(y), y) dy for the tire's shape, to near machine precision
 /// (exact for the rectangle; y = b sin τ and a 96-point rule otherwise).
@@ -11,14 +11,16 @@ fn shape_integral(tire: &Tire, f: impl Fn(f64, f64) -> f64) -> f64 {
     let (a, b) = (tire.a, tire.b);
     match tire.shape {
         Shape::Rectangle => {
-            let (x, w) = gauss_legendre(8);
-            x.iter().zip(&w).map(|(&u, &w)| w * b * f(a, b * u)).sum()
+            let rule = gauss_legendre_cached(8);
+            let (x, w) = (&rule.0, &rule.1);
+            x.iter().zip(w).map(|(&u, &w)| w * b * f(a, b * u)).sum()
         }
         s => {
-            let (x, w) = gauss_legendre(96);
+            let rule = gauss_legendre_cached(96);
+            let (x, w) = (&rule.0, &rule.1);
             let h = std::f64::consts::FRAC_PI_2;
             x.iter()
-                .zip(&w)
+                .zip(w)
                 .map(|(&u, &w)| {
                     let tau = h * u;
                     let y = b * tau.sin();

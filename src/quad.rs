@@ -37,6 +37,19 @@ pub fn gauss_legendre(n: usize) -> (Vec<f64>, Vec<f64>) {
     (x, w)
 }
 
+/// The n-point rule from a process-wide cache (computed once per n ≤ 128; larger n are
+/// computed on each call).
+pub fn gauss_legendre_cached(n: usize) -> std::borrow::Cow<'static, (Vec<f64>, Vec<f64>)> {
+    use std::sync::OnceLock;
+    const MAX: usize = 128;
+    static CACHE: [OnceLock<(Vec<f64>, Vec<f64>)>; MAX + 1] = [const { OnceLock::new() }; MAX + 1];
+    if n <= MAX {
+        std::borrow::Cow::Borrowed(CACHE[n].get_or_init(|| gauss_legendre(n)))
+    } else {
+        std::borrow::Cow::Owned(gauss_legendre(n))
+    }
+}
+
 /// (P_n(z), P_n'(z)) by the three-term recurrence.
 fn legendre(n: usize, z: f64) -> (f64, f64) {
     let mut p0 = 1.0;

@@ -15,7 +15,7 @@ use super::line::{solve_line, Line, LineForces, NoObserver, SlidingModel};
 use crate::analytic::mz_from_mzd;
 use crate::error::{Error, Result};
 use crate::model::{Shape, Tire};
-use crate::quad::gauss_legendre;
+use crate::quad::gauss_legendre_cached;
 use crate::slip::Slip;
 use std::f64::consts::FRAC_PI_2;
 
@@ -235,18 +235,12 @@ impl Map {
             (v, 1.0)
         }
     }
-    fn v_of_y(&self, y: f64) -> f64 {
-        if self.sine {
-            (y / self.b).clamp(-1.0, 1.0).asin()
-        } else {
-            y
-        }
-    }
 }
 
 /// Gauss nodes of `n` points on each panel between consecutive `edges`: (v, weight).
 fn panel_nodes(edges: &[f64], n: usize) -> Vec<(f64, f64)> {
-    let (x, w) = gauss_legendre(n);
+    let rule = gauss_legendre_cached(n);
+    let (x, w) = (&rule.0, &rule.1);
     let mut out = Vec::with_capacity(edges.len().saturating_sub(1) * n);
     for e in edges.windows(2) {
         let (mid, half) = (0.5 * (e[0] + e[1]), 0.5 * (e[1] - e[0]));
@@ -286,36 +280,46 @@ fn closed_form_patch(
         // The y·t_x term of (11.74) integrates to zero over the symmetric patch.
         return (-ux * t * w, -uy * t * w, -uy * tx * w, adh * w, 1, 0);
     }
-    let map = Map::new(tire);
-    let mut edges = uniform_edges(&map, disc.panels.max(2));
+    // Ellipse and superellipse: τ with y = b sin τ; the lines at ±y carry the same |t|,
+    // so integrate τ ∈ [0, π/2] and double (the y·t_x term of (11.74) cancels).
+    // Lines longer than 2 μ0 p0/(kσ) slide from the leading edge (11.94): split there.
+    let mut edges = vec![0.0, FRAC_PI_2];
     let mut splits = 0;
-    // Lines longer than 2 μ0 p0/(kσ) slide from the leading edge (11.94): split there (a kink).
     if sigma > 0.0 {
         if let Some(ys) =
             tire.shape
                 .y_at_x0(tire.a, tire.b, 2.0 * tire.mu0 * tire.p0 / (tire.kx * sigma))
         {
-            let v = map.v_of_y(ys);
-            edges.push(v);
-            edges.push(-v);
-            splits = 2;
+            let v = (ys / tire.b).clamp(-1.0, 1.0).asin();
+            if v > 0.0 && v < FRAC_PI_2 {
+                edges.insert(1, v);
+                splits = 2;
+            }
         }
     }
-    sort_dedup(&mut edges, &map);
-    let nodes = panel_nodes(&edges, disc.nodes.max(12));
+    let rule = gauss_legendre_cached(disc.nodes.max(CLOSED_FORM_NODES));
     let (mut fx, mut fy, mut mz, mut adh) = (0.0, 0.0, 0.0, 0.0);
-    for &(v, w) in &nodes {
-        let (y, j) = map.y(v);
-        let x0 = tire.shape.x0(tire.a, tire.b, y);
-        let (t, tx, a) = closed_line(tire, sigma, x0);
-        let wj = w * j;
-        fx += -ux * t * wj;
-        fy += -uy * t * wj;
-        mz += (-uy * tx + y * ux * t) * wj;
-        adh += a * wj;
+    let mut lines = 0;
+    for e in edges.windows(2) {
+        let (mid, half) = (0.5 * (e[0] + e[1]), 0.5 * (e[1] - e[0]));
+        for (&u, &w) in rule.0.iter().zip(&rule.1) {
+            let tau = mid + half * u;
+            let (s, c) = tau.sin_cos();
+            let x0 = tire.shape.x0(tire.a, tire.b, tire.b * s);
+            let (t, tx, a) = closed_line(tire, sigma, x0);
+            let wj = 2.0 * half * w * tire.b * c;
+            fx += -ux * t * wj;
+            fy += -uy * t * wj;
+            mz += -uy * tx * wj;
+            adh += a * wj;
+            lines += 1;
+        }
     }
-    (fx, fy, mz, adh, nodes.len(), splits)
+    (fx, fy, mz, adh, lines, splits)
 }
+
+/// Gauss nodes per piece on the φ = 0 path (the integrand is analytic in τ on each piece).
+const CLOSED_FORM_NODES: usize = 12;
 
 fn sort_dedup(edges: &mut Vec<f64>, map: &Map) {
     edges.sort_by(f64::total_cmp);
