@@ -65,6 +65,25 @@ pub enum Error {
         /// The allowed range, in words.
         allowed: &'static str,
     },
+    /// No GPU adapter qualifies for the GPU engine.
+    #[error("no GPU adapter available: {detail}")]
+    NoAdapter {
+        /// What was (not) found.
+        detail: String,
+    },
+    /// wgpu reported an error (device creation, validation, buffer mapping).
+    #[error("GPU error: {0}")]
+    Gpu(String),
+    /// The requested discretization exceeds what the GPU engine supports.
+    #[error("the GPU engine does not support {name} = {value}: allowed {allowed}")]
+    GpuUnsupported {
+        /// The option.
+        name: &'static str,
+        /// The value asked for.
+        value: usize,
+        /// What the GPU engine supports.
+        allowed: &'static str,
+    },
 }
 
 /// Shorthand for results carrying [`Error`].

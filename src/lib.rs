@@ -19,7 +19,9 @@
 //! ```
 
 pub mod analytic;
+pub mod engine;
 pub mod error;
+pub mod gpu;
 pub mod model;
 pub mod output;
 pub mod quad;

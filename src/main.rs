@@ -1,11 +1,12 @@
 //! The `bristle` command line (DESIGN §8, a contract): parse, call the library, print.
 
 use anyhow::{bail, Context, Result};
+use bristle::engine::{self, EngineChoice, Solver};
 use bristle::model::{Tire, DEFAULT_PARAMS_TOML};
 use bristle::output::{io_err, write_atomic};
 use bristle::slip::Slip;
 use bristle::steady::field::field;
-use bristle::steady::{solve, Discretization, SlidingModel, SteadyResult};
+use bristle::steady::{Discretization, SlidingModel, SteadyResult};
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use std::io::Write;
 use std::path::PathBuf;
@@ -26,6 +27,8 @@ enum Command {
     Field(FieldArgs),
     /// Print the built-in default parameter file (the data set (11.52)).
     Params,
+    /// List the GPU adapters wgpu can see and the engine `auto` would pick.
+    Info,
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -135,18 +138,19 @@ fn discretization(c: &Common) -> Result<Discretization> {
     Ok(d)
 }
 
-/// Resolves the engine: this build has only the CPU engine.
-fn engine(e: Engine) -> Result<&'static str> {
-    match e {
-        Engine::Cpu => Ok("cpu"),
-        Engine::Auto => {
-            eprintln!("bristle: engine auto -> cpu (the GPU engine is not part of this build)");
-            Ok("cpu")
-        }
-        Engine::Gpu => bail!(
-            "--engine gpu: the GPU engine is not available in this build of bristle; use --engine cpu or auto"
-        ),
+/// Opens the engine; `auto` says on stderr which one runs.
+fn open_engine(e: Engine) -> Result<Box<dyn Solver>> {
+    let choice = match e {
+        Engine::Auto => EngineChoice::Auto,
+        Engine::Cpu => EngineChoice::Cpu,
+        Engine::Gpu => EngineChoice::Gpu,
+    };
+    let (solver, note) = engine::open(choice).context("--engine gpu")?;
+    // (Only `gpu` can fail: `auto` falls back to the CPU engine and `cpu` never fails.)
+    if let Some(n) = note {
+        eprintln!("bristle: {n}");
     }
+    Ok(solver)
 }
 
 fn slip(s: &SlipArgs) -> Result<Slip> {
@@ -172,9 +176,14 @@ fn run_solve(a: &SolveArgs) -> Result<()> {
     let tire = load_tire(&a.common)?;
     let disc = discretization(&a.common)?;
     let slip = slip(&a.slip)?;
-    let engine = engine(a.common.engine)?;
-    let r = solve(&tire, &slip, &disc)?;
+    let mut solver = open_engine(a.common.engine)?;
+    let r = solver
+        .solve_batch(&tire, &disc, &[slip])?
+        .pop()
+        .context("internal error: empty result")?;
     check_finite(&r)?;
+    let engine = solver.name();
+    let device = solver.device();
     let mut out = std::io::stdout().lock();
     match a.format {
         Format::Json => {
@@ -185,6 +194,7 @@ fn run_solve(a: &SolveArgs) -> Result<()> {
                 "trail": r.trail,
                 "adhesion_fraction": r.adhesion_fraction,
                 "engine": engine,
+                "device": device,
                 "model": disc.model.name(),
                 "discretization": {"panels": disc.panels, "nodes": disc.nodes, "steps": disc.steps},
                 "lines": r.lines,
@@ -198,7 +208,11 @@ fn run_solve(a: &SolveArgs) -> Result<()> {
                 "slip        (σx, σy, φ) = ({}, {}, {} 1/m)",
                 slip.sx, slip.sy, slip.phi
             )?;
-            writeln!(out, "engine      {engine} (model {})", disc.model.name())?;
+            writeln!(
+                out,
+                "engine      {engine} on {device} (model {})",
+                disc.model.name()
+            )?;
             writeln!(out, "fx          {:>14.6} N", r.fx)?;
             writeln!(out, "fy          {:>14.6} N", r.fy)?;
             writeln!(out, "mz_d        {:>14.6} N·m", r.mz_d)?;
@@ -217,7 +231,9 @@ fn run_field(a: &FieldArgs) -> Result<()> {
     let tire = load_tire(&a.common)?;
     let disc = discretization(&a.common)?;
     let slip = slip(&a.slip)?;
-    engine(a.common.engine)?;
+    if a.common.engine == Engine::Gpu {
+        eprintln!("bristle: the field is sampled by the CPU reference engine");
+    }
     let f = field(&tire, &slip, &disc, a.nx, a.ny)?;
     check_finite(&f.result)?;
     if f.points
@@ -265,6 +281,27 @@ fn run_field(a: &FieldArgs) -> Result<()> {
     Ok(())
 }
 
+fn run_info() -> Result<()> {
+    let adapters = bristle::gpu::list_adapters();
+    if adapters.is_empty() {
+        println!("no GPU adapters (the GPU engine needs a Vulkan, Metal or DX12 driver;");
+        println!("for a software one on Debian/Ubuntu: apt-get install mesa-vulkan-drivers)");
+    }
+    for a in &adapters {
+        println!(
+            "{} [{} {}{}] {}",
+            a.name,
+            a.backend,
+            a.device_type,
+            if a.software { ", software" } else { "" },
+            a.driver
+        );
+    }
+    let (solver, _) = engine::open(EngineChoice::Auto)?;
+    println!("engine auto -> {} ({})", solver.name(), solver.device());
+    Ok(())
+}
+
 fn main() -> std::process::ExitCode {
     let cli = Cli::parse();
     let res = match &cli.command {
@@ -274,6 +311,7 @@ fn main() -> std::process::ExitCode {
             print!("{DEFAULT_PARAMS_TOML}");
             Ok(())
         }
+        Command::Info => run_info(),
     };
     match res {
         Ok(()) => std::process::ExitCode::SUCCESS,

@@ -74,11 +74,52 @@ fn auto_engine_says_which_on_stderr_and_table_format() {
     assert!(out.contains("fy_n") && out.contains("engine      cpu"));
 }
 
+/// With the Vulkan drivers hidden, `--engine gpu` fails clearly and `auto` runs the CPU.
 #[test]
-fn gpu_engine_refused_clearly() {
-    let o = bristle(&["solve", "--sx", "0", "--sy", "0", "--engine", "gpu"]);
+fn gpu_engine_without_adapter() {
+    let hide = |args: &[&str]| {
+        Command::new(env!("CARGO_BIN_EXE_bristle"))
+            .args(args)
+            .env("VK_ICD_FILENAMES", "/nonexistent/icd.json")
+            .env("VK_DRIVER_FILES", "/nonexistent/icd.json")
+            .env_remove("VK_ADD_DRIVER_FILES")
+            .output()
+            .unwrap()
+    };
+    let o = hide(&["solve", "--sx", "0", "--sy", "0.1", "--engine", "gpu"]);
     assert!(!o.status.success());
-    assert!(stderr(&o).contains("GPU engine"), "{}", stderr(&o));
+    assert!(stderr(&o).contains("no GPU adapter"), "{}", stderr(&o));
+    assert!(!stderr(&o).contains("panicked"));
+    assert!(o.stdout.is_empty());
+    let o = hide(&["solve", "--sx", "0", "--sy", "0.1", "--engine", "auto"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("engine auto -> cpu"), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["engine"], "cpu");
+}
+
+/// With an adapter (lavapipe in CI), `--engine gpu` runs the shader and says so.
+#[test]
+fn gpu_engine_with_adapter() {
+    let o = bristle(&[
+        "solve", "--sx", "0", "--sy", "-0.185", "--phi", "0.21", "--engine", "gpu",
+    ]);
+    if !o.status.success() {
+        assert!(
+            std::env::var("BRISTLE_REQUIRE_GPU").map_or(true, |v| v != "1"),
+            "BRISTLE_REQUIRE_GPU=1 but --engine gpu failed: {}",
+            stderr(&o)
+        );
+        eprintln!("SKIPPED: no GPU adapter");
+        return;
+    }
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["engine"], "gpu");
+    assert!(v["device"].as_str().is_some_and(|d| !d.is_empty()));
+    assert!((v["fy_n"].as_f64().unwrap() - 0.8442).abs() < 1e-4);
+    let o = bristle(&["info"]);
+    assert!(o.status.success());
+    assert!(String::from_utf8_lossy(&o.stdout).contains("engine auto ->"));
 }
 
 #[test]

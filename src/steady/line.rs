@@ -337,7 +337,7 @@ impl Ctx<'_> {
             }
             SlidingModel::Exact => {
                 let th = st.s.y.atan2(st.s.x);
-                let th = self.ere(th, xn, xn1, 0);
+                let th = self.ere(th, xn, xn1);
                 Slide {
                     s: V2::new(th.cos(), th.sin()),
                     ef: st.ef,
@@ -366,10 +366,42 @@ impl Ctx<'_> {
         (f, df)
     }
 
-    /// Exponential Rosenbrock–Euler step of dθ/dτ = F(θ) from xn to xn1, sub-stepped
-    /// where the direction turns fast; the infinite τ-step into an edge goes to the
-    /// stable equilibrium of the frozen F.
-    fn ere(&self, th: f64, xn: f64, xn1: f64, depth: u32) -> f64 {
+    /// Exponential Rosenbrock–Euler step of dθ/dτ = F(θ) from xn to xn1, bisected where
+    /// the direction turns fast (|Δθ| > 0.3 or F'Δτ > 1, up to 16 levels, walked left to
+    /// right without recursion, as the shader does); an infinite τ-step into an edge goes
+    /// to the stable equilibrium of the frozen F.
+    fn ere(&self, th: f64, xn: f64, xn1: f64) -> f64 {
+        let mut th = th;
+        let len = xn - xn1;
+        let (mut depth, mut k) = (0u32, 0u64);
+        loop {
+            let scale = 1.0 / (1u64 << depth) as f64;
+            let xa = xn - len * (k as f64) * scale;
+            let xb = if k + 1 == 1u64 << depth {
+                xn1
+            } else {
+                xn - len * ((k + 1) as f64) * scale
+            };
+            let (next, ok) = self.ere_piece(th, xa, xb);
+            if !ok && depth < 16 {
+                depth += 1;
+                k *= 2;
+                continue;
+            }
+            th = next;
+            k += 1;
+            while depth > 0 && k % 2 == 0 {
+                k /= 2;
+                depth -= 1;
+            }
+            if depth == 0 && k == 1 {
+                return th;
+            }
+        }
+    }
+
+    /// One exponential Rosenbrock–Euler piece; `false` when it should be bisected.
+    fn ere_piece(&self, th: f64, xn: f64, xn1: f64) -> (f64, bool) {
         let xm = 0.5 * (xn + xn1);
         let dtau = self.tau(xn) - self.tau(xn1);
         if !dtau.is_finite() {
@@ -386,7 +418,7 @@ impl Ctx<'_> {
                     break;
                 }
             }
-            return th;
+            return (th, true);
         }
         let (f, df) = self.f_aniso(th, xm);
         let z = df * dtau;
@@ -396,12 +428,7 @@ impl Ctx<'_> {
             z.exp_m1() / z
         };
         let d = dtau * phi1 * f;
-        if (d.abs() > 0.3 || z > 1.0) && depth < 16 {
-            let mid = 0.5 * (xn + xn1);
-            let a = self.ere(th, xn, mid, depth + 1);
-            return self.ere(a, mid, xn1, depth + 1);
-        }
-        th + d
+        (th + d, !(d.abs() > 0.3 || z > 1.0))
     }
 
     /// Advances from xa to xb in two half steps and integrates the stress of the piece.

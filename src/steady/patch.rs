@@ -129,7 +129,7 @@ pub fn solve_unchecked(tire: &Tire, slip: &Slip, disc: &Discretization) -> Stead
     finish(tire, fx, fy, mz_d, adh_area, lines, splits)
 }
 
-fn finish(
+pub(crate) fn finish(
     tire: &Tire,
     fx: f64,
     fy: f64,

@@ -1,0 +1,1070 @@
+// bristle: the steady-state line marcher (f32), one workgroup per slip point.
+//
+// Mirrors src/steady/line.rs (the CPU reference, f64) and the line placement of
+// src/steady/patch.rs: the same state machine (closed-form adhesion (11.58), the exact
+// transition root (11.60)-(11.61), the stable sliding update in tau = int dx/p, re-adhesion
+// (11.68), full sliding from the leading edge), the same Gauss-Legendre lines, and the same
+// splits of the y-integral where the line force jumps. Each invocation marches lines;
+// the workgroup reduces their forces with compensated sums.
+//
+// Inside a line every quantity is made dimensionless, so that f32 is comfortable:
+// u = x/x0, p^ = p/p0 = 1 - u^2, eps = e/x0, kappa = K x0/p0, phi^ = phi x0; the stress is
+// p0 kappa eps and the line force per unit width is p0 x0 times the u-integral.
+//
+// Host structs are kept in sync with src/gpu/steady.rs (GpuParams, GpuSlip, GpuOut);
+// a test checks their layout against naga's reflection of this file.
+
+struct Params {
+    shape: u32,     // 0 rectangle, 1 ellipse, 2 superellipse
+    model: u32,     // 0 exact (11.62), 1 fictitious linear (11.69), 2 algebraic (11.70)
+    steps: u32,     // sliding steps per line length
+    panels: u32,    // uniform panels across the width
+    nodes: u32,     // Gauss-Legendre lines per panel
+    count: u32,     // slip points in this dispatch
+    iso: u32,       // 1 when kx == ky
+    cf_nodes: u32,  // Gauss nodes per piece on the phi = 0 path
+    a: f32,
+    b: f32,
+    n_exp: f32,
+    p0: f32,
+    mu0: f32,
+    mu1: f32,
+    kx: f32,
+    ky: f32,
+}
+
+struct SlipIn {
+    sx: f32,
+    sy: f32,
+    phi: f32,
+    _pad: f32,
+}
+
+struct SlipOut {
+    fx: f32,
+    fy: f32,
+    mz_d: f32,
+    adh_area: f32,
+    lines: u32,
+    splits: u32,
+    _pad0: u32,
+    _pad1: u32,
+}
+
+@group(0) @binding(0) var<uniform> P: Params;
+@group(0) @binding(1) var<storage, read> slips: array<SlipIn>;
+@group(0) @binding(2) var<storage, read_write> outs: array<SlipOut>;
+// Gauss-Legendre (node, weight) on [-1, 1]: first the `nodes` rule, then the `cf_nodes` rule.
+@group(0) @binding(3) var<storage, read> gl: array<vec2<f32>>;
+
+const WG: u32 = 32u;
+const PI_2: f32 = 1.5707963267948966;
+const MAX_ZONES: u32 = 64u;
+const MAX_EDGES: u32 = 48u;
+const MAX_LINES: u32 = 384u;
+const MAX_LE: u32 = 257u;
+const MAX_NEW: u32 = 16u;
+const BIG: f32 = 1e30;
+
+// ---------------------------------------------------------------- shape and map
+
+fn x0_of(y: f32) -> f32 {
+    let r = min(abs(y / P.b), 1.0);
+    if (P.shape == 0u) {
+        return P.a;
+    }
+    if (P.shape == 1u) {
+        return P.a * sqrt(max((1.0 - r) * (1.0 + r), 0.0));
+    }
+    let base = 1.0 - pow(max(r, 1e-30), P.n_exp);
+    if (base <= 0.0) {
+        return 0.0;
+    }
+    return P.a * pow(base, 1.0 / P.n_exp);
+}
+
+fn map_lo() -> f32 {
+    if (P.shape == 0u) { return -P.b; }
+    return -PI_2;
+}
+
+fn map_hi() -> f32 {
+    if (P.shape == 0u) { return P.b; }
+    return PI_2;
+}
+
+// (y, dy/dv) at the integration variable v.
+fn map_y(v: f32) -> vec2<f32> {
+    if (P.shape == 0u) {
+        return vec2<f32>(v, 1.0);
+    }
+    return vec2<f32>(P.b * sin(v), P.b * cos(v));
+}
+
+// ---------------------------------------------------------------- polynomials (degree <= 4)
+
+struct Poly {
+    c: array<f32, 5>,
+}
+
+fn poly_eval(p: Poly, t: f32) -> f32 {
+    var v = p.c[4];
+    v = v * t + p.c[3];
+    v = v * t + p.c[2];
+    v = v * t + p.c[1];
+    v = v * t + p.c[0];
+    return v;
+}
+
+fn poly_deriv(p: Poly) -> Poly {
+    var d: Poly;
+    d.c[0] = p.c[1];
+    d.c[1] = 2.0 * p.c[2];
+    d.c[2] = 3.0 * p.c[3];
+    d.c[3] = 4.0 * p.c[4];
+    d.c[4] = 0.0;
+    return d;
+}
+
+fn poly_mul(a: Poly, b: Poly) -> Poly {
+    var r: Poly;
+    for (var i = 0u; i < 5u; i++) {
+        r.c[i] = 0.0;
+    }
+    for (var i = 0u; i < 5u; i++) {
+        for (var j = 0u; i + j < 5u; j++) {
+            r.c[i + j] += a.c[i] * b.c[j];
+        }
+    }
+    return r;
+}
+
+fn poly3(c0: f32, c1: f32, c2: f32) -> Poly {
+    var r: Poly;
+    r.c[0] = c0;
+    r.c[1] = c1;
+    r.c[2] = c2;
+    r.c[3] = 0.0;
+    r.c[4] = 0.0;
+    return r;
+}
+
+struct Roots {
+    r: array<f32, 4>,
+    n: u32,
+}
+
+fn degree(p: Poly) -> u32 {
+    var d = 4u;
+    loop {
+        if (d == 0u || p.c[d] != 0.0) { break; }
+        d -= 1u;
+    }
+    return d;
+}
+
+// Sign-change root on [a, b] by safeguarded Newton (a bracket is kept).
+fn bracketed(p: Poly, a0: f32, b0: f32, fa: f32) -> f32 {
+    var a = a0;
+    var b = b0;
+    let neg_at_a = fa < 0.0;
+    var x = 0.5 * (a + b);
+    let dp = poly_deriv(p);
+    for (var it = 0u; it < 80u; it++) {
+        let v = poly_eval(p, x);
+        if (v == 0.0) { return x; }
+        if ((v < 0.0) == neg_at_a) { a = x; } else { b = x; }
+        let d = poly_eval(dp, x);
+        var nx = 0.5 * (a + b);
+        if (d != 0.0) {
+            let nn = x - v / d;
+            if (nn > a && nn < b) { nx = nn; }
+        }
+        if (nx == x || b - a <= 4.0 * 1.1920929e-7 * max(abs(a), abs(b))) { return nx; }
+        x = nx;
+    }
+    return x;
+}
+
+fn roots_quadratic(p: Poly, lo: f32, hi: f32) -> Roots {
+    var out: Roots;
+    out.n = 0u;
+    let deg = degree(p);
+    if (deg == 0u) { return out; }
+    if (deg == 1u) {
+        let x = -p.c[0] / p.c[1];
+        if (x > lo && x < hi) { out.r[0] = x; out.n = 1u; }
+        return out;
+    }
+    let a = p.c[2];
+    let b = p.c[1];
+    let c = p.c[0];
+    let disc = b * b - 4.0 * a * c;
+    if (disc < 0.0) { return out; }
+    var sgn = 1.0;
+    if (b < 0.0) { sgn = -1.0; }
+    let q = -0.5 * (b + sgn * sqrt(disc));
+    var x1 = 0.0;
+    var x2 = 0.0;
+    if (q != 0.0) { x1 = q / a; x2 = c / q; }
+    if (x1 > x2) { let t = x1; x1 = x2; x2 = t; }
+    if (x1 > lo && x1 < hi) { out.r[out.n] = x1; out.n += 1u; }
+    if (x2 > lo && x2 < hi && (out.n == 0u || x2 != out.r[0])) { out.r[out.n] = x2; out.n += 1u; }
+    // Newton polish inside (lo, hi).
+    for (var i = 0u; i < out.n; i++) {
+        var x = out.r[i];
+        for (var k = 0u; k < 3u; k++) {
+            let v = poly_eval(p, x);
+            let d = poly_eval(poly_deriv(p), x);
+            if (d == 0.0) { break; }
+            let nx = x - v / d;
+            if (!(nx > lo && nx < hi) || nx == x) { break; }
+            x = nx;
+        }
+        out.r[i] = x;
+    }
+    return out;
+}
+
+// Roots of p in (lo, hi) from the critical points `crit` (the roots of p').
+fn roots_from_crit(p: Poly, crit: Roots, lo: f32, hi: f32) -> Roots {
+    var out: Roots;
+    out.n = 0u;
+    var a = lo;
+    var fa = poly_eval(p, lo);
+    for (var i = 0u; i <= crit.n; i++) {
+        var b = hi;
+        if (i < crit.n) { b = crit.r[i]; }
+        let fb = poly_eval(p, b);
+        if (fa == 0.0 && a > lo && (out.n == 0u || out.r[out.n - 1u] != a)) {
+            if (out.n < 4u) { out.r[out.n] = a; out.n += 1u; }
+        } else if ((fa < 0.0 && fb > 0.0) || (fa > 0.0 && fb < 0.0)) {
+            if (out.n < 4u) { out.r[out.n] = bracketed(p, a, b, fa); out.n += 1u; }
+        }
+        a = b;
+        fa = fb;
+    }
+    return out;
+}
+
+fn roots_in(p: Poly, lo: f32, hi: f32) -> Roots {
+    var out: Roots;
+    out.n = 0u;
+    if (!(hi > lo)) { return out; }
+    let deg = degree(p);
+    if (deg <= 2u) { return roots_quadratic(p, lo, hi); }
+    let d1 = poly_deriv(p);
+    if (deg == 3u) {
+        return roots_from_crit(p, roots_quadratic(d1, lo, hi), lo, hi);
+    }
+    let d2 = poly_deriv(d1);
+    let c1 = roots_from_crit(d1, roots_quadratic(d2, lo, hi), lo, hi);
+    return roots_from_crit(p, c1, lo, hi);
+}
+
+// ---------------------------------------------------------------- one line
+
+struct Ctx {
+    y: f32,
+    x0: f32,
+    lx: f32,    // sigma_x + phi y
+    sy: f32,
+    ph: f32,    // phi x0
+    kx: f32,    // kx x0 / p0
+    ky: f32,    // ky x0 / p0
+    iso: bool,
+}
+
+struct LineOut {
+    fx: f32,    // u-integrals of the dimensionless stress
+    fy: f32,
+    mu: f32,    // u-integral of u t_y
+    adh: f32,   // adhesion length in u
+    sig: u32,
+    lead: u32,
+}
+
+fn ph_(u: f32) -> f32 { return max(1.0 - u * u, 0.0); }
+fn dph_(u: f32) -> f32 { return -2.0 * u; }
+fn lam(c: Ctx, u: f32) -> vec2<f32> { return vec2<f32>(c.lx, c.sy - c.ph * u); }
+
+// tau(u) = atanh(u), +-BIG at the edges (no infinities in WGSL).
+fn tau_(u: f32) -> f32 {
+    if (u >= 1.0) { return BIG; }
+    if (u <= -1.0) { return -BIG; }
+    return 0.5 * log((1.0 + u) / (1.0 - u));
+}
+
+fn dtau(ta: f32, tb: f32) -> f32 {
+    if (ta >= BIG || tb <= -BIG) { return BIG; }
+    return ta - tb;
+}
+
+fn unit_or(v: vec2<f32>, fb: vec2<f32>) -> vec2<f32> {
+    let n = length(v);
+    if (n > 0.0) { return v / n; }
+    return fb;
+}
+
+fn e_adh(c: Ctx, ua: f32, e0: vec2<f32>, u: f32) -> vec2<f32> {
+    let d = u - ua;
+    return vec2<f32>(e0.x + c.lx * d, e0.y + c.sy * d - 0.5 * c.ph * (u * u - ua * ua));
+}
+
+fn kmul(c: Ctx, v: vec2<f32>) -> vec2<f32> { return vec2<f32>(c.kx * v.x, c.ky * v.y); }
+fn kinv(c: Ctx, v: vec2<f32>) -> vec2<f32> { return vec2<f32>(v.x / c.kx, v.y / c.ky); }
+
+fn dir_from_e(c: Ctx, e: vec2<f32>, u: f32) -> vec2<f32> {
+    let ke = kmul(c, e);
+    let n = length(ke);
+    if (n > 0.0) { return -ke / n; }
+    return unit_or(lam(c, u), vec2<f32>(1.0, 0.0));
+}
+
+// First down-crossing of mu0^2 p^2 - |kappa eps|^2 below ua: (u_end, branch), branch 0 = none.
+fn transition(c: Ctx, ua: f32, e0: vec2<f32>, leading: bool) -> vec2<f32> {
+    let lay = c.sy - c.ph * ua;
+    let kx2 = c.kx * c.kx;
+    let ky2 = c.ky * c.ky;
+    let m02 = P.mu0 * P.mu0;
+    var h: Poly;
+    if (leading) {
+        let pt = poly3(2.0, -1.0, 0.0);
+        let ey = poly3(-lay, -0.5 * c.ph, 0.0);
+        let pp = poly_mul(pt, pt);
+        let ee = poly_mul(ey, ey);
+        for (var i = 0u; i < 5u; i++) { h.c[i] = m02 * pp.c[i] - ky2 * ee.c[i]; }
+        h.c[0] -= kx2 * c.lx * c.lx;
+    } else {
+        let pt = poly3(ph_(ua), 2.0 * ua, -1.0);
+        let ex = poly3(e0.x, -c.lx, 0.0);
+        let ey = poly3(e0.y, -lay, -0.5 * c.ph);
+        let pp = poly_mul(pt, pt);
+        let xx = poly_mul(ex, ex);
+        let yy = poly_mul(ey, ey);
+        for (var i = 0u; i < 5u; i++) { h.c[i] = m02 * pp.c[i] - kx2 * xx.c[i] - ky2 * yy.c[i]; }
+    }
+    let tmax = ua + 1.0;
+    let r = roots_in(h, 0.0, tmax);
+    var probe = 1e-6;
+    if (r.n > 0u) { probe = min(probe, 0.5 * r.r[0]); }
+    if (poly_eval(h, probe) < 0.0) { return vec2<f32>(ua, 0.5); }
+    for (var i = 0u; i < r.n; i++) {
+        var nxt = tmax;
+        if (i + 1u < r.n) { nxt = r.r[i + 1u]; }
+        if (poly_eval(h, 0.5 * (r.r[i] + nxt)) < 0.0) {
+            return vec2<f32>(max(ua - r.r[i], -1.0), f32(i + 1u) + 0.5);
+        }
+    }
+    return vec2<f32>(-1.0, -1.0);
+}
+
+// Sliding speed (lambda - e').s (11.67); sliding lasts while > 0 (11.68).
+fn speed(c: Ctx, u: f32, s: vec2<f32>) -> f32 {
+    let l = lam(c, u);
+    let mdp = P.mu1 * dph_(u);
+    if (c.iso) {
+        return dot(l, s) + mdp / c.kx;
+    }
+    let sp = vec2<f32>(-s.y, s.x);
+    let ks = kinv(c, s);
+    let ksp = kinv(c, sp);
+    let aa = dot(s, ks);
+    let bb = dot(sp, ks);
+    let dd = dot(sp, ksp);
+    if (P.model == 2u) {
+        let n2 = dot(l, l);
+        var thx = 0.0;
+        if (n2 > 0.0) { thx = -c.ph * c.lx / n2; }
+        return dot(l, s) + mdp * aa + P.mu1 * ph_(u) * thx * bb;
+    }
+    return dot(l, s) + mdp * aa - (dot(l, sp) + mdp * bb) * bb / dd;
+}
+
+// dtheta/dtau for anisotropic K with lambda, p' frozen at um: (F, F').
+fn f_aniso(c: Ctx, th: f32, um: f32) -> vec2<f32> {
+    let l = lam(c, um);
+    let mu1 = P.mu1;
+    let mdp = mu1 * dph_(um);
+    let s = vec2<f32>(cos(th), sin(th));
+    let sp = vec2<f32>(-s.y, s.x);
+    let ks = kinv(c, s);
+    let ksp = kinv(c, sp);
+    let aa = dot(s, ks);
+    let bb = dot(sp, ks);
+    let dd = dot(sp, ksp);
+    let n = dot(l, sp) + mdp * bb;
+    let dn = -dot(l, s) + mdp * (dd - aa);
+    return vec2<f32>(n / (mu1 * dd), (dn * dd + 2.0 * n * bb) / (mu1 * dd * dd));
+}
+
+// One exponential Rosenbrock-Euler piece: (theta', ok).
+fn ere_piece(c: Ctx, th: f32, ua: f32, ub: f32) -> vec2<f32> {
+    let um = 0.5 * (ua + ub);
+    let dt = dtau(tau_(ua), tau_(ub));
+    if (dt >= BIG) {
+        var t = th;
+        for (var i = 0u; i < 60u; i++) {
+            let f = f_aniso(c, t, um);
+            var d = 0.5 * sign(f.x);
+            if (f.y < 0.0) { d = clamp(-f.x / f.y, -0.5, 0.5); }
+            t += d;
+            if (abs(d) < 1e-7) { break; }
+        }
+        return vec2<f32>(t, 1.0);
+    }
+    let f = f_aniso(c, th, um);
+    let z = f.y * dt;
+    // phi1(z) = (e^z - 1)/z: a series for small |z| (no cancellation in f32).
+    var phi1 = 1.0 + z * (0.5 + z * (1.0 / 6.0 + z * (1.0 / 24.0 + z / 120.0)));
+    if (abs(z) >= 0.1) {
+        if (z < -30.0) { phi1 = -1.0 / z; } else { phi1 = (exp(min(z, 80.0)) - 1.0) / z; }
+    }
+    let d = dt * phi1 * f.x;
+    var ok = 1.0;
+    if (abs(d) > 0.3 || z > 1.0) { ok = 0.0; }
+    return vec2<f32>(th + d, ok);
+}
+
+fn ere(c: Ctx, th0: f32, un: f32, un1: f32) -> f32 {
+    var th = th0;
+    let len = un - un1;
+    var depth = 0u;
+    var k = 0u;
+    for (var guard = 0u; guard < 4096u; guard++) {
+        let scale = 1.0 / f32(1u << depth);
+        let ua = un - len * f32(k) * scale;
+        var ub = un1;
+        if (k + 1u != (1u << depth)) { ub = un - len * f32(k + 1u) * scale; }
+        let r = ere_piece(c, th, ua, ub);
+        if (r.y == 0.0 && depth < 16u) {
+            depth += 1u;
+            k *= 2u;
+            continue;
+        }
+        th = r.x;
+        k += 1u;
+        loop {
+            if (!(depth > 0u && k % 2u == 0u)) { break; }
+            k /= 2u;
+            depth -= 1u;
+        }
+        if (depth == 0u && k == 1u) { break; }
+    }
+    return th;
+}
+
+fn relax_half_angle(s: vec2<f32>, u: vec2<f32>, e: f32) -> vec2<f32> {
+    let c = dot(s, u);
+    let sn = u.x * s.y - u.y * s.x;
+    var t = 0.0;
+    if (c >= 0.0) {
+        t = e * sn / (1.0 + c);
+    } else if (sn != 0.0) {
+        t = e * (1.0 - c) / sn;
+    } else {
+        return s;
+    }
+    let up = vec2<f32>(-u.y, u.x);
+    if (abs(t) > 1e18) { return -u + up * (2.0 / t); }
+    let t2 = t * t;
+    let r = u * ((1.0 - t2) / (1.0 + t2)) + up * (2.0 * t / (1.0 + t2));
+    return r / length(r);
+}
+
+struct Slide {
+    s: vec2<f32>,
+    ef: vec2<f32>,
+}
+
+fn advance_dt(c: Ctx, st: Slide, un: f32, un1: f32, dt: f32) -> Slide {
+    let um = 0.5 * (un + un1);
+    let l = lam(c, um);
+    var out = st;
+    if (P.model == 2u) {
+        out.s = unit_or(lam(c, un1), st.s);
+        return out;
+    }
+    if (P.model == 1u) {
+        let ln = length(l);
+        if (ln == 0.0) { return st; }
+        let pm = ph_(um);
+        let ax = c.kx * ln / P.mu1;
+        let ay = c.ky * ln / P.mu1;
+        var ex = 0.0;
+        var ey = 0.0;
+        if (dt < BIG) { ex = exp(-ax * dt); ey = exp(-ay * dt); }
+        out.ef = vec2<f32>(ex * st.ef.x - l.x * pm * (1.0 - ex) / ax,
+                           ey * st.ef.y - l.y * pm * (1.0 - ey) / ay);
+        out.s = dir_from_e(c, out.ef, un1);
+        return out;
+    }
+    if (c.iso) {
+        let ln = length(l);
+        if (ln == 0.0) { return st; }
+        let cc = (c.kx * ln / P.mu1) * dt;
+        var e = 0.0;
+        var g = 0.5;
+        if (dt < BIG) {
+            e = exp(-min(cc, 80.0));
+            // g = 1/2 - 1/C + 1/(e^C - 1): a series below 1 (no cancellation in f32).
+            let c2 = cc * cc;
+            if (cc < 1.0) {
+                g = cc * (1.0 / 12.0 - c2 * (1.0 / 720.0 - c2 / 30240.0));
+            } else if (cc < 40.0) {
+                g = 0.5 - 1.0 / cc + 1.0 / (exp(cc) - 1.0);
+            } else {
+                g = 0.5 - 1.0 / cc;
+            }
+        }
+        let beta = c.ph * l.x / (ln * ln);
+        let psi = beta * (un - un1) * g;
+        let cp = cos(psi);
+        let sp = sin(psi);
+        let u0 = l / ln;
+        let u = vec2<f32>(u0.x * cp - u0.y * sp, u0.x * sp + u0.y * cp);
+        out.s = relax_half_angle(st.s, u, e);
+        return out;
+    }
+    let th = ere(c, atan2(st.s.y, st.s.x), un, un1);
+    out.s = vec2<f32>(cos(th), sin(th));
+    return out;
+}
+
+fn advance(c: Ctx, st: Slide, un: f32, un1: f32) -> Slide {
+    return advance_dt(c, st, un, un1, dtau(tau_(un), tau_(un1)));
+}
+
+struct Acc {
+    f: vec2<f32>,
+    mu: f32,
+}
+
+const G3X: array<f32, 3> = array<f32, 3>(-0.7745966692414834, 0.0, 0.7745966692414834);
+const G3W: array<f32, 3> = array<f32, 3>(0.5555555555555556, 0.8888888888888888, 0.5555555555555556);
+
+fn integrate_piece(c: Ctx, ua: f32, ub: f32, sa: vec2<f32>, sm: vec2<f32>, sb: vec2<f32>, acc: Acc) -> Acc {
+    let half = 0.5 * (ua - ub);
+    let mid = 0.5 * (ua + ub);
+    var r = acc;
+    for (var g = 0u; g < 3u; g++) {
+        let u = mid + half * G3X[g];
+        var s: vec2<f32>;
+        if (P.model == 2u) {
+            s = unit_or(lam(c, u), sa);
+        } else {
+            let w = 0.5 * (1.0 - G3X[g]);
+            let l0 = 2.0 * (w - 0.5) * (w - 1.0);
+            let l1 = -4.0 * w * (w - 1.0);
+            let l2 = 2.0 * w * (w - 0.5);
+            s = sa * l0 + sm * l1 + sb * l2;
+        }
+        let t = s * (-P.mu1 * ph_(u) * G3W[g] * half);
+        r.f += t;
+        r.mu += u * t.y;
+    }
+    return r;
+}
+
+fn slide_piece_end(c: Ctx, st: Slide, ua: f32, ub: f32) -> array<Slide, 2> {
+    let um = 0.5 * (ua + ub);
+    let tm = tau_(um);
+    let mid = advance_dt(c, st, ua, um, dtau(tau_(ua), tm));
+    let end = advance_dt(c, mid, um, ub, dtau(tm, tau_(ub)));
+    return array<Slide, 2>(mid, end);
+}
+
+fn adh_integral(c: Ctx, ua: f32, e0: vec2<f32>, ue: f32, acc: Acc) -> Acc {
+    let half = 0.5 * (ua - ue);
+    let mid = 0.5 * (ua + ue);
+    var r = acc;
+    for (var g = 0u; g < 3u; g++) {
+        let u = mid + half * G3X[g];
+        let t = kmul(c, e_adh(c, ua, e0, u)) * (G3W[g] * half);
+        r.f += t;
+        r.mu += u * t.y;
+    }
+    return r;
+}
+
+fn locate_readhesion(c: Ctx, st: Slide, un: f32, un1: f32) -> f32 {
+    var a = un;
+    var fa = speed(c, un, st.s);
+    var b = un1;
+    var fb = speed(c, un1, advance(c, st, un, un1).s);
+    if (fb > 0.0 || fa <= 0.0) { return b; }
+    var side = 0;
+    for (var it = 0u; it < 40u; it++) {
+        if (abs(a - b) <= 1e-6) { break; }
+        var x = (a * fb - b * fa) / (fb - fa);
+        if (!(x < a && x > b)) { x = 0.5 * (a + b); }
+        let fx = speed(c, x, advance(c, st, un, x).s);
+        if (fx > 0.0) {
+            a = x;
+            fa = fx;
+            if (side == 1) { fb *= 0.5; }
+            side = 1;
+        } else {
+            b = x;
+            fb = fx;
+            if (side == -1) { fa *= 0.5; }
+            side = -1;
+        }
+        if (fx == 0.0) { break; }
+    }
+    return b;
+}
+
+fn mix_sig(sig: u32, code: u32) -> u32 {
+    return (sig ^ code) * 16777619u;
+}
+
+fn solve_line(y: f32, sx: f32, sy: f32, phi: f32) -> LineOut {
+    var out: LineOut;
+    out.fx = 0.0;
+    out.fy = 0.0;
+    out.mu = 0.0;
+    out.adh = 0.0;
+    out.sig = 2166136261u;
+    out.lead = 0u;
+    let x0 = x0_of(y);
+    if (!(x0 > 0.0)) { return out; }
+    var c: Ctx;
+    c.y = y;
+    c.x0 = x0;
+    c.lx = sx + phi * y;
+    c.sy = sy;
+    c.ph = phi * x0;
+    c.kx = P.kx * x0 / P.p0;
+    c.ky = P.ky * x0 / P.p0;
+    c.iso = P.iso == 1u;
+    var acc: Acc;
+    acc.f = vec2<f32>(0.0, 0.0);
+    acc.mu = 0.0;
+    let steps = f32(max(P.steps, 1u));
+
+    // state: 0 adhesion, 1 sliding
+    var state = 0u;
+    var xa = 1.0;
+    var e0 = vec2<f32>(0.0, 0.0);
+    var leading = true;
+    var st: Slide;
+    st.s = vec2<f32>(1.0, 0.0);
+    st.ef = vec2<f32>(0.0, 0.0);
+    var check_start = false;
+    let lam0 = lam(c, 1.0);
+    if (length(kmul(c, lam0)) > 2.0 * P.mu0) {
+        out.lead = 1u;
+        state = 1u;
+        st.s = unit_or(lam0, vec2<f32>(1.0, 0.0));
+    }
+    var zones = 0u;
+    loop {
+        zones += 1u;
+        let last_zone = zones >= MAX_ZONES;
+        if (state == 0u) {
+            out.sig = mix_sig(out.sig, 1u);
+            var end = vec2<f32>(-1.0, -1.0);
+            if (!last_zone) { end = transition(c, xa, e0, leading); }
+            let xe = end.x;
+            acc = adh_integral(c, xa, e0, xe, acc);
+            out.adh += xa - xe;
+            if (end.y < 0.0) { break; }
+            out.sig = mix_sig(out.sig, 16u + u32(end.y));
+            let ea = e_adh(c, xa, e0, xe);
+            var s = dir_from_e(c, ea, xe);
+            if (P.model == 2u) { s = unit_or(lam(c, xe), s); }
+            st.s = s;
+            st.ef = ea * (P.mu1 / P.mu0);
+            xa = xe;
+            state = 1u;
+            check_start = true;
+            leading = false;
+        } else {
+            out.sig = mix_sig(out.sig, 2u);
+            let us = xa;
+            if (check_start && !last_zone && speed(c, us, st.s) <= 0.0) {
+                out.sig = mix_sig(out.sig, 7u);
+                e0 = -kinv(c, st.s) * (P.mu1 * ph_(us));
+                xa = us;
+                state = 0u;
+                leading = false;
+                continue;
+            }
+            let len = us + 1.0;
+            let n = max(u32(ceil(steps * len / 2.0)), 1u);
+            let h = len / f32(n);
+            var un = us;
+            var tn = tau_(us);
+            var readhere = false;
+            var ur = 0.0;
+            for (var i = 0u; i < n; i++) {
+                var un1 = us - f32(i + 1u) * h;
+                if (i + 1u == n) { un1 = -1.0; }
+                let um = 0.5 * (un + un1);
+                let tm = tau_(um);
+                let tn1 = tau_(un1);
+                let mid = advance_dt(c, st, un, um, dtau(tn, tm));
+                let nxt = advance_dt(c, mid, um, un1, dtau(tm, tn1));
+                let bad_mid = speed(c, um, mid.s) <= 0.0;
+                if (!last_zone && (bad_mid || (un1 > -1.0 && speed(c, un1, nxt.s) <= 0.0))) {
+                    let hi = select(un1, um, bad_mid);
+                    ur = locate_readhesion(c, st, un, hi);
+                    let pe = slide_piece_end(c, st, un, ur);
+                    acc = integrate_piece(c, un, ur, st.s, pe[0].s, pe[1].s, acc);
+                    st = pe[1];
+                    readhere = true;
+                    break;
+                }
+                acc = integrate_piece(c, un, un1, st.s, mid.s, nxt.s, acc);
+                st = nxt;
+                un = un1;
+                tn = tn1;
+            }
+            if (!readhere) { break; }
+            e0 = -kinv(c, st.s) * (P.mu1 * ph_(ur));
+            xa = ur;
+            state = 0u;
+            leading = false;
+        }
+    }
+    out.fx = acc.f.x;
+    out.fy = acc.f.y;
+    out.mu = acc.mu;
+    return out;
+}
+
+// ---------------------------------------------------------------- phi = 0 closed form
+
+// (int |t| dx, int x|t| dx, adhesion length) in SI, per unit width (11.92)-(11.97).
+fn closed_line(sigma: f32, x0: f32) -> vec3<f32> {
+    if (!(x0 > 0.0)) { return vec3<f32>(0.0, 0.0, 0.0); }
+    if (sigma == 0.0) { return vec3<f32>(0.0, 0.0, 2.0 * x0); }
+    // Dimensionless: u = x/x0, stress / p0.
+    let kap = P.kx * x0 / P.p0 * sigma;
+    let us = clamp(kap / P.mu0 - 1.0, -1.0, 1.0);
+    let d = 1.0 - us;
+    let ta = 0.5 * kap * d * d;
+    let ma = kap * ((1.0 - us * us) / 2.0 - (1.0 - us * us * us) / 3.0);
+    let ts = P.mu1 * ((us - us * us * us / 3.0) + 2.0 / 3.0);
+    let msl = P.mu1 * ((us * us / 2.0 - us * us * us * us / 4.0) - 0.25);
+    let s = P.p0 * x0;
+    return vec3<f32>((ta + ts) * s, (ma + msl) * s * x0, d * x0);
+}
+
+// ---------------------------------------------------------------- workgroup phases
+
+struct LineRec {
+    v: f32,
+    w: f32,
+    fx: f32,
+    fy: f32,
+    mz: f32,
+    adh: f32,
+    sig: u32,
+    lead: u32,
+}
+
+var<workgroup> sh_edges: array<f32, MAX_EDGES>;
+var<workgroup> sh_nedges: u32;
+var<workgroup> sh_le: array<f32, MAX_LE>;
+var<workgroup> sh_new: array<f32, MAX_NEW>;
+var<workgroup> sh_nnew: atomic<u32>;
+var<workgroup> sh_lines: array<LineRec, MAX_LINES>;
+var<workgroup> sh_pairs: array<vec4<f32>, MAX_NEW>;
+var<workgroup> sh_npairs: u32;
+var<workgroup> sh_red: array<vec4<f32>, WG>;
+var<workgroup> sh_redc: array<vec4<f32>, WG>;
+var<workgroup> sh_count: u32;
+var<workgroup> sh_used: atomic<u32>;
+
+fn leading_margin(y: f32, sx: f32, sy: f32, phi: f32) -> f32 {
+    let x0 = x0_of(y);
+    let lx = sx + phi * y;
+    let ly = sy - phi * x0;
+    let kx = P.kx / P.p0;
+    let ky = P.ky / P.p0;
+    return length(vec2<f32>(kx * lx, ky * ly)) * x0 - 2.0 * P.mu0;
+}
+
+// Insert sh_new[0..n) into the sorted edges, drop near-duplicates (lid 0 only).
+fn merge_edges(n: u32) {
+    var ne = sh_nedges;
+    for (var i = 0u; i < n; i++) {
+        if (ne < MAX_EDGES) {
+            sh_edges[ne] = sh_new[i];
+            ne += 1u;
+        }
+    }
+    // Insertion sort.
+    for (var i = 1u; i < ne; i++) {
+        let key = sh_edges[i];
+        var j = i;
+        loop {
+            if (j == 0u || sh_edges[j - 1u] <= key) { break; }
+            sh_edges[j] = sh_edges[j - 1u];
+            j -= 1u;
+        }
+        sh_edges[j] = key;
+    }
+    let lo = map_lo();
+    let hi = map_hi();
+    let tol = 1e-6 * (hi - lo);
+    var m = 0u;
+    for (var i = 0u; i < ne; i++) {
+        if (m == 0u || sh_edges[i] - sh_edges[m - 1u] > tol) {
+            sh_edges[m] = sh_edges[i];
+            m += 1u;
+        }
+    }
+    sh_edges[0] = lo;
+    sh_edges[m - 1u] = hi;
+    sh_nedges = m;
+}
+
+fn line_at(v: f32, w: f32, sx: f32, sy: f32, phi: f32) -> LineRec {
+    let yj = map_y(v);
+    let lo = solve_line(yj.x, sx, sy, phi);
+    let x0 = x0_of(yj.x);
+    let s = P.p0 * x0;
+    var r: LineRec;
+    r.v = v;
+    r.w = w * yj.y;
+    r.fx = lo.fx * s;
+    r.fy = lo.fy * s;
+    r.mz = (x0 * lo.mu - yj.x * lo.fx) * s;
+    r.adh = lo.adh * x0;
+    r.sig = lo.sig;
+    r.lead = lo.lead;
+    return r;
+}
+
+// Kahan sum of (fx, fy, mz, adh) * w over this invocation's lines, then across the group.
+fn reduce_and_store(idx: u32, lid: u32, total: u32, lines_used: u32, splits: u32) {
+    var s = vec4<f32>(0.0);
+    var comp = vec4<f32>(0.0);
+    for (var i = lid; i < total; i += WG) {
+        let r = sh_lines[i];
+        let term = vec4<f32>(r.fx, r.fy, r.mz, r.adh) * r.w - comp;
+        let t = s + term;
+        comp = (t - s) - term;
+        s = t;
+    }
+    sh_red[lid] = s;
+    sh_redc[lid] = comp;
+    workgroupBarrier();
+    if (lid == 0u) {
+        var tot = vec4<f32>(0.0);
+        var cc = vec4<f32>(0.0);
+        for (var i = 0u; i < WG; i++) {
+            let term = sh_red[i] - sh_redc[i] - cc;
+            let t = tot + term;
+            cc = (t - tot) - term;
+            tot = t;
+        }
+        var o: SlipOut;
+        o.fx = tot.x;
+        o.fy = tot.y;
+        o.mz_d = tot.z;
+        o.adh_area = tot.w;
+        o.lines = lines_used;
+        o.splits = splits;
+        o._pad0 = 0u;
+        o._pad1 = 0u;
+        outs[idx] = o;
+    }
+}
+
+fn solve_nodes(lid: u32, total: u32, sx: f32, sy: f32, phi: f32) {
+    let nodes = P.nodes;
+    for (var i = lid; i < total; i += WG) {
+        let pnl = i / nodes;
+        let k = i % nodes;
+        let a = sh_edges[pnl];
+        let b = sh_edges[pnl + 1u];
+        let g = gl[k];
+        sh_lines[i] = line_at(0.5 * (a + b) + 0.5 * (b - a) * g.x, 0.5 * (b - a) * g.y, sx, sy, phi);
+    }
+}
+
+@compute @workgroup_size(32)
+fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>,
+        @builtin(local_invocation_index) lid: u32) {
+    let idx = wid.x + wid.y * nwg.x;
+    if (idx >= P.count) {
+        return;
+    }
+    let sl = slips[idx];
+    let sx = sl.sx;
+    let sy = sl.sy;
+    let phi = sl.phi;
+
+    // ---- phi = 0, isotropic: the closed form per line (no marching).
+    if (phi == 0.0 && P.iso == 1u) {
+        let sigma = length(vec2<f32>(sx, sy));
+        var ux = 0.0;
+        var uy = 0.0;
+        if (sigma > 0.0) { ux = sx / sigma; uy = sy / sigma; }
+        if (P.shape == 0u) {
+            if (lid == 0u) {
+                let t = closed_line(sigma, P.a);
+                let w = 2.0 * P.b;
+                var o: SlipOut;
+                o.fx = -ux * t.x * w;
+                o.fy = -uy * t.x * w;
+                o.mz_d = -uy * t.y * w;
+                o.adh_area = t.z * w;
+                o.lines = 1u;
+                o.splits = 0u;
+                o._pad0 = 0u;
+                o._pad1 = 0u;
+                outs[idx] = o;
+            }
+            return;
+        }
+        // tau in [0, pi/2], doubled; split where lines start to slide at the leading edge.
+        var e1 = PI_2;
+        var np = 1u;
+        var splits = 0u;
+        if (sigma > 0.0) {
+            let x0c = 2.0 * P.mu0 * P.p0 / (P.kx * sigma);
+            if (x0c > 0.0 && x0c < P.a) {
+                let r = x0c / P.a;
+                var ys = 0.0;
+                if (P.shape == 1u) {
+                    ys = P.b * sqrt((1.0 - r) * (1.0 + r));
+                } else {
+                    ys = P.b * pow(1.0 - pow(r, P.n_exp), 1.0 / P.n_exp);
+                }
+                let v = asin(clamp(ys / P.b, -1.0, 1.0));
+                if (v > 0.0 && v < PI_2) { e1 = v; np = 2u; splits = 2u; }
+            }
+        }
+        let n = P.cf_nodes;
+        let total = np * n;
+        for (var i = lid; i < total; i += WG) {
+            let pnl = i / n;
+            let k = i % n;
+            var lo = 0.0;
+            var hi = e1;
+            if (pnl == 1u) { lo = e1; hi = PI_2; }
+            let g = gl[P.nodes + k];
+            let half = 0.5 * (hi - lo);
+            let t = 0.5 * (lo + hi) + half * g.x;
+            let yy = P.b * sin(t);
+            let cl = closed_line(sigma, x0_of(yy));
+            var r: LineRec;
+            r.v = t;
+            r.w = 2.0 * half * g.y * P.b * cos(t);
+            r.fx = -ux * cl.x;
+            r.fy = -uy * cl.x;
+            r.mz = -uy * cl.y;
+            r.adh = cl.z;
+            r.sig = 0u;
+            r.lead = 0u;
+            sh_lines[i] = r;
+        }
+        workgroupBarrier();
+        reduce_and_store(idx, lid, total, total, splits);
+        return;
+    }
+
+    // ---- the marched path.
+    let lo = map_lo();
+    let hi = map_hi();
+    let panels = P.panels;
+    if (lid == 0u) {
+        for (var i = 0u; i <= panels; i++) {
+            sh_edges[i] = lo + (hi - lo) * f32(i) / f32(panels);
+        }
+        sh_edges[panels] = hi;
+        sh_nedges = panels + 1u;
+        atomicStore(&sh_nnew, 0u);
+    }
+    // 1. Leading-edge switches: sign changes of the cheap margin.
+    let m = 16u * panels;
+    for (var j = lid; j <= m; j += WG) {
+        sh_le[j] = leading_margin(map_y(lo + (hi - lo) * f32(j) / f32(m)).x, sx, sy, phi);
+    }
+    workgroupBarrier();
+    for (var j = lid + 1u; j <= m; j += WG) {
+        let pa = sh_le[j - 1u] > 0.0;
+        if (pa != (sh_le[j] > 0.0)) {
+            var a = lo + (hi - lo) * f32(j - 1u) / f32(m);
+            var b = lo + (hi - lo) * f32(j) / f32(m);
+            for (var it = 0u; it < 60u; it++) {
+                let cc = 0.5 * (a + b);
+                if (cc <= a || cc >= b) { break; }
+                if ((leading_margin(map_y(cc).x, sx, sy, phi) > 0.0) == pa) { a = cc; } else { b = cc; }
+            }
+            let k = atomicAdd(&sh_nnew, 1u);
+            if (k < MAX_NEW) { sh_new[k] = 0.5 * (a + b); }
+        }
+    }
+    workgroupBarrier();
+    if (lid == 0u) {
+        let n = min(atomicLoad(&sh_nnew), MAX_NEW);
+        sh_count = n;
+        merge_edges(n);
+    }
+    workgroupBarrier();
+    var nedges = workgroupUniformLoad(&sh_nedges);
+    var splits = workgroupUniformLoad(&sh_count);
+    var total = min((nedges - 1u) * P.nodes, MAX_LINES);
+    var used = total;
+    solve_nodes(lid, total, sx, sy, phi);
+    workgroupBarrier();
+
+    // 2. Other zone-sequence changes between neighbouring lines: bisect on the signature.
+    if (lid == 0u) {
+        var np = 0u;
+        for (var i = 0u; i + 1u < total; i++) {
+            let l = sh_lines[i];
+            let r = sh_lines[i + 1u];
+            if (l.sig == r.sig) { continue; }
+            var between = false;
+            for (var e = 0u; e < nedges; e++) {
+                if (sh_edges[e] > l.v && sh_edges[e] < r.v) { between = true; }
+            }
+            if (between && l.lead != r.lead) { continue; }
+            if (np < MAX_NEW) {
+                sh_pairs[np] = vec4<f32>(l.v, r.v, bitcast<f32>(l.sig), 0.0);
+                np += 1u;
+            }
+        }
+        sh_npairs = np;
+        atomicStore(&sh_nnew, 0u);
+        atomicStore(&sh_used, 0u);
+    }
+    let npairs = workgroupUniformLoad(&sh_npairs);
+    if (npairs > 0u) {
+        for (var p = lid; p < npairs; p += WG) {
+            let pr = sh_pairs[p];
+            var a = pr.x;
+            var b = pr.y;
+            let sa = bitcast<u32>(pr.z);
+            let tol = 1e-6 * (hi - lo);
+            for (var it = 0u; it < 40u; it++) {
+                if (b - a <= tol) { break; }
+                let cc = 0.5 * (a + b);
+                let yj = map_y(cc);
+                let lf = solve_line(yj.x, sx, sy, phi);
+                atomicAdd(&sh_used, 1u);
+                if (lf.sig == sa) { a = cc; } else { b = cc; }
+            }
+            sh_new[p] = 0.5 * (a + b);
+        }
+        workgroupBarrier();
+        if (lid == 0u) {
+            merge_edges(min(npairs, MAX_NEW));
+        }
+        workgroupBarrier();
+        nedges = workgroupUniformLoad(&sh_nedges);
+        splits += npairs;
+        total = min((nedges - 1u) * P.nodes, MAX_LINES);
+        used += total + atomicLoad(&sh_used);
+        solve_nodes(lid, total, sx, sy, phi);
+        workgroupBarrier();
+    }
+    reduce_and_store(idx, lid, total, used, splits);
+}

@@ -1,0 +1,161 @@
+//! Engines: one API, two implementations — the CPU reference (f64, rayon across slip
+//! points) and the GPU marcher (f32, wgpu). `auto` picks a hardware GPU when there is one,
+//! else the CPU (a software adapter is a GPU for `--engine gpu`, but `auto` prefers the CPU
+//! over it).
+
+use crate::error::{Error, Result};
+use crate::gpu::steady::{GpuTimings, SteadyKernel};
+use crate::gpu::{AdapterSummary, GpuContext};
+use crate::model::Tire;
+use crate::slip::Slip;
+use crate::steady::patch::finish;
+use crate::steady::{solve_unchecked, Discretization, SteadyResult};
+use rayon::prelude::*;
+
+/// A steady-state batch solver.
+pub trait Solver {
+    /// "cpu" or "gpu".
+    fn name(&self) -> &'static str;
+    /// A description of the hardware (adapter name, or the thread count).
+    fn device(&self) -> String;
+    /// Solves every slip point; the results are in the order of `slips`.
+    fn solve_batch(
+        &mut self,
+        tire: &Tire,
+        disc: &Discretization,
+        slips: &[Slip],
+    ) -> Result<Vec<SteadyResult>>;
+}
+
+fn validate(tire: &Tire, disc: &Discretization, slips: &[Slip]) -> Result<()> {
+    tire.validate()?;
+    disc.validate()?;
+    slips.iter().try_for_each(Slip::validate)
+}
+
+/// The CPU reference engine: f64, slip points in parallel with rayon. Deterministic:
+/// each slip point is solved independently, so the result does not depend on the
+/// number of threads.
+#[derive(Debug, Default, Clone, Copy)]
+pub struct CpuSolver;
+
+impl Solver for CpuSolver {
+    fn name(&self) -> &'static str {
+        "cpu"
+    }
+    fn device(&self) -> String {
+        format!("CPU, {} threads", rayon::current_num_threads())
+    }
+    fn solve_batch(
+        &mut self,
+        tire: &Tire,
+        disc: &Discretization,
+        slips: &[Slip],
+    ) -> Result<Vec<SteadyResult>> {
+        validate(tire, disc, slips)?;
+        Ok(slips
+            .par_iter()
+            .map(|s| solve_unchecked(tire, s, disc))
+            .collect())
+    }
+}
+
+/// The GPU engine (f32 line marcher, shaders/steady.wgsl).
+#[derive(Debug)]
+pub struct GpuSolver {
+    kernel: SteadyKernel,
+}
+
+impl GpuSolver {
+    /// Opens the best adapter (hardware first; software if `allow_software`).
+    pub fn new(allow_software: bool) -> Result<GpuSolver> {
+        Ok(GpuSolver {
+            kernel: SteadyKernel::new(GpuContext::new(allow_software)?)?,
+        })
+    }
+    /// The adapter in use.
+    pub fn adapter(&self) -> &AdapterSummary {
+        self.kernel.adapter()
+    }
+    /// Sets the chunk size (slip points per dispatch), clamped to the adapter's limits.
+    pub fn set_chunk(&mut self, n: usize) {
+        self.kernel.chunk = n.clamp(1, self.kernel.chunk.max(1));
+    }
+    /// Upload, dispatch and readback times of the last batch.
+    pub fn timings(&self) -> GpuTimings {
+        self.kernel.timings
+    }
+}
+
+impl Solver for GpuSolver {
+    fn name(&self) -> &'static str {
+        "gpu"
+    }
+    fn device(&self) -> String {
+        let a = self.adapter();
+        format!("{} ({}, {})", a.name, a.backend, a.device_type)
+    }
+    fn solve_batch(
+        &mut self,
+        tire: &Tire,
+        disc: &Discretization,
+        slips: &[Slip],
+    ) -> Result<Vec<SteadyResult>> {
+        validate(tire, disc, slips)?;
+        let raw = self.kernel.solve(tire, disc, slips)?;
+        let res: Vec<SteadyResult> = raw
+            .iter()
+            .map(|o| {
+                finish(
+                    tire,
+                    f64::from(o.fx),
+                    f64::from(o.fy),
+                    f64::from(o.mz_d),
+                    f64::from(o.adh_area),
+                    o.lines as usize,
+                    o.splits as usize,
+                )
+            })
+            .collect();
+        if let Some((i, _)) = res
+            .iter()
+            .enumerate()
+            .find(|(_, r)| !(r.fx.is_finite() && r.fy.is_finite() && r.mz_d.is_finite()))
+        {
+            return Err(Error::Gpu(format!(
+                "non-finite result from the GPU at slip point {i} ({:?})",
+                slips[i]
+            )));
+        }
+        Ok(res)
+    }
+}
+
+/// Engine choice (DESIGN §6, contract).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum EngineChoice {
+    /// A hardware GPU if present, else the CPU.
+    Auto,
+    /// The CPU engine; never touches wgpu.
+    Cpu,
+    /// The GPU engine on any adapter (software ones included); an error if none.
+    Gpu,
+}
+
+/// Opens the engine: the boxed solver and, for `auto`, a note saying which one runs.
+pub fn open(choice: EngineChoice) -> Result<(Box<dyn Solver>, Option<String>)> {
+    match choice {
+        EngineChoice::Cpu => Ok((Box::new(CpuSolver), None)),
+        EngineChoice::Gpu => Ok((Box::new(GpuSolver::new(true)?), None)),
+        EngineChoice::Auto => match GpuSolver::new(false) {
+            Ok(g) => {
+                let note = format!("engine auto -> gpu ({})", g.device());
+                Ok((Box::new(g), Some(note)))
+            }
+            Err(e) => Ok((
+                Box::new(CpuSolver),
+                Some(format!("engine auto -> cpu ({e})")),
+            )),
+        },
+    }
+}

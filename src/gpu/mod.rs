@@ -1,0 +1,144 @@
+//! Everything that imports wgpu: the adapter and device, the pipelines, buffers and
+//! chunking. The kernels (`shaders/*.wgsl`) and the CPU reference never import wgpu.
+
+pub mod steady;
+
+use crate::error::{Error, Result};
+use std::sync::{Arc, Mutex};
+
+/// What kind of adapter wgpu found.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct AdapterSummary {
+    /// Adapter name as the driver reports it (e.g. "llvmpipe (LLVM 15.0.7, 256 bits)").
+    pub name: String,
+    /// Backend ("Vulkan", "Metal", …).
+    pub backend: String,
+    /// Device type ("DiscreteGpu", "Cpu", …).
+    pub device_type: String,
+    /// Driver name and version.
+    pub driver: String,
+    /// Whether this is a software rasterizer (lavapipe, llvmpipe, WARP).
+    pub software: bool,
+}
+
+fn summarize(info: &wgpu::AdapterInfo) -> AdapterSummary {
+    AdapterSummary {
+        name: info.name.clone(),
+        backend: format!("{:?}", info.backend),
+        device_type: format!("{:?}", info.device_type),
+        driver: format!("{} {}", info.driver, info.driver_info)
+            .trim()
+            .to_string(),
+        software: info.device_type == wgpu::DeviceType::Cpu,
+    }
+}
+
+fn instance() -> wgpu::Instance {
+    wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env())
+}
+
+/// Lists the adapters wgpu can see (all backends compiled in).
+pub fn list_adapters() -> Vec<AdapterSummary> {
+    let inst = instance();
+    pollster::block_on(inst.enumerate_adapters(wgpu::Backends::all()))
+        .iter()
+        .map(|a| summarize(&a.get_info()))
+        .collect()
+}
+
+fn rank(t: wgpu::DeviceType) -> u32 {
+    match t {
+        wgpu::DeviceType::DiscreteGpu => 0,
+        wgpu::DeviceType::IntegratedGpu => 1,
+        wgpu::DeviceType::VirtualGpu => 2,
+        wgpu::DeviceType::Other => 3,
+        wgpu::DeviceType::Cpu => 4,
+    }
+}
+
+/// Adapter, device and queue, created once and reused for every batch.
+pub struct GpuContext {
+    pub(crate) device: wgpu::Device,
+    pub(crate) queue: wgpu::Queue,
+    /// The adapter in use.
+    pub adapter: AdapterSummary,
+    pub(crate) limits: wgpu::Limits,
+    errors: Arc<Mutex<Vec<String>>>,
+}
+
+impl std::fmt::Debug for GpuContext {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("GpuContext")
+            .field("adapter", &self.adapter)
+            .finish()
+    }
+}
+
+impl GpuContext {
+    /// Opens the best adapter: hardware first; a software adapter only if
+    /// `allow_software`. Fails with [`Error::NoAdapter`] when none qualifies.
+    pub fn new(allow_software: bool) -> Result<GpuContext> {
+        let inst = instance();
+        let mut adapters = pollster::block_on(inst.enumerate_adapters(wgpu::Backends::all()));
+        adapters.retain(|a| allow_software || a.get_info().device_type != wgpu::DeviceType::Cpu);
+        adapters.sort_by_key(|a| rank(a.get_info().device_type));
+        let seen = list_adapters();
+        let adapter = adapters.into_iter().next().ok_or_else(|| Error::NoAdapter {
+            detail: if seen.is_empty() {
+                "wgpu found no adapter (no Vulkan/Metal/DX12 driver; for a software one install \
+                 mesa-vulkan-drivers)"
+                    .into()
+            } else {
+                format!(
+                    "only software adapters were found ({})",
+                    seen.iter().map(|a| a.name.as_str()).collect::<Vec<_>>().join(", ")
+                )
+            },
+        })?;
+        let info = adapter.get_info();
+        let limits = adapter.limits();
+        let desc = wgpu::DeviceDescriptor {
+            label: Some("bristle"),
+            required_features: wgpu::Features::empty(),
+            required_limits: wgpu::Limits {
+                max_storage_buffer_binding_size: limits.max_storage_buffer_binding_size,
+                max_buffer_size: limits.max_buffer_size,
+                max_compute_workgroups_per_dimension: limits.max_compute_workgroups_per_dimension,
+                ..wgpu::Limits::downlevel_defaults()
+            },
+            ..Default::default()
+        };
+        let (device, queue) = pollster::block_on(adapter.request_device(&desc))
+            .map_err(|e| Error::Gpu(format!("request_device on {}: {e}", info.name)))?;
+        let errors = Arc::new(Mutex::new(Vec::new()));
+        let sink = errors.clone();
+        device.on_uncaptured_error(Arc::new(move |e: wgpu::Error| {
+            if let Ok(mut v) = sink.lock() {
+                v.push(e.to_string());
+            }
+        }));
+        let limits = device.limits();
+        Ok(GpuContext {
+            device,
+            queue,
+            adapter: summarize(&info),
+            limits,
+            errors,
+        })
+    }
+
+    /// Returns (and clears) errors wgpu reported asynchronously.
+    pub(crate) fn take_errors(&self) -> Result<()> {
+        let mut v = self
+            .errors
+            .lock()
+            .map_err(|_| Error::Gpu("error sink poisoned".into()))?;
+        if v.is_empty() {
+            Ok(())
+        } else {
+            let msg = v.join("; ");
+            v.clear();
+            Err(Error::Gpu(msg))
+        }
+    }
+}

@@ -1,0 +1,454 @@
+//! The steady-state line marcher on the GPU: host side of `shaders/steady.wgsl`.
+//!
+//! One workgroup per slip point; batches are split into chunks within the adapter's
+//! limits (storage binding size, workgroups per dimension), with one submit and one
+//! readback per chunk. Pipelines, layouts and buffers are created once and grown on demand.
+
+use super::GpuContext;
+use crate::error::{Error, Result};
+use crate::model::{Shape, Tire};
+use crate::quad::gauss_legendre_cached;
+use crate::slip::Slip;
+use crate::steady::{Discretization, SlidingModel};
+use bytemuck::{Pod, Zeroable};
+
+/// The WGSL source, embedded.
+pub const STEADY_WGSL: &str = include_str!("../../shaders/steady.wgsl");
+
+/// Uniform parameters; kept in sync with `struct Params` in shaders/steady.wgsl.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable, PartialEq)]
+pub struct GpuParams {
+    /// 0 rectangle, 1 ellipse, 2 superellipse.
+    pub shape: u32,
+    /// 0 exact, 1 fictitious linear, 2 algebraic.
+    pub model: u32,
+    /// Sliding steps per line length.
+    pub steps: u32,
+    /// Uniform panels.
+    pub panels: u32,
+    /// Lines per panel.
+    pub nodes: u32,
+    /// Slip points in the dispatch.
+    pub count: u32,
+    /// 1 when kx == ky.
+    pub iso: u32,
+    /// Gauss nodes per piece on the φ = 0 path.
+    pub cf_nodes: u32,
+    /// a, m.
+    pub a: f32,
+    /// b, m.
+    pub b: f32,
+    /// Superellipse exponent.
+    pub n_exp: f32,
+    /// p0, Pa.
+    pub p0: f32,
+    /// μ0.
+    pub mu0: f32,
+    /// μ1.
+    pub mu1: f32,
+    /// kx, N/m³.
+    pub kx: f32,
+    /// ky, N/m³.
+    pub ky: f32,
+}
+
+/// One slip point; kept in sync with `struct SlipIn`.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable, PartialEq)]
+pub struct GpuSlip {
+    /// σx.
+    pub sx: f32,
+    /// σy.
+    pub sy: f32,
+    /// φ, 1/m.
+    pub phi: f32,
+    /// Padding to 16 bytes.
+    pub _pad: f32,
+}
+
+/// One result; kept in sync with `struct SlipOut`.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable, PartialEq, Default)]
+pub struct GpuOut {
+    /// Fx, N.
+    pub fx: f32,
+    /// Fy, N.
+    pub fy: f32,
+    /// M_z^D, N·m.
+    pub mz_d: f32,
+    /// Adhesion area, m².
+    pub adh_area: f32,
+    /// Line solves used.
+    pub lines: u32,
+    /// Jump splits.
+    pub splits: u32,
+    /// Padding.
+    pub _pad0: u32,
+    /// Padding.
+    pub _pad1: u32,
+}
+
+/// Largest discretization the shader's workgroup arrays hold.
+pub const MAX_PANELS: usize = 16;
+/// Largest number of lines per panel on the GPU.
+pub const MAX_NODES: usize = 8;
+
+const WG_LIMIT_FALLBACK: u32 = 65_535;
+
+/// Timings of the last batch, s (wall clock on the host).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct GpuTimings {
+    /// Writing inputs to the GPU.
+    pub upload: f64,
+    /// Submitting and waiting for the dispatch.
+    pub dispatch: f64,
+    /// Mapping and reading the results.
+    pub readback: f64,
+}
+
+/// The steady-state GPU kernel with its buffers.
+pub struct SteadyKernel {
+    ctx: GpuContext,
+    pipeline: wgpu::ComputePipeline,
+    layout: wgpu::BindGroupLayout,
+    params: wgpu::Buffer,
+    bufs: Option<Bufs>,
+    gl_key: Option<(usize, usize)>,
+    gl: Option<wgpu::Buffer>,
+    /// Slip points per chunk (default: as many as the limits allow, up to 2^18).
+    pub chunk: usize,
+    /// Timings of the last call.
+    pub timings: GpuTimings,
+}
+
+struct Bufs {
+    cap: usize,
+    input: wgpu::Buffer,
+    output: wgpu::Buffer,
+    staging: wgpu::Buffer,
+}
+
+impl std::fmt::Debug for SteadyKernel {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("SteadyKernel")
+            .field("ctx", &self.ctx)
+            .field("chunk", &self.chunk)
+            .finish()
+    }
+}
+
+fn storage_entry(binding: u32, read_only: bool, min: u64) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::COMPUTE,
+        ty: wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Storage { read_only },
+            has_dynamic_offset: false,
+            min_binding_size: wgpu::BufferSize::new(min),
+        },
+        count: None,
+    }
+}
+
+impl SteadyKernel {
+    /// Builds the pipeline on `ctx`.
+    pub fn new(ctx: GpuContext) -> Result<SteadyKernel> {
+        let device = &ctx.device;
+        let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("steady.wgsl"),
+            source: wgpu::ShaderSource::Wgsl(STEADY_WGSL.into()),
+        });
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("steady"),
+            entries: &[
+                wgpu::BindGroupLayoutEntry {
+                    binding: 0,
+                    visibility: wgpu::ShaderStages::COMPUTE,
+                    ty: wgpu::BindingType::Buffer {
+                        ty: wgpu::BufferBindingType::Uniform,
+                        has_dynamic_offset: false,
+                        min_binding_size: wgpu::BufferSize::new(
+                            std::mem::size_of::<GpuParams>() as u64
+                        ),
+                    },
+                    count: None,
+                },
+                storage_entry(1, true, std::mem::size_of::<GpuSlip>() as u64),
+                storage_entry(2, false, std::mem::size_of::<GpuOut>() as u64),
+                storage_entry(3, true, 8),
+            ],
+        });
+        let pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("steady"),
+            bind_group_layouts: &[Some(&layout)],
+            immediate_size: 0,
+        });
+        let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            label: Some("steady"),
+            layout: Some(&pl),
+            module: &module,
+            entry_point: Some("main"),
+            compilation_options: Default::default(),
+            cache: None,
+        });
+        if let Some(e) = pollster::block_on(scope.pop()) {
+            return Err(Error::Gpu(format!("building the steady pipeline: {e}")));
+        }
+        let params = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("steady params"),
+            size: std::mem::size_of::<GpuParams>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let max_by_binding =
+            (ctx.limits.max_storage_buffer_binding_size as usize) / std::mem::size_of::<GpuOut>();
+        let chunk = max_by_binding.clamp(1, 1 << 18);
+        Ok(SteadyKernel {
+            ctx,
+            pipeline,
+            layout,
+            params,
+            bufs: None,
+            gl_key: None,
+            gl: None,
+            chunk,
+            timings: GpuTimings::default(),
+        })
+    }
+
+    /// The adapter this kernel runs on.
+    pub fn adapter(&self) -> &super::AdapterSummary {
+        &self.ctx.adapter
+    }
+
+    fn ensure_bufs(&mut self, n: usize) {
+        if self.bufs.as_ref().is_some_and(|b| b.cap >= n) {
+            return;
+        }
+        let cap = n.next_power_of_two().min(self.chunk.max(n));
+        let dev = &self.ctx.device;
+        let mk = |label, size: usize, usage| {
+            dev.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size: size as u64,
+                usage,
+                mapped_at_creation: false,
+            })
+        };
+        use wgpu::BufferUsages as U;
+        self.bufs = Some(Bufs {
+            cap,
+            input: mk(
+                "steady in",
+                cap * std::mem::size_of::<GpuSlip>(),
+                U::STORAGE | U::COPY_DST,
+            ),
+            output: mk(
+                "steady out",
+                cap * std::mem::size_of::<GpuOut>(),
+                U::STORAGE | U::COPY_SRC,
+            ),
+            staging: mk(
+                "steady staging",
+                cap * std::mem::size_of::<GpuOut>(),
+                U::MAP_READ | U::COPY_DST,
+            ),
+        });
+    }
+
+    fn ensure_gl(&mut self, nodes: usize, cf: usize) {
+        if self.gl_key == Some((nodes, cf)) {
+            return;
+        }
+        let mut data: Vec<[f32; 2]> = Vec::with_capacity(nodes + cf);
+        for n in [nodes, cf] {
+            let r = gauss_legendre_cached(n);
+            data.extend(r.0.iter().zip(&r.1).map(|(&x, &w)| [x as f32, w as f32]));
+        }
+        let buf = self.ctx.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("gauss-legendre"),
+            size: (data.len() * 8) as u64,
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        self.ctx
+            .queue
+            .write_buffer(&buf, 0, bytemuck::cast_slice(&data));
+        self.gl = Some(buf);
+        self.gl_key = Some((nodes, cf));
+    }
+
+    /// Solves a batch of slip points; results in the order of `slips`.
+    pub fn solve(
+        &mut self,
+        tire: &Tire,
+        disc: &Discretization,
+        slips: &[Slip],
+    ) -> Result<Vec<GpuOut>> {
+        check_supported(disc)?;
+        let mut out = Vec::with_capacity(slips.len());
+        self.timings = GpuTimings::default();
+        let cf = disc.nodes.max(12);
+        self.ensure_gl(disc.nodes, cf);
+        for chunk in slips.chunks(self.chunk.max(1)) {
+            self.solve_chunk(tire, disc, cf, chunk, &mut out)?;
+        }
+        Ok(out)
+    }
+
+    fn solve_chunk(
+        &mut self,
+        tire: &Tire,
+        disc: &Discretization,
+        cf: usize,
+        slips: &[Slip],
+        out: &mut Vec<GpuOut>,
+    ) -> Result<()> {
+        let n = slips.len();
+        if n == 0 {
+            return Ok(());
+        }
+        let t0 = std::time::Instant::now();
+        self.ensure_bufs(n);
+        let params = GpuParams {
+            shape: match tire.shape {
+                Shape::Rectangle => 0,
+                Shape::Ellipse => 1,
+                Shape::Superellipse { .. } => 2,
+            },
+            model: match disc.model {
+                SlidingModel::Exact => 0,
+                SlidingModel::FictitiousLinear => 1,
+                SlidingModel::Algebraic => 2,
+            },
+            steps: disc.steps as u32,
+            panels: disc.panels as u32,
+            nodes: disc.nodes as u32,
+            count: n as u32,
+            iso: u32::from(tire.is_isotropic()),
+            cf_nodes: cf as u32,
+            a: tire.a as f32,
+            b: tire.b as f32,
+            n_exp: match tire.shape {
+                Shape::Superellipse { n } => n as f32,
+                _ => 2.0,
+            },
+            p0: tire.p0 as f32,
+            mu0: tire.mu0 as f32,
+            mu1: tire.mu1() as f32,
+            kx: tire.kx as f32,
+            ky: tire.ky as f32,
+        };
+        let input: Vec<GpuSlip> = slips
+            .iter()
+            .map(|s| GpuSlip {
+                sx: s.sx as f32,
+                sy: s.sy as f32,
+                phi: s.phi as f32,
+                _pad: 0.0,
+            })
+            .collect();
+        let (Some(bufs), Some(gl)) = (self.bufs.as_ref(), self.gl.as_ref()) else {
+            return Err(Error::Gpu("buffers missing".into()));
+        };
+        let q = &self.ctx.queue;
+        q.write_buffer(&self.params, 0, bytemuck::bytes_of(&params));
+        q.write_buffer(&bufs.input, 0, bytemuck::cast_slice(&input));
+        let dev = &self.ctx.device;
+        let bind = dev.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("steady"),
+            layout: &self.layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: self.params.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: bufs.input.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: bufs.output.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 3,
+                    resource: gl.as_entire_binding(),
+                },
+            ],
+        });
+        let t1 = std::time::Instant::now();
+        let max_x = self
+            .ctx
+            .limits
+            .max_compute_workgroups_per_dimension
+            .clamp(1, WG_LIMIT_FALLBACK);
+        let gx = (n as u32).min(max_x);
+        let gy = (n as u32).div_ceil(gx);
+        let mut enc = dev.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("steady"),
+        });
+        {
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("steady"),
+                timestamp_writes: None,
+            });
+            pass.set_pipeline(&self.pipeline);
+            pass.set_bind_group(0, &bind, &[]);
+            pass.dispatch_workgroups(gx, gy, 1);
+        }
+        let bytes = (n * std::mem::size_of::<GpuOut>()) as u64;
+        enc.copy_buffer_to_buffer(&bufs.output, 0, &bufs.staging, 0, bytes);
+        let idx = q.submit(Some(enc.finish()));
+        let slice = bufs.staging.slice(0..bytes);
+        let (tx, rx) = std::sync::mpsc::channel();
+        slice.map_async(wgpu::MapMode::Read, move |r| {
+            let _ = tx.send(r);
+        });
+        dev.poll(wgpu::PollType::Wait {
+            submission_index: Some(idx),
+            timeout: None,
+        })
+        .map_err(|e| Error::Gpu(format!("waiting for the dispatch: {e}")))?;
+        let t2 = std::time::Instant::now();
+        match rx.recv() {
+            Ok(Ok(())) => {}
+            Ok(Err(e)) => return Err(Error::Gpu(format!("mapping the results: {e}"))),
+            Err(_) => return Err(Error::Gpu("mapping callback never ran".into())),
+        }
+        {
+            let view = slice
+                .get_mapped_range()
+                .map_err(|e| Error::Gpu(format!("reading the results: {e}")))?;
+            out.extend_from_slice(bytemuck::cast_slice(&view));
+        }
+        bufs.staging.unmap();
+        self.ctx.take_errors()?;
+        let t3 = std::time::Instant::now();
+        self.timings.upload += (t1 - t0).as_secs_f64();
+        self.timings.dispatch += (t2 - t1).as_secs_f64();
+        self.timings.readback += (t3 - t2).as_secs_f64();
+        Ok(())
+    }
+}
+
+/// Checks that the shader's workgroup arrays hold this discretization.
+pub fn check_supported(disc: &Discretization) -> Result<()> {
+    if disc.panels > MAX_PANELS {
+        return Err(Error::GpuUnsupported {
+            name: "panels",
+            value: disc.panels,
+            allowed: "1 to 16",
+        });
+    }
+    if disc.nodes > MAX_NODES {
+        return Err(Error::GpuUnsupported {
+            name: "nodes",
+            value: disc.nodes,
+            allowed: "1 to 8",
+        });
+    }
+    Ok(())
+}
