@@ -2,6 +2,7 @@
 //! Criterion benchmarks of the steady-state CPU engine: one slip point, single thread,
 //! at the default discretization. Results and the machine go to BENCHMARKS.md.
 
+use bristle::engine::{CpuSolver, GpuSolver, Solver};
 use bristle::model::{Shape, Tire};
 use bristle::slip::Slip;
 use bristle::steady::{solve_unchecked, Discretization};
@@ -48,5 +49,52 @@ fn steady_cpu(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, steady_cpu);
+/// The book's rectangle with φ = 0.21 1/m on a 100 × 100 grid of σx, σy ∈ [−0.3, 0.3]:
+/// batch throughput of the CPU engine (all threads) and of the GPU engine on whatever
+/// adapter wgpu finds (a software one included), with the GPU time split into upload,
+/// dispatch and readback printed once.
+fn batch(c: &mut Criterion) {
+    let tire = Tire::default();
+    let disc = Discretization::default();
+    let n = 100;
+    let slips: Vec<Slip> = (0..n * n)
+        .map(|k| {
+            let (i, j) = (k / n, k % n);
+            let v = |i: usize| -0.3 + 0.6 * i as f64 / (n - 1) as f64;
+            Slip::new(v(i), v(j), 0.21)
+        })
+        .collect();
+    let mut g = c.benchmark_group("batch_10k_rect_phi0.21");
+    g.sample_size(10);
+    g.throughput(criterion::Throughput::Elements(slips.len() as u64));
+    let mut cpu = CpuSolver;
+    g.bench_function(format!("cpu_{}_threads", rayon_threads()), |b| {
+        b.iter(|| cpu.solve_batch(&tire, &disc, black_box(&slips)).unwrap())
+    });
+    match GpuSolver::new(true) {
+        Ok(mut gpu) => {
+            let name = gpu.device();
+            gpu.solve_batch(&tire, &disc, &slips).unwrap();
+            let t = gpu.timings();
+            eprintln!(
+                "GPU {name}: upload {:.3} ms, dispatch {:.3} ms, readback {:.3} ms for {} points",
+                t.upload * 1e3,
+                t.dispatch * 1e3,
+                t.readback * 1e3,
+                slips.len()
+            );
+            g.bench_function("gpu", |b| {
+                b.iter(|| gpu.solve_batch(&tire, &disc, black_box(&slips)).unwrap())
+            });
+        }
+        Err(e) => eprintln!("no GPU adapter, GPU batch not measured: {e}"),
+    }
+    g.finish();
+}
+
+fn rayon_threads() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
+}
+
+criterion_group!(benches, steady_cpu, batch);
 criterion_main!(benches);

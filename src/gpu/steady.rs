@@ -116,6 +116,7 @@ pub struct SteadyKernel {
     bufs: Option<Bufs>,
     gl_key: Option<(usize, usize)>,
     gl: Option<wgpu::Buffer>,
+    bind: Option<wgpu::BindGroup>,
     /// Slip points per chunk (default: as many as the limits allow, up to 2^18).
     pub chunk: usize,
     /// Timings of the last call.
@@ -213,6 +214,7 @@ impl SteadyKernel {
             bufs: None,
             gl_key: None,
             gl: None,
+            bind: None,
             chunk,
             timings: GpuTimings::default(),
         })
@@ -227,6 +229,7 @@ impl SteadyKernel {
         if self.bufs.as_ref().is_some_and(|b| b.cap >= n) {
             return;
         }
+        self.bind = None;
         let cap = n.next_power_of_two().min(self.chunk.max(n));
         let dev = &self.ctx.device;
         let mk = |label, size: usize, usage| {
@@ -278,6 +281,7 @@ impl SteadyKernel {
             .write_buffer(&buf, 0, bytemuck::cast_slice(&data));
         self.gl = Some(buf);
         self.gl_key = Some((nodes, cf));
+        self.bind = None;
     }
 
     /// Solves a batch of slip points; results in the order of `slips`.
@@ -357,27 +361,29 @@ impl SteadyKernel {
         q.write_buffer(&self.params, 0, bytemuck::bytes_of(&params));
         q.write_buffer(&bufs.input, 0, bytemuck::cast_slice(&input));
         let dev = &self.ctx.device;
-        let bind = dev.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("steady"),
-            layout: &self.layout,
-            entries: &[
-                wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: self.params.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 1,
-                    resource: bufs.input.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 2,
-                    resource: bufs.output.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 3,
-                    resource: gl.as_entire_binding(),
-                },
-            ],
+        let bind = self.bind.get_or_insert_with(|| {
+            dev.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("steady"),
+                layout: &self.layout,
+                entries: &[
+                    wgpu::BindGroupEntry {
+                        binding: 0,
+                        resource: self.params.as_entire_binding(),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 1,
+                        resource: bufs.input.as_entire_binding(),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 2,
+                        resource: bufs.output.as_entire_binding(),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 3,
+                        resource: gl.as_entire_binding(),
+                    },
+                ],
+            })
         });
         let t1 = std::time::Instant::now();
         let max_x = self
@@ -396,7 +402,7 @@ impl SteadyKernel {
                 timestamp_writes: None,
             });
             pass.set_pipeline(&self.pipeline);
-            pass.set_bind_group(0, &bind, &[]);
+            pass.set_bind_group(0, &*bind, &[]);
             pass.dispatch_workgroups(gx, gy, 1);
         }
         let bytes = (n * std::mem::size_of::<GpuOut>()) as u64;
