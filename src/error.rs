@@ -74,6 +74,19 @@ pub enum Error {
     /// wgpu reported an error (device creation, validation, buffer mapping).
     #[error("GPU error: {0}")]
     Gpu(String),
+    /// A slip grid `A:B:N` is malformed or out of range.
+    #[error("grid `--{name}` = `{value}`: {reason}")]
+    InvalidGrid {
+        /// The option, e.g. `sx`.
+        name: String,
+        /// What was given.
+        value: String,
+        /// Why it is refused, with the allowed range.
+        reason: String,
+    },
+    /// The run was interrupted (Ctrl-C); no output was written.
+    #[error("interrupted: no output written")]
+    Interrupted,
     /// The requested discretization exceeds what the GPU engine supports.
     #[error("the GPU engine does not support {name} = {value}: allowed {allowed}")]
     GpuUnsupported {

@@ -24,9 +24,12 @@ pub mod error;
 pub mod gpu;
 pub mod model;
 pub mod output;
+pub mod plot;
 pub mod quad;
 pub mod slip;
 pub mod steady;
+pub mod surface;
+pub mod surface_plots;
 pub mod svg;
 
 pub use error::{Error, Result};

@@ -25,6 +25,8 @@ enum Command {
     Solve(SolveArgs),
     /// The stress field inside the patch on a display grid (CSV, optional SVG).
     Field(FieldArgs),
+    /// The tire action surface over a slip grid: CSV (+ JSON sidecar) and plots.
+    Surface(SurfaceArgs),
     /// Print the built-in default parameter file (the data set (11.52)).
     Params,
     /// List the GPU adapters wgpu can see and the engine `auto` would pick.
@@ -111,6 +113,45 @@ struct FieldArgs {
     /// Lines on the display grid.
     #[arg(long, default_value_t = 19)]
     ny: usize,
+}
+
+#[derive(Args)]
+struct SurfaceArgs {
+    /// σx grid `A:B:N` (N values from A to B inclusive) or one value [default: -0.3:0.3:61].
+    #[arg(long, allow_hyphen_values = true, conflicts_with = "kappa")]
+    sx: Option<String>,
+    /// Practical slip κx grid instead of σx (σx = κx/(1−κx)).
+    #[arg(long, allow_hyphen_values = true)]
+    kappa: Option<String>,
+    /// σy grid `A:B:N` or one value [default: -0.3:0.3:61].
+    #[arg(long, allow_hyphen_values = true, conflicts_with = "alpha_deg")]
+    sy: Option<String>,
+    /// Slip angle grid in degrees instead of σy (σy = (1+σx) tan α; α > 0 gives Fy < 0).
+    #[arg(long = "alpha-deg", allow_hyphen_values = true)]
+    alpha_deg: Option<String>,
+    /// Spin slip φ (1/m): one value or a grid `A:B:N` [default: 0].
+    #[arg(long, allow_hyphen_values = true, conflicts_with = "gamma_deg")]
+    phi: Option<String>,
+    /// Camber grid in degrees instead of φ (φ = −sin γ (1−ε_r)/r_r).
+    #[arg(long = "gamma-deg", allow_hyphen_values = true)]
+    gamma_deg: Option<String>,
+    /// CSV output; the JSON sidecar goes next to it with the extension .json.
+    #[arg(long, default_value = "action_surface.csv")]
+    out: PathBuf,
+    /// Directory for the SVG plots [default: <out stem>_plots].
+    #[arg(long)]
+    plots: Option<PathBuf>,
+    /// Write no plots.
+    #[arg(long, conflicts_with = "plots")]
+    no_plots: bool,
+    /// Slip points per batch (memory is bounded by this, not by the grid).
+    #[arg(long, default_value_t = 65536)]
+    chunk: usize,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
+    #[command(flatten)]
+    common: Common,
 }
 
 fn load_tire(c: &Common) -> Result<Tire> {
@@ -281,6 +322,215 @@ fn run_field(a: &FieldArgs) -> Result<()> {
     Ok(())
 }
 
+fn sidecar_path(out: &std::path::Path) -> PathBuf {
+    if out.extension().is_some_and(|e| e == "json") {
+        let mut s = out.as_os_str().to_os_string();
+        s.push(".meta.json");
+        PathBuf::from(s)
+    } else {
+        out.with_extension("json")
+    }
+}
+
+fn tire_json(t: &Tire) -> serde_json::Value {
+    let mut v = serde_json::json!({
+        "shape": t.shape.name(), "a": t.a, "b": t.b, "p0": t.p0, "fz": t.fz(),
+        "mu0": t.mu0, "chi": t.chi, "mu1": t.mu1(), "kx": t.kx, "ky": t.ky,
+        "wx": t.wx, "wy": t.wy, "rr": t.rr, "eps_r": t.eps_r, "c_r": t.c_r,
+    });
+    if let bristle::model::Shape::Superellipse { n } = t.shape {
+        v["n"] = serde_json::json!(n);
+    }
+    v
+}
+
+fn characteristics(t: &Tire) -> serde_json::Value {
+    use bristle::analytic as an;
+    let c = an::linear_stiffness(t);
+    let (sx, sy) = an::relaxation_lengths(t);
+    let mut v = serde_json::json!({
+        "c_sigma_x_N": c.c_sigma_x, "c_sigma_y_N": c.c_sigma_y, "c_phi_Nm": c.c_phi,
+        "c_m_sigma_Nm": c.c_m_sigma, "c_m_phi_Nm2": c.c_m_phi, "c_gamma_N_per_rad": c.c_gamma,
+        "sigma_s": an::sigma_s(t), "relaxation_length_x_m": sx, "relaxation_length_y_m": sy,
+        "fz_N": t.fz(),
+    });
+    if t.shape == bristle::model::Shape::Rectangle && t.is_isotropic() {
+        v["sigma_peak"] = serde_json::json!(an::rect_sigma_peak(t));
+        v["mu_peak"] = serde_json::json!(an::rect_mu_peak(t));
+    }
+    v
+}
+
+fn run_surface(a: &SurfaceArgs) -> Result<()> {
+    use bristle::surface::{Grid, Range, XAxis, YAxis, ZAxis};
+    let x = match (&a.sx, &a.kappa) {
+        (_, Some(k)) => XAxis::Kappa(Range::parse("kappa", k)?),
+        (Some(s), None) => XAxis::Sigma(Range::parse("sx", s)?),
+        (None, None) => XAxis::Sigma(Range::parse("sx", "-0.3:0.3:61")?),
+    };
+    let y = match (&a.sy, &a.alpha_deg) {
+        (_, Some(v)) => YAxis::AlphaDeg(Range::parse("alpha-deg", v)?),
+        (Some(s), None) => YAxis::Sigma(Range::parse("sy", s)?),
+        (None, None) => YAxis::Sigma(Range::parse("sy", "-0.3:0.3:61")?),
+    };
+    let z = match (&a.phi, &a.gamma_deg) {
+        (_, Some(g)) => ZAxis::GammaDeg(Range::parse("gamma-deg", g)?),
+        (Some(p), None) => ZAxis::Phi(Range::parse("phi", p)?),
+        (None, None) => ZAxis::Phi(Range::single(0.0)),
+    };
+    let grid = Grid { x, y, z };
+    grid.validate()?;
+    if a.chunk == 0 {
+        bail!("--chunk 0: allowed 1 to 4194304");
+    }
+    let tire = load_tire(&a.common)?;
+    let disc = discretization(&a.common)?;
+    let mut solver = open_engine(a.common.engine)?;
+    let plots_dir = if a.no_plots {
+        None
+    } else {
+        Some(a.plots.clone().unwrap_or_else(|| {
+            let stem = a.out.file_stem().map_or("action_surface".into(), |s| {
+                s.to_string_lossy().into_owned()
+            });
+            a.out.with_file_name(format!("{stem}_plots"))
+        }))
+    };
+    let created_dir = match &plots_dir {
+        Some(d) if !d.exists() => {
+            std::fs::create_dir_all(d)
+                .with_context(|| format!("cannot create the plot directory `{}`", d.display()))?;
+            Some(d.clone())
+        }
+        _ => None,
+    };
+    let res = surface_body(
+        a,
+        &grid,
+        &tire,
+        &disc,
+        solver.as_mut(),
+        plots_dir.as_deref(),
+    );
+    if res.is_err() {
+        if let Some(d) = created_dir {
+            let _ = std::fs::remove_dir(d); // only if still empty
+        }
+    }
+    res
+}
+
+fn surface_body(
+    a: &SurfaceArgs,
+    grid: &bristle::surface::Grid,
+    tire: &Tire,
+    disc: &Discretization,
+    solver: &mut dyn Solver,
+    plots_dir: Option<&std::path::Path>,
+) -> Result<()> {
+    use bristle::surface as sf;
+    let _ =
+        ctrlc::set_handler(|| sf::INTERRUPTED.store(true, std::sync::atomic::Ordering::Relaxed));
+    let total = grid.len();
+    use std::io::IsTerminal;
+    let bar = (!a.quiet && std::io::stderr().is_terminal()).then(|| {
+        let b = indicatif::ProgressBar::new(total as u64);
+        if let Ok(st) = indicatif::ProgressStyle::with_template(
+            "{bar:40} {pos}/{len} points, {per_sec}, eta {eta}",
+        ) {
+            b.set_style(st);
+        }
+        b
+    });
+    let mut collector = bristle::surface_plots::PlotCollector::new(grid);
+    let t0 = std::time::Instant::now();
+    write_atomic(&a.out, |w| {
+        let err = io_err(&a.out);
+        writeln!(w, "{}", grid.header()).map_err(&err)?;
+        sf::run(
+            tire,
+            disc,
+            grid,
+            &mut *solver,
+            a.chunk,
+            |start, pts, res| {
+                for ((s, inp), r) in pts.iter().zip(res) {
+                    sf::write_row(w, s, inp, r).map_err(&err)?;
+                }
+                collector.take(start, pts, res);
+                Ok(())
+            },
+            |done| {
+                if let Some(b) = &bar {
+                    b.set_position(done as u64);
+                }
+            },
+        )
+    })?;
+    let elapsed = t0.elapsed().as_secs_f64();
+    if let Some(b) = &bar {
+        b.finish_and_clear();
+    }
+    let cleanup = |paths: &[&std::path::Path]| {
+        for p in paths {
+            let _ = std::fs::remove_file(p);
+        }
+    };
+    let side = sidecar_path(&a.out);
+    let meta = serde_json::json!({
+        "bristle_version": env!("CARGO_PKG_VERSION"),
+        "csv": a.out.file_name().map(|n| n.to_string_lossy().into_owned()),
+        "rows": total,
+        "columns": grid.header().split(',').collect::<Vec<_>>(),
+        "grid": grid.to_json(),
+        "params": tire_json(tire),
+        "engine": solver.name(),
+        "device": solver.device(),
+        "discretization": {"panels": disc.panels, "nodes": disc.nodes, "steps": disc.steps, "model": disc.model.name()},
+        "run_time_s": elapsed,
+        "points_per_second": total as f64 / elapsed.max(1e-12),
+        "characteristics": characteristics(tire),
+    });
+    let text = serde_json::to_string_pretty(&meta)?;
+    if let Err(e) = write_atomic(&side, |w| {
+        w.write_all(text.as_bytes()).map_err(io_err(&side))
+    }) {
+        cleanup(&[&a.out]);
+        return Err(e.into());
+    }
+    let mut written = Vec::new();
+    if let Some(dir) = plots_dir {
+        let pics = match collector.render(tire, disc, &mut *solver) {
+            Ok(p) => p,
+            Err(e) => {
+                cleanup(&[&a.out, &side]);
+                return Err(e.into());
+            }
+        };
+        for (name, svg) in pics {
+            let p = dir.join(&name);
+            if let Err(e) = write_atomic(&p, |w| w.write_all(svg.as_bytes()).map_err(io_err(&p))) {
+                cleanup(&[&a.out, &side]);
+                return Err(e.into());
+            }
+            written.push(name);
+        }
+    }
+    eprintln!(
+        "bristle: {total} points on {} in {elapsed:.3} s ({:.0} points/s) -> {}, {}{}",
+        solver.name(),
+        total as f64 / elapsed.max(1e-12),
+        a.out.display(),
+        side.display(),
+        plots_dir.map_or(String::new(), |d| format!(
+            ", {} plots in {}",
+            written.len(),
+            d.display()
+        ))
+    );
+    Ok(())
+}
+
 fn run_info() -> Result<()> {
     let adapters = bristle::gpu::list_adapters();
     if adapters.is_empty() {
@@ -307,6 +557,7 @@ fn main() -> std::process::ExitCode {
     let res = match &cli.command {
         Command::Solve(a) => run_solve(a),
         Command::Field(a) => run_field(a),
+        Command::Surface(a) => run_surface(a),
         Command::Params => {
             print!("{DEFAULT_PARAMS_TOML}");
             Ok(())
@@ -317,6 +568,9 @@ fn main() -> std::process::ExitCode {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e:#}");
+            if bristle::surface::INTERRUPTED.load(std::sync::atomic::Ordering::Relaxed) {
+                return std::process::ExitCode::from(130);
+            }
             std::process::ExitCode::FAILURE
         }
     }

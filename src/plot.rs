@@ -1,0 +1,394 @@
+//! Small SVG line plots with labelled axes (the pictures of `bristle surface`), and an
+//! axonometric view for the action surface (Fig. 11.38). No dependencies.
+
+use std::fmt::Write;
+
+/// One polyline of a plot.
+#[derive(Debug, Clone)]
+pub struct Series {
+    /// Legend text (empty: not in the legend).
+    pub label: String,
+    /// Points (x, y) in data units; non-finite points break the line.
+    pub points: Vec<(f64, f64)>,
+    /// Dashed line.
+    pub dashed: bool,
+    /// Colour (any SVG colour).
+    pub colour: String,
+}
+
+/// A 2-D line plot.
+#[derive(Debug, Clone)]
+pub struct LinePlot {
+    /// Title.
+    pub title: String,
+    /// Label of the x axis, with the unit.
+    pub xlabel: String,
+    /// Label of the y axis, with the unit.
+    pub ylabel: String,
+    /// The lines.
+    pub series: Vec<Series>,
+    /// Same scale on both axes (friction circles).
+    pub equal_aspect: bool,
+}
+
+/// A palette of distinguishable colours.
+pub const PALETTE: [&str; 8] = [
+    "#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#17becf", "#8c564b", "#e377c2",
+];
+
+/// "Nice" tick positions covering [lo, hi].
+pub fn ticks(lo: f64, hi: f64, target: usize) -> Vec<f64> {
+    if !lo.is_finite() || !hi.is_finite() || hi <= lo {
+        return vec![lo];
+    }
+    let raw = (hi - lo) / target.max(1) as f64;
+    let mag = 10f64.powf(raw.log10().floor());
+    let step = [1.0, 2.0, 2.5, 5.0, 10.0]
+        .iter()
+        .map(|m| m * mag)
+        .find(|s| *s >= raw)
+        .unwrap_or(10.0 * mag);
+    let start = (lo / step).ceil() as i64;
+    let end = (hi / step).floor() as i64;
+    (start..=end).map(|i| i as f64 * step).collect()
+}
+
+fn fmt_tick(v: f64, step: f64) -> String {
+    let dec = if step >= 1.0 {
+        0
+    } else {
+        (-step.log10()).ceil().max(0.0) as usize + 1
+    };
+    let s = format!("{v:.dec$}");
+    let s = if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
+    };
+    if s == "-0" {
+        "0".into()
+    } else {
+        s
+    }
+}
+
+fn esc(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+}
+
+fn bounds(series: &[Series]) -> (f64, f64, f64, f64) {
+    let mut b = (
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+    );
+    for s in series {
+        for &(x, y) in &s.points {
+            if x.is_finite() && y.is_finite() {
+                b = (b.0.min(x), b.1.max(x), b.2.min(y), b.3.max(y));
+            }
+        }
+    }
+    if !b.0.is_finite() {
+        return (0.0, 1.0, 0.0, 1.0);
+    }
+    let pad = |lo: f64, hi: f64| {
+        let d = if hi > lo {
+            0.05 * (hi - lo)
+        } else {
+            0.5 * lo.abs().max(1.0)
+        };
+        (lo - d, hi + d)
+    };
+    let (x0, x1) = pad(b.0, b.1);
+    let (y0, y1) = pad(b.2, b.3);
+    (x0, x1, y0, y1)
+}
+
+impl LinePlot {
+    /// Renders the plot as a standalone SVG document.
+    pub fn to_svg(&self) -> String {
+        let (w, h) = (720.0, 540.0);
+        let (ml, mr, mt, mb) = (90.0, 190.0, 50.0, 70.0);
+        let (pw, ph) = (w - ml - mr, h - mt - mb);
+        let (mut x0, mut x1, mut y0, mut y1) = bounds(&self.series);
+        if self.equal_aspect {
+            // Same units per pixel on both axes.
+            let sx = (x1 - x0) / pw;
+            let sy = (y1 - y0) / ph;
+            let s = sx.max(sy);
+            let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
+            x0 = cx - 0.5 * s * pw;
+            x1 = cx + 0.5 * s * pw;
+            y0 = cy - 0.5 * s * ph;
+            y1 = cy + 0.5 * s * ph;
+        }
+        let px = |x: f64| ml + (x - x0) / (x1 - x0) * pw;
+        let py = |y: f64| mt + ph - (y - y0) / (y1 - y0) * ph;
+        let mut s = String::new();
+        let _ = writeln!(
+            s,
+            r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" viewBox="0 0 {w} {h}" font-family="sans-serif" font-size="13">"#
+        );
+        let _ = writeln!(s, r#"<rect width="100%" height="100%" fill="white"/>"#);
+        let _ = writeln!(
+            s,
+            r#"<text x="{:.1}" y="28" text-anchor="middle" font-size="14">{}</text>"#,
+            w / 2.0,
+            esc(&self.title)
+        );
+        // Grid and ticks.
+        let xt = ticks(x0, x1, 7);
+        let yt = ticks(y0, y1, 6);
+        let xstep = if xt.len() > 1 { xt[1] - xt[0] } else { 1.0 };
+        let ystep = if yt.len() > 1 { yt[1] - yt[0] } else { 1.0 };
+        let _ = writeln!(s, r##"<g stroke="#e4e4e4" stroke-width="1">"##);
+        for &t in &xt {
+            let _ = writeln!(
+                s,
+                r#"<line x1="{0:.2}" y1="{1:.2}" x2="{0:.2}" y2="{2:.2}"/>"#,
+                px(t),
+                mt,
+                mt + ph
+            );
+        }
+        for &t in &yt {
+            let _ = writeln!(
+                s,
+                r#"<line x1="{1:.2}" y1="{0:.2}" x2="{2:.2}" y2="{0:.2}"/>"#,
+                py(t),
+                ml,
+                ml + pw
+            );
+        }
+        let _ = writeln!(s, "</g>");
+        // Zero lines.
+        let _ = writeln!(s, r##"<g stroke="#999" stroke-width="1">"##);
+        if x0 < 0.0 && x1 > 0.0 {
+            let _ = writeln!(
+                s,
+                r#"<line x1="{0:.2}" y1="{1:.2}" x2="{0:.2}" y2="{2:.2}"/>"#,
+                px(0.0),
+                mt,
+                mt + ph
+            );
+        }
+        if y0 < 0.0 && y1 > 0.0 {
+            let _ = writeln!(
+                s,
+                r#"<line x1="{1:.2}" y1="{0:.2}" x2="{2:.2}" y2="{0:.2}"/>"#,
+                py(0.0),
+                ml,
+                ml + pw
+            );
+        }
+        let _ = writeln!(s, "</g>");
+        let _ = writeln!(
+            s,
+            r#"<rect x="{ml}" y="{mt}" width="{pw}" height="{ph}" fill="none" stroke="black"/>"#
+        );
+        for &t in &xt {
+            let _ = writeln!(
+                s,
+                r#"<text x="{:.2}" y="{:.2}" text-anchor="middle">{}</text>"#,
+                px(t),
+                mt + ph + 18.0,
+                fmt_tick(t, xstep)
+            );
+        }
+        for &t in &yt {
+            let _ = writeln!(
+                s,
+                r#"<text x="{:.2}" y="{:.2}" text-anchor="end">{}</text>"#,
+                ml - 6.0,
+                py(t) + 4.0,
+                fmt_tick(t, ystep)
+            );
+        }
+        let _ = writeln!(
+            s,
+            r#"<text class="xlabel" x="{:.1}" y="{:.1}" text-anchor="middle" font-size="14">{}</text>"#,
+            ml + pw / 2.0,
+            h - 22.0,
+            esc(&self.xlabel)
+        );
+        let _ = writeln!(
+            s,
+            r#"<text class="ylabel" x="22" y="{:.1}" text-anchor="middle" font-size="14" transform="rotate(-90 22 {:.1})">{}</text>"#,
+            mt + ph / 2.0,
+            mt + ph / 2.0,
+            esc(&self.ylabel)
+        );
+        // Lines, clipped to the plot area.
+        let _ = writeln!(
+            s,
+            r#"<defs><clipPath id="area"><rect x="{ml}" y="{mt}" width="{pw}" height="{ph}"/></clipPath></defs>"#
+        );
+        let _ = writeln!(
+            s,
+            r#"<g clip-path="url(#area)" fill="none" stroke-width="1.6">"#
+        );
+        for ser in &self.series {
+            let mut d = String::new();
+            let mut pen = false;
+            for &(x, y) in &ser.points {
+                if x.is_finite() && y.is_finite() {
+                    let _ = write!(
+                        d,
+                        "{}{:.2},{:.2} ",
+                        if pen { "L" } else { "M" },
+                        px(x),
+                        py(y)
+                    );
+                    pen = true;
+                } else {
+                    pen = false;
+                }
+            }
+            let dash = if ser.dashed {
+                r#" stroke-dasharray="6 4""#
+            } else {
+                ""
+            };
+            let _ = writeln!(
+                s,
+                r#"<path d="{}" stroke="{}"{dash}/>"#,
+                d.trim_end(),
+                ser.colour
+            );
+        }
+        let _ = writeln!(s, "</g>");
+        // Legend.
+        let mut ly = mt + 8.0;
+        for ser in self.series.iter().filter(|s| !s.label.is_empty()) {
+            let dash = if ser.dashed {
+                r#" stroke-dasharray="6 4""#
+            } else {
+                ""
+            };
+            let _ = writeln!(
+                s,
+                r#"<line x1="{:.1}" y1="{ly:.1}" x2="{:.1}" y2="{ly:.1}" stroke="{}" stroke-width="2"{dash}/><text x="{:.1}" y="{:.1}">{}</text>"#,
+                ml + pw + 12.0,
+                ml + pw + 40.0,
+                ser.colour,
+                ml + pw + 46.0,
+                ly + 4.0,
+                esc(&ser.label)
+            );
+            ly += 18.0;
+        }
+        s.push_str("</svg>\n");
+        s
+    }
+}
+
+/// A 3-D polyline for [`surface_view`].
+#[derive(Debug, Clone)]
+pub struct Line3 {
+    /// Points (x, y, z) in data units.
+    pub points: Vec<[f64; 3]>,
+    /// Colour.
+    pub colour: String,
+}
+
+/// An axonometric view of 3-D polylines (the tire action surface, Fig. 11.38), each axis
+/// scaled to its own range, with labelled axes.
+pub fn surface_view(title: &str, labels: [&str; 3], lines: &[Line3]) -> String {
+    let (w, h) = (760.0, 620.0);
+    let mut lo = [f64::INFINITY; 3];
+    let mut hi = [f64::NEG_INFINITY; 3];
+    for l in lines {
+        for p in &l.points {
+            for a in 0..3 {
+                if p[a].is_finite() {
+                    lo[a] = lo[a].min(p[a]);
+                    hi[a] = hi[a].max(p[a]);
+                }
+            }
+        }
+    }
+    for a in 0..3 {
+        if hi[a].is_nan() || lo[a].is_nan() || hi[a] <= lo[a] {
+            lo[a] = if lo[a].is_finite() { lo[a] - 1.0 } else { -1.0 };
+            hi[a] = lo[a] + 2.0;
+        }
+    }
+    // Unit cube → screen: x to the right-down, y to the left-down, z up.
+    let (cx, cy, r) = (w / 2.0, h / 2.0 + 25.0, 200.0);
+    let proj = |p: [f64; 3]| {
+        let u: Vec<f64> = (0..3)
+            .map(|a| 2.0 * (p[a] - lo[a]) / (hi[a] - lo[a]) - 1.0)
+            .collect();
+        let sx = cx + r * (0.8 * u[0] - 0.8 * u[1]);
+        let sy = cy + r * (0.3 * u[0] + 0.3 * u[1] - 0.6 * u[2]);
+        (sx, sy)
+    };
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" viewBox="0 0 {w} {h}" font-family="sans-serif" font-size="13">"#
+    );
+    let _ = writeln!(s, r#"<rect width="100%" height="100%" fill="white"/>"#);
+    let _ = writeln!(
+        s,
+        r#"<text x="{:.1}" y="28" text-anchor="middle" font-size="14">{}</text>"#,
+        w / 2.0,
+        esc(title)
+    );
+    // Box edges at the back and the three labelled axes from the corner (lo, lo, lo).
+    let corner = [lo[0], lo[1], lo[2]];
+    let _ = writeln!(s, r##"<g stroke="#888" stroke-width="1" fill="none">"##);
+    for a in 0..3 {
+        let mut end = corner;
+        end[a] = hi[a];
+        let (x1, y1) = proj(corner);
+        let (x2, y2) = proj(end);
+        let _ = writeln!(
+            s,
+            r#"<line x1="{x1:.1}" y1="{y1:.1}" x2="{x2:.1}" y2="{y2:.1}"/>"#
+        );
+        for &t in &ticks(lo[a], hi[a], 4) {
+            let mut p = corner;
+            p[a] = t;
+            let (tx, ty) = proj(p);
+            let _ = writeln!(
+                s,
+                r##"<circle cx="{tx:.1}" cy="{ty:.1}" r="1.5" fill="#888"/><text x="{:.1}" y="{:.1}" font-size="11" fill="#444" stroke="none">{}</text>"##,
+                tx + 4.0,
+                ty + 12.0,
+                fmt_tick(t, (hi[a] - lo[a]) / 4.0)
+            );
+        }
+        let (lx, ly) = proj(end);
+        let _ = writeln!(
+            s,
+            r#"<text class="axislabel" x="{:.1}" y="{:.1}" font-size="14" fill="black" stroke="none">{}</text>"#,
+            lx + 6.0,
+            ly - 6.0,
+            esc(labels[a])
+        );
+    }
+    let _ = writeln!(s, "</g>");
+    let _ = writeln!(s, r#"<g fill="none" stroke-width="1.1">"#);
+    for l in lines {
+        let mut d = String::new();
+        let mut pen = false;
+        for &p in &l.points {
+            if p.iter().all(|v| v.is_finite()) {
+                let (x, y) = proj(p);
+                let _ = write!(d, "{}{x:.1},{y:.1} ", if pen { "L" } else { "M" });
+                pen = true;
+            } else {
+                pen = false;
+            }
+        }
+        let _ = writeln!(s, r#"<path d="{}" stroke="{}"/>"#, d.trim_end(), l.colour);
+    }
+    let _ = writeln!(s, "</g>");
+    s.push_str("</svg>\n");
+    s
+}

@@ -1,0 +1,426 @@
+//! The tire action surface (sect. 11.5.1, Fig. 11.38): Fx, Fy, M_z over grids of slips,
+//! in batches on whichever engine, streamed to CSV with bounded memory.
+//!
+//! # Grids and row order
+//!
+//! A grid axis is `A:B:N` — N evenly spaced values from A to B inclusive (A ≤ B) — or a
+//! single value. The three axes are σx (or the practical slip κx), σy (or the slip angle
+//! α in degrees) and φ (or the camber γ in degrees), converted with the documented
+//! converters of [`crate::slip`]: σx = κx/(1 − κx), σy = (1 + σx) tan α,
+//! φ = −sin γ (1 − ε_r)/r_r. Rows are written with φ outermost, then σx, then σy
+//! innermost: row r = (k·Nx + i)·Ny + j.
+//!
+//! # CSV
+//!
+//! Header `sx,sy,phi,fx,fy,mz_d,mz,fz,fx_n,fy_n,trail,adhesion_fraction` followed by the
+//! input columns that were used instead of σ/φ (`kappa`, `alpha_deg`, `gamma_deg`). Numbers
+//! are written in Rust's shortest round-trip form; `trail` is empty where F_y ≈ 0.
+
+use crate::engine::Solver;
+use crate::error::{Error, Result};
+use crate::model::Tire;
+use crate::slip::Slip;
+use crate::steady::{Discretization, SteadyResult};
+use std::io::Write;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// Most values on one axis.
+pub const MAX_AXIS: usize = 100_000;
+/// Most points in one grid.
+pub const MAX_POINTS: usize = 100_000_000;
+
+/// N evenly spaced values from `from` to `to` inclusive.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Range {
+    /// First value.
+    pub from: f64,
+    /// Last value (≥ from).
+    pub to: f64,
+    /// Number of values, 1..=MAX_AXIS.
+    pub n: usize,
+}
+
+impl Range {
+    /// A single value.
+    pub fn single(v: f64) -> Range {
+        Range {
+            from: v,
+            to: v,
+            n: 1,
+        }
+    }
+
+    /// Parses `A:B:N` or `V`; `name` is the option for messages.
+    pub fn parse(name: &str, s: &str) -> Result<Range> {
+        let bad = |reason: String| Error::InvalidGrid {
+            name: name.into(),
+            value: s.into(),
+            reason,
+        };
+        let parts: Vec<&str> = s.split(':').collect();
+        let num = |t: &str, what: &str| -> Result<f64> {
+            let v: f64 = t
+                .trim()
+                .parse()
+                .map_err(|_| bad(format!("{what} `{t}` is not a number")))?;
+            if v.is_finite() {
+                Ok(v)
+            } else {
+                Err(bad(format!("{what} must be finite")))
+            }
+        };
+        let r = match parts.as_slice() {
+            [v] => Range::single(num(v, "value")?),
+            [a, b, n] => {
+                let n: usize = n.trim().parse().map_err(|_| {
+                    bad(format!(
+                        "N `{n}` is not a whole number (allowed 1 to {MAX_AXIS})"
+                    ))
+                })?;
+                Range {
+                    from: num(a, "A")?,
+                    to: num(b, "B")?,
+                    n,
+                }
+            }
+            _ => return Err(bad("expected A:B:N or a single value".into())),
+        };
+        r.check().map_err(bad)?;
+        Ok(r)
+    }
+
+    fn check(&self) -> std::result::Result<(), String> {
+        if !(self.from.is_finite() && self.to.is_finite()) {
+            return Err("values must be finite".into());
+        }
+        if self.n == 0 || self.n > MAX_AXIS {
+            return Err(format!(
+                "N = {} is out of range: allowed 1 to {MAX_AXIS}",
+                self.n
+            ));
+        }
+        if self.from > self.to {
+            return Err(format!(
+                "A = {} > B = {}: give the range in increasing order",
+                self.from, self.to
+            ));
+        }
+        if self.n == 1 && self.from != self.to {
+            return Err("N = 1 needs A = B (or give a single value)".into());
+        }
+        Ok(())
+    }
+
+    /// The i-th value (exactly `to` at the last index).
+    pub fn value(&self, i: usize) -> f64 {
+        if self.n <= 1 {
+            self.from
+        } else if i + 1 == self.n {
+            self.to
+        } else {
+            self.from + (self.to - self.from) * i as f64 / (self.n - 1) as f64
+        }
+    }
+}
+
+/// What the x axis of the grid holds.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum XAxis {
+    /// Theoretical slip σx.
+    Sigma(Range),
+    /// Practical slip κx (< 1).
+    Kappa(Range),
+}
+
+/// What the y axis holds.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum YAxis {
+    /// Theoretical slip σy.
+    Sigma(Range),
+    /// Slip angle α in degrees (|α| < 90); positive α gives negative Fy.
+    AlphaDeg(Range),
+}
+
+/// What the third axis holds.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ZAxis {
+    /// Spin slip φ, 1/m.
+    Phi(Range),
+    /// Camber γ in degrees, with no yaw rate (2.68').
+    GammaDeg(Range),
+}
+
+/// A slip grid.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Grid {
+    /// σx or κx.
+    pub x: XAxis,
+    /// σy or α.
+    pub y: YAxis,
+    /// φ or γ.
+    pub z: ZAxis,
+}
+
+/// The inputs of one grid point in the user's variables (κx, α in degrees, γ in degrees
+/// where those were given).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Inputs {
+    /// κx where the x axis is κx.
+    pub kappa: Option<f64>,
+    /// α in degrees where the y axis is α.
+    pub alpha_deg: Option<f64>,
+    /// γ in degrees where the third axis is γ.
+    pub gamma_deg: Option<f64>,
+}
+
+impl Grid {
+    fn ranges(&self) -> (Range, Range, Range) {
+        let x = match self.x {
+            XAxis::Sigma(r) | XAxis::Kappa(r) => r,
+        };
+        let y = match self.y {
+            YAxis::Sigma(r) | YAxis::AlphaDeg(r) => r,
+        };
+        let z = match self.z {
+            ZAxis::Phi(r) | ZAxis::GammaDeg(r) => r,
+        };
+        (x, y, z)
+    }
+
+    /// (Nx, Ny, Nz).
+    pub fn shape(&self) -> (usize, usize, usize) {
+        let (x, y, z) = self.ranges();
+        (x.n, y.n, z.n)
+    }
+
+    /// Number of points.
+    pub fn len(&self) -> usize {
+        let (a, b, c) = self.shape();
+        a * b * c
+    }
+
+    /// Whether the grid is empty (never, once validated).
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Checks ranges, the total size and the converters' domains.
+    pub fn validate(&self) -> Result<()> {
+        let (x, y, z) = self.ranges();
+        for (name, r) in [(self.x_name(), x), (self.y_name(), y), (self.z_name(), z)] {
+            r.check().map_err(|reason| Error::InvalidGrid {
+                name: name.into(),
+                value: format!("{}:{}:{}", r.from, r.to, r.n),
+                reason,
+            })?;
+        }
+        let total = x.n.saturating_mul(y.n).saturating_mul(z.n);
+        if total > MAX_POINTS {
+            return Err(Error::InvalidGrid {
+                name: "sx/sy/phi".into(),
+                value: format!("{} x {} x {}", x.n, y.n, z.n),
+                reason: format!("{total} points: allowed at most {MAX_POINTS}"),
+            });
+        }
+        if let XAxis::Kappa(r) = self.x {
+            if r.to >= 1.0 {
+                return Err(Error::InvalidGrid {
+                    name: "kappa".into(),
+                    value: format!("{}:{}:{}", r.from, r.to, r.n),
+                    reason: "practical slip must be < 1".into(),
+                });
+            }
+        }
+        if let XAxis::Sigma(r) = self.x {
+            if matches!(self.y, YAxis::AlphaDeg(_)) && r.from <= -1.0 {
+                return Err(Error::InvalidGrid {
+                    name: "sx".into(),
+                    value: format!("{}:{}:{}", r.from, r.to, r.n),
+                    reason: "with --alpha-deg, sigma_x must be > -1".into(),
+                });
+            }
+        }
+        if let YAxis::AlphaDeg(r) = self.y {
+            if r.from <= -90.0 || r.to >= 90.0 {
+                return Err(Error::InvalidGrid {
+                    name: "alpha-deg".into(),
+                    value: format!("{}:{}:{}", r.from, r.to, r.n),
+                    reason: "slip angle must be within (-90, 90) degrees".into(),
+                });
+            }
+        }
+        Ok(())
+    }
+
+    fn x_name(&self) -> &'static str {
+        match self.x {
+            XAxis::Sigma(_) => "sx",
+            XAxis::Kappa(_) => "kappa",
+        }
+    }
+    fn y_name(&self) -> &'static str {
+        match self.y {
+            YAxis::Sigma(_) => "sy",
+            YAxis::AlphaDeg(_) => "alpha-deg",
+        }
+    }
+    fn z_name(&self) -> &'static str {
+        match self.z {
+            ZAxis::Phi(_) => "phi",
+            ZAxis::GammaDeg(_) => "gamma-deg",
+        }
+    }
+
+    /// (k, i, j) of row r.
+    pub fn index(&self, r: usize) -> (usize, usize, usize) {
+        let (nx, ny, _) = self.shape();
+        (r / (nx * ny), (r / ny) % nx, r % ny)
+    }
+
+    /// The slip point at (k, i, j) and the user's inputs there.
+    pub fn point(&self, tire: &Tire, k: usize, i: usize, j: usize) -> (Slip, Inputs) {
+        let mut inp = Inputs::default();
+        let sx = match self.x {
+            XAxis::Sigma(r) => r.value(i),
+            XAxis::Kappa(r) => {
+                let kx = r.value(i);
+                inp.kappa = Some(kx);
+                kx / (1.0 - kx)
+            }
+        };
+        let sy = match self.y {
+            YAxis::Sigma(r) => r.value(j),
+            YAxis::AlphaDeg(r) => {
+                let a = r.value(j);
+                inp.alpha_deg = Some(a);
+                (1.0 + sx) * a.to_radians().tan()
+            }
+        };
+        let phi = match self.z {
+            ZAxis::Phi(r) => r.value(k),
+            ZAxis::GammaDeg(r) => {
+                let g = r.value(k);
+                inp.gamma_deg = Some(g);
+                -g.to_radians().sin() * (1.0 - tire.eps_r) / tire.rr
+            }
+        };
+        (Slip::new(sx, sy, phi), inp)
+    }
+
+    /// The CSV header.
+    pub fn header(&self) -> String {
+        let mut h = String::from("sx,sy,phi,fx,fy,mz_d,mz,fz,fx_n,fy_n,trail,adhesion_fraction");
+        if matches!(self.x, XAxis::Kappa(_)) {
+            h.push_str(",kappa");
+        }
+        if matches!(self.y, YAxis::AlphaDeg(_)) {
+            h.push_str(",alpha_deg");
+        }
+        if matches!(self.z, ZAxis::GammaDeg(_)) {
+            h.push_str(",gamma_deg");
+        }
+        h
+    }
+
+    /// The grid as JSON (for the sidecar).
+    pub fn to_json(&self) -> serde_json::Value {
+        let r = |r: Range| serde_json::json!({"from": r.from, "to": r.to, "n": r.n});
+        let (x, y, z) = self.ranges();
+        serde_json::json!({
+            self.x_name(): r(x),
+            self.y_name(): r(y),
+            self.z_name(): r(z),
+            "points": self.len(),
+            "order": "phi (or gamma) outermost, then sx (or kappa), then sy (or alpha) innermost: row = (k*Nx + i)*Ny + j",
+        })
+    }
+}
+
+/// Writes one CSV row.
+pub fn write_row(
+    w: &mut dyn Write,
+    s: &Slip,
+    inp: &Inputs,
+    r: &SteadyResult,
+) -> std::io::Result<()> {
+    // `+ 0.0` turns a negative zero into a zero.
+    let z = |v: f64| v + 0.0;
+    write!(
+        w,
+        "{},{},{},{},{},{},{},{},{},{},",
+        z(s.sx),
+        z(s.sy),
+        z(s.phi),
+        z(r.fx),
+        z(r.fy),
+        z(r.mz_d),
+        z(r.mz),
+        z(r.fz),
+        z(r.fx_n),
+        z(r.fy_n)
+    )?;
+    if let Some(t) = r.trail {
+        write!(w, "{}", z(t))?;
+    }
+    write!(w, ",{}", z(r.adhesion_fraction))?;
+    for v in [inp.kappa, inp.alpha_deg, inp.gamma_deg]
+        .into_iter()
+        .flatten()
+    {
+        write!(w, ",{}", z(v))?;
+    }
+    writeln!(w)
+}
+
+/// Set by the Ctrl-C handler; checked between chunks.
+pub static INTERRUPTED: AtomicBool = AtomicBool::new(false);
+
+/// Runs the grid in chunks of `chunk` points; `sink` receives each chunk's points and
+/// results in row order, `progress` the number of points done so far. Memory is bounded by
+/// the chunk, not the grid.
+pub fn run<S, P>(
+    tire: &Tire,
+    disc: &Discretization,
+    grid: &Grid,
+    solver: &mut dyn Solver,
+    chunk: usize,
+    mut sink: S,
+    mut progress: P,
+) -> Result<()>
+where
+    S: FnMut(usize, &[(Slip, Inputs)], &[SteadyResult]) -> Result<()>,
+    P: FnMut(usize),
+{
+    grid.validate()?;
+    tire.validate()?;
+    disc.validate()?;
+    let total = grid.len();
+    let chunk = chunk.clamp(1, 1 << 22);
+    let mut start = 0;
+    let mut pts: Vec<(Slip, Inputs)> = Vec::with_capacity(chunk.min(total));
+    let mut slips: Vec<Slip> = Vec::with_capacity(chunk.min(total));
+    while start < total {
+        if INTERRUPTED.load(Ordering::Relaxed) {
+            return Err(Error::Interrupted);
+        }
+        let end = (start + chunk).min(total);
+        pts.clear();
+        slips.clear();
+        for r in start..end {
+            let (k, i, j) = grid.index(r);
+            let p = grid.point(tire, k, i, j);
+            slips.push(p.0);
+            pts.push(p);
+        }
+        let res = solver.solve_batch(tire, disc, &slips)?;
+        for (r, (s, _)) in res.iter().zip(&pts) {
+            if !(r.fx.is_finite() && r.fy.is_finite() && r.mz_d.is_finite() && r.mz.is_finite()) {
+                return Err(Error::Gpu(format!("non-finite result at {s:?}")));
+            }
+        }
+        sink(start, &pts, &res)?;
+        start = end;
+        progress(start);
+    }
+    Ok(())
+}

@@ -1,0 +1,353 @@
+//! The pictures of `bristle surface`: Figs. 11.28–11.30 and 11.35–11.38 of the chapter,
+//! drawn from lines of the grid kept while the rows stream past (memory ∝ Nx + Ny).
+
+use crate::engine::Solver;
+use crate::error::Result;
+use crate::model::Tire;
+use crate::plot::{surface_view, Line3, LinePlot, Series, PALETTE};
+use crate::slip::Slip;
+use crate::steady::{Discretization, SteadyResult};
+use crate::surface::{Grid, Inputs, XAxis, YAxis, ZAxis};
+
+/// Up to 7 evenly spaced indices of 0..n, both ends included.
+fn select(n: usize) -> Vec<usize> {
+    if n <= 7 {
+        (0..n).collect()
+    } else {
+        (0..7).map(|t| (t * (n - 1) + 3) / 6).collect()
+    }
+}
+
+#[derive(Clone, Copy)]
+struct Pt {
+    x: f64,
+    y: f64,
+    r: SteadyResult,
+}
+
+/// Keeps the grid lines the plots need (at the first value of the third axis).
+pub struct PlotCollector {
+    grid: Grid,
+    sel_x: Vec<usize>,
+    sel_y: Vec<usize>,
+    /// For each selected i: points along j.
+    along_y: Vec<Vec<Pt>>,
+    /// For each selected j: points along i.
+    along_x: Vec<Vec<Pt>>,
+}
+
+fn fmt(v: f64) -> String {
+    let s = format!("{v:.4}");
+    let s = s.trim_end_matches('0').trim_end_matches('.').to_string();
+    if s == "-0" {
+        "0".into()
+    } else {
+        s
+    }
+}
+
+impl PlotCollector {
+    /// A collector for `grid`.
+    pub fn new(grid: &Grid) -> PlotCollector {
+        let (nx, ny, _) = grid.shape();
+        let sel_x = select(nx);
+        let sel_y = select(ny);
+        PlotCollector {
+            grid: *grid,
+            along_y: vec![Vec::with_capacity(ny); sel_x.len()],
+            along_x: vec![Vec::with_capacity(nx); sel_y.len()],
+            sel_x,
+            sel_y,
+        }
+    }
+
+    fn xval(&self, s: &Slip, inp: &Inputs) -> f64 {
+        inp.kappa.unwrap_or(s.sx)
+    }
+    fn yval(&self, s: &Slip, inp: &Inputs) -> f64 {
+        inp.alpha_deg.unwrap_or(s.sy)
+    }
+
+    /// Takes the rows of a chunk that starts at row `start`.
+    pub fn take(&mut self, start: usize, pts: &[(Slip, Inputs)], res: &[SteadyResult]) {
+        for (n, ((s, inp), r)) in pts.iter().zip(res).enumerate() {
+            let (k, i, j) = self.grid.index(start + n);
+            if k != 0 {
+                continue;
+            }
+            let p = Pt {
+                x: self.xval(s, inp),
+                y: self.yval(s, inp),
+                r: *r,
+            };
+            if let Some(a) = self.sel_x.iter().position(|&v| v == i) {
+                self.along_y[a].push(p);
+            }
+            if let Some(b) = self.sel_y.iter().position(|&v| v == j) {
+                self.along_x[b].push(p);
+            }
+        }
+    }
+
+    fn labels(&self) -> (&'static str, &'static str, String) {
+        let xl = match self.grid.x {
+            XAxis::Sigma(_) => "σx",
+            XAxis::Kappa(_) => "κx",
+        };
+        let yl = match self.grid.y {
+            YAxis::Sigma(_) => "σy",
+            YAxis::AlphaDeg(_) => "α",
+        };
+        let z = match self.grid.z {
+            ZAxis::Phi(r) => format!("φ = {} 1/m", fmt(r.value(0))),
+            ZAxis::GammaDeg(r) => format!("γ = {}°", fmt(r.value(0))),
+        };
+        (xl, yl, z)
+    }
+
+    /// Renders every picture the grid supports: (file name, SVG). Lines of constant slip
+    /// angle (Fig. 11.30) are solved here, on `solver`, unless the grid is in α already.
+    pub fn render(
+        &self,
+        tire: &Tire,
+        disc: &Discretization,
+        solver: &mut dyn Solver,
+    ) -> Result<Vec<(String, String)>> {
+        let (nx, ny, _) = self.grid.shape();
+        let (xl, yl, zt) = self.labels();
+        let yunit = if yl == "α" { "α (deg)" } else { "σy (-)" };
+        let col = |i: usize| PALETTE[i % PALETTE.len()].to_string();
+        let mut out = Vec::new();
+        if ny >= 2 {
+            // Fig. 11.28: Fy and Fx versus σy at constant σx.
+            let mut series = Vec::new();
+            for (a, line) in self.along_y.iter().enumerate() {
+                let xv = line.first().map_or(0.0, |p| p.x);
+                series.push(Series {
+                    label: format!("Fy, {xl} = {}", fmt(xv)),
+                    points: line.iter().map(|p| (p.y, p.r.fy)).collect(),
+                    dashed: false,
+                    colour: col(a),
+                });
+                series.push(Series {
+                    label: format!("Fx, {xl} = {}", fmt(xv)),
+                    points: line.iter().map(|p| (p.y, p.r.fx)).collect(),
+                    dashed: true,
+                    colour: col(a),
+                });
+            }
+            out.push((
+                "fy_vs_sy.svg".to_string(),
+                LinePlot {
+                    title: format!("Fig. 11.28: Fy (solid) and Fx (dashed) vs {yl}; {zt}"),
+                    xlabel: yunit.into(),
+                    ylabel: "force (N)".into(),
+                    series,
+                    equal_aspect: false,
+                }
+                .to_svg(),
+            ));
+            // Fig. 11.35: Mz versus σy at constant σx.
+            let series = self
+                .along_y
+                .iter()
+                .enumerate()
+                .map(|(a, line)| Series {
+                    label: format!("{xl} = {}", fmt(line.first().map_or(0.0, |p| p.x))),
+                    points: line.iter().map(|p| (p.y, p.r.mz)).collect(),
+                    dashed: false,
+                    colour: col(a),
+                })
+                .collect();
+            out.push((
+                "mz_vs_sy.svg".to_string(),
+                LinePlot {
+                    title: format!("Fig. 11.35: Mz vs {yl} at constant {xl}; {zt}"),
+                    xlabel: yunit.into(),
+                    ylabel: "Mz (N·m)".into(),
+                    series,
+                    equal_aspect: false,
+                }
+                .to_svg(),
+            ));
+            // Fig. 11.37: Gough plot, Fy versus −Mz.
+            let mut series: Vec<Series> = self
+                .along_y
+                .iter()
+                .enumerate()
+                .map(|(a, line)| Series {
+                    label: format!("{xl} = {}", fmt(line.first().map_or(0.0, |p| p.x))),
+                    points: line.iter().map(|p| (-p.r.mz, p.r.fy)).collect(),
+                    dashed: false,
+                    colour: col(a),
+                })
+                .collect();
+            if nx >= 2 {
+                series.extend(self.along_x.iter().map(|line| Series {
+                    label: String::new(),
+                    points: line.iter().map(|p| (-p.r.mz, p.r.fy)).collect(),
+                    dashed: true,
+                    colour: "#555".into(),
+                }));
+            }
+            out.push((
+                "gough.svg".to_string(),
+                LinePlot {
+                    title: format!(
+                        "Fig. 11.37 Gough plot: Fy vs −Mz; solid {xl}, dashed {yl} const.; {zt}"
+                    ),
+                    xlabel: "−Mz (N·m)".into(),
+                    ylabel: "Fy (N)".into(),
+                    series,
+                    equal_aspect: false,
+                }
+                .to_svg(),
+            ));
+        }
+        if nx >= 2 {
+            // Fig. 11.29: friction circle with lines of constant σy.
+            let series = self
+                .along_x
+                .iter()
+                .enumerate()
+                .map(|(b, line)| Series {
+                    label: format!("{yl} = {}", fmt(line.first().map_or(0.0, |p| p.y))),
+                    points: line.iter().map(|p| (p.r.fx, p.r.fy)).collect(),
+                    dashed: false,
+                    colour: col(b),
+                })
+                .collect();
+            out.push((
+                "friction_circle_sy.svg".to_string(),
+                LinePlot {
+                    title: format!("Fig. 11.29: friction circle, lines of constant {yl}; {zt}"),
+                    xlabel: "Fx (N)".into(),
+                    ylabel: "Fy (N)".into(),
+                    series,
+                    equal_aspect: true,
+                }
+                .to_svg(),
+            ));
+            // Fig. 11.36: Mz versus Fx.
+            let mut series: Vec<Series> = self
+                .along_x
+                .iter()
+                .enumerate()
+                .map(|(b, line)| Series {
+                    label: format!("{yl} = {}", fmt(line.first().map_or(0.0, |p| p.y))),
+                    points: line.iter().map(|p| (p.r.fx, p.r.mz)).collect(),
+                    dashed: false,
+                    colour: col(b),
+                })
+                .collect();
+            if ny >= 2 {
+                series.extend(self.along_y.iter().map(|line| Series {
+                    label: String::new(),
+                    points: line.iter().map(|p| (p.r.fx, p.r.mz)).collect(),
+                    dashed: true,
+                    colour: "#555".into(),
+                }));
+            }
+            out.push((
+                "mz_vs_fx.svg".to_string(),
+                LinePlot {
+                    title: format!("Fig. 11.36: Mz vs Fx; solid {yl}, dashed {xl} const.; {zt}"),
+                    xlabel: "Fx (N)".into(),
+                    ylabel: "Mz (N·m)".into(),
+                    series,
+                    equal_aspect: false,
+                }
+                .to_svg(),
+            ));
+            out.push((
+                "friction_circle_alpha.svg".to_string(),
+                self.alpha_lines(tire, disc, solver)?.to_svg(),
+            ));
+        }
+        if nx >= 2 || ny >= 2 {
+            // Fig. 11.38: the action surface (Fx, Fy, Mz).
+            let mut lines: Vec<Line3> = self
+                .along_y
+                .iter()
+                .map(|l| Line3 {
+                    points: l.iter().map(|p| [p.r.fx, p.r.fy, p.r.mz]).collect(),
+                    colour: "#1f4fd6".into(),
+                })
+                .collect();
+            lines.extend(self.along_x.iter().map(|l| Line3 {
+                points: l.iter().map(|p| [p.r.fx, p.r.fy, p.r.mz]).collect(),
+                colour: "#222".into(),
+            }));
+            out.push((
+                "action_surface.svg".to_string(),
+                surface_view(
+                    &format!("Fig. 11.38: tire action surface; blue {xl}, black {yl} const.; {zt}"),
+                    ["Fx (N)", "Fy (N)", "Mz (N·m)"],
+                    &lines,
+                ),
+            ));
+        }
+        Ok(out)
+    }
+
+    /// Fig. 11.30: the friction circle with lines of constant slip angle α.
+    fn alpha_lines(
+        &self,
+        tire: &Tire,
+        disc: &Discretization,
+        solver: &mut dyn Solver,
+    ) -> Result<LinePlot> {
+        let (_, _, zt) = self.labels();
+        let series = if let YAxis::AlphaDeg(_) = self.grid.y {
+            self.along_x
+                .iter()
+                .enumerate()
+                .map(|(b, line)| Series {
+                    label: format!("α = {}°", fmt(line.first().map_or(0.0, |p| p.y))),
+                    points: line.iter().map(|p| (p.r.fx, p.r.fy)).collect(),
+                    dashed: false,
+                    colour: PALETTE[b % PALETTE.len()].into(),
+                })
+                .collect()
+        } else {
+            // Round slip angles within the grid's range (α at σx = 0), then
+            // σy = (1 + σx) tan α along the σx range.
+            let (nx, ny, _) = self.grid.shape();
+            let (s_lo, _) = self.grid.point(tire, 0, 0, 0);
+            let (s_hi, _) = self.grid.point(tire, 0, 0, ny - 1);
+            let amax = s_lo.sy.abs().max(s_hi.sy.abs()).atan().to_degrees();
+            let alphas: Vec<f64> = [-10.0, -5.0, -2.0, -1.0, 0.0, 1.0, 2.0, 5.0, 10.0]
+                .into_iter()
+                .filter(|a: &f64| a.abs() <= amax + 1e-9)
+                .collect();
+            let n = nx.min(201);
+            let mut series = Vec::new();
+            for (b, alpha_deg) in alphas.into_iter().enumerate() {
+                let alpha = alpha_deg.to_radians();
+                let mut slips = Vec::with_capacity(n);
+                for t in 0..n {
+                    let i = if n > 1 { t * (nx - 1) / (n - 1) } else { 0 };
+                    let (s, _) = self.grid.point(tire, 0, i, 0);
+                    if s.sx > -1.0 {
+                        slips.push(Slip::new(s.sx, (1.0 + s.sx) * alpha.tan(), s.phi));
+                    }
+                }
+                let res = solver.solve_batch(tire, disc, &slips)?;
+                series.push(Series {
+                    label: format!("α = {}°", fmt(alpha_deg)),
+                    points: res.iter().map(|r| (r.fx, r.fy)).collect(),
+                    dashed: false,
+                    colour: PALETTE[b % PALETTE.len()].into(),
+                });
+            }
+            series
+        };
+        Ok(LinePlot {
+            title: format!("Fig. 11.30: friction circle, lines of constant slip angle α; {zt}"),
+            xlabel: "Fx (N)".into(),
+            ylabel: "Fy (N)".into(),
+            series,
+            equal_aspect: true,
+        })
+    }
+}

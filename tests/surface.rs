@@ -1,0 +1,391 @@
+//! `bristle surface`: the CSV contract, the sidecar, determinism, engines, bad grids, plots.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn bristle_in(dir: &Path, args: &[&str], env: &[(&str, &str)]) -> Output {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_bristle"));
+    c.current_dir(dir).args(args);
+    for (k, v) in env {
+        c.env(k, v);
+    }
+    c.output().expect("run bristle")
+}
+
+fn tmpdir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("bristle-surface-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn rows(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let header = lines.next().unwrap().split(',').map(String::from).collect();
+    let rows = lines
+        .map(|l| l.split(',').map(String::from).collect())
+        .collect();
+    (header, rows)
+}
+
+fn val(s: &str) -> f64 {
+    s.parse().unwrap()
+}
+
+#[test]
+fn csv_contract_order_and_sidecar() {
+    let d = tmpdir("contract");
+    let o = bristle_in(
+        &d,
+        &[
+            "surface",
+            "--sx",
+            "-0.2:0.2:5",
+            "--sy=-0.1:0.3:9",
+            "--phi",
+            "-1:1:3",
+            "--out",
+            "s.csv",
+            "--no-plots",
+            "--engine",
+            "cpu",
+        ],
+        &[],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let (h, r) = rows(&d.join("s.csv"));
+    assert_eq!(
+        h.join(","),
+        "sx,sy,phi,fx,fy,mz_d,mz,fz,fx_n,fy_n,trail,adhesion_fraction"
+    );
+    assert_eq!(r.len(), 5 * 9 * 3);
+    for (n, row) in r.iter().enumerate() {
+        assert_eq!(row.len(), h.len());
+        let (k, i, j) = (n / 45, (n / 9) % 5, n % 9);
+        assert!(
+            (val(&row[0]) - (-0.2 + 0.1 * i as f64)).abs() < 1e-12,
+            "row {n}"
+        );
+        assert!(
+            (val(&row[1]) - (-0.1 + 0.05 * j as f64)).abs() < 1e-12,
+            "row {n}"
+        );
+        assert!((val(&row[2]) - (-1.0 + k as f64)).abs() < 1e-12, "row {n}");
+        for (c, v) in row.iter().enumerate() {
+            if c == 10 && v.is_empty() {
+                continue; // no trail where Fy = 0
+            }
+            assert!(val(v).is_finite(), "row {n} col {c}: {v}");
+        }
+    }
+    // Ends exact.
+    assert_eq!(r.last().unwrap()[0], "0.2");
+    assert_eq!(r.last().unwrap()[1], "0.3");
+    let meta: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("s.json")).unwrap()).unwrap();
+    assert_eq!(meta["rows"], 135);
+    assert_eq!(meta["engine"], "cpu");
+    assert_eq!(meta["grid"]["sx"]["n"], 5);
+    assert_eq!(meta["grid"]["phi"]["to"], 1.0);
+    assert_eq!(meta["params"]["a"], 0.075);
+    assert!(meta["run_time_s"].as_f64().unwrap() >= 0.0);
+    assert!((meta["characteristics"]["c_sigma_x_N"].as_f64().unwrap() - 37800.0).abs() < 1e-6);
+    assert_eq!(meta["discretization"]["steps"], 24);
+    // The solver's numbers are in the file: the point (0.2, -0.1, 0) against `solve`.
+    let row = &r[45 + 4 * 9];
+    let o = bristle_in(
+        &d,
+        &["solve", "--sx", "0.2", "--sy", "-0.1", "--engine", "cpu"],
+        &[],
+    );
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(val(&row[3]), v["fx"].as_f64().unwrap());
+    assert_eq!(val(&row[6]), v["mz"].as_f64().unwrap());
+}
+
+#[test]
+fn practical_slip_angle_and_camber_inputs() {
+    let d = tmpdir("inputs");
+    let o = bristle_in(
+        &d,
+        &[
+            "surface",
+            "--kappa",
+            "-0.1:0.1:3",
+            "--alpha-deg",
+            "-4:4:5",
+            "--gamma-deg",
+            "0:30:2",
+            "--out",
+            "k.csv",
+            "--no-plots",
+            "--engine",
+            "cpu",
+        ],
+        &[],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let (h, r) = rows(&d.join("k.csv"));
+    assert_eq!(&h[12..], ["kappa", "alpha_deg", "gamma_deg"]);
+    assert_eq!(r.len(), 30);
+    for row in &r {
+        let (sx, sy, phi) = (val(&row[0]), val(&row[1]), val(&row[2]));
+        let (k, a, g) = (val(&row[12]), val(&row[13]), val(&row[14]));
+        assert!((sx - k / (1.0 - k)).abs() < 1e-12);
+        assert!((sy - (1.0 + sx) * a.to_radians().tan()).abs() < 1e-12);
+        assert!((phi + g.to_radians().sin() / 0.25).abs() < 1e-12);
+        // Positive slip angle, negative lateral force (linear range, no camber).
+        if g == 0.0 && a > 0.0 {
+            assert!(val(&row[4]) < 0.0);
+        }
+    }
+}
+
+#[test]
+fn cpu_output_is_byte_identical_across_threads_and_chunks() {
+    let d = tmpdir("determinism");
+    let args = |out: &'static str, chunk: &'static str| {
+        vec![
+            "surface",
+            "--sx",
+            "-0.3:0.3:11",
+            "--sy",
+            "-0.3:0.3:13",
+            "--phi",
+            "0.5",
+            "--out",
+            out,
+            "--no-plots",
+            "--engine",
+            "cpu",
+            "--chunk",
+            chunk,
+        ]
+    };
+    let a = bristle_in(&d, &args("a.csv", "65536"), &[("RAYON_NUM_THREADS", "1")]);
+    let b = bristle_in(&d, &args("b.csv", "7"), &[]);
+    let c = bristle_in(&d, &args("c.csv", "1"), &[("RAYON_NUM_THREADS", "2")]);
+    for o in [&a, &b, &c] {
+        assert!(o.status.success(), "{}", stderr(o));
+    }
+    let fa = std::fs::read(d.join("a.csv")).unwrap();
+    assert_eq!(fa, std::fs::read(d.join("b.csv")).unwrap());
+    assert_eq!(fa, std::fs::read(d.join("c.csv")).unwrap());
+}
+
+#[test]
+fn gpu_and_cpu_surfaces_agree() {
+    let d = tmpdir("engines");
+    let args = |out: &'static str, engine: &'static str| {
+        vec![
+            "surface",
+            "--sx",
+            "-0.3:0.3:9",
+            "--sy",
+            "-0.3:0.3:9",
+            "--phi",
+            "-2:2:3",
+            "--out",
+            out,
+            "--no-plots",
+            "--engine",
+            engine,
+            "--params",
+            "e.toml",
+        ]
+    };
+    std::fs::write(d.join("e.toml"), "[patch]\nshape = \"ellipse\"\n").unwrap();
+    let g = bristle_in(&d, &args("g.csv", "gpu"), &[]);
+    if !g.status.success() {
+        assert!(
+            std::env::var("BRISTLE_REQUIRE_GPU").map_or(true, |v| v != "1"),
+            "{}",
+            stderr(&g)
+        );
+        eprintln!("SKIPPED: no GPU adapter");
+        return;
+    }
+    let c = bristle_in(&d, &args("c.csv", "cpu"), &[]);
+    assert!(c.status.success());
+    let (_, rg) = rows(&d.join("g.csv"));
+    let (_, rc) = rows(&d.join("c.csv"));
+    assert_eq!(rg.len(), rc.len());
+    let a = 0.075;
+    let mut worst = 0.0f64;
+    for (x, y) in rg.iter().zip(&rc) {
+        assert_eq!(&x[..3], &y[..3]);
+        let fz = val(&y[7]);
+        let ef = (val(&x[3]) - val(&y[3]))
+            .abs()
+            .max((val(&x[4]) - val(&y[4])).abs())
+            / fz;
+        let em = (val(&x[5]) - val(&y[5])).abs() / (fz * a);
+        worst = worst.max(ef).max(em);
+    }
+    println!("worst GPU-CPU difference on the surface: {worst:e}");
+    assert!(worst <= 2e-4);
+    let meta: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("g.json")).unwrap()).unwrap();
+    assert_eq!(meta["engine"], "gpu");
+}
+
+#[test]
+fn bad_grids_refused_and_no_file_written() {
+    let d = tmpdir("bad");
+    for (flag, v, needle) in [
+        ("--sx", "0:1:0", "N = 0"),
+        ("--sx", "0:1:x", "whole number"),
+        ("--sx", "a:1:3", "not a number"),
+        ("--sy", "NaN:1:3", "finite"),
+        ("--sy", "0.3:-0.3:5", "increasing"),
+        ("--sx", "0:1:1000000000", "out of range"),
+        ("--phi", "0:1", "A:B:N"),
+        ("--sx", "0:0.1:1", "N = 1"),
+        ("--kappa", "0:1:3", "< 1"),
+        ("--alpha-deg", "-95:10:3", "90"),
+    ] {
+        let o = bristle_in(
+            &d,
+            &["surface", flag, v, "--out", "x.csv", "--engine", "cpu"],
+            &[],
+        );
+        assert!(!o.status.success(), "{flag} {v} accepted");
+        assert!(stderr(&o).contains(needle), "{flag} {v}: {}", stderr(&o));
+        assert!(!stderr(&o).contains("panicked"));
+        assert!(!d.join("x.csv").exists() && !d.join("x.json").exists());
+    }
+    // Too many points in total.
+    let o = bristle_in(
+        &d,
+        &[
+            "surface",
+            "--sx",
+            "0:1:100000",
+            "--sy",
+            "0:1:100000",
+            "--out",
+            "x.csv",
+        ],
+        &[],
+    );
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("at most"), "{}", stderr(&o));
+    assert!(!d.join("x.csv").exists());
+    // --sx and --kappa together.
+    let o = bristle_in(
+        &d,
+        &["surface", "--sx", "0", "--kappa", "0", "--out", "x.csv"],
+        &[],
+    );
+    assert!(!o.status.success());
+}
+
+#[test]
+fn interrupt_leaves_no_file() {
+    let d = tmpdir("interrupt");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_bristle"))
+        .current_dir(&d)
+        .args([
+            "surface",
+            "--sx",
+            "-0.3:0.3:400",
+            "--sy",
+            "-0.3:0.3:400",
+            "--phi",
+            "1.0",
+            "--out",
+            "big.csv",
+            "--engine",
+            "cpu",
+            "--chunk",
+            "2000",
+            "--quiet",
+        ])
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(700));
+    let _ = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status();
+    let st = child.wait().unwrap();
+    assert!(!st.success());
+    assert_eq!(st.code(), Some(130));
+    let left: Vec<_> = std::fs::read_dir(&d)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .collect();
+    assert!(
+        left.iter()
+            .all(|e| !e.file_name().to_string_lossy().starts_with("big")),
+        "{left:?}"
+    );
+}
+
+#[test]
+fn plots_are_valid_svg_with_labelled_axes() {
+    let d = tmpdir("plots");
+    let o = bristle_in(
+        &d,
+        &[
+            "surface",
+            "--sx",
+            "-0.3:0.3:13",
+            "--sy",
+            "-0.3:0.3:13",
+            "--phi",
+            "0.21",
+            "--out",
+            "p.csv",
+            "--plots",
+            "pics",
+            "--engine",
+            "cpu",
+        ],
+        &[],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let mut names: Vec<String> = std::fs::read_dir(d.join("pics"))
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(
+        names,
+        [
+            "action_surface.svg",
+            "friction_circle_alpha.svg",
+            "friction_circle_sy.svg",
+            "fy_vs_sy.svg",
+            "gough.svg",
+            "mz_vs_fx.svg",
+            "mz_vs_sy.svg"
+        ]
+    );
+    for n in &names {
+        let text = std::fs::read_to_string(d.join("pics").join(n)).unwrap();
+        let doc = roxmltree::Document::parse(&text).unwrap_or_else(|e| panic!("{n}: {e}"));
+        let classed = |c: &str| {
+            doc.descendants()
+                .filter(|e| e.attribute("class") == Some(c))
+                .map(|e| e.text().unwrap_or("").to_string())
+                .collect::<Vec<_>>()
+        };
+        if n == "action_surface.svg" {
+            let l = classed("axislabel");
+            assert_eq!(l, ["Fx (N)", "Fy (N)", "Mz (N·m)"], "{n}");
+        } else {
+            let (x, y) = (classed("xlabel"), classed("ylabel"));
+            assert!(x.len() == 1 && x[0].contains('('), "{n}: {x:?}");
+            assert!(y.len() == 1 && y[0].contains('('), "{n}: {y:?}");
+        }
+        let paths = doc.descendants().filter(|e| e.has_tag_name("path")).count();
+        assert!(paths >= 3, "{n}: {paths} lines");
+    }
+}
