@@ -31,5 +31,6 @@ pub mod steady;
 pub mod surface;
 pub mod surface_plots;
 pub mod svg;
+pub mod transient;
 
 pub use error::{Error, Result};

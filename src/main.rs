@@ -27,6 +27,8 @@ enum Command {
     Field(FieldArgs),
     /// The tire action surface over a slip grid: CSV (+ JSON sidecar) and plots.
     Surface(SurfaceArgs),
+    /// Transient models (sect. 11.8) for step, sine or tabulated slip inputs.
+    Transient(TransientArgs),
     /// Print the built-in default parameter file (the data set (11.52)).
     Params,
     /// List the GPU adapters wgpu can see and the engine `auto` would pick.
@@ -66,9 +68,10 @@ struct Common {
     /// Sliding steps per line length.
     #[arg(long)]
     steps: Option<usize>,
-    /// Sliding model: exact (11.62), fictitious-linear (11.69), algebraic (11.70).
-    #[arg(long, default_value = "exact")]
-    model: String,
+    /// Sliding model of the steady state: exact (11.62), fictitious-linear (11.69),
+    /// algebraic (11.70).
+    #[arg(long = "sliding-model", default_value = "exact")]
+    sliding_model: String,
 }
 
 #[derive(Args)]
@@ -154,6 +157,45 @@ struct SurfaceArgs {
     common: Common,
 }
 
+#[derive(Args)]
+struct TransientArgs {
+    /// linear | semi-nonlinear | nonlinear | full-patch | all.
+    #[arg(long, default_value = "all")]
+    model: String,
+    /// Longitudinal input: step height, sine amplitude, or scale of the table.
+    #[arg(long, allow_hyphen_values = true, conflicts_with = "sy")]
+    sx: Option<f64>,
+    /// Lateral input: step height, sine amplitude, or scale of the table.
+    #[arg(long, allow_hyphen_values = true)]
+    sy: Option<f64>,
+    /// step | sine | table.
+    #[arg(long, default_value = "step")]
+    input: String,
+    /// Sine wavelength L in m, or a sweep `A:B:N` (gain and phase of the first harmonic).
+    #[arg(long, allow_hyphen_values = true)]
+    wavelength: Option<String>,
+    /// Mean value added to the sine input.
+    #[arg(long, allow_hyphen_values = true, default_value_t = 0.0)]
+    offset: f64,
+    /// CSV with columns s (m), sigma for `--input table` (a header line is allowed).
+    #[arg(long)]
+    table: Option<PathBuf>,
+    /// Rolling distance to simulate, m.
+    #[arg(long, default_value_t = 0.5)]
+    distance: f64,
+    /// CSV output.
+    #[arg(long, default_value = "transient.csv")]
+    out: PathBuf,
+    /// SVG comparison of the models (and, with the full patch, `<stem>_pattern.svg`).
+    #[arg(long)]
+    svg: Option<PathBuf>,
+    /// Cells along the patch for the full-patch model (Δs = 2a/cells for every model).
+    #[arg(long, default_value_t = bristle::transient::full_patch::DEFAULT_CELLS)]
+    cells: usize,
+    #[command(flatten)]
+    common: Common,
+}
+
 fn load_tire(c: &Common) -> Result<Tire> {
     Ok(match &c.params {
         Some(p) => Tire::from_file(p)?,
@@ -163,10 +205,10 @@ fn load_tire(c: &Common) -> Result<Tire> {
 
 fn discretization(c: &Common) -> Result<Discretization> {
     let d = Discretization::default();
-    let model = SlidingModel::parse(&c.model).with_context(|| {
+    let model = SlidingModel::parse(&c.sliding_model).with_context(|| {
         format!(
-            "unknown --model `{}`: allowed exact, fictitious-linear, algebraic",
-            c.model
+            "unknown --sliding-model `{}`: allowed exact, fictitious-linear, algebraic",
+            c.sliding_model
         )
     })?;
     let d = Discretization {
@@ -454,9 +496,7 @@ fn surface_body(
             &mut *solver,
             a.chunk,
             |start, pts, res| {
-                for ((s, inp), r) in pts.iter().zip(res) {
-                    sf::write_row(w, s, inp, r).map_err(&err)?;
-                }
+                w.write_all(&sf::format_rows(pts, res)).map_err(&err)?;
                 collector.take(start, pts, res);
                 Ok(())
             },
@@ -531,6 +571,267 @@ fn surface_body(
     Ok(())
 }
 
+fn read_table(path: &std::path::Path, scale: f64) -> Result<bristle::transient::Input> {
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("cannot read the table `{}`", path.display()))?;
+    let (mut s, mut sigma) = (Vec::new(), Vec::new());
+    for (n, line) in text.lines().enumerate() {
+        let line = line.trim();
+        if line.is_empty() || line.starts_with('#') {
+            continue;
+        }
+        let cols: Vec<&str> = line.split(',').map(str::trim).collect();
+        let parsed = (cols.len() >= 2)
+            .then(|| Some((cols[0].parse::<f64>().ok()?, cols[1].parse::<f64>().ok()?)))
+            .flatten();
+        match parsed {
+            Some((a, b)) => {
+                s.push(a);
+                sigma.push(b * scale);
+            }
+            None if n == 0 => {} // header
+            None => bail!(
+                "table `{}` line {}: expected `s,sigma` numbers, got `{line}`",
+                path.display(),
+                n + 1
+            ),
+        }
+    }
+    let input = bristle::transient::Input::Table { s, sigma };
+    input.validate()?;
+    Ok(input)
+}
+
+fn run_transient(a: &TransientArgs) -> Result<()> {
+    use bristle::surface::Range;
+    use bristle::transient::{self as tr, full_patch, plots, Direction, Input, Model};
+    let (dir, v) = match (a.sx, a.sy) {
+        (Some(v), None) => (Direction::X, v),
+        (None, Some(v)) => (Direction::Y, v),
+        _ => bail!("give the input direction and value: --sx V or --sy V"),
+    };
+    if !v.is_finite() {
+        bail!(
+            "input `{}` = {v} is invalid: allowed a finite number",
+            if dir == Direction::X { "sx" } else { "sy" }
+        );
+    }
+    let tire = load_tire(&a.common)?;
+    let disc = discretization(&a.common)?;
+    let mut models: Vec<Model> = if a.model == "all" {
+        Model::ALL.to_vec()
+    } else {
+        vec![Model::parse(&a.model).with_context(|| {
+            format!(
+                "unknown --model `{}`: allowed linear, semi-nonlinear, nonlinear, full-patch, all",
+                a.model
+            )
+        })?]
+    };
+    if a.model == "all" {
+        if let Err(e) = full_patch::check_assumptions(&tire) {
+            eprintln!("bristle: full-patch model skipped: {e}");
+            models.retain(|m| *m != Model::FullPatch);
+        }
+    } else if models[0] == Model::FullPatch {
+        full_patch::check_assumptions(&tire)?;
+    }
+    if !(8..=100_000).contains(&a.cells) {
+        bail!("--cells {}: allowed 8 to 100000", a.cells);
+    }
+    let h = 2.0 * tire.a / a.cells as f64;
+    let wl = a
+        .wavelength
+        .as_deref()
+        .map(|w| Range::parse("wavelength", w))
+        .transpose()?;
+    let input = match a.input.as_str() {
+        "step" => Input::Step { sigma: v },
+        "sine" => {
+            let w = wl.context("--input sine needs --wavelength L (m) or A:B:N")?;
+            if w.from <= 0.0 {
+                bail!("--wavelength {}: allowed > 0 m", w.from);
+            }
+            if w.n > 1 {
+                return run_sweep(a, &tire, &disc, &models, dir, v, w);
+            }
+            Input::Sine {
+                amplitude: v,
+                wavelength: w.from,
+                offset: a.offset,
+            }
+        }
+        "table" => read_table(
+            a.table
+                .as_deref()
+                .context("--input table needs --table FILE")?,
+            v,
+        )?,
+        other => bail!("unknown --input `{other}`: allowed step, sine, table"),
+    };
+    input.validate()?;
+    bristle::transient::single::check(&input, a.distance, h)?;
+    let mut snaps: Vec<(f64, Vec<f64>, Vec<f64>)> = Vec::new();
+    let mut traces = Vec::new();
+    for &m in &models {
+        let t = if m == Model::FullPatch {
+            // Snapshots of e(x) for the stress pattern: 9 distances over 1.2 patch lengths.
+            let every = ((1.2 * 2.0 * tire.a / h) / 8.0).round().max(1.0) as usize;
+            let mut step = 0usize;
+            full_patch::full_patch_observed(
+                &tire,
+                dir,
+                &input,
+                a.distance,
+                a.cells,
+                &mut |s, x, e| {
+                    if step % every == 0 && snaps.len() < 9 {
+                        snaps.push((s, x.to_vec(), e.to_vec()));
+                    }
+                    step += 1;
+                },
+            )?
+        } else {
+            tr::run(m, &tire, &disc, dir, &input, a.distance, h, a.cells)?
+        };
+        traces.push(t);
+    }
+    let n = traces[0].s.len();
+    write_atomic(&a.out, |w| {
+        let err = io_err(&a.out);
+        let mut head = String::from("s,sigma_x,sigma_y");
+        for t in &traces {
+            let sfx = if traces.len() == 1 {
+                String::new()
+            } else {
+                format!("_{}", t.model.name())
+            };
+            for c in ["rho_x", "rho_y", "fx", "fy", "qx", "qy"] {
+                head.push_str(&format!(",{c}{sfx}"));
+            }
+        }
+        writeln!(w, "{head}").map_err(&err)?;
+        for k in 0..n {
+            let s = traces[0].s[k];
+            let sig = input.at(s);
+            let (sgx, sgy) = if dir == Direction::X {
+                (sig, 0.0)
+            } else {
+                (0.0, sig)
+            };
+            let mut line = format!("{s},{sgx},{sgy}");
+            for t in &traces {
+                let (r, f, q) = (t.rho[k], t.f[k], t.q[k]);
+                for v in [r[0], r[1], f[0], f[1], q[0], q[1]] {
+                    line.push_str(&format!(",{}", v + 0.0));
+                }
+            }
+            writeln!(w, "{line}").map_err(&err)?;
+        }
+        Ok(())
+    })?;
+    if let Some(svg) = &a.svg {
+        let comp = if dir == Direction::X { "σx" } else { "σy" };
+        let title = format!(
+            "{} input {comp} = {v}: {} (Figs. 11.56/11.58)",
+            a.input, tire.shape
+        );
+        let text = plots::comparison(&traces, dir, &title);
+        let mut files = vec![(svg.clone(), text)];
+        if !snaps.is_empty() {
+            let k = if dir == Direction::X {
+                tire.kx
+            } else {
+                tire.ky
+            };
+            let stem = svg
+                .file_stem()
+                .map_or("transient".into(), |s| s.to_string_lossy().into_owned());
+            files.push((
+                svg.with_file_name(format!("{stem}_pattern.svg")),
+                plots::pattern(
+                    &snaps,
+                    k,
+                    dir,
+                    &format!(
+                        "full patch: stress along the patch, {comp} = {v} (Figs. 11.57/11.59)"
+                    ),
+                ),
+            ));
+        }
+        for (p, text) in &files {
+            if let Err(e) = write_atomic(p, |w| w.write_all(text.as_bytes()).map_err(io_err(p))) {
+                let _ = std::fs::remove_file(&a.out);
+                for (q, _) in &files {
+                    let _ = std::fs::remove_file(q);
+                }
+                return Err(e.into());
+            }
+        }
+    }
+    eprintln!(
+        "bristle: {} model(s), {n} samples over {} m -> {}",
+        traces.len(),
+        a.distance,
+        a.out.display()
+    );
+    Ok(())
+}
+
+#[allow(clippy::too_many_arguments, reason = "the sweep's inputs")]
+fn run_sweep(
+    a: &TransientArgs,
+    tire: &Tire,
+    disc: &Discretization,
+    models: &[bristle::transient::Model],
+    dir: bristle::transient::Direction,
+    amp: f64,
+    wl: bristle::surface::Range,
+) -> Result<()> {
+    use bristle::transient::sweep;
+    if amp == 0.0 {
+        bail!("a sine sweep needs a non-zero amplitude (--sx or --sy)");
+    }
+    let wls: Vec<f64> = (0..wl.n).map(|i| wl.value(i)).collect();
+    let mut rows = Vec::new();
+    for &m in models {
+        let h = sweep::sweep_cpu(tire, disc, m, dir, amp, a.offset, &wls, a.cells)?;
+        rows.push((m, h));
+    }
+    write_atomic(&a.out, |w| {
+        let err = io_err(&a.out);
+        writeln!(
+            w,
+            "wavelength,amplitude,offset,model,gain,phase_deg,gain_linear_11_138,phase_linear_11_138_deg"
+        )
+        .map_err(&err)?;
+        for (m, hs) in &rows {
+            for h in hs {
+                writeln!(
+                    w,
+                    "{},{},{},{},{},{},{},{}",
+                    h.wavelength,
+                    amp,
+                    a.offset,
+                    m.name(),
+                    h.gain,
+                    h.phase.to_degrees(),
+                    h.gain_linear,
+                    h.phase_linear.to_degrees()
+                )
+                .map_err(&err)?;
+            }
+        }
+        Ok(())
+    })?;
+    eprintln!(
+        "bristle: sine sweep over {} wavelengths -> {}",
+        wls.len(),
+        a.out.display()
+    );
+    Ok(())
+}
+
 fn run_info() -> Result<()> {
     let adapters = bristle::gpu::list_adapters();
     if adapters.is_empty() {
@@ -558,6 +859,7 @@ fn main() -> std::process::ExitCode {
         Command::Solve(a) => run_solve(a),
         Command::Field(a) => run_field(a),
         Command::Surface(a) => run_surface(a),
+        Command::Transient(a) => run_transient(a),
         Command::Params => {
             print!("{DEFAULT_PARAMS_TOML}");
             Ok(())

@@ -54,18 +54,18 @@ pub fn ticks(lo: f64, hi: f64, target: usize) -> Vec<f64> {
 }
 
 fn fmt_tick(v: f64, step: f64) -> String {
-    let dec = if step >= 1.0 {
-        0
-    } else {
-        (-step.log10()).ceil().max(0.0) as usize + 1
-    };
+    // As many decimals as the step needs (2.5 → 1, 0.05 → 2, 1000 → 0).
+    let dec = (0..8)
+        .find(|&d| {
+            let m = step * 10f64.powi(d);
+            (m - m.round()).abs() < 1e-6 * m.abs().max(1.0)
+        })
+        .unwrap_or(8) as usize;
     let s = format!("{v:.dec$}");
-    let s = if s.contains('.') {
-        s.trim_end_matches('0').trim_end_matches('.').to_string()
-    } else {
-        s
-    };
-    if s == "-0" {
+    if s.trim_start_matches('-')
+        .chars()
+        .all(|c| c == '0' || c == '.')
+    {
         "0".into()
     } else {
         s

@@ -372,6 +372,25 @@ pub fn write_row(
     writeln!(w)
 }
 
+/// The CSV rows of a chunk, formatted in parallel (rayon) and concatenated in order: the
+/// bytes do not depend on the thread count.
+pub fn format_rows(pts: &[(Slip, Inputs)], res: &[SteadyResult]) -> Vec<u8> {
+    use rayon::prelude::*;
+    let parts: Vec<Vec<u8>> = pts
+        .par_chunks(2048)
+        .zip(res.par_chunks(2048))
+        .map(|(p, r)| {
+            let mut buf = Vec::with_capacity(p.len() * 200);
+            for ((s, i), r) in p.iter().zip(r) {
+                // Writing into a Vec cannot fail.
+                let _ = write_row(&mut buf, s, i, r);
+            }
+            buf
+        })
+        .collect();
+    parts.concat()
+}
+
 /// Set by the Ctrl-C handler; checked between chunks.
 pub static INTERRUPTED: AtomicBool = AtomicBool::new(false);
 
@@ -404,14 +423,18 @@ where
             return Err(Error::Interrupted);
         }
         let end = (start + chunk).min(total);
-        pts.clear();
-        slips.clear();
-        for r in start..end {
-            let (k, i, j) = grid.index(r);
-            let p = grid.point(tire, k, i, j);
-            slips.push(p.0);
-            pts.push(p);
+        {
+            use rayon::prelude::*;
+            (start..end)
+                .into_par_iter()
+                .map(|r| {
+                    let (k, i, j) = grid.index(r);
+                    grid.point(tire, k, i, j)
+                })
+                .collect_into_vec(&mut pts);
         }
+        slips.clear();
+        slips.extend(pts.iter().map(|p| p.0));
         let res = solver.solve_batch(tire, disc, &slips)?;
         for (r, (s, _)) in res.iter().zip(&pts) {
             if !(r.fx.is_finite() && r.fy.is_finite() && r.mz_d.is_finite() && r.mz.is_finite()) {

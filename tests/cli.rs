@@ -245,7 +245,15 @@ fn bad_discretization_refused() {
     for args in [
         vec!["solve", "--sx", "0", "--sy", "0", "--steps", "0"],
         vec!["solve", "--sx", "0", "--sy", "0", "--panels", "100000"],
-        vec!["solve", "--sx", "0", "--sy", "0", "--model", "magic"],
+        vec![
+            "solve",
+            "--sx",
+            "0",
+            "--sy",
+            "0",
+            "--sliding-model",
+            "magic",
+        ],
         vec!["solve", "--sx", "0", "--sy", "0", "--nodes", "-3"],
     ] {
         let o = bristle(&args);
@@ -306,4 +314,274 @@ fn field_csv_and_svg() {
         .filter(|e| e.file_name().to_string_lossy().ends_with(".tmp"))
         .collect();
     assert!(left.is_empty());
+}
+
+fn in_dir(dir: &Path, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_bristle"))
+        .current_dir(dir)
+        .args(args)
+        .output()
+        .expect("run bristle")
+}
+
+#[test]
+fn transient_single_model_contract() {
+    let d = tmpdir("transient");
+    write(&d, "chi0.toml", "[friction]\nchi = 0.0\n");
+    let o = in_dir(
+        &d,
+        &[
+            "transient",
+            "--model",
+            "full-patch",
+            "--sx",
+            "-0.21",
+            "--input",
+            "step",
+            "--distance",
+            "0.3",
+            "--out",
+            "fp.csv",
+            "--params",
+            "chi0.toml",
+            "--svg",
+            "fp.svg",
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(d.join("fp.csv")).unwrap();
+    let head = text.lines().next().unwrap();
+    assert_eq!(head, "s,sigma_x,sigma_y,rho_x,rho_y,fx,fy,qx,qy");
+    let last: Vec<f64> = text
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .map(|v| v.parse().unwrap())
+        .collect();
+    assert!(last[5] > 3000.0, "{last:?}"); // Fx > 0 for a driving step
+    for f in ["fp.svg", "fp_pattern.svg"] {
+        let s = std::fs::read_to_string(d.join(f)).unwrap();
+        roxmltree::Document::parse(&s).unwrap();
+    }
+    // All four side by side.
+    let o = in_dir(
+        &d,
+        &[
+            "transient",
+            "--model",
+            "all",
+            "--sy=-0.07",
+            "--distance",
+            "0.2",
+            "--out",
+            "all.csv",
+            "--params",
+            "chi0.toml",
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(d.join("all.csv")).unwrap();
+    let head = text.lines().next().unwrap();
+    for m in ["linear", "semi-nonlinear", "nonlinear", "full-patch"] {
+        for c in ["rho_x", "rho_y", "fx", "fy"] {
+            assert!(head.contains(&format!("{c}_{m}")), "{head}");
+        }
+    }
+    // Sine and table inputs.
+    let o = in_dir(
+        &d,
+        &[
+            "transient",
+            "--model",
+            "nonlinear",
+            "--sy",
+            "0.05",
+            "--input",
+            "sine",
+            "--wavelength",
+            "0.5",
+            "--distance",
+            "1",
+            "--out",
+            "sine.csv",
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    write(&d, "tab.csv", "s,sigma\n0,0\n0.1,-0.1\n0.2,-0.1\n0.3,0\n");
+    let o = in_dir(
+        &d,
+        &[
+            "transient",
+            "--model",
+            "semi-nonlinear",
+            "--sx",
+            "1",
+            "--input",
+            "table",
+            "--table",
+            "tab.csv",
+            "--distance",
+            "0.4",
+            "--out",
+            "tab_out.csv",
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+}
+
+#[test]
+fn transient_sine_sweep() {
+    let d = tmpdir("sweep");
+    let o = in_dir(
+        &d,
+        &[
+            "transient",
+            "--model",
+            "linear",
+            "--sy",
+            "0.01",
+            "--input",
+            "sine",
+            "--wavelength",
+            "0.5:2:3",
+            "--out",
+            "sw.csv",
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(d.join("sw.csv")).unwrap();
+    let rows: Vec<Vec<String>> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(String::from).collect())
+        .collect();
+    assert_eq!(rows.len(), 3);
+    for r in &rows {
+        // The linear model's harmonic is (11.138).
+        let (g, p, gl, pl): (f64, f64, f64, f64) = (
+            r[4].parse().unwrap(),
+            r[5].parse().unwrap(),
+            r[6].parse().unwrap(),
+            r[7].parse().unwrap(),
+        );
+        assert!((g / gl - 1.0).abs() < 1e-4, "{r:?}");
+        assert!((p - pl).abs() < 1e-2, "{r:?}");
+    }
+}
+
+#[test]
+fn transient_bad_input_refused() {
+    let d = tmpdir("transient-bad");
+    write(
+        &d,
+        "ell.toml",
+        "[patch]\nshape = \"ellipse\"\n[friction]\nchi = 0.0\n",
+    );
+    for (args, needle) in [
+        (
+            vec!["transient", "--model", "linear", "--out", "x.csv"],
+            "--sx V or --sy V",
+        ),
+        (
+            vec![
+                "transient",
+                "--model",
+                "full-patch",
+                "--sx",
+                "-0.1",
+                "--out",
+                "x.csv",
+            ],
+            "mu0 = mu1",
+        ),
+        (
+            vec![
+                "transient",
+                "--model",
+                "full-patch",
+                "--sx",
+                "-0.1",
+                "--params",
+                "ell.toml",
+                "--out",
+                "x.csv",
+            ],
+            "rectangular",
+        ),
+        (
+            vec![
+                "transient",
+                "--model",
+                "linear",
+                "--sx",
+                "0.1",
+                "--input",
+                "sine",
+                "--wavelength",
+                "-1",
+                "--out",
+                "x.csv",
+            ],
+            "wavelength",
+        ),
+        (
+            vec![
+                "transient",
+                "--model",
+                "linear",
+                "--sx",
+                "0.1",
+                "--input",
+                "table",
+                "--out",
+                "x.csv",
+            ],
+            "--table",
+        ),
+        (
+            vec![
+                "transient",
+                "--model",
+                "linear",
+                "--sx",
+                "0.1",
+                "--distance",
+                "0",
+                "--out",
+                "x.csv",
+            ],
+            "distance",
+        ),
+        (
+            vec![
+                "transient",
+                "--model",
+                "magic",
+                "--sx",
+                "0.1",
+                "--out",
+                "x.csv",
+            ],
+            "unknown --model",
+        ),
+        (
+            vec![
+                "transient",
+                "--model",
+                "linear",
+                "--sx",
+                "NaN",
+                "--out",
+                "x.csv",
+            ],
+            "sx",
+        ),
+    ] {
+        let o = in_dir(&d, &args);
+        assert!(!o.status.success(), "{args:?} accepted");
+        assert!(stderr(&o).contains(needle), "{args:?}: {}", stderr(&o));
+        assert!(!stderr(&o).contains("panicked"));
+        assert!(!d.join("x.csv").exists());
+    }
 }

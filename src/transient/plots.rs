@@ -1,0 +1,80 @@
+//! Pictures of the transient models: the comparison of Figs. 11.56/11.58 (force against
+//! rolling distance, one curve per model) and the stress pattern t(x, s) of the full patch,
+//! Figs. 11.57/11.59.
+
+use super::{Direction, Model, Trace};
+use crate::plot::{LinePlot, Series, PALETTE};
+
+fn colour(m: Model) -> &'static str {
+    match m {
+        Model::Linear => PALETTE[3],
+        Model::SemiNonlinear => PALETTE[0],
+        Model::Nonlinear => PALETTE[1],
+        Model::FullPatch => "#111",
+    }
+}
+
+/// F_i(s) of every trace (s in cm), the semi-nonlinear model dashed as in the chapter.
+/// Like the chapter (sect. 11.8.3), the linear model is left out when nonlinear ones are
+/// there (its force has no friction limit and would only squash the others).
+pub fn comparison(traces: &[Trace], dir: Direction, title: &str) -> String {
+    let i = dir.index();
+    let comp = if i == 0 { "Fx" } else { "Fy" };
+    let only_linear = traces.iter().all(|t| t.model == Model::Linear);
+    let series = traces
+        .iter()
+        .filter(|t| only_linear || t.model != Model::Linear)
+        .map(|t| Series {
+            label: t.model.name().to_string(),
+            points: t
+                .s
+                .iter()
+                .zip(&t.f)
+                .map(|(s, f)| (100.0 * s, f[i]))
+                .collect(),
+            dashed: t.model == Model::SemiNonlinear || t.model == Model::Linear,
+            colour: colour(t.model).into(),
+        })
+        .collect();
+    LinePlot {
+        title: title.into(),
+        xlabel: "rolling distance s (cm)".into(),
+        ylabel: format!("{comp} (N)"),
+        series,
+        equal_aspect: false,
+    }
+    .to_svg()
+}
+
+/// The tangential stress along the patch, t(x) at several rolling distances (x in cm,
+/// leading edge on the right).
+pub fn pattern(
+    snapshots: &[(f64, Vec<f64>, Vec<f64>)],
+    k: f64,
+    dir: Direction,
+    title: &str,
+) -> String {
+    let comp = if dir == Direction::X { "t_x" } else { "t_y" };
+    let series = snapshots
+        .iter()
+        .enumerate()
+        .map(|(n, (s, x, e))| Series {
+            label: format!("s = {:.2} cm", 100.0 * s),
+            points: x
+                .iter()
+                .zip(e)
+                .map(|(x, e)| (100.0 * x, k * e / 1e6))
+                .collect(),
+            dashed: false,
+            colour: PALETTE[n % PALETTE.len()].into(),
+        })
+        .collect();
+    LinePlot {
+        title: title.into(),
+        xlabel: "x (cm), leading edge at +a".into(),
+        ylabel: format!("{comp} (MPa)"),
+        series,
+        equal_aspect: false,
+    }
+    .to_svg()
+}

@@ -1,0 +1,150 @@
+//! Sine inputs over a range of wavelengths: gain and phase of the force's first harmonic,
+//! the nonlinear counterpart of the linear model's (11.138).
+
+use super::{Direction, Input, Model, Trace};
+use crate::analytic::{linear_stiffness, transient_sine_gain};
+use crate::error::Result;
+use crate::model::Tire;
+use crate::steady::Discretization;
+
+/// One row of a sweep.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Harmonic {
+    /// Wavelength L of the input σ = offset + σ0 sin(2π s/L), m.
+    pub wavelength: f64,
+    /// Amplitude of the force's first harmonic divided by σ0, N (per unit slip).
+    pub gain: f64,
+    /// Phase lag ψ of the force behind the input, rad: F1 = −gain σ0 sin(2πs/L − ψ).
+    pub phase: f64,
+    /// The linear model's gain C_σ/√(1 + (2π s_i/L)²) (11.138), N.
+    pub gain_linear: f64,
+    /// The linear model's phase lag atan(2π s_i/L) (11.138), rad.
+    pub phase_linear: f64,
+}
+
+/// Least-squares fit F ≈ a sin θ + b cos θ + c over the samples with s ≥ `from`;
+/// returns (gain, phase) as in [`Harmonic`].
+pub fn first_harmonic(
+    tr: &Trace,
+    i: usize,
+    wavelength: f64,
+    amplitude: f64,
+    from: f64,
+) -> (f64, f64) {
+    let mut m = [[0.0f64; 3]; 3];
+    let mut r = [0.0f64; 3];
+    for (s, f) in tr.s.iter().zip(&tr.f) {
+        if *s < from {
+            continue;
+        }
+        let th = 2.0 * std::f64::consts::PI * s / wavelength;
+        let v = [th.sin(), th.cos(), 1.0];
+        for p in 0..3 {
+            for q in 0..3 {
+                m[p][q] += v[p] * v[q];
+            }
+            r[p] += v[p] * f[i];
+        }
+    }
+    let x = solve3(m, r);
+    (x[0].hypot(x[1]) / amplitude.abs(), x[1].atan2(-x[0]))
+}
+
+fn solve3(mut m: [[f64; 3]; 3], mut r: [f64; 3]) -> [f64; 3] {
+    for c in 0..3 {
+        let p = (c..3)
+            .max_by(|&a, &b| m[a][c].abs().total_cmp(&m[b][c].abs()))
+            .unwrap_or(c);
+        m.swap(c, p);
+        r.swap(c, p);
+        let d = m[c][c];
+        if d == 0.0 {
+            return [0.0; 3];
+        }
+        for k in c + 1..3 {
+            let f = m[k][c] / d;
+            let row = m[c];
+            for (mk, mc) in m[k].iter_mut().zip(row).skip(c) {
+                *mk -= f * mc;
+            }
+            r[k] -= f * r[c];
+        }
+    }
+    let mut x = [0.0; 3];
+    for c in (0..3).rev() {
+        let mut v = r[c];
+        for q in c + 1..3 {
+            v -= m[c][q] * x[q];
+        }
+        x[c] = v / m[c][c];
+    }
+    x
+}
+
+/// Distance to run for a wavelength: the transient of the slowest relaxation (10 s_i, at
+/// least two patch lengths) rounded up to whole periods, then `periods` periods measured.
+pub fn sweep_distance(tire: &Tire, wavelength: f64, periods: usize) -> (f64, f64) {
+    let c = linear_stiffness(tire);
+    let si = (c.c_sigma_x / tire.wx).max(c.c_sigma_y / tire.wy);
+    let settle = (10.0 * si).max(4.0 * tire.a);
+    let from = (settle / wavelength).ceil() * wavelength;
+    (from + periods as f64 * wavelength, from)
+}
+
+/// Runs `model` for each wavelength (in parallel on the CPU) and returns the harmonics.
+#[allow(
+    clippy::too_many_arguments,
+    reason = "a sweep is defined by all of these"
+)]
+pub fn sweep_cpu(
+    tire: &Tire,
+    disc: &Discretization,
+    model: Model,
+    dir: Direction,
+    amplitude: f64,
+    offset: f64,
+    wavelengths: &[f64],
+    cells: usize,
+) -> Result<Vec<Harmonic>> {
+    use rayon::prelude::*;
+    let h = 2.0 * tire.a / cells as f64;
+    wavelengths
+        .par_iter()
+        .map(|&wl| {
+            let input = Input::Sine {
+                amplitude,
+                wavelength: wl,
+                offset,
+            };
+            let (dist, from) = sweep_distance(tire, wl, 4);
+            let tr = super::run(model, tire, disc, dir, &input, dist, h, cells)?;
+            Ok(harmonic_row(tire, dir, &tr, wl, amplitude, from))
+        })
+        .collect()
+}
+
+/// The sweep row for a finished trace.
+pub fn harmonic_row(
+    tire: &Tire,
+    dir: Direction,
+    tr: &Trace,
+    wl: f64,
+    amplitude: f64,
+    from: f64,
+) -> Harmonic {
+    let i = dir.index();
+    let (gain, phase) = first_harmonic(tr, i, wl, amplitude, from);
+    let c = linear_stiffness(tire);
+    let (cs, w) = match dir {
+        Direction::X => (c.c_sigma_x, tire.wx),
+        Direction::Y => (c.c_sigma_y, tire.wy),
+    };
+    let (gl, pl) = transient_sine_gain(cs, cs / w, 1.0, wl);
+    Harmonic {
+        wavelength: wl,
+        gain,
+        phase,
+        gain_linear: gl,
+        phase_linear: pl,
+    }
+}
