@@ -793,9 +793,22 @@ fn run_sweep(
         bail!("a sine sweep needs a non-zero amplitude (--sx or --sy)");
     }
     let wls: Vec<f64> = (0..wl.n).map(|i| wl.value(i)).collect();
+    // The full patch runs as one GPU batch when the engine is a GPU (`gpu`, or `auto` with a
+    // hardware adapter); everything else on the CPU, wavelengths in parallel.
+    let mut kernel = match a.common.engine {
+        Engine::Cpu => None,
+        Engine::Gpu => Some(bristle::gpu::transient::open(true).context("--engine gpu")?),
+        Engine::Auto => bristle::gpu::transient::open(false).ok(),
+    };
     let mut rows = Vec::new();
     for &m in models {
-        let h = sweep::sweep_cpu(tire, disc, m, dir, amp, a.offset, &wls, a.cells)?;
+        let h = match (&mut kernel, m) {
+            (Some(k), bristle::transient::Model::FullPatch) => {
+                eprintln!("bristle: full-patch sweep on the GPU");
+                sweep::sweep_gpu(k, tire, dir, amp, a.offset, &wls, a.cells)?
+            }
+            _ => sweep::sweep_cpu(tire, disc, m, dir, amp, a.offset, &wls, a.cells)?,
+        };
         rows.push((m, h));
     }
     write_atomic(&a.out, |w| {

@@ -177,3 +177,90 @@ fn unsupported_discretization_is_an_error() {
         .unwrap_err();
     assert!(e.to_string().contains("panels"), "{e}");
 }
+
+#[test]
+fn gpu_full_patch_matches_cpu() {
+    use bristle::transient::full_patch::full_patch;
+    use bristle::transient::{single::steady_force, Direction, Input};
+    let Ok(mut k) = bristle::gpu::transient::open(true) else {
+        assert!(
+            std::env::var("BRISTLE_REQUIRE_GPU").map_or(true, |v| v != "1"),
+            "BRISTLE_REQUIRE_GPU=1 but no adapter"
+        );
+        eprintln!("SKIPPED: no GPU adapter");
+        return;
+    };
+    let mut rng = Rng(0x7a11_0005);
+    let mut worst = (0.0f64, String::new());
+    let mut n = 0;
+    for t in 0..6 {
+        let tire = Tire {
+            a: rng.range(0.05, 0.1),
+            b: rng.range(0.04, 0.07),
+            p0: rng.range(2e5, 4e5),
+            mu0: rng.range(0.8, 1.2),
+            chi: 0.0,
+            kx: rng.range(2e7, 5e7),
+            ky: rng.range(2e7, 5e7),
+            wx: rng.range(2e5, 8e5),
+            wy: rng.range(1e5, 3e5),
+            ..Tire::default()
+        };
+        let dir = if t % 2 == 0 {
+            Direction::X
+        } else {
+            Direction::Y
+        };
+        let inputs: Vec<Input> = (0..9)
+            .map(|c| {
+                if c % 2 == 0 {
+                    Input::Step {
+                        sigma: rng.range(-0.35, 0.35),
+                    }
+                } else {
+                    Input::Sine {
+                        amplitude: rng.range(0.02, 0.25),
+                        wavelength: rng.range(0.1, 1.0),
+                        offset: rng.range(-0.05, 0.05),
+                    }
+                }
+            })
+            .collect();
+        let (dist, cells) = (0.3, 80);
+        let gpu = k.run(&tire, dir, &inputs, dist, cells).unwrap();
+        let d = bristle::steady::Discretization::default();
+        for (inp, g) in inputs.iter().zip(&gpu) {
+            n += 1;
+            let c = full_patch(&tire, dir, inp, dist, cells).unwrap();
+            let scale = match inp {
+                Input::Step { sigma } => *sigma,
+                Input::Sine { amplitude, .. } => *amplitude,
+                Input::Table { .. } => unreachable!(),
+            };
+            let i = dir.index();
+            let mut sv = [0.0; 2];
+            sv[i] = scale;
+            let fs = steady_force(&tire, &d, sv)[i].abs();
+            assert_eq!(g.s.len(), c.s.len());
+            for (kk, (fg, fc)) in g.f.iter().zip(&c.f).enumerate() {
+                let e = (fg[i] - fc[i]).abs() / fs;
+                if e > worst.0 {
+                    worst = (
+                        e,
+                        format!(
+                            "tire {t} {tire:?} {dir:?} {inp:?} at s = {}: gpu {} cpu {}",
+                            c.s[kk], fg[i], fc[i]
+                        ),
+                    );
+                }
+            }
+            assert!((g.rho[0][i] - c.rho[0][i]).abs() <= 1e-6 * c.rho[0][i].abs().max(1e-9));
+        }
+    }
+    println!(
+        "{n} full-patch cases: worst |dF| = {:.3e} of |F_steady| at {}",
+        worst.0, worst.1
+    );
+    assert!(n >= 50);
+    assert!(worst.0 <= 5e-4, "worst {:e} at {}", worst.0, worst.1);
+}

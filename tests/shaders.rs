@@ -1,8 +1,6 @@
 //! Shader validation with naga, no device needed.
 
-#[test]
-fn steady_shader_parses_and_validates() {
-    let src = include_str!("../shaders/steady.wgsl");
+fn validate(src: &str) {
     let module = match naga::front::wgsl::parse_str(src) {
         Ok(m) => m,
         Err(e) => panic!("{}", e.emit_to_string(src)),
@@ -14,6 +12,16 @@ fn steady_shader_parses_and_validates() {
     if let Err(e) = v.validate(&module) {
         panic!("{}", e.emit_to_string(src));
     }
+}
+
+#[test]
+fn steady_shader_parses_and_validates() {
+    validate(include_str!("../shaders/steady.wgsl"));
+}
+
+#[test]
+fn transient_shader_parses_and_validates() {
+    validate(include_str!("../shaders/transient.wgsl"));
 }
 
 /// Size and field offsets of every host struct shared with WGSL, against naga's layout.

@@ -2,6 +2,7 @@
 //! chunking. The kernels (`shaders/*.wgsl`) and the CPU reference never import wgpu.
 
 pub mod steady;
+pub mod transient;
 
 use crate::error::{Error, Result};
 use std::sync::{Arc, Mutex};
@@ -56,7 +57,9 @@ fn rank(t: wgpu::DeviceType) -> u32 {
     }
 }
 
-/// Adapter, device and queue, created once and reused for every batch.
+/// Adapter, device and queue, created once and reused for every batch (cheap to clone:
+/// the kernels share one device).
+#[derive(Clone)]
 pub struct GpuContext {
     pub(crate) device: wgpu::Device,
     pub(crate) queue: wgpu::Queue,

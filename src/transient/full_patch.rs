@@ -209,9 +209,12 @@ pub fn full_patch_observed(
         let sig = input.at(s[step - 1] + 0.5 * g.dx);
         let resid = |rho: f64| g.evaluate(&e, rho, None).0 - f - g.w * (rho - sig) * g.dx;
         let rho = solve_decreasing(resid, rho_t[step - 1][idx], sig);
-        let (fnew, _) = g.evaluate(&e, rho, Some(&mut scratch));
+        g.evaluate(&e, rho, Some(&mut scratch));
         std::mem::swap(&mut e, &mut scratch);
-        f = fnew;
+        // The carcass update F = w q, q' = ρ − σ: equal to the stress integral of the new
+        // state wherever the balance has a root, and the consistent value at a step where the
+        // patch snaps to full sliding (there F(ρ) jumps and the secant converges to the jump).
+        f += g.w * (rho - sig) * g.dx;
         rho_t.push(pack(rho));
         f_t.push(pack(f));
         obs(s[step], &xs_nodes, &e);

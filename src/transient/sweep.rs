@@ -148,3 +148,41 @@ pub fn harmonic_row(
         phase_linear: pl,
     }
 }
+
+/// The full-patch sweep in one GPU batch (one workgroup per wavelength), every case run to
+/// the longest wavelength's distance; the fit window of each case is its own.
+#[allow(
+    clippy::too_many_arguments,
+    reason = "a sweep is defined by all of these"
+)]
+pub fn sweep_gpu(
+    kernel: &mut crate::gpu::transient::TransientKernel,
+    tire: &Tire,
+    dir: Direction,
+    amplitude: f64,
+    offset: f64,
+    wavelengths: &[f64],
+    cells: usize,
+) -> Result<Vec<Harmonic>> {
+    let dist = wavelengths
+        .iter()
+        .map(|&wl| sweep_distance(tire, wl, 4).0)
+        .fold(0.0, f64::max);
+    let inputs: Vec<Input> = wavelengths
+        .iter()
+        .map(|&wl| Input::Sine {
+            amplitude,
+            wavelength: wl,
+            offset,
+        })
+        .collect();
+    let traces = kernel.run(tire, dir, &inputs, dist, cells)?;
+    Ok(wavelengths
+        .iter()
+        .zip(&traces)
+        .map(|(&wl, tr)| {
+            let (_, from) = sweep_distance(tire, wl, 4);
+            harmonic_row(tire, dir, tr, wl, amplitude, from)
+        })
+        .collect())
+}

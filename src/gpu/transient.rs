@@ -1,0 +1,423 @@
+//! The full-patch transient model on the GPU: host side of `shaders/transient.wgsl`.
+//! One workgroup per case; cases in chunks within the storage binding limit; one submit and
+//! one readback per chunk; the pipeline built once.
+
+use super::GpuContext;
+use crate::error::{Error, Result};
+use crate::model::Tire;
+use crate::transient::full_patch::check_assumptions;
+use crate::transient::{Direction, Input, Model, Trace};
+use bytemuck::{Pod, Zeroable};
+
+/// The WGSL source, embedded.
+pub const TRANSIENT_WGSL: &str = include_str!("../../shaders/transient.wgsl");
+
+/// Most cells the shader's workgroup arrays hold.
+pub const MAX_CELLS: usize = 1024;
+
+/// Uniform parameters; kept in sync with `struct Params` in shaders/transient.wgsl.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable, PartialEq)]
+pub struct GpuTransientParams {
+    /// Cells N (nodes 0..=N).
+    pub cells: u32,
+    /// Steps per case.
+    pub steps: u32,
+    /// Cases in the dispatch.
+    pub count: u32,
+    /// Padding.
+    pub _pad0: u32,
+    /// a, m.
+    pub a: f32,
+    /// 2b, m.
+    pub two_b: f32,
+    /// k along the direction, N/m³.
+    pub k: f32,
+    /// w along the direction, N/m.
+    pub w: f32,
+    /// μ p0, Pa.
+    pub mu_p0: f32,
+    /// Cell width = Δs, m.
+    pub dx: f32,
+    /// Padding.
+    pub _pad1: f32,
+    /// Padding.
+    pub _pad2: f32,
+}
+
+/// One case; kept in sync with `struct Case`.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable, PartialEq)]
+pub struct GpuCase {
+    /// 0 step, 1 sine.
+    pub kind: u32,
+    /// Padding.
+    pub _pad0: u32,
+    /// Padding.
+    pub _pad1: u32,
+    /// Padding.
+    pub _pad2: u32,
+    /// Step height or sine amplitude.
+    pub value: f32,
+    /// Sine wavelength, m.
+    pub wavelength: f32,
+    /// Sine offset.
+    pub offset: f32,
+    /// Padding.
+    pub _pad3: f32,
+}
+
+/// The steps of one pass; kept in sync with `struct Chunk` (a dynamic-offset uniform).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable, PartialEq)]
+pub struct GpuChunk {
+    /// First step of the pass (1 initializes the state).
+    pub step0: u32,
+    /// Steps in the pass.
+    pub nsteps: u32,
+    /// Padding.
+    pub _pad0: u32,
+    /// Padding.
+    pub _pad1: u32,
+}
+
+/// Steps per pass: short passes, because some drivers stop long-running invocations.
+pub const STEPS_PER_PASS: usize = 24;
+
+/// The full-patch kernel.
+pub struct TransientKernel {
+    ctx: GpuContext,
+    pipeline: wgpu::ComputePipeline,
+    layout: wgpu::BindGroupLayout,
+    params: wgpu::Buffer,
+    /// Time of the last batch's dispatch (submit and wait), s.
+    pub dispatch_seconds: f64,
+}
+
+impl std::fmt::Debug for TransientKernel {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("TransientKernel")
+            .field("ctx", &self.ctx)
+            .finish()
+    }
+}
+
+fn entry(binding: u32, ty: wgpu::BufferBindingType, min: u64) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::COMPUTE,
+        ty: wgpu::BindingType::Buffer {
+            ty,
+            has_dynamic_offset: binding == 3,
+            min_binding_size: wgpu::BufferSize::new(min),
+        },
+        count: None,
+    }
+}
+
+impl TransientKernel {
+    /// Builds the pipeline on `ctx`.
+    pub fn new(ctx: GpuContext) -> Result<TransientKernel> {
+        let device = &ctx.device;
+        let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("transient.wgsl"),
+            source: wgpu::ShaderSource::Wgsl(TRANSIENT_WGSL.into()),
+        });
+        use wgpu::BufferBindingType as T;
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("transient"),
+            entries: &[
+                entry(
+                    0,
+                    T::Uniform,
+                    std::mem::size_of::<GpuTransientParams>() as u64,
+                ),
+                entry(
+                    1,
+                    T::Storage { read_only: true },
+                    std::mem::size_of::<GpuCase>() as u64,
+                ),
+                entry(2, T::Storage { read_only: false }, 8),
+                entry(3, T::Uniform, std::mem::size_of::<GpuChunk>() as u64),
+                entry(4, T::Storage { read_only: false }, 4),
+            ],
+        });
+        let pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("transient"),
+            bind_group_layouts: &[Some(&layout)],
+            immediate_size: 0,
+        });
+        let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            label: Some("transient"),
+            layout: Some(&pl),
+            module: &module,
+            entry_point: Some("main"),
+            compilation_options: Default::default(),
+            cache: None,
+        });
+        if let Some(e) = pollster::block_on(scope.pop()) {
+            return Err(Error::Gpu(format!("building the transient pipeline: {e}")));
+        }
+        let params = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("transient params"),
+            size: std::mem::size_of::<GpuTransientParams>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        Ok(TransientKernel {
+            ctx,
+            pipeline,
+            layout,
+            params,
+            dispatch_seconds: 0.0,
+        })
+    }
+
+    /// Runs every case (step or sine inputs) of the full-patch model; the same grid as
+    /// [`crate::transient::full_patch::full_patch`] (Δs = 2a/cells).
+    pub fn run(
+        &mut self,
+        tire: &Tire,
+        dir: Direction,
+        inputs: &[Input],
+        distance: f64,
+        cells: usize,
+    ) -> Result<Vec<Trace>> {
+        check_assumptions(tire)?;
+        if !(8..=MAX_CELLS).contains(&cells) {
+            return Err(Error::GpuUnsupported {
+                name: "cells",
+                value: cells,
+                allowed: "8 to 1024",
+            });
+        }
+        let dx = 2.0 * tire.a / cells as f64;
+        let steps = crate::transient::single::grid(distance, dx).len() - 1;
+        let (k, w) = match dir {
+            Direction::X => (tire.kx, tire.wx),
+            Direction::Y => (tire.ky, tire.wy),
+        };
+        let mut gcases = Vec::with_capacity(inputs.len());
+        for inp in inputs {
+            inp.validate()?;
+            gcases.push(match *inp {
+                Input::Step { sigma } => GpuCase {
+                    kind: 0,
+                    value: sigma as f32,
+                    ..Zeroable::zeroed()
+                },
+                Input::Sine {
+                    amplitude,
+                    wavelength,
+                    offset,
+                } => GpuCase {
+                    kind: 1,
+                    value: amplitude as f32,
+                    wavelength: wavelength as f32,
+                    offset: offset as f32,
+                    ..Zeroable::zeroed()
+                },
+                Input::Table { .. } => {
+                    return Err(Error::GpuUnsupported {
+                        name: "table inputs",
+                        value: 1,
+                        allowed: "step and sine inputs (run tables on the CPU)",
+                    })
+                }
+            });
+        }
+        let per_case = (steps + 1) * 8;
+        let max_bind = self.ctx.limits.max_storage_buffer_binding_size as usize;
+        let chunk = (max_bind / per_case).clamp(1, 65_535);
+        let mut out = Vec::with_capacity(inputs.len());
+        self.dispatch_seconds = 0.0;
+        for part in gcases.chunks(chunk) {
+            let params = GpuTransientParams {
+                cells: cells as u32,
+                steps: steps as u32,
+                count: part.len() as u32,
+                _pad0: 0,
+                a: tire.a as f32,
+                two_b: (2.0 * tire.b) as f32,
+                k: k as f32,
+                w: w as f32,
+                mu_p0: (tire.mu1() * tire.p0) as f32,
+                dx: dx as f32,
+                _pad1: 0.0,
+                _pad2: 0.0,
+            };
+            let raw = self.dispatch(&params, part, per_case)?;
+            for c in 0..part.len() {
+                let rows = &raw[c * (steps + 1)..(c + 1) * (steps + 1)];
+                let i = dir.index();
+                let pack = |v: f64| {
+                    let mut r = [0.0; 2];
+                    r[i] = v;
+                    r
+                };
+                let s = (0..=steps).map(|n| n as f64 * dx).collect();
+                let rho = rows.iter().map(|v| pack(f64::from(v[0]))).collect();
+                let f: Vec<[f64; 2]> = rows.iter().map(|v| pack(f64::from(v[1]))).collect();
+                let q = f.iter().map(|v| [v[0] / tire.wx, v[1] / tire.wy]).collect();
+                out.push(Trace {
+                    model: Model::FullPatch,
+                    s,
+                    rho,
+                    f,
+                    q,
+                });
+            }
+        }
+        Ok(out)
+    }
+
+    fn dispatch(
+        &mut self,
+        params: &GpuTransientParams,
+        cases: &[GpuCase],
+        per_case: usize,
+    ) -> Result<Vec<[f32; 2]>> {
+        let dev = &self.ctx.device;
+        let q = &self.ctx.queue;
+        let n = cases.len();
+        let bytes = (n * per_case) as u64;
+        let input = dev.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("transient cases"),
+            size: std::mem::size_of_val(cases) as u64,
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let output = dev.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("transient out"),
+            size: bytes,
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+            mapped_at_creation: false,
+        });
+        let staging = dev.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("transient staging"),
+            size: bytes,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        q.write_buffer(&self.params, 0, bytemuck::bytes_of(params));
+        q.write_buffer(&input, 0, bytemuck::cast_slice(cases));
+        // One pass per STEPS_PER_PASS steps; the state between passes lives in `state`.
+        let steps = params.steps as usize;
+        let passes = steps.div_ceil(STEPS_PER_PASS).max(1);
+        let align = (self.ctx.limits.min_uniform_buffer_offset_alignment as usize).max(16);
+        let mut chunk_bytes = vec![0u8; passes * align];
+        for p in 0..passes {
+            let c = GpuChunk {
+                step0: (1 + p * STEPS_PER_PASS) as u32,
+                nsteps: STEPS_PER_PASS as u32,
+                _pad0: 0,
+                _pad1: 0,
+            };
+            chunk_bytes[p * align..p * align + 16].copy_from_slice(bytemuck::bytes_of(&c));
+        }
+        let chunks = dev.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("transient passes"),
+            size: chunk_bytes.len() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        q.write_buffer(&chunks, 0, &chunk_bytes);
+        let state = dev.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("transient state"),
+            size: (n * (params.cells as usize + 3) * 4) as u64,
+            usage: wgpu::BufferUsages::STORAGE,
+            mapped_at_creation: false,
+        });
+        let bind = dev.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("transient"),
+            layout: &self.layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: self.params.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: input.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: output.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 3,
+                    resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                        buffer: &chunks,
+                        offset: 0,
+                        size: wgpu::BufferSize::new(16),
+                    }),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 4,
+                    resource: state.as_entire_binding(),
+                },
+            ],
+        });
+        let t0 = std::time::Instant::now();
+        let max_x = self
+            .ctx
+            .limits
+            .max_compute_workgroups_per_dimension
+            .clamp(1, 65_535);
+        let gx = (n as u32).min(max_x);
+        let gy = (n as u32).div_ceil(gx);
+        let mut enc = dev.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("transient"),
+        });
+        {
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("transient"),
+                timestamp_writes: None,
+            });
+            pass.set_pipeline(&self.pipeline);
+            for p in 0..passes {
+                pass.set_bind_group(0, &bind, &[(p * align) as u32]);
+                pass.dispatch_workgroups(gx, gy, 1);
+            }
+        }
+        enc.copy_buffer_to_buffer(&output, 0, &staging, 0, bytes);
+        let idx = q.submit(Some(enc.finish()));
+        let slice = staging.slice(..);
+        let (tx, rx) = std::sync::mpsc::channel();
+        slice.map_async(wgpu::MapMode::Read, move |r| {
+            let _ = tx.send(r);
+        });
+        dev.poll(wgpu::PollType::Wait {
+            submission_index: Some(idx),
+            timeout: None,
+        })
+        .map_err(|e| Error::Gpu(format!("waiting for the transient dispatch: {e}")))?;
+        self.dispatch_seconds += t0.elapsed().as_secs_f64();
+        match rx.recv() {
+            Ok(Ok(())) => {}
+            Ok(Err(e)) => return Err(Error::Gpu(format!("mapping the results: {e}"))),
+            Err(_) => return Err(Error::Gpu("mapping callback never ran".into())),
+        }
+        let data: Vec<[f32; 2]> = {
+            let view = slice
+                .get_mapped_range()
+                .map_err(|e| Error::Gpu(format!("reading the results: {e}")))?;
+            bytemuck::cast_slice(&view).to_vec()
+        };
+        staging.unmap();
+        self.ctx.take_errors()?;
+        if let Some(v) = data
+            .iter()
+            .find(|v| !(v[0].is_finite() && v[1].is_finite()))
+        {
+            return Err(Error::Gpu(format!("non-finite transient result {v:?}")));
+        }
+        Ok(data)
+    }
+}
+
+/// Opens a transient kernel on the best adapter (software ones if `allow_software`).
+pub fn open(allow_software: bool) -> Result<TransientKernel> {
+    TransientKernel::new(GpuContext::new(allow_software)?)
+}
