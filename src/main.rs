@@ -162,8 +162,9 @@ struct TransientArgs {
     /// linear | semi-nonlinear | nonlinear | full-patch | all.
     #[arg(long, default_value = "all")]
     model: String,
-    /// Longitudinal input: step height, sine amplitude, or scale of the table.
-    #[arg(long, allow_hyphen_values = true, conflicts_with = "sy")]
+    /// Longitudinal input: step height, sine amplitude, or scale of the table (with --sy
+    /// too: combined slip, single-point models only).
+    #[arg(long, allow_hyphen_values = true)]
     sx: Option<f64>,
     /// Lateral input: step height, sine amplitude, or scale of the table.
     #[arg(long, allow_hyphen_values = true)]
@@ -605,17 +606,19 @@ fn read_table(path: &std::path::Path, scale: f64) -> Result<bristle::transient::
 fn run_transient(a: &TransientArgs) -> Result<()> {
     use bristle::surface::Range;
     use bristle::transient::{self as tr, full_patch, plots, Direction, Input, Model};
-    let (dir, v) = match (a.sx, a.sy) {
-        (Some(v), None) => (Direction::X, v),
-        (None, Some(v)) => (Direction::Y, v),
-        _ => bail!("give the input direction and value: --sx V or --sy V"),
-    };
-    if !v.is_finite() {
-        bail!(
-            "input `{}` = {v} is invalid: allowed a finite number",
-            if dir == Direction::X { "sx" } else { "sy" }
-        );
+    for (name, v) in [("sx", a.sx), ("sy", a.sy)] {
+        if let Some(v) = v {
+            if !v.is_finite() {
+                bail!("input `{name}` = {v} is invalid: allowed a finite number");
+            }
+        }
     }
+    let combined = a.sx.is_some() && a.sy.is_some();
+    let (dir, v) = match (a.sx, a.sy) {
+        (Some(v), _) => (Direction::X, v),
+        (None, Some(v)) => (Direction::Y, v),
+        (None, None) => bail!("give the input direction and value: --sx V or --sy V"),
+    };
     let tire = load_tire(&a.common)?;
     let disc = discretization(&a.common)?;
     let mut models: Vec<Model> = if a.model == "all" {
@@ -628,12 +631,24 @@ fn run_transient(a: &TransientArgs) -> Result<()> {
             )
         })?]
     };
+    let one_direction = "the full-patch model assumes one direction at a time \
+                         (sect. 11.8.2, assumption 3): give --sx or --sy, not both";
     if a.model == "all" {
-        if let Err(e) = full_patch::check_assumptions(&tire) {
-            eprintln!("bristle: full-patch model skipped: {e}");
+        let why = if combined {
+            Some(one_direction.to_string())
+        } else {
+            full_patch::check_assumptions(&tire)
+                .err()
+                .map(|e| e.to_string())
+        };
+        if let Some(why) = why {
+            eprintln!("bristle: full-patch model skipped: {why}");
             models.retain(|m| *m != Model::FullPatch);
         }
     } else if models[0] == Model::FullPatch {
+        if combined {
+            bail!("{one_direction}");
+        }
         full_patch::check_assumptions(&tire)?;
     }
     if !(8..=100_000).contains(&a.cells) {
@@ -645,31 +660,46 @@ fn run_transient(a: &TransientArgs) -> Result<()> {
         .as_deref()
         .map(|w| Range::parse("wavelength", w))
         .transpose()?;
-    let input = match a.input.as_str() {
-        "step" => Input::Step { sigma: v },
-        "sine" => {
-            let w = wl.context("--input sine needs --wavelength L (m) or A:B:N")?;
-            if w.from <= 0.0 {
-                bail!("--wavelength {}: allowed > 0 m", w.from);
+    let make = |v: f64| -> Result<Input> {
+        Ok(match a.input.as_str() {
+            "step" => Input::Step { sigma: v },
+            "sine" => {
+                let w = wl.context("--input sine needs --wavelength L (m) or A:B:N")?;
+                if w.from <= 0.0 {
+                    bail!("--wavelength {}: allowed > 0 m", w.from);
+                }
+                Input::Sine {
+                    amplitude: v,
+                    wavelength: w.from,
+                    offset: a.offset,
+                }
             }
-            if w.n > 1 {
-                return run_sweep(a, &tire, &disc, &models, dir, v, w);
+            "table" => read_table(
+                a.table
+                    .as_deref()
+                    .context("--input table needs --table FILE")?,
+                v,
+            )?,
+            other => bail!("unknown --input `{other}`: allowed step, sine, table"),
+        })
+    };
+    let input = make(v)?;
+    if let (true, Some(w)) = (a.input == "sine", wl) {
+        if w.n > 1 {
+            if combined {
+                bail!("a sine sweep drives one direction: give --sx or --sy, not both");
             }
-            Input::Sine {
-                amplitude: v,
-                wavelength: w.from,
-                offset: a.offset,
-            }
+            return run_sweep(a, &tire, &disc, &models, dir, v, w);
         }
-        "table" => read_table(
-            a.table
-                .as_deref()
-                .context("--input table needs --table FILE")?,
-            v,
-        )?,
-        other => bail!("unknown --input `{other}`: allowed step, sine, table"),
+    }
+    let yinput = match (combined, a.sy) {
+        (true, Some(vy)) => Some(make(vy)?),
+        _ => None,
     };
     input.validate()?;
+    if let Some(y) = &yinput {
+        y.validate()?;
+    }
     bristle::transient::single::check(&input, a.distance, h)?;
     let mut snaps: Vec<(f64, Vec<f64>, Vec<f64>)> = Vec::new();
     let mut traces = Vec::new();
@@ -691,6 +721,18 @@ fn run_transient(a: &TransientArgs) -> Result<()> {
                     step += 1;
                 },
             )?
+        } else if let Some(yin) = &yinput {
+            let sig = tr::single::Slips {
+                x: Some(&input),
+                y: Some(yin),
+            };
+            match m {
+                Model::Linear => tr::single::linear_combined(&tire, sig, a.distance, h),
+                Model::SemiNonlinear => {
+                    tr::single::semi_nonlinear_combined(&tire, &disc, sig, a.distance, h)
+                }
+                _ => tr::single::nonlinear_combined(&tire, &disc, sig, a.distance, h),
+            }
         } else {
             tr::run(m, &tire, &disc, dir, &input, a.distance, h, a.cells)?
         };
@@ -714,10 +756,10 @@ fn run_transient(a: &TransientArgs) -> Result<()> {
         for k in 0..n {
             let s = traces[0].s[k];
             let sig = input.at(s);
-            let (sgx, sgy) = if dir == Direction::X {
-                (sig, 0.0)
-            } else {
-                (0.0, sig)
+            let (sgx, sgy) = match &yinput {
+                Some(y) => (sig, y.at(s)),
+                None if dir == Direction::X => (sig, 0.0),
+                None => (0.0, sig),
             };
             let mut line = format!("{s},{sgx},{sgy}");
             for t in &traces {
@@ -731,31 +773,38 @@ fn run_transient(a: &TransientArgs) -> Result<()> {
         Ok(())
     })?;
     if let Some(svg) = &a.svg {
-        let comp = if dir == Direction::X { "σx" } else { "σy" };
+        let comp = match (&yinput, dir) {
+            (Some(_), _) => format!("σx = {v}, σy = {}", a.sy.unwrap_or(0.0)),
+            (None, Direction::X) => format!("σx = {v}"),
+            (None, Direction::Y) => format!("σy = {v}"),
+        };
         let title = format!(
-            "{} input {comp} = {v}: {} (Figs. 11.56/11.58)",
+            "{} input {comp}: {} (Figs. 11.56/11.58)",
             a.input, tire.shape
         );
-        let text = plots::comparison(&traces, dir, &title);
-        let mut files = vec![(svg.clone(), text)];
+        let stem = svg
+            .file_stem()
+            .map_or("transient".into(), |s| s.to_string_lossy().into_owned());
+        let mut files = vec![(svg.clone(), plots::comparison(&traces, dir, &title))];
+        if yinput.is_some() {
+            files.push((
+                svg.with_file_name(format!("{stem}_fy.svg")),
+                plots::comparison(&traces, Direction::Y, &format!("{title}, lateral")),
+            ));
+        }
         if !snaps.is_empty() {
             let k = if dir == Direction::X {
                 tire.kx
             } else {
                 tire.ky
             };
-            let stem = svg
-                .file_stem()
-                .map_or("transient".into(), |s| s.to_string_lossy().into_owned());
             files.push((
                 svg.with_file_name(format!("{stem}_pattern.svg")),
                 plots::pattern(
                     &snaps,
                     k,
                     dir,
-                    &format!(
-                        "full patch: stress along the patch, {comp} = {v} (Figs. 11.57/11.59)"
-                    ),
+                    &format!("full patch: stress along the patch, {comp} (Figs. 11.57/11.59)"),
                 ),
             ));
         }

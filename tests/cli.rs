@@ -478,6 +478,7 @@ fn transient_bad_input_refused() {
         "ell.toml",
         "[patch]\nshape = \"ellipse\"\n[friction]\nchi = 0.0\n",
     );
+    write(&d, "chi0.toml", "[friction]\nchi = 0.0\n");
     for (args, needle) in [
         (
             vec!["transient", "--model", "linear", "--out", "x.csv"],
@@ -564,6 +565,22 @@ fn transient_bad_input_refused() {
                 "x.csv",
             ],
             "unknown --model",
+        ),
+        (
+            vec![
+                "transient",
+                "--model",
+                "full-patch",
+                "--sx",
+                "0.1",
+                "--sy",
+                "0.1",
+                "--params",
+                "chi0.toml",
+                "--out",
+                "x.csv",
+            ],
+            "one direction",
         ),
         (
             vec![

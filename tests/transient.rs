@@ -324,3 +324,46 @@ fn shapes_of_figs_11_56_and_11_58() {
         );
     }
 }
+
+#[test]
+fn combined_slip_single_point_models() {
+    use bristle::transient::single::{
+        linear_combined, nonlinear_combined, semi_nonlinear_combined, Slips,
+    };
+    let t = tire0();
+    let d = Discretization::default();
+    let (ix, iy) = (Input::Step { sigma: 0.1 }, Input::Step { sigma: -0.08 });
+    let both = Slips {
+        x: Some(&ix),
+        y: Some(&iy),
+    };
+    let r = solve(&t, &Slip::new(0.1, -0.08, 0.0), &d).unwrap();
+    for tr in [
+        semi_nonlinear_combined(&t, &d, both, 3.0, 7.5e-4),
+        nonlinear_combined(&t, &d, both, 3.0, 7.5e-4),
+    ] {
+        let f = tr.f.last().unwrap();
+        assert!((f[0] - r.fx).abs() <= 1e-4 * r.fz && (f[1] - r.fy).abs() <= 1e-4 * r.fz);
+        // The force stays collinear with ρ (isotropic, φ = 0) throughout.
+        for (rho, f) in tr.rho.iter().zip(&tr.f).skip(1) {
+            assert!(
+                (rho[0] * f[1] - rho[1] * f[0]).abs()
+                    <= 1e-9 * f[0].hypot(f[1]) * rho[0].hypot(rho[1])
+            );
+        }
+    }
+    // With one component zero the combined models are the one-direction ones.
+    let only_x = Slips {
+        x: Some(&ix),
+        y: None,
+    };
+    let a = nonlinear_combined(&t, &d, only_x, 0.3, 7.5e-4);
+    let b = single::nonlinear(&t, &d, Direction::X, &ix, 0.3, 7.5e-4);
+    assert_eq!(a.f, b.f);
+    // The linear model is uncoupled.
+    let l = linear_combined(&t, both, 0.3, 7.5e-4);
+    let lx = single::linear(&t, Direction::X, &ix, 0.3, 7.5e-4);
+    for (p, q) in l.f.iter().zip(&lx.f) {
+        assert_eq!(p[0], q[0]);
+    }
+}

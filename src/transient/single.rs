@@ -58,13 +58,6 @@ pub fn force_jacobian(tire: &Tire, disc: &Discretization, rho: [f64; 2]) -> [[f6
     j
 }
 
-fn sigma_vec(dir: Direction, v: f64) -> [f64; 2] {
-    match dir {
-        Direction::X => [v, 0.0],
-        Direction::Y => [0.0, v],
-    }
-}
-
 /// RK4 substeps per output step.
 const SUB: usize = 4;
 
@@ -103,15 +96,52 @@ fn rk4(mut y: [f64; 2], s0: f64, h: f64, rhs: &dyn Fn(f64, [f64; 2]) -> [f64; 2]
     y
 }
 
+/// The slip input σ(s) as a vector: one [`Input`] per component (None: zero).
+#[derive(Debug, Clone, Copy)]
+pub struct Slips<'a> {
+    /// σx(s).
+    pub x: Option<&'a Input>,
+    /// σy(s).
+    pub y: Option<&'a Input>,
+}
+
+impl<'a> Slips<'a> {
+    /// One direction.
+    pub fn one(dir: Direction, input: &'a Input) -> Slips<'a> {
+        match dir {
+            Direction::X => Slips {
+                x: Some(input),
+                y: None,
+            },
+            Direction::Y => Slips {
+                x: None,
+                y: Some(input),
+            },
+        }
+    }
+    /// σ(s).
+    pub fn at(&self, s: f64) -> [f64; 2] {
+        [
+            self.x.map_or(0.0, |i| i.at(s)),
+            self.y.map_or(0.0, |i| i.at(s)),
+        ]
+    }
+}
+
 /// Linear single point (11.132): s_i ρ_i' + ρ_i = σ_i, s_i = C_σ/w_i (11.133), ρ(0) = 0,
 /// and F_i = −C_σ ρ_i, i.e. (11.134).
 pub fn linear(tire: &Tire, dir: Direction, input: &Input, distance: f64, h: f64) -> Trace {
+    linear_combined(tire, Slips::one(dir, input), distance, h)
+}
+
+/// [`linear`] with both components of σ(s) (the two equations are uncoupled).
+pub fn linear_combined(tire: &Tire, sig: Slips<'_>, distance: f64, h: f64) -> Trace {
     let c = linear_stiffness(tire);
     let (cx, cy) = (c.c_sigma_x, c.c_sigma_y);
     let (sx, sy) = (cx / tire.wx, cy / tire.wy);
     let s = grid(distance, h);
     let rhs = |si: f64, r: [f64; 2]| {
-        let sg = sigma_vec(dir, input.at(si));
+        let sg = sig.at(si);
         [(sg[0] - r[0]) / sx, (sg[1] - r[1]) / sy]
     };
     let mut rho = vec![[0.0; 2]];
@@ -133,7 +163,18 @@ pub fn semi_nonlinear(
     distance: f64,
     h: f64,
 ) -> Trace {
-    let lin = linear(tire, dir, input, distance, h);
+    semi_nonlinear_combined(tire, disc, Slips::one(dir, input), distance, h)
+}
+
+/// [`semi_nonlinear`] under combined slip: F = −(ρ/|ρ|) F_t(|ρ|) (11.126).
+pub fn semi_nonlinear_combined(
+    tire: &Tire,
+    disc: &Discretization,
+    sig: Slips<'_>,
+    distance: f64,
+    h: f64,
+) -> Trace {
+    let lin = linear_combined(tire, sig, distance, h);
     let f = lin
         .rho
         .iter()
@@ -154,9 +195,21 @@ pub fn nonlinear(
     distance: f64,
     h: f64,
 ) -> Trace {
+    nonlinear_combined(tire, disc, Slips::one(dir, input), distance, h)
+}
+
+/// [`nonlinear`] under combined slip: the full 2 × 2 system (11.129), coupled through
+/// s_xy and s_yx (from (11.101) on the rectangle).
+pub fn nonlinear_combined(
+    tire: &Tire,
+    disc: &Discretization,
+    sig: Slips<'_>,
+    distance: f64,
+    h: f64,
+) -> Trace {
     let s = grid(distance, h);
     let rhs = |si: f64, r: [f64; 2]| -> [f64; 2] {
-        let sg = sigma_vec(dir, input.at(si));
+        let sg = sig.at(si);
         let j = force_jacobian(tire, disc, r);
         let m = [
             [-j[0][0] / tire.wx, -j[0][1] / tire.wx],
@@ -176,7 +229,7 @@ pub fn nonlinear(
     for k in 1..s.len() {
         let prev = rho[k - 1];
         let mut next = rk4(prev, s[k - 1], h, &rhs);
-        let sg = sigma_vec(dir, input.at(s[k]));
+        let sg = sig.at(s[k]);
         for i in 0..2 {
             // No relaxation length (or an overshoot past σ): ρ follows σ.
             if !next[i].is_finite() || (next[i] - sg[i]) * (prev[i] - sg[i]) < 0.0 {
