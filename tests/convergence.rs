@@ -114,7 +114,7 @@ fn default_is_within_1e_4_of_8x_refined() {
 
 #[test]
 fn sliding_march_is_second_order() {
-    // Lines fixed (converged); steps 12, 24, 48, 96 against a 64× finer reference.
+    // Lines fixed (converged); steps 48, 96, 192 against a 16× finer reference (3072).
     for (name, tire, slip) in cases().into_iter().take(4) {
         let base = Discretization {
             panels: 16,
@@ -125,12 +125,12 @@ fn sliding_march_is_second_order() {
             &tire,
             &slip,
             &Discretization {
-                steps: 1536,
+                steps: 3072,
                 ..base
             },
         )
         .unwrap();
-        let errs: Vec<f64> = [24, 48, 96]
+        let errs: Vec<f64> = [48, 96, 192]
             .iter()
             .map(|&steps| {
                 let r = solve(&tire, &slip, &Discretization { steps, ..base }).unwrap();
@@ -143,7 +143,7 @@ fn sliding_march_is_second_order() {
             errs[0] > errs[1] && errs[1] > errs[2],
             "{name}: not converging {errs:?}"
         );
-        assert!(order >= 1.8, "{name}: observed order {order:.2} < 2");
+        assert!(order >= 1.9, "{name}: observed order {order:.2} < 2");
     }
 }
 
