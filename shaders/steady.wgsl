@@ -664,7 +664,8 @@ fn solve_line(y: f32, sx: f32, sy: f32, phi: f32) -> LineOut {
         let last_zone = zones >= MAX_ZONES;
         if (state == 0u) {
             out.sig = mix_sig(out.sig, 1u);
-            var end = vec2<f32>(-1.0, -1.0);
+            // At the zone cap the line slides to its end (see src/steady/line.rs).
+            var end = vec2<f32>(xa, 0.5);
             if (!last_zone) { end = transition(c, xa, e0, leading); }
             let xe = end.x;
             acc = adh_integral(c, xa, e0, xe, acc);
@@ -676,9 +677,9 @@ fn solve_line(y: f32, sx: f32, sy: f32, phi: f32) -> LineOut {
             if (P.model == 2u) { s = unit_or(lam(c, xe), s); }
             st.s = s;
             st.ef = ea * (P.mu1 / P.mu0);
+            check_start = xe < xa;
             xa = xe;
             state = 1u;
-            check_start = true;
             leading = false;
         } else {
             out.sig = mix_sig(out.sig, 2u);

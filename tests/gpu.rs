@@ -4,10 +4,10 @@
 
 mod common;
 use bristle::engine::{CpuSolver, GpuSolver, Solver};
-use bristle::model::{Shape, Tire};
+use bristle::model::Tire;
 use bristle::slip::Slip;
 use bristle::steady::{Discretization, SlidingModel};
-use common::Rng;
+use common::{random_tire, Rng};
 
 fn gpu() -> Option<GpuSolver> {
     match GpuSolver::new(true) {
@@ -22,29 +22,6 @@ fn gpu() -> Option<GpuSolver> {
             eprintln!("SKIPPED: no GPU adapter ({e})");
             None
         }
-    }
-}
-
-fn random_tire(rng: &mut Rng) -> Tire {
-    let shape = match rng.next_u64() % 3 {
-        0 => Shape::Rectangle,
-        1 => Shape::Ellipse,
-        _ => Shape::Superellipse {
-            n: rng.range(2.5, 8.0),
-        },
-    };
-    let k = rng.range(2e7, 6e7);
-    let aniso = rng.next_u64() % 2 == 0;
-    Tire {
-        shape,
-        a: rng.range(0.04, 0.1),
-        b: rng.range(0.03, 0.08),
-        p0: rng.range(2e5, 5e5),
-        mu0: rng.range(0.6, 1.4),
-        chi: rng.range(0.0, 0.5),
-        kx: k,
-        ky: if aniso { k * rng.range(0.5, 2.0) } else { k },
-        ..Tire::default()
     }
 }
 

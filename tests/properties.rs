@@ -1,34 +1,11 @@
 //! Symmetry and bounds on random inputs across the parameter space.
 
 mod common;
-use bristle::model::{Shape, Tire};
+use bristle::model::Tire;
 use bristle::slip::Slip;
 use bristle::steady::{solve, Discretization, SlidingModel};
-use common::Rng;
+use common::{random_tire, Rng};
 use proptest::prelude::*;
-
-fn random_tire(rng: &mut Rng) -> Tire {
-    let shape = match rng.next_u64() % 3 {
-        0 => Shape::Rectangle,
-        1 => Shape::Ellipse,
-        _ => Shape::Superellipse {
-            n: rng.range(2.5, 8.0),
-        },
-    };
-    let k = rng.range(2e7, 6e7);
-    let aniso = rng.next_u64() % 2 == 0;
-    Tire {
-        shape,
-        a: rng.range(0.04, 0.1),
-        b: rng.range(0.03, 0.08),
-        p0: rng.range(2e5, 5e5),
-        mu0: rng.range(0.5, 1.5),
-        chi: rng.range(0.0, 0.5),
-        kx: k,
-        ky: if aniso { k * rng.range(0.5, 2.0) } else { k },
-        ..Tire::default()
-    }
-}
 
 /// Mirror in y: (σx, −σy, −φ) → (Fx, −Fy, −M_z^D), to 1e-12 of the scale.
 #[test]
@@ -59,7 +36,13 @@ fn mirror_symmetry() {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 10_000, failure_persistence: None, ..ProptestConfig::default() })]
+    // A fixed seed: the same 10 000 inputs on every run (determinism; a failure reproduces).
+    #![proptest_config(ProptestConfig {
+        cases: 10_000,
+        failure_persistence: None,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(0x6272_6973_746c_6501),
+        ..ProptestConfig::default()
+    })]
 
     /// |F| ≤ μ0 Fz, everything finite, adhesion fraction in [0, 1], for every model.
     #[test]
@@ -112,6 +95,50 @@ fn approximations_are_close_to_exact_with_spin_and_equal_without() {
         assert!(dev > 1e-5, "{model:?}: {dev}");
         if model == SlidingModel::FictitiousLinear {
             assert!(dev < 0.01, "{model:?}: {dev}");
+        }
+    }
+}
+
+/// Regression: with χ ≈ 0 the algebraic model (11.70) can stick at the onset of sliding and
+/// slip again at once, over and over; the line must still make progress and respect the
+/// friction limit (it once ran out of zones and adhered to the end, |F| = 1.45 Fz > μ0 Fz).
+#[test]
+fn stick_slip_at_the_onset_respects_the_friction_limit() {
+    let tire = Tire {
+        shape: bristle::model::Shape::Ellipse,
+        a: 0.061_037_492_169_191_16,
+        b: 0.038_823_322_865_004_32,
+        p0: 445_747.037_163_203_1,
+        mu0: 1.370_834_770_678_626_6,
+        chi: 4.407_195_999_811_542e-5,
+        kx: 20_165_303.969_636_42,
+        ky: 34_426_534.649_873_05,
+        ..Tire::default()
+    };
+    for chi in [tire.chi, 0.0] {
+        let t = Tire {
+            chi,
+            ..tire.clone()
+        };
+        for model in [
+            SlidingModel::Algebraic,
+            SlidingModel::Exact,
+            SlidingModel::FictitiousLinear,
+        ] {
+            let d = Discretization {
+                model,
+                ..Discretization::default()
+            };
+            let r = solve(
+                &t,
+                &Slip::new(0.981_507_239_885_277_4, 0.596_752_021_129_087_8, 0.0),
+                &d,
+            )
+            .unwrap();
+            assert!(
+                r.fx.hypot(r.fy) <= t.mu0 * r.fz * (1.0 + 1e-9),
+                "{model:?} chi {chi}: {r:?}"
+            );
         }
     }
 }

@@ -130,6 +130,46 @@ impl GpuContext {
         })
     }
 
+    /// Submits `enc` (which ends by copying the results into `staging`), waits for it, maps
+    /// the first `bytes` of `staging`, checks the mapping and appends its contents to `out`:
+    /// one submit and one readback. Returns the seconds spent waiting and reading.
+    pub(crate) fn submit_and_read<T: bytemuck::Pod>(
+        &self,
+        enc: wgpu::CommandEncoder,
+        staging: &wgpu::Buffer,
+        bytes: u64,
+        out: &mut Vec<T>,
+    ) -> Result<(f64, f64)> {
+        let t0 = std::time::Instant::now();
+        let idx = self.queue.submit(Some(enc.finish()));
+        let slice = staging.slice(0..bytes);
+        let (tx, rx) = std::sync::mpsc::channel();
+        slice.map_async(wgpu::MapMode::Read, move |r| {
+            let _ = tx.send(r);
+        });
+        self.device
+            .poll(wgpu::PollType::Wait {
+                submission_index: Some(idx),
+                timeout: None,
+            })
+            .map_err(|e| Error::Gpu(format!("waiting for the dispatch: {e}")))?;
+        let t1 = std::time::Instant::now();
+        match rx.recv() {
+            Ok(Ok(())) => {}
+            Ok(Err(e)) => return Err(Error::Gpu(format!("mapping the results: {e}"))),
+            Err(_) => return Err(Error::Gpu("mapping callback never ran".into())),
+        }
+        {
+            let view = slice
+                .get_mapped_range()
+                .map_err(|e| Error::Gpu(format!("reading the results: {e}")))?;
+            out.extend_from_slice(bytemuck::cast_slice(&view));
+        }
+        staging.unmap();
+        self.take_errors()?;
+        Ok(((t1 - t0).as_secs_f64(), t1.elapsed().as_secs_f64()))
+    }
+
     /// Returns (and clears) errors wgpu reported asynchronously.
     pub(crate) fn take_errors(&self) -> Result<()> {
         let mut v = self

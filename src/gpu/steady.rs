@@ -407,35 +407,10 @@ impl SteadyKernel {
         }
         let bytes = (n * std::mem::size_of::<GpuOut>()) as u64;
         enc.copy_buffer_to_buffer(&bufs.output, 0, &bufs.staging, 0, bytes);
-        let idx = q.submit(Some(enc.finish()));
-        let slice = bufs.staging.slice(0..bytes);
-        let (tx, rx) = std::sync::mpsc::channel();
-        slice.map_async(wgpu::MapMode::Read, move |r| {
-            let _ = tx.send(r);
-        });
-        dev.poll(wgpu::PollType::Wait {
-            submission_index: Some(idx),
-            timeout: None,
-        })
-        .map_err(|e| Error::Gpu(format!("waiting for the dispatch: {e}")))?;
-        let t2 = std::time::Instant::now();
-        match rx.recv() {
-            Ok(Ok(())) => {}
-            Ok(Err(e)) => return Err(Error::Gpu(format!("mapping the results: {e}"))),
-            Err(_) => return Err(Error::Gpu("mapping callback never ran".into())),
-        }
-        {
-            let view = slice
-                .get_mapped_range()
-                .map_err(|e| Error::Gpu(format!("reading the results: {e}")))?;
-            out.extend_from_slice(bytemuck::cast_slice(&view));
-        }
-        bufs.staging.unmap();
-        self.ctx.take_errors()?;
-        let t3 = std::time::Instant::now();
+        let (_, read) = self.ctx.submit_and_read(enc, &bufs.staging, bytes, out)?;
         self.timings.upload += (t1 - t0).as_secs_f64();
-        self.timings.dispatch += (t2 - t1).as_secs_f64();
-        self.timings.readback += (t3 - t2).as_secs_f64();
+        self.timings.dispatch += t1.elapsed().as_secs_f64() - read;
+        self.timings.readback += read;
         Ok(())
     }
 }

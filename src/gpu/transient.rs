@@ -359,7 +359,6 @@ impl TransientKernel {
                 },
             ],
         });
-        let t0 = std::time::Instant::now();
         let max_x = self
             .ctx
             .limits
@@ -382,31 +381,9 @@ impl TransientKernel {
             }
         }
         enc.copy_buffer_to_buffer(&output, 0, &staging, 0, bytes);
-        let idx = q.submit(Some(enc.finish()));
-        let slice = staging.slice(..);
-        let (tx, rx) = std::sync::mpsc::channel();
-        slice.map_async(wgpu::MapMode::Read, move |r| {
-            let _ = tx.send(r);
-        });
-        dev.poll(wgpu::PollType::Wait {
-            submission_index: Some(idx),
-            timeout: None,
-        })
-        .map_err(|e| Error::Gpu(format!("waiting for the transient dispatch: {e}")))?;
-        self.dispatch_seconds += t0.elapsed().as_secs_f64();
-        match rx.recv() {
-            Ok(Ok(())) => {}
-            Ok(Err(e)) => return Err(Error::Gpu(format!("mapping the results: {e}"))),
-            Err(_) => return Err(Error::Gpu("mapping callback never ran".into())),
-        }
-        let data: Vec<[f32; 2]> = {
-            let view = slice
-                .get_mapped_range()
-                .map_err(|e| Error::Gpu(format!("reading the results: {e}")))?;
-            bytemuck::cast_slice(&view).to_vec()
-        };
-        staging.unmap();
-        self.ctx.take_errors()?;
+        let mut data: Vec<[f32; 2]> = Vec::with_capacity(n * per_case / 8);
+        let (wait, _) = self.ctx.submit_and_read(enc, &staging, bytes, &mut data)?;
+        self.dispatch_seconds += wait;
         if let Some(v) = data
             .iter()
             .find(|v| !(v[0].is_finite() && v[1].is_finite()))

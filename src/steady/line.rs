@@ -598,8 +598,11 @@ pub fn solve_line<O: LineObserver>(l: &Line, obs: &mut O) -> LineForces {
         match state {
             State::Adh { xa, e0, leading } => {
                 out.signature = mix(out.signature, 1);
+                // At the zone cap (a pathological line that keeps sticking and slipping,
+                // e.g. χ ≈ 0 with the algebraic model) the line slides to its end: sliding
+                // respects the friction limit, adhesion would not.
                 let end = if last_zone {
-                    None
+                    Some((xa, 0))
                 } else {
                     ctx.transition(xa, e0, leading)
                 };
@@ -626,7 +629,10 @@ pub fn solve_line<O: LineObserver>(l: &Line, obs: &mut O) -> LineForces {
                         state = State::Slide {
                             xs: xe,
                             st: Slide { s, ef },
-                            check_start: true,
+                            // After a zero-length adhesion zone (a stick at the onset that
+                            // slips again at once) the tip slides on: no second check here,
+                            // so that the march always makes progress.
+                            check_start: xe < xa,
                         };
                     }
                 }

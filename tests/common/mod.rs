@@ -45,3 +45,28 @@ pub(crate) fn hard_rect() -> Tire {
         ..Tire::default()
     }
 }
+
+/// A random tire across the parameter space: all shapes, χ from 0 to 0.5, isotropic and
+/// anisotropic K (ky/kx from 0.5 to 2).
+pub(crate) fn random_tire(rng: &mut Rng) -> Tire {
+    let shape = match rng.next_u64() % 3 {
+        0 => Shape::Rectangle,
+        1 => Shape::Ellipse,
+        _ => Shape::Superellipse {
+            n: rng.range(2.5, 8.0),
+        },
+    };
+    let k = rng.range(2e7, 6e7);
+    let aniso = rng.next_u64() % 2 == 0;
+    Tire {
+        shape,
+        a: rng.range(0.04, 0.1),
+        b: rng.range(0.03, 0.08),
+        p0: rng.range(2e5, 5e5),
+        mu0: rng.range(0.5, 1.5),
+        chi: rng.range(0.0, 0.5),
+        kx: k,
+        ky: if aniso { k * rng.range(0.5, 2.0) } else { k },
+        ..Tire::default()
+    }
+}
