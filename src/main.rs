@@ -181,6 +181,16 @@ struct TransientArgs {
     /// CSV with columns s (m), sigma for `--input table` (a header line is allowed).
     #[arg(long)]
     table: Option<PathBuf>,
+    /// Constant rolling speed V_r, m/s: adds a time column t = s/V_r.
+    #[arg(long, conflicts_with = "speed_table")]
+    speed: Option<f64>,
+    /// Rolling speed V_r(t) as a CSV `t,V_r` (s, m/s; linear in between): adds a time column
+    /// t(s) with s(t) = ∫V_r dt (11.23).
+    #[arg(long = "speed-table")]
+    speed_table: Option<PathBuf>,
+    /// The `--table` gives σ against time t (s) instead of s (needs --speed or --speed-table).
+    #[arg(long = "table-time")]
+    table_time: bool,
     /// Rolling distance to simulate, m.
     #[arg(long, default_value_t = 0.5)]
     distance: f64,
@@ -572,10 +582,11 @@ fn surface_body(
     Ok(())
 }
 
-fn read_table(path: &std::path::Path, scale: f64) -> Result<bristle::transient::Input> {
+/// Two numeric columns of a CSV (a header line and `#` comments allowed).
+fn read_pairs(path: &std::path::Path) -> Result<(Vec<f64>, Vec<f64>)> {
     let text = std::fs::read_to_string(path)
         .with_context(|| format!("cannot read the table `{}`", path.display()))?;
-    let (mut s, mut sigma) = (Vec::new(), Vec::new());
+    let (mut a, mut b) = (Vec::new(), Vec::new());
     for (n, line) in text.lines().enumerate() {
         let line = line.trim();
         if line.is_empty() || line.starts_with('#') {
@@ -586,19 +597,35 @@ fn read_table(path: &std::path::Path, scale: f64) -> Result<bristle::transient::
             .then(|| Some((cols[0].parse::<f64>().ok()?, cols[1].parse::<f64>().ok()?)))
             .flatten();
         match parsed {
-            Some((a, b)) => {
-                s.push(a);
-                sigma.push(b * scale);
+            Some((x, y)) => {
+                a.push(x);
+                b.push(y);
             }
             None if n == 0 => {} // header
             None => bail!(
-                "table `{}` line {}: expected `s,sigma` numbers, got `{line}`",
+                "table `{}` line {}: expected two numbers separated by a comma, got `{line}`",
                 path.display(),
                 n + 1
             ),
         }
     }
-    let input = bristle::transient::Input::Table { s, sigma };
+    Ok((a, b))
+}
+
+fn read_table(
+    path: &std::path::Path,
+    scale: f64,
+    time: Option<&bristle::transient::TimeMap>,
+) -> Result<bristle::transient::Input> {
+    let (x, sigma) = read_pairs(path)?;
+    let s = match time {
+        Some(m) => x.iter().map(|&t| m.s_of_t(t)).collect(),
+        None => x,
+    };
+    let input = bristle::transient::Input::Table {
+        s,
+        sigma: sigma.iter().map(|v| v * scale).collect(),
+    };
     input.validate()?;
     Ok(input)
 }
@@ -660,6 +687,18 @@ fn run_transient(a: &TransientArgs) -> Result<()> {
         .as_deref()
         .map(|w| Range::parse("wavelength", w))
         .transpose()?;
+    let time = match (a.speed, &a.speed_table) {
+        (Some(v), _) => Some(tr::TimeMap::constant(v)?),
+        (None, Some(p)) => {
+            let (t, v) = read_pairs(p)?;
+            Some(tr::TimeMap::table(&t, &v)?)
+        }
+        (None, None) => None,
+    };
+    if a.table_time && time.is_none() {
+        bail!("--table-time needs the rolling speed: --speed V or --speed-table FILE");
+    }
+    let table_time = if a.table_time { time.as_ref() } else { None };
     let make = |v: f64| -> Result<Input> {
         Ok(match a.input.as_str() {
             "step" => Input::Step { sigma: v },
@@ -679,6 +718,7 @@ fn run_transient(a: &TransientArgs) -> Result<()> {
                     .as_deref()
                     .context("--input table needs --table FILE")?,
                 v,
+                table_time,
             )?,
             other => bail!("unknown --input `{other}`: allowed step, sine, table"),
         })
@@ -741,7 +781,11 @@ fn run_transient(a: &TransientArgs) -> Result<()> {
     let n = traces[0].s.len();
     write_atomic(&a.out, |w| {
         let err = io_err(&a.out);
-        let mut head = String::from("s,sigma_x,sigma_y");
+        let mut head = String::from(if time.is_some() {
+            "s,t,sigma_x,sigma_y"
+        } else {
+            "s,sigma_x,sigma_y"
+        });
         for t in &traces {
             let sfx = if traces.len() == 1 {
                 String::new()
@@ -761,7 +805,10 @@ fn run_transient(a: &TransientArgs) -> Result<()> {
                 None if dir == Direction::X => (sig, 0.0),
                 None => (0.0, sig),
             };
-            let mut line = format!("{s},{sgx},{sgy}");
+            let mut line = match &time {
+                Some(m) => format!("{s},{},{sgx},{sgy}", m.t_of_s(s)),
+                None => format!("{s},{sgx},{sgy}"),
+            };
             for t in &traces {
                 let (r, f, q) = (t.rho[k], t.f[k], t.q[k]);
                 for v in [r[0], r[1], f[0], f[1], q[0], q[1]] {

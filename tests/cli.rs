@@ -602,3 +602,68 @@ fn transient_bad_input_refused() {
         assert!(!d.join("x.csv").exists());
     }
 }
+
+#[test]
+fn transient_time_domain_convenience() {
+    let d = tmpdir("time");
+    // σx(t): 0 until 0.1 s, then −0.1, at V_r = 20 m/s: the step sits at s = 2 m.
+    write(
+        &d,
+        "sig_t.csv",
+        "t,sigma\n0,0\n0.1,0\n0.10001,-0.1\n10,-0.1\n",
+    );
+    let o = in_dir(
+        &d,
+        &[
+            "transient",
+            "--model",
+            "linear",
+            "--sx",
+            "1",
+            "--input",
+            "table",
+            "--table",
+            "sig_t.csv",
+            "--table-time",
+            "--speed",
+            "20",
+            "--distance",
+            "3",
+            "--out",
+            "t.csv",
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(d.join("t.csv")).unwrap();
+    assert!(text.starts_with("s,t,sigma_x,sigma_y,rho_x"));
+    for line in text.lines().skip(1) {
+        let v: Vec<f64> = line.split(',').map(|x| x.parse().unwrap()).collect();
+        assert!((v[1] - v[0] / 20.0).abs() < 1e-12);
+        if v[0] < 1.99 {
+            assert_eq!(v[2], 0.0);
+        }
+        if v[0] > 2.01 {
+            assert!((v[2] + 0.1).abs() < 1e-12);
+        }
+    }
+    let o = in_dir(
+        &d,
+        &[
+            "transient",
+            "--model",
+            "linear",
+            "--sx",
+            "1",
+            "--input",
+            "table",
+            "--table",
+            "sig_t.csv",
+            "--table-time",
+            "--out",
+            "x.csv",
+        ],
+    );
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("--speed"), "{}", stderr(&o));
+    assert!(!d.join("x.csv").exists());
+}

@@ -230,3 +230,131 @@ pub fn run(
         Model::FullPatch => full_patch::full_patch(tire, dir, input, distance, cells)?,
     })
 }
+
+/// The map between time and rolling distance, s(t) = ∫ V_r dt (11.23), for time-domain
+/// inputs and outputs on top of the s-domain models. V_r > 0 everywhere.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TimeMap {
+    /// Times, s (ascending).
+    t: Vec<f64>,
+    /// Rolling speed at those times, m/s.
+    v: Vec<f64>,
+    /// Rolling distance at those times, m.
+    s: Vec<f64>,
+}
+
+impl TimeMap {
+    /// Constant rolling speed V_r (m/s).
+    pub fn constant(v: f64) -> Result<TimeMap> {
+        TimeMap::table(&[0.0], &[v])
+    }
+
+    /// V_r(t) piecewise linear through (t_i, V_i), constant after the last point;
+    /// s(t_0) = 0.
+    pub fn table(t: &[f64], v: &[f64]) -> Result<TimeMap> {
+        if t.is_empty() || t.len() != v.len() {
+            return Err(Error::InvalidInput {
+                name: "speed table".into(),
+                value: t.len() as f64,
+                allowed: "at least one (t, V_r) row",
+            });
+        }
+        if let Some(&bad) = v.iter().find(|x| !(x.is_finite() && **x > 0.0)) {
+            return Err(Error::InvalidInput {
+                name: "rolling speed V_r".into(),
+                value: bad,
+                allowed: "finite and > 0 m/s (s(t) must be one-to-one, sect. 11.1.8.1)",
+            });
+        }
+        if let Some(&bad) = t.iter().find(|x| !x.is_finite()) {
+            return Err(Error::InvalidInput {
+                name: "speed table t".into(),
+                value: bad,
+                allowed: "finite times",
+            });
+        }
+        for w in t.windows(2) {
+            if w[1] <= w[0] {
+                return Err(Error::InvalidInput {
+                    name: "speed table t".into(),
+                    value: w[1],
+                    allowed: "strictly ascending times",
+                });
+            }
+        }
+        let mut s = vec![0.0];
+        for k in 1..t.len() {
+            s.push(s[k - 1] + 0.5 * (v[k - 1] + v[k]) * (t[k] - t[k - 1]));
+        }
+        Ok(TimeMap {
+            t: t.to_vec(),
+            v: v.to_vec(),
+            s,
+        })
+    }
+
+    /// s(t), m: exact for V_r piecewise linear (s is piecewise quadratic).
+    pub fn s_of_t(&self, t: f64) -> f64 {
+        let n = self.t.len();
+        if t <= self.t[0] {
+            return self.v[0] * (t - self.t[0]);
+        }
+        if t >= self.t[n - 1] {
+            return self.s[n - 1] + self.v[n - 1] * (t - self.t[n - 1]);
+        }
+        let k = self.t.partition_point(|&x| x <= t);
+        let (t0, t1) = (self.t[k - 1], self.t[k]);
+        let (v0, v1) = (self.v[k - 1], self.v[k]);
+        let h = t - t0;
+        self.s[k - 1] + v0 * h + 0.5 * (v1 - v0) / (t1 - t0) * h * h
+    }
+
+    /// t(s), s: the inverse of the increasing s(t), by bisection.
+    pub fn t_of_s(&self, s: f64) -> f64 {
+        let n = self.t.len();
+        if s <= 0.0 {
+            return self.t[0] + s / self.v[0];
+        }
+        if s >= self.s[n - 1] {
+            return self.t[n - 1] + (s - self.s[n - 1]) / self.v[n - 1];
+        }
+        let k = self.s.partition_point(|&x| x <= s);
+        let (mut lo, mut hi) = (self.t[k - 1], self.t[k]);
+        for _ in 0..200 {
+            let mid = 0.5 * (lo + hi);
+            if mid <= lo || mid >= hi {
+                break;
+            }
+            if self.s_of_t(mid) < s {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        0.5 * (lo + hi)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn time_map_is_exact_for_linear_speed_and_inverts() {
+        let c = TimeMap::constant(20.0).unwrap();
+        assert!((c.s_of_t(1.5) - 30.0).abs() < 1e-12);
+        assert!((c.t_of_s(30.0) - 1.5).abs() < 1e-12);
+        // V_r = 10 + 10 t on [0, 2], then 30 m/s: s = 10 t + 5 t² (exact).
+        let m = TimeMap::table(&[0.0, 2.0], &[10.0, 30.0]).unwrap();
+        for t in [0.0, 0.3, 1.0, 1.7, 2.0] {
+            assert!(
+                (m.s_of_t(t) - (10.0 * t + 5.0 * t * t)).abs() < 1e-12,
+                "{t}"
+            );
+            assert!((m.t_of_s(m.s_of_t(t)) - t).abs() < 1e-12);
+        }
+        assert!((m.s_of_t(3.0) - (40.0 + 30.0)).abs() < 1e-12);
+        assert!(TimeMap::table(&[0.0, 1.0], &[10.0, 0.0]).is_err());
+        assert!(TimeMap::table(&[1.0, 1.0], &[10.0, 10.0]).is_err());
+    }
+}
