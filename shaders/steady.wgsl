@@ -778,6 +778,9 @@ var<workgroup> sh_red: array<vec4<f32>, WG>;
 var<workgroup> sh_redc: array<vec4<f32>, WG>;
 var<workgroup> sh_count: u32;
 var<workgroup> sh_used: atomic<u32>;
+// Set when a workgroup array was too small for this slip point: the host then solves the
+// point on the CPU instead (so that GPU and CPU always answer the same problem).
+var<workgroup> sh_overflow: atomic<u32>;
 
 fn leading_margin(y: f32, sx: f32, sy: f32, phi: f32) -> f32 {
     let x0 = x0_of(y);
@@ -795,6 +798,8 @@ fn merge_edges(n: u32) {
         if (ne < MAX_EDGES) {
             sh_edges[ne] = sh_new[i];
             ne += 1u;
+        } else {
+            atomicStore(&sh_overflow, 1u);
         }
     }
     // Insertion sort.
@@ -870,6 +875,9 @@ fn reduce_and_store(idx: u32, lid: u32, total: u32, lines_used: u32, splits: u32
         o.adh_area = tot.w;
         o.lines = lines_used;
         o.splits = splits;
+        if (atomicLoad(&sh_overflow) != 0u) {
+            o.splits = 0xffffffffu;
+        }
         o._pad0 = 0u;
         o._pad1 = 0u;
         outs[idx] = o;
@@ -981,6 +989,7 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
         sh_edges[panels] = hi;
         sh_nedges = panels + 1u;
         atomicStore(&sh_nnew, 0u);
+        atomicStore(&sh_overflow, 0u);
     }
     // 1. Leading-edge switches: sign changes of the cheap margin.
     let m = 16u * panels;
@@ -999,7 +1008,7 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
                 if ((leading_margin(map_y(cc).x, sx, sy, phi) > 0.0) == pa) { a = cc; } else { b = cc; }
             }
             let k = atomicAdd(&sh_nnew, 1u);
-            if (k < MAX_NEW) { sh_new[k] = 0.5 * (a + b); }
+            if (k < MAX_NEW) { sh_new[k] = 0.5 * (a + b); } else { atomicStore(&sh_overflow, 1u); }
         }
     }
     workgroupBarrier();
@@ -1011,6 +1020,9 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
     workgroupBarrier();
     var nedges = workgroupUniformLoad(&sh_nedges);
     var splits = workgroupUniformLoad(&sh_count);
+    if ((nedges - 1u) * P.nodes > MAX_LINES && lid == 0u) {
+        atomicStore(&sh_overflow, 1u);
+    }
     var total = min((nedges - 1u) * P.nodes, MAX_LINES);
     var used = total;
     solve_nodes(lid, total, sx, sy, phi);
@@ -1031,6 +1043,8 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
             if (np < MAX_NEW) {
                 sh_pairs[np] = vec4<f32>(l.v, r.v, bitcast<f32>(l.sig), 0.0);
                 np += 1u;
+            } else {
+                atomicStore(&sh_overflow, 1u);
             }
         }
         sh_npairs = np;
@@ -1062,6 +1076,9 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
         workgroupBarrier();
         nedges = workgroupUniformLoad(&sh_nedges);
         splits += npairs;
+        if ((nedges - 1u) * P.nodes > MAX_LINES && lid == 0u) {
+            atomicStore(&sh_overflow, 1u);
+        }
         total = min((nedges - 1u) * P.nodes, MAX_LINES);
         used += total + atomicLoad(&sh_used);
         solve_nodes(lid, total, sx, sy, phi);

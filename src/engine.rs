@@ -60,10 +60,13 @@ impl Solver for CpuSolver {
     }
 }
 
-/// The GPU engine (f32 line marcher, shaders/steady.wgsl).
+/// The GPU engine (f32 line marcher, shaders/steady.wgsl). A slip point whose lines or
+/// jump points overflow the shader's workgroup arrays is flagged by the shader and solved on
+/// the CPU instead, so that every answer is the same discretized problem.
 #[derive(Debug)]
 pub struct GpuSolver {
     kernel: SteadyKernel,
+    fallbacks: usize,
 }
 
 impl GpuSolver {
@@ -71,6 +74,7 @@ impl GpuSolver {
     pub fn new(allow_software: bool) -> Result<GpuSolver> {
         Ok(GpuSolver {
             kernel: SteadyKernel::new(GpuContext::new(allow_software)?)?,
+            fallbacks: 0,
         })
     }
     /// The adapter in use.
@@ -80,6 +84,11 @@ impl GpuSolver {
     /// Sets the chunk size (slip points per dispatch), clamped to the adapter's limits.
     pub fn set_chunk(&mut self, n: usize) {
         self.kernel.chunk = n.clamp(1, self.kernel.chunk.max(1));
+    }
+    /// Slip points of the last batch that overflowed the shader's arrays and were solved
+    /// on the CPU.
+    pub fn fallbacks(&self) -> usize {
+        self.fallbacks
     }
     /// Upload, dispatch and readback times of the last batch.
     pub fn timings(&self) -> GpuTimings {
@@ -103,9 +112,15 @@ impl Solver for GpuSolver {
     ) -> Result<Vec<SteadyResult>> {
         validate(tire, disc, slips)?;
         let raw = self.kernel.solve(tire, disc, slips)?;
+        self.fallbacks = 0;
         let res: Vec<SteadyResult> = raw
             .iter()
-            .map(|o| {
+            .zip(slips)
+            .map(|(o, s)| {
+                if o.splits == u32::MAX {
+                    self.fallbacks += 1;
+                    return solve_unchecked(tire, s, disc);
+                }
                 finish(
                     tire,
                     f64::from(o.fx),
