@@ -1,4 +1,4 @@
-// bristle: the steady-state line marcher (f32), one workgroup per slip point.
+// bristle: the steady-state line marcher (real), one workgroup per slip point.
 //
 // Mirrors src/steady/line.rs (the CPU reference, f64) and the line placement of
 // src/steady/patch.rs: the same state machine (closed-form adhesion (11.58), the exact
@@ -7,7 +7,7 @@
 // splits of the y-integral where the line force jumps. Each invocation marches lines;
 // the workgroup reduces their forces with compensated sums.
 //
-// Inside a line every quantity is made dimensionless, so that f32 is comfortable:
+// Inside a line every quantity is made dimensionless, so that real is comfortable:
 // u = x/x0, p^ = p/p0 = 1 - u^2, eps = e/x0, kappa = K x0/p0, phi^ = phi x0; the stress is
 // p0 kappa eps and the line force per unit width is p0 x0 times the u-integral.
 //
@@ -23,28 +23,28 @@ struct Params {
     count: u32,     // slip points in this dispatch
     iso: u32,       // 1 when kx == ky
     cf_nodes: u32,  // Gauss nodes per piece on the phi = 0 path
-    a: f32,
-    b: f32,
-    n_exp: f32,
-    p0: f32,
-    mu0: f32,
-    mu1: f32,
-    kx: f32,
-    ky: f32,
+    a: real,
+    b: real,
+    n_exp: real,
+    p0: real,
+    mu0: real,
+    mu1: real,
+    kx: real,
+    ky: real,
 }
 
 struct SlipIn {
-    sx: f32,
-    sy: f32,
-    phi: f32,
-    _pad: f32,
+    sx: real,
+    sy: real,
+    phi: real,
+    _pad: real,
 }
 
 struct SlipOut {
-    fx: f32,
-    fy: f32,
-    mz_d: f32,
-    adh_area: f32,
+    fx: real,
+    fy: real,
+    mz_d: real,
+    adh_area: real,
     lines: u32,
     splits: u32,
     _pad0: u32,
@@ -55,20 +55,20 @@ struct SlipOut {
 @group(0) @binding(1) var<storage, read> slips: array<SlipIn>;
 @group(0) @binding(2) var<storage, read_write> outs: array<SlipOut>;
 // Gauss-Legendre (node, weight) on [-1, 1]: first the `nodes` rule, then the `cf_nodes` rule.
-@group(0) @binding(3) var<storage, read> gl: array<vec2<f32>>;
+@group(0) @binding(3) var<storage, read> gl: array<vec2<real>>;
 
 const WG: u32 = 32u;
-const PI_2: f32 = 1.5707963267948966;
+const PI_2: real = 1.5707963267948966;
 const MAX_ZONES: u32 = 64u;
 const MAX_EDGES: u32 = 48u;
-const MAX_LINES: u32 = 384u;
+const MAX_LINES: u32 = MAX_LINES_R;
 const MAX_LE: u32 = 257u;
 const MAX_NEW: u32 = 16u;
-const BIG: f32 = 1e30;
+const BIG: real = 1e30;
 
 // ---------------------------------------------------------------- shape and map
 
-fn x0_of(y: f32) -> f32 {
+fn x0_of(y: real) -> real {
     let r = min(abs(y / P.b), 1.0);
     if (P.shape == 0u) {
         return P.a;
@@ -76,38 +76,38 @@ fn x0_of(y: f32) -> f32 {
     if (P.shape == 1u) {
         return P.a * sqrt(max((1.0 - r) * (1.0 + r), 0.0));
     }
-    let base = 1.0 - pow(max(r, 1e-30), P.n_exp);
+    let base = 1.0 - pow_r(max(r, 1e-30), P.n_exp);
     if (base <= 0.0) {
         return 0.0;
     }
-    return P.a * pow(base, 1.0 / P.n_exp);
+    return P.a * pow_r(base, 1.0 / P.n_exp);
 }
 
-fn map_lo() -> f32 {
+fn map_lo() -> real {
     if (P.shape == 0u) { return -P.b; }
     return -PI_2;
 }
 
-fn map_hi() -> f32 {
+fn map_hi() -> real {
     if (P.shape == 0u) { return P.b; }
     return PI_2;
 }
 
 // (y, dy/dv) at the integration variable v.
-fn map_y(v: f32) -> vec2<f32> {
+fn map_y(v: real) -> vec2<real> {
     if (P.shape == 0u) {
-        return vec2<f32>(v, 1.0);
+        return vec2<real>(v, 1.0);
     }
-    return vec2<f32>(P.b * sin(v), P.b * cos(v));
+    return vec2<real>(P.b * sin_r(v), P.b * cos_r(v));
 }
 
 // ---------------------------------------------------------------- polynomials (degree <= 4)
 
 struct Poly {
-    c: array<f32, 5>,
+    c: array<real, 5>,
 }
 
-fn poly_eval(p: Poly, t: f32) -> f32 {
+fn poly_eval(p: Poly, t: real) -> real {
     var v = p.c[4];
     v = v * t + p.c[3];
     v = v * t + p.c[2];
@@ -139,7 +139,7 @@ fn poly_mul(a: Poly, b: Poly) -> Poly {
     return r;
 }
 
-fn poly3(c0: f32, c1: f32, c2: f32) -> Poly {
+fn poly3(c0: real, c1: real, c2: real) -> Poly {
     var r: Poly;
     r.c[0] = c0;
     r.c[1] = c1;
@@ -150,7 +150,7 @@ fn poly3(c0: f32, c1: f32, c2: f32) -> Poly {
 }
 
 struct Roots {
-    r: array<f32, 4>,
+    r: array<real, 4>,
     n: u32,
 }
 
@@ -164,7 +164,7 @@ fn degree(p: Poly) -> u32 {
 }
 
 // Sign-change root on [a, b] by safeguarded Newton (a bracket is kept).
-fn bracketed(p: Poly, a0: f32, b0: f32, fa: f32) -> f32 {
+fn bracketed(p: Poly, a0: real, b0: real, fa: real) -> real {
     var a = a0;
     var b = b0;
     let neg_at_a = fa < 0.0;
@@ -180,13 +180,13 @@ fn bracketed(p: Poly, a0: f32, b0: f32, fa: f32) -> f32 {
             let nn = x - v / d;
             if (nn > a && nn < b) { nx = nn; }
         }
-        if (nx == x || b - a <= 4.0 * 1.1920929e-7 * max(abs(a), abs(b))) { return nx; }
+        if (nx == x || b - a <= 4.0 * EPS_R * max(abs(a), abs(b))) { return nx; }
         x = nx;
     }
     return x;
 }
 
-fn roots_quadratic(p: Poly, lo: f32, hi: f32) -> Roots {
+fn roots_quadratic(p: Poly, lo: real, hi: real) -> Roots {
     var out: Roots;
     out.n = 0u;
     let deg = degree(p);
@@ -201,11 +201,11 @@ fn roots_quadratic(p: Poly, lo: f32, hi: f32) -> Roots {
     let c = p.c[0];
     let disc = b * b - 4.0 * a * c;
     if (disc < 0.0) { return out; }
-    var sgn = 1.0;
+    var sgn: real = 1.0;
     if (b < 0.0) { sgn = -1.0; }
     let q = -0.5 * (b + sgn * sqrt(disc));
-    var x1 = 0.0;
-    var x2 = 0.0;
+    var x1: real = 0.0;
+    var x2: real = 0.0;
     if (q != 0.0) { x1 = q / a; x2 = c / q; }
     if (x1 > x2) { let t = x1; x1 = x2; x2 = t; }
     if (x1 > lo && x1 < hi) { out.r[out.n] = x1; out.n += 1u; }
@@ -227,7 +227,7 @@ fn roots_quadratic(p: Poly, lo: f32, hi: f32) -> Roots {
 }
 
 // Roots of p in (lo, hi) from the critical points `crit` (the roots of p').
-fn roots_from_crit(p: Poly, crit: Roots, lo: f32, hi: f32) -> Roots {
+fn roots_from_crit(p: Poly, crit: Roots, lo: real, hi: real) -> Roots {
     var out: Roots;
     out.n = 0u;
     var a = lo;
@@ -247,7 +247,7 @@ fn roots_from_crit(p: Poly, crit: Roots, lo: f32, hi: f32) -> Roots {
     return out;
 }
 
-fn roots_in(p: Poly, lo: f32, hi: f32) -> Roots {
+fn roots_in(p: Poly, lo: real, hi: real) -> Roots {
     var out: Roots;
     out.n = 0u;
     if (!(hi > lo)) { return out; }
@@ -265,64 +265,65 @@ fn roots_in(p: Poly, lo: f32, hi: f32) -> Roots {
 // ---------------------------------------------------------------- one line
 
 struct Ctx {
-    y: f32,
-    x0: f32,
-    lx: f32,    // sigma_x + phi y
-    sy: f32,
-    ph: f32,    // phi x0
-    kx: f32,    // kx x0 / p0
-    ky: f32,    // ky x0 / p0
+    y: real,
+    x0: real,
+    lx: real,    // sigma_x + phi y
+    sy: real,
+    ph: real,    // phi x0
+    kx: real,    // kx x0 / p0
+    ky: real,    // ky x0 / p0
     iso: bool,
 }
 
 struct LineOut {
-    fx: f32,    // u-integrals of the dimensionless stress
-    fy: f32,
-    mu: f32,    // u-integral of u t_y
-    adh: f32,   // adhesion length in u
+    fx: real,    // u-integrals of the dimensionless stress
+    fy: real,
+    mu: real,    // u-integral of u t_y
+    adh: real,   // adhesion length in u
     sig: u32,
     lead: u32,
+    ok: u32,     // 1 when the march reached the trailing edge
 }
 
-fn ph_(u: f32) -> f32 { return max(1.0 - u * u, 0.0); }
-fn dph_(u: f32) -> f32 { return -2.0 * u; }
-fn lam(c: Ctx, u: f32) -> vec2<f32> { return vec2<f32>(c.lx, c.sy - c.ph * u); }
+fn ph_(u: real) -> real { return max(1.0 - u * u, 0.0); }
+fn dph_(u: real) -> real { return -2.0 * u; }
+fn lam(c: Ctx, u: real) -> vec2<real> { return vec2<real>(c.lx, c.sy - c.ph * u); }
 
 // tau(u) = atanh(u), +-BIG at the edges (no infinities in WGSL).
-fn tau_(u: f32) -> f32 {
+fn tau_(u: real) -> real {
     if (u >= 1.0) { return BIG; }
     if (u <= -1.0) { return -BIG; }
-    return 0.5 * log((1.0 + u) / (1.0 - u));
+    return 0.5 * log_r((1.0 + u) / (1.0 - u));
 }
 
-fn dtau(ta: f32, tb: f32) -> f32 {
+fn dtau(ta: real, tb: real) -> real {
     if (ta >= BIG || tb <= -BIG) { return BIG; }
     return ta - tb;
 }
 
-fn unit_or(v: vec2<f32>, fb: vec2<f32>) -> vec2<f32> {
-    let n = length(v);
+fn unit_or(v: vec2<real>, fb: vec2<real>) -> vec2<real> {
+    let n = len_r(v);
     if (n > 0.0) { return v / n; }
     return fb;
 }
 
-fn e_adh(c: Ctx, ua: f32, e0: vec2<f32>, u: f32) -> vec2<f32> {
+fn e_adh(c: Ctx, ua: real, e0: vec2<real>, u: real) -> vec2<real> {
     let d = u - ua;
-    return vec2<f32>(e0.x + c.lx * d, e0.y + c.sy * d - 0.5 * c.ph * (u * u - ua * ua));
+    return vec2<real>(e0.x + c.lx * d, e0.y + c.sy * d - 0.5 * c.ph * (u * u - ua * ua));
 }
 
-fn kmul(c: Ctx, v: vec2<f32>) -> vec2<f32> { return vec2<f32>(c.kx * v.x, c.ky * v.y); }
-fn kinv(c: Ctx, v: vec2<f32>) -> vec2<f32> { return vec2<f32>(v.x / c.kx, v.y / c.ky); }
+fn kmul(c: Ctx, v: vec2<real>) -> vec2<real> { return vec2<real>(c.kx * v.x, c.ky * v.y); }
+fn kinv(c: Ctx, v: vec2<real>) -> vec2<real> { return vec2<real>(v.x / c.kx, v.y / c.ky); }
 
-fn dir_from_e(c: Ctx, e: vec2<f32>, u: f32) -> vec2<f32> {
+fn dir_from_e(c: Ctx, e: vec2<real>, u: real) -> vec2<real> {
     let ke = kmul(c, e);
-    let n = length(ke);
+    let n = len_r(ke);
     if (n > 0.0) { return -ke / n; }
-    return unit_or(lam(c, u), vec2<f32>(1.0, 0.0));
+    return unit_or(lam(c, u), vec2<real>(1.0, 0.0));
 }
 
 // First down-crossing of mu0^2 p^2 - |kappa eps|^2 below ua: (u_end, branch), branch 0 = none.
-fn transition(c: Ctx, ua: f32, e0: vec2<f32>, leading: bool) -> vec2<f32> {
+fn transition(c: Ctx, ua: real, e0: vec2<real>, leading: bool) -> vec2<real> {
     let lay = c.sy - c.ph * ua;
     let kx2 = c.kx * c.kx;
     let ky2 = c.ky * c.ky;
@@ -346,27 +347,27 @@ fn transition(c: Ctx, ua: f32, e0: vec2<f32>, leading: bool) -> vec2<f32> {
     }
     let tmax = ua + 1.0;
     let r = roots_in(h, 0.0, tmax);
-    var probe = 1e-6;
+    var probe = PROBE_R;
     if (r.n > 0u) { probe = min(probe, 0.5 * r.r[0]); }
-    if (poly_eval(h, probe) < 0.0) { return vec2<f32>(ua, 0.5); }
+    if (poly_eval(h, probe) < 0.0) { return vec2<real>(ua, 0.5); }
     for (var i = 0u; i < r.n; i++) {
         var nxt = tmax;
         if (i + 1u < r.n) { nxt = r.r[i + 1u]; }
         if (poly_eval(h, 0.5 * (r.r[i] + nxt)) < 0.0) {
-            return vec2<f32>(max(ua - r.r[i], -1.0), f32(i + 1u) + 0.5);
+            return vec2<real>(max(ua - r.r[i], -1.0), real(i + 1u) + 0.5);
         }
     }
-    return vec2<f32>(-1.0, -1.0);
+    return vec2<real>(-1.0, -1.0);
 }
 
 // Sliding speed (lambda - e').s (11.67); sliding lasts while > 0 (11.68).
-fn speed(c: Ctx, u: f32, s: vec2<f32>) -> f32 {
+fn speed(c: Ctx, u: real, s: vec2<real>) -> real {
     let l = lam(c, u);
     let mdp = P.mu1 * dph_(u);
     if (c.iso) {
         return dot(l, s) + mdp / c.kx;
     }
-    let sp = vec2<f32>(-s.y, s.x);
+    let sp = vec2<real>(-s.y, s.x);
     let ks = kinv(c, s);
     let ksp = kinv(c, sp);
     let aa = dot(s, ks);
@@ -374,7 +375,7 @@ fn speed(c: Ctx, u: f32, s: vec2<f32>) -> f32 {
     let dd = dot(sp, ksp);
     if (P.model == 2u) {
         let n2 = dot(l, l);
-        var thx = 0.0;
+        var thx: real = 0.0;
         if (n2 > 0.0) { thx = -c.ph * c.lx / n2; }
         return dot(l, s) + mdp * aa + P.mu1 * ph_(u) * thx * bb;
     }
@@ -382,12 +383,12 @@ fn speed(c: Ctx, u: f32, s: vec2<f32>) -> f32 {
 }
 
 // dtheta/dtau for anisotropic K with lambda, p' frozen at um: (F, F').
-fn f_aniso(c: Ctx, th: f32, um: f32) -> vec2<f32> {
+fn f_aniso(c: Ctx, th: real, um: real) -> vec2<real> {
     let l = lam(c, um);
     let mu1 = P.mu1;
     let mdp = mu1 * dph_(um);
-    let s = vec2<f32>(cos(th), sin(th));
-    let sp = vec2<f32>(-s.y, s.x);
+    let s = vec2<real>(cos_r(th), sin_r(th));
+    let sp = vec2<real>(-s.y, s.x);
     let ks = kinv(c, s);
     let ksp = kinv(c, sp);
     let aa = dot(s, ks);
@@ -395,11 +396,11 @@ fn f_aniso(c: Ctx, th: f32, um: f32) -> vec2<f32> {
     let dd = dot(sp, ksp);
     let n = dot(l, sp) + mdp * bb;
     let dn = -dot(l, s) + mdp * (dd - aa);
-    return vec2<f32>(n / (mu1 * dd), (dn * dd + 2.0 * n * bb) / (mu1 * dd * dd));
+    return vec2<real>(n / (mu1 * dd), (dn * dd + 2.0 * n * bb) / (mu1 * dd * dd));
 }
 
 // One exponential Rosenbrock-Euler piece: (theta', ok).
-fn ere_piece(c: Ctx, th: f32, ua: f32, ub: f32) -> vec2<f32> {
+fn ere_piece(c: Ctx, th: real, ua: real, ub: real) -> vec2<real> {
     let um = 0.5 * (ua + ub);
     let dt = dtau(tau_(ua), tau_(ub));
     if (dt >= BIG) {
@@ -411,31 +412,33 @@ fn ere_piece(c: Ctx, th: f32, ua: f32, ub: f32) -> vec2<f32> {
             t += d;
             if (abs(d) < 1e-7) { break; }
         }
-        return vec2<f32>(t, 1.0);
+        return vec2<real>(t, 1.0);
     }
     let f = f_aniso(c, th, um);
     let z = f.y * dt;
-    // phi1(z) = (e^z - 1)/z: a series for small |z| (no cancellation in f32).
-    var phi1 = 1.0 + z * (0.5 + z * (1.0 / 6.0 + z * (1.0 / 24.0 + z / 120.0)));
+    // phi1(z) = (e^z - 1)/z: its series for small |z| (no cancellation; truncation
+    // < 3e-16 at |z| = 0.1).
+    var phi1 = 1.0 + z * (0.5 + z * (1.0 / 6.0 + z * (1.0 / 24.0 + z * (1.0 / 120.0
+        + z * (1.0 / 720.0 + z * (1.0 / 5040.0 + z * (1.0 / 40320.0 + z / 362880.0)))))));
     if (abs(z) >= 0.1) {
-        if (z < -30.0) { phi1 = -1.0 / z; } else { phi1 = (exp(min(z, 80.0)) - 1.0) / z; }
+        if (z < -30.0) { phi1 = -1.0 / z; } else { phi1 = (exp_r(min(z, 80.0)) - 1.0) / z; }
     }
     let d = dt * phi1 * f.x;
-    var ok = 1.0;
+    var ok: real = 1.0;
     if (abs(d) > 0.3 || z > 1.0) { ok = 0.0; }
-    return vec2<f32>(th + d, ok);
+    return vec2<real>(th + d, ok);
 }
 
-fn ere(c: Ctx, th0: f32, un: f32, un1: f32) -> f32 {
+fn ere(c: Ctx, th0: real, un: real, un1: real) -> real {
     var th = th0;
     let len = un - un1;
     var depth = 0u;
     var k = 0u;
     for (var guard = 0u; guard < 4096u; guard++) {
-        let scale = 1.0 / f32(1u << depth);
-        let ua = un - len * f32(k) * scale;
+        let scale = 1.0 / real(1u << depth);
+        let ua = un - len * real(k) * scale;
         var ub = un1;
-        if (k + 1u != (1u << depth)) { ub = un - len * f32(k + 1u) * scale; }
+        if (k + 1u != (1u << depth)) { ub = un - len * real(k + 1u) * scale; }
         let r = ere_piece(c, th, ua, ub);
         if (r.y == 0.0 && depth < 16u) {
             depth += 1u;
@@ -454,10 +457,10 @@ fn ere(c: Ctx, th0: f32, un: f32, un1: f32) -> f32 {
     return th;
 }
 
-fn relax_half_angle(s: vec2<f32>, u: vec2<f32>, e: f32) -> vec2<f32> {
+fn relax_half_angle(s: vec2<real>, u: vec2<real>, e: real) -> vec2<real> {
     let c = dot(s, u);
     let sn = u.x * s.y - u.y * s.x;
-    var t = 0.0;
+    var t: real = 0.0;
     if (c >= 0.0) {
         t = e * sn / (1.0 + c);
     } else if (sn != 0.0) {
@@ -465,19 +468,19 @@ fn relax_half_angle(s: vec2<f32>, u: vec2<f32>, e: f32) -> vec2<f32> {
     } else {
         return s;
     }
-    let up = vec2<f32>(-u.y, u.x);
-    if (abs(t) > 1e18) { return -u + up * (2.0 / t); }
+    let up = vec2<real>(-u.y, u.x);
+    if (abs(t) > BIG_T_R) { return -u + up * (2.0 / t); }
     let t2 = t * t;
     let r = u * ((1.0 - t2) / (1.0 + t2)) + up * (2.0 * t / (1.0 + t2));
-    return r / length(r);
+    return r / len_r(r);
 }
 
 struct Slide {
-    s: vec2<f32>,
-    ef: vec2<f32>,
+    s: vec2<real>,
+    ef: vec2<real>,
 }
 
-fn advance_dt(c: Ctx, st: Slide, un: f32, un1: f32, dt: f32) -> Slide {
+fn advance_dt(c: Ctx, st: Slide, un: real, un1: real, dt: real) -> Slide {
     let um = 0.5 * (un + un1);
     let l = lam(c, um);
     var out = st;
@@ -486,70 +489,72 @@ fn advance_dt(c: Ctx, st: Slide, un: f32, un1: f32, dt: f32) -> Slide {
         return out;
     }
     if (P.model == 1u) {
-        let ln = length(l);
+        let ln = len_r(l);
         if (ln == 0.0) { return st; }
         let pm = ph_(um);
         let ax = c.kx * ln / P.mu1;
         let ay = c.ky * ln / P.mu1;
-        var ex = 0.0;
-        var ey = 0.0;
-        if (dt < BIG) { ex = exp(-ax * dt); ey = exp(-ay * dt); }
-        out.ef = vec2<f32>(ex * st.ef.x - l.x * pm * (1.0 - ex) / ax,
+        var ex: real = 0.0;
+        var ey: real = 0.0;
+        if (dt < BIG) { ex = exp_r(-ax * dt); ey = exp_r(-ay * dt); }
+        out.ef = vec2<real>(ex * st.ef.x - l.x * pm * (1.0 - ex) / ax,
                            ey * st.ef.y - l.y * pm * (1.0 - ey) / ay);
         out.s = dir_from_e(c, out.ef, un1);
         return out;
     }
     if (c.iso) {
-        let ln = length(l);
+        let ln = len_r(l);
         if (ln == 0.0) { return st; }
         let cc = (c.kx * ln / P.mu1) * dt;
-        var e = 0.0;
-        var g = 0.5;
+        var e: real = 0.0;
+        var g: real = 0.5;
         if (dt < BIG) {
-            e = exp(-min(cc, 80.0));
-            // g = 1/2 - 1/C + 1/(e^C - 1): a series below 1 (no cancellation in f32).
+            e = exp_r(-min(cc, 80.0));
+            // g = 1/2 - 1/C + 1/(e^C - 1): its Bernoulli series below 1 (no cancellation;
+            // truncation < 6e-13 at C = 1).
             let c2 = cc * cc;
             if (cc < 1.0) {
-                g = cc * (1.0 / 12.0 - c2 * (1.0 / 720.0 - c2 / 30240.0));
+                g = cc * (1.0 / 12.0 - c2 * (1.0 / 720.0 - c2 * (1.0 / 30240.0
+                    - c2 * (1.0 / 1209600.0 - c2 / 47900160.0))));
             } else if (cc < 40.0) {
-                g = 0.5 - 1.0 / cc + 1.0 / (exp(cc) - 1.0);
+                g = 0.5 - 1.0 / cc + 1.0 / (exp_r(cc) - 1.0);
             } else {
                 g = 0.5 - 1.0 / cc;
             }
         }
         let beta = c.ph * l.x / (ln * ln);
         let psi = beta * (un - un1) * g;
-        let cp = cos(psi);
-        let sp = sin(psi);
+        let cp = cos_r(psi);
+        let sp = sin_r(psi);
         let u0 = l / ln;
-        let u = vec2<f32>(u0.x * cp - u0.y * sp, u0.x * sp + u0.y * cp);
+        let u = vec2<real>(u0.x * cp - u0.y * sp, u0.x * sp + u0.y * cp);
         out.s = relax_half_angle(st.s, u, e);
         return out;
     }
-    let th = ere(c, atan2(st.s.y, st.s.x), un, un1);
-    out.s = vec2<f32>(cos(th), sin(th));
+    let th = ere(c, atan2_r(st.s.y, st.s.x), un, un1);
+    out.s = vec2<real>(cos_r(th), sin_r(th));
     return out;
 }
 
-fn advance(c: Ctx, st: Slide, un: f32, un1: f32) -> Slide {
+fn advance(c: Ctx, st: Slide, un: real, un1: real) -> Slide {
     return advance_dt(c, st, un, un1, dtau(tau_(un), tau_(un1)));
 }
 
 struct Acc {
-    f: vec2<f32>,
-    mu: f32,
+    f: vec2<real>,
+    mu: real,
 }
 
-const G3X: array<f32, 3> = array<f32, 3>(-0.7745966692414834, 0.0, 0.7745966692414834);
-const G3W: array<f32, 3> = array<f32, 3>(0.5555555555555556, 0.8888888888888888, 0.5555555555555556);
+const G3X: array<real, 3> = array<real, 3>(-0.7745966692414834, 0.0, 0.7745966692414834);
+const G3W: array<real, 3> = array<real, 3>(0.5555555555555556, 0.8888888888888888, 0.5555555555555556);
 
-fn integrate_piece(c: Ctx, ua: f32, ub: f32, sa: vec2<f32>, sm: vec2<f32>, sb: vec2<f32>, acc: Acc) -> Acc {
+fn integrate_piece(c: Ctx, ua: real, ub: real, sa: vec2<real>, sm: vec2<real>, sb: vec2<real>, acc: Acc) -> Acc {
     let half = 0.5 * (ua - ub);
     let mid = 0.5 * (ua + ub);
     var r = acc;
     for (var g = 0u; g < 3u; g++) {
         let u = mid + half * G3X[g];
-        var s: vec2<f32>;
+        var s: vec2<real>;
         if (P.model == 2u) {
             s = unit_or(lam(c, u), sa);
         } else {
@@ -566,7 +571,7 @@ fn integrate_piece(c: Ctx, ua: f32, ub: f32, sa: vec2<f32>, sm: vec2<f32>, sb: v
     return r;
 }
 
-fn slide_piece_end(c: Ctx, st: Slide, ua: f32, ub: f32) -> array<Slide, 2> {
+fn slide_piece_end(c: Ctx, st: Slide, ua: real, ub: real) -> array<Slide, 2> {
     let um = 0.5 * (ua + ub);
     let tm = tau_(um);
     let mid = advance_dt(c, st, ua, um, dtau(tau_(ua), tm));
@@ -574,7 +579,7 @@ fn slide_piece_end(c: Ctx, st: Slide, ua: f32, ub: f32) -> array<Slide, 2> {
     return array<Slide, 2>(mid, end);
 }
 
-fn adh_integral(c: Ctx, ua: f32, e0: vec2<f32>, ue: f32, acc: Acc) -> Acc {
+fn adh_integral(c: Ctx, ua: real, e0: vec2<real>, ue: real, acc: Acc) -> Acc {
     let half = 0.5 * (ua - ue);
     let mid = 0.5 * (ua + ue);
     var r = acc;
@@ -587,15 +592,15 @@ fn adh_integral(c: Ctx, ua: f32, e0: vec2<f32>, ue: f32, acc: Acc) -> Acc {
     return r;
 }
 
-fn locate_readhesion(c: Ctx, st: Slide, un: f32, un1: f32) -> f32 {
+fn locate_readhesion(c: Ctx, st: Slide, un: real, un1: real) -> real {
     var a = un;
     var fa = speed(c, un, st.s);
     var b = un1;
     var fb = speed(c, un1, advance(c, st, un, un1).s);
     if (fb > 0.0 || fa <= 0.0) { return b; }
     var side = 0;
-    for (var it = 0u; it < 40u; it++) {
-        if (abs(a - b) <= 1e-6) { break; }
+    for (var it = 0u; it < 60u; it++) {
+        if (abs(a - b) <= TOL_U_R) { break; }
         var x = (a * fb - b * fa) / (fb - fa);
         if (!(x < a && x > b)) { x = 0.5 * (a + b); }
         let fx = speed(c, x, advance(c, st, un, x).s);
@@ -619,7 +624,7 @@ fn mix_sig(sig: u32, code: u32) -> u32 {
     return (sig ^ code) * 16777619u;
 }
 
-fn solve_line(y: f32, sx: f32, sy: f32, phi: f32) -> LineOut {
+fn solve_line(y: real, sx: real, sy: real, phi: real) -> LineOut {
     var out: LineOut;
     out.fx = 0.0;
     out.fy = 0.0;
@@ -627,6 +632,7 @@ fn solve_line(y: f32, sx: f32, sy: f32, phi: f32) -> LineOut {
     out.adh = 0.0;
     out.sig = 2166136261u;
     out.lead = 0u;
+    out.ok = 1u;
     let x0 = x0_of(y);
     if (!(x0 > 0.0)) { return out; }
     var c: Ctx;
@@ -639,38 +645,45 @@ fn solve_line(y: f32, sx: f32, sy: f32, phi: f32) -> LineOut {
     c.ky = P.ky * x0 / P.p0;
     c.iso = P.iso == 1u;
     var acc: Acc;
-    acc.f = vec2<f32>(0.0, 0.0);
+    acc.f = vec2<real>(0.0, 0.0);
     acc.mu = 0.0;
-    let steps = f32(max(P.steps, 1u));
+    let steps = real(max(P.steps, 1u));
 
     // state: 0 adhesion, 1 sliding
     var state = 0u;
-    var xa = 1.0;
-    var e0 = vec2<f32>(0.0, 0.0);
+    var xa: real = 1.0;
+    var e0 = vec2<real>(0.0, 0.0);
     var leading = true;
     var st: Slide;
-    st.s = vec2<f32>(1.0, 0.0);
-    st.ef = vec2<f32>(0.0, 0.0);
+    st.s = vec2<real>(1.0, 0.0);
+    st.ef = vec2<real>(0.0, 0.0);
     var check_start = false;
     let lam0 = lam(c, 1.0);
-    if (length(kmul(c, lam0)) > 2.0 * P.mu0) {
+    if (len_r(kmul(c, lam0)) > 2.0 * P.mu0) {
         out.lead = 1u;
         state = 1u;
-        st.s = unit_or(lam0, vec2<f32>(1.0, 0.0));
+        st.s = unit_or(lam0, vec2<real>(1.0, 0.0));
     }
     var zones = 0u;
+    // Set when the line is marched to its trailing edge. llvmpipe caps the work of an
+    // invocation and silently cuts loops short beyond it: the host then solves the point on
+    // the CPU instead of using a truncated march.
+    var done = false;
     loop {
         zones += 1u;
         let last_zone = zones >= MAX_ZONES;
         if (state == 0u) {
             out.sig = mix_sig(out.sig, 1u);
             // At the zone cap the line slides to its end (see src/steady/line.rs).
-            var end = vec2<f32>(xa, 0.5);
+            var end = vec2<real>(xa, 0.5);
             if (!last_zone) { end = transition(c, xa, e0, leading); }
             let xe = end.x;
             acc = adh_integral(c, xa, e0, xe, acc);
             out.adh += xa - xe;
-            if (end.y < 0.0) { break; }
+            if (end.y < 0.0) {
+                done = true;
+                break;
+            }
             out.sig = mix_sig(out.sig, 16u + u32(end.y));
             let ea = e_adh(c, xa, e0, xe);
             var s = dir_from_e(c, ea, xe);
@@ -693,14 +706,14 @@ fn solve_line(y: f32, sx: f32, sy: f32, phi: f32) -> LineOut {
                 continue;
             }
             let len = us + 1.0;
-            let n = max(u32(ceil(steps * len / 2.0)), 1u);
-            let h = len / f32(n);
+            let n = max(u32(ceil(steps * len / 2.0 - 1e-9)), 1u);
+            let h = len / real(n);
             var un = us;
             var tn = tau_(us);
             var readhere = false;
-            var ur = 0.0;
+            var ur: real = 0.0;
             for (var i = 0u; i < n; i++) {
-                var un1 = us - f32(i + 1u) * h;
+                var un1 = us - real(i + 1u) * h;
                 if (i + 1u == n) { un1 = -1.0; }
                 let um = 0.5 * (un + un1);
                 let tm = tau_(um);
@@ -722,7 +735,10 @@ fn solve_line(y: f32, sx: f32, sy: f32, phi: f32) -> LineOut {
                 un = un1;
                 tn = tn1;
             }
-            if (!readhere) { break; }
+            if (!readhere) {
+                done = un == -1.0;
+                break;
+            }
             e0 = -kinv(c, st.s) * (P.mu1 * ph_(ur));
             xa = ur;
             state = 0u;
@@ -732,15 +748,16 @@ fn solve_line(y: f32, sx: f32, sy: f32, phi: f32) -> LineOut {
     out.fx = acc.f.x;
     out.fy = acc.f.y;
     out.mu = acc.mu;
+    out.ok = u32(done);
     return out;
 }
 
 // ---------------------------------------------------------------- phi = 0 closed form
 
 // (int |t| dx, int x|t| dx, adhesion length) in SI, per unit width (11.92)-(11.97).
-fn closed_line(sigma: f32, x0: f32) -> vec3<f32> {
-    if (!(x0 > 0.0)) { return vec3<f32>(0.0, 0.0, 0.0); }
-    if (sigma == 0.0) { return vec3<f32>(0.0, 0.0, 2.0 * x0); }
+fn closed_line(sigma: real, x0: real) -> vec3<real> {
+    if (!(x0 > 0.0)) { return vec3<real>(0.0, 0.0, 0.0); }
+    if (sigma == 0.0) { return vec3<real>(0.0, 0.0, 2.0 * x0); }
     // Dimensionless: u = x/x0, stress / p0.
     let kap = P.kx * x0 / P.p0 * sigma;
     let us = clamp(kap / P.mu0 - 1.0, -1.0, 1.0);
@@ -750,45 +767,49 @@ fn closed_line(sigma: f32, x0: f32) -> vec3<f32> {
     let ts = P.mu1 * ((us - us * us * us / 3.0) + 2.0 / 3.0);
     let msl = P.mu1 * ((us * us / 2.0 - us * us * us * us / 4.0) - 0.25);
     let s = P.p0 * x0;
-    return vec3<f32>((ta + ts) * s, (ma + msl) * s * x0, d * x0);
+    return vec3<real>((ta + ts) * s, (ma + msl) * s * x0, d * x0);
 }
 
 // ---------------------------------------------------------------- workgroup phases
 
 struct LineRec {
-    v: f32,
-    w: f32,
-    fx: f32,
-    fy: f32,
-    mz: f32,
-    adh: f32,
+    v: real,
+    w: real,
+    fx: real,
+    fy: real,
+    mz: real,
+    adh: real,
     sig: u32,
     lead: u32,
 }
 
-var<workgroup> sh_edges: array<f32, MAX_EDGES>;
+var<workgroup> sh_edges: array<real, MAX_EDGES>;
 var<workgroup> sh_nedges: u32;
-var<workgroup> sh_le: array<f32, MAX_LE>;
-var<workgroup> sh_new: array<f32, MAX_NEW>;
+var<workgroup> sh_le: array<real, MAX_LE>;
+var<workgroup> sh_new: array<real, MAX_NEW>;
 var<workgroup> sh_nnew: atomic<u32>;
 var<workgroup> sh_lines: array<LineRec, MAX_LINES>;
-var<workgroup> sh_pairs: array<vec4<f32>, MAX_NEW>;
+var<workgroup> sh_pair_lo: array<real, MAX_NEW>;
+var<workgroup> sh_pair_hi: array<real, MAX_NEW>;
+var<workgroup> sh_pair_sig: array<u32, MAX_NEW>;
 var<workgroup> sh_npairs: u32;
-var<workgroup> sh_red: array<vec4<f32>, WG>;
-var<workgroup> sh_redc: array<vec4<f32>, WG>;
+var<workgroup> sh_red: array<vec4<real>, WG>;
+var<workgroup> sh_redc: array<vec4<real>, WG>;
 var<workgroup> sh_count: u32;
 var<workgroup> sh_used: atomic<u32>;
 // Set when a workgroup array was too small for this slip point: the host then solves the
 // point on the CPU instead (so that GPU and CPU always answer the same problem).
 var<workgroup> sh_overflow: atomic<u32>;
+// Lines marched to their end in the last solve_nodes (see solve_line's `done`).
+var<workgroup> sh_done: atomic<u32>;
 
-fn leading_margin(y: f32, sx: f32, sy: f32, phi: f32) -> f32 {
+fn leading_margin(y: real, sx: real, sy: real, phi: real) -> real {
     let x0 = x0_of(y);
     let lx = sx + phi * y;
     let ly = sy - phi * x0;
     let kx = P.kx / P.p0;
     let ky = P.ky / P.p0;
-    return length(vec2<f32>(kx * lx, ky * ly)) * x0 - 2.0 * P.mu0;
+    return len_r(vec2<real>(kx * lx, ky * ly)) * x0 - 2.0 * P.mu0;
 }
 
 // Insert sh_new[0..n) into the sorted edges, drop near-duplicates (lid 0 only).
@@ -815,7 +836,7 @@ fn merge_edges(n: u32) {
     }
     let lo = map_lo();
     let hi = map_hi();
-    let tol = 1e-6 * (hi - lo);
+    let tol = TOL_EDGE_R * (hi - lo);
     var m = 0u;
     for (var i = 0u; i < ne; i++) {
         if (m == 0u || sh_edges[i] - sh_edges[m - 1u] > tol) {
@@ -828,9 +849,12 @@ fn merge_edges(n: u32) {
     sh_nedges = m;
 }
 
-fn line_at(v: f32, w: f32, sx: f32, sy: f32, phi: f32) -> LineRec {
+fn line_at(v: real, w: real, sx: real, sy: real, phi: real) -> LineRec {
     let yj = map_y(v);
     let lo = solve_line(yj.x, sx, sy, phi);
+    if (lo.ok == 1u) {
+        atomicAdd(&sh_done, 1u);
+    }
     let x0 = x0_of(yj.x);
     let s = P.p0 * x0;
     var r: LineRec;
@@ -847,11 +871,11 @@ fn line_at(v: f32, w: f32, sx: f32, sy: f32, phi: f32) -> LineRec {
 
 // Kahan sum of (fx, fy, mz, adh) * w over this invocation's lines, then across the group.
 fn reduce_and_store(idx: u32, lid: u32, total: u32, lines_used: u32, splits: u32) {
-    var s = vec4<f32>(0.0);
-    var comp = vec4<f32>(0.0);
+    var s = vec4<real>(0.0);
+    var comp = vec4<real>(0.0);
     for (var i = lid; i < total; i += WG) {
         let r = sh_lines[i];
-        let term = vec4<f32>(r.fx, r.fy, r.mz, r.adh) * r.w - comp;
+        let term = vec4<real>(r.fx, r.fy, r.mz, r.adh) * r.w - comp;
         let t = s + term;
         comp = (t - s) - term;
         s = t;
@@ -860,8 +884,8 @@ fn reduce_and_store(idx: u32, lid: u32, total: u32, lines_used: u32, splits: u32
     sh_redc[lid] = comp;
     workgroupBarrier();
     if (lid == 0u) {
-        var tot = vec4<f32>(0.0);
-        var cc = vec4<f32>(0.0);
+        var tot = vec4<real>(0.0);
+        var cc = vec4<real>(0.0);
         for (var i = 0u; i < WG; i++) {
             let term = sh_red[i] - sh_redc[i] - cc;
             let t = tot + term;
@@ -884,7 +908,7 @@ fn reduce_and_store(idx: u32, lid: u32, total: u32, lines_used: u32, splits: u32
     }
 }
 
-fn solve_nodes(lid: u32, total: u32, sx: f32, sy: f32, phi: f32) {
+fn solve_nodes(lid: u32, total: u32, sx: real, sy: real, phi: real) {
     let nodes = P.nodes;
     for (var i = lid; i < total; i += WG) {
         let pnl = i / nodes;
@@ -910,9 +934,9 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
 
     // ---- phi = 0, isotropic: the closed form per line (no marching).
     if (phi == 0.0 && P.iso == 1u) {
-        let sigma = length(vec2<f32>(sx, sy));
-        var ux = 0.0;
-        var uy = 0.0;
+        let sigma = len_r(vec2<real>(sx, sy));
+        var ux: real = 0.0;
+        var uy: real = 0.0;
         if (sigma > 0.0) { ux = sx / sigma; uy = sy / sigma; }
         if (P.shape == 0u) {
             if (lid == 0u) {
@@ -939,13 +963,13 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
             let x0c = 2.0 * P.mu0 * P.p0 / (P.kx * sigma);
             if (x0c > 0.0 && x0c < P.a) {
                 let r = x0c / P.a;
-                var ys = 0.0;
+                var ys: real = 0.0;
                 if (P.shape == 1u) {
                     ys = P.b * sqrt((1.0 - r) * (1.0 + r));
                 } else {
-                    ys = P.b * pow(1.0 - pow(r, P.n_exp), 1.0 / P.n_exp);
+                    ys = P.b * pow_r(1.0 - pow_r(r, P.n_exp), 1.0 / P.n_exp);
                 }
-                let v = asin(clamp(ys / P.b, -1.0, 1.0));
+                let v = asin_r(clamp(ys / P.b, -1.0, 1.0));
                 if (v > 0.0 && v < PI_2) { e1 = v; np = 2u; splits = 2u; }
             }
         }
@@ -954,17 +978,17 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
         for (var i = lid; i < total; i += WG) {
             let pnl = i / n;
             let k = i % n;
-            var lo = 0.0;
+            var lo: real = 0.0;
             var hi = e1;
             if (pnl == 1u) { lo = e1; hi = PI_2; }
             let g = gl[P.nodes + k];
             let half = 0.5 * (hi - lo);
             let t = 0.5 * (lo + hi) + half * g.x;
-            let yy = P.b * sin(t);
+            let yy = P.b * sin_r(t);
             let cl = closed_line(sigma, x0_of(yy));
             var r: LineRec;
             r.v = t;
-            r.w = 2.0 * half * g.y * P.b * cos(t);
+            r.w = 2.0 * half * g.y * P.b * cos_r(t);
             r.fx = -ux * cl.x;
             r.fy = -uy * cl.x;
             r.mz = -uy * cl.y;
@@ -984,24 +1008,25 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
     let panels = P.panels;
     if (lid == 0u) {
         for (var i = 0u; i <= panels; i++) {
-            sh_edges[i] = lo + (hi - lo) * f32(i) / f32(panels);
+            sh_edges[i] = lo + (hi - lo) * real(i) / real(panels);
         }
         sh_edges[panels] = hi;
         sh_nedges = panels + 1u;
         atomicStore(&sh_nnew, 0u);
         atomicStore(&sh_overflow, 0u);
+        atomicStore(&sh_done, 0u);
     }
     // 1. Leading-edge switches: sign changes of the cheap margin.
     let m = 16u * panels;
     for (var j = lid; j <= m; j += WG) {
-        sh_le[j] = leading_margin(map_y(lo + (hi - lo) * f32(j) / f32(m)).x, sx, sy, phi);
+        sh_le[j] = leading_margin(map_y(lo + (hi - lo) * real(j) / real(m)).x, sx, sy, phi);
     }
     workgroupBarrier();
     for (var j = lid + 1u; j <= m; j += WG) {
         let pa = sh_le[j - 1u] > 0.0;
         if (pa != (sh_le[j] > 0.0)) {
-            var a = lo + (hi - lo) * f32(j - 1u) / f32(m);
-            var b = lo + (hi - lo) * f32(j) / f32(m);
+            var a = lo + (hi - lo) * real(j - 1u) / real(m);
+            var b = lo + (hi - lo) * real(j) / real(m);
             for (var it = 0u; it < 60u; it++) {
                 let cc = 0.5 * (a + b);
                 if (cc <= a || cc >= b) { break; }
@@ -1027,6 +1052,9 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
     var used = total;
     solve_nodes(lid, total, sx, sy, phi);
     workgroupBarrier();
+    if (lid == 0u && atomicLoad(&sh_done) != total) {
+        atomicStore(&sh_overflow, 1u);
+    }
 
     // 2. Other zone-sequence changes between neighbouring lines: bisect on the signature.
     if (lid == 0u) {
@@ -1041,7 +1069,9 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
             }
             if (between && l.lead != r.lead) { continue; }
             if (np < MAX_NEW) {
-                sh_pairs[np] = vec4<f32>(l.v, r.v, bitcast<f32>(l.sig), 0.0);
+                sh_pair_lo[np] = l.v;
+                sh_pair_hi[np] = r.v;
+                sh_pair_sig[np] = l.sig;
                 np += 1u;
             } else {
                 atomicStore(&sh_overflow, 1u);
@@ -1054,18 +1084,23 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
     let npairs = workgroupUniformLoad(&sh_npairs);
     if (npairs > 0u) {
         for (var p = lid; p < npairs; p += WG) {
-            let pr = sh_pairs[p];
-            var a = pr.x;
-            var b = pr.y;
-            let sa = bitcast<u32>(pr.z);
-            let tol = 1e-6 * (hi - lo);
+            var a = sh_pair_lo[p];
+            var b = sh_pair_hi[p];
+            let sa = sh_pair_sig[p];
+            let tol = TOL_SIG_R * (hi - lo);
             for (var it = 0u; it < 40u; it++) {
                 if (b - a <= tol) { break; }
                 let cc = 0.5 * (a + b);
                 let yj = map_y(cc);
                 let lf = solve_line(yj.x, sx, sy, phi);
                 atomicAdd(&sh_used, 1u);
+                if (lf.ok == 0u) {
+                    atomicStore(&sh_overflow, 1u);
+                }
                 if (lf.sig == sa) { a = cc; } else { b = cc; }
+            }
+            if (b - a > tol) {
+                atomicStore(&sh_overflow, 1u);
             }
             sh_new[p] = 0.5 * (a + b);
         }
@@ -1081,8 +1116,15 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
         }
         total = min((nedges - 1u) * P.nodes, MAX_LINES);
         used += total + atomicLoad(&sh_used);
+        if (lid == 0u) {
+            atomicStore(&sh_done, 0u);
+        }
+        workgroupBarrier();
         solve_nodes(lid, total, sx, sy, phi);
         workgroupBarrier();
+        if (lid == 0u && atomicLoad(&sh_done) != total) {
+            atomicStore(&sh_overflow, 1u);
+        }
     }
     reduce_and_store(idx, lid, total, used, splits);
 }

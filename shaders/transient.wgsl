@@ -203,6 +203,10 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
         }
     }
     workgroupBarrier();
+    // The last step completed: llvmpipe caps the work of an invocation and silently cuts
+    // loops short beyond it, so the host checks this count (kept in outs[base].y, where
+    // F(0) = 0 would be) and runs an incomplete case on the CPU.
+    var completed = first - 1u;
     for (var step = first; step <= last; step++) {
         let src = ((step - 1u) % 2u) * stride;
         let dst = (step % 2u) * stride;
@@ -276,6 +280,10 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
             sh_sec[6] = r;
         }
         workgroupBarrier();
+        completed = step;
+    }
+    if (lid == 0u) {
+        outs[base].y = f32(completed);
     }
     // Keep the state for the next pass.
     let fin = (last % 2u) * stride;

@@ -4,7 +4,7 @@
 //! over it).
 
 use crate::error::{Error, Result};
-use crate::gpu::steady::{GpuTimings, SteadyKernel};
+use crate::gpu::steady::{GpuTimings, Precision, SteadyKernel};
 use crate::gpu::{AdapterSummary, GpuContext};
 use crate::model::Tire;
 use crate::slip::Slip;
@@ -70,12 +70,23 @@ pub struct GpuSolver {
 }
 
 impl GpuSolver {
-    /// Opens the best adapter (hardware first; software if `allow_software`).
+    /// Opens the best adapter (hardware first; software if `allow_software`), f32.
     pub fn new(allow_software: bool) -> Result<GpuSolver> {
+        GpuSolver::with_precision(allow_software, Precision::F32)
+    }
+
+    /// Opens the best adapter for `precision` (f64 needs SHADER_F64).
+    pub fn with_precision(allow_software: bool, precision: Precision) -> Result<GpuSolver> {
+        let ctx = GpuContext::open(allow_software, precision == Precision::F64)?;
         Ok(GpuSolver {
-            kernel: SteadyKernel::new(GpuContext::new(allow_software)?)?,
+            kernel: SteadyKernel::new(ctx, precision)?,
             fallbacks: 0,
         })
+    }
+
+    /// The arithmetic precision of the shader.
+    pub fn precision(&self) -> Precision {
+        self.kernel.precision()
     }
     /// The adapter in use.
     pub fn adapter(&self) -> &AdapterSummary {
@@ -102,7 +113,11 @@ impl Solver for GpuSolver {
     }
     fn device(&self) -> String {
         let a = self.adapter();
-        format!("{} ({}, {})", a.name, a.backend, a.device_type)
+        let p = match self.precision() {
+            Precision::F32 => "f32",
+            Precision::F64 => "f64",
+        };
+        format!("{} ({}, {}, {p})", a.name, a.backend, a.device_type)
     }
     fn solve_batch(
         &mut self,
@@ -123,10 +138,10 @@ impl Solver for GpuSolver {
                 }
                 finish(
                     tire,
-                    f64::from(o.fx),
-                    f64::from(o.fy),
-                    f64::from(o.mz_d),
-                    f64::from(o.adh_area),
+                    o.fx,
+                    o.fy,
+                    o.mz_d,
+                    o.adh_area,
                     o.lines as usize,
                     o.splits as usize,
                 )
@@ -159,10 +174,18 @@ pub enum EngineChoice {
 
 /// Opens the engine: the boxed solver and, for `auto`, a note saying which one runs.
 pub fn open(choice: EngineChoice) -> Result<(Box<dyn Solver>, Option<String>)> {
+    open_with(choice, Precision::F32)
+}
+
+/// [`open`] with the GPU engine's precision (f64 needs SHADER_F64).
+pub fn open_with(
+    choice: EngineChoice,
+    precision: Precision,
+) -> Result<(Box<dyn Solver>, Option<String>)> {
     match choice {
         EngineChoice::Cpu => Ok((Box::new(CpuSolver), None)),
-        EngineChoice::Gpu => Ok((Box::new(GpuSolver::new(true)?), None)),
-        EngineChoice::Auto => match GpuSolver::new(false) {
+        EngineChoice::Gpu => Ok((Box::new(GpuSolver::with_precision(true, precision)?), None)),
+        EngineChoice::Auto => match GpuSolver::with_precision(false, precision) {
             Ok(g) => {
                 let note = format!("engine auto -> gpu ({})", g.device());
                 Ok((Box::new(g), Some(note)))

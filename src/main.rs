@@ -46,6 +46,12 @@ enum Engine {
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum GpuPrecision {
+    F32,
+    F64,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
 enum Format {
     Json,
     Table,
@@ -59,6 +65,9 @@ struct Common {
     /// Engine.
     #[arg(long, value_enum, default_value = "auto")]
     engine: Engine,
+    /// Arithmetic of the GPU engine: f32 (every adapter) or f64 (adapters with SHADER_F64).
+    #[arg(long = "gpu-precision", value_enum, default_value = "f32")]
+    gpu_precision: GpuPrecision,
     /// Uniform panels across the patch width.
     #[arg(long)]
     panels: Option<usize>,
@@ -233,13 +242,18 @@ fn discretization(c: &Common) -> Result<Discretization> {
 }
 
 /// Opens the engine; `auto` says on stderr which one runs.
-fn open_engine(e: Engine) -> Result<Box<dyn Solver>> {
+fn open_engine(c: &Common) -> Result<Box<dyn Solver>> {
+    let e = c.engine;
+    let precision = match c.gpu_precision {
+        GpuPrecision::F32 => bristle::gpu::steady::Precision::F32,
+        GpuPrecision::F64 => bristle::gpu::steady::Precision::F64,
+    };
     let choice = match e {
         Engine::Auto => EngineChoice::Auto,
         Engine::Cpu => EngineChoice::Cpu,
         Engine::Gpu => EngineChoice::Gpu,
     };
-    let (solver, note) = engine::open(choice).context("--engine gpu")?;
+    let (solver, note) = engine::open_with(choice, precision).context("--engine gpu")?;
     // (Only `gpu` can fail: `auto` falls back to the CPU engine and `cpu` never fails.)
     if let Some(n) = note {
         eprintln!("bristle: {n}");
@@ -270,7 +284,7 @@ fn run_solve(a: &SolveArgs) -> Result<()> {
     let tire = load_tire(&a.common)?;
     let disc = discretization(&a.common)?;
     let slip = slip(&a.slip)?;
-    let mut solver = open_engine(a.common.engine)?;
+    let mut solver = open_engine(&a.common)?;
     let r = solver
         .solve_batch(&tire, &disc, &[slip])?
         .pop()
@@ -438,7 +452,7 @@ fn run_surface(a: &SurfaceArgs) -> Result<()> {
     }
     let tire = load_tire(&a.common)?;
     let disc = discretization(&a.common)?;
-    let mut solver = open_engine(a.common.engine)?;
+    let mut solver = open_engine(&a.common)?;
     let plots_dir = if a.no_plots {
         None
     } else {

@@ -241,3 +241,68 @@ fn gpu_full_patch_matches_cpu() {
     assert!(n >= 50);
     assert!(worst.0 <= 5e-4, "worst {:e} at {}", worst.0, worst.1);
 }
+
+/// The f64 build of the same shader (own f64 transcendental functions) against the CPU:
+/// the same discretized problem to 1e-9·Fz.
+#[test]
+fn gpu_f64_matches_cpu_to_1e_9() {
+    use bristle::gpu::steady::Precision;
+    let mut g = match GpuSolver::with_precision(true, Precision::F64) {
+        Ok(g) => g,
+        Err(e) => {
+            // An adapter without SHADER_F64 is allowed; no adapter at all is not in CI.
+            if std::env::var("BRISTLE_REQUIRE_GPU").is_ok_and(|v| v == "1")
+                && bristle::gpu::list_adapters().is_empty()
+            {
+                panic!("BRISTLE_REQUIRE_GPU=1 but no GPU adapter: {e}");
+            }
+            eprintln!("SKIPPED: no adapter with SHADER_F64 ({e})");
+            return;
+        }
+    };
+    let mut c = CpuSolver;
+    let mut rng = Rng(0xf64_0007);
+    let (mut worst_f, mut worst_m, mut n) = (0.0f64, 0.0f64, 0);
+    for t in 0..24 {
+        let tire = random_tire(&mut rng);
+        let model = [
+            SlidingModel::Exact,
+            SlidingModel::FictitiousLinear,
+            SlidingModel::Algebraic,
+        ][t % 3];
+        let disc = Discretization {
+            model,
+            ..Discretization::default()
+        };
+        let slips: Vec<Slip> = (0..50)
+            .map(|i| {
+                let s = rng.range(0.0, 1.0f64).powi(2);
+                let th = rng.range(-3.2, 3.2);
+                let phi = if i % 5 == 0 {
+                    0.0
+                } else {
+                    rng.range(-5.0, 5.0)
+                };
+                Slip::new(s * th.cos(), s * th.sin(), phi)
+            })
+            .collect();
+        let a = g.solve_batch(&tire, &disc, &slips).unwrap();
+        let b = c.solve_batch(&tire, &disc, &slips).unwrap();
+        for ((ra, rb), s) in a.iter().zip(&b).zip(&slips) {
+            n += 1;
+            let ef = (ra.fx - rb.fx).abs().max((ra.fy - rb.fy).abs()) / rb.fz;
+            if ef > 1e-9 {
+                eprintln!("MISMATCH {ef:e} {model:?} {tire:?} {s:?}: gpu {ra:?} cpu {rb:?}");
+            }
+            worst_f = worst_f.max(ef);
+            worst_m = worst_m.max((ra.mz_d - rb.mz_d).abs() / (rb.fz * tire.a));
+        }
+    }
+    println!(
+        "f64 GPU vs CPU on {n} points: worst |dF| = {worst_f:.3e} Fz, |dM| = {worst_m:.3e} Fz·a"
+    );
+    assert!(
+        worst_f <= 1e-9 && worst_m <= 1e-9,
+        "{worst_f:e} {worst_m:e}"
+    );
+}

@@ -1,22 +1,28 @@
 //! Shader validation with naga, no device needed.
 
-fn validate(src: &str) {
+fn validate_with(src: &str, caps: naga::valid::Capabilities) {
     let module = match naga::front::wgsl::parse_str(src) {
         Ok(m) => m,
         Err(e) => panic!("{}", e.emit_to_string(src)),
     };
-    let mut v = naga::valid::Validator::new(
-        naga::valid::ValidationFlags::all(),
-        naga::valid::Capabilities::default(),
-    );
+    let mut v = naga::valid::Validator::new(naga::valid::ValidationFlags::all(), caps);
     if let Err(e) = v.validate(&module) {
         panic!("{}", e.emit_to_string(src));
     }
 }
 
+fn validate(src: &str) {
+    validate_with(src, naga::valid::Capabilities::default());
+}
+
 #[test]
-fn steady_shader_parses_and_validates() {
-    validate(include_str!("../shaders/steady.wgsl"));
+fn steady_shader_parses_and_validates_in_both_precisions() {
+    use bristle::gpu::steady::{steady_source, Precision};
+    validate(&steady_source(Precision::F32));
+    validate_with(
+        &steady_source(Precision::F64),
+        naga::valid::Capabilities::FLOAT64,
+    );
 }
 
 #[test]
@@ -24,14 +30,16 @@ fn transient_shader_parses_and_validates() {
     validate(include_str!("../shaders/transient.wgsl"));
 }
 
-/// Size and field offsets of every host struct shared with WGSL, against naga's layout.
+/// Size and field offsets of every host struct shared with WGSL, against naga's layout, in
+/// both precisions of the steady shader and for the transient shader.
 #[test]
 fn host_structs_match_naga_layout() {
-    use bristle::gpu::steady::{GpuOut, GpuParams, GpuSlip};
+    use bristle::gpu::steady::{
+        steady_source, GpuOut, GpuOut64, GpuParams, GpuParams64, GpuSlip, GpuSlip64, Precision,
+    };
+    use bristle::gpu::transient::{GpuCase, GpuChunk, GpuTransientParams};
     use std::mem::{offset_of, size_of};
-    let src = include_str!("../shaders/steady.wgsl");
-    let module = naga::front::wgsl::parse_str(src).unwrap();
-    let layout = |name: &str| -> (u32, Vec<(String, u32)>) {
+    fn layout(module: &naga::Module, name: &str) -> (u32, Vec<(String, u32)>) {
         for (_, ty) in module.types.iter() {
             if ty.name.as_deref() == Some(name) {
                 if let naga::TypeInner::Struct { members, span } = &ty.inner {
@@ -46,17 +54,20 @@ fn host_structs_match_naga_layout() {
             }
         }
         panic!("struct {name} not in the shader");
-    };
+    }
     macro_rules! check {
-        ($wgsl:literal, $host:ty, [$($field:ident),* $(,)?]) => {{
-            let (span, members) = layout($wgsl);
+        ($module:expr, $wgsl:literal, $host:ty, [$($field:ident),* $(,)?]) => {{
+            let (span, members) = layout($module, $wgsl);
             assert_eq!(span as usize, size_of::<$host>(), "size of {}", $wgsl);
             let host: Vec<(String, u32)> =
                 vec![$((stringify!($field).to_string(), offset_of!($host, $field) as u32)),*];
             assert_eq!(members, host, "fields of {}", $wgsl);
         }};
     }
+    let m32 = naga::front::wgsl::parse_str(&steady_source(Precision::F32)).unwrap();
+    let m64 = naga::front::wgsl::parse_str(&steady_source(Precision::F64)).unwrap();
     check!(
+        &m32,
         "Params",
         GpuParams,
         [
@@ -64,10 +75,41 @@ fn host_structs_match_naga_layout() {
             kx, ky
         ]
     );
-    check!("SlipIn", GpuSlip, [sx, sy, phi, _pad]);
+    check!(&m32, "SlipIn", GpuSlip, [sx, sy, phi, _pad]);
     check!(
+        &m32,
         "SlipOut",
         GpuOut,
         [fx, fy, mz_d, adh_area, lines, splits, _pad0, _pad1]
     );
+    check!(
+        &m64,
+        "Params",
+        GpuParams64,
+        [
+            shape, model, steps, panels, nodes, count, iso, cf_nodes, a, b, n_exp, p0, mu0, mu1,
+            kx, ky
+        ]
+    );
+    check!(&m64, "SlipIn", GpuSlip64, [sx, sy, phi, _pad]);
+    check!(
+        &m64,
+        "SlipOut",
+        GpuOut64,
+        [fx, fy, mz_d, adh_area, lines, splits, _pad0, _pad1]
+    );
+    let mt = naga::front::wgsl::parse_str(include_str!("../shaders/transient.wgsl")).unwrap();
+    check!(
+        &mt,
+        "Params",
+        GpuTransientParams,
+        [cells, steps, count, _pad0, a, two_b, k, w, mu_p0, dx, _pad1, _pad2]
+    );
+    check!(
+        &mt,
+        "Case",
+        GpuCase,
+        [kind, _pad0, _pad1, _pad2, value, wavelength, offset, _pad3]
+    );
+    check!(&mt, "Chunk", GpuChunk, [step0, nsteps, _pad0, _pad1]);
 }

@@ -66,6 +66,8 @@ pub struct GpuContext {
     /// The adapter in use.
     pub adapter: AdapterSummary,
     pub(crate) limits: wgpu::Limits,
+    /// Whether the device was opened with SHADER_F64.
+    pub(crate) f64: bool,
     errors: Arc<Mutex<Vec<String>>>,
 }
 
@@ -81,13 +83,23 @@ impl GpuContext {
     /// Opens the best adapter: hardware first; a software adapter only if
     /// `allow_software`. Fails with [`Error::NoAdapter`] when none qualifies.
     pub fn new(allow_software: bool) -> Result<GpuContext> {
+        GpuContext::open(allow_software, false)
+    }
+
+    /// Like [`GpuContext::new`], requiring `SHADER_F64` when `f64` is set.
+    pub fn open(allow_software: bool, f64: bool) -> Result<GpuContext> {
         let inst = instance();
         let mut adapters = pollster::block_on(inst.enumerate_adapters(wgpu::Backends::all()));
         adapters.retain(|a| allow_software || a.get_info().device_type != wgpu::DeviceType::Cpu);
+        if f64 {
+            adapters.retain(|a| a.features().contains(wgpu::Features::SHADER_F64));
+        }
         adapters.sort_by_key(|a| rank(a.get_info().device_type));
         let seen = list_adapters();
         let adapter = adapters.into_iter().next().ok_or_else(|| Error::NoAdapter {
-            detail: if seen.is_empty() {
+            detail: if f64 && !seen.is_empty() {
+                "no adapter with SHADER_F64 (f64 shaders); use the f32 GPU engine".into()
+            } else if seen.is_empty() {
                 "wgpu found no adapter (no Vulkan/Metal/DX12 driver; for a software one install \
                  mesa-vulkan-drivers)"
                     .into()
@@ -102,7 +114,11 @@ impl GpuContext {
         let limits = adapter.limits();
         let desc = wgpu::DeviceDescriptor {
             label: Some("bristle"),
-            required_features: wgpu::Features::empty(),
+            required_features: if f64 {
+                wgpu::Features::SHADER_F64
+            } else {
+                wgpu::Features::empty()
+            },
             required_limits: wgpu::Limits {
                 max_storage_buffer_binding_size: limits.max_storage_buffer_binding_size,
                 max_buffer_size: limits.max_buffer_size,
@@ -126,6 +142,7 @@ impl GpuContext {
             queue,
             adapter: summarize(&info),
             limits,
+            f64,
             errors,
         })
     }

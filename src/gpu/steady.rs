@@ -12,8 +12,31 @@ use crate::slip::Slip;
 use crate::steady::{Discretization, SlidingModel};
 use bytemuck::{Pod, Zeroable};
 
-/// The WGSL source, embedded.
+/// The WGSL source, embedded; written in `real`, see [`steady_source`].
 pub const STEADY_WGSL: &str = include_str!("../../shaders/steady.wgsl");
+/// The f32 precision prelude.
+pub const REAL_F32_WGSL: &str = include_str!("../../shaders/real_f32.wgsl");
+/// The f64 precision prelude (own transcendental functions; needs SHADER_F64).
+pub const REAL_F64_WGSL: &str = include_str!("../../shaders/real_f64.wgsl");
+
+/// Arithmetic precision of the GPU engine.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Precision {
+    /// f32: every adapter.
+    #[default]
+    F32,
+    /// f64: adapters with `SHADER_F64` (lavapipe, most desktop and datacenter Vulkan drivers).
+    F64,
+}
+
+/// The complete shader for a precision: the prelude followed by the one source.
+pub fn steady_source(p: Precision) -> String {
+    let prelude = match p {
+        Precision::F32 => REAL_F32_WGSL,
+        Precision::F64 => REAL_F64_WGSL,
+    };
+    format!("{prelude}\n{STEADY_WGSL}")
+}
 
 /// Uniform parameters; kept in sync with `struct Params` in shaders/steady.wgsl.
 #[repr(C)]
@@ -89,6 +112,97 @@ pub struct GpuOut {
     pub _pad1: u32,
 }
 
+/// Uniform parameters of the f64 build; kept in sync with `struct Params` with real = f64.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable, PartialEq)]
+pub struct GpuParams64 {
+    /// As in [`GpuParams`].
+    pub shape: u32,
+    /// As in [`GpuParams`].
+    pub model: u32,
+    /// As in [`GpuParams`].
+    pub steps: u32,
+    /// As in [`GpuParams`].
+    pub panels: u32,
+    /// As in [`GpuParams`].
+    pub nodes: u32,
+    /// As in [`GpuParams`].
+    pub count: u32,
+    /// As in [`GpuParams`].
+    pub iso: u32,
+    /// As in [`GpuParams`].
+    pub cf_nodes: u32,
+    /// a, m.
+    pub a: f64,
+    /// b, m.
+    pub b: f64,
+    /// Superellipse exponent.
+    pub n_exp: f64,
+    /// p0, Pa.
+    pub p0: f64,
+    /// μ0.
+    pub mu0: f64,
+    /// μ1.
+    pub mu1: f64,
+    /// kx, N/m³.
+    pub kx: f64,
+    /// ky, N/m³.
+    pub ky: f64,
+}
+
+/// One slip point of the f64 build; kept in sync with `struct SlipIn`.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable, PartialEq)]
+pub struct GpuSlip64 {
+    /// σx.
+    pub sx: f64,
+    /// σy.
+    pub sy: f64,
+    /// φ, 1/m.
+    pub phi: f64,
+    /// Padding.
+    pub _pad: f64,
+}
+
+/// One result of the f64 build; kept in sync with `struct SlipOut`.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable, PartialEq, Default)]
+pub struct GpuOut64 {
+    /// Fx, N.
+    pub fx: f64,
+    /// Fy, N.
+    pub fy: f64,
+    /// M_z^D, N·m.
+    pub mz_d: f64,
+    /// Adhesion area, m².
+    pub adh_area: f64,
+    /// Line solves used.
+    pub lines: u32,
+    /// Jump splits (u32::MAX: the point overflowed the shader's arrays).
+    pub splits: u32,
+    /// Padding.
+    pub _pad0: u32,
+    /// Padding.
+    pub _pad1: u32,
+}
+
+/// A result of either build, widened to f64.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct GpuResult {
+    /// Fx, N.
+    pub fx: f64,
+    /// Fy, N.
+    pub fy: f64,
+    /// M_z^D, N·m.
+    pub mz_d: f64,
+    /// Adhesion area, m².
+    pub adh_area: f64,
+    /// Line solves used.
+    pub lines: u32,
+    /// Jump splits (u32::MAX: overflowed, solve on the CPU).
+    pub splits: u32,
+}
+
 /// Largest discretization the shader's workgroup arrays hold.
 pub const MAX_PANELS: usize = 16;
 /// Largest number of lines per panel on the GPU.
@@ -117,6 +231,7 @@ pub struct SteadyKernel {
     gl_key: Option<(usize, usize)>,
     gl: Option<wgpu::Buffer>,
     bind: Option<wgpu::BindGroup>,
+    precision: Precision,
     /// Slip points per chunk (default: as many as the limits allow, up to 2^18).
     pub chunk: usize,
     /// Timings of the last call.
@@ -152,14 +267,40 @@ fn storage_entry(binding: u32, read_only: bool, min: u64) -> wgpu::BindGroupLayo
     }
 }
 
+/// (params, slip, out, Gauss pair) sizes in bytes for a precision.
+fn sizes(p: Precision) -> (usize, usize, usize, usize) {
+    use std::mem::size_of;
+    match p {
+        Precision::F32 => (
+            size_of::<GpuParams>(),
+            size_of::<GpuSlip>(),
+            size_of::<GpuOut>(),
+            8,
+        ),
+        Precision::F64 => (
+            size_of::<GpuParams64>(),
+            size_of::<GpuSlip64>(),
+            size_of::<GpuOut64>(),
+            16,
+        ),
+    }
+}
+
 impl SteadyKernel {
-    /// Builds the pipeline on `ctx`.
-    pub fn new(ctx: GpuContext) -> Result<SteadyKernel> {
+    /// Builds the pipeline on `ctx` (the f64 build needs a context opened with f64).
+    pub fn new(ctx: GpuContext, precision: Precision) -> Result<SteadyKernel> {
+        if precision == Precision::F64 && !ctx.f64 {
+            return Err(Error::Gpu(format!(
+                "the adapter {} has no SHADER_F64: use the f32 GPU engine",
+                ctx.adapter.name
+            )));
+        }
+        let (sp, ss, so, sg) = sizes(precision);
         let device = &ctx.device;
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("steady.wgsl"),
-            source: wgpu::ShaderSource::Wgsl(STEADY_WGSL.into()),
+            source: wgpu::ShaderSource::Wgsl(steady_source(precision).into()),
         });
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("steady"),
@@ -170,15 +311,13 @@ impl SteadyKernel {
                     ty: wgpu::BindingType::Buffer {
                         ty: wgpu::BufferBindingType::Uniform,
                         has_dynamic_offset: false,
-                        min_binding_size: wgpu::BufferSize::new(
-                            std::mem::size_of::<GpuParams>() as u64
-                        ),
+                        min_binding_size: wgpu::BufferSize::new(sp as u64),
                     },
                     count: None,
                 },
-                storage_entry(1, true, std::mem::size_of::<GpuSlip>() as u64),
-                storage_entry(2, false, std::mem::size_of::<GpuOut>() as u64),
-                storage_entry(3, true, 8),
+                storage_entry(1, true, ss as u64),
+                storage_entry(2, false, so as u64),
+                storage_entry(3, true, sg as u64),
             ],
         });
         let pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
@@ -199,12 +338,11 @@ impl SteadyKernel {
         }
         let params = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("steady params"),
-            size: std::mem::size_of::<GpuParams>() as u64,
+            size: sp as u64,
             usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
-        let max_by_binding =
-            (ctx.limits.max_storage_buffer_binding_size as usize) / std::mem::size_of::<GpuOut>();
+        let max_by_binding = (ctx.limits.max_storage_buffer_binding_size as usize) / so;
         let chunk = max_by_binding.clamp(1, 1 << 18);
         Ok(SteadyKernel {
             ctx,
@@ -215,6 +353,7 @@ impl SteadyKernel {
             gl_key: None,
             gl: None,
             bind: None,
+            precision,
             chunk,
             timings: GpuTimings::default(),
         })
@@ -241,23 +380,12 @@ impl SteadyKernel {
             })
         };
         use wgpu::BufferUsages as U;
+        let (_, ss, so, _) = sizes(self.precision);
         self.bufs = Some(Bufs {
             cap,
-            input: mk(
-                "steady in",
-                cap * std::mem::size_of::<GpuSlip>(),
-                U::STORAGE | U::COPY_DST,
-            ),
-            output: mk(
-                "steady out",
-                cap * std::mem::size_of::<GpuOut>(),
-                U::STORAGE | U::COPY_SRC,
-            ),
-            staging: mk(
-                "steady staging",
-                cap * std::mem::size_of::<GpuOut>(),
-                U::MAP_READ | U::COPY_DST,
-            ),
+            input: mk("steady in", cap * ss, U::STORAGE | U::COPY_DST),
+            output: mk("steady out", cap * so, U::STORAGE | U::COPY_SRC),
+            staging: mk("steady staging", cap * so, U::MAP_READ | U::COPY_DST),
         });
     }
 
@@ -265,20 +393,25 @@ impl SteadyKernel {
         if self.gl_key == Some((nodes, cf)) {
             return;
         }
-        let mut data: Vec<[f32; 2]> = Vec::with_capacity(nodes + cf);
+        let mut data: Vec<[f64; 2]> = Vec::with_capacity(nodes + cf);
         for n in [nodes, cf] {
             let r = gauss_legendre_cached(n);
-            data.extend(r.0.iter().zip(&r.1).map(|(&x, &w)| [x as f32, w as f32]));
+            data.extend(r.0.iter().zip(&r.1).map(|(&x, &w)| [x, w]));
         }
+        let bytes: Vec<u8> = match self.precision {
+            Precision::F32 => {
+                let v: Vec<[f32; 2]> = data.iter().map(|p| [p[0] as f32, p[1] as f32]).collect();
+                bytemuck::cast_slice(&v).to_vec()
+            }
+            Precision::F64 => bytemuck::cast_slice(&data).to_vec(),
+        };
         let buf = self.ctx.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("gauss-legendre"),
-            size: (data.len() * 8) as u64,
+            size: bytes.len() as u64,
             usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
-        self.ctx
-            .queue
-            .write_buffer(&buf, 0, bytemuck::cast_slice(&data));
+        self.ctx.queue.write_buffer(&buf, 0, &bytes);
         self.gl = Some(buf);
         self.gl_key = Some((nodes, cf));
         self.bind = None;
@@ -290,7 +423,7 @@ impl SteadyKernel {
         tire: &Tire,
         disc: &Discretization,
         slips: &[Slip],
-    ) -> Result<Vec<GpuOut>> {
+    ) -> Result<Vec<GpuResult>> {
         check_supported(disc)?;
         let mut out = Vec::with_capacity(slips.len());
         self.timings = GpuTimings::default();
@@ -308,7 +441,7 @@ impl SteadyKernel {
         disc: &Discretization,
         cf: usize,
         slips: &[Slip],
-        out: &mut Vec<GpuOut>,
+        out: &mut Vec<GpuResult>,
     ) -> Result<()> {
         let n = slips.len();
         if n == 0 {
@@ -316,7 +449,7 @@ impl SteadyKernel {
         }
         let t0 = std::time::Instant::now();
         self.ensure_bufs(n);
-        let params = GpuParams {
+        let p = GpuParams64 {
             shape: match tire.shape {
                 Shape::Rectangle => 0,
                 Shape::Ellipse => 1,
@@ -333,33 +466,74 @@ impl SteadyKernel {
             count: n as u32,
             iso: u32::from(tire.is_isotropic()),
             cf_nodes: cf as u32,
-            a: tire.a as f32,
-            b: tire.b as f32,
+            a: tire.a,
+            b: tire.b,
             n_exp: match tire.shape {
-                Shape::Superellipse { n } => n as f32,
+                Shape::Superellipse { n } => n,
                 _ => 2.0,
             },
-            p0: tire.p0 as f32,
-            mu0: tire.mu0 as f32,
-            mu1: tire.mu1() as f32,
-            kx: tire.kx as f32,
-            ky: tire.ky as f32,
+            p0: tire.p0,
+            mu0: tire.mu0,
+            mu1: tire.mu1(),
+            kx: tire.kx,
+            ky: tire.ky,
         };
-        let input: Vec<GpuSlip> = slips
-            .iter()
-            .map(|s| GpuSlip {
-                sx: s.sx as f32,
-                sy: s.sy as f32,
-                phi: s.phi as f32,
-                _pad: 0.0,
-            })
-            .collect();
+        let (param_bytes, input_bytes): (Vec<u8>, Vec<u8>) = match self.precision {
+            Precision::F64 => {
+                let input: Vec<GpuSlip64> = slips
+                    .iter()
+                    .map(|s| GpuSlip64 {
+                        sx: s.sx,
+                        sy: s.sy,
+                        phi: s.phi,
+                        _pad: 0.0,
+                    })
+                    .collect();
+                (
+                    bytemuck::bytes_of(&p).to_vec(),
+                    bytemuck::cast_slice(&input).to_vec(),
+                )
+            }
+            Precision::F32 => {
+                let p32 = GpuParams {
+                    shape: p.shape,
+                    model: p.model,
+                    steps: p.steps,
+                    panels: p.panels,
+                    nodes: p.nodes,
+                    count: p.count,
+                    iso: p.iso,
+                    cf_nodes: p.cf_nodes,
+                    a: p.a as f32,
+                    b: p.b as f32,
+                    n_exp: p.n_exp as f32,
+                    p0: p.p0 as f32,
+                    mu0: p.mu0 as f32,
+                    mu1: p.mu1 as f32,
+                    kx: p.kx as f32,
+                    ky: p.ky as f32,
+                };
+                let input: Vec<GpuSlip> = slips
+                    .iter()
+                    .map(|s| GpuSlip {
+                        sx: s.sx as f32,
+                        sy: s.sy as f32,
+                        phi: s.phi as f32,
+                        _pad: 0.0,
+                    })
+                    .collect();
+                (
+                    bytemuck::bytes_of(&p32).to_vec(),
+                    bytemuck::cast_slice(&input).to_vec(),
+                )
+            }
+        };
         let (Some(bufs), Some(gl)) = (self.bufs.as_ref(), self.gl.as_ref()) else {
             return Err(Error::Gpu("buffers missing".into()));
         };
         let q = &self.ctx.queue;
-        q.write_buffer(&self.params, 0, bytemuck::bytes_of(&params));
-        q.write_buffer(&bufs.input, 0, bytemuck::cast_slice(&input));
+        q.write_buffer(&self.params, 0, &param_bytes);
+        q.write_buffer(&bufs.input, 0, &input_bytes);
         let dev = &self.ctx.device;
         let bind = self.bind.get_or_insert_with(|| {
             dev.create_bind_group(&wgpu::BindGroupDescriptor {
@@ -405,13 +579,52 @@ impl SteadyKernel {
             pass.set_bind_group(0, &*bind, &[]);
             pass.dispatch_workgroups(gx, gy, 1);
         }
-        let bytes = (n * std::mem::size_of::<GpuOut>()) as u64;
+        let (_, _, so, _) = sizes(self.precision);
+        let bytes = (n * so) as u64;
         enc.copy_buffer_to_buffer(&bufs.output, 0, &bufs.staging, 0, bytes);
-        let (_, read) = self.ctx.submit_and_read(enc, &bufs.staging, bytes, out)?;
+        let read = match self.precision {
+            Precision::F32 => {
+                let mut raw: Vec<GpuOut> = Vec::with_capacity(n);
+                let (_, read) = self
+                    .ctx
+                    .submit_and_read(enc, &bufs.staging, bytes, &mut raw)?;
+                out.extend(raw.iter().map(|o| GpuResult {
+                    fx: f64::from(o.fx),
+                    fy: f64::from(o.fy),
+                    mz_d: f64::from(o.mz_d),
+                    adh_area: f64::from(o.adh_area),
+                    lines: o.lines,
+                    splits: o.splits,
+                }));
+                read
+            }
+            Precision::F64 => {
+                let mut raw: Vec<GpuOut64> = Vec::with_capacity(n);
+                let (_, read) = self
+                    .ctx
+                    .submit_and_read(enc, &bufs.staging, bytes, &mut raw)?;
+                out.extend(raw.iter().map(|o| GpuResult {
+                    fx: o.fx,
+                    fy: o.fy,
+                    mz_d: o.mz_d,
+                    adh_area: o.adh_area,
+                    lines: o.lines,
+                    splits: o.splits,
+                }));
+                read
+            }
+        };
         self.timings.upload += (t1 - t0).as_secs_f64();
         self.timings.dispatch += t1.elapsed().as_secs_f64() - read;
         self.timings.readback += read;
         Ok(())
+    }
+}
+
+impl SteadyKernel {
+    /// The precision this kernel was built for.
+    pub fn precision(&self) -> Precision {
+        self.precision
     }
 }
 

@@ -92,6 +92,8 @@ pub struct TransientKernel {
     params: wgpu::Buffer,
     /// Time of the last batch's dispatch (submit and wait), s.
     pub dispatch_seconds: f64,
+    /// Cases of the last batch that the driver cut short and that ran on the CPU instead.
+    pub fallbacks: usize,
 }
 
 impl std::fmt::Debug for TransientKernel {
@@ -171,6 +173,7 @@ impl TransientKernel {
             layout,
             params,
             dispatch_seconds: 0.0,
+            fallbacks: 0,
         })
     }
 
@@ -232,6 +235,7 @@ impl TransientKernel {
         let chunk = (max_bind / per_case).clamp(1, 65_535);
         let mut out = Vec::with_capacity(inputs.len());
         self.dispatch_seconds = 0.0;
+        self.fallbacks = 0;
         for part in gcases.chunks(chunk) {
             let params = GpuTransientParams {
                 cells: cells as u32,
@@ -249,7 +253,20 @@ impl TransientKernel {
             };
             let raw = self.dispatch(&params, part, per_case)?;
             for c in 0..part.len() {
-                let rows = &raw[c * (steps + 1)..(c + 1) * (steps + 1)];
+                let mut rows = raw[c * (steps + 1)..(c + 1) * (steps + 1)].to_vec();
+                // outs[base].y holds the number of steps completed (F(0) = 0 itself).
+                if rows[0][1] as usize != steps {
+                    self.fallbacks += 1;
+                    out.push(crate::transient::full_patch::full_patch(
+                        tire,
+                        dir,
+                        &inputs[out.len()],
+                        distance,
+                        cells,
+                    )?);
+                    continue;
+                }
+                rows[0][1] = 0.0;
                 let i = dir.index();
                 let pack = |v: f64| {
                     let mut r = [0.0; 2];

@@ -656,7 +656,8 @@ pub fn solve_line<O: LineObserver>(l: &Line, obs: &mut O) -> LineForces {
                     continue;
                 }
                 let len = xs + x0;
-                let n = ((steps * len / (2.0 * x0)).ceil() as usize).max(1);
+                // ⌈steps·ℓ/2x0⌉, tolerant of the rounding of ℓ/2x0 (a whole line is `steps`).
+                let n = ((steps * len / (2.0 * x0) - 1e-9).ceil() as usize).max(1);
                 let h = len / n as f64;
                 let mut xn = xs;
                 let mut tau_n = ctx.tau(xs);
