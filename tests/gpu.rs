@@ -306,3 +306,47 @@ fn gpu_f64_matches_cpu_to_1e_9() {
         "{worst_f:e} {worst_m:e}"
     );
 }
+
+/// A fine discretization (200 steps) with much stick-slip (χ ≈ 0.03, anisotropic, the
+/// algebraic model): on llvmpipe this exceeds the driver's per-invocation work cap, the
+/// shader flags the points it could not finish and the host solves them on the CPU — either
+/// way the answers agree with the CPU.
+#[test]
+fn unfinished_points_fall_back_to_the_cpu() {
+    let Some(mut g) = gpu() else { return };
+    let tire = Tire {
+        shape: bristle::model::Shape::Ellipse,
+        a: 0.076_145_510_195_241_02,
+        b: 0.072_109_935_550_351_61,
+        p0: 368_606.220_196_873_3,
+        mu0: 0.730_509_423_581_283_9,
+        chi: 0.033_692_082_573_944_57,
+        kx: 23_415_319.346_943_468,
+        ky: 40_287_741.584_692_07,
+        ..Tire::default()
+    };
+    let disc = Discretization {
+        model: SlidingModel::Algebraic,
+        steps: 200,
+        ..Discretization::default()
+    };
+    let slips: Vec<Slip> = (0..20)
+        .map(|i| {
+            let f = i as f64;
+            Slip::new(
+                0.3 * (f * 0.7).sin(),
+                0.3 * (f * 1.3).cos(),
+                4.0 * (f * 0.37).sin(),
+            )
+        })
+        .collect();
+    let a = g.solve_batch(&tire, &disc, &slips).unwrap();
+    let b = CpuSolver.solve_batch(&tire, &disc, &slips).unwrap();
+    println!("{} of {} points ran on the CPU", g.fallbacks(), slips.len());
+    for (x, y) in a.iter().zip(&b) {
+        assert!(
+            (x.fx - y.fx).abs().max((x.fy - y.fy).abs()) <= 2e-4 * y.fz,
+            "{x:?} vs {y:?}"
+        );
+    }
+}
