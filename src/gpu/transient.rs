@@ -196,6 +196,9 @@ impl TransientKernel {
             });
         }
         let dx = 2.0 * tire.a / cells as f64;
+        if let Some(first) = inputs.first() {
+            crate::transient::single::check(first, distance, dx)?;
+        }
         let steps = crate::transient::single::grid(distance, dx).len() - 1;
         let (k, w) = match dir {
             Direction::X => (tire.kx, tire.wx),

@@ -188,6 +188,7 @@ pub fn full_patch_observed(
         two_b: 2.0 * tire.b,
         w,
     };
+    super::single::check(input, distance, g.dx)?;
     let s = super::single::grid(distance, g.dx);
     let mut e = vec![0.0; cells + 1];
     let mut scratch = vec![0.0; cells + 1];

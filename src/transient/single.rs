@@ -253,8 +253,12 @@ pub fn check(input: &Input, distance: f64, h: f64) -> Result<()> {
     if !(distance.is_finite() && distance > 0.0 && distance <= 1e4) {
         return Err(bad("distance", distance, "a number in (0, 10000] m"));
     }
-    if !(h.is_finite() && h > 0.0) || distance / h > 5e7 {
-        return Err(bad("ds", h, "a step > 0 with at most 5e7 steps"));
+    if !(h.is_finite() && h > 0.0) || distance / h > 1e7 {
+        return Err(bad(
+            "distance/ds",
+            distance / h,
+            "at most 1e7 steps of ds = 2a/cells (shorten --distance or use fewer --cells)",
+        ));
     }
     Ok(())
 }
