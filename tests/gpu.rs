@@ -25,6 +25,22 @@ fn gpu() -> Option<GpuSolver> {
     }
 }
 
+/// |σ| up to 1 (denser near 0), any direction, |φ| up to 5 (every fifth point φ = 0).
+fn random_slips(rng: &mut Rng, n: usize) -> Vec<Slip> {
+    (0..n)
+        .map(|i| {
+            let s = rng.range(0.0, 1.0f64).powi(2);
+            let th = rng.range(-3.2, 3.2);
+            let phi = if i % 5 == 0 {
+                0.0
+            } else {
+                rng.range(-5.0, 5.0)
+            };
+            Slip::new(s * th.cos(), s * th.sin(), phi)
+        })
+        .collect()
+}
+
 #[test]
 fn gpu_matches_cpu_on_random_inputs() {
     let Some(mut g) = gpu() else { return };
@@ -48,18 +64,7 @@ fn gpu_matches_cpu_on_random_inputs() {
             model,
             ..Discretization::default()
         };
-        let slips: Vec<Slip> = (0..50)
-            .map(|i| {
-                let s = rng.range(0.0, 1.0f64).powi(2);
-                let th = rng.range(-3.2, 3.2);
-                let phi = if i % 5 == 0 {
-                    0.0
-                } else {
-                    rng.range(-5.0, 5.0)
-                };
-                Slip::new(s * th.cos(), s * th.sin(), phi)
-            })
-            .collect();
+        let slips = random_slips(&mut rng, 50);
         let a = g.solve_batch(&tire, &disc, &slips).unwrap();
         let b = c.solve_batch(&tire, &disc, &slips).unwrap();
         for ((s, ra), rb) in slips.iter().zip(&a).zip(&b) {
@@ -274,18 +279,7 @@ fn gpu_f64_matches_cpu_to_1e_9() {
             model,
             ..Discretization::default()
         };
-        let slips: Vec<Slip> = (0..50)
-            .map(|i| {
-                let s = rng.range(0.0, 1.0f64).powi(2);
-                let th = rng.range(-3.2, 3.2);
-                let phi = if i % 5 == 0 {
-                    0.0
-                } else {
-                    rng.range(-5.0, 5.0)
-                };
-                Slip::new(s * th.cos(), s * th.sin(), phi)
-            })
-            .collect();
+        let slips = random_slips(&mut rng, 50);
         let a = g.solve_batch(&tire, &disc, &slips).unwrap();
         let b = c.solve_batch(&tire, &disc, &slips).unwrap();
         for ((ra, rb), s) in a.iter().zip(&b).zip(&slips) {

@@ -4,7 +4,7 @@
 //! limits (storage binding size, workgroups per dimension), with one submit and one
 //! readback per chunk. Pipelines, layouts and buffers are created once and grown on demand.
 
-use super::GpuContext;
+use super::{buffer_entry, GpuContext};
 use crate::error::{Error, Result};
 use crate::model::{Shape, Tire};
 use crate::quad::gauss_legendre_cached;
@@ -254,19 +254,6 @@ impl std::fmt::Debug for SteadyKernel {
     }
 }
 
-fn storage_entry(binding: u32, read_only: bool, min: u64) -> wgpu::BindGroupLayoutEntry {
-    wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility: wgpu::ShaderStages::COMPUTE,
-        ty: wgpu::BindingType::Buffer {
-            ty: wgpu::BufferBindingType::Storage { read_only },
-            has_dynamic_offset: false,
-            min_binding_size: wgpu::BufferSize::new(min),
-        },
-        count: None,
-    }
-}
-
 /// (params, slip, out, Gauss pair) sizes in bytes for a precision.
 fn sizes(p: Precision) -> (usize, usize, usize, usize) {
     use std::mem::size_of;
@@ -296,52 +283,18 @@ impl SteadyKernel {
             )));
         }
         let (sp, ss, so, sg) = sizes(precision);
-        let device = &ctx.device;
-        let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("steady.wgsl"),
-            source: wgpu::ShaderSource::Wgsl(steady_source(precision).into()),
-        });
-        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("steady"),
-            entries: &[
-                wgpu::BindGroupLayoutEntry {
-                    binding: 0,
-                    visibility: wgpu::ShaderStages::COMPUTE,
-                    ty: wgpu::BindingType::Buffer {
-                        ty: wgpu::BufferBindingType::Uniform,
-                        has_dynamic_offset: false,
-                        min_binding_size: wgpu::BufferSize::new(sp as u64),
-                    },
-                    count: None,
-                },
-                storage_entry(1, true, ss as u64),
-                storage_entry(2, false, so as u64),
-                storage_entry(3, true, sg as u64),
+        use wgpu::BufferBindingType as T;
+        let (pipeline, layout) = ctx.compute_pipeline(
+            "steady",
+            &steady_source(precision),
+            &[
+                buffer_entry(0, T::Uniform, sp, false),
+                buffer_entry(1, T::Storage { read_only: true }, ss, false),
+                buffer_entry(2, T::Storage { read_only: false }, so, false),
+                buffer_entry(3, T::Storage { read_only: true }, sg, false),
             ],
-        });
-        let pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("steady"),
-            bind_group_layouts: &[Some(&layout)],
-            immediate_size: 0,
-        });
-        let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-            label: Some("steady"),
-            layout: Some(&pl),
-            module: &module,
-            entry_point: Some("main"),
-            compilation_options: Default::default(),
-            cache: None,
-        });
-        if let Some(e) = pollster::block_on(scope.pop()) {
-            return Err(Error::Gpu(format!("building the steady pipeline: {e}")));
-        }
-        let params = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("steady params"),
-            size: sp as u64,
-            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
+        )?;
+        let params = ctx.uniform_buffer("steady params", sp);
         let max_by_binding = (ctx.limits.max_storage_buffer_binding_size as usize) / so;
         let chunk = max_by_binding.clamp(1, 1 << 18);
         Ok(SteadyKernel {

@@ -2,7 +2,7 @@
 //! One workgroup per case; cases in chunks within the storage binding limit; one submit and
 //! one readback per chunk; the pipeline built once.
 
-use super::GpuContext;
+use super::{buffer_entry, GpuContext};
 use crate::error::{Error, Result};
 use crate::model::Tire;
 use crate::transient::full_patch::check_assumptions;
@@ -104,69 +104,28 @@ impl std::fmt::Debug for TransientKernel {
     }
 }
 
-fn entry(binding: u32, ty: wgpu::BufferBindingType, min: u64) -> wgpu::BindGroupLayoutEntry {
-    wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility: wgpu::ShaderStages::COMPUTE,
-        ty: wgpu::BindingType::Buffer {
-            ty,
-            has_dynamic_offset: binding == 3,
-            min_binding_size: wgpu::BufferSize::new(min),
-        },
-        count: None,
-    }
-}
-
 impl TransientKernel {
     /// Builds the pipeline on `ctx`.
     pub fn new(ctx: GpuContext) -> Result<TransientKernel> {
-        let device = &ctx.device;
-        let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("transient.wgsl"),
-            source: wgpu::ShaderSource::Wgsl(TRANSIENT_WGSL.into()),
-        });
+        use std::mem::size_of;
         use wgpu::BufferBindingType as T;
-        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("transient"),
-            entries: &[
-                entry(
-                    0,
-                    T::Uniform,
-                    std::mem::size_of::<GpuTransientParams>() as u64,
-                ),
-                entry(
+        let (pipeline, layout) = ctx.compute_pipeline(
+            "transient",
+            TRANSIENT_WGSL,
+            &[
+                buffer_entry(0, T::Uniform, size_of::<GpuTransientParams>(), false),
+                buffer_entry(
                     1,
                     T::Storage { read_only: true },
-                    std::mem::size_of::<GpuCase>() as u64,
+                    size_of::<GpuCase>(),
+                    false,
                 ),
-                entry(2, T::Storage { read_only: false }, 8),
-                entry(3, T::Uniform, std::mem::size_of::<GpuChunk>() as u64),
-                entry(4, T::Storage { read_only: false }, 4),
+                buffer_entry(2, T::Storage { read_only: false }, 8, false),
+                buffer_entry(3, T::Uniform, size_of::<GpuChunk>(), true),
+                buffer_entry(4, T::Storage { read_only: false }, 4, false),
             ],
-        });
-        let pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("transient"),
-            bind_group_layouts: &[Some(&layout)],
-            immediate_size: 0,
-        });
-        let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-            label: Some("transient"),
-            layout: Some(&pl),
-            module: &module,
-            entry_point: Some("main"),
-            compilation_options: Default::default(),
-            cache: None,
-        });
-        if let Some(e) = pollster::block_on(scope.pop()) {
-            return Err(Error::Gpu(format!("building the transient pipeline: {e}")));
-        }
-        let params = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("transient params"),
-            size: std::mem::size_of::<GpuTransientParams>() as u64,
-            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
+        )?;
+        let params = ctx.uniform_buffer("transient params", size_of::<GpuTransientParams>());
         Ok(TransientKernel {
             ctx,
             pipeline,
