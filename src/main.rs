@@ -184,6 +184,11 @@ struct TransientArgs {
     /// Sine wavelength L in m, or a sweep `A:B:N` (gain and phase of the first harmonic).
     #[arg(long, allow_hyphen_values = true)]
     wavelength: Option<String>,
+    /// A batch of step heights (step input) or sine amplitudes (sine input) `A:B:N`; then
+    /// --sx/--sy only give the direction. Steps write one trace per value; sines the first
+    /// harmonic per (amplitude, wavelength).
+    #[arg(long, allow_hyphen_values = true)]
+    values: Option<String>,
     /// Mean value added to the sine input.
     #[arg(long, allow_hyphen_values = true, default_value_t = 0.0)]
     offset: f64,
@@ -738,13 +743,28 @@ fn run_transient(a: &TransientArgs) -> Result<()> {
         })
     };
     let input = make(v)?;
+    let values: Option<Vec<f64>> = a
+        .values
+        .as_deref()
+        .map(|r| Range::parse("values", r).map(|r| (0..r.n).map(|i| r.value(i)).collect()))
+        .transpose()?;
+    if values.is_some() && combined {
+        bail!("--values drives one direction: give --sx or --sy, not both");
+    }
     if let (true, Some(w)) = (a.input == "sine", wl) {
-        if w.n > 1 {
+        if w.n > 1 || values.is_some() {
             if combined {
                 bail!("a sine sweep drives one direction: give --sx or --sy, not both");
             }
-            return run_sweep(a, &tire, &disc, &models, dir, v, w);
+            let amps = values.clone().unwrap_or_else(|| vec![v]);
+            return run_sweep(a, &tire, &disc, &models, dir, &amps, w);
         }
+    }
+    if let Some(vals) = &values {
+        if a.input != "step" {
+            bail!("--values batches step heights (--input step) or sine amplitudes (--input sine)");
+        }
+        return run_step_batch(a, &tire, &disc, &models, dir, vals, h);
     }
     let yinput = match (combined, a.sy) {
         (true, Some(vy)) => Some(make(vy)?),
@@ -888,6 +908,80 @@ fn run_transient(a: &TransientArgs) -> Result<()> {
     Ok(())
 }
 
+/// A batch of step inputs: one trace per (step height, model), long format; the full patch
+/// as one GPU batch when the engine is a GPU.
+#[allow(clippy::too_many_arguments, reason = "the batch's inputs")]
+fn run_step_batch(
+    a: &TransientArgs,
+    tire: &Tire,
+    disc: &Discretization,
+    models: &[bristle::transient::Model],
+    dir: bristle::transient::Direction,
+    values: &[f64],
+    h: f64,
+) -> Result<()> {
+    use bristle::transient::{self as tr, Input, Model};
+    let inputs: Vec<Input> = values.iter().map(|&v| Input::Step { sigma: v }).collect();
+    for i in &inputs {
+        tr::single::check(i, a.distance, h)?;
+    }
+    let mut kernel = match a.common.engine {
+        Engine::Cpu => None,
+        Engine::Gpu => Some(bristle::gpu::transient::open(true).context("--engine gpu")?),
+        Engine::Auto => bristle::gpu::transient::open(false).ok(),
+    };
+    let mut traces: Vec<(f64, tr::Trace)> = Vec::new();
+    for &m in models {
+        if let (Some(k), Model::FullPatch) = (&mut kernel, m) {
+            eprintln!("bristle: full-patch batch on the GPU");
+            let ts = k.run(tire, dir, &inputs, a.distance, a.cells)?;
+            traces.extend(values.iter().copied().zip(ts));
+        } else {
+            for (v, inp) in values.iter().zip(&inputs) {
+                traces.push((
+                    *v,
+                    tr::run(m, tire, disc, dir, inp, a.distance, h, a.cells)?,
+                ));
+            }
+        }
+    }
+    write_atomic(&a.out, |w| {
+        let err = io_err(&a.out);
+        writeln!(w, "value,model,s,sigma_x,sigma_y,rho_x,rho_y,fx,fy,qx,qy").map_err(&err)?;
+        for (v, t) in &traces {
+            for k in 0..t.s.len() {
+                let (sx, sy) = if dir == tr::Direction::X {
+                    (*v, 0.0)
+                } else {
+                    (0.0, *v)
+                };
+                let (r, f, q) = (t.rho[k], t.f[k], t.q[k]);
+                writeln!(
+                    w,
+                    "{v},{},{},{sx},{sy},{},{},{},{},{},{}",
+                    t.model.name(),
+                    t.s[k],
+                    r[0] + 0.0,
+                    r[1] + 0.0,
+                    f[0] + 0.0,
+                    f[1] + 0.0,
+                    q[0] + 0.0,
+                    q[1] + 0.0
+                )
+                .map_err(&err)?;
+            }
+        }
+        Ok(())
+    })?;
+    eprintln!(
+        "bristle: {} step heights x {} model(s) -> {}",
+        values.len(),
+        models.len(),
+        a.out.display()
+    );
+    Ok(())
+}
+
 #[allow(clippy::too_many_arguments, reason = "the sweep's inputs")]
 fn run_sweep(
     a: &TransientArgs,
@@ -895,12 +989,12 @@ fn run_sweep(
     disc: &Discretization,
     models: &[bristle::transient::Model],
     dir: bristle::transient::Direction,
-    amp: f64,
+    amps: &[f64],
     wl: bristle::surface::Range,
 ) -> Result<()> {
     use bristle::transient::sweep;
-    if amp == 0.0 {
-        bail!("a sine sweep needs a non-zero amplitude (--sx or --sy)");
+    if amps.contains(&0.0) {
+        bail!("a sine sweep needs non-zero amplitudes (--sx, --sy or --values)");
     }
     let wls: Vec<f64> = (0..wl.n).map(|i| wl.value(i)).collect();
     // The full patch runs as one GPU batch when the engine is a GPU (`gpu`, or `auto` with a
@@ -911,15 +1005,17 @@ fn run_sweep(
         Engine::Auto => bristle::gpu::transient::open(false).ok(),
     };
     let mut rows = Vec::new();
-    for &m in models {
-        let h = match (&mut kernel, m) {
-            (Some(k), bristle::transient::Model::FullPatch) => {
-                eprintln!("bristle: full-patch sweep on the GPU");
-                sweep::sweep_gpu(k, tire, dir, amp, a.offset, &wls, a.cells)?
-            }
-            _ => sweep::sweep_cpu(tire, disc, m, dir, amp, a.offset, &wls, a.cells)?,
-        };
-        rows.push((m, h));
+    for &amp in amps {
+        for &m in models {
+            let h = match (&mut kernel, m) {
+                (Some(k), bristle::transient::Model::FullPatch) => {
+                    eprintln!("bristle: full-patch sweep on the GPU");
+                    sweep::sweep_gpu(k, tire, dir, amp, a.offset, &wls, a.cells)?
+                }
+                _ => sweep::sweep_cpu(tire, disc, m, dir, amp, a.offset, &wls, a.cells)?,
+            };
+            rows.push((amp, m, h));
+        }
     }
     write_atomic(&a.out, |w| {
         let err = io_err(&a.out);
@@ -928,7 +1024,7 @@ fn run_sweep(
             "wavelength,amplitude,offset,model,gain,phase_deg,gain_linear_11_138,phase_linear_11_138_deg"
         )
         .map_err(&err)?;
-        for (m, hs) in &rows {
+        for (amp, m, hs) in &rows {
             for h in hs {
                 writeln!(
                     w,

@@ -667,3 +667,92 @@ fn transient_time_domain_convenience() {
     assert!(stderr(&o).contains("--speed"), "{}", stderr(&o));
     assert!(!d.join("x.csv").exists());
 }
+
+#[test]
+fn transient_batches_of_step_heights_and_amplitudes() {
+    let d = tmpdir("batch");
+    write(&d, "chi0.toml", "[friction]\nchi = 0.0\n");
+    let o = in_dir(
+        &d,
+        &[
+            "transient",
+            "--model",
+            "all",
+            "--sx",
+            "1",
+            "--values=-0.21:-0.07:3",
+            "--distance",
+            "0.1",
+            "--params",
+            "chi0.toml",
+            "--out",
+            "steps.csv",
+            "--engine",
+            "cpu",
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(d.join("steps.csv")).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next().unwrap(),
+        "value,model,s,sigma_x,sigma_y,rho_x,rho_y,fx,fy,qx,qy"
+    );
+    let rows: Vec<Vec<String>> = lines
+        .map(|l| l.split(',').map(String::from).collect())
+        .collect();
+    // 3 heights × 4 models × (samples of 0.1 m at Δs = 0.75 mm).
+    let per = rows.len() / 12;
+    assert_eq!(rows.len(), 12 * per);
+    let mut seen = std::collections::HashSet::new();
+    for r in &rows {
+        seen.insert((r[0].clone(), r[1].clone()));
+        assert_eq!(r[0], r[3]); // the step height is σx
+    }
+    assert_eq!(seen.len(), 12);
+    // Amplitudes × wavelengths.
+    let o = in_dir(
+        &d,
+        &[
+            "transient",
+            "--model",
+            "linear",
+            "--sy",
+            "1",
+            "--input",
+            "sine",
+            "--values",
+            "0.01:0.03:3",
+            "--wavelength",
+            "0.5:1:2",
+            "--out",
+            "amps.csv",
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(d.join("amps.csv")).unwrap();
+    assert_eq!(text.lines().count(), 1 + 3 * 2);
+    // --values with a table is refused.
+    write(&d, "tab.csv", "0,0\n1,0.1\n");
+    let o = in_dir(
+        &d,
+        &[
+            "transient",
+            "--model",
+            "linear",
+            "--sx",
+            "1",
+            "--input",
+            "table",
+            "--table",
+            "tab.csv",
+            "--values",
+            "0:1:2",
+            "--out",
+            "x.csv",
+        ],
+    );
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("--values"));
+    assert!(!d.join("x.csv").exists());
+}
