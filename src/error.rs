@@ -84,6 +84,9 @@ pub enum Error {
         /// Why it is refused, with the allowed range.
         reason: String,
     },
+    /// A solver returned a non-finite number (a bug: please report the input).
+    #[error("internal error: non-finite result at {0}; please report this input")]
+    NonFinite(String),
     /// The run was interrupted (Ctrl-C); no output was written.
     #[error("interrupted: no output written")]
     Interrupted,

@@ -26,6 +26,7 @@ pub mod model;
 pub mod output;
 pub mod plot;
 pub mod quad;
+pub(crate) mod roots;
 pub mod slip;
 pub mod steady;
 pub mod surface;

@@ -72,6 +72,27 @@ fn fmt_tick(v: f64, step: f64) -> String {
     }
 }
 
+/// SVG path data through screen points; `None` (a non-finite data point) lifts the pen.
+fn path_data(points: impl Iterator<Item = Option<(f64, f64)>>, decimals: usize) -> String {
+    let mut d = String::new();
+    let mut pen = false;
+    for p in points {
+        match p {
+            Some((x, y)) => {
+                let _ = write!(
+                    d,
+                    "{}{x:.decimals$},{y:.decimals$} ",
+                    if pen { "L" } else { "M" }
+                );
+                pen = true;
+            }
+            None => pen = false,
+        }
+    }
+    d.truncate(d.trim_end().len());
+    d
+}
+
 fn esc(s: &str) -> String {
     s.replace('&', "&amp;")
         .replace('<', "&lt;")
@@ -232,33 +253,18 @@ impl LinePlot {
             r#"<g clip-path="url(#area)" fill="none" stroke-width="1.6">"#
         );
         for ser in &self.series {
-            let mut d = String::new();
-            let mut pen = false;
-            for &(x, y) in &ser.points {
-                if x.is_finite() && y.is_finite() {
-                    let _ = write!(
-                        d,
-                        "{}{:.2},{:.2} ",
-                        if pen { "L" } else { "M" },
-                        px(x),
-                        py(y)
-                    );
-                    pen = true;
-                } else {
-                    pen = false;
-                }
-            }
+            let d = path_data(
+                ser.points
+                    .iter()
+                    .map(|&(x, y)| (x.is_finite() && y.is_finite()).then(|| (px(x), py(y)))),
+                2,
+            );
             let dash = if ser.dashed {
                 r#" stroke-dasharray="6 4""#
             } else {
                 ""
             };
-            let _ = writeln!(
-                s,
-                r#"<path d="{}" stroke="{}"{dash}/>"#,
-                d.trim_end(),
-                ser.colour
-            );
+            let _ = writeln!(s, r#"<path d="{}" stroke="{}"{dash}/>"#, d, ser.colour);
         }
         let _ = writeln!(s, "</g>");
         // Legend.
@@ -375,18 +381,13 @@ pub fn surface_view(title: &str, labels: [&str; 3], lines: &[Line3]) -> String {
     let _ = writeln!(s, "</g>");
     let _ = writeln!(s, r#"<g fill="none" stroke-width="1.1">"#);
     for l in lines {
-        let mut d = String::new();
-        let mut pen = false;
-        for &p in &l.points {
-            if p.iter().all(|v| v.is_finite()) {
-                let (x, y) = proj(p);
-                let _ = write!(d, "{}{x:.1},{y:.1} ", if pen { "L" } else { "M" });
-                pen = true;
-            } else {
-                pen = false;
-            }
-        }
-        let _ = writeln!(s, r#"<path d="{}" stroke="{}"/>"#, d.trim_end(), l.colour);
+        let d = path_data(
+            l.points
+                .iter()
+                .map(|p| p.iter().all(|v| v.is_finite()).then(|| proj(*p))),
+            1,
+        );
+        let _ = writeln!(s, r#"<path d="{d}" stroke="{}"/>"#, l.colour);
     }
     let _ = writeln!(s, "</g>");
     s.push_str("</svg>\n");

@@ -438,7 +438,7 @@ where
         let res = solver.solve_batch(tire, disc, &slips)?;
         for (r, (s, _)) in res.iter().zip(&pts) {
             if !(r.fx.is_finite() && r.fy.is_finite() && r.mz_d.is_finite() && r.mz.is_finite()) {
-                return Err(Error::Gpu(format!("non-finite result at {s:?}")));
+                return Err(Error::NonFinite(format!("{s:?}")));
             }
         }
         sink(start, &pts, &res)?;

@@ -465,8 +465,9 @@ fn transient_sine_sweep() {
             r[6].parse().unwrap(),
             r[7].parse().unwrap(),
         );
-        assert!((g / gl - 1.0).abs() < 1e-4, "{r:?}");
-        assert!((p - pl).abs() < 1e-2, "{r:?}");
+        // Measured: gain within 4e-10, phase within 4e-5 degrees.
+        assert!((g / gl - 1.0).abs() < 1e-8, "{r:?}");
+        assert!((p - pl).abs() < 2e-4, "{r:?}");
     }
 }
 

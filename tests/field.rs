@@ -73,6 +73,12 @@ fn grid_sums_approach_the_patch_force() {
     let fx: f64 = f.points.iter().map(|p| p.t[0] * da).sum();
     let fy: f64 = f.points.iter().map(|p| p.t[1] * da).sum();
     let r = f.result;
-    assert!((fx - r.fx).abs() < 2e-3 * r.fz, "{fx} vs {}", r.fx);
-    assert!((fy - r.fy).abs() < 2e-3 * r.fz, "{fy} vs {}", r.fy);
+    println!(
+        "midpoint-rule sums: dFx = {:e} Fz, dFy = {:e} Fz",
+        (fx - r.fx).abs() / r.fz,
+        (fy - r.fy).abs() / r.fz
+    );
+    // Measured 7.0e-5 and 3.3e-5: the midpoint rule is O(h) across the stress jump at x_s.
+    assert!((fx - r.fx).abs() < 3e-4 * r.fz, "{fx} vs {}", r.fx);
+    assert!((fy - r.fy).abs() < 3e-4 * r.fz, "{fy} vs {}", r.fy);
 }

@@ -114,8 +114,10 @@ impl GpuContext {
             adapters.retain(|a| a.features().contains(wgpu::Features::SHADER_F64));
         }
         adapters.sort_by_key(|a| rank(a.get_info().device_type));
-        let seen = list_adapters();
-        let adapter = adapters.into_iter().next().ok_or_else(|| Error::NoAdapter {
+        let adapter = adapters.into_iter().next().ok_or_else(|| {
+            // Only on failure: what wgpu sees at all, for the message.
+            let seen = list_adapters();
+            Error::NoAdapter {
             detail: if f64 && !seen.is_empty() {
                 "no adapter with SHADER_F64 (f64 shaders); use the f32 GPU engine".into()
             } else if seen.is_empty() {
@@ -128,6 +130,7 @@ impl GpuContext {
                     seen.iter().map(|a| a.name.as_str()).collect::<Vec<_>>().join(", ")
                 )
             },
+        }
         })?;
         let info = adapter.get_info();
         let limits = adapter.limits();
@@ -241,6 +244,17 @@ impl GpuContext {
             return Err(Error::Gpu(format!("building the {label} pipeline: {e}")));
         }
         Ok((pipeline, layout))
+    }
+
+    /// The 2-D grid of workgroups for `n` workgroups within the per-dimension limit
+    /// (shaders index them as x + y·nx).
+    pub(crate) fn workgroup_grid(&self, n: usize) -> (u32, u32) {
+        let max_x = self
+            .limits
+            .max_compute_workgroups_per_dimension
+            .clamp(1, 65_535);
+        let gx = (n as u32).min(max_x).max(1);
+        (gx, (n as u32).div_ceil(gx))
     }
 
     /// A uniform buffer of `size` bytes, written with `queue.write_buffer`.

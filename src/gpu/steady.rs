@@ -76,6 +76,30 @@ pub struct GpuParams {
     pub ky: f32,
 }
 
+impl From<&GpuParams64> for GpuParams {
+    /// The same parameters rounded to f32.
+    fn from(p: &GpuParams64) -> GpuParams {
+        GpuParams {
+            shape: p.shape,
+            model: p.model,
+            steps: p.steps,
+            panels: p.panels,
+            nodes: p.nodes,
+            count: p.count,
+            iso: p.iso,
+            cf_nodes: p.cf_nodes,
+            a: p.a as f32,
+            b: p.b as f32,
+            n_exp: p.n_exp as f32,
+            p0: p.p0 as f32,
+            mu0: p.mu0 as f32,
+            mu1: p.mu1 as f32,
+            kx: p.kx as f32,
+            ky: p.ky as f32,
+        }
+    }
+}
+
 /// One slip point; kept in sync with `struct SlipIn`.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Pod, Zeroable, PartialEq)]
@@ -207,8 +231,6 @@ pub struct GpuResult {
 pub const MAX_PANELS: usize = 16;
 /// Largest number of lines per panel on the GPU.
 pub const MAX_NODES: usize = 8;
-
-const WG_LIMIT_FALLBACK: u32 = 65_535;
 
 /// Timings of the last batch, s (wall clock on the host).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -448,24 +470,7 @@ impl SteadyKernel {
                 )
             }
             Precision::F32 => {
-                let p32 = GpuParams {
-                    shape: p.shape,
-                    model: p.model,
-                    steps: p.steps,
-                    panels: p.panels,
-                    nodes: p.nodes,
-                    count: p.count,
-                    iso: p.iso,
-                    cf_nodes: p.cf_nodes,
-                    a: p.a as f32,
-                    b: p.b as f32,
-                    n_exp: p.n_exp as f32,
-                    p0: p.p0 as f32,
-                    mu0: p.mu0 as f32,
-                    mu1: p.mu1 as f32,
-                    kx: p.kx as f32,
-                    ky: p.ky as f32,
-                };
+                let p32 = GpuParams::from(&p);
                 let input: Vec<GpuSlip> = slips
                     .iter()
                     .map(|s| GpuSlip {
@@ -513,13 +518,7 @@ impl SteadyKernel {
             })
         });
         let t1 = std::time::Instant::now();
-        let max_x = self
-            .ctx
-            .limits
-            .max_compute_workgroups_per_dimension
-            .clamp(1, WG_LIMIT_FALLBACK);
-        let gx = (n as u32).min(max_x);
-        let gy = (n as u32).div_ceil(gx);
+        let (gx, gy) = self.ctx.workgroup_grid(n);
         let mut enc = dev.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("steady"),
         });

@@ -338,13 +338,7 @@ impl TransientKernel {
                 },
             ],
         });
-        let max_x = self
-            .ctx
-            .limits
-            .max_compute_workgroups_per_dimension
-            .clamp(1, 65_535);
-        let gx = (n as u32).min(max_x);
-        let gy = (n as u32).div_ceil(gx);
+        let (gx, gy) = self.ctx.workgroup_grid(n);
         let mut enc = dev.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("transient"),
         });

@@ -29,6 +29,7 @@
 
 use super::poly::{roots_in, Poly};
 use crate::quad::{GL3_W, GL3_X};
+use crate::roots::{illinois, Bracket};
 use nalgebra::{Matrix2, Vector2};
 
 type V2 = Vector2<f64>;
@@ -718,39 +719,18 @@ fn locate_readhesion(ctx: &Ctx<'_>, st: Slide, xn: f64, xn1: f64) -> f64 {
         let s = ctx.advance(st, xn, x);
         (ctx.speed(x, s.s), s)
     };
-    let (mut a, mut fa) = (xn, ctx.speed(xn, st.s));
-    let (mut b, (mut fb, _)) = (xn1, g(xn1));
+    let fa = ctx.speed(xn, st.s);
+    let (fb, _) = g(xn1);
     if fb > 0.0 || fa <= 0.0 {
-        return b;
+        return xn1;
     }
-    let mut side = 0;
-    for _ in 0..60 {
-        if (a - b).abs() <= 1e-14 * ctx.l.x0 {
-            break;
-        }
-        let mut x = (a * fb - b * fa) / (fb - fa);
-        if !(x < a && x > b) {
-            x = 0.5 * (a + b);
-        }
-        let (fx, _) = g(x);
-        if fx > 0.0 {
-            a = x;
-            fa = fx;
-            if side == 1 {
-                fb *= 0.5;
-            }
-            side = 1;
-        } else {
-            b = x;
-            fb = fx;
-            if side == -1 {
-                fa *= 0.5;
-            }
-            side = -1;
-        }
-        if fx == 0.0 {
-            break;
-        }
-    }
-    b
+    let mut b = Bracket {
+        pos: xn,
+        fpos: fa,
+        neg: xn1,
+        fneg: fb,
+    };
+    let tol = 1e-14 * ctx.l.x0;
+    illinois(|x| g(x).0, &mut b, 60, |b| b.width() <= tol);
+    b.neg
 }

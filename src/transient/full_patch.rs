@@ -18,6 +18,7 @@
 use super::{Direction, Input, Model, Trace};
 use crate::error::{Error, Result};
 use crate::model::{Shape, Tire};
+use crate::roots::{illinois, Bracket};
 
 /// Receives (s, node positions x_j, deflections e_j) after every step.
 pub type Observer<'a> = &'a mut dyn FnMut(f64, &[f64], &[f64]);
@@ -253,31 +254,15 @@ fn solve_decreasing(r: impl Fn(f64) -> f64, guess: f64, sigma: f64) -> f64 {
     if fb == 0.0 {
         return b;
     }
-    let mut side = 0;
-    for _ in 0..200 {
-        let mut x = (a * fb - b * fa) / (fb - fa);
-        if !(x > a && x < b) {
-            x = 0.5 * (a + b);
-        }
-        let fx = r(x);
-        if fx == 0.0 || (b - a).abs() <= 4.0 * f64::EPSILON * x.abs().max(1e-300) {
-            return x;
-        }
-        if fx > 0.0 {
-            a = x;
-            fa = fx;
-            if side == 1 {
-                fb *= 0.5;
-            }
-            side = 1;
-        } else {
-            b = x;
-            fb = fx;
-            if side == -1 {
-                fa *= 0.5;
-            }
-            side = -1;
-        }
+    let mut br = Bracket {
+        pos: a,
+        fpos: fa,
+        neg: b,
+        fneg: fb,
+    };
+    let tol = |br: &Bracket| br.width() <= 4.0 * f64::EPSILON * br.pos.abs().max(br.neg.abs());
+    match illinois(r, &mut br, 200, tol) {
+        (Some(x), true) => x,
+        _ => br.mid(),
     }
-    0.5 * (a + b)
 }
