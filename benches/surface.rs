@@ -34,7 +34,8 @@ fn drive(solver: &mut dyn Solver, g: &Grid) {
         g,
         solver,
         65536,
-        |_, pts, res| {
+        &std::sync::atomic::AtomicBool::new(false),
+        |_, pts, res, _| {
             sink.write_all(&format_rows(pts, res)).unwrap();
             Ok(())
         },

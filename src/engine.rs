@@ -1,13 +1,26 @@
 //! Engines: one API, two implementations — the CPU reference (f64, rayon across slip
-//! points) and the GPU marcher (f32, wgpu). `auto` picks a hardware GPU when there is one,
-//! else the CPU (a software adapter is a GPU for `--engine gpu`, but `auto` prefers the CPU
-//! over it).
+//! points) and the GPU marcher (f32 or f64, wgpu) — for the steady state ([`Solver`], opened
+//! by [`open`]) and for transient batches ([`crate::transient::Engine`], opened by
+//! [`open_transient`]). `auto` picks a hardware GPU when there is one, else the CPU (a
+//! software adapter is a GPU for `--engine gpu`, but `auto` prefers the CPU over it). Both
+//! follow one fallback policy: points or cases the GPU cannot finish are solved by the CPU
+//! reference and counted (`fallbacks`). Without the `gpu` feature only the CPU engines exist
+//! and `gpu` is refused with a message.
 
-use crate::error::{Error, Result};
-use crate::gpu::steady::{GpuTimings, Precision, SteadyKernel};
-use crate::gpu::{AdapterSummary, GpuContext};
+#[cfg(feature = "gpu")]
+use crate::error::Error;
+use crate::error::Result;
+#[cfg(feature = "gpu")]
+pub use crate::gpu::steady::GpuTimings;
+#[cfg(feature = "gpu")]
+use crate::gpu::steady::SteadyKernel;
+#[cfg(feature = "gpu")]
+use crate::gpu::GpuContext;
+#[cfg(feature = "gpu")]
+pub use crate::gpu::{list_adapters, AdapterSummary};
 use crate::model::Tire;
 use crate::slip::Slip;
+#[cfg(feature = "gpu")]
 use crate::steady::patch::finish;
 use crate::steady::{solve_unchecked, Discretization, SteadyResult};
 use rayon::prelude::*;
@@ -25,12 +38,30 @@ pub trait Solver {
         disc: &Discretization,
         slips: &[Slip],
     ) -> Result<Vec<SteadyResult>>;
+    /// Slip points of the last batch that the engine handed to the CPU reference (0 for the
+    /// CPU engine).
+    fn fallbacks(&self) -> usize {
+        0
+    }
+}
+
+#[cfg(feature = "gpu")]
+pub use crate::gpu::steady::Precision;
+
+/// Arithmetic of the GPU engine (a stand-in without the `gpu` feature).
+#[cfg(not(feature = "gpu"))]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Precision {
+    /// f32: every adapter.
+    F32,
+    /// f64: adapters with SHADER_F64.
+    F64,
 }
 
 fn validate(tire: &Tire, disc: &Discretization, slips: &[Slip]) -> Result<()> {
     tire.validate()?;
     disc.validate()?;
-    slips.iter().try_for_each(Slip::validate)
+    slips.iter().try_for_each(|s| s.validate_for(tire))
 }
 
 /// The CPU reference engine: f64, slip points in parallel with rayon. Deterministic:
@@ -44,7 +75,8 @@ impl Solver for CpuSolver {
         "cpu"
     }
     fn device(&self) -> String {
-        format!("CPU, {} threads", rayon::current_num_threads())
+        let n = rayon::current_num_threads();
+        format!("CPU, {n} thread{}", if n == 1 { "" } else { "s" })
     }
     fn solve_batch(
         &mut self,
@@ -63,12 +95,14 @@ impl Solver for CpuSolver {
 /// The GPU engine (f32 line marcher, shaders/steady.wgsl). A slip point whose lines or
 /// jump points overflow the shader's workgroup arrays is flagged by the shader and solved on
 /// the CPU instead, so that every answer is the same discretized problem.
+#[cfg(feature = "gpu")]
 #[derive(Debug)]
 pub struct GpuSolver {
     kernel: SteadyKernel,
     fallbacks: usize,
 }
 
+#[cfg(feature = "gpu")]
 impl GpuSolver {
     /// Opens the best adapter (hardware first; software if `allow_software`), f32.
     pub fn new(allow_software: bool) -> Result<GpuSolver> {
@@ -107,6 +141,7 @@ impl GpuSolver {
     }
 }
 
+#[cfg(feature = "gpu")]
 impl Solver for GpuSolver {
     fn name(&self) -> &'static str {
         "gpu"
@@ -118,6 +153,9 @@ impl Solver for GpuSolver {
             Precision::F64 => "f64",
         };
         format!("{} ({}, {}, {p})", a.name, a.backend, a.device_type)
+    }
+    fn fallbacks(&self) -> usize {
+        self.fallbacks
     }
     fn solve_batch(
         &mut self,
@@ -161,7 +199,7 @@ impl Solver for GpuSolver {
     }
 }
 
-/// Engine choice (DESIGN §6, contract).
+/// Engine choice (the `--engine` option: a contract).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum EngineChoice {
     /// A hardware GPU if present, else the CPU.
@@ -177,6 +215,13 @@ pub fn open(choice: EngineChoice) -> Result<(Box<dyn Solver>, Option<String>)> {
     open_with(choice, Precision::F32)
 }
 
+#[cfg(not(feature = "gpu"))]
+fn no_gpu() -> crate::error::Error {
+    crate::error::Error::NoAdapter {
+        detail: "this build of bristle has no GPU engine (built without the `gpu` feature)".into(),
+    }
+}
+
 /// [`open`] with the GPU engine's precision (f64 needs SHADER_F64).
 pub fn open_with(
     choice: EngineChoice,
@@ -184,7 +229,9 @@ pub fn open_with(
 ) -> Result<(Box<dyn Solver>, Option<String>)> {
     match choice {
         EngineChoice::Cpu => Ok((Box::new(CpuSolver), None)),
+        #[cfg(feature = "gpu")]
         EngineChoice::Gpu => Ok((Box::new(GpuSolver::with_precision(true, precision)?), None)),
+        #[cfg(feature = "gpu")]
         EngineChoice::Auto => match GpuSolver::with_precision(false, precision) {
             Ok(g) => {
                 let note = format!("engine auto -> gpu ({})", g.device());
@@ -195,5 +242,69 @@ pub fn open_with(
                 Some(format!("engine auto -> cpu ({e})")),
             )),
         },
+        #[cfg(not(feature = "gpu"))]
+        EngineChoice::Gpu => {
+            let _ = precision;
+            Err(no_gpu())
+        }
+        #[cfg(not(feature = "gpu"))]
+        EngineChoice::Auto => Ok((
+            Box::new(CpuSolver),
+            Some(format!("engine auto -> cpu ({})", no_gpu())),
+        )),
     }
+}
+
+/// Opens the transient batch engine (the full-patch model): the CPU reference, or the GPU
+/// kernel of `shaders/transient.wgsl` (f32); for `auto`, a note saying which one runs.
+pub fn open_transient(
+    choice: EngineChoice,
+) -> Result<(Box<dyn crate::transient::Engine>, Option<String>)> {
+    use crate::transient::CpuEngine;
+    match choice {
+        EngineChoice::Cpu => Ok((Box::new(CpuEngine), None)),
+        #[cfg(feature = "gpu")]
+        EngineChoice::Gpu => Ok((Box::new(crate::gpu::transient::open(true)?), None)),
+        #[cfg(feature = "gpu")]
+        EngineChoice::Auto => match crate::gpu::transient::open(false) {
+            Ok(k) => {
+                use crate::transient::Engine;
+                let note = format!("engine auto -> gpu ({})", k.device());
+                Ok((Box::new(k), Some(note)))
+            }
+            Err(e) => Ok((
+                Box::new(CpuEngine),
+                Some(format!("engine auto -> cpu ({e})")),
+            )),
+        },
+        #[cfg(not(feature = "gpu"))]
+        EngineChoice::Gpu => Err(no_gpu()),
+        #[cfg(not(feature = "gpu"))]
+        EngineChoice::Auto => Ok((
+            Box::new(CpuEngine),
+            Some(format!("engine auto -> cpu ({})", no_gpu())),
+        )),
+    }
+}
+
+/// The GPU adapters wgpu can see (none without the `gpu` feature).
+#[cfg(not(feature = "gpu"))]
+pub fn list_adapters() -> Vec<AdapterSummary> {
+    Vec::new()
+}
+
+/// What kind of adapter wgpu found (a stand-in without the `gpu` feature).
+#[cfg(not(feature = "gpu"))]
+#[derive(Debug, Clone)]
+pub struct AdapterSummary {
+    /// Adapter name.
+    pub name: String,
+    /// Backend.
+    pub backend: String,
+    /// Device type.
+    pub device_type: String,
+    /// Driver.
+    pub driver: String,
+    /// Whether it is a software rasterizer.
+    pub software: bool,
 }

@@ -42,6 +42,14 @@ pub enum Error {
         /// The second key.
         second: &'static str,
     },
+    /// A key that must accompany another one is missing.
+    #[error("parameter `{key}` is missing: {why}")]
+    Missing {
+        /// The key that is needed.
+        key: &'static str,
+        /// Why it is needed.
+        why: &'static str,
+    },
     /// An unknown patch shape name.
     #[error("unknown patch shape `{0}`: allowed \"rectangle\", \"ellipse\", \"superellipse\"")]
     UnknownShape(String),
@@ -65,6 +73,10 @@ pub enum Error {
         /// The allowed range, in words.
         allowed: &'static str,
     },
+    /// An output is refused (it is an input, another output, a directory) or cannot be
+    /// placed.
+    #[error("{0}")]
+    Output(String),
     /// No GPU adapter qualifies for the GPU engine.
     #[error("no GPU adapter available: {detail}")]
     NoAdapter {

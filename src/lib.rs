@@ -6,7 +6,13 @@
 //! * [`model`]: the tire and its parameter file (data set (11.52) by default);
 //! * [`slip`]: slips σ, φ and the converters from practical slip, slip angle and camber;
 //! * [`steady`]: the steady-state line marcher (f64 CPU reference), patch integration, field;
-//! * [`analytic`]: the chapter's closed forms, the oracles of the tests.
+//! * [`analytic`]: the chapter's closed forms, the oracles of the tests;
+//! * [`engine`]: the CPU and GPU engines behind one API, steady and transient;
+//! * [`transient`]: the transient models of sect. 11.8;
+//! * [`output`]: output files that never destroy anything.
+//!
+//! Cargo features (both default): `gpu` (the wgpu engines) and `cli` (the command line).
+//! `cargo build --lib --no-default-features` gives the CPU library alone.
 //!
 //! SI units everywhere: m, N, Pa, N/m³, N·m, rad; slips dimensionless, φ in 1/m. Forces and
 //! moments are those the road applies to the tire.
@@ -21,6 +27,7 @@
 pub mod analytic;
 pub mod engine;
 pub mod error;
+#[cfg(feature = "gpu")]
 pub mod gpu;
 pub mod model;
 pub mod output;

@@ -1,44 +1,80 @@
-//! Output helpers: files written through a temporary file and renamed on success, so
-//! that an error (or an interrupted run) never leaves a partial output behind.
+//! Output that never destroys anything.
+//!
+//! A run's outputs (a CSV, its JSON sidecar, plots) form one [`OutputSet`]:
+//!
+//! * a **regular file** (or a path that does not exist yet) is written to a hidden temporary
+//!   file in the directory of its *final* target — a symlink is followed, and the file it
+//!   points at is the one replaced — and renamed into place only when the whole set commits;
+//! * a **non-regular file** (a FIFO, a character device such as `/dev/null` or `/dev/stdout`)
+//!   is written through, never replaced; `-` is standard output;
+//! * an output that is the same file as an input or as another output of the set is refused
+//!   before anything is written, naming both;
+//! * a **plot directory** is staged as a hidden sibling directory and holds, after the commit,
+//!   exactly the plots of the run that wrote it (plots of an earlier run that this one does
+//!   not write are removed; other files are left alone);
+//! * the commit takes an advisory lock on the directory of the first output, so that two runs
+//!   on the same outputs end with one run's complete set, never a mix.
+//!
+//! Every temporary path lives in a process-wide registry until it is committed or removed,
+//! so that a signal handler can remove them all ([`abort_staged`]) before the process exits.
 
 use crate::error::{Error, Result};
+use std::collections::HashSet;
+use std::ffi::OsString;
+use std::fs::{File, OpenOptions};
 use std::io::Write;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::Mutex;
 
-/// The temporary sibling of `path` used while writing it.
-pub fn temp_path(path: &Path) -> PathBuf {
-    let mut name = path
-        .file_name()
-        .map(|n| n.to_os_string())
-        .unwrap_or_else(|| "out".into());
-    name.push(format!(".{}.tmp", std::process::id()));
-    path.with_file_name(name)
+/// Temporary paths (files and staging directories) not yet committed or removed.
+static STAGED: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+static COUNTER: AtomicU64 = AtomicU64::new(0);
+
+fn staged() -> std::sync::MutexGuard<'static, Vec<PathBuf>> {
+    STAGED.lock().unwrap_or_else(|e| e.into_inner())
 }
 
-/// Writes `path` atomically: `body` writes into a buffered temporary file in the same
-/// directory, which is renamed onto `path` only if `body` and the flush succeed.
-pub fn write_atomic<F>(path: &Path, body: F) -> Result<()>
-where
-    F: FnOnce(&mut dyn Write) -> Result<()>,
-{
-    let tmp = temp_path(path);
-    let io = |source: std::io::Error| Error::Io {
-        path: path.to_path_buf(),
-        source,
-    };
-    let file = std::fs::File::create(&tmp).map_err(io)?;
-    let mut w = std::io::BufWriter::new(file);
-    let res = body(&mut w).and_then(|()| w.flush().map_err(io));
-    drop(w);
-    match res {
-        Ok(()) => std::fs::rename(&tmp, path).map_err(|e| {
-            let _ = std::fs::remove_file(&tmp);
-            io(e)
-        }),
-        Err(e) => {
-            let _ = std::fs::remove_file(&tmp);
-            Err(e)
-        }
+fn remove_path(p: &Path) {
+    if p.is_dir() {
+        let _ = std::fs::remove_dir_all(p);
+    } else {
+        let _ = std::fs::remove_file(p);
+    }
+}
+
+/// Removes every temporary output path of this process and keeps the registry locked, so
+/// that no commit can start afterwards: call it from a signal handler right before exiting.
+pub fn abort_staged() {
+    let g = staged();
+    for p in g.iter() {
+        remove_path(p);
+    }
+    // Hold the lock until the process exits: a commit in progress finished before we got it,
+    // and none can start now.
+    std::mem::forget(g);
+}
+
+/// A number in its shortest round-trip form, positional for 1e-5 ≤ |v| < 1e16 and in
+/// exponent form outside (`1e-300`, not 300 zeros); a negative zero is written `0`.
+pub fn num(v: f64) -> String {
+    let v = v + 0.0;
+    let a = v.abs();
+    if v == 0.0 || !v.is_finite() || (1e-5..1e16).contains(&a) {
+        format!("{v}")
+    } else {
+        format!("{v:e}")
+    }
+}
+
+/// [`num`] into a writer (no allocation for the common positional case's caller).
+pub fn write_num(w: &mut dyn Write, v: f64) -> std::io::Result<()> {
+    let v = v + 0.0;
+    let a = v.abs();
+    if v == 0.0 || !v.is_finite() || (1e-5..1e16).contains(&a) {
+        write!(w, "{v}")
+    } else {
+        write!(w, "{v:e}")
     }
 }
 
@@ -47,5 +83,442 @@ pub fn io_err(path: &Path) -> impl Fn(std::io::Error) -> Error + '_ {
     move |source| Error::Io {
         path: path.to_path_buf(),
         source,
+    }
+}
+
+/// The final file a path designates: symlinks followed (also a dangling one, whose target
+/// is then created), relative links resolved against the link's directory.
+fn resolve(path: &Path) -> Result<PathBuf> {
+    let mut p = path.to_path_buf();
+    for _ in 0..40 {
+        match std::fs::symlink_metadata(&p) {
+            Ok(m) if m.file_type().is_symlink() => {
+                let t = std::fs::read_link(&p).map_err(io_err(path))?;
+                p = match p.parent() {
+                    Some(d) if t.is_relative() => d.join(t),
+                    _ => t,
+                };
+            }
+            _ => return Ok(p),
+        }
+    }
+    Err(Error::Output(format!(
+        "`{}`: too many levels of symbolic links",
+        path.display()
+    )))
+}
+
+/// An absolute, normalized name for a path that may not exist: the canonical parent joined
+/// with the file name.
+fn identity_path(p: &Path) -> PathBuf {
+    if let Ok(c) = std::fs::canonicalize(p) {
+        return c;
+    }
+    let parent = match p.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    let parent = std::fs::canonicalize(parent).unwrap_or_else(|_| parent.to_path_buf());
+    match p.file_name() {
+        Some(n) => parent.join(n),
+        None => parent,
+    }
+}
+
+/// What identifies a file: device and inode where it exists (Unix), else its absolute path.
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
+enum FileId {
+    #[cfg(unix)]
+    Inode(u64, u64),
+    Path(PathBuf),
+}
+
+fn file_id(p: &Path) -> FileId {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt;
+        if let Ok(m) = std::fs::metadata(p) {
+            return FileId::Inode(m.dev(), m.ino());
+        }
+    }
+    FileId::Path(identity_path(p))
+}
+
+fn is_char_device(p: &Path) -> bool {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt;
+        std::fs::metadata(p).is_ok_and(|m| m.file_type().is_char_device())
+    }
+    #[cfg(not(unix))]
+    {
+        let _ = p;
+        false
+    }
+}
+
+/// How one output is written.
+#[derive(Debug, Clone)]
+enum Kind {
+    /// To `tmp`, renamed onto `target` at the commit.
+    Staged { target: PathBuf, tmp: PathBuf },
+    /// Straight into a FIFO or device (opened by the path the user gave).
+    Through,
+    /// Standard output (`-`).
+    Stdout,
+}
+
+/// One output of an [`OutputSet`]: a handle returned by [`OutputSet::file`].
+#[derive(Debug, Clone)]
+pub struct OutputFile {
+    /// The path as the user gave it (for messages).
+    pub path: PathBuf,
+    kind: Kind,
+}
+
+impl OutputFile {
+    /// Whether this output is a regular file (replaced atomically at the commit); `false` for
+    /// standard output, FIFOs and devices, which are written through.
+    pub fn is_regular(&self) -> bool {
+        matches!(self.kind, Kind::Staged { .. })
+    }
+}
+
+/// A staged plot directory.
+#[derive(Debug, Clone)]
+pub struct PlotDir {
+    /// The directory as the user gave it.
+    pub path: PathBuf,
+    target: PathBuf,
+    staging: PathBuf,
+    written: Vec<String>,
+}
+
+/// The outputs of one run, committed together (see the module documentation).
+#[derive(Debug)]
+pub struct OutputSet {
+    inputs: Vec<(PathBuf, FileId)>,
+    outputs: Vec<(PathBuf, FileId)>,
+    files: Vec<OutputFile>,
+    dirs: Vec<PlotDir>,
+    committed: bool,
+}
+
+impl OutputSet {
+    /// A set whose outputs must differ from every file in `inputs` (parameter files, tables).
+    pub fn new(inputs: &[&Path]) -> OutputSet {
+        OutputSet {
+            inputs: inputs
+                .iter()
+                .map(|p| (p.to_path_buf(), file_id(p)))
+                .collect(),
+            outputs: Vec::new(),
+            files: Vec::new(),
+            dirs: Vec::new(),
+            committed: false,
+        }
+    }
+
+    fn claim(&mut self, given: &Path, id: FileId, allow_repeat: bool) -> Result<()> {
+        if let Some((p, _)) = self.inputs.iter().find(|(_, i)| *i == id) {
+            return Err(Error::Output(format!(
+                "output `{}` is the same file as the input `{}`: refusing to overwrite an input",
+                given.display(),
+                p.display()
+            )));
+        }
+        if !allow_repeat {
+            if let Some((p, _)) = self.outputs.iter().find(|(_, i)| *i == id) {
+                return Err(Error::Output(format!(
+                    "outputs `{}` and `{}` are the same file: give each output its own path",
+                    p.display(),
+                    given.display()
+                )));
+            }
+        }
+        self.outputs.push((given.to_path_buf(), id));
+        Ok(())
+    }
+
+    /// Adds an output file; nothing is created yet. `-` is standard output.
+    pub fn file(&mut self, path: &Path) -> Result<OutputFile> {
+        if path.as_os_str() == "-" {
+            return Ok(OutputFile {
+                path: path.to_path_buf(),
+                kind: Kind::Stdout,
+            });
+        }
+        let target = resolve(path)?;
+        let meta = std::fs::metadata(&target).ok();
+        if meta.as_ref().is_some_and(|m| m.is_dir()) {
+            return Err(Error::Output(format!(
+                "output `{}` is a directory: give a file name",
+                path.display()
+            )));
+        }
+        let regular = meta.as_ref().is_none_or(|m| m.is_file());
+        // The same character device (`/dev/null` twice) is harmless; anything else twice is not.
+        let repeat_ok = !regular && is_char_device(&target);
+        self.claim(path, file_id(&target), repeat_ok)?;
+        let kind = if regular {
+            let n = COUNTER.fetch_add(1, Ordering::Relaxed);
+            let name = target
+                .file_name()
+                .map_or_else(|| "out".into(), |n| n.to_os_string());
+            let mut tmp: OsString = ".".into();
+            tmp.push(name);
+            tmp.push(format!(".{}.{n}.tmp", std::process::id()));
+            Kind::Staged {
+                tmp: target.with_file_name(tmp),
+                target,
+            }
+        } else {
+            Kind::Through
+        };
+        let f = OutputFile {
+            path: path.to_path_buf(),
+            kind,
+        };
+        self.files.push(f.clone());
+        Ok(f)
+    }
+
+    /// Writes `f` through `body`: into its temporary file (committed later), or straight into
+    /// the FIFO, device or standard output.
+    pub fn write<F>(&mut self, f: &OutputFile, body: F) -> Result<()>
+    where
+        F: FnOnce(&mut dyn Write) -> Result<()>,
+    {
+        let io = io_err(&f.path);
+        match &f.kind {
+            Kind::Stdout => {
+                let mut w = std::io::BufWriter::new(std::io::stdout().lock());
+                body(&mut w)?;
+                w.flush().map_err(io)
+            }
+            Kind::Through => {
+                let file = OpenOptions::new().write(true).open(&f.path).map_err(&io)?;
+                let mut w = std::io::BufWriter::new(file);
+                body(&mut w)?;
+                w.flush().map_err(io)
+            }
+            Kind::Staged { tmp, .. } => {
+                staged().push(tmp.clone());
+                let file = File::create(tmp).map_err(&io)?;
+                let mut w = std::io::BufWriter::new(file);
+                let res = body(&mut w).and_then(|()| w.flush().map_err(&io));
+                drop(w);
+                res
+            }
+        }
+    }
+
+    /// Writes `f` with the bytes `data`.
+    pub fn write_bytes(&mut self, f: &OutputFile, data: &[u8]) -> Result<()> {
+        let p = f.path.clone();
+        self.write(f, |w| w.write_all(data).map_err(io_err(&p)))
+    }
+
+    /// Adds a plot directory; its plots are staged in a hidden sibling directory.
+    pub fn plot_dir(&mut self, path: &Path) -> Result<usize> {
+        let target = resolve(path)?;
+        if target.exists() && !target.is_dir() {
+            return Err(Error::Output(format!(
+                "plot directory `{}` exists and is not a directory",
+                path.display()
+            )));
+        }
+        self.claim(path, file_id(&target), false)?;
+        let name = target
+            .file_name()
+            .map_or_else(|| "plots".into(), |n| n.to_os_string());
+        let mut s: OsString = ".".into();
+        s.push(name);
+        s.push(format!(
+            ".{}.{}.tmp",
+            std::process::id(),
+            COUNTER.fetch_add(1, Ordering::Relaxed)
+        ));
+        let staging = target.with_file_name(s);
+        if let Some(parent) = staging.parent().filter(|p| !p.as_os_str().is_empty()) {
+            std::fs::create_dir_all(parent).map_err(|e| {
+                Error::Output(format!(
+                    "cannot create the plot directory `{}`: {e}",
+                    path.display()
+                ))
+            })?;
+        }
+        staged().push(staging.clone());
+        std::fs::create_dir(&staging).map_err(io_err(&staging))?;
+        self.dirs.push(PlotDir {
+            path: path.to_path_buf(),
+            target,
+            staging,
+            written: Vec::new(),
+        });
+        Ok(self.dirs.len() - 1)
+    }
+
+    /// Writes one plot `name` into plot directory `dir` (an index from [`OutputSet::plot_dir`]).
+    pub fn write_plot(&mut self, dir: usize, name: &str, data: &[u8]) -> Result<()> {
+        let d = &self.dirs[dir];
+        let final_path = d.target.join(name);
+        // A plot must not be an input either (`--plots .` beside `--params fig.svg`).
+        let id = file_id(&final_path);
+        if let Some((p, _)) = self.inputs.iter().find(|(_, i)| *i == id) {
+            return Err(Error::Output(format!(
+                "plot `{}` is the same file as the input `{}`",
+                final_path.display(),
+                p.display()
+            )));
+        }
+        let p = d.staging.join(name);
+        std::fs::write(&p, data).map_err(io_err(&p))?;
+        self.dirs[dir].written.push(name.to_string());
+        Ok(())
+    }
+
+    /// Names of the plots written so far into plot directory `dir`.
+    pub fn plots_written(&self, dir: usize) -> &[String] {
+        &self.dirs[dir].written
+    }
+
+    /// Moves every staged output into place under the lock; `stale` are file names an
+    /// earlier run may have left in a plot directory (removed unless this run wrote them).
+    pub fn commit(mut self, stale: &[&str]) -> Result<()> {
+        let lock_dir = self
+            .files
+            .iter()
+            .find_map(|f| match &f.kind {
+                Kind::Staged { target, .. } => Some(identity_path(target)),
+                _ => None,
+            })
+            .or_else(|| self.dirs.first().map(|d| identity_path(&d.target)))
+            .and_then(|p| p.parent().map(Path::to_path_buf));
+        let guard = staged();
+        // An advisory lock on the directory of the first output serializes the commits of
+        // concurrent runs writing there.
+        let lock = lock_dir.and_then(|d| File::open(d).ok());
+        if let Some(l) = &lock {
+            let _ = l.lock();
+        }
+        let res = self.move_into_place(stale);
+        if let Some(l) = &lock {
+            let _ = l.unlock();
+        }
+        drop(guard);
+        if res.is_ok() {
+            self.committed = true;
+        }
+        res
+    }
+
+    fn move_into_place(&self, stale: &[&str]) -> Result<()> {
+        for f in &self.files {
+            if let Kind::Staged { target, tmp } = &f.kind {
+                if tmp.exists() {
+                    std::fs::rename(tmp, target).map_err(io_err(&f.path))?;
+                }
+            }
+        }
+        for d in &self.dirs {
+            if !d.target.exists() {
+                std::fs::rename(&d.staging, &d.target).map_err(io_err(&d.path))?;
+                continue;
+            }
+            let mine: HashSet<&str> = d.written.iter().map(String::as_str).collect();
+            for s in stale.iter().filter(|s| !mine.contains(**s)) {
+                let p = d.target.join(s);
+                if p.is_file() {
+                    std::fs::remove_file(&p).map_err(io_err(&p))?;
+                }
+            }
+            for n in &d.written {
+                std::fs::rename(d.staging.join(n), d.target.join(n)).map_err(io_err(&d.path))?;
+            }
+            let _ = std::fs::remove_dir(&d.staging);
+        }
+        Ok(())
+    }
+}
+
+impl Drop for OutputSet {
+    /// An uncommitted set removes its temporary files and staging directories.
+    fn drop(&mut self) {
+        let mut g = staged();
+        for f in &self.files {
+            if let Kind::Staged { tmp, .. } = &f.kind {
+                if !self.committed {
+                    let _ = std::fs::remove_file(tmp);
+                }
+                g.retain(|q| q != tmp);
+            }
+        }
+        for d in &self.dirs {
+            if !self.committed || d.staging.exists() {
+                let _ = std::fs::remove_dir_all(&d.staging);
+            }
+            g.retain(|q| q != &d.staging);
+        }
+    }
+}
+
+/// Writes one file through a one-file [`OutputSet`] (atomic for a regular file; written
+/// through for a FIFO or device); `inputs` must not be the same file.
+pub fn write_one<F>(path: &Path, inputs: &[&Path], body: F) -> Result<()>
+where
+    F: FnOnce(&mut dyn Write) -> Result<()>,
+{
+    let mut set = OutputSet::new(inputs);
+    let f = set.file(path)?;
+    set.write(&f, body)?;
+    set.commit(&[])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn tmpdir(tag: &str) -> PathBuf {
+        let d = std::env::temp_dir().join(format!("bristle-out-{tag}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&d);
+        std::fs::create_dir_all(&d).unwrap();
+        d
+    }
+
+    #[test]
+    fn numbers_are_short() {
+        assert_eq!(num(1e-300), "1e-300");
+        assert_eq!(num(-0.0), "0");
+        assert_eq!(num(0.25), "0.25");
+        assert_eq!(num(-1.5e20), "-1.5e20");
+        assert_eq!(num(123456.0), "123456");
+        for v in [1e-300, 3.3e-7, 0.1, 1e15, 1e16, 2.5e-5] {
+            assert_eq!(num(v).parse::<f64>().unwrap(), v);
+        }
+    }
+
+    #[test]
+    fn an_uncommitted_set_leaves_nothing() {
+        let d = tmpdir("drop");
+        {
+            let mut s = OutputSet::new(&[]);
+            let f = s.file(&d.join("a.csv")).unwrap();
+            s.write_bytes(&f, b"x").unwrap();
+            let pd = s.plot_dir(&d.join("plots")).unwrap();
+            s.write_plot(pd, "p.svg", b"<svg/>").unwrap();
+        }
+        assert_eq!(std::fs::read_dir(&d).unwrap().count(), 0);
+        let _ = std::fs::remove_dir_all(&d);
+    }
+
+    #[test]
+    fn same_output_twice_is_refused() {
+        let d = tmpdir("twice");
+        let mut s = OutputSet::new(&[]);
+        s.file(&d.join("a.csv")).unwrap();
+        let e = s.file(&d.join("./a.csv")).unwrap_err().to_string();
+        assert!(e.contains("same file"), "{e}");
+        let _ = std::fs::remove_dir_all(&d);
     }
 }

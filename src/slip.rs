@@ -20,6 +20,11 @@
 
 use crate::error::{Error, Result};
 
+/// Largest |σx|, |σy| accepted (the patch slides entirely long before).
+pub const MAX_SIGMA: f64 = 1e6;
+/// Largest dimensionless spin |φ|·max(a, b) accepted.
+pub const MAX_SPIN: f64 = 1e4;
+
 /// One steady-state slip point: theoretical slip σ (11.25) and spin slip φ (11.29).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Slip {
@@ -61,6 +66,34 @@ impl Slip {
     /// Checks that every component is finite.
     pub fn validate(&self) -> Result<()> {
         Slip::checked(self.sx, self.sy, self.phi).map(|_| ())
+    }
+
+    /// Checks every component against its range for `tire`: finite, |σx|, |σy| ≤
+    /// [`MAX_SIGMA`] and |φ|·max(a, b) ≤ [`MAX_SPIN`] (beyond these the patch slides
+    /// entirely and the arithmetic would overflow).
+    pub fn validate_for(&self, tire: &crate::model::Tire) -> Result<()> {
+        self.validate()?;
+        for (name, v) in [("sx", self.sx), ("sy", self.sy)] {
+            if v.abs() > MAX_SIGMA {
+                return Err(Error::InvalidInput {
+                    name: name.into(),
+                    value: v,
+                    allowed: "|value| <= 1e6",
+                });
+            }
+        }
+        let half = tire.a.max(tire.b);
+        if self.phi.abs() * half > MAX_SPIN {
+            return Err(Error::InvalidInput {
+                name: format!(
+                    "phi (1/m; |phi| <= {} for this patch)",
+                    crate::output::num(MAX_SPIN / half)
+                ),
+                value: self.phi,
+                allowed: "|phi| * max(a, b) <= 1e4",
+            });
+        }
+        Ok(())
     }
 
     /// |σ|, dimensionless.

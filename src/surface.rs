@@ -14,7 +14,8 @@
 //!
 //! Header `sx,sy,phi,fx,fy,mz_d,mz,fz,fx_n,fy_n,trail,adhesion_fraction` followed by the
 //! input columns that were used instead of σ/φ (`kappa`, `alpha_deg`, `gamma_deg`). Numbers
-//! are written in Rust's shortest round-trip form; `trail` is empty where F_y ≈ 0.
+//! are written in their shortest round-trip form (exponent form below 1e-5 and from 1e16);
+//! `trail` is empty where |F_y| < 1e-5 F_z.
 
 use crate::engine::Solver;
 use crate::error::{Error, Result};
@@ -28,6 +29,8 @@ use std::sync::atomic::{AtomicBool, Ordering};
 pub const MAX_AXIS: usize = 100_000;
 /// Most points in one grid.
 pub const MAX_POINTS: usize = 100_000_000;
+/// Most points in one chunk.
+pub const MAX_CHUNK: usize = 1 << 22;
 
 /// N evenly spaced values from `from` to `to` inclusive.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -111,14 +114,20 @@ impl Range {
         Ok(())
     }
 
-    /// The i-th value (exactly `to` at the last index).
+    /// The i-th value (exactly `from` and `to` at the ends). Interior values are rounded to
+    /// 15 significant digits, so that `-0.3:0.3:61` gives −0.28, not −0.27999999999999997: the
+    /// value solved is the value written.
     pub fn value(&self, i: usize) -> f64 {
-        if self.n <= 1 {
+        if self.n <= 1 || i == 0 {
             self.from
         } else if i + 1 == self.n {
             self.to
         } else {
-            self.from + (self.to - self.from) * i as f64 / (self.n - 1) as f64
+            let t = i as f64 / (self.n - 1) as f64;
+            let raw = self.from * (1.0 - t) + self.to * t;
+            let v: f64 = format!("{raw:.14e}").parse().unwrap_or(raw);
+            // Rounding cannot cross the neighbours (their spacing is far above 1e-15 relative).
+            v + 0.0
         }
     }
 }
@@ -252,6 +261,25 @@ impl Grid {
         Ok(())
     }
 
+    /// Checks that every point of the grid is a slip within its range for `tire` (the
+    /// converters are monotone, so the corners bound the grid).
+    pub fn validate_for(&self, tire: &Tire) -> Result<()> {
+        let (nx, ny, nz) = self.shape();
+        for k in [0, nz - 1] {
+            for i in [0, nx - 1] {
+                for j in [0, ny - 1] {
+                    let (s, _) = self.point(tire, k, i, j);
+                    s.validate_for(tire).map_err(|e| Error::InvalidGrid {
+                        name: format!("{}/{}/{}", self.x_name(), self.y_name(), self.z_name()),
+                        value: format!("corner (sx, sy, phi) = ({}, {}, {})", s.sx, s.sy, s.phi),
+                        reason: e.to_string(),
+                    })?;
+                }
+            }
+        }
+        Ok(())
+    }
+
     fn x_name(&self) -> &'static str {
         match self.x {
             XAxis::Sigma(_) => "sx",
@@ -326,10 +354,12 @@ impl Grid {
     pub fn to_json(&self) -> serde_json::Value {
         let r = |r: Range| serde_json::json!({"from": r.from, "to": r.to, "n": r.n});
         let (x, y, z) = self.ranges();
+        // The keys are the CSV's column names.
+        let col = |n: &str| n.replace('-', "_");
         serde_json::json!({
-            self.x_name(): r(x),
-            self.y_name(): r(y),
-            self.z_name(): r(z),
+            col(self.x_name()): r(x),
+            col(self.y_name()): r(y),
+            col(self.z_name()): r(z),
             "points": self.len(),
             "order": "phi (or gamma) outermost, then sx (or kappa), then sy (or alpha) innermost: row = (k*Nx + i)*Ny + j",
         })
@@ -343,31 +373,30 @@ pub fn write_row(
     inp: &Inputs,
     r: &SteadyResult,
 ) -> std::io::Result<()> {
-    // `+ 0.0` turns a negative zero into a zero.
-    let z = |v: f64| v + 0.0;
-    write!(
-        w,
-        "{},{},{},{},{},{},{},{},{},{},",
-        z(s.sx),
-        z(s.sy),
-        z(s.phi),
-        z(r.fx),
-        z(r.fy),
-        z(r.mz_d),
-        z(r.mz),
-        z(r.fz),
-        z(r.fx_n),
-        z(r.fy_n)
-    )?;
-    if let Some(t) = r.trail {
-        write!(w, "{}", z(t))?;
+    use crate::output::write_num;
+    for (k, v) in [
+        s.sx, s.sy, s.phi, r.fx, r.fy, r.mz_d, r.mz, r.fz, r.fx_n, r.fy_n,
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        if k > 0 {
+            w.write_all(b",")?;
+        }
+        write_num(w, v)?;
     }
-    write!(w, ",{}", z(r.adhesion_fraction))?;
+    w.write_all(b",")?;
+    if let Some(t) = r.trail {
+        write_num(w, t)?;
+    }
+    w.write_all(b",")?;
+    write_num(w, r.adhesion_fraction)?;
     for v in [inp.kappa, inp.alpha_deg, inp.gamma_deg]
         .into_iter()
         .flatten()
     {
-        write!(w, ",{}", z(v))?;
+        w.write_all(b",")?;
+        write_num(w, v)?;
     }
     writeln!(w)
 }
@@ -391,35 +420,37 @@ pub fn format_rows(pts: &[(Slip, Inputs)], res: &[SteadyResult]) -> Vec<u8> {
     parts.concat()
 }
 
-/// Set by the Ctrl-C handler; checked between chunks.
-pub static INTERRUPTED: AtomicBool = AtomicBool::new(false);
-
-/// Runs the grid in chunks of `chunk` points; `sink` receives each chunk's points and
-/// results in row order, `progress` the number of points done so far. Memory is bounded by
-/// the chunk, not the grid.
+/// Runs the grid in chunks of `chunk` points; `sink` receives each chunk's first row, points
+/// and results in row order and the number of its points the engine handed to the CPU
+/// reference; `progress` the number of points done so far. Memory is bounded by the chunk,
+/// not the grid. `cancel` is checked between chunks: once set, the run stops with
+/// [`Error::Interrupted`].
+#[allow(clippy::too_many_arguments, reason = "the run and its two callbacks")]
 pub fn run<S, P>(
     tire: &Tire,
     disc: &Discretization,
     grid: &Grid,
     solver: &mut dyn Solver,
     chunk: usize,
+    cancel: &AtomicBool,
     mut sink: S,
     mut progress: P,
 ) -> Result<()>
 where
-    S: FnMut(usize, &[(Slip, Inputs)], &[SteadyResult]) -> Result<()>,
+    S: FnMut(usize, &[(Slip, Inputs)], &[SteadyResult], usize) -> Result<()>,
     P: FnMut(usize),
 {
     grid.validate()?;
+    grid.validate_for(tire)?;
     tire.validate()?;
     disc.validate()?;
     let total = grid.len();
-    let chunk = chunk.clamp(1, 1 << 22);
+    let chunk = chunk.clamp(1, MAX_CHUNK);
     let mut start = 0;
     let mut pts: Vec<(Slip, Inputs)> = Vec::with_capacity(chunk.min(total));
     let mut slips: Vec<Slip> = Vec::with_capacity(chunk.min(total));
     while start < total {
-        if INTERRUPTED.load(Ordering::Relaxed) {
+        if cancel.load(Ordering::Relaxed) {
             return Err(Error::Interrupted);
         }
         let end = (start + chunk).min(total);
@@ -437,11 +468,9 @@ where
         slips.extend(pts.iter().map(|p| p.0));
         let res = solver.solve_batch(tire, disc, &slips)?;
         for (r, (s, _)) in res.iter().zip(&pts) {
-            if !(r.fx.is_finite() && r.fy.is_finite() && r.mz_d.is_finite() && r.mz.is_finite()) {
-                return Err(Error::NonFinite(format!("{s:?}")));
-            }
+            r.check_finite(s)?;
         }
-        sink(start, &pts, &res)?;
+        sink(start, &pts, &res, solver.fallbacks())?;
         start = end;
         progress(start);
     }

@@ -25,6 +25,18 @@ struct Pt {
     r: SteadyResult,
 }
 
+/// Every file name a plot of the action surface can have: what a plot directory may hold
+/// from an earlier run (removed there when a run does not write it).
+pub const PLOT_NAMES: &[&str] = &[
+    "fy_vs_sy.svg",
+    "mz_vs_sy.svg",
+    "gough.svg",
+    "friction_circle_sy.svg",
+    "mz_vs_fx.svg",
+    "friction_circle_alpha.svg",
+    "action_surface.svg",
+];
+
 /// Keeps the grid lines the plots need (at the first value of the third axis).
 pub struct PlotCollector {
     grid: Grid,

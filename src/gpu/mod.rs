@@ -155,7 +155,7 @@ impl GpuContext {
         let sink = errors.clone();
         device.on_uncaptured_error(Arc::new(move |e: wgpu::Error| {
             if let Ok(mut v) = sink.lock() {
-                v.push(e.to_string());
+                v.push(error_chain(&e));
             }
         }));
         let limits = device.limits();
@@ -191,7 +191,15 @@ impl GpuContext {
                 submission_index: Some(idx),
                 timeout: None,
             })
-            .map_err(|e| Error::Gpu(format!("waiting for the dispatch: {e}")))?;
+            .map_err(|e| {
+                // An invalid submission makes the wait fail; its cause is the validation
+                // error wgpu reported asynchronously.
+                let cause = match self.take_errors() {
+                    Err(Error::Gpu(m)) => format!(" (caused by: {m})"),
+                    _ => String::new(),
+                };
+                Error::Gpu(format!("waiting for the dispatch: {e}{cause}"))
+            })?;
         let t1 = std::time::Instant::now();
         match rx.recv() {
             Ok(Ok(())) => {}
@@ -241,7 +249,10 @@ impl GpuContext {
             cache: None,
         });
         if let Some(e) = pollster::block_on(scope.pop()) {
-            return Err(Error::Gpu(format!("building the {label} pipeline: {e}")));
+            return Err(Error::Gpu(format!(
+                "building the {label} pipeline: {}",
+                error_chain(&e)
+            )));
         }
         Ok((pipeline, layout))
     }
@@ -281,4 +292,20 @@ impl GpuContext {
             Err(Error::Gpu(msg))
         }
     }
+}
+
+/// An error and all its sources, `a: b: c` (wgpu puts the cause of a validation error in the
+/// source chain, not in the top-level message).
+pub(crate) fn error_chain(e: &dyn std::error::Error) -> String {
+    let mut s = e.to_string();
+    let mut src = e.source();
+    while let Some(c) = src {
+        let t = c.to_string();
+        if !s.contains(&t) {
+            s.push_str(": ");
+            s.push_str(&t);
+        }
+        src = c.source();
+    }
+    s
 }

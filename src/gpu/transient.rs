@@ -193,8 +193,16 @@ impl TransientKernel {
             });
         }
         let per_case = (steps + 1) * 8;
-        let max_bind = self.ctx.limits.max_storage_buffer_binding_size as usize;
-        let chunk = (max_bind / per_case).clamp(1, 65_535);
+        // Every storage buffer of a dispatch must fit the binding limit (and the buffer
+        // size limit): the output rows, and the persistent state of each case's cells.
+        let chunk = chunk_cases(&self.ctx.limits, per_case, (cells + 3) * 4);
+        if chunk == 0 {
+            return Err(Error::GpuUnsupported {
+                name: "steps per case",
+                value: steps,
+                allowed: "a trace of one case that fits the adapter's storage buffer limit (shorten --distance or use fewer --cells)",
+            });
+        }
         let mut out = Vec::with_capacity(inputs.len());
         self.dispatch_seconds = 0.0;
         self.fallbacks = 0;
@@ -364,6 +372,38 @@ impl TransientKernel {
             return Err(Error::Gpu(format!("non-finite transient result {v:?}")));
         }
         Ok(data)
+    }
+}
+
+/// Cases per dispatch: as many as keep every storage buffer within the adapter's binding
+/// and buffer size limits (0 when one case alone does not fit); at most 65 535.
+pub fn chunk_cases(limits: &wgpu::Limits, out_per_case: usize, state_per_case: usize) -> usize {
+    let max = limits
+        .max_storage_buffer_binding_size
+        .min(limits.max_buffer_size) as usize;
+    (max / out_per_case.max(state_per_case).max(1)).min(65_535)
+}
+
+impl crate::transient::Engine for TransientKernel {
+    fn name(&self) -> &'static str {
+        "gpu"
+    }
+    fn device(&self) -> String {
+        let a = &self.ctx.adapter;
+        format!("{} ({}, {}, f32)", a.name, a.backend, a.device_type)
+    }
+    fn full_patch_batch(
+        &mut self,
+        tire: &Tire,
+        dir: Direction,
+        inputs: &[Input],
+        distance: f64,
+        cells: usize,
+    ) -> Result<Vec<Trace>> {
+        self.run(tire, dir, inputs, distance, cells)
+    }
+    fn fallbacks(&self) -> usize {
+        self.fallbacks
     }
 }
 

@@ -1,4 +1,4 @@
-//! The parameter file (DESIGN §3, contract) and the validated tire it describes.
+//! The parameter file (a contract: docs/parameters.md) and the validated tire it describes.
 //!
 //! Every section and key is optional and defaults to the chapter's data set (11.52).
 //! Unknown keys are errors, so a typo never falls back silently to a default.
@@ -146,14 +146,19 @@ impl Default for Tire {
     }
 }
 
-fn positive(key: &str, v: f64) -> Result<f64> {
-    if v.is_finite() && v > 0.0 {
+/// Range of the peak pressure p0, Pa.
+const P0_MIN: f64 = 1.0;
+const P0_MAX: f64 = 1e10;
+
+/// `v` within [lo, hi] (finite), else an error naming `key` and the range.
+fn within(key: &str, v: f64, lo: f64, hi: f64, allowed: &'static str) -> Result<f64> {
+    if v.is_finite() && v >= lo && v <= hi {
         Ok(v)
     } else {
         Err(Error::InvalidParameter {
             key: key.to_string(),
             value: v,
-            allowed: "a finite number > 0",
+            allowed,
         })
     }
 }
@@ -174,7 +179,7 @@ impl Tire {
         self.kx == self.ky
     }
 
-    /// Reads a parameter file (TOML, DESIGN §3).
+    /// Reads a parameter file (TOML, docs/parameters.md).
     pub fn from_file(path: &Path) -> Result<Tire> {
         let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
             path: path.to_path_buf(),
@@ -201,9 +206,10 @@ impl Tire {
             Some(other) => return Err(Error::UnknownShape(other.to_string())),
         };
         if patch.n.is_some() && !matches!(shape, Shape::Superellipse { .. }) {
-            return Err(Error::Conflict {
-                first: "patch.n",
-                second: "patch.shape (n is only for \"superellipse\")",
+            return Err(Error::Missing {
+                key: "patch.shape = \"superellipse\"",
+                why:
+                    "patch.n is the exponent of the superellipse and needs shape = \"superellipse\"",
             });
         }
         let a = patch.a.unwrap_or(d.a);
@@ -225,10 +231,16 @@ impl Tire {
             }
             (Some(k), None, None) => (k, k),
             (None, Some(kx), Some(ky)) => (kx, ky),
-            (None, Some(_), None) | (None, None, Some(_)) => {
-                return Err(Error::Conflict {
-                    first: "tread.kx",
-                    second: "tread.ky (anisotropic K needs both)",
+            (None, Some(_), None) => {
+                return Err(Error::Missing {
+                    key: "tread.ky",
+                    why: "tread.kx and tread.ky are required together (anisotropic K = diag(kx, ky)); for an isotropic tread give tread.k",
+                })
+            }
+            (None, None, Some(_)) => {
+                return Err(Error::Missing {
+                    key: "tread.kx",
+                    why: "tread.kx and tread.ky are required together (anisotropic K = diag(kx, ky)); for an isotropic tread give tread.k",
                 })
             }
             (None, None, None) => (d.kx, d.ky),
@@ -258,12 +270,27 @@ impl Tire {
                     second: "pressure.fz",
                 })
             }
-            (Some(p0), None) => tire.p0 = positive("pressure.p0", p0)?,
+            (Some(p0), None) => {
+                tire.p0 = within(
+                    "pressure.p0",
+                    p0,
+                    P0_MIN,
+                    P0_MAX,
+                    "a number in [1, 1e10] Pa",
+                )?
+            }
             (None, Some(fz)) => {
-                let fz = positive("pressure.fz", fz)?;
+                let fz = within("pressure.fz", fz, 1e-3, 1e8, "a number in [1e-3, 1e8] N")?;
                 // Shape and size first, so that the area is meaningful.
                 tire.validate_geometry()?;
                 tire.p0 = 1.5 * fz / tire.shape.area(tire.a, tire.b);
+                if !(P0_MIN..=P0_MAX).contains(&tire.p0) {
+                    return Err(Error::InvalidParameter {
+                        key: "pressure.fz".into(),
+                        value: fz,
+                        allowed: "a load whose peak pressure p0 = 1.5 fz / area is in [1, 1e10] Pa for this patch",
+                    });
+                }
             }
             (None, None) => {}
         }
@@ -272,55 +299,65 @@ impl Tire {
     }
 
     fn validate_geometry(&self) -> Result<()> {
-        positive("patch.a", self.a)?;
-        positive("patch.b", self.b)?;
+        within("patch.a", self.a, 1e-4, 10.0, "a number in [1e-4, 10] m")?;
+        within("patch.b", self.b, 1e-4, 10.0, "a number in [1e-4, 10] m")?;
         if let Shape::Superellipse { n } = self.shape {
-            if !(n.is_finite() && n > 2.0) {
+            if !(n.is_finite() && n > 2.0 && n <= 1000.0) {
                 return Err(Error::InvalidParameter {
                     key: "patch.n".into(),
                     value: n,
-                    allowed: "a finite number > 2",
+                    allowed: "a number in (2, 1000]",
                 });
             }
         }
         Ok(())
     }
 
-    /// Checks every parameter against its allowed range (DESIGN §3); the error names the key.
+    /// Checks every parameter against its allowed range (docs/parameters.md); the error
+    /// names the key. The ranges are wide enough for any tire, from a bicycle to a mining
+    /// truck, and narrow enough that no arithmetic of the solvers overflows or underflows.
     pub fn validate(&self) -> Result<()> {
         self.validate_geometry()?;
-        positive("pressure.p0", self.p0)?;
-        positive("friction.mu0", self.mu0)?;
-        if !(self.chi.is_finite() && self.chi >= 0.0) {
-            return Err(Error::InvalidParameter {
-                key: "friction.chi".into(),
-                value: self.chi,
-                allowed: "a finite number >= 0",
-            });
-        }
+        within(
+            "pressure.p0",
+            self.p0,
+            P0_MIN,
+            P0_MAX,
+            "a number in [1, 1e10] Pa",
+        )?;
+        within(
+            "friction.mu0",
+            self.mu0,
+            1e-3,
+            10.0,
+            "a number in [1e-3, 10]",
+        )?;
+        within("friction.chi", self.chi, 0.0, 10.0, "a number in [0, 10]")?;
+        const K: &str = "a number in [1e3, 1e13] N/m^3";
         if self.is_isotropic() {
-            positive("tread.k", self.kx)?;
+            within("tread.k", self.kx, 1e3, 1e13, K)?;
         } else {
-            positive("tread.kx", self.kx)?;
-            positive("tread.ky", self.ky)?;
+            within("tread.kx", self.kx, 1e3, 1e13, K)?;
+            within("tread.ky", self.ky, 1e3, 1e13, K)?;
         }
-        positive("carcass.wx", self.wx)?;
-        positive("carcass.wy", self.wy)?;
-        positive("wheel.rr", self.rr)?;
+        const W: &str = "a number in [1e2, 1e12] N/m";
+        within("carcass.wx", self.wx, 1e2, 1e12, W)?;
+        within("carcass.wy", self.wy, 1e2, 1e12, W)?;
+        within("wheel.rr", self.rr, 1e-3, 10.0, "a number in [1e-3, 10] m")?;
         if !(self.eps_r.is_finite() && (0.0..1.0).contains(&self.eps_r)) {
             return Err(Error::InvalidParameter {
                 key: "wheel.eps_r".into(),
                 value: self.eps_r,
-                allowed: "a finite number in [0, 1)",
+                allowed: "a number in [0, 1)",
             });
         }
-        if !self.c_r.is_finite() {
-            return Err(Error::InvalidParameter {
-                key: "wheel.c_r".into(),
-                value: self.c_r,
-                allowed: "a finite number (m)",
-            });
-        }
+        within(
+            "wheel.c_r",
+            self.c_r,
+            -10.0,
+            10.0,
+            "a number in [-10, 10] m",
+        )?;
         Ok(())
     }
 }

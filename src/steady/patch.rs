@@ -82,6 +82,9 @@ impl Discretization {
     }
 }
 
+/// The trail is reported where |F_y| ≥ this fraction of F_z.
+pub const TRAIL_MIN_FY: f64 = 1e-5;
+
 /// The steady-state answer for one slip point.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct SteadyResult {
@@ -99,7 +102,8 @@ pub struct SteadyResult {
     pub fx_n: f64,
     /// F_y / F_z (11.73).
     pub fy_n: f64,
-    /// Pneumatic trail t_c = −M_z^D / F_y (11.103), m; `None` where |F_y| < 1e−9 F_z.
+    /// Pneumatic trail t_c = −M_z^D / F_y (11.103), m; `None` where |F_y| < 1e−5 F_z, where
+    /// F_y is at the level of the discretization error and the ratio means nothing.
     pub trail: Option<f64>,
     /// Fraction of the patch area in adhesion, in [0, 1].
     pub adhesion_fraction: f64,
@@ -107,6 +111,25 @@ pub struct SteadyResult {
     pub lines: usize,
     /// Number of jump points at which the y-integral was split.
     pub splits: usize,
+}
+
+impl SteadyResult {
+    /// An error naming the slip point if any force, moment or fraction is not finite (a bug:
+    /// inputs are range-checked so that this cannot happen).
+    pub fn check_finite(&self, slip: &crate::slip::Slip) -> crate::error::Result<()> {
+        let ok = [self.fx, self.fy, self.mz_d, self.mz, self.adhesion_fraction]
+            .iter()
+            .all(|v| v.is_finite())
+            && self.trail.is_none_or(f64::is_finite);
+        if ok {
+            Ok(())
+        } else {
+            Err(crate::error::Error::NonFinite(format!(
+                "(sx, sy, phi) = ({}, {}, {})",
+                slip.sx, slip.sy, slip.phi
+            )))
+        }
+    }
 }
 
 /// Solves one slip point on the CPU (f64). Validates the tire, the slip and the
@@ -148,7 +171,7 @@ pub(crate) fn finish(
         fz,
         fx_n: fx / fz,
         fy_n: fy / fz,
-        trail: (fy.abs() >= 1e-9 * fz).then(|| -mz_d / fy),
+        trail: (fy.abs() >= TRAIL_MIN_FY * fz).then(|| -mz_d / fy),
         adhesion_fraction: (adh_area / area).clamp(0.0, 1.0),
         lines,
         splits,

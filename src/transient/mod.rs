@@ -12,12 +12,14 @@
 //!
 //! Signs as in the steady state: a step of σx = −0.21 (driving) gives a positive Fx.
 
+pub mod engine;
 pub mod full_patch;
 pub mod plots;
 pub mod single;
 pub mod sweep;
 
 use crate::error::{Error, Result};
+pub use engine::{plan, CpuEngine, Engine, Plan, Request};
 
 /// Which component of the slip the input drives.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -1,7 +1,7 @@
 //! Sine inputs over a range of wavelengths: gain and phase of the force's first harmonic,
 //! the nonlinear counterpart of the linear model's (11.138).
 
-use super::{Direction, Input, Model, Trace};
+use super::{Direction, Engine, Input, Model, Trace};
 use crate::analytic::{linear_stiffness, transient_sine_gain};
 use crate::error::Result;
 use crate::model::Tire;
@@ -149,14 +149,15 @@ pub fn harmonic_row(
     }
 }
 
-/// The full-patch sweep in one GPU batch (one workgroup per wavelength), every case run to
-/// the longest wavelength's distance; the fit window of each case is its own.
+/// The full-patch sweep as one batch of a transient [`Engine`] (on the GPU, one workgroup per
+/// wavelength), every case run to the longest wavelength's distance; the fit window of each
+/// case is its own.
 #[allow(
     clippy::too_many_arguments,
     reason = "a sweep is defined by all of these"
 )]
-pub fn sweep_gpu(
-    kernel: &mut crate::gpu::transient::TransientKernel,
+pub fn sweep_batch(
+    engine: &mut dyn Engine,
     tire: &Tire,
     dir: Direction,
     amplitude: f64,
@@ -176,7 +177,7 @@ pub fn sweep_gpu(
             offset,
         })
         .collect();
-    let traces = kernel.run(tire, dir, &inputs, dist, cells)?;
+    let traces = engine.full_patch_batch(tire, dir, &inputs, dist, cells)?;
     Ok(wavelengths
         .iter()
         .zip(&traces)

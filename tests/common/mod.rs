@@ -57,7 +57,7 @@ pub(crate) fn random_tire(rng: &mut Rng) -> Tire {
         },
     };
     let k = rng.range(2e7, 6e7);
-    let aniso = rng.next_u64() % 2 == 0;
+    let aniso = rng.next_u64().is_multiple_of(2);
     Tire {
         shape,
         a: rng.range(0.04, 0.1),

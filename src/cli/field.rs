@@ -1,0 +1,84 @@
+//! `bristle field`: the stress field inside the patch on a display grid.
+
+use super::{discretization, inputs, load_tire, Common, Engine, SlipArgs};
+use anyhow::{bail, Result};
+use bristle::output::{io_err, num, OutputSet};
+use bristle::steady::field::field;
+use clap::Args;
+use std::path::PathBuf;
+
+/// Arguments of `bristle field`.
+#[derive(Args)]
+pub(crate) struct FieldArgs {
+    #[command(flatten)]
+    pub(crate) slip: SlipArgs,
+    #[command(flatten)]
+    pub(crate) common: Common,
+    /// CSV output: x,y,state,ex,ey,tx,ty (`-` for standard output).
+    #[arg(long)]
+    pub(crate) out: PathBuf,
+    /// SVG picture of the field.
+    #[arg(long)]
+    pub(crate) svg: Option<PathBuf>,
+    /// Samples per line on the display grid.
+    #[arg(long, default_value_t = 25)]
+    pub(crate) nx: usize,
+    /// Lines on the display grid.
+    #[arg(long, default_value_t = 19)]
+    pub(crate) ny: usize,
+}
+
+pub(crate) fn run(a: &FieldArgs) -> Result<()> {
+    let tire = load_tire(&a.common)?;
+    let disc = discretization(&a.common)?;
+    let slip = a.slip.slip(&tire)?;
+    // Outputs are checked before anything is solved or written.
+    let mut set = OutputSet::new(&inputs(&a.common));
+    let csv = set.file(&a.out)?;
+    let svg = a.svg.as_deref().map(|p| set.file(p)).transpose()?;
+    if a.common.engine == Engine::Gpu {
+        eprintln!("bristle: the field is sampled by the CPU reference engine");
+    }
+    let f = field(&tire, &slip, &disc, a.nx, a.ny)?;
+    f.result.check_finite(&slip)?;
+    if f.points
+        .iter()
+        .any(|p| !(p.e.iter().chain(&p.t).all(|v| v.is_finite())))
+    {
+        bail!("internal error: non-finite field value; please report this input");
+    }
+    set.write(&csv, |w| {
+        let err = io_err(&a.out);
+        writeln!(w, "x,y,state,ex,ey,tx,ty").map_err(&err)?;
+        for p in &f.points {
+            writeln!(
+                w,
+                "{},{},{},{},{},{},{}",
+                num(p.x),
+                num(p.y),
+                p.state.name(),
+                num(p.e[0]),
+                num(p.e[1]),
+                num(p.t[0]),
+                num(p.t[1])
+            )
+            .map_err(&err)?;
+        }
+        Ok(())
+    })?;
+    if let Some(svg) = &svg {
+        let text = bristle::svg::field_svg(&tire, &slip, &f);
+        set.write_bytes(svg, text.as_bytes())?;
+    }
+    set.commit(&[])?;
+    eprintln!(
+        "bristle: field {}x{} written to {} (Fx/Fz = {:.4}, Fy/Fz = {:.4}, Mz_D = {:.3} N·m)",
+        a.nx,
+        a.ny,
+        a.out.display(),
+        f.result.fx_n + 0.0,
+        f.result.fy_n + 0.0,
+        f.result.mz_d + 0.0
+    );
+    Ok(())
+}

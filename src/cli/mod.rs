@@ -1,0 +1,231 @@
+//! The `bristle` command line: one module per command; shared options and helpers here.
+//! The binary parses, calls the library and prints; every numeric result comes from the
+//! library.
+
+pub(crate) mod field;
+pub(crate) mod info;
+pub(crate) mod solve;
+pub(crate) mod surface;
+pub(crate) mod transient;
+
+use anyhow::{Context, Result};
+use bristle::engine::{self, EngineChoice, Solver};
+use bristle::model::Tire;
+use bristle::slip::Slip;
+use bristle::steady::{Discretization, SlidingModel};
+use clap::{Args, ValueEnum};
+use std::path::PathBuf;
+
+/// Engine option of every command.
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub(crate) enum Engine {
+    /// A hardware GPU if there is one, else the CPU engine.
+    Auto,
+    /// The CPU reference engine (f64).
+    Cpu,
+    /// The GPU engine.
+    Gpu,
+}
+
+impl Engine {
+    pub(crate) fn choice(self) -> EngineChoice {
+        match self {
+            Engine::Auto => EngineChoice::Auto,
+            Engine::Cpu => EngineChoice::Cpu,
+            Engine::Gpu => EngineChoice::Gpu,
+        }
+    }
+}
+
+/// Arithmetic of the GPU engine.
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub(crate) enum GpuPrecision {
+    /// Every adapter.
+    F32,
+    /// Adapters with SHADER_F64.
+    F64,
+}
+
+/// Output format of `solve`.
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub(crate) enum Format {
+    /// JSON object.
+    Json,
+    /// Aligned table.
+    Table,
+}
+
+/// Options every solving command takes.
+#[derive(Args)]
+pub(crate) struct Common {
+    /// Parameter file (TOML; `bristle params` prints the default, docs/parameters.md
+    /// describes every key); defaults to the data set (11.52).
+    #[arg(long)]
+    pub(crate) params: Option<PathBuf>,
+    /// Engine.
+    #[arg(long, value_enum, default_value = "auto")]
+    pub(crate) engine: Engine,
+    /// Arithmetic of the GPU engine: f32 (every adapter) or f64 (adapters with SHADER_F64).
+    #[arg(long = "gpu-precision", value_enum, default_value = "f32")]
+    pub(crate) gpu_precision: GpuPrecision,
+    /// Uniform panels across the patch width.
+    #[arg(long)]
+    pub(crate) panels: Option<usize>,
+    /// Gauss–Legendre lines per panel.
+    #[arg(long)]
+    pub(crate) nodes: Option<usize>,
+    /// Sliding steps per line length.
+    #[arg(long)]
+    pub(crate) steps: Option<usize>,
+    /// Sliding model of the steady state: exact (11.62), fictitious-linear (11.69),
+    /// algebraic (11.70).
+    #[arg(long = "sliding-model", default_value = "exact")]
+    pub(crate) sliding_model: String,
+}
+
+/// One slip point.
+#[derive(Args)]
+pub(crate) struct SlipArgs {
+    /// Longitudinal theoretical slip σx (> 0 braking), |σx| ≤ 1e6.
+    #[arg(long, allow_hyphen_values = true)]
+    pub(crate) sx: f64,
+    /// Lateral theoretical slip σy, |σy| ≤ 1e6.
+    #[arg(long, allow_hyphen_values = true)]
+    pub(crate) sy: f64,
+    /// Spin slip φ, 1/m (|φ|·a ≤ 1e4).
+    #[arg(long, allow_hyphen_values = true, default_value_t = 0.0)]
+    pub(crate) phi: f64,
+}
+
+impl SlipArgs {
+    /// The slip point, checked against its ranges for `tire`.
+    pub(crate) fn slip(&self, tire: &Tire) -> Result<Slip> {
+        let s = Slip::checked(self.sx, self.sy, self.phi)?;
+        s.validate_for(tire)?;
+        Ok(s)
+    }
+}
+
+/// The input files of a command (for the refusal of an output that is an input).
+pub(crate) fn inputs(c: &Common) -> Vec<&std::path::Path> {
+    c.params.as_deref().into_iter().collect()
+}
+
+pub(crate) fn load_tire(c: &Common) -> Result<Tire> {
+    Ok(match &c.params {
+        Some(p) => Tire::from_file(p)?,
+        None => Tire::default(),
+    })
+}
+
+pub(crate) fn discretization(c: &Common) -> Result<Discretization> {
+    let d = Discretization::default();
+    let model = SlidingModel::parse(&c.sliding_model).with_context(|| {
+        format!(
+            "unknown --sliding-model `{}`: allowed exact, fictitious-linear, algebraic",
+            c.sliding_model
+        )
+    })?;
+    let d = Discretization {
+        panels: c.panels.unwrap_or(d.panels),
+        nodes: c.nodes.unwrap_or(d.nodes),
+        steps: c.steps.unwrap_or(d.steps),
+        model,
+    };
+    d.validate()?;
+    Ok(d)
+}
+
+fn precision(c: &Common) -> engine::Precision {
+    match c.gpu_precision {
+        GpuPrecision::F32 => engine::Precision::F32,
+        GpuPrecision::F64 => engine::Precision::F64,
+    }
+}
+
+/// Opens the steady engine; `auto` says on stderr which one runs.
+pub(crate) fn open_engine(c: &Common) -> Result<Box<dyn Solver>> {
+    if c.engine != Engine::Cpu {
+        quiet_driver_probe();
+    }
+    let (solver, note) =
+        engine::open_with(c.engine.choice(), precision(c)).context("--engine gpu")?;
+    // (Only `gpu` can fail: `auto` falls back to the CPU engine and `cpu` never fails.)
+    if let Some(n) = note {
+        eprintln!("bristle: {n}");
+    }
+    Ok(solver)
+}
+
+/// Opens the transient engine; `auto` says on stderr which one runs.
+pub(crate) fn open_transient_engine(c: &Common) -> Result<Box<dyn bristle::transient::Engine>> {
+    if c.engine != Engine::Cpu {
+        quiet_driver_probe();
+    }
+    let (e, note) = engine::open_transient(c.engine.choice()).context("--engine gpu")?;
+    if let Some(n) = note {
+        eprintln!("bristle: {n}");
+    }
+    Ok(e)
+}
+
+/// Mesa's Wayland probe prints "XDG_RUNTIME_DIR is invalid or not set" on every adapter
+/// enumeration when that variable is missing (a headless machine, a batch job). It means
+/// nothing for a compute program: give the driver stack a private, empty runtime directory.
+pub(crate) fn quiet_driver_probe() {
+    let ok = std::env::var_os("XDG_RUNTIME_DIR")
+        .map(PathBuf::from)
+        .is_some_and(|p| p.is_absolute() && p.is_dir());
+    if ok {
+        return;
+    }
+    let dir = std::env::temp_dir().join(format!("bristle-runtime-{}", user_tag()));
+    let _ = std::fs::create_dir(&dir);
+    // Only a real directory of our own (not a link someone else planted in /tmp).
+    let mine = std::fs::symlink_metadata(&dir).is_ok_and(|m| {
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::MetadataExt;
+            m.is_dir() && user_tag() == m.uid().to_string()
+        }
+        #[cfg(not(unix))]
+        {
+            m.is_dir()
+        }
+    });
+    let made = mine && {
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::PermissionsExt;
+            std::fs::set_permissions(&dir, std::fs::Permissions::from_mode(0o700)).is_ok()
+        }
+        #[cfg(not(unix))]
+        {
+            true
+        }
+    };
+    if made {
+        // Single-threaded here: engines are opened before any solving starts.
+        std::env::set_var("XDG_RUNTIME_DIR", &dir);
+    }
+}
+
+fn user_tag() -> String {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt;
+        if let Ok(m) = std::fs::metadata("/proc/self") {
+            return m.uid().to_string();
+        }
+    }
+    std::env::var("USER").unwrap_or_else(|_| "user".into())
+}
+
+/// "1 point", "2 points".
+pub(crate) fn plural(n: usize, word: &str) -> String {
+    if n == 1 {
+        format!("1 {word}")
+    } else {
+        format!("{n} {word}s")
+    }
+}

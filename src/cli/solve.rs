@@ -1,0 +1,90 @@
+//! `bristle solve`: steady-state forces and moments at one slip point.
+
+use super::{discretization, load_tire, open_engine, Common, Format, SlipArgs};
+use anyhow::{Context, Result};
+use bristle::output::num;
+use clap::Args;
+use std::io::Write;
+
+/// Arguments of `bristle solve`.
+#[derive(Args)]
+pub(crate) struct SolveArgs {
+    #[command(flatten)]
+    pub(crate) slip: SlipArgs,
+    #[command(flatten)]
+    pub(crate) common: Common,
+    /// Output format.
+    #[arg(long, value_enum, default_value = "json")]
+    pub(crate) format: Format,
+}
+
+pub(crate) fn run(a: &SolveArgs) -> Result<()> {
+    let tire = load_tire(&a.common)?;
+    let disc = discretization(&a.common)?;
+    let slip = a.slip.slip(&tire)?;
+    let mut solver = open_engine(&a.common)?;
+    let r = solver
+        .solve_batch(&tire, &disc, &[slip])?
+        .pop()
+        .context("internal error: empty result")?;
+    r.check_finite(&slip)?;
+    let fallbacks = solver.fallbacks();
+    let engine = if fallbacks > 0 { "cpu" } else { solver.name() };
+    if fallbacks > 0 {
+        eprintln!("bristle: the GPU could not finish this point; it was solved by the CPU engine");
+    }
+    let device = solver.device();
+    let z = |v: f64| v + 0.0;
+    let mut out = std::io::stdout().lock();
+    match a.format {
+        Format::Json => {
+            let v = serde_json::json!({
+                "sx": z(slip.sx), "sy": z(slip.sy), "phi": z(slip.phi),
+                "fx": z(r.fx), "fy": z(r.fy), "mz_d": z(r.mz_d), "mz": z(r.mz), "fz": r.fz,
+                "fx_n": z(r.fx_n), "fy_n": z(r.fy_n),
+                "trail": r.trail.map(z),
+                "adhesion_fraction": z(r.adhesion_fraction),
+                "engine": engine,
+                "device": device,
+                "cpu_fallback_points": fallbacks,
+                "model": disc.model.name(),
+                "discretization": {"panels": disc.panels, "nodes": disc.nodes, "steps": disc.steps},
+                "lines": r.lines,
+            });
+            writeln!(out, "{}", serde_json::to_string_pretty(&v)?)?;
+        }
+        Format::Table => {
+            let trail = r.trail.map_or("-".to_string(), |t| format!("{:.6}", z(t)));
+            writeln!(
+                out,
+                "slip        (σx, σy, φ) = ({}, {}, {} 1/m)",
+                num(slip.sx),
+                num(slip.sy),
+                num(slip.phi)
+            )?;
+            writeln!(
+                out,
+                "engine      {engine} on {device} (model {})",
+                disc.model.name()
+            )?;
+            for (name, v, unit) in [
+                ("fx", r.fx, " N"),
+                ("fy", r.fy, " N"),
+                ("mz_d", r.mz_d, " N·m"),
+                ("mz", r.mz, " N·m"),
+                ("fz", r.fz, " N"),
+                ("fx_n", r.fx_n, ""),
+                ("fy_n", r.fy_n, ""),
+            ] {
+                writeln!(out, "{name:<12}{:>14.6}{unit}", z(v))?;
+            }
+            writeln!(out, "trail       {trail:>14} m")?;
+            writeln!(
+                out,
+                "adhesion    {:>14.6} of the area",
+                z(r.adhesion_fraction)
+            )?;
+        }
+    }
+    Ok(())
+}

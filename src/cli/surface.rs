@@ -1,0 +1,232 @@
+//! `bristle surface`: the tire action surface over a slip grid, streamed to CSV with its
+//! JSON sidecar and plots, all committed together.
+
+use super::{discretization, inputs, load_tire, open_engine, plural, Common};
+use anyhow::{bail, Result};
+use bristle::model::Tire;
+use bristle::output::{io_err, OutputSet};
+use bristle::surface::{self as sf, Grid, Range, XAxis, YAxis, ZAxis};
+use clap::Args;
+use std::path::{Path, PathBuf};
+
+/// Arguments of `bristle surface`.
+#[derive(Args)]
+pub(crate) struct SurfaceArgs {
+    /// σx grid `A:B:N` (N values from A to B inclusive) or one value [default: -0.3:0.3:61].
+    #[arg(long, allow_hyphen_values = true, conflicts_with = "kappa")]
+    pub(crate) sx: Option<String>,
+    /// Practical slip κx grid instead of σx (σx = κx/(1−κx)).
+    #[arg(long, allow_hyphen_values = true)]
+    pub(crate) kappa: Option<String>,
+    /// σy grid `A:B:N` or one value [default: -0.3:0.3:61].
+    #[arg(long, allow_hyphen_values = true, conflicts_with = "alpha_deg")]
+    pub(crate) sy: Option<String>,
+    /// Slip angle grid in degrees instead of σy (σy = (1+σx) tan α; α > 0 gives Fy < 0).
+    #[arg(long = "alpha-deg", allow_hyphen_values = true)]
+    pub(crate) alpha_deg: Option<String>,
+    /// Spin slip φ (1/m): one value or a grid `A:B:N` [default: 0].
+    #[arg(long, allow_hyphen_values = true, conflicts_with = "gamma_deg")]
+    pub(crate) phi: Option<String>,
+    /// Camber grid in degrees instead of φ (φ = −sin γ (1−ε_r)/r_r).
+    #[arg(long = "gamma-deg", allow_hyphen_values = true)]
+    pub(crate) gamma_deg: Option<String>,
+    /// CSV output (`-` for standard output); the JSON sidecar goes next to a regular file
+    /// with the extension .json.
+    #[arg(long, default_value = "action_surface.csv")]
+    pub(crate) out: PathBuf,
+    /// Directory for the SVG plots [default: <out stem>_plots beside a regular --out].
+    #[arg(long)]
+    pub(crate) plots: Option<PathBuf>,
+    /// Write no plots.
+    #[arg(long, conflicts_with = "plots")]
+    pub(crate) no_plots: bool,
+    /// Slip points per batch (memory is bounded by this, not by the grid).
+    #[arg(long, default_value_t = 65536)]
+    pub(crate) chunk: usize,
+    /// No progress bar.
+    #[arg(long)]
+    pub(crate) quiet: bool,
+    #[command(flatten)]
+    pub(crate) common: Common,
+}
+
+/// The sidecar of a CSV: the same name with `.json` (`x.json.meta.json` for `x.json`).
+pub(crate) fn sidecar_path(out: &Path) -> PathBuf {
+    if out.extension().is_some_and(|e| e == "json") {
+        let mut s = out.as_os_str().to_os_string();
+        s.push(".meta.json");
+        PathBuf::from(s)
+    } else {
+        out.with_extension("json")
+    }
+}
+
+fn tire_json(t: &Tire) -> serde_json::Value {
+    let mut v = serde_json::json!({
+        "shape": t.shape.name(), "a": t.a, "b": t.b, "p0": t.p0, "fz": t.fz(),
+        "mu0": t.mu0, "chi": t.chi, "mu1": t.mu1(), "kx": t.kx, "ky": t.ky,
+        "wx": t.wx, "wy": t.wy, "rr": t.rr, "eps_r": t.eps_r, "c_r": t.c_r,
+    });
+    if let bristle::model::Shape::Superellipse { n } = t.shape {
+        v["n"] = serde_json::json!(n);
+    }
+    v
+}
+
+fn characteristics(t: &Tire) -> serde_json::Value {
+    use bristle::analytic as an;
+    let c = an::linear_stiffness(t);
+    let (sx, sy) = an::relaxation_lengths(t);
+    let mut v = serde_json::json!({
+        "c_sigma_x_N": c.c_sigma_x, "c_sigma_y_N": c.c_sigma_y, "c_phi_Nm": c.c_phi,
+        "c_m_sigma_Nm": c.c_m_sigma, "c_m_phi_Nm2": c.c_m_phi, "c_gamma_N_per_rad": c.c_gamma,
+        "sigma_s": an::sigma_s(t), "relaxation_length_x_m": sx, "relaxation_length_y_m": sy,
+        "fz_N": t.fz(),
+    });
+    if t.shape == bristle::model::Shape::Rectangle && t.is_isotropic() {
+        v["sigma_peak"] = serde_json::json!(an::rect_sigma_peak(t));
+        v["mu_peak"] = serde_json::json!(an::rect_mu_peak(t));
+    }
+    v
+}
+
+fn grid(a: &SurfaceArgs) -> Result<Grid> {
+    let x = match (&a.sx, &a.kappa) {
+        (_, Some(k)) => XAxis::Kappa(Range::parse("kappa", k)?),
+        (Some(s), None) => XAxis::Sigma(Range::parse("sx", s)?),
+        (None, None) => XAxis::Sigma(Range::parse("sx", "-0.3:0.3:61")?),
+    };
+    let y = match (&a.sy, &a.alpha_deg) {
+        (_, Some(v)) => YAxis::AlphaDeg(Range::parse("alpha-deg", v)?),
+        (Some(s), None) => YAxis::Sigma(Range::parse("sy", s)?),
+        (None, None) => YAxis::Sigma(Range::parse("sy", "-0.3:0.3:61")?),
+    };
+    let z = match (&a.phi, &a.gamma_deg) {
+        (_, Some(g)) => ZAxis::GammaDeg(Range::parse("gamma-deg", g)?),
+        (Some(p), None) => ZAxis::Phi(Range::parse("phi", p)?),
+        (None, None) => ZAxis::Phi(Range::single(0.0)),
+    };
+    let grid = Grid { x, y, z };
+    grid.validate()?;
+    Ok(grid)
+}
+
+pub(crate) fn run(a: &SurfaceArgs) -> Result<()> {
+    let grid = grid(a)?;
+    if !(1..=sf::MAX_CHUNK).contains(&a.chunk) {
+        bail!("--chunk {}: allowed 1 to {}", a.chunk, sf::MAX_CHUNK);
+    }
+    let tire = load_tire(&a.common)?;
+    grid.validate_for(&tire)?;
+    let disc = discretization(&a.common)?;
+
+    // Every output is claimed (and checked against the inputs and each other) first.
+    let mut set = OutputSet::new(&inputs(&a.common));
+    let csv = set.file(&a.out)?;
+    let side = if csv.is_regular() {
+        Some((sidecar_path(&a.out), set.file(&sidecar_path(&a.out))?))
+    } else {
+        None
+    };
+    let plots_path = match (&a.plots, a.no_plots) {
+        (_, true) => None,
+        (Some(p), false) => Some(p.clone()),
+        (None, false) if csv.is_regular() => {
+            let stem = a.out.file_stem().map_or("action_surface".into(), |s| {
+                s.to_string_lossy().into_owned()
+            });
+            Some(a.out.with_file_name(format!("{stem}_plots")))
+        }
+        (None, false) => None,
+    };
+    let mut solver = open_engine(&a.common)?;
+    let plots = plots_path.as_deref().map(|p| set.plot_dir(p)).transpose()?;
+
+    let total = grid.len();
+    use std::io::IsTerminal;
+    let bar = (!a.quiet && std::io::stderr().is_terminal()).then(|| {
+        let b = indicatif::ProgressBar::new(total as u64);
+        if let Ok(st) = indicatif::ProgressStyle::with_template(
+            "{bar:40} {pos}/{len} points, {per_sec}, eta {eta}",
+        ) {
+            b.set_style(st);
+        }
+        b
+    });
+    let mut collector = bristle::surface_plots::PlotCollector::new(&grid);
+    let t0 = std::time::Instant::now();
+    let mut fallbacks = 0usize;
+    set.write(&csv, |w| {
+        let err = io_err(&a.out);
+        writeln!(w, "{}", grid.header()).map_err(&err)?;
+        sf::run(
+            &tire,
+            &disc,
+            &grid,
+            &mut *solver,
+            a.chunk,
+            &crate::CANCEL,
+            |start, pts, res, fb| {
+                w.write_all(&sf::format_rows(pts, res)).map_err(&err)?;
+                collector.take(start, pts, res);
+                fallbacks += fb;
+                Ok(())
+            },
+            |done| {
+                if let Some(b) = &bar {
+                    b.set_position(done as u64);
+                }
+            },
+        )
+    })?;
+    let elapsed = t0.elapsed().as_secs_f64();
+    if let Some(b) = &bar {
+        b.finish_and_clear();
+    }
+    if let Some((_, side)) = &side {
+        let meta = serde_json::json!({
+            "bristle_version": env!("CARGO_PKG_VERSION"),
+            "csv": a.out.file_name().map(|n| n.to_string_lossy().into_owned()),
+            "rows": total,
+            "columns": grid.header().split(',').collect::<Vec<_>>(),
+            "grid": grid.to_json(),
+            "params": tire_json(&tire),
+            "engine": solver.name(),
+            "device": solver.device(),
+            "cpu_fallback_points": fallbacks,
+            "discretization": {"panels": disc.panels, "nodes": disc.nodes, "steps": disc.steps, "model": disc.model.name()},
+            "run_time_s": elapsed,
+            "points_per_second": total as f64 / elapsed.max(1e-12),
+            "characteristics": characteristics(&tire),
+        });
+        set.write_bytes(side, serde_json::to_string_pretty(&meta)?.as_bytes())?;
+    }
+    if let Some(pd) = plots {
+        for (name, svg) in collector.render(&tire, &disc, &mut *solver)? {
+            set.write_plot(pd, &name, svg.as_bytes())?;
+        }
+    }
+    let n_plots = plots.map_or(0, |pd| set.plots_written(pd).len());
+    set.commit(bristle::surface_plots::PLOT_NAMES)?;
+    if fallbacks > 0 {
+        eprintln!(
+            "bristle: {} the GPU could not finish were solved by the CPU engine",
+            plural(fallbacks, "point")
+        );
+    }
+    eprintln!(
+        "bristle: {} on {} in {elapsed:.3} s ({:.0} points/s) -> {}{}{}",
+        plural(total, "point"),
+        solver.name(),
+        total as f64 / elapsed.max(1e-12),
+        a.out.display(),
+        side.as_ref()
+            .map_or(String::new(), |(p, _)| format!(", {}", p.display())),
+        plots_path.map_or(String::new(), |d| format!(
+            ", {} in {}",
+            plural(n_plots, "plot"),
+            d.display()
+        ))
+    );
+    Ok(())
+}

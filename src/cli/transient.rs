@@ -1,0 +1,513 @@
+//! `bristle transient`: the transient models of sect. 11.8 for step, sine or tabulated
+//! inputs; batches of step heights and sine sweeps, the full patch through the transient
+//! engine (CPU or GPU).
+
+use super::{discretization, inputs, load_tire, open_transient_engine, plural, Common};
+use anyhow::{bail, Context, Result};
+use bristle::model::Tire;
+use bristle::output::{io_err, num, OutputFile, OutputSet};
+use bristle::steady::Discretization;
+use clap::Args;
+use std::path::PathBuf;
+
+/// Arguments of `bristle transient`.
+#[derive(Args)]
+pub(crate) struct TransientArgs {
+    /// linear | semi-nonlinear | nonlinear | full-patch | all.
+    #[arg(long, default_value = "all")]
+    pub(crate) model: String,
+    /// Longitudinal input: step height, sine amplitude, or scale of the table (with --sy
+    /// too: combined slip, single-point models only).
+    #[arg(long, allow_hyphen_values = true)]
+    pub(crate) sx: Option<f64>,
+    /// Lateral input: step height, sine amplitude, or scale of the table.
+    #[arg(long, allow_hyphen_values = true)]
+    pub(crate) sy: Option<f64>,
+    /// step | sine | table.
+    #[arg(long, default_value = "step")]
+    pub(crate) input: String,
+    /// Sine wavelength L in m, or a sweep `A:B:N` (gain and phase of the first harmonic).
+    #[arg(long, allow_hyphen_values = true)]
+    pub(crate) wavelength: Option<String>,
+    /// A batch of step heights (step input) or sine amplitudes (sine input) `A:B:N`; then
+    /// --sx/--sy only give the direction. Steps write one trace per value; sines the first
+    /// harmonic per (amplitude, wavelength).
+    #[arg(long, allow_hyphen_values = true)]
+    pub(crate) values: Option<String>,
+    /// Mean value added to the sine input.
+    #[arg(long, allow_hyphen_values = true, default_value_t = 0.0)]
+    pub(crate) offset: f64,
+    /// CSV with columns s (m), sigma for `--input table` (a header line is allowed).
+    #[arg(long)]
+    pub(crate) table: Option<PathBuf>,
+    /// Constant rolling speed V_r, m/s: adds a time column t = s/V_r.
+    #[arg(long, conflicts_with = "speed_table")]
+    pub(crate) speed: Option<f64>,
+    /// Rolling speed V_r(t) as a CSV `t,V_r` (s, m/s; linear in between): adds a time column
+    /// t(s) with s(t) = ∫V_r dt (11.23).
+    #[arg(long = "speed-table")]
+    pub(crate) speed_table: Option<PathBuf>,
+    /// The `--table` gives σ against time t (s) instead of s (needs --speed or --speed-table).
+    #[arg(long = "table-time")]
+    pub(crate) table_time: bool,
+    /// Rolling distance to simulate, m.
+    #[arg(long, default_value_t = 0.5)]
+    pub(crate) distance: f64,
+    /// CSV output (`-` for standard output).
+    #[arg(long, default_value = "transient.csv")]
+    pub(crate) out: PathBuf,
+    /// SVG comparison of the models (and, with the full patch, `<stem>_pattern.svg`).
+    #[arg(long)]
+    pub(crate) svg: Option<PathBuf>,
+    /// Cells along the patch for the full-patch model (Δs = 2a/cells for every model).
+    #[arg(long, default_value_t = bristle::transient::full_patch::DEFAULT_CELLS)]
+    pub(crate) cells: usize,
+    #[command(flatten)]
+    pub(crate) common: Common,
+}
+
+/// Two numeric columns of a CSV (a header line and `#` comments allowed).
+fn read_pairs(path: &std::path::Path) -> Result<(Vec<f64>, Vec<f64>)> {
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("cannot read the table `{}`", path.display()))?;
+    let (mut a, mut b) = (Vec::new(), Vec::new());
+    for (n, line) in text.lines().enumerate() {
+        let line = line.trim();
+        if line.is_empty() || line.starts_with('#') {
+            continue;
+        }
+        let cols: Vec<&str> = line.split(',').map(str::trim).collect();
+        let parsed = (cols.len() >= 2)
+            .then(|| Some((cols[0].parse::<f64>().ok()?, cols[1].parse::<f64>().ok()?)))
+            .flatten();
+        match parsed {
+            Some((x, y)) => {
+                a.push(x);
+                b.push(y);
+            }
+            None if n == 0 => {} // header
+            None => bail!(
+                "table `{}` line {}: expected two numbers separated by a comma, got `{line}`",
+                path.display(),
+                n + 1
+            ),
+        }
+    }
+    Ok((a, b))
+}
+
+fn read_table(
+    path: &std::path::Path,
+    scale: f64,
+    time: Option<&bristle::transient::TimeMap>,
+) -> Result<bristle::transient::Input> {
+    let (x, sigma) = read_pairs(path)?;
+    let s = match time {
+        Some(m) => x.iter().map(|&t| m.s_of_t(t)).collect(),
+        None => x,
+    };
+    let input = bristle::transient::Input::Table {
+        s,
+        sigma: sigma.iter().map(|v| v * scale).collect(),
+    };
+    input.validate()?;
+    Ok(input)
+}
+
+pub(crate) fn run(a: &TransientArgs) -> Result<()> {
+    use bristle::surface::Range;
+    use bristle::transient::{self as tr, full_patch, plots, Direction, Input, Model};
+    // Outputs are claimed (and checked against the inputs) before anything is solved.
+    let mut ins = inputs(&a.common);
+    ins.extend(a.table.as_deref());
+    ins.extend(a.speed_table.as_deref());
+    let mut set = OutputSet::new(&ins);
+    let csv = set.file(&a.out)?;
+    for (name, v) in [("sx", a.sx), ("sy", a.sy)] {
+        if let Some(v) = v {
+            if !v.is_finite() {
+                bail!("input `{name}` = {v} is invalid: allowed a finite number");
+            }
+        }
+    }
+    let combined = a.sx.is_some() && a.sy.is_some();
+    let (dir, v) = match (a.sx, a.sy) {
+        (Some(v), _) => (Direction::X, v),
+        (None, Some(v)) => (Direction::Y, v),
+        (None, None) => bail!("give the input direction and value: --sx V or --sy V"),
+    };
+    let tire = load_tire(&a.common)?;
+    let disc = discretization(&a.common)?;
+    let plan = tr::plan(tr::Request::parse(&a.model)?, &tire, combined)?;
+    for n in &plan.notes {
+        eprintln!("bristle: {n}");
+    }
+    let models = plan.models;
+    if !(8..=100_000).contains(&a.cells) {
+        bail!("--cells {}: allowed 8 to 100000", a.cells);
+    }
+    let h = 2.0 * tire.a / a.cells as f64;
+    let wl = a
+        .wavelength
+        .as_deref()
+        .map(|w| Range::parse("wavelength", w))
+        .transpose()?;
+    let time = match (a.speed, &a.speed_table) {
+        (Some(v), _) => Some(tr::TimeMap::constant(v)?),
+        (None, Some(p)) => {
+            let (t, v) = read_pairs(p)?;
+            Some(tr::TimeMap::table(&t, &v)?)
+        }
+        (None, None) => None,
+    };
+    if a.table_time && time.is_none() {
+        bail!("--table-time needs the rolling speed: --speed V or --speed-table FILE");
+    }
+    let table_time = if a.table_time { time.as_ref() } else { None };
+    let make = |v: f64| -> Result<Input> {
+        Ok(match a.input.as_str() {
+            "step" => Input::Step { sigma: v },
+            "sine" => {
+                let w = wl.context("--input sine needs --wavelength L (m) or A:B:N")?;
+                if w.from <= 0.0 {
+                    bail!("--wavelength {}: allowed > 0 m", w.from);
+                }
+                Input::Sine {
+                    amplitude: v,
+                    wavelength: w.from,
+                    offset: a.offset,
+                }
+            }
+            "table" => read_table(
+                a.table
+                    .as_deref()
+                    .context("--input table needs --table FILE")?,
+                v,
+                table_time,
+            )?,
+            other => bail!("unknown --input `{other}`: allowed step, sine, table"),
+        })
+    };
+    let input = make(v)?;
+    let values: Option<Vec<f64>> = a
+        .values
+        .as_deref()
+        .map(|r| Range::parse("values", r).map(|r| (0..r.n).map(|i| r.value(i)).collect()))
+        .transpose()?;
+    if values.is_some() && combined {
+        bail!("--values drives one direction: give --sx or --sy, not both");
+    }
+    if let (true, Some(w)) = (a.input == "sine", wl) {
+        if w.n > 1 || values.is_some() {
+            if combined {
+                bail!("a sine sweep drives one direction: give --sx or --sy, not both");
+            }
+            let amps = values.clone().unwrap_or_else(|| vec![v]);
+            return run_sweep(a, set, &csv, &tire, &disc, &models, dir, &amps, w);
+        }
+    }
+    if let Some(vals) = &values {
+        if a.input != "step" {
+            bail!("--values batches step heights (--input step) or sine amplitudes (--input sine)");
+        }
+        return run_step_batch(a, set, &csv, &tire, &disc, &models, dir, vals, h);
+    }
+    let yinput = match (combined, a.sy) {
+        (true, Some(vy)) => Some(make(vy)?),
+        _ => None,
+    };
+    input.validate()?;
+    if let Some(y) = &yinput {
+        y.validate()?;
+    }
+    bristle::transient::single::check(&input, a.distance, h)?;
+    let svgs = match &a.svg {
+        Some(svg) => {
+            let stem = svg
+                .file_stem()
+                .map_or("transient".into(), |s| s.to_string_lossy().into_owned());
+            let main = set.file(svg)?;
+            let fy = match &yinput {
+                Some(_) => Some(set.file(&svg.with_file_name(format!("{stem}_fy.svg")))?),
+                None => None,
+            };
+            let pattern = match models.contains(&Model::FullPatch) {
+                true => Some(set.file(&svg.with_file_name(format!("{stem}_pattern.svg")))?),
+                false => None,
+            };
+            Some((main, fy, pattern))
+        }
+        None => None,
+    };
+    let mut snaps: Vec<(f64, Vec<f64>, Vec<f64>)> = Vec::new();
+    let mut traces = Vec::new();
+    for &m in &models {
+        let t = if m == Model::FullPatch {
+            // Snapshots of e(x) for the stress pattern: 9 distances over 1.2 patch lengths.
+            let every = ((1.2 * 2.0 * tire.a / h) / 8.0).round().max(1.0) as usize;
+            let mut step = 0usize;
+            full_patch::full_patch_observed(
+                &tire,
+                dir,
+                &input,
+                a.distance,
+                a.cells,
+                &mut |s, x, e| {
+                    if step.is_multiple_of(every) && snaps.len() < 9 {
+                        snaps.push((s, x.to_vec(), e.to_vec()));
+                    }
+                    step += 1;
+                },
+            )?
+        } else if let Some(yin) = &yinput {
+            let sig = tr::single::Slips {
+                x: Some(&input),
+                y: Some(yin),
+            };
+            match m {
+                Model::Linear => tr::single::linear_combined(&tire, sig, a.distance, h),
+                Model::SemiNonlinear => {
+                    tr::single::semi_nonlinear_combined(&tire, &disc, sig, a.distance, h)
+                }
+                _ => tr::single::nonlinear_combined(&tire, &disc, sig, a.distance, h),
+            }
+        } else {
+            tr::run(m, &tire, &disc, dir, &input, a.distance, h, a.cells)?
+        };
+        traces.push(t);
+    }
+    let n = traces[0].s.len();
+    set.write(&csv, |w| {
+        let err = io_err(&a.out);
+        let mut head = String::from(if time.is_some() {
+            "s,t,sigma_x,sigma_y"
+        } else {
+            "s,sigma_x,sigma_y"
+        });
+        for t in &traces {
+            let sfx = if traces.len() == 1 {
+                String::new()
+            } else {
+                format!("_{}", t.model.name())
+            };
+            for c in ["rho_x", "rho_y", "fx", "fy", "qx", "qy"] {
+                head.push_str(&format!(",{c}{sfx}"));
+            }
+        }
+        writeln!(w, "{head}").map_err(&err)?;
+        for k in 0..n {
+            let s = traces[0].s[k];
+            let sig = input.at(s);
+            let (sgx, sgy) = match &yinput {
+                Some(y) => (sig, y.at(s)),
+                None if dir == Direction::X => (sig, 0.0),
+                None => (0.0, sig),
+            };
+            let mut line = match &time {
+                Some(m) => format!("{},{},{},{}", num(s), num(m.t_of_s(s)), num(sgx), num(sgy)),
+                None => format!("{},{},{}", num(s), num(sgx), num(sgy)),
+            };
+            for t in &traces {
+                let (r, f, q) = (t.rho[k], t.f[k], t.q[k]);
+                for v in [r[0], r[1], f[0], f[1], q[0], q[1]] {
+                    line.push(',');
+                    line.push_str(&num(v));
+                }
+            }
+            writeln!(w, "{line}").map_err(&err)?;
+        }
+        Ok(())
+    })?;
+    if let Some((main, fy, pattern)) = &svgs {
+        let comp = match (&yinput, dir) {
+            (Some(_), _) => format!("σx = {}, σy = {}", num(v), num(a.sy.unwrap_or(0.0))),
+            (None, Direction::X) => format!("σx = {}", num(v)),
+            (None, Direction::Y) => format!("σy = {}", num(v)),
+        };
+        let title = format!(
+            "{} input {comp}: {} (Figs. 11.56/11.58)",
+            a.input, tire.shape
+        );
+        set.write_bytes(main, plots::comparison(&traces, dir, &title).as_bytes())?;
+        if let Some(fy) = fy {
+            let text = plots::comparison(&traces, Direction::Y, &format!("{title}, lateral"));
+            set.write_bytes(fy, text.as_bytes())?;
+        }
+        if let Some(p) = pattern {
+            let k = if dir == Direction::X {
+                tire.kx
+            } else {
+                tire.ky
+            };
+            let text = plots::pattern(
+                &snaps,
+                k,
+                dir,
+                &format!("full patch: stress along the patch, {comp} (Figs. 11.57/11.59)"),
+            );
+            set.write_bytes(p, text.as_bytes())?;
+        }
+    }
+    set.commit(&[])?;
+    eprintln!(
+        "bristle: {}, {} over {} m -> {}",
+        plural(traces.len(), "model"),
+        plural(n, "sample"),
+        a.distance,
+        a.out.display()
+    );
+    Ok(())
+}
+
+/// A batch of step inputs: one trace per (step height, model), long format; the full patch
+/// as one GPU batch when the engine is a GPU.
+#[allow(clippy::too_many_arguments, reason = "the batch's inputs")]
+fn run_step_batch(
+    a: &TransientArgs,
+    mut set: OutputSet,
+    csv: &OutputFile,
+    tire: &Tire,
+    disc: &Discretization,
+    models: &[bristle::transient::Model],
+    dir: bristle::transient::Direction,
+    values: &[f64],
+    h: f64,
+) -> Result<()> {
+    use bristle::transient::{self as tr, Input, Model};
+    let inputs: Vec<Input> = values.iter().map(|&v| Input::Step { sigma: v }).collect();
+    for i in &inputs {
+        tr::single::check(i, a.distance, h)?;
+    }
+    let mut engine = models
+        .contains(&Model::FullPatch)
+        .then(|| open_transient_engine(&a.common))
+        .transpose()?;
+    let mut traces: Vec<(f64, tr::Trace)> = Vec::new();
+    for &m in models {
+        if let (Some(e), Model::FullPatch) = (&mut engine, m) {
+            eprintln!("bristle: full-patch batch on the {} engine", e.name());
+            let ts = e.full_patch_batch(tire, dir, &inputs, a.distance, a.cells)?;
+            report_fallbacks(e.as_ref());
+            traces.extend(values.iter().copied().zip(ts));
+        } else {
+            for (v, inp) in values.iter().zip(&inputs) {
+                traces.push((
+                    *v,
+                    tr::run(m, tire, disc, dir, inp, a.distance, h, a.cells)?,
+                ));
+            }
+        }
+    }
+    set.write(csv, |w| {
+        let err = io_err(&a.out);
+        writeln!(w, "value,model,s,sigma_x,sigma_y,rho_x,rho_y,fx,fy,qx,qy").map_err(&err)?;
+        for (v, t) in &traces {
+            for k in 0..t.s.len() {
+                let (sx, sy) = if dir == tr::Direction::X {
+                    (*v, 0.0)
+                } else {
+                    (0.0, *v)
+                };
+                let (r, f, q) = (t.rho[k], t.f[k], t.q[k]);
+                let mut line = format!("{},{},{}", num(*v), t.model.name(), num(t.s[k]));
+                for x in [sx, sy, r[0], r[1], f[0], f[1], q[0], q[1]] {
+                    line.push(',');
+                    line.push_str(&num(x));
+                }
+                writeln!(w, "{line}").map_err(&err)?;
+            }
+        }
+        Ok(())
+    })?;
+    set.commit(&[])?;
+    eprintln!(
+        "bristle: {} x {} -> {}",
+        plural(values.len(), "step height"),
+        plural(models.len(), "model"),
+        a.out.display()
+    );
+    Ok(())
+}
+
+#[allow(clippy::too_many_arguments, reason = "the sweep's inputs")]
+fn run_sweep(
+    a: &TransientArgs,
+    mut set: OutputSet,
+    csv: &OutputFile,
+    tire: &Tire,
+    disc: &Discretization,
+    models: &[bristle::transient::Model],
+    dir: bristle::transient::Direction,
+    amps: &[f64],
+    wl: bristle::surface::Range,
+) -> Result<()> {
+    use bristle::transient::sweep;
+    if amps.contains(&0.0) {
+        bail!("a sine sweep needs non-zero amplitudes (--sx, --sy or --values)");
+    }
+    let wls: Vec<f64> = (0..wl.n).map(|i| wl.value(i)).collect();
+    // The full patch runs as one GPU batch when the engine is a GPU (`gpu`, or `auto` with a
+    // hardware adapter); everything else on the CPU, wavelengths in parallel.
+    let mut engine = models
+        .contains(&bristle::transient::Model::FullPatch)
+        .then(|| open_transient_engine(&a.common))
+        .transpose()?;
+    let mut rows = Vec::new();
+    for &amp in amps {
+        for &m in models {
+            let h = match (&mut engine, m) {
+                (Some(e), bristle::transient::Model::FullPatch) => {
+                    eprintln!("bristle: full-patch sweep on the {} engine", e.name());
+                    let h =
+                        sweep::sweep_batch(e.as_mut(), tire, dir, amp, a.offset, &wls, a.cells)?;
+                    report_fallbacks(e.as_ref());
+                    h
+                }
+                _ => sweep::sweep_cpu(tire, disc, m, dir, amp, a.offset, &wls, a.cells)?,
+            };
+            rows.push((amp, m, h));
+        }
+    }
+    set.write(csv, |w| {
+        let err = io_err(&a.out);
+        writeln!(
+            w,
+            "wavelength,amplitude,offset,model,gain,phase_deg,gain_linear_11_138,phase_linear_11_138_deg"
+        )
+        .map_err(&err)?;
+        for (amp, m, hs) in &rows {
+            for h in hs {
+                writeln!(
+                    w,
+                    "{},{},{},{},{},{},{},{}",
+                    num(h.wavelength),
+                    num(*amp),
+                    num(a.offset),
+                    m.name(),
+                    num(h.gain),
+                    num(h.phase.to_degrees()),
+                    num(h.gain_linear),
+                    num(h.phase_linear.to_degrees())
+                )
+                .map_err(&err)?;
+            }
+        }
+        Ok(())
+    })?;
+    set.commit(&[])?;
+    eprintln!(
+        "bristle: sine sweep over {} -> {}",
+        plural(wls.len(), "wavelength"),
+        a.out.display()
+    );
+    Ok(())
+}
+
+fn report_fallbacks(e: &dyn bristle::transient::Engine) {
+    if e.fallbacks() > 0 {
+        eprintln!(
+            "bristle: {} the GPU could not finish ran on the CPU engine",
+            plural(e.fallbacks(), "case")
+        );
+    }
+}

@@ -1,0 +1,134 @@
+//! The transient engine seam: one API for batches of the full-patch model, with the CPU
+//! reference here and the GPU kernel in `crate::gpu::transient` (which implements this
+//! trait; this module never imports the GPU code). Which models a request runs is planned
+//! by [`plan`], so that every front end (the command line, an embedding program) skips the
+//! same models for the same reasons.
+
+use super::{full_patch, Direction, Input, Model, Trace};
+use crate::error::{Error, Result};
+use crate::model::Tire;
+
+/// A transient batch engine.
+pub trait Engine {
+    /// "cpu" or "gpu".
+    fn name(&self) -> &'static str;
+    /// A description of the hardware.
+    fn device(&self) -> String;
+    /// The full-patch model (11.146), (11.153)–(11.154) for every input (steps or sines),
+    /// each run over `distance` (m) on `cells` cells; traces in the order of `inputs`.
+    fn full_patch_batch(
+        &mut self,
+        tire: &Tire,
+        dir: Direction,
+        inputs: &[Input],
+        distance: f64,
+        cells: usize,
+    ) -> Result<Vec<Trace>>;
+    /// Cases of the last batch that the engine handed to the CPU reference (0 for the CPU).
+    fn fallbacks(&self) -> usize {
+        0
+    }
+}
+
+/// The CPU reference: cases in parallel (rayon); each case is independent, so the result
+/// does not depend on the thread count.
+#[derive(Debug, Default, Clone, Copy)]
+pub struct CpuEngine;
+
+impl Engine for CpuEngine {
+    fn name(&self) -> &'static str {
+        "cpu"
+    }
+    fn device(&self) -> String {
+        let n = rayon::current_num_threads();
+        format!("CPU, {n} thread{}", if n == 1 { "" } else { "s" })
+    }
+    fn full_patch_batch(
+        &mut self,
+        tire: &Tire,
+        dir: Direction,
+        inputs: &[Input],
+        distance: f64,
+        cells: usize,
+    ) -> Result<Vec<Trace>> {
+        use rayon::prelude::*;
+        inputs
+            .par_iter()
+            .map(|i| full_patch::full_patch(tire, dir, i, distance, cells))
+            .collect()
+    }
+}
+
+/// What a request asks for: one model, or all four.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Request {
+    /// One model; an error if the tire or the input violates its assumptions.
+    One(Model),
+    /// Every model; those whose assumptions fail are left out with a note.
+    All,
+}
+
+impl Request {
+    /// Parses `linear`, `semi-nonlinear`, `nonlinear`, `full-patch` or `all`.
+    pub fn parse(s: &str) -> Result<Request> {
+        if s == "all" {
+            return Ok(Request::All);
+        }
+        Model::parse(s).map(Request::One).ok_or_else(|| {
+            Error::Output(format!(
+                "unknown --model `{s}`: allowed linear, semi-nonlinear, nonlinear, full-patch, all"
+            ))
+        })
+    }
+}
+
+/// The models a request runs, and a note for each model left out.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Plan {
+    /// Models to run, in the chapter's order.
+    pub models: Vec<Model>,
+    /// Why a model was left out (for `all`).
+    pub notes: Vec<String>,
+}
+
+/// The full-patch model assumes one direction at a time (sect. 11.8.2, assumption 3).
+pub const ONE_DIRECTION: &str = "the full-patch model assumes one direction at a time \
+     (sect. 11.8.2, assumption 3): give --sx or --sy, not both";
+
+/// Plans a request for `tire`; `combined` when both σx and σy are driven.
+pub fn plan(request: Request, tire: &Tire, combined: bool) -> Result<Plan> {
+    let why_not_full = || -> Option<String> {
+        if combined {
+            Some(ONE_DIRECTION.to_string())
+        } else {
+            full_patch::check_assumptions(tire)
+                .err()
+                .map(|e| e.to_string())
+        }
+    };
+    match request {
+        Request::One(Model::FullPatch) => {
+            if combined {
+                return Err(Error::Output(ONE_DIRECTION.into()));
+            }
+            full_patch::check_assumptions(tire)?;
+            Ok(Plan {
+                models: vec![Model::FullPatch],
+                notes: vec![],
+            })
+        }
+        Request::One(m) => Ok(Plan {
+            models: vec![m],
+            notes: vec![],
+        }),
+        Request::All => {
+            let mut models = Model::ALL.to_vec();
+            let mut notes = Vec::new();
+            if let Some(why) = why_not_full() {
+                notes.push(format!("full-patch model skipped: {why}"));
+                models.retain(|m| *m != Model::FullPatch);
+            }
+            Ok(Plan { models, notes })
+        }
+    }
+}
