@@ -7,7 +7,6 @@ const BIG_T_R: real = 1e18;         // tan(δ/2) beyond which δ = π
 const TOL_U_R: real = 1e-6;         // re-adhesion location, in u
 const TOL_EDGE_R: real = 1e-6;      // merging split points, relative to the range
 const TOL_SIG_R: real = 1e-6;       // bisection on the line signature, relative
-const MAX_LINES_R: u32 = 384u;      // lines per slip point in workgroup memory
 
 fn sin_r(x: real) -> real { return sin(x); }
 fn cos_r(x: real) -> real { return cos(x); }

@@ -11,7 +11,6 @@ const BIG_T_R: real = 1e100;
 const TOL_U_R: real = 1e-14;
 const TOL_EDGE_R: real = 1e-13;
 const TOL_SIG_R: real = 1e-10;
-const MAX_LINES_R: u32 = 192u;
 
 const PI_R: real = 3.141592653589793;
 const PIO2_HI: real = 1.5707963267341256;

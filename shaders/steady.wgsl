@@ -15,8 +15,8 @@
 // a test checks their layout against naga's reflection of this file.
 
 struct Params {
-    shape: u32,     // 0 rectangle, 1 ellipse, 2 superellipse
-    model: u32,     // 0 exact (11.62), 1 fictitious linear (11.69), 2 algebraic (11.70)
+    shape: u32,     // SHAPE_RECTANGLE, SHAPE_ELLIPSE, SHAPE_SUPERELLIPSE
+    model: u32,     // MODEL_EXACT (11.62), MODEL_FICTITIOUS_LINEAR (11.69), MODEL_ALGEBRAIC (11.70)
     steps: u32,     // sliding steps per line length
     panels: u32,    // uniform panels across the width
     nodes: u32,     // Gauss-Legendre lines per panel
@@ -61,7 +61,7 @@ const WG: u32 = 32u;
 const PI_2: real = 1.5707963267948966;
 const MAX_ZONES: u32 = 64u;
 const MAX_EDGES: u32 = 48u;
-const MAX_LINES: u32 = MAX_LINES_R;
+const MAX_LINES: u32 = MAX_LINES_HOST;
 const MAX_LE: u32 = 257u;
 const MAX_NEW: u32 = 16u;
 const BIG: real = 1e30;
@@ -70,10 +70,10 @@ const BIG: real = 1e30;
 
 fn x0_of(y: real) -> real {
     let r = min(abs(y / P.b), 1.0);
-    if (P.shape == 0u) {
+    if (P.shape == SHAPE_RECTANGLE) {
         return P.a;
     }
-    if (P.shape == 1u) {
+    if (P.shape == SHAPE_ELLIPSE) {
         return P.a * sqrt(max((1.0 - r) * (1.0 + r), 0.0));
     }
     let base = 1.0 - pow_r(max(r, 1e-30), P.n_exp);
@@ -84,18 +84,18 @@ fn x0_of(y: real) -> real {
 }
 
 fn map_lo() -> real {
-    if (P.shape == 0u) { return -P.b; }
+    if (P.shape == SHAPE_RECTANGLE) { return -P.b; }
     return -PI_2;
 }
 
 fn map_hi() -> real {
-    if (P.shape == 0u) { return P.b; }
+    if (P.shape == SHAPE_RECTANGLE) { return P.b; }
     return PI_2;
 }
 
 // (y, dy/dv) at the integration variable v.
 fn map_y(v: real) -> vec2<real> {
-    if (P.shape == 0u) {
+    if (P.shape == SHAPE_RECTANGLE) {
         return vec2<real>(v, 1.0);
     }
     return vec2<real>(P.b * sin_r(v), P.b * cos_r(v));
@@ -373,7 +373,7 @@ fn speed(c: Ctx, u: real, s: vec2<real>) -> real {
     let aa = dot(s, ks);
     let bb = dot(sp, ks);
     let dd = dot(sp, ksp);
-    if (P.model == 2u) {
+    if (P.model == MODEL_ALGEBRAIC) {
         let n2 = dot(l, l);
         var thx: real = 0.0;
         if (n2 > 0.0) { thx = -c.ph * c.lx / n2; }
@@ -400,19 +400,25 @@ fn f_aniso(c: Ctx, th: real, um: real) -> vec2<real> {
 }
 
 // One exponential Rosenbrock-Euler piece: (theta', ok).
+// The stable equilibrium of the frozen dθ/dτ = F(θ) at um reached from th (as the CPU's
+// `equilibrium`).
+fn equilibrium(c: Ctx, th: real, um: real) -> real {
+    var t = th;
+    for (var i = 0u; i < 60u; i++) {
+        let f = f_aniso(c, t, um);
+        var d = 0.5 * sign(f.x);
+        if (f.y < 0.0) { d = clamp(-f.x / f.y, -0.5, 0.5); }
+        t += d;
+        if (abs(d) < 1e-7) { break; }
+    }
+    return t;
+}
+
 fn ere_piece(c: Ctx, th: real, ua: real, ub: real) -> vec2<real> {
     let um = 0.5 * (ua + ub);
     let dt = dtau(tau_(ua), tau_(ub));
     if (dt >= BIG) {
-        var t = th;
-        for (var i = 0u; i < 60u; i++) {
-            let f = f_aniso(c, t, um);
-            var d = 0.5 * sign(f.x);
-            if (f.y < 0.0) { d = clamp(-f.x / f.y, -0.5, 0.5); }
-            t += d;
-            if (abs(d) < 1e-7) { break; }
-        }
-        return vec2<real>(t, 1.0);
+        return vec2<real>(equilibrium(c, th, um), 1.0);
     }
     let f = f_aniso(c, th, um);
     let z = f.y * dt;
@@ -445,7 +451,8 @@ fn ere(c: Ctx, th0: real, un: real, un1: real) -> real {
             k *= 2u;
             continue;
         }
-        th = r.x;
+        // Still turning too fast after 16 bisections: the stiff limit (as the CPU).
+        if (r.y == 0.0) { th = equilibrium(c, th, 0.5 * (ua + ub)); } else { th = r.x; }
         k += 1u;
         loop {
             if (!(depth > 0u && k % 2u == 0u)) { break; }
@@ -484,11 +491,11 @@ fn advance_dt(c: Ctx, st: Slide, un: real, un1: real, dt: real) -> Slide {
     let um = 0.5 * (un + un1);
     let l = lam(c, um);
     var out = st;
-    if (P.model == 2u) {
+    if (P.model == MODEL_ALGEBRAIC) {
         out.s = unit_or(lam(c, un1), st.s);
         return out;
     }
-    if (P.model == 1u) {
+    if (P.model == MODEL_FICTITIOUS_LINEAR) {
         let ln = len_r(l);
         if (ln == 0.0) { return st; }
         let pm = ph_(um);
@@ -555,7 +562,7 @@ fn integrate_piece(c: Ctx, ua: real, ub: real, sa: vec2<real>, sm: vec2<real>, s
     for (var g = 0u; g < 3u; g++) {
         let u = mid + half * G3X[g];
         var s: vec2<real>;
-        if (P.model == 2u) {
+        if (P.model == MODEL_ALGEBRAIC) {
             s = unit_or(lam(c, u), sa);
         } else {
             let w = 0.5 * (1.0 - G3X[g]);
@@ -687,7 +694,7 @@ fn solve_line(y: real, sx: real, sy: real, phi: real) -> LineOut {
             out.sig = mix_sig(out.sig, 16u + u32(end.y));
             let ea = e_adh(c, xa, e0, xe);
             var s = dir_from_e(c, ea, xe);
-            if (P.model == 2u) { s = unit_or(lam(c, xe), s); }
+            if (P.model == MODEL_ALGEBRAIC) { s = unit_or(lam(c, xe), s); }
             st.s = s;
             st.ef = ea * (P.mu1 / P.mu0);
             check_start = xe < xa;
@@ -900,7 +907,7 @@ fn reduce_and_store(idx: u32, lid: u32, total: u32, lines_used: u32, splits: u32
         o.lines = lines_used;
         o.splits = splits;
         if (atomicLoad(&sh_overflow) != 0u) {
-            o.splits = 0xffffffffu;
+            o.splits = STATUS_UNFINISHED;
         }
         o._pad0 = 0u;
         o._pad1 = 0u;
@@ -938,7 +945,7 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
         var ux: real = 0.0;
         var uy: real = 0.0;
         if (sigma > 0.0) { ux = sx / sigma; uy = sy / sigma; }
-        if (P.shape == 0u) {
+        if (P.shape == SHAPE_RECTANGLE) {
             if (lid == 0u) {
                 let t = closed_line(sigma, P.a);
                 let w = 2.0 * P.b;
@@ -964,7 +971,7 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
             if (x0c > 0.0 && x0c < P.a) {
                 let r = x0c / P.a;
                 var ys: real = 0.0;
-                if (P.shape == 1u) {
+                if (P.shape == SHAPE_ELLIPSE) {
                     ys = P.b * sqrt((1.0 - r) * (1.0 + r));
                 } else {
                     ys = P.b * pow_r(1.0 - pow_r(r, P.n_exp), 1.0 / P.n_exp);

@@ -61,7 +61,7 @@ struct Chunk {
 @group(0) @binding(4) var<storage, read_write> state: array<f32>;
 
 const WG: u32 = 256u;
-const MAX_NODES: u32 = 1025u;
+const MAX_NODES: u32 = MAX_CELLS_HOST + 1u;
 const ITER: u32 = 40u;
 
 var<workgroup> e_buf: array<f32, 2050>;   // two copies of the nodes, ping-pong

@@ -1,4 +1,4 @@
-//! Closed forms of the chapter (DESIGN §5): the test oracles of the field solver
+//! Closed forms of the chapter: the test oracles of the field solver
 //! and its fast path. Every function cites the equation it implements. Forces in N,
 //! moments in N·m, slips dimensionless, φ in 1/m, lengths in m.
 

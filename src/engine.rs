@@ -170,7 +170,7 @@ impl Solver for GpuSolver {
             .iter()
             .zip(slips)
             .map(|(o, s)| {
-                if o.splits == u32::MAX {
+                if o.splits == crate::gpu::codes::STATUS_UNFINISHED {
                     self.fallbacks += 1;
                     return solve_unchecked(tire, s, disc);
                 }

@@ -1,5 +1,6 @@
 //! The library's one error type.
 
+use crate::output::num;
 use std::path::PathBuf;
 
 /// Everything that can go wrong in bristle, with enough detail to name the
@@ -25,7 +26,7 @@ pub enum Error {
         message: String,
     },
     /// A parameter is out of its allowed range.
-    #[error("parameter `{key}` = {value} is out of range: allowed {allowed}")]
+    #[error("parameter `{key}` = {} is out of range: allowed {allowed}", num(*.value))]
     InvalidParameter {
         /// The key, e.g. `tread.k`.
         key: String,
@@ -54,7 +55,7 @@ pub enum Error {
     #[error("unknown patch shape `{0}`: allowed \"rectangle\", \"ellipse\", \"superellipse\"")]
     UnknownShape(String),
     /// A slip or other numeric input is not finite or out of range.
-    #[error("input `{name}` = {value} is invalid: allowed {allowed}")]
+    #[error("input `{name}` = {} is invalid: allowed {allowed}", num(*.value))]
     InvalidInput {
         /// The input name, e.g. `sx`.
         name: String,

@@ -85,10 +85,7 @@ impl Slip {
         let half = tire.a.max(tire.b);
         if self.phi.abs() * half > MAX_SPIN {
             return Err(Error::InvalidInput {
-                name: format!(
-                    "phi (1/m; |phi| <= {} for this patch)",
-                    crate::output::num(MAX_SPIN / half)
-                ),
+                name: format!("phi (1/m; |phi| <= {:.4e} for this patch)", MAX_SPIN / half),
                 value: self.phi,
                 allowed: "|phi| * max(a, b) <= 1e4",
             });
@@ -101,7 +98,7 @@ impl Slip {
         self.sx.hypot(self.sy)
     }
 
-    /// The mirror image in y: (σx, −σy, −φ) (DESIGN §10 symmetry).
+    /// The mirror image in y: (σx, −σy, −φ) (a symmetry of the problem).
     pub fn mirrored(&self) -> Slip {
         Slip::new(self.sx, -self.sy, -self.phi)
     }

@@ -20,6 +20,7 @@
 use crate::engine::Solver;
 use crate::error::{Error, Result};
 use crate::model::Tire;
+use crate::output::num;
 use crate::slip::Slip;
 use crate::steady::{Discretization, SteadyResult};
 use std::io::Write;
@@ -105,7 +106,8 @@ impl Range {
         if self.from > self.to {
             return Err(format!(
                 "A = {} > B = {}: give the range in increasing order",
-                self.from, self.to
+                num(self.from),
+                num(self.to)
             ));
         }
         if self.n == 1 && self.from != self.to {
@@ -219,7 +221,7 @@ impl Grid {
         for (name, r) in [(self.x_name(), x), (self.y_name(), y), (self.z_name(), z)] {
             r.check().map_err(|reason| Error::InvalidGrid {
                 name: name.into(),
-                value: format!("{}:{}:{}", r.from, r.to, r.n),
+                value: format!("{}:{}:{}", num(r.from), num(r.to), r.n),
                 reason,
             })?;
         }
@@ -235,7 +237,7 @@ impl Grid {
             if r.to >= 1.0 {
                 return Err(Error::InvalidGrid {
                     name: "kappa".into(),
-                    value: format!("{}:{}:{}", r.from, r.to, r.n),
+                    value: format!("{}:{}:{}", num(r.from), num(r.to), r.n),
                     reason: "practical slip must be < 1".into(),
                 });
             }
@@ -244,7 +246,7 @@ impl Grid {
             if matches!(self.y, YAxis::AlphaDeg(_)) && r.from <= -1.0 {
                 return Err(Error::InvalidGrid {
                     name: "sx".into(),
-                    value: format!("{}:{}:{}", r.from, r.to, r.n),
+                    value: format!("{}:{}:{}", num(r.from), num(r.to), r.n),
                     reason: "with --alpha-deg, sigma_x must be > -1".into(),
                 });
             }
@@ -253,7 +255,7 @@ impl Grid {
             if r.from <= -90.0 || r.to >= 90.0 {
                 return Err(Error::InvalidGrid {
                     name: "alpha-deg".into(),
-                    value: format!("{}:{}:{}", r.from, r.to, r.n),
+                    value: format!("{}:{}:{}", num(r.from), num(r.to), r.n),
                     reason: "slip angle must be within (-90, 90) degrees".into(),
                 });
             }

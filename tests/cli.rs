@@ -1,4 +1,4 @@
-//! The command line, run as a binary: the contract of DESIGN §8 and bad input.
+//! The command line, run as a binary: its contract (README.md, --help) and bad input.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};

@@ -1,4 +1,4 @@
-//! The field solver against the chapter's closed forms (DESIGN §5): φ = 0 exactly, and the
+//! The field solver against the chapter's closed forms: φ = 0 exactly, and the
 //! linear-range stiffnesses.
 
 mod common;

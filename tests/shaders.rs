@@ -27,7 +27,7 @@ fn steady_shader_parses_and_validates_in_both_precisions() {
 
 #[test]
 fn transient_shader_parses_and_validates() {
-    validate(include_str!("../shaders/transient.wgsl"));
+    validate(&bristle::gpu::transient::transient_source());
 }
 
 /// Size and field offsets of every host struct shared with WGSL, against naga's layout, in
@@ -98,7 +98,7 @@ fn host_structs_match_naga_layout() {
         GpuOut64,
         [fx, fy, mz_d, adh_area, lines, splits, _pad0, _pad1]
     );
-    let mt = naga::front::wgsl::parse_str(include_str!("../shaders/transient.wgsl")).unwrap();
+    let mt = naga::front::wgsl::parse_str(&bristle::gpu::transient::transient_source()).unwrap();
     check!(
         &mt,
         "Params",
@@ -112,4 +112,36 @@ fn host_structs_match_naga_layout() {
         [kind, _pad0, _pad1, _pad2, value, wavelength, offset, _pad3]
     );
     check!(&mt, "Chunk", GpuChunk, [step0, nsteps, _pad0, _pad1]);
+}
+
+/// The codes shared with the shaders are the ones the shaders use: no bare literal of a
+/// shape, sliding model or point status is left in the sources.
+#[test]
+fn shaders_use_the_shared_codes() {
+    let src = include_str!("../shaders/steady.wgsl");
+    for bare in [
+        "P.shape == 0u",
+        "P.shape == 1u",
+        "P.shape == 2u",
+        "P.model == 0u",
+        "P.model == 1u",
+        "P.model == 2u",
+        "0xffffffffu",
+    ] {
+        assert!(!src.contains(bare), "shaders/steady.wgsl uses `{bare}`");
+    }
+    for name in [
+        "SHAPE_RECTANGLE",
+        "SHAPE_ELLIPSE",
+        "MODEL_ALGEBRAIC",
+        "MODEL_FICTITIOUS_LINEAR",
+        "STATUS_UNFINISHED",
+        "MAX_LINES_HOST",
+    ] {
+        assert!(
+            src.contains(name),
+            "shaders/steady.wgsl does not use {name}"
+        );
+    }
+    assert!(include_str!("../shaders/transient.wgsl").contains("MAX_CELLS_HOST"));
 }

@@ -54,7 +54,16 @@ pub(crate) fn run(a: &SolveArgs) -> Result<()> {
             writeln!(out, "{}", serde_json::to_string_pretty(&v)?)?;
         }
         Format::Table => {
-            let trail = r.trail.map_or("-".to_string(), |t| format!("{:.6}", z(t)));
+            // Six decimals, and no "-0.000000" for a tiny negative number.
+            let fixed = |v: f64| {
+                let s = format!("{v:.6}");
+                if s == "-0.000000" {
+                    "0.000000".to_string()
+                } else {
+                    s
+                }
+            };
+            let trail = r.trail.map_or("-".to_string(), fixed);
             writeln!(
                 out,
                 "slip        (σx, σy, φ) = ({}, {}, {} 1/m)",
@@ -76,13 +85,13 @@ pub(crate) fn run(a: &SolveArgs) -> Result<()> {
                 ("fx_n", r.fx_n, ""),
                 ("fy_n", r.fy_n, ""),
             ] {
-                writeln!(out, "{name:<12}{:>14.6}{unit}", z(v))?;
+                writeln!(out, "{name:<12}{:>14}{unit}", fixed(v))?;
             }
             writeln!(out, "trail       {trail:>14} m")?;
             writeln!(
                 out,
-                "adhesion    {:>14.6} of the area",
-                z(r.adhesion_fraction)
+                "adhesion    {:>14} of the area",
+                fixed(r.adhesion_fraction)
             )?;
         }
     }

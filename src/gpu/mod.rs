@@ -1,6 +1,7 @@
 //! Everything that imports wgpu: the adapter and device, the pipelines, buffers and
 //! chunking. The kernels (`shaders/*.wgsl`) and the CPU reference never import wgpu.
 
+pub mod codes;
 pub mod steady;
 pub mod transient;
 

@@ -9,7 +9,7 @@ use crate::error::{Error, Result};
 use crate::model::{Shape, Tire};
 use crate::quad::gauss_legendre_cached;
 use crate::slip::Slip;
-use crate::steady::{Discretization, SlidingModel};
+use crate::steady::Discretization;
 use bytemuck::{Pod, Zeroable};
 
 /// The WGSL source, embedded; written in `real`, see [`steady_source`].
@@ -31,11 +31,14 @@ pub enum Precision {
 
 /// The complete shader for a precision: the prelude followed by the one source.
 pub fn steady_source(p: Precision) -> String {
-    let prelude = match p {
-        Precision::F32 => REAL_F32_WGSL,
-        Precision::F64 => REAL_F64_WGSL,
+    let (prelude, lines) = match p {
+        Precision::F32 => (REAL_F32_WGSL, super::codes::MAX_LINES_F32),
+        Precision::F64 => (REAL_F64_WGSL, super::codes::MAX_LINES_F64),
     };
-    format!("{prelude}\n{STEADY_WGSL}")
+    format!(
+        "{}\n{prelude}\n{STEADY_WGSL}",
+        super::codes::wgsl_prelude(lines)
+    )
 }
 
 /// Uniform parameters; kept in sync with `struct Params` in shaders/steady.wgsl.
@@ -425,16 +428,8 @@ impl SteadyKernel {
         let t0 = std::time::Instant::now();
         self.ensure_bufs(n);
         let p = GpuParams64 {
-            shape: match tire.shape {
-                Shape::Rectangle => 0,
-                Shape::Ellipse => 1,
-                Shape::Superellipse { .. } => 2,
-            },
-            model: match disc.model {
-                SlidingModel::Exact => 0,
-                SlidingModel::FictitiousLinear => 1,
-                SlidingModel::Algebraic => 2,
-            },
+            shape: super::codes::shape_code(tire.shape),
+            model: super::codes::model_code(disc.model),
             steps: disc.steps as u32,
             panels: disc.panels as u32,
             nodes: disc.nodes as u32,

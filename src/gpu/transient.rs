@@ -13,7 +13,12 @@ use bytemuck::{Pod, Zeroable};
 pub const TRANSIENT_WGSL: &str = include_str!("../../shaders/transient.wgsl");
 
 /// Most cells the shader's workgroup arrays hold.
-pub const MAX_CELLS: usize = 1024;
+pub const MAX_CELLS: usize = super::codes::MAX_CELLS as usize;
+
+/// The complete transient shader: the shared codes followed by the source.
+pub fn transient_source() -> String {
+    format!("{}\n{TRANSIENT_WGSL}", super::codes::wgsl_prelude(0))
+}
 
 /// Uniform parameters; kept in sync with `struct Params` in shaders/transient.wgsl.
 #[repr(C)]
@@ -111,7 +116,7 @@ impl TransientKernel {
         use wgpu::BufferBindingType as T;
         let (pipeline, layout) = ctx.compute_pipeline(
             "transient",
-            TRANSIENT_WGSL,
+            &transient_source(),
             &[
                 buffer_entry(0, T::Uniform, size_of::<GpuTransientParams>(), false),
                 buffer_entry(
@@ -155,8 +160,8 @@ impl TransientKernel {
             });
         }
         let dx = 2.0 * tire.a / cells as f64;
-        if let Some(first) = inputs.first() {
-            crate::transient::single::check(first, distance, dx)?;
+        for i in inputs {
+            crate::transient::single::check(i, distance, dx)?;
         }
         let steps = crate::transient::single::grid(distance, dx).len() - 1;
         let (k, w) = match dir {

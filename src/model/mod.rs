@@ -1,5 +1,5 @@
 //! The tire: contact-patch shape, pressure, friction, stiffnesses, and the
-//! parameter file that sets them (DESIGN §3, a contract).
+//! parameter file that sets them (docs/parameters.md, a contract).
 
 mod params;
 mod shape;

@@ -339,6 +339,17 @@ impl Tire {
         } else {
             within("tread.kx", self.kx, 1e3, 1e13, K)?;
             within("tread.ky", self.ky, 1e3, 1e13, K)?;
+            // Far beyond a factor 2 the direction of the sliding stress turns so stiffly
+            // under spin that the anisotropic march costs seconds to minutes per point
+            // (measured: 13-30 s at 77 and 471, milliseconds at 30); treads differ by a
+            // factor 2 at most.
+            within(
+                "tread.ky/tread.kx",
+                self.ky / self.kx,
+                0.05,
+                20.0,
+                "a stiffness ratio in [0.05, 20]",
+            )?;
         }
         const W: &str = "a number in [1e2, 1e12] N/m";
         within("carcass.wx", self.wx, 1e2, 1e12, W)?;

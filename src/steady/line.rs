@@ -34,7 +34,7 @@ use nalgebra::{Matrix2, Vector2};
 
 type V2 = Vector2<f64>;
 
-/// The sliding model (DESIGN §4): the exact DAE (11.62) or one of the chapter's
+/// The sliding model: the exact DAE (11.62) or one of the chapter's
 /// approximations. All three coincide when φ = 0 on an isotropic tire.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum SlidingModel {
@@ -389,7 +389,14 @@ impl Ctx<'_> {
                 k *= 2;
                 continue;
             }
-            th = next;
+            // Still turning too fast after 16 bisections: the stiff limit, where the
+            // direction has reached the stable equilibrium of the frozen F within the piece
+            // (an unstable exponential would otherwise overflow).
+            th = if ok {
+                next
+            } else {
+                self.equilibrium(th, 0.5 * (xa + xb))
+            };
             k += 1;
             while depth > 0 && k % 2 == 0 {
                 k /= 2;
@@ -401,25 +408,31 @@ impl Ctx<'_> {
         }
     }
 
+    /// The stable equilibrium of the frozen dθ/dτ = F(θ) at `xm` reached from `th`
+    /// (damped Newton where F' < 0, half-radian steps along F elsewhere).
+    fn equilibrium(&self, th: f64, xm: f64) -> f64 {
+        let mut th = th;
+        for _ in 0..60 {
+            let (f, df) = self.f_aniso(th, xm);
+            let d = if df < 0.0 {
+                (-f / df).clamp(-0.5, 0.5)
+            } else {
+                0.5 * f.signum()
+            };
+            th += d;
+            if d.abs() < 1e-15 {
+                break;
+            }
+        }
+        th
+    }
+
     /// One exponential Rosenbrock–Euler piece; `false` when it should be bisected.
     fn ere_piece(&self, th: f64, xn: f64, xn1: f64) -> (f64, bool) {
         let xm = 0.5 * (xn + xn1);
         let dtau = self.tau(xn) - self.tau(xn1);
         if !dtau.is_finite() {
-            let mut th = th;
-            for _ in 0..60 {
-                let (f, df) = self.f_aniso(th, xm);
-                let d = if df < 0.0 {
-                    (-f / df).clamp(-0.5, 0.5)
-                } else {
-                    0.5 * f.signum()
-                };
-                th += d;
-                if d.abs() < 1e-15 {
-                    break;
-                }
-            }
-            return (th, true);
+            return (self.equilibrium(th, xm), true);
         }
         let (f, df) = self.f_aniso(th, xm);
         let z = df * dtau;

@@ -6,7 +6,7 @@
 //! the leading edge (|K λ(x0(y), y)| x0(y) = 2 μ0 p0, a closed-form condition found by
 //! bisection on a cheap function) and where a zone is born inside the line (found by
 //! bisection on the line's zone signature). The y-integral is split at those points, so
-//! that Gauss–Legendre converges spectrally on every piece (DESIGN §4).
+//! that Gauss–Legendre converges spectrally on every piece.
 //!
 //! With φ = 0 on an isotropic tire every line has the closed form (11.92)–(11.96): no
 //! marching at all.
@@ -126,7 +126,9 @@ impl SteadyResult {
         } else {
             Err(crate::error::Error::NonFinite(format!(
                 "(sx, sy, phi) = ({}, {}, {})",
-                slip.sx, slip.sy, slip.phi
+                crate::output::num(slip.sx),
+                crate::output::num(slip.sy),
+                crate::output::num(slip.phi)
             )))
         }
     }

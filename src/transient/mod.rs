@@ -101,30 +101,34 @@ impl Input {
         }
     }
 
-    /// Checks finiteness, a positive wavelength and an ascending table.
+    /// Checks the ranges (|σ| ≤ 1e6, a wavelength in (0, 1e6] m) and an ascending table.
     pub fn validate(&self) -> Result<()> {
         let bad = |name: &str, value: f64, allowed: &'static str| Error::InvalidInput {
             name: name.into(),
             value,
             allowed,
         };
+        const SLIP: &str = "a finite number with |value| <= 1e6";
+        let slip_ok = |v: f64| v.is_finite() && v.abs() <= crate::slip::MAX_SIGMA;
         match self {
-            Input::Step { sigma } if !sigma.is_finite() => {
-                Err(bad("step", *sigma, "a finite number"))
-            }
+            Input::Step { sigma } if !slip_ok(*sigma) => Err(bad("step", *sigma, SLIP)),
             Input::Sine {
                 amplitude,
                 wavelength,
                 offset,
             } => {
-                if !amplitude.is_finite() {
-                    return Err(bad("amplitude", *amplitude, "a finite number"));
+                if !slip_ok(*amplitude) {
+                    return Err(bad("amplitude", *amplitude, SLIP));
                 }
-                if !offset.is_finite() {
-                    return Err(bad("offset", *offset, "a finite number"));
+                if !slip_ok(*offset) || amplitude.abs() + offset.abs() > crate::slip::MAX_SIGMA {
+                    return Err(bad(
+                        "offset",
+                        *offset,
+                        "a finite number with |offset| + |amplitude| <= 1e6",
+                    ));
                 }
-                if !(wavelength.is_finite() && *wavelength > 0.0) {
-                    return Err(bad("wavelength", *wavelength, "a finite number > 0 (m)"));
+                if !(wavelength.is_finite() && *wavelength > 0.0 && *wavelength <= 1e6) {
+                    return Err(bad("wavelength", *wavelength, "a number in (0, 1e6] m"));
                 }
                 Ok(())
             }
@@ -137,8 +141,11 @@ impl Input {
                         return Err(bad("table s", w[1], "strictly ascending distances"));
                     }
                 }
-                if let Some(v) = s.iter().chain(sigma).find(|v| !v.is_finite()) {
-                    return Err(bad("table", *v, "finite numbers"));
+                if let Some(v) = s.iter().find(|v| !v.is_finite()) {
+                    return Err(bad("table s", *v, "finite numbers (m)"));
+                }
+                if let Some(v) = sigma.iter().find(|v| !slip_ok(**v)) {
+                    return Err(bad("table sigma", *v, SLIP));
                 }
                 Ok(())
             }

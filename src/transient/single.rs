@@ -61,9 +61,10 @@ pub fn force_jacobian(tire: &Tire, disc: &Discretization, rho: [f64; 2]) -> [[f6
 /// RK4 substeps per output step.
 const SUB: usize = 4;
 
-/// The output grid s_k = k h, k = 0..=K with K h ≥ distance.
+/// The output grid s_k = k h, k = 0..=K, with the largest K for which K h does not pass
+/// `distance` (within rounding: K h ≤ distance (1 + 1e-9)); K ≥ 1.
 pub(crate) fn grid(distance: f64, h: f64) -> Vec<f64> {
-    let k = (distance / h).ceil().max(1.0) as usize;
+    let k = (distance / h * (1.0 + 1e-9)).floor().max(1.0) as usize;
     (0..=k).map(|i| i as f64 * h).collect()
 }
 
@@ -259,6 +260,27 @@ pub fn check(input: &Input, distance: f64, h: f64) -> Result<()> {
             distance / h,
             "at most 1e7 steps of ds = 2a/cells (shorten --distance or use fewer --cells)",
         ));
+    }
+    if distance < h * (1.0 - 1e-9) {
+        return Err(crate::error::Error::InvalidInput {
+            name: format!("distance (m; ds = 2a/cells = {} m)", crate::output::num(h)),
+            value: distance,
+            allowed: "at least one step ds",
+        });
+    }
+    if let Input::Sine { wavelength, .. } = input {
+        // A sine shorter than two steps cannot be carried by the grid: its samples alias to
+        // a longer wave, and gain and phase would belong to an input nobody gave.
+        if *wavelength < 2.0 * h * (1.0 - 1e-9) {
+            return Err(crate::error::Error::InvalidInput {
+                name: format!(
+                    "wavelength (m; the grid needs >= 2 ds = {} m)",
+                    crate::output::num(2.0 * h)
+                ),
+                value: *wavelength,
+                allowed: "at least two steps ds = 2a/cells per period (use more --cells or a longer wavelength)",
+            });
+        }
     }
     Ok(())
 }

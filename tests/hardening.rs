@@ -1,0 +1,783 @@
+//! Outputs never destroy anything, signals leave nothing behind, bad input is refused with
+//! its range, and the messages and numbers a user reads are clean. One test (or more) per
+//! defect of the hardening issue; each reproduced the defect before the fix.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_bristle"))
+}
+
+fn run_in(dir: &Path, args: &[&str]) -> Output {
+    bin()
+        .current_dir(dir)
+        .args(args)
+        .output()
+        .expect("run bristle")
+}
+
+fn tmpdir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("bristle-hard-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn err(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn names(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    v.sort();
+    v
+}
+
+const SMALL: &[&str] = &["--sx", "0:0.1:3", "--sy", "-0.1:0.1:3", "--engine", "cpu"];
+
+fn surface(dir: &Path, extra: &[&str]) -> Output {
+    let mut a = vec!["surface"];
+    a.extend_from_slice(SMALL);
+    a.extend_from_slice(extra);
+    run_in(dir, &a)
+}
+
+#[cfg(unix)]
+#[test]
+fn a_symlinked_output_is_followed_and_its_target_replaced() {
+    let d = tmpdir("symlink");
+    std::fs::create_dir(d.join("data")).unwrap();
+    std::fs::write(d.join("data/real.csv"), "old").unwrap();
+    std::os::unix::fs::symlink("data/real.csv", d.join("link.csv")).unwrap();
+    std::fs::write(d.join("data/pic.svg"), "old").unwrap();
+    std::os::unix::fs::symlink("data/pic.svg", d.join("pic.svg")).unwrap();
+    let o = surface(&d, &["--out", "link.csv", "--no-plots"]);
+    assert!(o.status.success(), "{}", err(&o));
+    let link = std::fs::symlink_metadata(d.join("link.csv")).unwrap();
+    assert!(link.file_type().is_symlink(), "the link was replaced");
+    let text = std::fs::read_to_string(d.join("data/real.csv")).unwrap();
+    assert!(text.starts_with("sx,sy,phi"), "{text}");
+    let o = run_in(
+        &d,
+        &[
+            "field", "--sx", "0.1", "--sy", "0", "--engine", "cpu", "--out", "f.csv", "--svg",
+            "pic.svg",
+        ],
+    );
+    assert!(o.status.success(), "{}", err(&o));
+    assert!(std::fs::symlink_metadata(d.join("pic.svg"))
+        .unwrap()
+        .file_type()
+        .is_symlink());
+    assert!(std::fs::read_to_string(d.join("data/pic.svg"))
+        .unwrap()
+        .contains("<svg"));
+    // No temporary file is left beside either.
+    assert!(names(&d.join("data")).iter().all(|n| !n.ends_with(".tmp")));
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[cfg(unix)]
+fn mkfifo(p: &Path) {
+    let st = Command::new("mkfifo").arg(p).status().expect("mkfifo");
+    assert!(st.success());
+}
+
+#[cfg(unix)]
+#[test]
+fn a_fifo_is_written_through_not_replaced() {
+    use std::os::unix::fs::FileTypeExt;
+    let d = tmpdir("fifo");
+    let fifo = d.join("out.csv");
+    mkfifo(&fifo);
+    let reader = {
+        let f = fifo.clone();
+        std::thread::spawn(move || std::fs::read_to_string(f).unwrap())
+    };
+    let o = surface(&d, &["--out", "out.csv"]);
+    assert!(o.status.success(), "{}", err(&o));
+    let text = reader.join().unwrap();
+    assert_eq!(text.lines().count(), 10, "{text}");
+    assert!(std::fs::metadata(&fifo).unwrap().file_type().is_fifo());
+    // A non-regular output has no sidecar or default plots beside it.
+    assert_eq!(names(&d), vec!["out.csv"]);
+    // `-` is standard output; /dev/null is written through and left a device.
+    let o = surface(&d, &["--out", "-"]);
+    assert!(o.status.success(), "{}", err(&o));
+    assert!(String::from_utf8_lossy(&o.stdout).starts_with("sx,sy,phi,"));
+    let o = surface(&d, &["--out", "/dev/null"]);
+    assert!(o.status.success(), "{}", err(&o));
+    assert!(std::fs::metadata("/dev/null")
+        .unwrap()
+        .file_type()
+        .is_char_device());
+    assert_eq!(names(&d), vec!["out.csv"]);
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn an_output_equal_to_an_input_is_refused_and_the_input_kept() {
+    let d = tmpdir("same");
+    let params = "[friction]\nchi = 0.0\n";
+    std::fs::write(d.join("p.toml"), params).unwrap();
+    std::fs::write(d.join("t.csv"), "s,sigma\n0,0\n0.1,0.05\n").unwrap();
+    let cases: Vec<(Vec<&str>, &str)> = vec![
+        (
+            vec![
+                "surface", "--params", "p.toml", "--out", "p.toml", "--engine", "cpu",
+            ],
+            "p.toml",
+        ),
+        (
+            vec![
+                "surface", "--params", "p.toml", "--out", "./p.toml", "--engine", "cpu", "--sx",
+                "0",
+            ],
+            "p.toml",
+        ),
+        (
+            vec![
+                "field", "--params", "p.toml", "--sx", "0.1", "--sy", "0", "--out", "p.toml",
+            ],
+            "p.toml",
+        ),
+        (
+            vec![
+                "field", "--sx", "0.1", "--sy", "0", "--out", "f.csv", "--svg", "p.toml",
+                "--params", "p.toml",
+            ],
+            "p.toml",
+        ),
+        (
+            vec![
+                "transient",
+                "--params",
+                "p.toml",
+                "--sx",
+                "0.1",
+                "--out",
+                "p.toml",
+            ],
+            "p.toml",
+        ),
+        (
+            vec![
+                "transient",
+                "--sx",
+                "1",
+                "--input",
+                "table",
+                "--table",
+                "t.csv",
+                "--out",
+                "t.csv",
+            ],
+            "t.csv",
+        ),
+        // The sidecar of `p.csv` is `p.json`: that too is an output.
+        (
+            vec![
+                "surface", "--params", "p.json", "--out", "p.csv", "--engine", "cpu", "--sx", "0",
+            ],
+            "p.json",
+        ),
+    ];
+    std::fs::write(d.join("p.json"), params).unwrap();
+    for (args, input) in &cases {
+        let before = std::fs::read(d.join(input)).unwrap();
+        let o = run_in(&d, args);
+        assert!(!o.status.success(), "{args:?} succeeded");
+        let e = err(&o);
+        assert!(
+            e.contains("same file") && e.contains(input),
+            "{args:?}: {e}"
+        );
+        assert_eq!(std::fs::read(d.join(input)).unwrap(), before, "{args:?}");
+    }
+    // Two outputs that are one file: refused before anything is written.
+    let o = run_in(
+        &d,
+        &[
+            "field", "--sx", "0.1", "--sy", "0", "--out", "f.svg", "--svg", "f.svg",
+        ],
+    );
+    assert!(!o.status.success());
+    assert!(err(&o).contains("same file"), "{}", err(&o));
+    assert_eq!(names(&d), vec!["p.json", "p.toml", "t.csv"]);
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn a_plot_directory_holds_exactly_the_plots_of_the_last_run() {
+    let d = tmpdir("stale");
+    // A full grid writes every plot; a single σy value supports fewer.
+    let o = surface(&d, &["--out", "s.csv"]);
+    assert!(o.status.success(), "{}", err(&o));
+    let first = names(&d.join("s_plots"));
+    std::fs::write(d.join("s_plots/notes.txt"), "mine").unwrap();
+    let o = run_in(
+        &d,
+        &[
+            "surface",
+            "--sx",
+            "-0.2:0.2:5",
+            "--sy",
+            "0.05",
+            "--engine",
+            "cpu",
+            "--out",
+            "s.csv",
+        ],
+    );
+    assert!(o.status.success(), "{}", err(&o));
+    let fresh = tmpdir("stale-fresh");
+    let o = run_in(
+        &fresh,
+        &[
+            "surface",
+            "--sx",
+            "-0.2:0.2:5",
+            "--sy",
+            "0.05",
+            "--engine",
+            "cpu",
+            "--out",
+            "s.csv",
+        ],
+    );
+    assert!(o.status.success());
+    let mut expect = names(&fresh.join("s_plots"));
+    assert!(expect.len() < first.len(), "{expect:?} vs {first:?}");
+    expect.push("notes.txt".into()); // not a plot of ours: left alone
+    expect.sort();
+    assert_eq!(names(&d.join("s_plots")), expect);
+    let _ = std::fs::remove_dir_all(&d);
+    let _ = std::fs::remove_dir_all(&fresh);
+}
+
+#[cfg(unix)]
+#[test]
+fn sigterm_and_sighup_leave_no_file() {
+    for sig in ["TERM", "HUP", "INT"] {
+        let d = tmpdir(&format!("sig-{sig}"));
+        let mut child = bin()
+            .current_dir(&d)
+            .args([
+                "surface",
+                "--sx",
+                "-0.3:0.3:400",
+                "--sy",
+                "-0.3:0.3:400",
+                "--phi",
+                "0.5",
+                "--engine",
+                "cpu",
+                "--chunk",
+                "256",
+                "--out",
+                "big.csv",
+            ])
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        // Wait until the run is under way (its temporary file and plot staging exist).
+        let t0 = std::time::Instant::now();
+        while names(&d).len() < 2 && t0.elapsed().as_secs() < 60 {
+            std::thread::sleep(std::time::Duration::from_millis(20));
+        }
+        assert!(
+            names(&d).len() >= 2,
+            "the run did not start: {:?}",
+            names(&d)
+        );
+        let st = Command::new("kill")
+            .args([format!("-{sig}"), child.id().to_string()])
+            .status()
+            .unwrap();
+        assert!(st.success());
+        let status = child.wait().unwrap();
+        assert_eq!(status.code(), Some(130), "SIG{sig}");
+        assert!(names(&d).is_empty(), "SIG{sig} left {:?}", names(&d));
+        let _ = std::fs::remove_dir_all(&d);
+    }
+}
+
+#[test]
+fn concurrent_runs_leave_one_runs_complete_set() {
+    let d = tmpdir("concurrent");
+    for round in 0..4 {
+        let a = bin()
+            .current_dir(&d)
+            .args([
+                "surface",
+                "--sx",
+                "-0.3:0.3:31",
+                "--sy",
+                "-0.3:0.3:31",
+                "--engine",
+                "cpu",
+                "--out",
+                "o.csv",
+            ])
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap();
+        let b = bin()
+            .current_dir(&d)
+            .args([
+                "surface",
+                "--sx",
+                "-0.2:0.2:9",
+                "--sy",
+                "0.05",
+                "--engine",
+                "cpu",
+                "--out",
+                "o.csv",
+            ])
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap();
+        assert!(a.wait_with_output().unwrap().status.success());
+        assert!(b.wait_with_output().unwrap().status.success());
+        let rows = std::fs::read_to_string(d.join("o.csv"))
+            .unwrap()
+            .lines()
+            .count()
+            - 1;
+        let meta: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(d.join("o.json")).unwrap()).unwrap();
+        assert_eq!(
+            meta["rows"].as_u64().unwrap() as usize,
+            rows,
+            "round {round}"
+        );
+        let plots = names(&d.join("o_plots")).len();
+        // The 31 x 31 grid supports all 7 plots, the single-σy one fewer.
+        if rows == 961 {
+            assert_eq!(plots, 7, "round {round}");
+        } else {
+            assert_eq!(rows, 9);
+            assert!(plots < 7, "round {round}: {plots}");
+        }
+        assert!(
+            names(&d).iter().all(|n| !n.contains(".tmp")),
+            "{:?}",
+            names(&d)
+        );
+    }
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn inputs_that_would_overflow_are_refused_with_their_range() {
+    let d = tmpdir("ranges");
+    std::fs::write(d.join("cr.toml"), "[wheel]\nc_r = 1e308\n").unwrap();
+    std::fs::write(d.join("w.toml"), "[carcass]\nwx = 1e-300\nwy = 1e-300\n").unwrap();
+    let cases: Vec<(Vec<&str>, &str)> = vec![
+        (
+            vec!["solve", "--sx", "1e154", "--sy", "1e154", "--phi", "1"],
+            "`sx`",
+        ),
+        (
+            vec!["solve", "--sx", "0", "--sy", "0", "--phi", "1e155"],
+            "`phi",
+        ),
+        (
+            vec!["solve", "--params", "cr.toml", "--sx", "0.1", "--sy", "0"],
+            "wheel.c_r",
+        ),
+        (
+            vec!["solve", "--params", "w.toml", "--sx", "0.1", "--sy", "0"],
+            "carcass.wx",
+        ),
+        (
+            vec![
+                "surface",
+                "--kappa",
+                "0:0.99999999:3",
+                "--sy",
+                "0",
+                "--out",
+                "k.csv",
+            ],
+            "`sx`",
+        ),
+        (vec!["transient", "--sx", "1e300", "--out", "t.csv"], "step"),
+    ];
+    for (args, name) in &cases {
+        let mut a = args.clone();
+        a.extend(["--engine", "cpu"]);
+        let o = run_in(&d, &a);
+        let e = err(&o);
+        assert_eq!(o.status.code(), Some(1), "{args:?}: {e}");
+        assert!(e.contains(name) && e.contains("allowed"), "{args:?}: {e}");
+        assert!(!e.contains("internal error"), "{args:?}: {e}");
+        assert!(
+            e.len() < 400,
+            "{args:?}: the message is {} characters",
+            e.len()
+        );
+    }
+    assert_eq!(names(&d), vec!["cr.toml", "w.toml"]);
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn aliased_sine_inputs_are_refused() {
+    let d = tmpdir("alias");
+    std::fs::write(d.join("chi0.toml"), "[friction]\nchi = 0.0\n").unwrap();
+    for args in [
+        vec![
+            "transient",
+            "--model",
+            "nonlinear",
+            "--sy",
+            "0.05",
+            "--input",
+            "sine",
+            "--wavelength",
+            "1e-9",
+            "--distance",
+            "1",
+        ],
+        // ds = 2a/cells = 0.75 mm: the sweep's shortest wavelength is below two steps.
+        vec![
+            "transient",
+            "--model",
+            "linear",
+            "--sy",
+            "0.05",
+            "--input",
+            "sine",
+            "--wavelength",
+            "0.001:1:5",
+        ],
+        vec![
+            "transient",
+            "--model",
+            "full-patch",
+            "--params",
+            "chi0.toml",
+            "--sy",
+            "0.05",
+            "--input",
+            "sine",
+            "--wavelength",
+            "0.001:1:3",
+        ],
+    ] {
+        let mut a = args.clone();
+        a.extend(["--engine", "cpu", "--out", "s.csv"]);
+        let o = run_in(&d, &a);
+        let e = err(&o);
+        assert_eq!(o.status.code(), Some(1), "{args:?}: {e}");
+        assert!(
+            e.contains("wavelength") && e.contains("two steps"),
+            "{args:?}: {e}"
+        );
+    }
+    // Two steps per period is the limit: 2 ds = 1.5 mm passes.
+    let o = run_in(
+        &d,
+        &[
+            "transient",
+            "--model",
+            "linear",
+            "--sy",
+            "0.05",
+            "--input",
+            "sine",
+            "--wavelength",
+            "0.0015",
+            "--distance",
+            "0.01",
+            "--engine",
+            "cpu",
+            "--out",
+            "s.csv",
+        ],
+    );
+    assert!(o.status.success(), "{}", err(&o));
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn keys_required_together_say_so() {
+    let d = tmpdir("keys");
+    for (text, want) in [
+        ("[tread]\nkx = 1e7\n", "tread.ky"),
+        ("[tread]\nky = 1e7\n", "tread.kx"),
+        ("[patch]\nn = 4\n", "superellipse"),
+    ] {
+        std::fs::write(d.join("p.toml"), text).unwrap();
+        let o = run_in(
+            &d,
+            &["solve", "--params", "p.toml", "--sx", "0.1", "--sy", "0"],
+        );
+        let e = err(&o);
+        assert!(!o.status.success());
+        assert!(
+            e.contains(want) && !e.contains("mutually exclusive"),
+            "{text}: {e}"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+fn gpu_required() -> bool {
+    std::env::var_os("BRISTLE_REQUIRE_GPU").is_some()
+}
+
+#[test]
+fn gpu_fallbacks_are_reported() {
+    // llvmpipe caps the work of one invocation: this point (the spin case of the GPU tests'
+    // fallback test, algebraic sliding model, 200 steps) is beyond it and is handed to the
+    // CPU. On hardware that finishes it there is nothing to report.
+    let d = tmpdir("fallback");
+    std::fs::write(
+        d.join("p.toml"),
+        "[patch]\nshape = \"ellipse\"\na = 0.07614551019524102\nb = 0.07210993555035161\n\
+         [pressure]\np0 = 368606.2201968733\n[friction]\nmu0 = 0.7305094235812839\n\
+         chi = 0.03369208257394457\n[tread]\nkx = 23415319.346943468\nky = 40287741.58469207\n",
+    )
+    .unwrap();
+    let (sx, sy, phi) = (0.3 * 1.4f64.sin(), 0.3 * 2.6f64.cos(), 4.0 * 0.74f64.sin());
+    let (sx, sy, phi) = (sx.to_string(), sy.to_string(), phi.to_string());
+    let args = [
+        "solve",
+        "--params",
+        "p.toml",
+        "--sx",
+        &sx,
+        "--sy",
+        &sy,
+        "--phi",
+        &phi,
+        "--engine",
+        "gpu",
+        "--steps",
+        "200",
+        "--sliding-model",
+        "algebraic",
+    ];
+    let o = run_in(&d, &args);
+    if !o.status.success() {
+        assert!(!gpu_required(), "{}", err(&o));
+        eprintln!("skipped: no GPU adapter");
+        return;
+    }
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let fb = v["cpu_fallback_points"].as_u64().unwrap();
+    if v["device"].as_str().unwrap().contains("llvmpipe") {
+        assert_eq!(fb, 1, "{v}");
+        assert!(err(&o).contains("solved by the CPU engine"), "{}", err(&o));
+    }
+    assert_eq!(v["engine"], if fb > 0 { "cpu" } else { "gpu" }, "{v}");
+    // The surface's sidecar counts them too.
+    let mut a: Vec<&str> = args.to_vec();
+    a[0] = "surface";
+    a.extend(["--out", "s.csv", "--no-plots"]);
+    let o = run_in(&d, &a);
+    assert!(o.status.success(), "{}", err(&o));
+    let meta: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("s.json")).unwrap()).unwrap();
+    assert_eq!(meta["cpu_fallback_points"].as_u64().unwrap(), fb, "{meta}");
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn numbers_and_words_are_clean() {
+    let d = tmpdir("format");
+    let o = run_in(
+        &d,
+        &[
+            "surface",
+            "--sx",
+            "1e-300",
+            "--sy",
+            "-0.3:0.3:61",
+            "--engine",
+            "cpu",
+            "--out",
+            "a.csv",
+            "--no-plots",
+        ],
+    );
+    assert!(o.status.success(), "{}", err(&o));
+    let text = std::fs::read_to_string(d.join("a.csv")).unwrap();
+    for line in text.lines().skip(1) {
+        for f in line.split(',') {
+            assert!(f.len() <= 24, "field `{f}`");
+            assert!(f != "-0" && f != "-0.0", "negative zero in `{line}`");
+        }
+    }
+    let sy: Vec<&str> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(1).unwrap())
+        .collect();
+    assert_eq!(sy[2], "-0.28");
+    assert_eq!(sy[36], "0.06");
+    assert_eq!(sy[30], "0");
+    let o = run_in(
+        &d,
+        &[
+            "surface",
+            "--sx",
+            "0.1",
+            "--sy",
+            "0",
+            "--engine",
+            "cpu",
+            "--out",
+            "b.csv",
+            "--no-plots",
+        ],
+    );
+    assert!(err(&o).contains("1 point on"), "{}", err(&o));
+    assert!(!err(&o).contains("bristle: 1 points"));
+    let o = run_in(
+        &d,
+        &[
+            "surface",
+            "--sx",
+            "0:0.1:2",
+            "--alpha-deg",
+            "0:2:2",
+            "--gamma-deg",
+            "0:5:2",
+            "--engine",
+            "cpu",
+            "--out",
+            "c.csv",
+            "--no-plots",
+        ],
+    );
+    assert!(o.status.success(), "{}", err(&o));
+    let meta: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("c.json")).unwrap()).unwrap();
+    let head = std::fs::read_to_string(d.join("c.csv")).unwrap();
+    for key in ["alpha_deg", "gamma_deg"] {
+        assert!(meta["grid"].get(key).is_some(), "{}", meta["grid"]);
+        assert!(head.lines().next().unwrap().contains(key));
+    }
+    // No trail where Fy is numerical noise (anisotropic tread, pure σx).
+    std::fs::write(d.join("an.toml"), "[tread]\nkx = 3e7\nky = 1.5e7\n").unwrap();
+    let o = run_in(
+        &d,
+        &[
+            "solve", "--params", "an.toml", "--sx", "0.3", "--sy", "0", "--engine", "cpu",
+        ],
+    );
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(v["trail"].is_null(), "{v}");
+    let o = run_in(
+        &d,
+        &[
+            "solve", "--sx", "0.1", "--sy", "0", "--engine", "cpu", "--format", "table",
+        ],
+    );
+    let t = String::from_utf8_lossy(&o.stdout);
+    assert!(!t.contains("-0.000000"), "{t}");
+    // A transient's last sample does not pass --distance.
+    let o = run_in(
+        &d,
+        &[
+            "transient",
+            "--model",
+            "linear",
+            "--sx",
+            "0.1",
+            "--distance",
+            "0.5",
+            "--out",
+            "t.csv",
+        ],
+    );
+    assert!(o.status.success(), "{}", err(&o));
+    let t = std::fs::read_to_string(d.join("t.csv")).unwrap();
+    let last: f64 = t
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!(last <= 0.5 && last > 0.5 - 0.00075, "{last}");
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn the_driver_probe_prints_nothing_without_xdg_runtime_dir() {
+    let o = bin()
+        .arg("info")
+        .env_remove("XDG_RUNTIME_DIR")
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", err(&o));
+    assert!(!err(&o).contains("XDG_RUNTIME_DIR"), "{}", err(&o));
+    let o = bin()
+        .args(["solve", "--sx", "0.1", "--sy", "0"])
+        .env_remove("XDG_RUNTIME_DIR")
+        .output()
+        .unwrap();
+    assert!(!err(&o).contains("XDG_RUNTIME_DIR"), "{}", err(&o));
+}
+
+#[test]
+fn user_facing_text_points_only_at_files_in_the_repository() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut texts = vec![std::fs::read_to_string(root.join("README.md")).unwrap()];
+    for e in std::fs::read_dir(root.join("docs")).unwrap() {
+        texts.push(std::fs::read_to_string(e.unwrap().path()).unwrap());
+    }
+    for cmd in [
+        "",
+        "solve",
+        "field",
+        "surface",
+        "transient",
+        "params",
+        "info",
+    ] {
+        let mut c = bin();
+        if !cmd.is_empty() {
+            c.arg(cmd);
+        }
+        let o = c.arg("--help").output().unwrap();
+        texts.push(String::from_utf8_lossy(&o.stdout).into_owned());
+    }
+    for t in &texts {
+        assert!(
+            !t.contains("DESIGN"),
+            "a text cites DESIGN: {}",
+            &t[..t.len().min(200)]
+        );
+        assert!(!t.contains("shared/"), "a text points at shared/");
+    }
+    // Every file a README example reads is made by an earlier line of the example.
+    let readme = &texts[0];
+    for (i, line) in readme.lines().enumerate() {
+        for flag in ["--table ", "--params ", "--speed-table "] {
+            if let Some(pos) = line.find(flag) {
+                let file = line[pos + flag.len()..].split_whitespace().next().unwrap();
+                if file.starts_with('F') || file.starts_with('<') {
+                    continue; // a placeholder such as FILE
+                }
+                let before: String = readme.lines().take(i).collect::<Vec<_>>().join("\n");
+                assert!(
+                    before.contains(&format!("> {file}")),
+                    "README line {}: `{file}` is read but never made",
+                    i + 1
+                );
+            }
+        }
+    }
+}
