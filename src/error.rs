@@ -1,6 +1,6 @@
 //! The library's one error type.
 
-use crate::output::num;
+use crate::number::num;
 use std::path::PathBuf;
 
 /// Everything that can go wrong in bristle, with enough detail to name the

@@ -30,6 +30,7 @@ pub mod error;
 #[cfg(feature = "gpu")]
 pub mod gpu;
 pub mod model;
+pub mod number;
 pub mod output;
 pub mod plot;
 pub mod quad;

@@ -19,6 +19,7 @@
 //! so that a signal handler can remove them all ([`abort_staged`]) before the process exits.
 
 use crate::error::{Error, Result};
+pub use crate::number::{num, write_num};
 use std::collections::HashSet;
 use std::ffi::OsString;
 use std::fs::{File, OpenOptions};
@@ -53,29 +54,6 @@ pub fn abort_staged() {
     // Hold the lock until the process exits: a commit in progress finished before we got it,
     // and none can start now.
     std::mem::forget(g);
-}
-
-/// A number in its shortest round-trip form, positional for 1e-5 ≤ |v| < 1e16 and in
-/// exponent form outside (`1e-300`, not 300 zeros); a negative zero is written `0`.
-pub fn num(v: f64) -> String {
-    let v = v + 0.0;
-    let a = v.abs();
-    if v == 0.0 || !v.is_finite() || (1e-5..1e16).contains(&a) {
-        format!("{v}")
-    } else {
-        format!("{v:e}")
-    }
-}
-
-/// [`num`] into a writer (no allocation for the common positional case's caller).
-pub fn write_num(w: &mut dyn Write, v: f64) -> std::io::Result<()> {
-    let v = v + 0.0;
-    let a = v.abs();
-    if v == 0.0 || !v.is_finite() || (1e-5..1e16).contains(&a) {
-        write!(w, "{v}")
-    } else {
-        write!(w, "{v:e}")
-    }
 }
 
 /// Maps an I/O error while writing `path` into the library error.
@@ -484,18 +462,6 @@ mod tests {
         let _ = std::fs::remove_dir_all(&d);
         std::fs::create_dir_all(&d).unwrap();
         d
-    }
-
-    #[test]
-    fn numbers_are_short() {
-        assert_eq!(num(1e-300), "1e-300");
-        assert_eq!(num(-0.0), "0");
-        assert_eq!(num(0.25), "0.25");
-        assert_eq!(num(-1.5e20), "-1.5e20");
-        assert_eq!(num(123456.0), "123456");
-        for v in [1e-300, 3.3e-7, 0.1, 1e15, 1e16, 2.5e-5] {
-            assert_eq!(num(v).parse::<f64>().unwrap(), v);
-        }
     }
 
     #[test]

@@ -416,3 +416,58 @@ impl crate::transient::Engine for TransientKernel {
 pub fn open(allow_software: bool) -> Result<TransientKernel> {
     TransientKernel::new(GpuContext::new(allow_software)?)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The batch of the hardening issue: 33 000 cases × 1024 cells on an adapter with a
+    /// 128 MiB storage binding limit. The output rows of a case are small; its persistent
+    /// state (cells + 3 floats) is what overflowed the binding when only the rows were
+    /// counted.
+    #[test]
+    fn chunks_fit_every_buffer() {
+        let limits = wgpu::Limits {
+            max_storage_buffer_binding_size: 128 << 20,
+            max_buffer_size: 256 << 20,
+            ..wgpu::Limits::downlevel_defaults()
+        };
+        let cells = 1024;
+        let steps = 100; // a short run: 101 rows of 8 bytes per case
+        let (out, state) = ((steps + 1) * 8, (cells + 3) * 4);
+        let chunk = chunk_cases(&limits, out, state);
+        assert!(
+            chunk * state <= 128 << 20 && chunk * out <= 128 << 20,
+            "{chunk}"
+        );
+        assert!(chunk > 30_000 && chunk < 33_000, "{chunk}");
+        // The old sizing (rows only) put 33 000 cases (135 MB of state) in one dispatch.
+        assert!(((128usize << 20) / out).min(65_535) >= 33_000);
+        // A case that cannot fit at all gives 0 (refused with a message by the caller).
+        assert_eq!(chunk_cases(&limits, 200 << 20, state), 0);
+    }
+
+    #[test]
+    fn errors_carry_their_cause() {
+        #[derive(Debug)]
+        struct Outer(std::io::Error);
+        impl std::fmt::Display for Outer {
+            fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                write!(f, "Tried to wait using a submission index")
+            }
+        }
+        impl std::error::Error for Outer {
+            fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+                Some(&self.0)
+            }
+        }
+        let e = Outer(std::io::Error::other(
+            "binding size 135 MB exceeds the limit 128 MiB",
+        ));
+        let s = super::super::error_chain(&e);
+        assert!(
+            s.contains("submission index") && s.contains("exceeds the limit"),
+            "{s}"
+        );
+    }
+}
