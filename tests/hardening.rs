@@ -94,12 +94,26 @@ fn a_fifo_is_written_through_not_replaced() {
     let d = tmpdir("fifo");
     let fifo = d.join("out.csv");
     mkfifo(&fifo);
+    // A second name of the FIFO outside the directory, to release a blocked reader.
+    let keep = tmpdir("fifo-keep");
+    std::fs::hard_link(&fifo, keep.join("fifo")).unwrap();
     let reader = {
         let f = fifo.clone();
         std::thread::spawn(move || std::fs::read_to_string(f).unwrap())
     };
     let o = surface(&d, &["--out", "out.csv"]);
     assert!(o.status.success(), "{}", err(&o));
+    // If bristle never opened the FIFO (it replaced it), release the reader instead of
+    // hanging: it then reads nothing and the test fails.
+    let t0 = std::time::Instant::now();
+    while !reader.is_finished() && t0.elapsed().as_secs() < 10 {
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    if !reader.is_finished() {
+        let _ = std::fs::OpenOptions::new()
+            .write(true)
+            .open(keep.join("fifo"));
+    }
     let text = reader.join().unwrap();
     assert_eq!(text.lines().count(), 10, "{text}");
     assert!(std::fs::metadata(&fifo).unwrap().file_type().is_fifo());
@@ -117,6 +131,7 @@ fn a_fifo_is_written_through_not_replaced() {
         .is_char_device());
     assert_eq!(names(&d), vec!["out.csv"]);
     let _ = std::fs::remove_dir_all(&d);
+    let _ = std::fs::remove_dir_all(&keep);
 }
 
 #[test]
@@ -309,7 +324,7 @@ fn sigterm_and_sighup_leave_no_file() {
 #[test]
 fn concurrent_runs_leave_one_runs_complete_set() {
     let d = tmpdir("concurrent");
-    for round in 0..4 {
+    for round in 0..8 {
         let a = bin()
             .current_dir(&d)
             .args([
@@ -331,7 +346,7 @@ fn concurrent_runs_leave_one_runs_complete_set() {
             .args([
                 "surface",
                 "--sx",
-                "-0.2:0.2:9",
+                "-0.3:0.3:962",
                 "--sy",
                 "0.05",
                 "--engine",
@@ -357,11 +372,11 @@ fn concurrent_runs_leave_one_runs_complete_set() {
             "round {round}"
         );
         let plots = names(&d.join("o_plots")).len();
-        // The 31 x 31 grid supports all 7 plots, the single-σy one fewer.
+        // The 31 x 31 grid supports all 7 plots, the single-σy one (as costly) fewer.
         if rows == 961 {
             assert_eq!(plots, 7, "round {round}");
         } else {
-            assert_eq!(rows, 9);
+            assert_eq!(rows, 962);
             assert!(plots < 7, "round {round}: {plots}");
         }
         assert!(
@@ -481,6 +496,25 @@ fn aliased_sine_inputs_are_refused() {
             "{args:?}: {e}"
         );
     }
+    // A batch draws no picture: --svg is refused, not silently ignored.
+    let o = run_in(
+        &d,
+        &[
+            "transient",
+            "--model",
+            "linear",
+            "--sx",
+            "0.05",
+            "--values",
+            "0.01:0.05:3",
+            "--svg",
+            "b.svg",
+            "--out",
+            "b.csv",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(1));
+    assert!(err(&o).contains("--svg draws one run"), "{}", err(&o));
     // Two steps per period is the limit: 2 ds = 1.5 mm passes.
     let o = run_in(
         &d,

@@ -197,6 +197,13 @@ pub(crate) fn run(a: &TransientArgs) -> Result<()> {
     if values.is_some() && combined {
         bail!("--values drives one direction: give --sx or --sy, not both");
     }
+    let batch = values.is_some() || (a.input == "sine" && wl.is_some_and(|w| w.n > 1));
+    if batch && a.svg.is_some() {
+        bail!(
+            "--svg draws one run; batches (--values, a --wavelength sweep) write their CSV only: \
+             leave out --svg, or run one value"
+        );
+    }
     if let (true, Some(w)) = (a.input == "sine", wl) {
         if w.n > 1 || values.is_some() {
             if combined {
