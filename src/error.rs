@@ -100,7 +100,7 @@ pub enum Error {
     /// A solver returned a non-finite number (a bug: please report the input).
     #[error("internal error: non-finite result at {0}; please report this input")]
     NonFinite(String),
-    /// The run was interrupted (Ctrl-C); no output was written.
+    /// The run was cancelled (its cancel flag was set); no output was written.
     #[error("interrupted: no output written")]
     Interrupted,
     /// The requested discretization exceeds what the GPU engine supports.
