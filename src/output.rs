@@ -86,6 +86,38 @@ fn resolve(path: &Path) -> Result<PathBuf> {
     )))
 }
 
+/// Whether `path` or any symlink on its way lies in /dev or /proc (standard streams, file
+/// descriptors, devices): such an output is written through, never replaced.
+fn through_system(path: &Path) -> bool {
+    let sys = |p: &Path| {
+        let abs = if p.is_absolute() {
+            p.to_path_buf()
+        } else {
+            std::env::current_dir().map_or_else(|_| p.to_path_buf(), |d| d.join(p))
+        };
+        abs.starts_with("/dev") || abs.starts_with("/proc")
+    };
+    let mut p = path.to_path_buf();
+    for _ in 0..40 {
+        if sys(&p) {
+            return true;
+        }
+        match std::fs::symlink_metadata(&p) {
+            Ok(m) if m.file_type().is_symlink() => match std::fs::read_link(&p) {
+                Ok(t) => {
+                    p = match p.parent() {
+                        Some(d) if t.is_relative() => d.join(t),
+                        _ => t,
+                    }
+                }
+                Err(_) => return false,
+            },
+            _ => return false,
+        }
+    }
+    false
+}
+
 /// An absolute, normalized name for a path that may not exist: the canonical parent joined
 /// with the file name.
 fn identity_path(p: &Path) -> PathBuf {
@@ -225,6 +257,22 @@ impl OutputSet {
                 path: path.to_path_buf(),
                 kind: Kind::Stdout,
             });
+        }
+        // A FIFO or device is recognized through the kernel's own resolution of the path
+        // (`/dev/stdout` -> `/proc/self/fd/1` -> `pipe:[…]` is not a path we could follow),
+        // and anything reached through /dev or /proc (`/dev/stdout` redirected to a file is a
+        // regular file, but one the caller opened: write into it, never replace it).
+        let special = through_system(path);
+        if let Ok(m) = std::fs::metadata(path) {
+            if special || (!m.is_file() && !m.is_dir()) {
+                self.claim(path, file_id(path), is_char_device(path))?;
+                let f = OutputFile {
+                    path: path.to_path_buf(),
+                    kind: Kind::Through,
+                };
+                self.files.push(f.clone());
+                return Ok(f);
+            }
         }
         let target = resolve(path)?;
         let meta = std::fs::metadata(&target).ok();

@@ -123,6 +123,31 @@ fn a_fifo_is_written_through_not_replaced() {
     let o = surface(&d, &["--out", "-"]);
     assert!(o.status.success(), "{}", err(&o));
     assert!(String::from_utf8_lossy(&o.stdout).starts_with("sx,sy,phi,"));
+    let o = surface(&d, &["--out", "/dev/stdout"]);
+    assert!(o.status.success(), "{}", err(&o));
+    assert!(String::from_utf8_lossy(&o.stdout).starts_with("sx,sy,phi,"));
+    // /dev/stdout redirected to a regular file: written into, no sidecar or plots in /dev.
+    let file = std::fs::File::create(d.join("redirected.csv")).unwrap();
+    let o = bin()
+        .current_dir(&d)
+        .args([
+            "surface",
+            "--sx",
+            "0:0.1:3",
+            "--sy",
+            "-0.1:0.1:3",
+            "--engine",
+            "cpu",
+        ])
+        .args(["--out", "/dev/stdout"])
+        .stdout(file)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", err(&o));
+    let text = std::fs::read_to_string(d.join("redirected.csv")).unwrap();
+    assert_eq!(text.lines().count(), 10, "{text}");
+    assert!(!Path::new("/dev/stdout.json").exists() && !Path::new("/dev/stdout_plots").exists());
+    std::fs::remove_file(d.join("redirected.csv")).unwrap();
     let o = surface(&d, &["--out", "/dev/null"]);
     assert!(o.status.success(), "{}", err(&o));
     assert!(std::fs::metadata("/dev/null")
