@@ -6,6 +6,7 @@
 
 use bristle::model::Tire;
 use bristle::transient::full_patch::full_patch;
+use bristle::transient::Engine as _;
 use bristle::transient::{Direction, Input};
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use rayon::prelude::*;
@@ -39,7 +40,10 @@ fn transient(c: &mut Criterion) {
     match bristle::gpu::transient::open(true) {
         Ok(mut k) => {
             g.bench_function("gpu", |b| {
-                b.iter(|| k.run(&tire, Direction::X, &inputs, dist, cells).unwrap())
+                b.iter(|| {
+                    k.full_patch_batch(&tire, Direction::X, &inputs, dist, cells)
+                        .unwrap()
+                })
             });
         }
         Err(e) => eprintln!("no GPU adapter, GPU transient batch not measured: {e}"),

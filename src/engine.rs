@@ -7,17 +7,18 @@
 //! reference and counted (`fallbacks`). Without the `gpu` feature only the CPU engines exist
 //! and `gpu` is refused with a message.
 
+pub use crate::adapter::{AdapterSummary, Precision};
 #[cfg(feature = "gpu")]
 use crate::error::Error;
 use crate::error::Result;
+#[cfg(feature = "gpu")]
+pub use crate::gpu::list_adapters;
 #[cfg(feature = "gpu")]
 pub use crate::gpu::steady::GpuTimings;
 #[cfg(feature = "gpu")]
 use crate::gpu::steady::SteadyKernel;
 #[cfg(feature = "gpu")]
 use crate::gpu::GpuContext;
-#[cfg(feature = "gpu")]
-pub use crate::gpu::{list_adapters, AdapterSummary};
 use crate::model::Tire;
 use crate::slip::Slip;
 #[cfg(feature = "gpu")]
@@ -43,19 +44,6 @@ pub trait Solver {
     fn fallbacks(&self) -> usize {
         0
     }
-}
-
-#[cfg(feature = "gpu")]
-pub use crate::gpu::steady::Precision;
-
-/// Arithmetic of the GPU engine (a stand-in without the `gpu` feature).
-#[cfg(not(feature = "gpu"))]
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Precision {
-    /// f32: every adapter.
-    F32,
-    /// f64: adapters with SHADER_F64.
-    F64,
 }
 
 fn validate(tire: &Tire, disc: &Discretization, slips: &[Slip]) -> Result<()> {
@@ -222,37 +210,67 @@ fn no_gpu() -> crate::error::Error {
     }
 }
 
+/// The one choice policy of both engines: `cpu` is the reference; `gpu` any adapter (an
+/// error if none); `auto` a hardware adapter, else the CPU with a note saying why.
+fn choose<T: ?Sized>(
+    choice: EngineChoice,
+    gpu: impl Fn(bool) -> Result<Box<T>>,
+    cpu: impl Fn() -> Box<T>,
+    device: impl Fn(&T) -> String,
+) -> Result<(Box<T>, Option<String>)> {
+    match choice {
+        EngineChoice::Cpu => Ok((cpu(), None)),
+        EngineChoice::Gpu => Ok((gpu(true)?, None)),
+        EngineChoice::Auto => match gpu(false) {
+            Ok(g) => {
+                let note = format!("engine auto -> gpu ({})", device(&*g));
+                Ok((g, Some(note)))
+            }
+            Err(e) => Ok((cpu(), Some(format!("engine auto -> cpu ({e})")))),
+        },
+    }
+}
+
+/// The GPU steady engine on the best adapter (software ones if `allow_software`).
+fn gpu_solver(allow_software: bool, precision: Precision) -> Result<Box<dyn Solver>> {
+    #[cfg(feature = "gpu")]
+    {
+        Ok(Box::new(GpuSolver::with_precision(
+            allow_software,
+            precision,
+        )?))
+    }
+    #[cfg(not(feature = "gpu"))]
+    {
+        let _ = (allow_software, precision);
+        Err(no_gpu())
+    }
+}
+
+/// The GPU transient engine on the best adapter (software ones if `allow_software`).
+fn gpu_transient(allow_software: bool) -> Result<Box<dyn crate::transient::Engine>> {
+    #[cfg(feature = "gpu")]
+    {
+        Ok(Box::new(crate::gpu::transient::open(allow_software)?))
+    }
+    #[cfg(not(feature = "gpu"))]
+    {
+        let _ = allow_software;
+        Err(no_gpu())
+    }
+}
+
 /// [`open`] with the GPU engine's precision (f64 needs SHADER_F64).
 pub fn open_with(
     choice: EngineChoice,
     precision: Precision,
 ) -> Result<(Box<dyn Solver>, Option<String>)> {
-    match choice {
-        EngineChoice::Cpu => Ok((Box::new(CpuSolver), None)),
-        #[cfg(feature = "gpu")]
-        EngineChoice::Gpu => Ok((Box::new(GpuSolver::with_precision(true, precision)?), None)),
-        #[cfg(feature = "gpu")]
-        EngineChoice::Auto => match GpuSolver::with_precision(false, precision) {
-            Ok(g) => {
-                let note = format!("engine auto -> gpu ({})", g.device());
-                Ok((Box::new(g), Some(note)))
-            }
-            Err(e) => Ok((
-                Box::new(CpuSolver),
-                Some(format!("engine auto -> cpu ({e})")),
-            )),
-        },
-        #[cfg(not(feature = "gpu"))]
-        EngineChoice::Gpu => {
-            let _ = precision;
-            Err(no_gpu())
-        }
-        #[cfg(not(feature = "gpu"))]
-        EngineChoice::Auto => Ok((
-            Box::new(CpuSolver),
-            Some(format!("engine auto -> cpu ({})", no_gpu())),
-        )),
-    }
+    choose(
+        choice,
+        |sw| gpu_solver(sw, precision),
+        || Box::new(CpuSolver),
+        |s: &(dyn Solver + 'static)| s.device(),
+    )
 }
 
 /// Opens the transient batch engine (the full-patch model): the CPU reference, or the GPU
@@ -260,51 +278,16 @@ pub fn open_with(
 pub fn open_transient(
     choice: EngineChoice,
 ) -> Result<(Box<dyn crate::transient::Engine>, Option<String>)> {
-    use crate::transient::CpuEngine;
-    match choice {
-        EngineChoice::Cpu => Ok((Box::new(CpuEngine), None)),
-        #[cfg(feature = "gpu")]
-        EngineChoice::Gpu => Ok((Box::new(crate::gpu::transient::open(true)?), None)),
-        #[cfg(feature = "gpu")]
-        EngineChoice::Auto => match crate::gpu::transient::open(false) {
-            Ok(k) => {
-                use crate::transient::Engine;
-                let note = format!("engine auto -> gpu ({})", k.device());
-                Ok((Box::new(k), Some(note)))
-            }
-            Err(e) => Ok((
-                Box::new(CpuEngine),
-                Some(format!("engine auto -> cpu ({e})")),
-            )),
-        },
-        #[cfg(not(feature = "gpu"))]
-        EngineChoice::Gpu => Err(no_gpu()),
-        #[cfg(not(feature = "gpu"))]
-        EngineChoice::Auto => Ok((
-            Box::new(CpuEngine),
-            Some(format!("engine auto -> cpu ({})", no_gpu())),
-        )),
-    }
+    choose(
+        choice,
+        gpu_transient,
+        || Box::new(crate::transient::CpuEngine),
+        |e: &(dyn crate::transient::Engine + 'static)| e.device(),
+    )
 }
 
 /// The GPU adapters wgpu can see (none without the `gpu` feature).
 #[cfg(not(feature = "gpu"))]
 pub fn list_adapters() -> Vec<AdapterSummary> {
     Vec::new()
-}
-
-/// What kind of adapter wgpu found (a stand-in without the `gpu` feature).
-#[cfg(not(feature = "gpu"))]
-#[derive(Debug, Clone)]
-pub struct AdapterSummary {
-    /// Adapter name.
-    pub name: String,
-    /// Backend.
-    pub backend: String,
-    /// Device type.
-    pub device_type: String,
-    /// Driver.
-    pub driver: String,
-    /// Whether it is a software rasterizer.
-    pub software: bool,
 }

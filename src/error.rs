@@ -78,6 +78,10 @@ pub enum Error {
     /// placed.
     #[error("{0}")]
     Output(String),
+    /// A request that names no known choice or contradicts a model's assumptions (an
+    /// unknown model, the full patch driven in two directions).
+    #[error("{0}")]
+    Request(String),
     /// No GPU adapter qualifies for the GPU engine.
     #[error("no GPU adapter available: {detail}")]
     NoAdapter {

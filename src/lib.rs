@@ -24,6 +24,7 @@
 //! assert!((r.fx_n + 0.41).abs() < 0.005 && (r.fy_n - 0.41).abs() < 0.005); // Fig. 11.19a
 //! ```
 
+pub mod adapter;
 pub mod analytic;
 pub mod engine;
 pub mod error;

@@ -5,25 +5,29 @@ use std::io::Write;
 
 /// A number in its shortest round-trip form, positional for 1e-5 ≤ |v| < 1e16 and in
 /// exponent form outside (`1e-300`, not 300 zeros); a negative zero is written `0`.
-pub fn num(v: f64) -> String {
-    let v = v + 0.0;
-    let a = v.abs();
-    if v == 0.0 || !v.is_finite() || (1e-5..1e16).contains(&a) {
-        format!("{v}")
-    } else {
-        format!("{v:e}")
+/// `format!("{}", Num(v))` and `write!(w, "{}", Num(v))` write it without a String.
+#[derive(Debug, Clone, Copy)]
+pub struct Num(pub f64);
+
+impl std::fmt::Display for Num {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let v = self.0 + 0.0;
+        if v == 0.0 || !v.is_finite() || (1e-5..1e16).contains(&v.abs()) {
+            write!(f, "{v}")
+        } else {
+            write!(f, "{v:e}")
+        }
     }
 }
 
-/// [`num`] into a writer (no allocation for the common positional case's caller).
+/// [`Num`] as a String.
+pub fn num(v: f64) -> String {
+    Num(v).to_string()
+}
+
+/// [`Num`] into a writer.
 pub fn write_num(w: &mut dyn Write, v: f64) -> std::io::Result<()> {
-    let v = v + 0.0;
-    let a = v.abs();
-    if v == 0.0 || !v.is_finite() || (1e-5..1e16).contains(&a) {
-        write!(w, "{v}")
-    } else {
-        write!(w, "{v:e}")
-    }
+    write!(w, "{}", Num(v))
 }
 
 #[cfg(test)]

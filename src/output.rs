@@ -64,32 +64,12 @@ pub fn io_err(path: &Path) -> impl Fn(std::io::Error) -> Error + '_ {
     }
 }
 
-/// The final file a path designates: symlinks followed (also a dangling one, whose target
-/// is then created), relative links resolved against the link's directory.
-fn resolve(path: &Path) -> Result<PathBuf> {
-    let mut p = path.to_path_buf();
-    for _ in 0..40 {
-        match std::fs::symlink_metadata(&p) {
-            Ok(m) if m.file_type().is_symlink() => {
-                let t = std::fs::read_link(&p).map_err(io_err(path))?;
-                p = match p.parent() {
-                    Some(d) if t.is_relative() => d.join(t),
-                    _ => t,
-                };
-            }
-            _ => return Ok(p),
-        }
-    }
-    Err(Error::Output(format!(
-        "`{}`: too many levels of symbolic links",
-        path.display()
-    )))
-}
-
-/// Whether `path` or any symlink on its way lies in /dev or /proc (standard streams, file
-/// descriptors, devices): such an output is written through, never replaced.
-fn through_system(path: &Path) -> bool {
-    let sys = |p: &Path| {
+/// The final file a path designates — symlinks followed (also a dangling one, whose
+/// target is then created), relative links resolved against the link's directory — and
+/// whether the path or any link on its way lies in /dev or /proc (standard streams, file
+/// descriptors, devices: such an output is written through, never replaced).
+fn resolve(path: &Path) -> Result<(PathBuf, bool)> {
+    let in_system = |p: &Path| {
         let abs = if p.is_absolute() {
             p.to_path_buf()
         } else {
@@ -98,24 +78,24 @@ fn through_system(path: &Path) -> bool {
         abs.starts_with("/dev") || abs.starts_with("/proc")
     };
     let mut p = path.to_path_buf();
+    let mut system = false;
     for _ in 0..40 {
-        if sys(&p) {
-            return true;
-        }
+        system |= in_system(&p);
         match std::fs::symlink_metadata(&p) {
-            Ok(m) if m.file_type().is_symlink() => match std::fs::read_link(&p) {
-                Ok(t) => {
-                    p = match p.parent() {
-                        Some(d) if t.is_relative() => d.join(t),
-                        _ => t,
-                    }
-                }
-                Err(_) => return false,
-            },
-            _ => return false,
+            Ok(m) if m.file_type().is_symlink() => {
+                let t = std::fs::read_link(&p).map_err(io_err(path))?;
+                p = match p.parent() {
+                    Some(d) if t.is_relative() => d.join(t),
+                    _ => t,
+                };
+            }
+            _ => return Ok((p, system)),
         }
     }
-    false
+    Err(Error::Output(format!(
+        "`{}`: too many levels of symbolic links",
+        path.display()
+    )))
 }
 
 /// An absolute, normalized name for a path that may not exist: the canonical parent joined
@@ -258,35 +238,26 @@ impl OutputSet {
                 kind: Kind::Stdout,
             });
         }
-        // A FIFO or device is recognized through the kernel's own resolution of the path
-        // (`/dev/stdout` -> `/proc/self/fd/1` -> `pipe:[…]` is not a path we could follow),
-        // and anything reached through /dev or /proc (`/dev/stdout` redirected to a file is a
-        // regular file, but one the caller opened: write into it, never replace it).
-        let special = through_system(path);
-        if let Ok(m) = std::fs::metadata(path) {
-            if special || (!m.is_file() && !m.is_dir()) {
-                self.claim(path, file_id(path), is_char_device(path))?;
-                let f = OutputFile {
-                    path: path.to_path_buf(),
-                    kind: Kind::Through,
-                };
-                self.files.push(f.clone());
-                return Ok(f);
-            }
-        }
-        let target = resolve(path)?;
-        let meta = std::fs::metadata(&target).ok();
+        // What the path is, by the kernel's own resolution (`/dev/stdout` ->
+        // `/proc/self/fd/1` -> `pipe:[…]` is not a path one could follow by hand), and the
+        // file it designates, by following its links.
+        let meta = std::fs::metadata(path).ok();
         if meta.as_ref().is_some_and(|m| m.is_dir()) {
             return Err(Error::Output(format!(
                 "output `{}` is a directory: give a file name",
                 path.display()
             )));
         }
-        let regular = meta.as_ref().is_none_or(|m| m.is_file());
-        // The same character device (`/dev/null` twice) is harmless; anything else twice is not.
-        let repeat_ok = !regular && is_char_device(&target);
-        self.claim(path, file_id(&target), repeat_ok)?;
-        let kind = if regular {
+        let (target, system) = resolve(path)?;
+        // A FIFO, a device, or anything reached through /dev or /proc (`/dev/stdout`
+        // redirected to a file is a regular file, but one the caller opened) is written
+        // into, never replaced. The same character device twice (`/dev/null`) is harmless.
+        let through = system || meta.as_ref().is_some_and(|m| !m.is_file());
+        let kind = if through {
+            self.claim(path, file_id(path), is_char_device(path))?;
+            Kind::Through
+        } else {
+            self.claim(path, file_id(&target), false)?;
             let n = COUNTER.fetch_add(1, Ordering::Relaxed);
             let name = target
                 .file_name()
@@ -298,8 +269,6 @@ impl OutputSet {
                 tmp: target.with_file_name(tmp),
                 target,
             }
-        } else {
-            Kind::Through
         };
         let f = OutputFile {
             path: path.to_path_buf(),
@@ -347,7 +316,7 @@ impl OutputSet {
 
     /// Adds a plot directory; its plots are staged in a hidden sibling directory.
     pub fn plot_dir(&mut self, path: &Path) -> Result<usize> {
-        let target = resolve(path)?;
+        let (target, _) = resolve(path)?;
         if target.exists() && !target.is_dir() {
             return Err(Error::Output(format!(
                 "plot directory `{}` exists and is not a directory",
@@ -487,18 +456,6 @@ impl Drop for OutputSet {
             g.retain(|q| q != &d.staging);
         }
     }
-}
-
-/// Writes one file through a one-file [`OutputSet`] (atomic for a regular file; written
-/// through for a FIFO or device); `inputs` must not be the same file.
-pub fn write_one<F>(path: &Path, inputs: &[&Path], body: F) -> Result<()>
-where
-    F: FnOnce(&mut dyn Write) -> Result<()>,
-{
-    let mut set = OutputSet::new(inputs);
-    let f = set.file(path)?;
-    set.write(&f, body)?;
-    set.commit(&[])
 }
 
 #[cfg(test)]

@@ -116,6 +116,11 @@ impl Range {
         Ok(())
     }
 
+    /// All N values, in order (see [`Range::value`]).
+    pub fn values(&self) -> Vec<f64> {
+        (0..self.n).map(|i| self.value(i)).collect()
+    }
+
     /// The i-th value (exactly `from` and `to` at the ends). Interior values are rounded to
     /// 15 significant digits, so that `-0.3:0.3:61` gives −0.28, not −0.27999999999999997: the
     /// value solved is the value written.
@@ -309,29 +314,40 @@ impl Grid {
 
     /// The slip point at (k, i, j) and the user's inputs there.
     pub fn point(&self, tire: &Tire, k: usize, i: usize, j: usize) -> (Slip, Inputs) {
+        let (x, y, z) = self.ranges();
+        self.convert(tire, x.value(i), y.value(j), z.value(k))
+    }
+
+    /// Every axis's values, (x, y, z), computed once (each is rounded, see
+    /// [`Range::value`]): what a batch indexes instead of recomputing them per point.
+    pub fn axis_values(&self) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+        let (x, y, z) = self.ranges();
+        (x.values(), y.values(), z.values())
+    }
+
+    /// The slip point for the axis values (x, y, z) in the grid's variables (σx or κx, σy
+    /// or α in degrees, φ or γ in degrees) and the user's inputs there.
+    pub fn convert(&self, tire: &Tire, x: f64, y: f64, z: f64) -> (Slip, Inputs) {
         let mut inp = Inputs::default();
         let sx = match self.x {
-            XAxis::Sigma(r) => r.value(i),
-            XAxis::Kappa(r) => {
-                let kx = r.value(i);
-                inp.kappa = Some(kx);
-                kx / (1.0 - kx)
+            XAxis::Sigma(_) => x,
+            XAxis::Kappa(_) => {
+                inp.kappa = Some(x);
+                x / (1.0 - x)
             }
         };
         let sy = match self.y {
-            YAxis::Sigma(r) => r.value(j),
-            YAxis::AlphaDeg(r) => {
-                let a = r.value(j);
-                inp.alpha_deg = Some(a);
-                (1.0 + sx) * a.to_radians().tan()
+            YAxis::Sigma(_) => y,
+            YAxis::AlphaDeg(_) => {
+                inp.alpha_deg = Some(y);
+                (1.0 + sx) * y.to_radians().tan()
             }
         };
         let phi = match self.z {
-            ZAxis::Phi(r) => r.value(k),
-            ZAxis::GammaDeg(r) => {
-                let g = r.value(k);
-                inp.gamma_deg = Some(g);
-                -g.to_radians().sin() * (1.0 - tire.eps_r) / tire.rr
+            ZAxis::Phi(_) => z,
+            ZAxis::GammaDeg(_) => {
+                inp.gamma_deg = Some(z);
+                -z.to_radians().sin() * (1.0 - tire.eps_r) / tire.rr
             }
         };
         (Slip::new(sx, sy, phi), inp)
@@ -448,6 +464,7 @@ where
     disc.validate()?;
     let total = grid.len();
     let chunk = chunk.clamp(1, MAX_CHUNK);
+    let (xs, ys, zs) = grid.axis_values();
     let mut start = 0;
     let mut pts: Vec<(Slip, Inputs)> = Vec::with_capacity(chunk.min(total));
     let mut slips: Vec<Slip> = Vec::with_capacity(chunk.min(total));
@@ -462,7 +479,7 @@ where
                 .into_par_iter()
                 .map(|r| {
                     let (k, i, j) = grid.index(r);
-                    grid.point(tire, k, i, j)
+                    grid.convert(tire, xs[i], ys[j], zs[k])
                 })
                 .collect_into_vec(&mut pts);
         }

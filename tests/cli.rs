@@ -1,30 +1,23 @@
 //! The command line, run as a binary: its contract (README.md, --help) and bad input.
 
+mod common;
+
+use common::cli::{run_in as in_dir, stderr};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
 fn bristle(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_bristle"))
-        .args(args)
-        .output()
-        .expect("run bristle")
+    common::cli::bin().args(args).output().expect("run bristle")
 }
 
 fn tmpdir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("bristle-cli-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    common::cli::tmpdir("cli", name)
 }
 
 fn write(dir: &Path, name: &str, text: &str) -> String {
     let p = dir.join(name);
     std::fs::write(&p, text).unwrap();
     p.to_str().unwrap().to_string()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
 #[test]
@@ -78,7 +71,7 @@ fn auto_engine_says_which_on_stderr_and_table_format() {
 #[test]
 fn gpu_engine_without_adapter() {
     let hide = |args: &[&str]| {
-        Command::new(env!("CARGO_BIN_EXE_bristle"))
+        common::cli::bin()
             .args(args)
             .env("VK_ICD_FILENAMES", "/nonexistent/icd.json")
             .env("VK_DRIVER_FILES", "/nonexistent/icd.json")
@@ -314,14 +307,6 @@ fn field_csv_and_svg() {
         .filter(|e| e.file_name().to_string_lossy().ends_with(".tmp"))
         .collect();
     assert!(left.is_empty());
-}
-
-fn in_dir(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_bristle"))
-        .current_dir(dir)
-        .args(args)
-        .output()
-        .expect("run bristle")
 }
 
 #[test]

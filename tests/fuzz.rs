@@ -93,7 +93,7 @@ fn random_slip(rng: &mut Rng, tire: Option<&Tire>) -> (f64, f64, f64) {
     (sx, sy, phi)
 }
 
-const NAMES: [&str; 21] = [
+const NAMES: [&str; 19] = [
     "patch.a",
     "patch.b",
     "patch.n",
@@ -111,9 +111,7 @@ const NAMES: [&str; 21] = [
     "`sx`",
     "`sy`",
     "`phi",
-    "parameter file",
     "patch.shape",
-    "eps_r",
     "mutually exclusive",
 ];
 

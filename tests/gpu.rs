@@ -7,6 +7,7 @@ use bristle::engine::{CpuSolver, GpuSolver, Solver};
 use bristle::model::Tire;
 use bristle::slip::Slip;
 use bristle::steady::{Discretization, SlidingModel};
+use bristle::transient::Engine as _;
 use common::{random_tire, Rng};
 
 fn gpu() -> Option<GpuSolver> {
@@ -209,7 +210,9 @@ fn gpu_full_patch_matches_cpu() {
             })
             .collect();
         let (dist, cells) = (0.3, 80);
-        let gpu = k.run(&tire, dir, &inputs, dist, cells).unwrap();
+        let gpu = k
+            .full_patch_batch(&tire, dir, &inputs, dist, cells)
+            .unwrap();
         let d = bristle::steady::Discretization::default();
         for (inp, g) in inputs.iter().zip(&gpu) {
             n += 1;

@@ -2,30 +2,14 @@
 //! its range, and the messages and numbers a user reads are clean. One test (or more) per
 //! defect of the hardening issue; each reproduced the defect before the fix.
 
+mod common;
+
+use common::cli::{bin, run_in, stderr as err};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_bristle"))
-}
-
-fn run_in(dir: &Path, args: &[&str]) -> Output {
-    bin()
-        .current_dir(dir)
-        .args(args)
-        .output()
-        .expect("run bristle")
-}
-
 fn tmpdir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("bristle-hard-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn err(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
+    common::cli::tmpdir("hard", name)
 }
 
 fn names(dir: &Path) -> Vec<String> {
@@ -259,36 +243,20 @@ fn a_plot_directory_holds_exactly_the_plots_of_the_last_run() {
     assert!(o.status.success(), "{}", err(&o));
     let first = names(&d.join("s_plots"));
     std::fs::write(d.join("s_plots/notes.txt"), "mine").unwrap();
-    let o = run_in(
-        &d,
-        &[
-            "surface",
-            "--sx",
-            "-0.2:0.2:5",
-            "--sy",
-            "0.05",
-            "--engine",
-            "cpu",
-            "--out",
-            "s.csv",
-        ],
-    );
+    let one_row = [
+        "surface",
+        "--sx",
+        "-0.2:0.2:5",
+        "--sy",
+        "0.05",
+        "--engine",
+        "cpu",
+    ];
+    let o = run_in(&d, &[&one_row[..], &["--out", "s.csv"]].concat());
     assert!(o.status.success(), "{}", err(&o));
+    // The same grid into an empty directory: the plots that run alone writes.
     let fresh = tmpdir("stale-fresh");
-    let o = run_in(
-        &fresh,
-        &[
-            "surface",
-            "--sx",
-            "-0.2:0.2:5",
-            "--sy",
-            "0.05",
-            "--engine",
-            "cpu",
-            "--out",
-            "s.csv",
-        ],
-    );
+    let o = run_in(&fresh, &[&one_row[..], &["--out", "s.csv"]].concat());
     assert!(o.status.success());
     let mut expect = names(&fresh.join("s_plots"));
     assert!(expect.len() < first.len(), "{expect:?} vs {first:?}");
@@ -302,7 +270,8 @@ fn a_plot_directory_holds_exactly_the_plots_of_the_last_run() {
 #[cfg(unix)]
 #[test]
 fn sigterm_and_sighup_leave_no_file() {
-    for sig in ["TERM", "HUP", "INT"] {
+    // SIGINT is tested with the surface (tests/surface.rs).
+    for sig in ["TERM", "HUP"] {
         let d = tmpdir(&format!("sig-{sig}"));
         let mut child = bin()
             .current_dir(&d)
@@ -350,38 +319,20 @@ fn sigterm_and_sighup_leave_no_file() {
 fn concurrent_runs_leave_one_runs_complete_set() {
     let d = tmpdir("concurrent");
     for round in 0..8 {
-        let a = bin()
-            .current_dir(&d)
-            .args([
-                "surface",
-                "--sx",
-                "-0.3:0.3:31",
-                "--sy",
-                "-0.3:0.3:31",
-                "--engine",
-                "cpu",
-                "--out",
-                "o.csv",
-            ])
-            .stderr(Stdio::null())
-            .spawn()
-            .unwrap();
-        let b = bin()
-            .current_dir(&d)
-            .args([
-                "surface",
-                "--sx",
-                "-0.3:0.3:962",
-                "--sy",
-                "0.05",
-                "--engine",
-                "cpu",
-                "--out",
-                "o.csv",
-            ])
-            .stderr(Stdio::null())
-            .spawn()
-            .unwrap();
+        // Two runs of equal cost on one --out: the first supports every plot, the second
+        // (one σy value) fewer.
+        let spawn = |sx: &str, sy: &str| {
+            bin()
+                .current_dir(&d)
+                .args([
+                    "surface", "--sx", sx, "--sy", sy, "--engine", "cpu", "--out", "o.csv",
+                ])
+                .stderr(Stdio::null())
+                .spawn()
+                .unwrap()
+        };
+        let a = spawn("-0.3:0.3:31", "-0.3:0.3:31");
+        let b = spawn("-0.3:0.3:962", "0.05");
         assert!(a.wait_with_output().unwrap().status.success());
         assert!(b.wait_with_output().unwrap().status.success());
         let rows = std::fs::read_to_string(d.join("o.csv"))

@@ -1,10 +1,13 @@
 //! `bristle surface`: the CSV contract, the sidecar, determinism, engines, bad grids, plots.
 
+mod common;
+
+use common::cli::stderr;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 fn bristle_in(dir: &Path, args: &[&str], env: &[(&str, &str)]) -> Output {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_bristle"));
+    let mut c = common::cli::bin();
     c.current_dir(dir).args(args);
     for (k, v) in env {
         c.env(k, v);
@@ -13,14 +16,7 @@ fn bristle_in(dir: &Path, args: &[&str], env: &[(&str, &str)]) -> Output {
 }
 
 fn tmpdir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("bristle-surface-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
+    common::cli::tmpdir("surface", name)
 }
 
 fn rows(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
@@ -288,7 +284,7 @@ fn bad_grids_refused_and_no_file_written() {
 #[test]
 fn interrupt_leaves_no_file() {
     let d = tmpdir("interrupt");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_bristle"))
+    let mut child = common::cli::bin()
         .current_dir(&d)
         .args([
             "surface",

@@ -192,7 +192,7 @@ pub(crate) fn run(a: &TransientArgs) -> Result<()> {
     let values: Option<Vec<f64>> = a
         .values
         .as_deref()
-        .map(|r| Range::parse("values", r).map(|r| (0..r.n).map(|i| r.value(i)).collect()))
+        .map(|r| Range::parse("values", r).map(|r| r.values()))
         .transpose()?;
     if values.is_some() && combined {
         bail!("--values drives one direction: give --sx or --sy, not both");
@@ -452,7 +452,7 @@ fn run_sweep(
     if amps.contains(&0.0) {
         bail!("a sine sweep needs non-zero amplitudes (--sx, --sy or --values)");
     }
-    let wls: Vec<f64> = (0..wl.n).map(|i| wl.value(i)).collect();
+    let wls = wl.values();
     // The full patch runs as one GPU batch when the engine is a GPU (`gpu`, or `auto` with a
     // hardware adapter); everything else on the CPU, wavelengths in parallel.
     let mut engine = models

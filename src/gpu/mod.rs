@@ -27,20 +27,7 @@ pub(crate) fn buffer_entry(
     }
 }
 
-/// What kind of adapter wgpu found.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct AdapterSummary {
-    /// Adapter name as the driver reports it (e.g. "llvmpipe (LLVM 15.0.7, 256 bits)").
-    pub name: String,
-    /// Backend ("Vulkan", "Metal", …).
-    pub backend: String,
-    /// Device type ("DiscreteGpu", "Cpu", …).
-    pub device_type: String,
-    /// Driver name and version.
-    pub driver: String,
-    /// Whether this is a software rasterizer (lavapipe, llvmpipe, WARP).
-    pub software: bool,
-}
+pub use crate::adapter::AdapterSummary;
 
 fn summarize(info: &wgpu::AdapterInfo) -> AdapterSummary {
     AdapterSummary {

@@ -19,15 +19,7 @@ pub const REAL_F32_WGSL: &str = include_str!("../../shaders/real_f32.wgsl");
 /// The f64 precision prelude (own transcendental functions; needs SHADER_F64).
 pub const REAL_F64_WGSL: &str = include_str!("../../shaders/real_f64.wgsl");
 
-/// Arithmetic precision of the GPU engine.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum Precision {
-    /// f32: every adapter.
-    #[default]
-    F32,
-    /// f64: adapters with `SHADER_F64` (lavapipe, most desktop and datacenter Vulkan drivers).
-    F64,
-}
+pub use crate::adapter::Precision;
 
 /// The complete shader for a precision: the prelude followed by the one source.
 pub fn steady_source(p: Precision) -> String {

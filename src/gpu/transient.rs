@@ -141,129 +141,6 @@ impl TransientKernel {
         })
     }
 
-    /// Runs every case (step or sine inputs) of the full-patch model; the same grid as
-    /// [`crate::transient::full_patch::full_patch`] (Δs = 2a/cells).
-    pub fn run(
-        &mut self,
-        tire: &Tire,
-        dir: Direction,
-        inputs: &[Input],
-        distance: f64,
-        cells: usize,
-    ) -> Result<Vec<Trace>> {
-        check_assumptions(tire)?;
-        if !(8..=MAX_CELLS).contains(&cells) {
-            return Err(Error::GpuUnsupported {
-                name: "cells",
-                value: cells,
-                allowed: "8 to 1024",
-            });
-        }
-        let dx = 2.0 * tire.a / cells as f64;
-        for i in inputs {
-            crate::transient::single::check(i, distance, dx)?;
-        }
-        let steps = crate::transient::single::grid(distance, dx).len() - 1;
-        let (k, w) = match dir {
-            Direction::X => (tire.kx, tire.wx),
-            Direction::Y => (tire.ky, tire.wy),
-        };
-        let mut gcases = Vec::with_capacity(inputs.len());
-        for inp in inputs {
-            inp.validate()?;
-            gcases.push(match *inp {
-                Input::Step { sigma } => GpuCase {
-                    kind: 0,
-                    value: sigma as f32,
-                    ..Zeroable::zeroed()
-                },
-                Input::Sine {
-                    amplitude,
-                    wavelength,
-                    offset,
-                } => GpuCase {
-                    kind: 1,
-                    value: amplitude as f32,
-                    wavelength: wavelength as f32,
-                    offset: offset as f32,
-                    ..Zeroable::zeroed()
-                },
-                Input::Table { .. } => {
-                    return Err(Error::GpuUnsupported {
-                        name: "table inputs",
-                        value: 1,
-                        allowed: "step and sine inputs (run tables on the CPU)",
-                    })
-                }
-            });
-        }
-        let per_case = (steps + 1) * 8;
-        // Every storage buffer of a dispatch must fit the binding limit (and the buffer
-        // size limit): the output rows, and the persistent state of each case's cells.
-        let chunk = chunk_cases(&self.ctx.limits, per_case, (cells + 3) * 4);
-        if chunk == 0 {
-            return Err(Error::GpuUnsupported {
-                name: "steps per case",
-                value: steps,
-                allowed: "a trace of one case that fits the adapter's storage buffer limit (shorten --distance or use fewer --cells)",
-            });
-        }
-        let mut out = Vec::with_capacity(inputs.len());
-        self.dispatch_seconds = 0.0;
-        self.fallbacks = 0;
-        for part in gcases.chunks(chunk) {
-            let params = GpuTransientParams {
-                cells: cells as u32,
-                steps: steps as u32,
-                count: part.len() as u32,
-                _pad0: 0,
-                a: tire.a as f32,
-                two_b: (2.0 * tire.b) as f32,
-                k: k as f32,
-                w: w as f32,
-                mu_p0: (tire.mu1() * tire.p0) as f32,
-                dx: dx as f32,
-                _pad1: 0.0,
-                _pad2: 0.0,
-            };
-            let raw = self.dispatch(&params, part, per_case)?;
-            for c in 0..part.len() {
-                let mut rows = raw[c * (steps + 1)..(c + 1) * (steps + 1)].to_vec();
-                // outs[base].y holds the number of steps completed (F(0) = 0 itself).
-                if rows[0][1] as usize != steps {
-                    self.fallbacks += 1;
-                    out.push(crate::transient::full_patch::full_patch(
-                        tire,
-                        dir,
-                        &inputs[out.len()],
-                        distance,
-                        cells,
-                    )?);
-                    continue;
-                }
-                rows[0][1] = 0.0;
-                let i = dir.index();
-                let pack = |v: f64| {
-                    let mut r = [0.0; 2];
-                    r[i] = v;
-                    r
-                };
-                let s = (0..=steps).map(|n| n as f64 * dx).collect();
-                let rho = rows.iter().map(|v| pack(f64::from(v[0]))).collect();
-                let f: Vec<[f64; 2]> = rows.iter().map(|v| pack(f64::from(v[1]))).collect();
-                let q = f.iter().map(|v| [v[0] / tire.wx, v[1] / tire.wy]).collect();
-                out.push(Trace {
-                    model: Model::FullPatch,
-                    s,
-                    rho,
-                    f,
-                    q,
-                });
-            }
-        }
-        Ok(out)
-    }
-
     fn dispatch(
         &mut self,
         params: &GpuTransientParams,
@@ -397,6 +274,8 @@ impl crate::transient::Engine for TransientKernel {
         let a = &self.ctx.adapter;
         format!("{} ({}, {}, f32)", a.name, a.backend, a.device_type)
     }
+    /// Every case (step or sine inputs) of the full-patch model in GPU dispatches; the same
+    /// grid as [`crate::transient::full_patch::full_patch`] (Δs = 2a/cells).
     fn full_patch_batch(
         &mut self,
         tire: &Tire,
@@ -405,7 +284,117 @@ impl crate::transient::Engine for TransientKernel {
         distance: f64,
         cells: usize,
     ) -> Result<Vec<Trace>> {
-        self.run(tire, dir, inputs, distance, cells)
+        check_assumptions(tire)?;
+        if !(8..=MAX_CELLS).contains(&cells) {
+            return Err(Error::GpuUnsupported {
+                name: "cells",
+                value: cells,
+                allowed: "8 to 1024",
+            });
+        }
+        let dx = 2.0 * tire.a / cells as f64;
+        // Ranges, the distance and the aliasing limit of every case (check validates).
+        for i in inputs {
+            crate::transient::single::check(i, distance, dx)?;
+        }
+        let steps = crate::transient::single::grid(distance, dx).len() - 1;
+        let (k, w) = match dir {
+            Direction::X => (tire.kx, tire.wx),
+            Direction::Y => (tire.ky, tire.wy),
+        };
+        let mut gcases = Vec::with_capacity(inputs.len());
+        for inp in inputs {
+            gcases.push(match *inp {
+                Input::Step { sigma } => GpuCase {
+                    kind: 0,
+                    value: sigma as f32,
+                    ..Zeroable::zeroed()
+                },
+                Input::Sine {
+                    amplitude,
+                    wavelength,
+                    offset,
+                } => GpuCase {
+                    kind: 1,
+                    value: amplitude as f32,
+                    wavelength: wavelength as f32,
+                    offset: offset as f32,
+                    ..Zeroable::zeroed()
+                },
+                Input::Table { .. } => {
+                    return Err(Error::GpuUnsupported {
+                        name: "table inputs",
+                        value: 1,
+                        allowed: "step and sine inputs (run tables on the CPU)",
+                    })
+                }
+            });
+        }
+        let per_case = (steps + 1) * 8;
+        // Every storage buffer of a dispatch must fit the binding limit (and the buffer
+        // size limit): the output rows, and the persistent state of each case's cells.
+        let chunk = chunk_cases(&self.ctx.limits, per_case, (cells + 3) * 4);
+        if chunk == 0 {
+            return Err(Error::GpuUnsupported {
+                name: "steps per case",
+                value: steps,
+                allowed: "a trace of one case that fits the adapter's storage buffer limit (shorten --distance or use fewer --cells)",
+            });
+        }
+        let mut out = Vec::with_capacity(inputs.len());
+        self.dispatch_seconds = 0.0;
+        self.fallbacks = 0;
+        for part in gcases.chunks(chunk) {
+            let params = GpuTransientParams {
+                cells: cells as u32,
+                steps: steps as u32,
+                count: part.len() as u32,
+                _pad0: 0,
+                a: tire.a as f32,
+                two_b: (2.0 * tire.b) as f32,
+                k: k as f32,
+                w: w as f32,
+                mu_p0: (tire.mu1() * tire.p0) as f32,
+                dx: dx as f32,
+                _pad1: 0.0,
+                _pad2: 0.0,
+            };
+            let raw = self.dispatch(&params, part, per_case)?;
+            for c in 0..part.len() {
+                let mut rows = raw[c * (steps + 1)..(c + 1) * (steps + 1)].to_vec();
+                // outs[base].y holds the number of steps completed (F(0) = 0 itself).
+                if rows[0][1] as usize != steps {
+                    self.fallbacks += 1;
+                    out.push(crate::transient::full_patch::full_patch(
+                        tire,
+                        dir,
+                        &inputs[out.len()],
+                        distance,
+                        cells,
+                    )?);
+                    continue;
+                }
+                rows[0][1] = 0.0;
+                let i = dir.index();
+                let pack = |v: f64| {
+                    let mut r = [0.0; 2];
+                    r[i] = v;
+                    r
+                };
+                let s = (0..=steps).map(|n| n as f64 * dx).collect();
+                let rho = rows.iter().map(|v| pack(f64::from(v[0]))).collect();
+                let f: Vec<[f64; 2]> = rows.iter().map(|v| pack(f64::from(v[1]))).collect();
+                let q = f.iter().map(|v| [v[0] / tire.wx, v[1] / tire.wy]).collect();
+                out.push(Trace {
+                    model: Model::FullPatch,
+                    s,
+                    rho,
+                    f,
+                    q,
+                });
+            }
+        }
+        Ok(out)
     }
     fn fallbacks(&self) -> usize {
         self.fallbacks
@@ -441,8 +430,8 @@ mod tests {
             "{chunk}"
         );
         assert!(chunk > 30_000 && chunk < 33_000, "{chunk}");
-        // The old sizing (rows only) put 33 000 cases (135 MB of state) in one dispatch.
-        assert!(((128usize << 20) / out).min(65_535) >= 33_000);
+        // (The old sizing counted the rows only: 128 MiB / 808 B would have put all 33 000
+        // cases, 135 MB of state, in one dispatch.)
         // A case that cannot fit at all gives 0 (refused with a message by the caller).
         assert_eq!(chunk_cases(&limits, 200 << 20, state), 0);
     }

@@ -75,7 +75,7 @@ impl Request {
             return Ok(Request::All);
         }
         Model::parse(s).map(Request::One).ok_or_else(|| {
-            Error::Output(format!(
+            Error::Request(format!(
                 "unknown --model `{s}`: allowed linear, semi-nonlinear, nonlinear, full-patch, all"
             ))
         })
@@ -109,7 +109,7 @@ pub fn plan(request: Request, tire: &Tire, combined: bool) -> Result<Plan> {
     match request {
         Request::One(Model::FullPatch) => {
             if combined {
-                return Err(Error::Output(ONE_DIRECTION.into()));
+                return Err(Error::Request(ONE_DIRECTION.into()));
             }
             full_patch::check_assumptions(tire)?;
             Ok(Plan {

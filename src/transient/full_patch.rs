@@ -168,7 +168,6 @@ pub fn full_patch_observed(
     obs: Observer<'_>,
 ) -> Result<Trace> {
     check_assumptions(tire)?;
-    input.validate()?;
     if !(8..=100_000).contains(&cells) {
         return Err(Error::InvalidDiscretization {
             name: "cells",

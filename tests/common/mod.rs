@@ -3,6 +3,8 @@
 
 use bristle::model::{Shape, Tire};
 
+pub(crate) mod cli;
+
 /// A small deterministic RNG (SplitMix64) so tests need no extra crate and print seeds.
 pub(crate) struct Rng(pub(crate) u64);
 

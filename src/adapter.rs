@@ -1,0 +1,27 @@
+//! What the GPU engine runs on and in what arithmetic: plain data, defined whether or not
+//! the `gpu` feature (wgpu) is built, so that the engine API is the same in both builds.
+
+/// What kind of adapter wgpu found.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct AdapterSummary {
+    /// Adapter name as the driver reports it (e.g. "llvmpipe (LLVM 15.0.7, 256 bits)").
+    pub name: String,
+    /// Backend ("Vulkan", "Metal", …).
+    pub backend: String,
+    /// Device type ("DiscreteGpu", "Cpu", …).
+    pub device_type: String,
+    /// Driver name and version.
+    pub driver: String,
+    /// Whether this is a software rasterizer (lavapipe, llvmpipe, WARP).
+    pub software: bool,
+}
+
+/// Arithmetic precision of the GPU engine.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Precision {
+    /// f32: every adapter.
+    #[default]
+    F32,
+    /// f64: adapters with `SHADER_F64` (lavapipe, most desktop and datacenter Vulkan drivers).
+    F64,
+}
