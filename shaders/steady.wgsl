@@ -93,6 +93,15 @@ fn map_hi() -> real {
     return PI_2;
 }
 
+// The i-th of n + 1 equally spaced points from lo to hi, computed on the half v <= 0 and
+// mirrored, so that point n - i is exactly -(point i) (as the CPU's `symmetric_point`).
+fn sym_point(i: u32, n: u32) -> real {
+    let hi = map_hi();
+    if (2u * i < n) { return -hi * (real(n - 2u * i) / real(n)); }
+    if (2u * i == n) { return 0.0; }
+    return hi * (real(2u * i - n) / real(n));
+}
+
 // (y, dy/dv) at the integration variable v.
 fn map_y(v: real) -> vec2<real> {
     if (P.shape == SHAPE_RECTANGLE) {
@@ -382,12 +391,20 @@ fn speed(c: Ctx, u: real, s: vec2<real>) -> real {
     return dot(l, s) + mdp * aa - (dot(l, sp) + mdp * bb) * bb / dd;
 }
 
-// dtheta/dtau for anisotropic K with lambda, p' frozen at um: (F, F').
-fn f_aniso(c: Ctx, th: real, um: real) -> vec2<real> {
+// The unit vector s turned by the angle d (as the CPU's `rotate`).
+fn rotate(s: vec2<real>, d: real) -> vec2<real> {
+    if (d == 0.0) { return s; }
+    let sn = sin_r(d);
+    let cs = cos_r(d);
+    return vec2<real>(cs * s.x - sn * s.y, sn * s.x + cs * s.y);
+}
+
+// dtheta/dtau for anisotropic K with lambda, p' frozen at um, at s0 turned by d: (F, F').
+fn f_aniso(c: Ctx, s0: vec2<real>, th: real, um: real) -> vec2<real> {
     let l = lam(c, um);
     let mu1 = P.mu1;
     let mdp = mu1 * dph_(um);
-    let s = vec2<real>(cos_r(th), sin_r(th));
+    let s = rotate(s0, th);
     let sp = vec2<real>(-s.y, s.x);
     let ks = kinv(c, s);
     let ksp = kinv(c, sp);
@@ -402,10 +419,11 @@ fn f_aniso(c: Ctx, th: real, um: real) -> vec2<real> {
 // One exponential Rosenbrock-Euler piece: (theta', ok).
 // The stable equilibrium of the frozen dθ/dτ = F(θ) at um reached from th (as the CPU's
 // `equilibrium`).
-fn equilibrium(c: Ctx, th: real, um: real) -> real {
+fn equilibrium(c: Ctx, s0: vec2<real>, th: real, um: real) -> real {
     var t = th;
     for (var i = 0u; i < 60u; i++) {
-        let f = f_aniso(c, t, um);
+        let f = f_aniso(c, s0, t, um);
+        if (f.x == 0.0) { break; }
         var d = 0.5 * sign(f.x);
         if (f.y < 0.0) { d = clamp(-f.x / f.y, -0.5, 0.5); }
         t += d;
@@ -414,13 +432,13 @@ fn equilibrium(c: Ctx, th: real, um: real) -> real {
     return t;
 }
 
-fn ere_piece(c: Ctx, th: real, ua: real, ub: real) -> vec2<real> {
+fn ere_piece(c: Ctx, s0: vec2<real>, th: real, ua: real, ub: real) -> vec2<real> {
     let um = 0.5 * (ua + ub);
     let dt = dtau(tau_(ua), tau_(ub));
     if (dt >= BIG) {
-        return vec2<real>(equilibrium(c, th, um), 1.0);
+        return vec2<real>(equilibrium(c, s0, th, um), 1.0);
     }
-    let f = f_aniso(c, th, um);
+    let f = f_aniso(c, s0, th, um);
     let z = f.y * dt;
     // phi1(z) = (e^z - 1)/z: its series for small |z| (no cancellation; truncation
     // < 3e-16 at |z| = 0.1).
@@ -435,8 +453,8 @@ fn ere_piece(c: Ctx, th: real, ua: real, ub: real) -> vec2<real> {
     return vec2<real>(th + d, ok);
 }
 
-fn ere(c: Ctx, th0: real, un: real, un1: real) -> real {
-    var th = th0;
+fn ere(c: Ctx, s0: vec2<real>, un: real, un1: real) -> vec2<real> {
+    var th: real = 0.0;
     let len = un - un1;
     var depth = 0u;
     var k = 0u;
@@ -445,14 +463,14 @@ fn ere(c: Ctx, th0: real, un: real, un1: real) -> real {
         let ua = un - len * real(k) * scale;
         var ub = un1;
         if (k + 1u != (1u << depth)) { ub = un - len * real(k + 1u) * scale; }
-        let r = ere_piece(c, th, ua, ub);
+        let r = ere_piece(c, s0, th, ua, ub);
         if (r.y == 0.0 && depth < 16u) {
             depth += 1u;
             k *= 2u;
             continue;
         }
         // Still turning too fast after 16 bisections: the stiff limit (as the CPU).
-        if (r.y == 0.0) { th = equilibrium(c, th, 0.5 * (ua + ub)); } else { th = r.x; }
+        if (r.y == 0.0) { th = equilibrium(c, s0, th, 0.5 * (ua + ub)); } else { th = r.x; }
         k += 1u;
         loop {
             if (!(depth > 0u && k % 2u == 0u)) { break; }
@@ -461,7 +479,7 @@ fn ere(c: Ctx, th0: real, un: real, un1: real) -> real {
         }
         if (depth == 0u && k == 1u) { break; }
     }
-    return th;
+    return rotate(s0, th);
 }
 
 fn relax_half_angle(s: vec2<real>, u: vec2<real>, e: real) -> vec2<real> {
@@ -538,8 +556,7 @@ fn advance_dt(c: Ctx, st: Slide, un: real, un1: real, dt: real) -> Slide {
         out.s = relax_half_angle(st.s, u, e);
         return out;
     }
-    let th = ere(c, atan2_r(st.s.y, st.s.x), un, un1);
-    out.s = vec2<real>(cos_r(th), sin_r(th));
+    out.s = ere(c, st.s, un, un1);
     return out;
 }
 
@@ -830,7 +847,8 @@ fn merge_edges(n: u32) {
             atomicStore(&sh_overflow, 1u);
         }
     }
-    // Insertion sort.
+    // Insertion sort; then each cluster closer than the tolerance becomes the midpoint of
+    // its first and last member, or the outer end it reaches (mirror-invariant, as the CPU).
     for (var i = 1u; i < ne; i++) {
         let key = sh_edges[i];
         var j = i;
@@ -845,14 +863,23 @@ fn merge_edges(n: u32) {
     let hi = map_hi();
     let tol = TOL_EDGE_R * (hi - lo);
     var m = 0u;
-    for (var i = 0u; i < ne; i++) {
-        if (m == 0u || sh_edges[i] - sh_edges[m - 1u] > tol) {
-            sh_edges[m] = sh_edges[i];
-            m += 1u;
+    var i = 0u;
+    loop {
+        if (i >= ne) { break; }
+        var j = i;
+        loop {
+            if (!(j + 1u < ne && sh_edges[j + 1u] - sh_edges[j] <= tol)) { break; }
+            j += 1u;
         }
+        let first = sh_edges[i];
+        let last = sh_edges[j];
+        var e = 0.5 * (first + last);
+        if (first - lo <= tol) { e = lo; } else if (hi - last <= tol) { e = hi; }
+        // m <= i: the write never overtakes the reads still to come.
+        sh_edges[m] = e;
+        m += 1u;
+        i = j + 1u;
     }
-    sh_edges[0] = lo;
-    sh_edges[m - 1u] = hi;
     sh_nedges = m;
 }
 
@@ -877,12 +904,20 @@ fn line_at(v: real, w: real, sx: real, sy: real, phi: real) -> LineRec {
 }
 
 // Kahan sum of (fx, fy, mz, adh) * w over this invocation's lines, then across the group.
+// Lines are taken in mirrored pairs (i, total - 1 - i): a mirrored problem gives the mirrored
+// sums bit for bit (as the CPU).
 fn reduce_and_store(idx: u32, lid: u32, total: u32, lines_used: u32, splits: u32) {
     var s = vec4<real>(0.0);
     var comp = vec4<real>(0.0);
-    for (var i = lid; i < total; i += WG) {
+    for (var i = lid; 2u * i < total; i += WG) {
         let r = sh_lines[i];
-        let term = vec4<real>(r.fx, r.fy, r.mz, r.adh) * r.w - comp;
+        var pair = vec4<real>(r.fx, r.fy, r.mz, r.adh) * r.w;
+        let j = total - 1u - i;
+        if (j != i) {
+            let q = sh_lines[j];
+            pair = pair + vec4<real>(q.fx, q.fy, q.mz, q.adh) * q.w;
+        }
+        let term = pair - comp;
         let t = s + term;
         comp = (t - s) - term;
         s = t;
@@ -1015,9 +1050,8 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
     let panels = P.panels;
     if (lid == 0u) {
         for (var i = 0u; i <= panels; i++) {
-            sh_edges[i] = lo + (hi - lo) * real(i) / real(panels);
+            sh_edges[i] = sym_point(i, panels);
         }
-        sh_edges[panels] = hi;
         sh_nedges = panels + 1u;
         atomicStore(&sh_nnew, 0u);
         atomicStore(&sh_overflow, 0u);
@@ -1026,18 +1060,20 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
     // 1. Leading-edge switches: sign changes of the cheap margin.
     let m = 16u * panels;
     for (var j = lid; j <= m; j += WG) {
-        sh_le[j] = leading_margin(map_y(lo + (hi - lo) * real(j) / real(m)).x, sx, sy, phi);
+        sh_le[j] = leading_margin(map_y(sym_point(j, m)).x, sx, sy, phi);
     }
     workgroupBarrier();
     for (var j = lid + 1u; j <= m; j += WG) {
         let pa = sh_le[j - 1u] > 0.0;
         if (pa != (sh_le[j] > 0.0)) {
-            var a = lo + (hi - lo) * real(j - 1u) / real(m);
-            var b = lo + (hi - lo) * real(j) / real(m);
-            for (var it = 0u; it < 60u; it++) {
+            // a where the margin is > 0, b where it is not (mirror-invariant, as the CPU).
+            var a = sym_point(j - 1u, m);
+            var b = sym_point(j, m);
+            if (!pa) { a = sym_point(j, m); b = sym_point(j - 1u, m); }
+            for (var it = 0u; it < 200u; it++) {
                 let cc = 0.5 * (a + b);
-                if (cc <= a || cc >= b) { break; }
-                if ((leading_margin(map_y(cc).x, sx, sy, phi) > 0.0) == pa) { a = cc; } else { b = cc; }
+                if (cc == a || cc == b) { break; }
+                if (leading_margin(map_y(cc).x, sx, sy, phi) > 0.0) { a = cc; } else { b = cc; }
             }
             let k = atomicAdd(&sh_nnew, 1u);
             if (k < MAX_NEW) { sh_new[k] = 0.5 * (a + b); } else { atomicStore(&sh_overflow, 1u); }
@@ -1076,9 +1112,16 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
             }
             if (between && l.lead != r.lead) { continue; }
             if (np < MAX_NEW) {
-                sh_pair_lo[np] = l.v;
-                sh_pair_hi[np] = r.v;
-                sh_pair_sig[np] = l.sig;
+                // Bisect from the end with the smaller signature (as the CPU).
+                if (l.sig <= r.sig) {
+                    sh_pair_lo[np] = l.v;
+                    sh_pair_hi[np] = r.v;
+                    sh_pair_sig[np] = l.sig;
+                } else {
+                    sh_pair_lo[np] = r.v;
+                    sh_pair_hi[np] = l.v;
+                    sh_pair_sig[np] = r.sig;
+                }
                 np += 1u;
             } else {
                 atomicStore(&sh_overflow, 1u);
@@ -1096,7 +1139,7 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
             let sa = sh_pair_sig[p];
             let tol = TOL_SIG_R * (hi - lo);
             for (var it = 0u; it < 40u; it++) {
-                if (b - a <= tol) { break; }
+                if (abs(b - a) <= tol) { break; }
                 let cc = 0.5 * (a + b);
                 let yj = map_y(cc);
                 let lf = solve_line(yj.x, sx, sy, phi);
@@ -1106,7 +1149,7 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
                 }
                 if (lf.sig == sa) { a = cc; } else { b = cc; }
             }
-            if (b - a > tol) {
+            if (abs(b - a) > tol) {
                 atomicStore(&sh_overflow, 1u);
             }
             sh_new[p] = 0.5 * (a + b);

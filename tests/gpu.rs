@@ -347,3 +347,57 @@ fn unfinished_points_fall_back_to_the_cpu() {
         );
     }
 }
+
+/// The GPU engine respects the mirror y → −y as the CPU does: mirrored points agree to
+/// round-off in f32 and f64 (the same symmetric line placement, jump search and paired sums),
+/// and a problem symmetric in y has Fy = M_z^D = 0.
+#[test]
+fn gpu_mirrored_points_agree() {
+    use bristle::gpu::steady::Precision;
+    for precision in [Precision::F32, Precision::F64] {
+        let mut g = match GpuSolver::with_precision(true, precision) {
+            Ok(g) => g,
+            Err(e) => {
+                if std::env::var("BRISTLE_REQUIRE_GPU").is_ok_and(|v| v == "1")
+                    && (precision == Precision::F32 || bristle::gpu::list_adapters().is_empty())
+                {
+                    panic!("BRISTLE_REQUIRE_GPU=1 but no GPU adapter: {e}");
+                }
+                eprintln!("SKIPPED {precision:?}: {e}");
+                continue;
+            }
+        };
+        let mut rng = Rng(0x6d69_7272_6f72_0003);
+        let (mut worst, mut n) = (0.0f64, 0);
+        for t in 0..16 {
+            let mut tire = random_tire(&mut rng);
+            if t % 3 == 0 {
+                tire.chi = 0.0;
+            }
+            let mut slips = random_slips(&mut rng, 40);
+            // A problem symmetric in y.
+            slips.push(Slip::new(rng.range(-0.5, 0.5), 0.0, 0.0));
+            let mirrored: Vec<Slip> = slips.iter().map(Slip::mirrored).collect();
+            let disc = Discretization::default();
+            let a = g.solve_batch(&tire, &disc, &slips).unwrap();
+            let b = g.solve_batch(&tire, &disc, &mirrored).unwrap();
+            for ((ra, rb), s) in a.iter().zip(&b).zip(&slips) {
+                n += 1;
+                let e = ((ra.fx - rb.fx).abs() / ra.fz)
+                    .max((ra.fy + rb.fy).abs() / ra.fz)
+                    .max((ra.mz_d + rb.mz_d).abs() / (ra.fz * tire.a));
+                assert!(
+                    e <= 1e-12,
+                    "{precision:?} {tire:?} {s:?}: {ra:?} vs mirror {rb:?}"
+                );
+                worst = worst.max(e);
+            }
+            let sym = a.last().unwrap();
+            assert!(
+                sym.fy.abs() <= 1e-12 * sym.fz && sym.mz_d.abs() <= 1e-12 * sym.fz * tire.a,
+                "{precision:?} {tire:?}: {sym:?}"
+            );
+        }
+        println!("{precision:?}: {n} mirror pairs on the GPU, worst {worst:e}");
+    }
+}

@@ -7,34 +7,6 @@ use bristle::steady::{solve, Discretization, SlidingModel};
 use common::{random_tire, Rng};
 use proptest::prelude::*;
 
-/// Mirror in y: (σx, −σy, −φ) → (Fx, −Fy, −M_z^D), to 1e-12 of the scale.
-#[test]
-fn mirror_symmetry() {
-    let mut rng = Rng(0xfeed_0002);
-    let disc = Discretization::default();
-    let mut worst = 0.0f64;
-    for i in 0..300 {
-        let tire = random_tire(&mut rng);
-        let phi = if i % 4 == 0 {
-            0.0
-        } else {
-            rng.range(-5.0, 5.0)
-        };
-        let slip = Slip::new(rng.range(-0.5, 0.5), rng.range(-0.5, 0.5), phi);
-        let r = solve(&tire, &slip, &disc).unwrap();
-        let m = solve(&tire, &slip.mirrored(), &disc).unwrap();
-        let e = [
-            (r.fx - m.fx).abs() / r.fz,
-            (r.fy + m.fy).abs() / r.fz,
-            (r.mz_d + m.mz_d).abs() / (r.fz * tire.a),
-        ];
-        let e = e.into_iter().fold(0.0, f64::max);
-        worst = worst.max(e);
-        assert!(e <= 1e-12, "case {i}: {tire:?} {slip:?}: {r:?} vs {m:?}");
-    }
-    println!("worst mirror asymmetry {worst:e}");
-}
-
 proptest! {
     // A fixed seed: the same 10 000 inputs on every run (determinism; a failure reproduces).
     #![proptest_config(ProptestConfig {

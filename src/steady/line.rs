@@ -119,7 +119,7 @@ pub struct LineForces {
     pub zones: u32,
     /// A hash of the zone sequence (and of which root ended each adhesion zone): where it
     /// changes between neighbouring lines, the line force may jump.
-    pub signature: u64,
+    pub signature: u32,
 }
 
 /// Receives the solution along a line (for the field output); every method defaults to no-op.
@@ -336,25 +336,22 @@ impl Ctx<'_> {
                     ef: st.ef,
                 }
             }
-            SlidingModel::Exact => {
-                let th = st.s.y.atan2(st.s.x);
-                let th = self.ere(th, xn, xn1);
-                Slide {
-                    s: V2::new(th.cos(), th.sin()),
-                    ef: st.ef,
-                }
-            }
+            SlidingModel::Exact => Slide {
+                s: self.ere(st.s, xn, xn1),
+                ef: st.ef,
+            },
         }
     }
 
-    /// dθ/dτ = F(θ) for the anisotropic DAE with λ, p' frozen at `xm`; returns (F, F').
-    fn f_aniso(&self, th: f64, xm: f64) -> (f64, f64) {
+    /// dθ/dτ = F(θ) for the anisotropic DAE with λ, p' frozen at `xm`, at the direction
+    /// s0 turned by δ (θ = θ0 + δ: an unturned direction is s0 exactly, so that a line with
+    /// λ_y ≡ 0 keeps s_y = 0 exactly); returns (F, F').
+    fn f_aniso(&self, s0: V2, d: f64, xm: f64) -> (f64, f64) {
         let lam = self.lam(xm);
         let mu1 = self.l.mu1;
         let mu1dp = mu1 * self.dp(xm);
-        let (sn, c) = th.sin_cos();
-        let s = V2::new(c, sn);
-        let sp = V2::new(-sn, c);
+        let s = rotate(s0, d);
+        let sp = V2::new(-s.y, s.x);
         let ks = self.kinv * s;
         let ksp = self.kinv * sp;
         let a = s.dot(&ks);
@@ -370,9 +367,10 @@ impl Ctx<'_> {
     /// Exponential Rosenbrock–Euler step of dθ/dτ = F(θ) from xn to xn1, bisected where
     /// the direction turns fast (|Δθ| > 0.3 or F'Δτ > 1, up to 16 levels, walked left to
     /// right without recursion, as the shader does); an infinite τ-step into an edge goes
-    /// to the stable equilibrium of the frozen F.
-    fn ere(&self, th: f64, xn: f64, xn1: f64) -> f64 {
-        let mut th = th;
+    /// to the stable equilibrium of the frozen F. Marches the turn δ from `s0`; returns the
+    /// new direction.
+    fn ere(&self, s0: V2, xn: f64, xn1: f64) -> V2 {
+        let mut th = 0.0;
         let len = xn - xn1;
         let (mut depth, mut k) = (0u32, 0u64);
         loop {
@@ -383,7 +381,7 @@ impl Ctx<'_> {
             } else {
                 xn - len * ((k + 1) as f64) * scale
             };
-            let (next, ok) = self.ere_piece(th, xa, xb);
+            let (next, ok) = self.ere_piece(s0, th, xa, xb);
             if !ok && depth < 16 {
                 depth += 1;
                 k *= 2;
@@ -395,7 +393,7 @@ impl Ctx<'_> {
             th = if ok {
                 next
             } else {
-                self.equilibrium(th, 0.5 * (xa + xb))
+                self.equilibrium(s0, th, 0.5 * (xa + xb))
             };
             k += 1;
             while depth > 0 && k % 2 == 0 {
@@ -403,17 +401,20 @@ impl Ctx<'_> {
                 depth -= 1;
             }
             if depth == 0 && k == 1 {
-                return th;
+                return rotate(s0, th);
             }
         }
     }
 
     /// The stable equilibrium of the frozen dθ/dτ = F(θ) at `xm` reached from `th`
     /// (damped Newton where F' < 0, half-radian steps along F elsewhere).
-    fn equilibrium(&self, th: f64, xm: f64) -> f64 {
+    fn equilibrium(&self, s0: V2, th: f64, xm: f64) -> f64 {
         let mut th = th;
         for _ in 0..60 {
-            let (f, df) = self.f_aniso(th, xm);
+            let (f, df) = self.f_aniso(s0, th, xm);
+            if f == 0.0 {
+                break; // an equilibrium, stable or not (a symmetric line stays symmetric)
+            }
             let d = if df < 0.0 {
                 (-f / df).clamp(-0.5, 0.5)
             } else {
@@ -428,13 +429,13 @@ impl Ctx<'_> {
     }
 
     /// One exponential Rosenbrock–Euler piece; `false` when it should be bisected.
-    fn ere_piece(&self, th: f64, xn: f64, xn1: f64) -> (f64, bool) {
+    fn ere_piece(&self, s0: V2, th: f64, xn: f64, xn1: f64) -> (f64, bool) {
         let xm = 0.5 * (xn + xn1);
         let dtau = self.tau(xn) - self.tau(xn1);
         if !dtau.is_finite() {
-            return (self.equilibrium(th, xm), true);
+            return (self.equilibrium(s0, th, xm), true);
         }
-        let (f, df) = self.f_aniso(th, xm);
+        let (f, df) = self.f_aniso(s0, th, xm);
         let z = df * dtau;
         let phi1 = if z.abs() < 1e-6 {
             1.0 + 0.5 * z + z * z / 6.0
@@ -510,6 +511,16 @@ impl Acc {
     }
 }
 
+/// The unit vector s turned by the angle d (counter-clockwise).
+#[inline]
+fn rotate(s: V2, d: f64) -> V2 {
+    if d == 0.0 {
+        return s;
+    }
+    let (sn, c) = d.sin_cos();
+    V2::new(c * s.x - sn * s.y, sn * s.x + c * s.y)
+}
+
 #[inline]
 fn unit_or(v: V2, fallback: V2) -> V2 {
     let n = v.norm();
@@ -545,8 +556,10 @@ fn relax_half_angle(s: V2, u: V2, e: f64) -> V2 {
 }
 
 #[inline]
-fn mix(sig: u64, code: u64) -> u64 {
-    (sig ^ code).wrapping_mul(0x0000_0100_0000_01b3)
+fn mix(sig: u32, code: u32) -> u32 {
+    // 32-bit FNV-1a, the shader's `mix_sig`: the jump search compares signatures, and the
+    // CPU and the GPU must make the same choices.
+    (sig ^ code).wrapping_mul(16_777_619)
 }
 
 /// Solves one line; see the module docs for the method.
@@ -554,7 +567,7 @@ pub fn solve_line<O: LineObserver>(l: &Line, obs: &mut O) -> LineForces {
     let x0 = l.x0;
     let mut out = LineForces {
         xs: -x0,
-        signature: 0xcbf2_9ce4_8422_2325,
+        signature: 0x811c_9dc5,
         ..Default::default()
     };
     if x0.is_nan() || x0 <= 0.0 {
@@ -627,7 +640,7 @@ pub fn solve_line<O: LineObserver>(l: &Line, obs: &mut O) -> LineForces {
                 match end {
                     None => break,
                     Some((xe, branch)) => {
-                        out.signature = mix(out.signature, 16 + branch);
+                        out.signature = mix(out.signature, 16 + branch as u32);
                         if first_transition {
                             out.xs = xe;
                             first_transition = false;

@@ -250,6 +250,18 @@ impl Map {
             }
         }
     }
+    /// The i-th of n + 1 equally spaced points from lo to hi, computed on the half with
+    /// v ≤ 0 and mirrored, so that point n − i is exactly −(point i) (the mirror y → −y
+    /// maps the discretization onto itself).
+    fn symmetric_point(&self, i: usize, n: usize) -> f64 {
+        debug_assert!(self.lo == -self.hi);
+        match (2 * i).cmp(&n) {
+            std::cmp::Ordering::Less => -self.hi * ((n - 2 * i) as f64 / n as f64),
+            std::cmp::Ordering::Equal => 0.0,
+            std::cmp::Ordering::Greater => self.hi * ((2 * i - n) as f64 / n as f64),
+        }
+    }
+
     /// (y, dy/dv) at v.
     #[inline]
     fn y(&self, v: f64) -> (f64, f64) {
@@ -278,13 +290,7 @@ fn panel_nodes(edges: &[f64], n: usize) -> Vec<(f64, f64)> {
 
 fn uniform_edges(map: &Map, panels: usize) -> Vec<f64> {
     (0..=panels)
-        .map(|i| {
-            if i == panels {
-                map.hi
-            } else {
-                map.lo + (map.hi - map.lo) * i as f64 / panels as f64
-            }
-        })
+        .map(|i| map.symmetric_point(i, panels))
         .collect()
 }
 
@@ -346,17 +352,36 @@ fn closed_form_patch(
 /// Gauss nodes per piece on the φ = 0 path (the integrand is analytic in τ on each piece).
 const CLOSED_FORM_NODES: usize = 12;
 
+/// Sorts the edges and merges each cluster of edges closer than 1e-13 of the range into the
+/// midpoint of its first and last member (clusters that reach an outer end become that end).
+/// Mirror-invariant: a mirrored set of edges gives the mirrored result exactly.
 fn sort_dedup(edges: &mut Vec<f64>, map: &Map) {
     edges.sort_by(f64::total_cmp);
     let tol = 1e-13 * (map.hi - map.lo);
-    edges.dedup_by(|a, b| (*a - *b).abs() <= tol);
-    // Keep the outer ends exact.
-    if let Some(f) = edges.first_mut() {
-        *f = map.lo;
+    let mut out: Vec<f64> = Vec::with_capacity(edges.len());
+    let mut i = 0;
+    while i < edges.len() {
+        let mut j = i;
+        while j + 1 < edges.len() && edges[j + 1] - edges[j] <= tol {
+            j += 1;
+        }
+        let (first, last) = (edges[i], edges[j]);
+        out.push(if first - map.lo <= tol {
+            map.lo
+        } else if map.hi - last <= tol {
+            map.hi
+        } else {
+            0.5 * (first + last)
+        });
+        i = j + 1;
     }
-    if let Some(l) = edges.last_mut() {
-        *l = map.hi;
+    if out.first() != Some(&map.lo) {
+        out.insert(0, map.lo);
     }
+    if out.last() != Some(&map.hi) {
+        out.push(map.hi);
+    }
+    *edges = out;
 }
 
 /// |K λ(x0(y), y)| x0(y) − 2 μ0 p0: > 0 where a line slides from its leading edge.
@@ -385,29 +410,30 @@ fn marched_patch(
     let mut lines = 0usize;
     let mut splits = 0usize;
 
-    // 1. Leading-edge switches: sign changes of a cheap closed-form function.
+    // 1. Leading-edge switches: sign changes of a cheap closed-form function, sampled at
+    // mirror-symmetric points and bisected between the end where it is > 0 and the end
+    // where it is not (so that a mirrored problem finds the mirrored switch exactly).
     let m = 16 * disc.panels;
     let lm = |v: f64| leading_margin(tire, slip, map.y(v).0);
     let mut prev_v = map.lo;
     let mut prev = lm(prev_v);
     for i in 1..=m {
-        let v = map.lo + (map.hi - map.lo) * i as f64 / m as f64;
+        let v = map.symmetric_point(i, m);
         let cur = lm(v);
         if (prev > 0.0) != (cur > 0.0) {
-            let (mut a, mut b) = (prev_v, v);
-            let fa_pos = prev > 0.0;
+            let (mut pos, mut neg) = if prev > 0.0 { (prev_v, v) } else { (v, prev_v) };
             for _ in 0..200 {
-                let c = 0.5 * (a + b);
-                if c <= a || c >= b {
+                let c = 0.5 * (pos + neg);
+                if c == pos || c == neg {
                     break;
                 }
-                if (lm(c) > 0.0) == fa_pos {
-                    a = c;
+                if lm(c) > 0.0 {
+                    pos = c;
                 } else {
-                    b = c;
+                    neg = c;
                 }
             }
-            edges.push(0.5 * (a + b));
+            edges.push(0.5 * (pos + neg));
             splits += 1;
         }
         prev_v = v;
@@ -445,10 +471,15 @@ fn marched_patch(
         if edges.iter().any(|&e| e > l.v && e < r.v) && l.f.leading_slide != r.f.leading_slide {
             continue; // explained by a leading-edge split already in place
         }
-        let (mut a, mut b) = (l.v, r.v);
-        let sa = l.f.signature;
+        // Bisect from the end with the smaller signature: the rule does not depend on which
+        // end is left, so a mirrored problem finds the mirrored change exactly.
+        let (mut a, mut b, sa) = if l.f.signature <= r.f.signature {
+            (l.v, r.v, l.f.signature)
+        } else {
+            (r.v, l.v, r.f.signature)
+        };
         let tol = 1e-10 * (map.hi - map.lo);
-        while b - a > tol {
+        while (b - a).abs() > tol {
             let c = 0.5 * (a + b);
             let (_, _, f) = solve_at(c, &mut lines);
             if f.signature == sa {
@@ -482,14 +513,32 @@ fn marched_patch(
         samples = kept;
     }
 
-    let (mut fx, mut fy, mut mz, mut adh) = (0.0, 0.0, 0.0, 0.0);
-    for s in &samples {
-        let wj = s.w * s.j;
-        fx += s.f.fx * wj;
-        fy += s.f.fy * wj;
-        mz += s.f.mz * wj;
-        adh += s.f.adhesion_length * wj;
+    // Sum the mirrored lines in pairs, from the outside in: a mirrored problem gives the
+    // mirrored sums bit for bit, and a problem symmetric in y gives F_y = M_z^D = 0 exactly.
+    let term = |s: &Sample| {
         debug_assert!(s.y.is_finite());
+        let wj = s.w * s.j;
+        [
+            s.f.fx * wj,
+            s.f.fy * wj,
+            s.f.mz * wj,
+            s.f.adhesion_length * wj,
+        ]
+    };
+    let mut acc = [0.0f64; 4];
+    let n = samples.len();
+    for i in 0..n.div_ceil(2) {
+        let a = term(&samples[i]);
+        let pair = if n - 1 - i == i {
+            a
+        } else {
+            let b = term(&samples[n - 1 - i]);
+            [a[0] + b[0], a[1] + b[1], a[2] + b[2], a[3] + b[3]]
+        };
+        for (t, p) in acc.iter_mut().zip(pair) {
+            *t += p;
+        }
     }
+    let [fx, fy, mz, adh] = acc;
     (fx, fy, mz, adh, lines, splits)
 }
