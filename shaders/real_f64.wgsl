@@ -10,7 +10,7 @@ const PROBE_R: real = 1e-9;
 const BIG_T_R: real = 1e100;
 const TOL_U_R: real = 1e-14;
 const TOL_EDGE_R: real = 1e-13;
-const TOL_SIG_R: real = 1e-10;
+const TOL_SIG_R: real = 1e-7;
 
 const PI_R: real = 3.141592653589793;
 const PIO2_HI: real = 1.5707963267341256;

@@ -305,9 +305,18 @@ fn tau_(u: real) -> real {
     return 0.5 * log_r((1.0 + u) / (1.0 - u));
 }
 
+// tau(a) - tau(b): 0 for a piece of zero length (also both ends on the same edge), BIG
+// for a piece into an edge (as the CPU's `dtau`).
 fn dtau(ta: real, tb: real) -> real {
+    if (ta == tb) { return 0.0; }
     if (ta >= BIG || tb <= -BIG) { return BIG; }
     return ta - tb;
+}
+
+// tanh from exp_r (WGSL has no f64 tanh).
+fn tanh_r(v: real) -> real {
+    let e = exp_r(-2.0 * min(abs(v), 40.0));
+    return sign(v) * (1.0 - e) / (1.0 + e);
 }
 
 fn unit_or(v: vec2<real>, fb: vec2<real>) -> vec2<real> {
@@ -353,6 +362,13 @@ fn transition(c: Ctx, ua: real, e0: vec2<real>, leading: bool) -> vec2<real> {
         let xx = poly_mul(ex, ex);
         let yy = poly_mul(ey, ey);
         for (var i = 0u; i < 5u; i++) { h.c[i] = m02 * pp.c[i] - kx2 * xx.c[i] - ky2 * yy.c[i]; }
+        // From a sliding state: the margin at the start is (mu0^2 - mu1^2) p^2 exactly, and a
+        // slope below the rounding of its terms is 0 (as the CPU).
+        let pa = ph_(ua);
+        h.c[0] = (m02 - P.mu1 * P.mu1) * pa * pa;
+        let c1s = 2.0 * (m02 * abs(pt.c[0] * pt.c[1]) + kx2 * abs(ex.c[0] * ex.c[1])
+            + ky2 * abs(ey.c[0] * ey.c[1]));
+        if (abs(h.c[1]) <= 64.0 * EPS_R * c1s) { h.c[1] = 0.0; }
     }
     let tmax = ua + 1.0;
     let r = roots_in(h, 0.0, tmax);
@@ -401,6 +417,11 @@ fn rotate(s: vec2<real>, d: real) -> vec2<real> {
 
 // dtheta/dtau for anisotropic K with lambda, p' frozen at um, at s0 turned by d: (F, F').
 fn f_aniso(c: Ctx, s0: vec2<real>, th: real, um: real) -> vec2<real> {
+    return f_aniso_x(c, s0, th, um).xy;
+}
+
+// (F, F', dF/du at fixed theta) (as the CPU's `f_aniso_x`).
+fn f_aniso_x(c: Ctx, s0: vec2<real>, th: real, um: real) -> vec3<real> {
     let l = lam(c, um);
     let mu1 = P.mu1;
     let mdp = mu1 * dph_(um);
@@ -413,7 +434,8 @@ fn f_aniso(c: Ctx, s0: vec2<real>, th: real, um: real) -> vec2<real> {
     let dd = dot(sp, ksp);
     let n = dot(l, sp) + mdp * bb;
     let dn = -dot(l, s) + mdp * (dd - aa);
-    return vec2<real>(n / (mu1 * dd), (dn * dd + 2.0 * n * bb) / (mu1 * dd * dd));
+    let fu = (-c.ph * sp.y - 2.0 * mu1 * bb) / (mu1 * dd);
+    return vec3<real>(n / (mu1 * dd), (dn * dd + 2.0 * n * bb) / (mu1 * dd * dd), fu);
 }
 
 // One exponential Rosenbrock-Euler piece: (theta', ok).
@@ -427,7 +449,7 @@ fn equilibrium(c: Ctx, s0: vec2<real>, th: real, um: real) -> real {
         var d = 0.5 * sign(f.x);
         if (f.y < 0.0) { d = clamp(-f.x / f.y, -0.5, 0.5); }
         t += d;
-        if (abs(d) < 1e-7) { break; }
+        if (abs(d) < 8.0 * EPS_R) { break; }
     }
     return t;
 }
@@ -436,24 +458,117 @@ fn ere_piece(c: Ctx, s0: vec2<real>, th: real, ua: real, ub: real) -> vec2<real>
     let um = 0.5 * (ua + ub);
     let dt = dtau(tau_(ua), tau_(ub));
     if (dt >= BIG) {
-        return vec2<real>(equilibrium(c, s0, th, um), 1.0);
+        // Into an edge: the equilibrium there (as the CPU).
+        return vec2<real>(equilibrium(c, s0, th, ub), 1.0);
     }
-    let f = f_aniso(c, s0, th, um);
+    let f = f_aniso_x(c, s0, th, um);
     let z = f.y * dt;
-    // phi1(z) = (e^z - 1)/z: its series for small |z| (no cancellation; truncation
-    // < 3e-16 at |z| = 0.1).
+    // phi1(z) = (e^z - 1)/z and w = phi2 - phi1/2, phi2 = (e^z - 1 - z)/z^2: their series for
+    // small |z| (no cancellation), as the CPU.
     var phi1 = 1.0 + z * (0.5 + z * (1.0 / 6.0 + z * (1.0 / 24.0 + z * (1.0 / 120.0
         + z * (1.0 / 720.0 + z * (1.0 / 5040.0 + z * (1.0 / 40320.0 + z / 362880.0)))))));
+    var w = -z * (1.0 / 12.0 + z * (1.0 / 24.0 + z * (1.0 / 80.0 + z * (1.0 / 360.0 + z / 2016.0))));
     if (abs(z) >= 0.1) {
-        if (z < -30.0) { phi1 = -1.0 / z; } else { phi1 = (exp_r(min(z, 80.0)) - 1.0) / z; }
+        var e1: real = -1.0;
+        if (z >= -30.0) { e1 = exp_r(min(z, 80.0)) - 1.0; }
+        phi1 = e1 / z;
+        w = (e1 - z) / (z * z) - 0.5 * e1 / z;
     }
-    let d = dt * phi1 * f.x;
+    let d = dt * (phi1 * f.x + w * (ub - ua) * f.z);
     var ok: real = 1.0;
     if (abs(d) > 0.3 || z > 1.0) { ok = 0.0; }
     return vec2<real>(th + d, ok);
 }
 
+// One classical Runge-Kutta piece in tau (as the CPU's `rk4_piece`): (theta', ok).
+fn rk4_piece(c: Ctx, s0: vec2<real>, th: real, ua: real, ub: real) -> vec2<real> {
+    let dt = dtau(tau_(ua), tau_(ub));
+    if (dt >= BIG) {
+        return vec2<real>(equilibrium(c, s0, th, ub), 1.0);
+    }
+    let f1 = f_aniso_x(c, s0, th, ua);
+    if (abs(f1.y * dt) > 1.5 || abs(f1.x * dt) > 0.2) {
+        return vec2<real>(th, 0.0);
+    }
+    let uh = (ua + ub) / (1.0 + ua * ub + sqrt(max((1.0 - ua * ua) * (1.0 - ub * ub), 0.0)));
+    let k1 = f1.x;
+    let k2 = f_aniso_x(c, s0, th + 0.5 * dt * k1, uh).x;
+    let k3 = f_aniso_x(c, s0, th + 0.5 * dt * k2, uh).x;
+    let k4 = f_aniso_x(c, s0, th + dt * k3, ub).x;
+    let d = dt * (k1 + 2.0 * (k2 + k3) + k4) / 6.0;
+    var ok: real = 1.0;
+    if (abs(d) > 0.3) { ok = 0.0; }
+    return vec2<real>(th + d, ok);
+}
+
+struct Acc {
+    f: vec2<real>,
+    mu: real,
+}
+
+const G3X: array<real, 3> = array<real, 3>(-0.7745966692414834, 0.0, 0.7745966692414834);
+const G3W: array<real, 3> = array<real, 3>(0.5555555555555556, 0.8888888888888888, 0.5555555555555556);
+
+// The stress of a piece that turned s0 by tha at ua to thb at ub (as the CPU's
+// `integrate_turn`): cubic Hermite in u with ds/du = s_perp dtheta/du, dtheta/du = -F/p,
+// inside the line where it turns slowly enough, else linear.
+fn integrate_turn(c: Ctx, s0: vec2<real>, tha: real, thb: real, ua: real, ub: real, acc: Acc) -> Acc {
+    let sa = rotate(s0, tha);
+    let sb = rotate(s0, thb);
+    let len = ua - ub;
+    let pa = ph_(ua);
+    let pb = ph_(ub);
+    var da = vec2<real>(0.0, 0.0);
+    var db = vec2<real>(0.0, 0.0);
+    var herm = pa > 0.0 && pb > 0.0;
+    if (herm) {
+        let ra = -f_aniso_x(c, s0, tha, ua).x / pa;
+        let rb = -f_aniso_x(c, s0, thb, ub).x / pb;
+        herm = abs(ra) * len <= 1.0 && abs(rb) * len <= 1.0;
+        da = vec2<real>(-sa.y, sa.x) * ra;
+        db = vec2<real>(-sb.y, sb.x) * rb;
+    }
+    let half = 0.5 * len;
+    let mid = 0.5 * (ua + ub);
+    let dl = -len;
+    var r = acc;
+    for (var g = 0u; g < 3u; g++) {
+        let u = mid + half * G3X[g];
+        let w = 0.5 * (1.0 - G3X[g]);
+        var s: vec2<real>;
+        if (herm) {
+            let w2 = w * w;
+            let w3 = w2 * w;
+            s = sa * (2.0 * w3 - 3.0 * w2 + 1.0) + da * ((w3 - 2.0 * w2 + w) * dl)
+                + sb * (3.0 * w2 - 2.0 * w3) + db * ((w3 - w2) * dl);
+        } else {
+            s = sa * (1.0 - w) + sb * w;
+        }
+        let t = s * (-P.mu1 * ph_(u) * G3W[g] * half);
+        r.f += t;
+        r.mu += u * t.y;
+    }
+    return r;
+}
+
+struct Turn {
+    s: vec2<real>,
+    acc: Acc,
+}
+
 fn ere(c: Ctx, s0: vec2<real>, un: real, un1: real) -> vec2<real> {
+    var a: Acc;
+    a.f = vec2<real>(0.0, 0.0);
+    a.mu = 0.0;
+    return ere_int(c, s0, un, un1, a, false).s;
+}
+
+// The anisotropic march from un to un1 (as the CPU's `ere_int`): Runge-Kutta pieces,
+// pieces into an edge halved 8 times, pieces still stiff after 6 halvings exponential;
+// integrates the stress into acc when `integ`.
+fn ere_int(c: Ctx, s0: vec2<real>, un: real, un1: real, acc0: Acc, integ: bool) -> Turn {
+    var acc = acc0;
+    var fin = false;
     var th: real = 0.0;
     let len = un - un1;
     var depth = 0u;
@@ -463,23 +578,38 @@ fn ere(c: Ctx, s0: vec2<real>, un: real, un1: real) -> vec2<real> {
         let ua = un - len * real(k) * scale;
         var ub = un1;
         if (k + 1u != (1u << depth)) { ub = un - len * real(k + 1u) * scale; }
-        let r = ere_piece(c, s0, th, ua, ub);
+        let edge = ub <= -1.0 || ua >= 1.0;
+        var r: vec2<real>;
+        if (edge && depth < 8u) {
+            r = vec2<real>(th, 0.0);
+        } else if (depth < 6u || edge) {
+            r = rk4_piece(c, s0, th, ua, ub);
+        } else {
+            r = ere_piece(c, s0, th, ua, ub);
+        }
         if (r.y == 0.0 && depth < 16u) {
             depth += 1u;
             k *= 2u;
             continue;
         }
         // Still turning too fast after 16 bisections: the stiff limit (as the CPU).
-        if (r.y == 0.0) { th = equilibrium(c, s0, th, 0.5 * (ua + ub)); } else { th = r.x; }
+        var thb = r.x;
+        if (r.y == 0.0) { thb = equilibrium(c, s0, th, 0.5 * (ua + ub)); }
+        if (integ) { acc = integrate_turn(c, s0, th, thb, ua, ub, acc); }
+        th = thb;
         k += 1u;
         loop {
             if (!(depth > 0u && k % 2u == 0u)) { break; }
             k /= 2u;
             depth -= 1u;
         }
-        if (depth == 0u && k == 1u) { break; }
+        if (depth == 0u && k == 1u) { fin = true; break; }
     }
-    return rotate(s0, th);
+    if (!fin) { g_cut = true; }
+    var out: Turn;
+    out.s = rotate(s0, th);
+    out.acc = acc;
+    return out;
 }
 
 fn relax_half_angle(s: vec2<real>, u: vec2<real>, e: real) -> vec2<real> {
@@ -564,14 +694,6 @@ fn advance(c: Ctx, st: Slide, un: real, un1: real) -> Slide {
     return advance_dt(c, st, un, un1, dtau(tau_(un), tau_(un1)));
 }
 
-struct Acc {
-    f: vec2<real>,
-    mu: real,
-}
-
-const G3X: array<real, 3> = array<real, 3>(-0.7745966692414834, 0.0, 0.7745966692414834);
-const G3W: array<real, 3> = array<real, 3>(0.5555555555555556, 0.8888888888888888, 0.5555555555555556);
-
 fn integrate_piece(c: Ctx, ua: real, ub: real, sa: vec2<real>, sm: vec2<real>, sb: vec2<real>, acc: Acc) -> Acc {
     let half = 0.5 * (ua - ub);
     let mid = 0.5 * (ua + ub);
@@ -595,12 +717,125 @@ fn integrate_piece(c: Ctx, ua: real, ub: real, sa: vec2<real>, sm: vec2<real>, s
     return r;
 }
 
-fn slide_piece_end(c: Ctx, st: Slide, ua: real, ub: real) -> array<Slide, 2> {
+struct Step {
+    mid: Slide,
+    end: Slide,
+    acc: Acc,
+    has: bool,
+}
+
+// fine + (fine - whole)/3, renormalized (as the CPU's `extrapolate`).
+fn extrapolate(fine: Slide, whole: Slide) -> Slide {
+    var o: Slide;
+    let v = fine.s + (fine.s - whole.s) / 3.0;
+    let n = len_r(v);
+    o.s = fine.s;
+    if (n > 0.0) { o.s = v / n; }
+    o.ef = fine.ef + (fine.ef - whole.ef) / 3.0;
+    return o;
+}
+
+// ds/du of the exact sliding model (as the CPU's `dsdx`, times x0).
+fn dsdu(c: Ctx, u: real, s: vec2<real>) -> vec2<real> {
+    let l = lam(c, u);
+    let sp = vec2<real>(-s.y, s.x);
+    var dth: real;
+    if (c.iso) {
+        dth = -c.kx * dot(l, sp) / (P.mu1 * ph_(u));
+    } else {
+        let ks = kinv(c, s);
+        let ksp = kinv(c, sp);
+        let bb = dot(sp, ks);
+        let dd = dot(sp, ksp);
+        dth = -(dot(l, sp) + P.mu1 * dph_(u) * bb) / (P.mu1 * ph_(u) * dd);
+    }
+    return sp * dth;
+}
+
+// The stress over [ub, ua], s the cubic Hermite interpolant in v = atanh(u) (as the CPU's
+// `integrate_hermite_v`): s_a exactly, the rest by 3-point Gauss in v.
+fn integrate_hermite_v(ua: real, ub: real, va: real, vb: real, sa: vec2<real>, da: vec2<real>,
+                       sb: vec2<real>, db: vec2<real>, acc: Acc) -> Acc {
+    var r = acc;
+    let w0 = (ua - ua * ua * ua / 3.0) - (ub - ub * ub * ub / 3.0);
+    let w1 = (0.5 * ua * ua - 0.25 * ua * ua * ua * ua) - (0.5 * ub * ub - 0.25 * ub * ub * ub * ub);
+    r.f += sa * (-P.mu1 * w0);
+    r.mu += -P.mu1 * w1 * sa.y;
+    let half = 0.5 * (va - vb);
+    let mid = 0.5 * (va + vb);
+    let dl = vb - va;
+    for (var g = 0u; g < 3u; g++) {
+        let u = tanh_r(mid + half * G3X[g]);
+        let w = 0.5 * (1.0 - G3X[g]);
+        let w2 = w * w;
+        let w3 = w2 * w;
+        let ds = da * ((w3 - 2.0 * w2 + w) * dl) + (sb - sa) * (3.0 * w2 - 2.0 * w3)
+            + db * ((w3 - w2) * dl);
+        let q = 1.0 - u * u;
+        let t = ds * (-P.mu1 * q * q * G3W[g] * half);
+        r.f += t;
+        r.mu += u * t.y;
+    }
+    return r;
+}
+
+// As the CPU's `integrate_smooth`.
+fn integrate_smooth(c: Ctx, ua: real, ub: real, st: Slide, mid: Slide, end: Slide, acc: Acc) -> Acc {
+    if (ph_(ua) > 0.0 && ph_(ub) > 0.0) {
+        let va = tau_(ua);
+        let vb = tau_(ub);
+        let hv = va - vb;
+        let da = dsdu(c, ua, st.s) * (1.0 - ua * ua);
+        let db = dsdu(c, ub, end.s) * (1.0 - ub * ub);
+        if (len_r(da) * hv <= 1.0 && len_r(db) * hv <= 1.0) {
+            return integrate_hermite_v(ua, ub, va, vb, st.s, da, end.s, db, acc);
+        }
+    }
+    return integrate_piece(c, ua, ub, st.s, mid.s, end.s, acc);
+}
+
+// One sliding step from ua down to ub (as the CPU's `step_tau`).
+fn step_tau(c: Ctx, st: Slide, ua: real, ub: real, ta: real, tm: real, tb: real) -> Step {
     let um = 0.5 * (ua + ub);
-    let tm = tau_(um);
-    let mid = advance_dt(c, st, ua, um, dtau(tau_(ua), tm));
-    let end = advance_dt(c, mid, um, ub, dtau(tm, tau_(ub)));
-    return array<Slide, 2>(mid, end);
+    var o: Step;
+    o.acc.f = vec2<real>(0.0, 0.0);
+    o.acc.mu = 0.0;
+    o.has = false;
+    if (P.model == MODEL_EXACT && !c.iso) {
+        let t1 = ere_int(c, st.s, ua, um, o.acc, true);
+        let t2 = ere_int(c, t1.s, um, ub, t1.acc, true);
+        o.mid = st;
+        o.mid.s = t1.s;
+        o.end = st;
+        o.end.s = t2.s;
+        o.acc = t2.acc;
+        o.has = true;
+        return o;
+    }
+    let mid = advance_dt(c, st, ua, um, dtau(ta, tm));
+    let fine = advance_dt(c, mid, um, ub, dtau(tm, tb));
+    let whole = advance_dt(c, st, ua, ub, dtau(ta, tb));
+    o.mid = mid;
+    o.end = extrapolate(fine, whole);
+    if (P.model == MODEL_EXACT) {
+        o.acc = integrate_smooth(c, ua, ub, st, mid, o.end, o.acc);
+        o.has = true;
+    }
+    return o;
+}
+
+fn step(c: Ctx, st: Slide, ua: real, ub: real) -> Step {
+    return step_tau(c, st, ua, ub, tau_(ua), tau_(0.5 * (ua + ub)), tau_(ub));
+}
+
+fn integrate_step(c: Ctx, ua: real, ub: real, st: Slide, stp: Step, acc: Acc) -> Acc {
+    if (stp.has) {
+        var r = acc;
+        r.f += stp.acc.f;
+        r.mu += stp.acc.mu;
+        return r;
+    }
+    return integrate_piece(c, ua, ub, st.s, stp.mid.s, stp.end.s, acc);
 }
 
 fn adh_integral(c: Ctx, ua: real, e0: vec2<real>, ue: real, acc: Acc) -> Acc {
@@ -616,18 +851,18 @@ fn adh_integral(c: Ctx, ua: real, e0: vec2<real>, ue: real, acc: Acc) -> Acc {
     return r;
 }
 
-fn locate_readhesion(c: Ctx, st: Slide, un: real, un1: real) -> real {
-    var a = un;
-    var fa = speed(c, un, st.s);
-    var b = un1;
-    var fb = speed(c, un1, advance(c, st, un, un1).s);
-    if (fb > 0.0 || fa <= 0.0) { return b; }
+// Illinois on the sliding speed with the step map from un (as the CPU's `locate_readhesion`).
+fn locate_readhesion(c: Ctx, st: Slide, un: real, pos: real, fpos: real, neg: real, fneg: real) -> real {
+    var a = pos;
+    var fa = fpos;
+    var b = neg;
+    var fb = fneg;
     var side = 0;
     for (var it = 0u; it < 60u; it++) {
         if (abs(a - b) <= TOL_U_R) { break; }
         var x = (a * fb - b * fa) / (fb - fa);
         if (!(x < a && x > b)) { x = 0.5 * (a + b); }
-        let fx = speed(c, x, advance(c, st, un, x).s);
+        let fx = speed(c, x, step(c, st, un, x).end.s);
         if (fx > 0.0) {
             a = x;
             fa = fx;
@@ -644,6 +879,29 @@ fn locate_readhesion(c: Ctx, st: Slide, un: real, un1: real) -> real {
     return b;
 }
 
+// The re-adhesion in the flagged step, decided with the step map (as the CPU's
+// `find_readhesion`): (1, u_r) or (0, 0).
+fn find_readhesion(c: Ctx, st: Slide, un: real, um: real, un1: real, end_speed: real) -> vec2<real> {
+    let fa = speed(c, un, st.s);
+    let end_stops = un1 > -1.0 && end_speed <= 0.0;
+    if (fa <= 0.0) {
+        if (end_stops) { return vec2<real>(1.0, un1); }
+        return vec2<real>(0.0, 0.0);
+    }
+    let fm = speed(c, um, step(c, st, un, um).end.s);
+    if (fm <= 0.0) {
+        return vec2<real>(1.0, locate_readhesion(c, st, un, un, fa, um, fm));
+    }
+    if (end_stops) {
+        return vec2<real>(1.0, locate_readhesion(c, st, un, um, fm, un1, end_speed));
+    }
+    return vec2<real>(0.0, 0.0);
+}
+
+// Set when a bounded loop of the current line ended before its work was done (llvmpipe cuts
+// an invocation's loops short beyond a cap): the line then reports itself unfinished.
+var<private> g_cut: bool;
+
 fn mix_sig(sig: u32, code: u32) -> u32 {
     return (sig ^ code) * 16777619u;
 }
@@ -656,9 +914,15 @@ fn solve_line(y: real, sx: real, sy: real, phi: real) -> LineOut {
     out.adh = 0.0;
     out.sig = 2166136261u;
     out.lead = 0u;
-    out.ok = 1u;
+    // 0 until the march is seen to reach the trailing edge: a march cut short by llvmpipe may
+    // skip the statements after its loops.
+    out.ok = 0u;
+    g_cut = false;
     let x0 = x0_of(y);
-    if (!(x0 > 0.0)) { return out; }
+    if (!(x0 > 0.0)) {
+        out.ok = 1u;
+        return out;
+    }
     var c: Ctx;
     c.y = y;
     c.x0 = x0;
@@ -732,30 +996,50 @@ fn solve_line(y: real, sx: real, sy: real, phi: real) -> LineOut {
             let len = us + 1.0;
             let n = max(u32(ceil(steps * len / 2.0 - 1e-9)), 1u);
             let h = len / real(n);
+            // Steps into an edge split at h/4 (as the CPU; the anisotropic march grades
+            // inside).
+            let grade = c.iso || P.model != MODEL_EXACT;
+            var lead = 0u;
+            if (grade && us >= 1.0) { lead = 1u; }
+            var tail = 0u;
+            if (grade) { tail = 1u; }
+            let total = n + lead + tail;
             var un = us;
             var tn = tau_(us);
             var readhere = false;
             var ur: real = 0.0;
-            for (var i = 0u; i < n; i++) {
-                var un1 = us - real(i + 1u) * h;
-                if (i + 1u == n) { un1 = -1.0; }
+            for (var i = 0u; i < total; i++) {
+                var un1: real;
+                if (i + 1u == total) {
+                    un1 = -1.0;
+                } else if (i < lead) {
+                    un1 = 1.0 - 0.25 * h;
+                } else if (i + 1u - lead < n) {
+                    un1 = us - real(i + 1u - lead) * h;
+                } else {
+                    un1 = -1.0 + 0.25 * h;
+                }
+                if (un1 >= un && un1 > -1.0) { continue; }
                 let um = 0.5 * (un + un1);
                 let tm = tau_(um);
                 let tn1 = tau_(un1);
-                let mid = advance_dt(c, st, un, um, dtau(tn, tm));
-                let nxt = advance_dt(c, mid, um, un1, dtau(tm, tn1));
-                let bad_mid = speed(c, um, mid.s) <= 0.0;
-                if (!last_zone && (bad_mid || (un1 > -1.0 && speed(c, un1, nxt.s) <= 0.0))) {
-                    let hi = select(un1, um, bad_mid);
-                    ur = locate_readhesion(c, st, un, hi);
-                    let pe = slide_piece_end(c, st, un, ur);
-                    acc = integrate_piece(c, un, ur, st.s, pe[0].s, pe[1].s, acc);
-                    st = pe[1];
+                let stp = step_tau(c, st, un, un1, tn, tm, tn1);
+                let bad_mid = speed(c, um, stp.mid.s) <= 0.0;
+                let es = speed(c, un1, stp.end.s);
+                var fr = vec2<real>(0.0, 0.0);
+                if (!last_zone && (bad_mid || (un1 > -1.0 && es <= 0.0))) {
+                    fr = find_readhesion(c, st, un, um, un1, es);
+                }
+                if (fr.x > 0.5) {
+                    ur = fr.y;
+                    let pe = step(c, st, un, ur);
+                    acc = integrate_step(c, un, ur, st, pe, acc);
+                    st = pe.end;
                     readhere = true;
                     break;
                 }
-                acc = integrate_piece(c, un, un1, st.s, mid.s, nxt.s, acc);
-                st = nxt;
+                acc = integrate_step(c, un, un1, st, stp, acc);
+                st = stp.end;
                 un = un1;
                 tn = tn1;
             }
@@ -772,7 +1056,7 @@ fn solve_line(y: real, sx: real, sy: real, phi: real) -> LineOut {
     out.fx = acc.f.x;
     out.fy = acc.f.y;
     out.mu = acc.mu;
-    out.ok = u32(done);
+    out.ok = u32(done && !g_cut);
     return out;
 }
 
@@ -863,24 +1147,31 @@ fn merge_edges(n: u32) {
     let hi = map_hi();
     let tol = TOL_EDGE_R * (hi - lo);
     var m = 0u;
-    var i = 0u;
-    loop {
-        if (i >= ne) { break; }
-        var j = i;
-        loop {
-            if (!(j + 1u < ne && sh_edges[j + 1u] - sh_edges[j] <= tol)) { break; }
-            j += 1u;
+    var first = sh_edges[0];
+    for (var i = 1u; i <= ne; i++) {
+        // A cluster ends at i - 1 where the gap to the next edge exceeds the tolerance.
+        var split = i == ne;
+        if (!split) { split = sh_edges[i] - sh_edges[i - 1u] > tol; }
+        if (split) {
+            let last = sh_edges[i - 1u];
+            var nxt = last;
+            if (i < ne) { nxt = sh_edges[i]; }
+            var e = 0.5 * (first + last);
+            if (first - lo <= tol) { e = lo; } else if (hi - last <= tol) { e = hi; }
+            // m <= i - 1: the write never reaches an edge still to be read.
+            sh_edges[m] = e;
+            m += 1u;
+            first = nxt;
         }
-        let first = sh_edges[i];
-        let last = sh_edges[j];
-        var e = 0.5 * (first + last);
-        if (first - lo <= tol) { e = lo; } else if (hi - last <= tol) { e = hi; }
-        // m <= i: the write never overtakes the reads still to come.
-        sh_edges[m] = e;
-        m += 1u;
-        i = j + 1u;
     }
     sh_nedges = m;
+    // A merge cut short (llvmpipe's cap on an invocation's loop work) must not pass for a
+    // result: the edges must run from lo to hi, strictly increasing.
+    var ok = m >= 2u && sh_edges[0] == lo && sh_edges[m - 1u] == hi;
+    for (var q = 1u; q < m; q++) {
+        if (!(sh_edges[q] > sh_edges[q - 1u])) { ok = false; }
+    }
+    if (!ok) { atomicStore(&sh_overflow, 1u); }
 }
 
 fn line_at(v: real, w: real, sx: real, sy: real, phi: real) -> LineRec {
@@ -1133,7 +1424,10 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
     }
     let npairs = workgroupUniformLoad(&sh_npairs);
     if (npairs > 0u) {
-        for (var p = lid; p < npairs; p += WG) {
+        // Lane 0 merges the edges afterwards: the searches run on the other lanes (llvmpipe
+        // caps the loop work of an invocation, and a lane that searched could be cut short in
+        // the merge).
+        for (var p = lid - 1u; lid >= 1u && p < npairs; p += WG - 1u) {
             var a = sh_pair_lo[p];
             var b = sh_pair_hi[p];
             let sa = sh_pair_sig[p];

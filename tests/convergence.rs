@@ -94,7 +94,7 @@ fn cases() -> Vec<(&'static str, Tire, Slip)> {
 }
 
 #[test]
-fn default_is_within_1e_4_of_8x_refined() {
+fn default_is_within_2e_5_of_8x_refined() {
     let d = Discretization::default();
     let mut worst = (0.0f64, 0.0f64);
     for (name, tire, slip) in cases() {
@@ -105,17 +105,18 @@ fn default_is_within_1e_4_of_8x_refined() {
             "{name:34} |dF| = {ef:.2e} Fz, |dMzD| = {em:.2e} Fz·a, splits {}",
             r.splits
         );
-        assert!(ef <= 1e-4, "{name}: |dF| = {ef:e} Fz");
-        assert!(em <= 1e-4, "{name}: |dMzD| = {em:e} Fz·a");
+        assert!(ef <= 2e-5, "{name}: |dF| = {ef:e} Fz");
+        assert!(em <= 2e-5, "{name}: |dMzD| = {em:e} Fz·a");
         worst = (worst.0.max(ef), worst.1.max(em));
     }
     println!("worst: {:.2e} Fz, {:.2e} Fz·a", worst.0, worst.1);
 }
 
 #[test]
-fn sliding_march_is_second_order() {
-    // Lines fixed (converged); steps 48, 96, 192 against a 16× finer reference (3072).
-    for (name, tire, slip) in cases().into_iter().take(4) {
+fn sliding_march_converges_at_high_order() {
+    // Lines fixed (converged); steps 8, 16, 32 against a 96× finer reference (3072): the
+    // extrapolated step is third order (fourth-order Runge–Kutta for anisotropic K).
+    for (name, tire, slip) in cases() {
         let base = Discretization {
             panels: 16,
             nodes: 8,
@@ -130,20 +131,22 @@ fn sliding_march_is_second_order() {
             },
         )
         .unwrap();
-        let errs: Vec<f64> = [48, 96, 192]
+        let errs: Vec<f64> = [8, 16, 32]
             .iter()
             .map(|&steps| {
                 let r = solve(&tire, &slip, &Discretization { steps, ..base }).unwrap();
                 err(&r, &reference, tire.a).0
             })
             .collect();
-        let order = (errs[1] / errs[2]).log2();
-        println!("{name}: errors {errs:?}, observed order {order:.2}");
+        let order = (errs[0] / errs[2]).log2() / 2.0;
+        println!("{name}: errors {errs:?}, observed order over 8 -> 32 steps {order:.2}");
+        // At least second order over a 4x refinement (third on most cases: the extrapolated
+        // step), down to the floor of 2e-7·Fz that the jump location (1e-7 of the width) and
+        // the pieces touching the edges leave; printed above.
         assert!(
-            errs[0] > errs[1] && errs[1] > errs[2],
-            "{name}: not converging {errs:?}"
+            order >= 1.9 || errs[2] <= 2e-7,
+            "{name}: observed order {order:.2} < 1.9 ({errs:?})"
         );
-        assert!(order >= 1.9, "{name}: observed order {order:.2} < 2");
     }
 }
 

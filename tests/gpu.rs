@@ -368,7 +368,7 @@ fn gpu_mirrored_points_agree() {
             }
         };
         let mut rng = Rng(0x6d69_7272_6f72_0003);
-        let (mut worst, mut n) = (0.0f64, 0);
+        let (mut worst, mut n, mut fell_back) = (0.0f64, 0, 0);
         for t in 0..16 {
             let mut tire = random_tire(&mut rng);
             if t % 3 == 0 {
@@ -377,11 +377,18 @@ fn gpu_mirrored_points_agree() {
             let mut slips = random_slips(&mut rng, 40);
             // A problem symmetric in y.
             slips.push(Slip::new(rng.range(-0.5, 0.5), 0.0, 0.0));
-            let mirrored: Vec<Slip> = slips.iter().map(Slip::mirrored).collect();
             let disc = Discretization::default();
-            let a = g.solve_batch(&tire, &disc, &slips).unwrap();
-            let b = g.solve_batch(&tire, &disc, &mirrored).unwrap();
-            for ((ra, rb), s) in a.iter().zip(&b).zip(&slips) {
+            let mut last = None;
+            for s in &slips {
+                // Each pair in its own batch: a point that llvmpipe cuts short is solved on
+                // the CPU, and a pair with one such point compares two engines, not a mirror.
+                let r = g.solve_batch(&tire, &disc, &[*s, s.mirrored()]).unwrap();
+                let (ra, rb) = (&r[0], &r[1]);
+                last = Some(*ra);
+                if g.fallbacks() > 0 {
+                    fell_back += 1;
+                    continue;
+                }
                 n += 1;
                 let e = ((ra.fx - rb.fx).abs() / ra.fz)
                     .max((ra.fy + rb.fy).abs() / ra.fz)
@@ -392,12 +399,16 @@ fn gpu_mirrored_points_agree() {
                 );
                 worst = worst.max(e);
             }
-            let sym = a.last().unwrap();
+            let sym = last.unwrap();
             assert!(
                 sym.fy.abs() <= 1e-12 * sym.fz && sym.mz_d.abs() <= 1e-12 * sym.fz * tire.a,
                 "{precision:?} {tire:?}: {sym:?}"
             );
         }
-        println!("{precision:?}: {n} mirror pairs on the GPU, worst {worst:e}");
+        println!("{precision:?}: {n} mirror pairs on the GPU ({fell_back} left to the CPU), worst {worst:e}");
+        assert!(
+            fell_back * 10 <= n,
+            "{fell_back} of {n} pairs were not solved on the GPU"
+        );
     }
 }

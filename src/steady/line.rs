@@ -11,15 +11,24 @@
 //! * **Sliding** (11.62): K e = −μ1 p s with the unit sliding direction s = (cos θ, sin θ)
 //!   obeying, isotropic, dθ/dx = −(λ·s⊥)/m with m = μ1 p/k; anisotropic K = diag(kx, ky),
 //!   dθ/dx = −(λ·s⊥ + μ1 p' s⊥ᵀK⁻¹s)/(μ1 p s⊥ᵀK⁻¹s⊥). The stiffness 1/p blows up at both
-//!   edges; in the variable τ = ∫dξ/p (ξ = −x), exact for the parabolic pressure
-//!   (x0/p0 · artanh(x/x0)), the update is unconditionally stable:
-//!   isotropic, the exact solution for λ frozen at the step midpoint,
-//!   tan((θ−θ_λ)/2) ← tan((θ−θ_λ)/2) · exp(−k|λ| Δτ/μ1) (second order, L-stable);
-//!   anisotropic, an exponential Rosenbrock–Euler step in τ (second order, exact for the
-//!   linearization, sub-stepped where the direction turns fast).
+//!   edges; the direction is marched in τ = ∫dξ/p (ξ = −x), exact for the parabolic
+//!   pressure (x0/p0 · artanh(x/x0)):
+//!   isotropic, each step is two half steps of the update exact for λ frozen at the step
+//!   midpoint, tan((θ−θ_λ)/2) ← tan((θ−θ_λ)/2) · exp(−k|λ| Δτ/μ1) (second order, L-stable),
+//!   and one whole step; the end is extrapolated (fine + (fine − whole)/3: third order), and
+//!   the stress of the step is integrated with s the cubic Hermite interpolant in
+//!   v = artanh(x/x0) (near an edge s relaxes like a power of the distance, smooth in v);
+//!   anisotropic, classical fourth-order Runge–Kutta pieces in τ, halved where the direction
+//!   turns by more than 0.2 rad or the step nears the method's stability limit, graded 8
+//!   times into each edge, exponential Rosenbrock pieces (with the variation of F along the
+//!   piece) where still stiff, the stress integrated piece by piece.
+//!   Steps into an edge are split at a quarter of a step.
 //! * **Sliding → adhesion** (11.68) where the sliding speed (λ − e')·s reaches zero
-//!   (isotropic: k λ·s + μ1 p' = 0); located inside the step by a bracketed secant; the line
-//!   then adheres again from the current e. Any number of zones is allowed.
+//!   (isotropic: k λ·s + μ1 p' = 0); decided and located inside the step by a bracketed
+//!   secant on the step map itself, so that the state at x_r is the one whose speed vanishes
+//!   there; the line then adheres again from the current e, the friction margin starting at
+//!   (μ0² − μ1²) p² exactly (with χ = 0 the margin's round-off would otherwise decide).
+//!   Any number of zones is allowed.
 //! * **Full sliding from the leading edge** when |K λ(x0)| ≥ 2 μ0 p0/x0: the line starts
 //!   sliding with s along λ(x0) and the stiff update relaxes it at once.
 //!
@@ -218,10 +227,26 @@ impl Ctx<'_> {
             let pt = Poly::new(&[pa, 2.0 * l.p0 * xa * iq, -l.p0 * iq]);
             let ex = Poly::new(&[e0.x, -self.lx]);
             let ey = Poly::new(&[e0.y, -lay, -0.5 * l.phi]);
-            pt.mul(&pt)
+            let mut h = pt
+                .mul(&pt)
                 .scale(mu02)
                 .sub(&ex.mul(&ex).scale(kx2))
-                .sub(&ey.mul(&ey).scale(ky2))
+                .sub(&ey.mul(&ey).scale(ky2));
+            // The zone starts from a sliding state, K e0 = −μ1 p s with |s| = 1: the margin
+            // at the start is (μ0² − μ1²) p² exactly (0 when χ = 0, where the computed value
+            // would be round-off of either sign and decide the zone by chance).
+            h.c[0] = (mu02 - l.mu1 * l.mu1) * pa * pa;
+            // Likewise the slope at the start is round-off when the zone starts where the
+            // sliding speed vanishes (a re-adhesion): below the rounding of its terms it is 0,
+            // and the curvature decides (else a spurious root at t ~ 1e-19 ends the zone).
+            let c1_scale = 2.0
+                * (mu02 * (pt.c[0] * pt.c[1]).abs()
+                    + kx2 * (ex.c[0] * ex.c[1]).abs()
+                    + ky2 * (ey.c[0] * ey.c[1]).abs());
+            if h.c[1].abs() <= 64.0 * f64::EPSILON * c1_scale {
+                h.c[1] = 0.0;
+            }
+            h
         };
         let tmax = xa + x0;
         let roots = roots_in(&h, 0.0, tmax);
@@ -268,12 +293,7 @@ impl Ctx<'_> {
         }
     }
 
-    /// Advances the sliding state from xn to xn1 < xn.
-    fn advance(&self, st: Slide, xn: f64, xn1: f64) -> Slide {
-        self.advance_dt(st, xn, xn1, self.tau(xn) - self.tau(xn1))
-    }
-
-    /// [`Ctx::advance`] with Δτ = τ(xn) − τ(xn1) already known.
+    /// Advances the sliding state from xn to xn1 < xn, with Δτ = τ(xn) − τ(xn1).
     fn advance_dt(&self, st: Slide, xn: f64, xn1: f64, dtau: f64) -> Slide {
         let xm = 0.5 * (xn + xn1);
         let lam = self.lam(xm);
@@ -347,6 +367,12 @@ impl Ctx<'_> {
     /// s0 turned by δ (θ = θ0 + δ: an unturned direction is s0 exactly, so that a line with
     /// λ_y ≡ 0 keeps s_y = 0 exactly); returns (F, F').
     fn f_aniso(&self, s0: V2, d: f64, xm: f64) -> (f64, f64) {
+        let (f, df, _) = self.f_aniso_x(s0, d, xm);
+        (f, df)
+    }
+
+    /// [`Ctx::f_aniso`] and ∂F/∂x at fixed θ (λ_y and p' vary along the line).
+    fn f_aniso_x(&self, s0: V2, d: f64, xm: f64) -> (f64, f64, f64) {
         let lam = self.lam(xm);
         let mu1 = self.l.mu1;
         let mu1dp = mu1 * self.dp(xm);
@@ -361,7 +387,9 @@ impl Ctx<'_> {
         let dn = -lam.dot(&s) + mu1dp * (d - a);
         let f = n / (mu1 * d);
         let df = (dn * d + 2.0 * n * b) / (mu1 * d * d);
-        (f, df)
+        let ddp = -2.0 * self.l.p0 / (self.l.x0 * self.l.x0);
+        let fx = (-self.l.phi * sp.y + mu1 * ddp * b) / (mu1 * d);
+        (f, df, fx)
     }
 
     /// Exponential Rosenbrock–Euler step of dθ/dτ = F(θ) from xn to xn1, bisected where
@@ -370,6 +398,13 @@ impl Ctx<'_> {
     /// to the stable equilibrium of the frozen F. Marches the turn δ from `s0`; returns the
     /// new direction.
     fn ere(&self, s0: V2, xn: f64, xn1: f64) -> V2 {
+        self.ere_int(s0, xn, xn1, None)
+    }
+
+    /// [`Ctx::ere`], integrating the stress of every piece into `part` when given (piecewise
+    /// cubic Hermite in x from the pieces' end directions and turning rates: the pieces are
+    /// what resolves the direction, the outer step may be coarse).
+    fn ere_int(&self, s0: V2, xn: f64, xn1: f64, mut part: Option<&mut Part>) -> V2 {
         let mut th = 0.0;
         let len = xn - xn1;
         let (mut depth, mut k) = (0u32, 0u64);
@@ -381,7 +416,17 @@ impl Ctx<'_> {
             } else {
                 xn - len * ((k + 1) as f64) * scale
             };
-            let (next, ok) = self.ere_piece(s0, th, xa, xb);
+            // Runge–Kutta where it is accurate; pieces into an edge are halved 8 times
+            // (a graded approach to the singular end, whose last piece has negligible
+            // weight); pieces still stiff after 6 halvings take the exponential step.
+            let edge = xb <= -self.l.x0 || xa >= self.l.x0;
+            let (next, ok) = if edge && depth < 8 {
+                (th, false)
+            } else if depth < 6 || edge {
+                self.rk4_piece(s0, th, xa, xb)
+            } else {
+                self.ere_piece(s0, th, xa, xb)
+            };
             if !ok && depth < 16 {
                 depth += 1;
                 k *= 2;
@@ -390,11 +435,15 @@ impl Ctx<'_> {
             // Still turning too fast after 16 bisections: the stiff limit, where the
             // direction has reached the stable equilibrium of the frozen F within the piece
             // (an unstable exponential would otherwise overflow).
-            th = if ok {
+            let th_b = if ok {
                 next
             } else {
                 self.equilibrium(s0, th, 0.5 * (xa + xb))
             };
+            if let Some(part) = part.as_deref_mut() {
+                self.integrate_turn(s0, th, th_b, xa, xb, part);
+            }
+            th = th_b;
             k += 1;
             while depth > 0 && k % 2 == 0 {
                 k /= 2;
@@ -403,6 +452,43 @@ impl Ctx<'_> {
             if depth == 0 && k == 1 {
                 return rotate(s0, th);
             }
+        }
+    }
+
+    /// ∫ −μ1 p s dx over a piece [xb, xa] that turned s0 by th_a at xa to th_b at xb: s is
+    /// the cubic Hermite interpolant with ds/dx = s⊥ dθ/dx, dθ/dx = −F/p, where the piece is
+    /// inside the line and turns slowly enough; linear in between otherwise.
+    fn integrate_turn(&self, s0: V2, th_a: f64, th_b: f64, xa: f64, xb: f64, part: &mut Part) {
+        let (sa, sb) = (rotate(s0, th_a), rotate(s0, th_b));
+        let len = xa - xb;
+        let (pa, pb) = (self.p(xa), self.p(xb));
+        let (mut da, mut db) = (V2::zeros(), V2::zeros());
+        let mut hermite = pa > 0.0 && pb > 0.0;
+        if hermite {
+            let ra = -self.f_at(s0, th_a, xa) / pa;
+            let rb = -self.f_at(s0, th_b, xb) / pb;
+            hermite = ra.abs() * len <= 1.0 && rb.abs() * len <= 1.0;
+            da = V2::new(-sa.y, sa.x) * ra;
+            db = V2::new(-sb.y, sb.x) * rb;
+        }
+        let half = 0.5 * len;
+        let mid = 0.5 * (xa + xb);
+        let dl = -len;
+        for g in 0..3 {
+            let x = mid + half * GL3_X[g];
+            let w = 0.5 * (1.0 - GL3_X[g]);
+            let s = if hermite {
+                let (w2, w3) = (w * w, w * w * w);
+                sa * (2.0 * w3 - 3.0 * w2 + 1.0)
+                    + da * ((w3 - 2.0 * w2 + w) * dl)
+                    + sb * (3.0 * w2 - 2.0 * w3)
+                    + db * ((w3 - w2) * dl)
+            } else {
+                sa * (1.0 - w) + sb * w
+            };
+            let t = s * (-self.l.mu1 * self.p(x) * GL3_W[g] * half);
+            part.f += t;
+            part.xty += x * t.y;
         }
     }
 
@@ -428,38 +514,235 @@ impl Ctx<'_> {
         th
     }
 
+    /// dθ/dτ = F(θ, x) of the anisotropic exact model at x (λ and p' there, not frozen).
+    #[inline]
+    fn f_at(&self, s0: V2, th: f64, x: f64) -> f64 {
+        self.f_aniso_x(s0, th, x).0
+    }
+
+    /// One classical Runge–Kutta piece in τ (fourth order, the stages at the τ-midpoint
+    /// x = x0 tanh((artanh(xa/x0) + artanh(xb/x0))/2)); `false` when it should be bisected
+    /// (the direction turns by more than 0.2 rad, or |∂F/∂θ| Δτ > 1.5, near the edge of the
+    /// method's stability). A piece into an edge (Δτ = ∞) ends on the equilibrium there.
+    fn rk4_piece(&self, s0: V2, th: f64, xa: f64, xb: f64) -> (f64, bool) {
+        let dtau = dtau(self.tau(xa), self.tau(xb));
+        if !dtau.is_finite() {
+            return (self.equilibrium(s0, th, xb), true);
+        }
+        let (k1, df, _) = self.f_aniso_x(s0, th, xa);
+        if (df * dtau).abs() > 1.5 || (k1 * dtau).abs() > 0.2 {
+            return (th, false);
+        }
+        // x0 tanh((artanh ua + artanh ub)/2), without transcendental functions.
+        let (ua, ub) = (xa / self.l.x0, xb / self.l.x0);
+        let xh = self.l.x0 * (ua + ub)
+            / (1.0 + ua * ub + ((1.0 - ua * ua) * (1.0 - ub * ub)).max(0.0).sqrt());
+        let k2 = self.f_at(s0, th + 0.5 * dtau * k1, xh);
+        let k3 = self.f_at(s0, th + 0.5 * dtau * k2, xh);
+        let k4 = self.f_at(s0, th + dtau * k3, xb);
+        let d = dtau * (k1 + 2.0 * (k2 + k3) + k4) / 6.0;
+        (th + d, d.abs() <= 0.3)
+    }
+
     /// One exponential Rosenbrock–Euler piece; `false` when it should be bisected.
     fn ere_piece(&self, s0: V2, th: f64, xn: f64, xn1: f64) -> (f64, bool) {
         let xm = 0.5 * (xn + xn1);
-        let dtau = self.tau(xn) - self.tau(xn1);
+        let dtau = dtau(self.tau(xn), self.tau(xn1));
         if !dtau.is_finite() {
-            return (self.equilibrium(s0, th, xm), true);
+            // An infinite τ-step into an edge, where p → 0 slaves the direction to the
+            // equilibrium of F: the one at the edge itself (with λ and p' there).
+            return (self.equilibrium(s0, th, xn1), true);
         }
-        let (f, df) = self.f_aniso(s0, th, xm);
+        let (f, df, fx) = self.f_aniso_x(s0, th, xm);
         let z = df * dtau;
-        let phi1 = if z.abs() < 1e-6 {
-            1.0 + 0.5 * z + z * z / 6.0
+        // φ1(z) = (e^z − 1)/z and w(z) = φ2(z) − φ1(z)/2, φ2(z) = (e^z − 1 − z)/z²: the
+        // frozen F is that of the midpoint, and w carries its variation along the step
+        // (F + ∂F/∂x (x − x_m)), so that a stiff step lands on the equilibrium at its end
+        // rather than at its middle (w → 0 as z → 0: the plain midpoint step).
+        let (phi1, w) = if z.abs() < 0.1 {
+            (
+                1.0 + z * (0.5 + z * (1.0 / 6.0 + z * (1.0 / 24.0 + z / 120.0))),
+                -z * (1.0 / 12.0
+                    + z * (1.0 / 24.0 + z * (1.0 / 80.0 + z * (1.0 / 360.0 + z / 2016.0)))),
+            )
         } else {
-            z.exp_m1() / z
+            let e1 = z.exp_m1();
+            (e1 / z, (e1 - z) / (z * z) - 0.5 * e1 / z)
         };
-        let d = dtau * phi1 * f;
+        let d = dtau * (phi1 * f + w * (xn1 - xn) * fx);
         (th + d, !(d.abs() > 0.3 || z > 1.0))
     }
 
-    /// Advances from xa to xb in two half steps and integrates the stress of the piece.
-    fn slide_piece(&self, st: Slide, xa: f64, xb: f64, acc: &mut Acc) -> Slide {
+    /// One sliding step from xa down to xb (τ values given): two half steps, and one whole
+    /// step that the end is extrapolated with (local Richardson extrapolation: the second-order
+    /// update's h³ local error cancels, the step is third order). The midpoint is the plain
+    /// half step's (only the stiff-step quadrature reads it).
+    fn step_tau(&self, st: Slide, xa: f64, xb: f64, ta: f64, tm: f64, tb: f64) -> Step {
         let xm = 0.5 * (xa + xb);
-        let tm = self.tau(xm);
-        let mid = self.advance_dt(st, xa, xm, self.tau(xa) - tm);
-        let end = self.advance_dt(mid, xm, xb, tm - self.tau(xb));
-        self.integrate_piece(xa, xb, st.s, mid.s, end.s, acc);
-        end
+        if self.l.model == SlidingModel::Exact && !self.iso {
+            // Fourth-order Runge–Kutta pieces, refined where needed, integrated piece by
+            // piece: nothing to extrapolate.
+            let mut part = Part::default();
+            let sm = self.ere_int(st.s, xa, xm, Some(&mut part));
+            let sb = self.ere_int(sm, xm, xb, Some(&mut part));
+            return Step {
+                mid: Slide { s: sm, ef: st.ef },
+                end: Slide { s: sb, ef: st.ef },
+                part: Some(part),
+            };
+        }
+        if self.l.model == SlidingModel::Exact {
+            let mut part = Part::default();
+            let (mid, end) = self.iso_step(st, xa, xb, ta, tm, tb, &mut part);
+            return Step {
+                mid,
+                end,
+                part: Some(part),
+            };
+        }
+        let mid = self.advance_dt(st, xa, xm, dtau(ta, tm));
+        let fine = self.advance_dt(mid, xm, xb, dtau(tm, tb));
+        let whole = self.advance_dt(st, xa, xb, dtau(ta, tb));
+        Step {
+            mid,
+            end: extrapolate(fine, whole),
+            part: None,
+        }
+    }
+
+    /// An isotropic exact step from xa down to xb: two half steps and the extrapolated end,
+    /// the stress integrated into `part`. Returns the states at the middle and at the end.
+    #[allow(
+        clippy::too_many_arguments,
+        reason = "the step, its τ values and the sum"
+    )]
+    fn iso_step(
+        &self,
+        st: Slide,
+        xa: f64,
+        xb: f64,
+        ta: f64,
+        tm: f64,
+        tb: f64,
+        part: &mut Part,
+    ) -> (Slide, Slide) {
+        let xm = 0.5 * (xa + xb);
+        let mid = self.advance_dt(st, xa, xm, dtau(ta, tm));
+        let fine = self.advance_dt(mid, xm, xb, dtau(tm, tb));
+        let whole = self.advance_dt(st, xa, xb, dtau(ta, tb));
+        let end = extrapolate(fine, whole);
+        let p = self.integrate_smooth(xa, xb, st, mid, end);
+        part.f += p.f;
+        part.xty += p.xty;
+        (mid, end)
+    }
+
+    /// ∫ −μ1 p s dx over [xb, xa] from the states at xa, the middle and xb: cubic Hermite
+    /// (with the model's ds/dx) inside the line where the direction turns by less than a
+    /// radian, else the quadratic through the three states.
+    fn integrate_smooth(&self, xa: f64, xb: f64, st: Slide, mid: Slide, end: Slide) -> Part {
+        if self.p(xa) > 0.0 && self.p(xb) > 0.0 {
+            // In v = artanh(x/x0) (dx/dv = x0 (1 − u²)): near an edge the direction relaxes
+            // like a power of the distance, a smooth exponential in v.
+            let x0 = self.l.x0;
+            let (ua, ub) = (xa / x0, xb / x0);
+            let (va, vb) = (ua.atanh(), ub.atanh());
+            let hv = va - vb;
+            let da = self.dsdx(xa, st.s) * (x0 * (1.0 - ua * ua));
+            let db = self.dsdx(xb, end.s) * (x0 * (1.0 - ub * ub));
+            if da.norm() * hv <= 1.0 && db.norm() * hv <= 1.0 {
+                return self.integrate_hermite_v(xa, xb, va, vb, st.s, da, end.s, db);
+            }
+        }
+        self.integrate_piece(xa, xb, st.s, mid.s, end.s)
+    }
+
+    /// [`Ctx::step_tau`] computing the τ values.
+    fn step(&self, st: Slide, xa: f64, xb: f64) -> Step {
+        let xm = 0.5 * (xa + xb);
+        self.step_tau(st, xa, xb, self.tau(xa), self.tau(xm), self.tau(xb))
+    }
+
+    /// ds/dx of the exact sliding model at x with direction s (11.62): s⊥ dθ/dx with
+    /// dθ/dx = −(λ·s⊥ + μ1 p' s⊥ᵀK⁻¹s)/(μ1 p s⊥ᵀK⁻¹s⊥) (isotropic: −k λ·s⊥/(μ1 p)).
+    fn dsdx(&self, x: f64, s: V2) -> V2 {
+        let lam = self.lam(x);
+        let sp = V2::new(-s.y, s.x);
+        let dth = if self.iso {
+            -self.l.kx * lam.dot(&sp) / (self.l.mu1 * self.p(x))
+        } else {
+            let ks = self.kinv * s;
+            let ksp = self.kinv * sp;
+            let b = sp.dot(&ks);
+            let d = sp.dot(&ksp);
+            -(lam.dot(&sp) + self.l.mu1 * self.dp(x) * b) / (self.l.mu1 * self.p(x) * d)
+        };
+        sp * dth
+    }
+
+    /// Integrates the stress of a step from xa down to xb that began at `st`: with the exact
+    /// model on a step that does not touch an edge and where the direction turns by less
+    /// than a radian, s is the cubic Hermite interpolant of the end values and slopes (fourth
+    /// order); otherwise (edges, stiff turns, the approximate models) the quadratic through
+    /// the ends and the midpoint.
+    fn integrate_step(&self, xa: f64, xb: f64, st: Slide, step: &Step, acc: &mut Acc) {
+        let part = step
+            .part
+            .unwrap_or_else(|| self.integrate_piece(xa, xb, st.s, step.mid.s, step.end.s));
+        acc.add(part.f, part.xty, self.l.y);
+    }
+
+    /// ∫ −μ1 p s dx (and its x-moment) over [xb, xa], s the cubic Hermite interpolant in
+    /// v = artanh(x/x0) of (sa, ds/dv = da) at va and (sb, db) at vb (near an edge the
+    /// direction relaxes like a power of the distance, smooth in v): the part s_a exactly
+    /// (p is a parabola), the rest s − s_a by 3-point Gauss in v with the weight
+    /// p dx/dv = p0 x0 (1 − u²)² (smooth in v).
+    #[allow(
+        clippy::too_many_arguments,
+        reason = "both ends in x and v, values and slopes"
+    )]
+    fn integrate_hermite_v(
+        &self,
+        xa: f64,
+        xb: f64,
+        va: f64,
+        vb: f64,
+        sa: V2,
+        da: V2,
+        sb: V2,
+        db: V2,
+    ) -> Part {
+        let (x0, p0, mu1) = (self.l.x0, self.l.p0, self.l.mu1);
+        // ∫ p dx and ∫ x p dx over [xb, xa].
+        let i2 = 1.0 / (x0 * x0);
+        let prim = |x: f64| x - x * x * x * i2 / 3.0;
+        let primx = |x: f64| 0.5 * x * x - 0.25 * x * x * x * x * i2;
+        let w0 = p0 * (prim(xa) - prim(xb));
+        let w1 = p0 * (primx(xa) - primx(xb));
+        let mut f = sa * (-mu1 * w0);
+        let mut m = -mu1 * w1 * sa.y;
+        let half = 0.5 * (va - vb);
+        let mid = 0.5 * (va + vb);
+        let dl = vb - va;
+        for g in 0..3 {
+            let u = (mid + half * GL3_X[g]).tanh();
+            let w = 0.5 * (1.0 - GL3_X[g]);
+            let (w2, w3) = (w * w, w * w * w);
+            let ds = da * ((w3 - 2.0 * w2 + w) * dl)
+                + (sb - sa) * (3.0 * w2 - 2.0 * w3)
+                + db * ((w3 - w2) * dl);
+            let q = 1.0 - u * u;
+            let t = ds * (-mu1 * p0 * x0 * q * q * GL3_W[g] * half);
+            f += t;
+            m += x0 * u * t.y;
+        }
+        Part { f, xty: m }
     }
 
     /// ∫ −μ1 p s dx (and its x-moment) over [xb, xa], s quadratic through its values at
     /// xa, the midpoint and xb (exact 3-point Gauss: the integrand has degree ≤ 5).
     #[inline]
-    fn integrate_piece(&self, xa: f64, xb: f64, sa: V2, sm: V2, sb: V2, acc: &mut Acc) {
+    fn integrate_piece(&self, xa: f64, xb: f64, sa: V2, sm: V2, sb: V2) -> Part {
         let half = 0.5 * (xa - xb);
         let mid = 0.5 * (xa + xb);
         let mut f = V2::zeros();
@@ -480,7 +763,7 @@ impl Ctx<'_> {
             f += t;
             m += x * t.y;
         }
-        acc.add(f, m, self.l.y);
+        Part { f, xty: m }
     }
 
     /// ∫ K e_a dx and its x-moment over the adhesion piece [xe, xa] (exact: polynomial).
@@ -499,6 +782,34 @@ impl Ctx<'_> {
     }
 }
 
+/// A sliding step's states: after the first half step, and at the end (extrapolated);
+/// with the anisotropic exact model also the stress it integrated on the way.
+#[derive(Clone, Copy)]
+struct Step {
+    mid: Slide,
+    end: Slide,
+    part: Option<Part>,
+}
+
+/// ∫ t dx and ∫ x t_y dx of part of a line.
+#[derive(Clone, Copy, Default)]
+struct Part {
+    f: V2,
+    xty: f64,
+}
+
+/// Local Richardson extrapolation of the end of a step: fine (two half steps) + (fine −
+/// whole)/3, the direction renormalized.
+#[inline]
+fn extrapolate(fine: Slide, whole: Slide) -> Slide {
+    let v = fine.s + (fine.s - whole.s) / 3.0;
+    let n = v.norm();
+    Slide {
+        s: if n > 0.0 { v / n } else { fine.s },
+        ef: fine.ef + (fine.ef - whole.ef) / 3.0,
+    }
+}
+
 struct Acc {
     f: V2,
     m: f64,
@@ -508,6 +819,17 @@ impl Acc {
     fn add(&mut self, f: V2, xty: f64, y: f64) {
         self.f += f;
         self.m += xty - y * f.x;
+    }
+}
+
+/// τ(xa) − τ(xb), 0 for a piece of zero length (also where both ends are the same edge,
+/// τ = ±∞, whose difference would be NaN).
+#[inline]
+fn dtau(ta: f64, tb: f64) -> f64 {
+    if ta == tb {
+        0.0
+    } else {
+        ta - tb
     }
 }
 
@@ -690,29 +1012,46 @@ pub fn solve_line<O: LineObserver>(l: &Line, obs: &mut O) -> LineForces {
                 let mut tau_n = ctx.tau(xs);
                 obs.sliding_node(xn, [st.s.x, st.s.y]);
                 let mut readhere = None;
-                for i in 0..n {
-                    let xn1 = if i + 1 == n {
+                // Both ends of the line are singular points (p → 0: the direction relaxes
+                // there like a power of the distance): a step that touches an edge is split
+                // into h/4 at the edge and 3h/4 (the anisotropic model grades inside its
+                // Runge–Kutta march instead).
+                let grade = ctx.iso || l.model != SlidingModel::Exact;
+                let lead = usize::from(grade && xs >= x0);
+                let tail = usize::from(grade);
+                let total = n + lead + tail;
+                for i in 0..total {
+                    let xn1 = if i + 1 == total {
                         -x0
+                    } else if i < lead {
+                        x0 - 0.25 * h
+                    } else if i + 1 - lead < n {
+                        xs - (i + 1 - lead) as f64 * h
                     } else {
-                        xs - (i + 1) as f64 * h
+                        -x0 + 0.25 * h
                     };
+                    if xn1 >= xn && xn1 > -x0 {
+                        // A graded node that rounds onto its neighbour (a zone of a few ulps).
+                        continue;
+                    }
                     let xm = 0.5 * (xn + xn1);
                     let (tm, tn1) = (ctx.tau(xm), ctx.tau(xn1));
-                    let mid = ctx.advance_dt(st, xn, xm, tau_n - tm);
-                    let next = ctx.advance_dt(mid, xm, xn1, tm - tn1);
-                    if !last_zone
-                        && (ctx.speed(xm, mid.s) <= 0.0
-                            || (xn1 > -x0 && ctx.speed(xn1, next.s) <= 0.0))
-                    {
-                        // Locate (11.68) inside the step.
-                        let hi = if ctx.speed(xm, mid.s) <= 0.0 { xm } else { xn1 };
-                        let xr = locate_readhesion(&ctx, st, xn, hi);
-                        let end = ctx.slide_piece(st, xn, xr, &mut acc);
-                        obs.sliding_node(xr, [end.s.x, end.s.y]);
-                        readhere = Some((xr, end));
+                    let step = ctx.step_tau(st, xn, xn1, tau_n, tm, tn1);
+                    let mid_stops = ctx.speed(xm, step.mid.s) <= 0.0;
+                    let end_speed = ctx.speed(xn1, step.end.s);
+                    let found = if !last_zone && (mid_stops || (xn1 > -x0 && end_speed <= 0.0)) {
+                        find_readhesion(&ctx, st, xn, xm, xn1, end_speed, x0)
+                    } else {
+                        None
+                    };
+                    if let Some((xr, piece)) = found {
+                        ctx.integrate_step(xn, xr, st, &piece, &mut acc);
+                        obs.sliding_node(xr, [piece.end.s.x, piece.end.s.y]);
+                        readhere = Some((xr, piece.end));
                         break;
                     }
-                    ctx.integrate_piece(xn, xn1, st.s, mid.s, next.s, &mut acc);
+                    ctx.integrate_step(xn, xn1, st, &step, &mut acc);
+                    let next = step.end;
                     obs.sliding_node(xn1, [next.s.x, next.s.y]);
                     st = next;
                     xn = xn1;
@@ -739,24 +1078,54 @@ pub fn solve_line<O: LineObserver>(l: &Line, obs: &mut O) -> LineForces {
     out
 }
 
-/// Bracketed secant (Illinois) on the sliding speed inside a step: returns x_r.
-fn locate_readhesion(ctx: &Ctx<'_>, st: Slide, xn: f64, xn1: f64) -> f64 {
-    let g = |x: f64| {
-        let s = ctx.advance(st, xn, x);
-        (ctx.speed(x, s.s), s)
-    };
+/// The re-adhesion (11.68) in the step from xn to xn1 (midpoint xm) that the plain half
+/// step or the end flagged, decided and located with the step map itself (the state at x
+/// carried there by one step from xn), so that the state at x_r is the one whose speed
+/// vanishes there: None when that map keeps the speed positive through the step. When the
+/// speed is not positive at xn itself (a zone that starts by sliding on after a stick that
+/// failed at once) the step ends the zone at xn1 if its end speed is not positive.
+fn find_readhesion(
+    ctx: &Ctx<'_>,
+    st: Slide,
+    xn: f64,
+    xm: f64,
+    xn1: f64,
+    end_speed: f64,
+    x0: f64,
+) -> Option<(f64, Step)> {
     let fa = ctx.speed(xn, st.s);
-    let (fb, _) = g(xn1);
-    if fb > 0.0 || fa <= 0.0 {
-        return xn1;
+    let g = |x: f64| ctx.speed(x, ctx.step(st, xn, x).end.s);
+    let end_stops = xn1 > -x0 && end_speed <= 0.0;
+    if fa <= 0.0 {
+        return end_stops.then(|| (xn1, ctx.step(st, xn, xn1)));
     }
+    let fm = g(xm);
+    if fm <= 0.0 {
+        return Some(locate_readhesion(ctx, st, xn, xn, fa, xm, fm));
+    }
+    end_stops.then(|| locate_readhesion(ctx, st, xn, xm, fm, xn1, end_speed))
+}
+
+/// Bracketed secant (Illinois) on the sliding speed inside a step, the state at x carried
+/// there by the step map from xn: returns x_r and the step to it (its end has speed ≤ 0 at
+/// x_r unless the speed is still positive at xn1, where xn1 is returned).
+fn locate_readhesion(
+    ctx: &Ctx<'_>,
+    st: Slide,
+    xn: f64,
+    pos: f64,
+    fpos: f64,
+    neg: f64,
+    fneg: f64,
+) -> (f64, Step) {
+    let g = |x: f64| ctx.speed(x, ctx.step(st, xn, x).end.s);
     let mut b = Bracket {
-        pos: xn,
-        fpos: fa,
-        neg: xn1,
-        fneg: fb,
+        pos,
+        fpos,
+        neg,
+        fneg,
     };
     let tol = 1e-14 * ctx.l.x0;
-    illinois(|x| g(x).0, &mut b, 60, |b| b.width() <= tol);
-    b.neg
+    illinois(g, &mut b, 60, |b| b.width() <= tol);
+    (b.neg, ctx.step(st, xn, b.neg))
 }

@@ -33,8 +33,9 @@ pub struct Discretization {
 }
 
 impl Default for Discretization {
-    /// The default: 4 panels × 6 lines, 24 sliding steps per line (each with a midpoint sub-step); within 1e-4·Fz of a
-    /// converged solution over the tested range (see tests/convergence.rs).
+    /// The default: 4 panels × 6 lines, 24 sliding steps per line (each two half steps and a
+    /// whole one for the extrapolation; steps into an edge split); within 2e-5·Fz of an 8×
+    /// refined solution on the convergence cases (tests/convergence.rs).
     fn default() -> Self {
         Discretization {
             panels: 4,
@@ -81,6 +82,10 @@ impl Discretization {
         }
     }
 }
+
+/// Relative width (of the integration range) to which a zone-sequence change between lines is
+/// located by bisection (the shader's f64 build uses the same).
+pub(crate) const JUMP_TOL: f64 = 1e-7;
 
 /// The trail is reported where |F_y| ≥ this fraction of F_z.
 pub const TRAIL_MIN_FY: f64 = 1e-5;
@@ -478,7 +483,9 @@ fn marched_patch(
         } else {
             (r.v, l.v, r.f.signature)
         };
-        let tol = 1e-10 * (map.hi - map.lo);
+        // A change located to 1e-7 of the width moves the integral by at most ~1e-7 μ0 Fz
+        // per jump, well inside the discretization error.
+        let tol = JUMP_TOL * (map.hi - map.lo);
         while (b - a).abs() > tol {
             let c = 0.5 * (a + b);
             let (_, _, f) = solve_at(c, &mut lines);
