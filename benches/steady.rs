@@ -32,8 +32,36 @@ fn cases() -> Vec<(&'static str, Tire, Slip)> {
         ),
         (
             "ellipse_spin_(0,-0.02,3.0)",
-            ell,
+            ell.clone(),
             Slip::new(0.0, -0.02, 3.0),
+        ),
+        (
+            "ellipse_pure_spin_3.33",
+            ell.clone(),
+            Slip::new(0.0, 0.0, 3.33),
+        ),
+        ("ellipse_pure_spin_5", ell, Slip::new(0.0, 0.0, 5.0)),
+        (
+            "rect_combined_spin_(0.3,0.05,3)",
+            Tire::default(),
+            Slip::new(0.3, 0.05, 3.0),
+        ),
+        (
+            "rect_chi0_(0.3,0.01,10)",
+            Tire {
+                chi: 0.0,
+                ..Tire::default()
+            },
+            Slip::new(0.3, 0.01, 10.0),
+        ),
+        (
+            "ellipse_aniso_(0.1,0.1,5)",
+            Tire {
+                shape: Shape::Ellipse,
+                ky: 1.5e7,
+                ..Tire::default()
+            },
+            Slip::new(0.1, 0.1, 5.0),
         ),
     ]
 }
