@@ -509,6 +509,13 @@ struct Acc {
 const G3X: array<real, 3> = array<real, 3>(-0.7745966692414834, 0.0, 0.7745966692414834);
 const G3W: array<real, 3> = array<real, 3>(0.5555555555555556, 0.8888888888888888, 0.5555555555555556);
 
+// The cubic Hermite basis (h00, h10, h01, h11) at w in [0, 1] (as the CPU's `hermite_basis`).
+fn hermite_basis(w: real) -> vec4<real> {
+    let w2 = w * w;
+    let w3 = w2 * w;
+    return vec4<real>(2.0 * w3 - 3.0 * w2 + 1.0, w3 - 2.0 * w2 + w, 3.0 * w2 - 2.0 * w3, w3 - w2);
+}
+
 // The stress of a piece that turned s0 by tha at ua to thb at ub (as the CPU's
 // `integrate_turn`): cubic Hermite in u with ds/du = s_perp dtheta/du, dtheta/du = -F/p,
 // inside the line where it turns slowly enough, else linear.
@@ -537,10 +544,8 @@ fn integrate_turn(c: Ctx, s0: vec2<real>, tha: real, thb: real, ua: real, ub: re
         let w = 0.5 * (1.0 - G3X[g]);
         var s: vec2<real>;
         if (herm) {
-            let w2 = w * w;
-            let w3 = w2 * w;
-            s = sa * (2.0 * w3 - 3.0 * w2 + 1.0) + da * ((w3 - 2.0 * w2 + w) * dl)
-                + sb * (3.0 * w2 - 2.0 * w3) + db * ((w3 - w2) * dl);
+            let h = hermite_basis(w);
+            s = sa * h.x + da * (h.y * dl) + sb * h.z + db * (h.w * dl);
         } else {
             s = sa * (1.0 - w) + sb * w;
         }
@@ -556,17 +561,10 @@ struct Turn {
     acc: Acc,
 }
 
-fn ere(c: Ctx, s0: vec2<real>, un: real, un1: real) -> vec2<real> {
-    var a: Acc;
-    a.f = vec2<real>(0.0, 0.0);
-    a.mu = 0.0;
-    return ere_int(c, s0, un, un1, a, false).s;
-}
-
 // The anisotropic march from un to un1 (as the CPU's `ere_int`): Runge-Kutta pieces,
 // pieces into an edge halved 8 times, pieces still stiff after 6 halvings exponential;
-// integrates the stress into acc when `integ`.
-fn ere_int(c: Ctx, s0: vec2<real>, un: real, un1: real, acc0: Acc, integ: bool) -> Turn {
+// integrates the stress into acc.
+fn ere_int(c: Ctx, s0: vec2<real>, un: real, un1: real, acc0: Acc) -> Turn {
     var acc = acc0;
     var fin = false;
     var th: real = 0.0;
@@ -595,7 +593,7 @@ fn ere_int(c: Ctx, s0: vec2<real>, un: real, un1: real, acc0: Acc, integ: bool) 
         // Still turning too fast after 16 bisections: the stiff limit (as the CPU).
         var thb = r.x;
         if (r.y == 0.0) { thb = equilibrium(c, s0, th, 0.5 * (ua + ub)); }
-        if (integ) { acc = integrate_turn(c, s0, th, thb, ua, ub, acc); }
+        acc = integrate_turn(c, s0, th, thb, ua, ub, acc);
         th = thb;
         k += 1u;
         loop {
@@ -686,12 +684,8 @@ fn advance_dt(c: Ctx, st: Slide, un: real, un1: real, dt: real) -> Slide {
         out.s = relax_half_angle(st.s, u, e);
         return out;
     }
-    out.s = ere(c, st.s, un, un1);
+    // Anisotropic exact steps are marched (and integrated) by ere_int, never here.
     return out;
-}
-
-fn advance(c: Ctx, st: Slide, un: real, un1: real) -> Slide {
-    return advance_dt(c, st, un, un1, dtau(tau_(un), tau_(un1)));
 }
 
 fn integrate_piece(c: Ctx, ua: real, ub: real, sa: vec2<real>, sm: vec2<real>, sb: vec2<real>, acc: Acc) -> Acc {
@@ -735,21 +729,10 @@ fn extrapolate(fine: Slide, whole: Slide) -> Slide {
     return o;
 }
 
-// ds/du of the exact sliding model (as the CPU's `dsdx`, times x0).
+// ds/du of the isotropic exact sliding model (as the CPU's `dsdx`, times x0).
 fn dsdu(c: Ctx, u: real, s: vec2<real>) -> vec2<real> {
-    let l = lam(c, u);
     let sp = vec2<real>(-s.y, s.x);
-    var dth: real;
-    if (c.iso) {
-        dth = -c.kx * dot(l, sp) / (P.mu1 * ph_(u));
-    } else {
-        let ks = kinv(c, s);
-        let ksp = kinv(c, sp);
-        let bb = dot(sp, ks);
-        let dd = dot(sp, ksp);
-        dth = -(dot(l, sp) + P.mu1 * dph_(u) * bb) / (P.mu1 * ph_(u) * dd);
-    }
-    return sp * dth;
+    return sp * (-c.kx * dot(lam(c, u), sp) / (P.mu1 * ph_(u)));
 }
 
 // The stress over [ub, ua], s the cubic Hermite interpolant in v = atanh(u) (as the CPU's
@@ -766,11 +749,8 @@ fn integrate_hermite_v(ua: real, ub: real, va: real, vb: real, sa: vec2<real>, d
     let dl = vb - va;
     for (var g = 0u; g < 3u; g++) {
         let u = tanh_r(mid + half * G3X[g]);
-        let w = 0.5 * (1.0 - G3X[g]);
-        let w2 = w * w;
-        let w3 = w2 * w;
-        let ds = da * ((w3 - 2.0 * w2 + w) * dl) + (sb - sa) * (3.0 * w2 - 2.0 * w3)
-            + db * ((w3 - w2) * dl);
+        let h = hermite_basis(0.5 * (1.0 - G3X[g]));
+        let ds = da * (h.y * dl) + (sb - sa) * h.z + db * (h.w * dl);
         let q = 1.0 - u * u;
         let t = ds * (-P.mu1 * q * q * G3W[g] * half);
         r.f += t;
@@ -780,10 +760,12 @@ fn integrate_hermite_v(ua: real, ub: real, va: real, vb: real, sa: vec2<real>, d
 }
 
 // As the CPU's `integrate_smooth`.
-fn integrate_smooth(c: Ctx, ua: real, ub: real, st: Slide, mid: Slide, end: Slide, acc: Acc) -> Acc {
+// ta, tb: tau = atanh(u) at the ends, which is v here.
+fn integrate_smooth(c: Ctx, ua: real, ub: real, ta: real, tb: real, st: Slide, mid: Slide,
+                    end: Slide, acc: Acc) -> Acc {
     if (ph_(ua) > 0.0 && ph_(ub) > 0.0) {
-        let va = tau_(ua);
-        let vb = tau_(ub);
+        let va = ta;
+        let vb = tb;
         let hv = va - vb;
         let da = dsdu(c, ua, st.s) * (1.0 - ua * ua);
         let db = dsdu(c, ub, end.s) * (1.0 - ub * ub);
@@ -802,8 +784,8 @@ fn step_tau(c: Ctx, st: Slide, ua: real, ub: real, ta: real, tm: real, tb: real)
     o.acc.mu = 0.0;
     o.has = false;
     if (P.model == MODEL_EXACT && !c.iso) {
-        let t1 = ere_int(c, st.s, ua, um, o.acc, true);
-        let t2 = ere_int(c, t1.s, um, ub, t1.acc, true);
+        let t1 = ere_int(c, st.s, ua, um, o.acc);
+        let t2 = ere_int(c, t1.s, um, ub, t1.acc);
         o.mid = st;
         o.mid.s = t1.s;
         o.end = st;
@@ -818,7 +800,7 @@ fn step_tau(c: Ctx, st: Slide, ua: real, ub: real, ta: real, tm: real, tb: real)
     o.mid = mid;
     o.end = extrapolate(fine, whole);
     if (P.model == MODEL_EXACT) {
-        o.acc = integrate_smooth(c, ua, ub, st, mid, o.end, o.acc);
+        o.acc = integrate_smooth(c, ua, ub, ta, tb, st, mid, o.end, o.acc);
         o.has = true;
     }
     return o;

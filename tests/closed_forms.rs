@@ -96,11 +96,7 @@ fn marcher_is_exact_on_phi0_lines() {
     for s in [0.01, 0.08, 0.15, 0.25, 0.4] {
         let slip = Slip::new(0.6 * s, -0.8 * s, 0.0);
         let (fx, fy) = analytic::rect_forces(&tire, slip.sx, slip.sy);
-        for model in [
-            SlidingModel::Exact,
-            SlidingModel::FictitiousLinear,
-            SlidingModel::Algebraic,
-        ] {
+        for model in SlidingModel::ALL {
             for general in [false, true] {
                 let mut line = make_line(&tire, &slip, &Discretization { model, ..disc }, 0.01);
                 line.force_general = general;

@@ -118,11 +118,7 @@ const NAMES: [&str; 19] = [
 #[test]
 fn ten_thousand_random_inputs() {
     let mut rng = Rng(0xB415_71E0_0000_0008);
-    let models = [
-        SlidingModel::Exact,
-        SlidingModel::FictitiousLinear,
-        SlidingModel::Algebraic,
-    ];
+    let models = SlidingModel::ALL;
     let (mut solved, mut refused_tire, mut refused_slip) = (0, 0, 0);
     let t0 = std::time::Instant::now();
     // A watchdog names a case that runs for more than 20 s (a hang would otherwise be silent).

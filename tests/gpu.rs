@@ -273,11 +273,7 @@ fn gpu_f64_matches_cpu_to_1e_9() {
     let (mut worst_f, mut worst_m, mut n) = (0.0f64, 0.0f64, 0);
     for t in 0..24 {
         let tire = random_tire(&mut rng);
-        let model = [
-            SlidingModel::Exact,
-            SlidingModel::FictitiousLinear,
-            SlidingModel::Algebraic,
-        ][t % 3];
+        let model = SlidingModel::ALL[t % 3];
         let disc = Discretization {
             model,
             ..Discretization::default()

@@ -22,7 +22,7 @@ proptest! {
                           phi in -5.0f64..5.0, model in 0u8..3) {
         let mut rng = Rng(seed);
         let tire = random_tire(&mut rng);
-        let model = [SlidingModel::Exact, SlidingModel::FictitiousLinear, SlidingModel::Algebraic][model as usize];
+        let model = SlidingModel::ALL[model as usize];
         let disc = Discretization { model, ..Discretization::default() };
         let r = solve(&tire, &Slip::new(sx, sy, phi), &disc).unwrap();
         for v in [r.fx, r.fy, r.mz_d, r.mz, r.fx_n, r.fy_n, r.adhesion_fraction] {

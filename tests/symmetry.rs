@@ -64,17 +64,13 @@ fn wide_slip(rng: &mut Rng) -> Slip {
     Slip::new(sx, sy, phi)
 }
 
-/// 10⁴ random mirror pairs agree to 1e-12·Fz (forces) and 1e-12·Fz·a (moment), for every
-/// sliding model; in fact they agree bit for bit.
+/// 10⁴ random mirror pairs agree bit for bit, for every sliding model (the construction
+/// guarantees it; the issue asks for 1e-12·Fz).
 #[test]
-fn mirrored_points_agree_to_round_off() {
+fn mirrored_points_agree_bit_for_bit() {
     let mut rng = Rng(0x6d69_7272_6f72_0001);
-    let models = [
-        SlidingModel::Exact,
-        SlidingModel::FictitiousLinear,
-        SlidingModel::Algebraic,
-    ];
-    let (mut worst, mut exact, mut chi0) = (0.0f64, 0usize, 0usize);
+    let models = SlidingModel::ALL;
+    let mut chi0 = 0usize;
     const N: usize = 10_000;
     for i in 0..N {
         let tire = wide_tire(&mut rng);
@@ -91,23 +87,16 @@ fn mirrored_points_agree_to_round_off() {
         };
         let r = solve(&tire, &slip, &disc).unwrap();
         let m = solve(&tire, &slip.mirrored(), &disc).unwrap();
-        let e = [
-            (r.fx - m.fx).abs() / r.fz,
-            (r.fy + m.fy).abs() / r.fz,
-            (r.mz_d + m.mz_d).abs() / (r.fz * tire.a),
-            (r.adhesion_fraction - m.adhesion_fraction).abs(),
-        ]
-        .into_iter()
-        .fold(0.0, f64::max);
         assert!(
-            e <= 1e-12,
+            r.fx == m.fx
+                && r.fy == -m.fy
+                && r.mz_d == -m.mz_d
+                && r.adhesion_fraction == m.adhesion_fraction,
             "case {i}: {tire:?} {slip:?} {model:?}: {r:?} vs mirror {m:?}"
         );
-        worst = worst.max(e);
-        exact += usize::from(e == 0.0);
         chi0 += usize::from(tire.chi == 0.0);
     }
-    println!("{N} mirror pairs ({chi0} with chi = 0): worst {worst:e}, {exact} bit for bit");
+    println!("{N} mirror pairs ({chi0} with chi = 0) agree bit for bit");
     assert!(chi0 > N / 4, "the set must exercise chi = 0");
 }
 
@@ -122,7 +111,7 @@ fn symmetric_problems_have_no_lateral_force() {
         for slip in [Slip::new(sx, 0.0, 0.0), Slip::new(sx, -0.0, -0.0)] {
             let r = solve(&tire, &slip, &Discretization::default()).unwrap();
             assert!(
-                r.fy.abs() <= 1e-12 * r.fz && r.mz_d.abs() <= 1e-12 * r.fz * tire.a,
+                r.fy == 0.0 && r.mz_d == 0.0,
                 "case {i}: {tire:?} {slip:?}: {r:?}"
             );
             assert!(r.fx.abs() > 0.0);

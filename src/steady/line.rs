@@ -57,6 +57,13 @@ pub enum SlidingModel {
 }
 
 impl SlidingModel {
+    /// Every model, the exact one first.
+    pub const ALL: [SlidingModel; 3] = [
+        SlidingModel::Exact,
+        SlidingModel::FictitiousLinear,
+        SlidingModel::Algebraic,
+    ];
+
     /// Parses `exact`, `fictitious` (or `fictitious-linear`), `algebraic`.
     pub fn parse(s: &str) -> Option<SlidingModel> {
         match s {
@@ -320,7 +327,9 @@ impl Ctx<'_> {
                 let s = self.dir_from_e(ef, xn1);
                 Slide { s, ef }
             }
-            SlidingModel::Exact if self.iso && !self.l.force_general => {
+            // Anisotropic exact steps are marched (and integrated) by `ere_int`, never here.
+            SlidingModel::Exact => {
+                debug_assert!(self.iso);
                 let ln = lam.norm();
                 if ln == 0.0 {
                     return st;
@@ -356,10 +365,6 @@ impl Ctx<'_> {
                     ef: st.ef,
                 }
             }
-            SlidingModel::Exact => Slide {
-                s: self.ere(st.s, xn, xn1),
-                ef: st.ef,
-            },
         }
     }
 
@@ -392,19 +397,15 @@ impl Ctx<'_> {
         (f, df, fx)
     }
 
-    /// Exponential Rosenbrock–Euler step of dθ/dτ = F(θ) from xn to xn1, bisected where
-    /// the direction turns fast (|Δθ| > 0.3 or F'Δτ > 1, up to 16 levels, walked left to
-    /// right without recursion, as the shader does); an infinite τ-step into an edge goes
-    /// to the stable equilibrium of the frozen F. Marches the turn δ from `s0`; returns the
-    /// new direction.
-    fn ere(&self, s0: V2, xn: f64, xn1: f64) -> V2 {
-        self.ere_int(s0, xn, xn1, None)
-    }
-
-    /// [`Ctx::ere`], integrating the stress of every piece into `part` when given (piecewise
-    /// cubic Hermite in x from the pieces' end directions and turning rates: the pieces are
-    /// what resolves the direction, the outer step may be coarse).
-    fn ere_int(&self, s0: V2, xn: f64, xn1: f64, mut part: Option<&mut Part>) -> V2 {
+    /// The anisotropic march of dθ/dτ = F(θ, x) from xn to xn1: fourth-order Runge–Kutta
+    /// pieces, bisected where they turn fast or near the stability limit (up to 16 levels,
+    /// walked left to right without recursion, as the shader does), pieces into an edge
+    /// halved 8 times, pieces still stiff after 6 halvings exponential Rosenbrock; an
+    /// infinite τ-piece into an edge ends on the equilibrium there. Marches the turn δ from
+    /// `s0` and returns the new direction, integrating the stress of every piece into `part`
+    /// (piecewise cubic Hermite in x from the pieces' end directions and turning rates: the
+    /// pieces are what resolves the direction, the outer step may be coarse).
+    fn ere_int(&self, s0: V2, xn: f64, xn1: f64, part: &mut Part) -> V2 {
         let mut th = 0.0;
         let len = xn - xn1;
         let (mut depth, mut k) = (0u32, 0u64);
@@ -440,9 +441,7 @@ impl Ctx<'_> {
             } else {
                 self.equilibrium(s0, th, 0.5 * (xa + xb))
             };
-            if let Some(part) = part.as_deref_mut() {
-                self.integrate_turn(s0, th, th_b, xa, xb, part);
-            }
+            self.integrate_turn(s0, th, th_b, xa, xb, part);
             th = th_b;
             k += 1;
             while depth > 0 && k % 2 == 0 {
@@ -478,11 +477,8 @@ impl Ctx<'_> {
             let x = mid + half * GL3_X[g];
             let w = 0.5 * (1.0 - GL3_X[g]);
             let s = if hermite {
-                let (w2, w3) = (w * w, w * w * w);
-                sa * (2.0 * w3 - 3.0 * w2 + 1.0)
-                    + da * ((w3 - 2.0 * w2 + w) * dl)
-                    + sb * (3.0 * w2 - 2.0 * w3)
-                    + db * ((w3 - w2) * dl)
+                let [h00, h10, h01, h11] = hermite_basis(w);
+                sa * h00 + da * (h10 * dl) + sb * h01 + db * (h11 * dl)
             } else {
                 sa * (1.0 - w) + sb * w
             };
@@ -583,8 +579,8 @@ impl Ctx<'_> {
             // Fourth-order Runge–Kutta pieces, refined where needed, integrated piece by
             // piece: nothing to extrapolate.
             let mut part = Part::default();
-            let sm = self.ere_int(st.s, xa, xm, Some(&mut part));
-            let sb = self.ere_int(sm, xm, xb, Some(&mut part));
+            let sm = self.ere_int(st.s, xa, xm, &mut part);
+            let sb = self.ere_int(sm, xm, xb, &mut part);
             return Step {
                 mid: Slide { s: sm, ef: st.ef },
                 end: Slide { s: sb, ef: st.ef },
@@ -631,7 +627,7 @@ impl Ctx<'_> {
         let fine = self.advance_dt(mid, xm, xb, dtau(tm, tb));
         let whole = self.advance_dt(st, xa, xb, dtau(ta, tb));
         let end = extrapolate(fine, whole);
-        let p = self.integrate_smooth(xa, xb, st, mid, end);
+        let p = self.integrate_smooth(xa, xb, ta, tb, st, mid, end);
         part.f += p.f;
         part.xty += p.xty;
         (mid, end)
@@ -639,14 +635,28 @@ impl Ctx<'_> {
 
     /// ∫ −μ1 p s dx over [xb, xa] from the states at xa, the middle and xb: cubic Hermite
     /// (with the model's ds/dx) inside the line where the direction turns by less than a
-    /// radian, else the quadratic through the three states.
-    fn integrate_smooth(&self, xa: f64, xb: f64, st: Slide, mid: Slide, end: Slide) -> Part {
+    /// radian, else the quadratic through the three states. `ta`, `tb` are τ at the ends.
+    #[allow(
+        clippy::too_many_arguments,
+        reason = "the step's ends in x and τ and its three states"
+    )]
+    fn integrate_smooth(
+        &self,
+        xa: f64,
+        xb: f64,
+        ta: f64,
+        tb: f64,
+        st: Slide,
+        mid: Slide,
+        end: Slide,
+    ) -> Part {
         if self.p(xa) > 0.0 && self.p(xb) > 0.0 {
-            // In v = artanh(x/x0) (dx/dv = x0 (1 − u²)): near an edge the direction relaxes
-            // like a power of the distance, a smooth exponential in v.
+            // In v = artanh(x/x0) = τ p0/x0 (dx/dv = x0 (1 − u²)): near an edge the direction
+            // relaxes like a power of the distance, a smooth exponential in v.
             let x0 = self.l.x0;
             let (ua, ub) = (xa / x0, xb / x0);
-            let (va, vb) = (ua.atanh(), ub.atanh());
+            let to_v = self.l.p0 / x0;
+            let (va, vb) = (ta * to_v, tb * to_v);
             let hv = va - vb;
             let da = self.dsdx(xa, st.s) * (x0 * (1.0 - ua * ua));
             let db = self.dsdx(xb, end.s) * (x0 * (1.0 - ub * ub));
@@ -663,21 +673,11 @@ impl Ctx<'_> {
         self.step_tau(st, xa, xb, self.tau(xa), self.tau(xm), self.tau(xb))
     }
 
-    /// ds/dx of the exact sliding model at x with direction s (11.62): s⊥ dθ/dx with
-    /// dθ/dx = −(λ·s⊥ + μ1 p' s⊥ᵀK⁻¹s)/(μ1 p s⊥ᵀK⁻¹s⊥) (isotropic: −k λ·s⊥/(μ1 p)).
+    /// ds/dx of the isotropic exact sliding model at x with direction s (11.62): s⊥ dθ/dx,
+    /// dθ/dx = −k λ·s⊥/(μ1 p) (the anisotropic march has its own turning rates).
     fn dsdx(&self, x: f64, s: V2) -> V2 {
-        let lam = self.lam(x);
         let sp = V2::new(-s.y, s.x);
-        let dth = if self.iso {
-            -self.l.kx * lam.dot(&sp) / (self.l.mu1 * self.p(x))
-        } else {
-            let ks = self.kinv * s;
-            let ksp = self.kinv * sp;
-            let b = sp.dot(&ks);
-            let d = sp.dot(&ksp);
-            -(lam.dot(&sp) + self.l.mu1 * self.dp(x) * b) / (self.l.mu1 * self.p(x) * d)
-        };
-        sp * dth
+        sp * (-self.l.kx * self.lam(x).dot(&sp) / (self.l.mu1 * self.p(x)))
     }
 
     /// Integrates the stress of a step from xa down to xb that began at `st`: with the exact
@@ -726,11 +726,8 @@ impl Ctx<'_> {
         let dl = vb - va;
         for g in 0..3 {
             let u = (mid + half * GL3_X[g]).tanh();
-            let w = 0.5 * (1.0 - GL3_X[g]);
-            let (w2, w3) = (w * w, w * w * w);
-            let ds = da * ((w3 - 2.0 * w2 + w) * dl)
-                + (sb - sa) * (3.0 * w2 - 2.0 * w3)
-                + db * ((w3 - w2) * dl);
+            let [_, h10, h01, h11] = hermite_basis(0.5 * (1.0 - GL3_X[g]));
+            let ds = da * (h10 * dl) + (sb - sa) * h01 + db * (h11 * dl);
             let q = 1.0 - u * u;
             let t = ds * (-mu1 * p0 * x0 * q * q * GL3_W[g] * half);
             f += t;
@@ -796,6 +793,19 @@ struct Step {
 struct Part {
     f: V2,
     xty: f64,
+}
+
+/// The cubic Hermite basis (h00, h10, h01, h11) at w ∈ [0, 1] (values at 0 and 1, slopes
+/// at 0 and 1).
+#[inline]
+fn hermite_basis(w: f64) -> [f64; 4] {
+    let (w2, w3) = (w * w, w * w * w);
+    [
+        2.0 * w3 - 3.0 * w2 + 1.0,
+        w3 - 2.0 * w2 + w,
+        3.0 * w2 - 2.0 * w3,
+        w3 - w2,
+    ]
 }
 
 /// Local Richardson extrapolation of the end of a step: fine (two half steps) + (fine −
@@ -1118,7 +1128,17 @@ fn locate_readhesion(
     neg: f64,
     fneg: f64,
 ) -> (f64, Step) {
-    let g = |x: f64| ctx.speed(x, ctx.step(st, xn, x).end.s);
+    // The step of the latest evaluation with speed ≤ 0: the bracket's new `neg` (kept, so
+    // that x_r's step is not marched twice).
+    let mut at_neg: Option<(f64, Step)> = None;
+    let g = |x: f64| {
+        let step = ctx.step(st, xn, x);
+        let v = ctx.speed(x, step.end.s);
+        if v <= 0.0 {
+            at_neg = Some((x, step));
+        }
+        v
+    };
     let mut b = Bracket {
         pos,
         fpos,
@@ -1127,5 +1147,8 @@ fn locate_readhesion(
     };
     let tol = 1e-14 * ctx.l.x0;
     illinois(g, &mut b, 60, |b| b.width() <= tol);
-    (b.neg, ctx.step(st, xn, b.neg))
+    match at_neg {
+        Some((x, step)) if x == b.neg => (x, step),
+        _ => (b.neg, ctx.step(st, xn, b.neg)),
+    }
 }
