@@ -1354,7 +1354,20 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
     }
     workgroupBarrier();
     if (lid == 0u) {
-        let n = min(atomicLoad(&sh_nnew), MAX_NEW);
+        var n = min(atomicLoad(&sh_nnew), MAX_NEW);
+        // 2. The spin centre (as the CPU's `spin_centre`): the kink where lambda = 0.
+        if (phi != 0.0) {
+            let yc = -sx / phi;
+            let xc = sy / phi;
+            if (abs(yc) < P.b && abs(xc) < x0_of(yc)) {
+                var v = abs(yc);
+                if (P.shape != SHAPE_RECTANGLE) { v = asin_r(clamp(v / P.b, -1.0, 1.0)); }
+                if (v < hi) {
+                    if (yc < 0.0) { v = -v; }
+                    if (n < MAX_NEW) { sh_new[n] = v; n += 1u; } else { atomicStore(&sh_overflow, 1u); }
+                }
+            }
+        }
         sh_count = n;
         merge_edges(n);
     }
@@ -1372,7 +1385,7 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
         atomicStore(&sh_overflow, 1u);
     }
 
-    // 2. Other zone-sequence changes between neighbouring lines: bisect on the signature.
+    // 3. Other zone-sequence changes between neighbouring lines: bisect on the signature.
     if (lid == 0u) {
         var np = 0u;
         for (var i = 0u; i + 1u < total; i++) {

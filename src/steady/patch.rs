@@ -267,6 +267,15 @@ impl Map {
         }
     }
 
+    /// The integration variable at y ≥ 0 (the inverse of [`Map::y`]).
+    fn v(&self, y: f64) -> f64 {
+        if self.sine {
+            (y / self.b).clamp(-1.0, 1.0).asin()
+        } else {
+            y
+        }
+    }
+
     /// (y, dy/dv) at v.
     #[inline]
     fn y(&self, v: f64) -> (f64, f64) {
@@ -397,6 +406,22 @@ fn leading_margin(tire: &Tire, slip: &Slip, y: f64) -> f64 {
     (tire.kx * lx).hypot(tire.ky * ly) * x0 - 2.0 * tire.mu0 * tire.p0
 }
 
+/// The integration variable of the spin centre, where λ(x, y) of (11.55) vanishes:
+/// x = σy/φ, y = −σx/φ, if it lies strictly inside the patch. Odd in y by construction (the
+/// map of |y| with the sign applied), so that a mirrored problem gives the mirrored point.
+fn spin_centre(tire: &Tire, slip: &Slip, map: &Map) -> Option<f64> {
+    if slip.phi == 0.0 {
+        return None;
+    }
+    let yc = -slip.sx / slip.phi;
+    let xc = slip.sy / slip.phi;
+    if !(yc.abs() < tire.b && xc.abs() < tire.shape.x0(tire.a, tire.b, yc)) {
+        return None;
+    }
+    let v = map.v(yc.abs());
+    (v < map.hi).then_some(if yc < 0.0 { -v } else { v })
+}
+
 struct Sample {
     v: f64,
     w: f64,
@@ -444,6 +469,13 @@ fn marched_patch(
         prev_v = v;
         prev = cur;
     }
+    // 2. The spin centre λ = 0 at (x, y) = (σy/φ, −σx/φ): the line through it turns its
+    // sliding direction by up to π there and the line force has a kink in y that no zone
+    // change marks. Split there when the centre lies in the patch.
+    if let Some(v) = spin_centre(tire, slip, &map) {
+        edges.push(v);
+        splits += 1;
+    }
     sort_dedup(&mut edges, &map);
 
     let solve_at = |v: f64, lines: &mut usize| -> (f64, f64, LineForces) {
@@ -466,7 +498,7 @@ fn marched_patch(
     };
     let mut samples = compute(&edges, &mut lines);
 
-    // 2. Other zone-sequence changes between neighbouring lines: bisect on the signature.
+    // 3. Other zone-sequence changes between neighbouring lines: bisect on the signature.
     let mut new_edges = Vec::new();
     for pair in samples.windows(2) {
         let (l, r) = (&pair[0], &pair[1]);
