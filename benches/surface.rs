@@ -35,7 +35,7 @@ fn drive(solver: &mut dyn Solver, g: &Grid) {
         solver,
         65536,
         &std::sync::atomic::AtomicBool::new(false),
-        |_, pts, res, _| {
+        |_, pts, res, _, _| {
             sink.write_all(&format_rows(pts, res)).unwrap();
             Ok(())
         },

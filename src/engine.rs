@@ -22,7 +22,7 @@ use crate::gpu::GpuContext;
 use crate::model::Tire;
 use crate::slip::Slip;
 #[cfg(feature = "gpu")]
-use crate::steady::patch::finish;
+use crate::steady::patch::{finish, PatchSums};
 use crate::steady::{solve_unchecked, Discretization, SteadyResult};
 use rayon::prelude::*;
 
@@ -42,6 +42,11 @@ pub trait Solver {
     /// Slip points of the last batch that the engine handed to the CPU reference (0 for the
     /// CPU engine).
     fn fallbacks(&self) -> usize {
+        0
+    }
+    /// Of [`Solver::fallbacks`], the points handed to the CPU because their `--tol` needs
+    /// more than the engine's precision or arrays support (0 for the CPU engine).
+    fn tol_fallbacks(&self) -> usize {
         0
     }
 }
@@ -80,15 +85,33 @@ impl Solver for CpuSolver {
     }
 }
 
-/// The GPU engine (f32 line marcher, shaders/steady.wgsl). A slip point whose lines or
-/// jump points overflow the shader's workgroup arrays is flagged by the shader and solved on
-/// the CPU instead, so that every answer is the same discretized problem.
+/// The GPU engine (f32 or f64 line marcher, shaders/steady.wgsl). A slip point whose lines
+/// or jump points overflow the shader's workgroup arrays is flagged by the shader and solved
+/// on the CPU instead, so that every answer is the same discretized problem.
+///
+/// Error estimates come from two companion dispatches (half the steps; half the panels), as
+/// the CPU reference's companions, plus the rounding floor of the
+/// precision ([`GpuSolver::precision_floor`]). With a tolerance, the points that miss it are
+/// refined and dispatched again, grouped by discretization; a point whose tolerance is below
+/// six times the floor (its third below twice the floor: f32 below 1.8e-5, f64 below 6e-12),
+/// or whose refinement outgrows the shader's arrays, is solved by the CPU reference (counted
+/// in [`Solver::fallbacks`] and [`Solver::tol_fallbacks`]).
 #[cfg(feature = "gpu")]
 #[derive(Debug)]
 pub struct GpuSolver {
     kernel: SteadyKernel,
     fallbacks: usize,
+    tol_fallbacks: usize,
+    timings: GpuTimings,
 }
+
+/// The rounding floor of a GPU result relative to F_z: f32 (on 2400 random points against the
+/// CPU reference, tests/gpu.rs: 99.9 % within 6.5e-7·F_z, the largest 2.9e-6·F_z) and f64.
+#[cfg(feature = "gpu")]
+pub const GPU_F32_FLOOR: f64 = 3e-6;
+/// See [`GPU_F32_FLOOR`].
+#[cfg(feature = "gpu")]
+pub const GPU_F64_FLOOR: f64 = 1e-12;
 
 #[cfg(feature = "gpu")]
 impl GpuSolver {
@@ -103,12 +126,22 @@ impl GpuSolver {
         Ok(GpuSolver {
             kernel: SteadyKernel::new(ctx, precision)?,
             fallbacks: 0,
+            tol_fallbacks: 0,
+            timings: GpuTimings::default(),
         })
     }
 
     /// The arithmetic precision of the shader.
     pub fn precision(&self) -> Precision {
         self.kernel.precision()
+    }
+    /// The rounding floor of this engine's results relative to F_z (part of every err_est;
+    /// a `--tol` below six times it is handed to the CPU).
+    pub fn precision_floor(&self) -> f64 {
+        match self.precision() {
+            Precision::F32 => GPU_F32_FLOOR,
+            Precision::F64 => GPU_F64_FLOOR,
+        }
     }
     /// The adapter in use.
     pub fn adapter(&self) -> &AdapterSummary {
@@ -118,14 +151,68 @@ impl GpuSolver {
     pub fn set_chunk(&mut self, n: usize) {
         self.kernel.chunk = n.clamp(1, self.kernel.chunk.max(1));
     }
-    /// Slip points of the last batch that overflowed the shader's arrays and were solved
-    /// on the CPU.
+    /// Slip points of the last batch solved on the CPU (overflowed arrays or the tolerance).
     pub fn fallbacks(&self) -> usize {
         self.fallbacks
     }
-    /// Upload, dispatch and readback times of the last batch.
+    /// Upload, dispatch and readback times of the last batch (all its dispatches).
     pub fn timings(&self) -> GpuTimings {
-        self.kernel.timings
+        self.timings
+    }
+
+    fn dispatch(
+        &mut self,
+        tire: &Tire,
+        disc: &Discretization,
+        slips: &[Slip],
+    ) -> Result<Vec<crate::gpu::steady::GpuResult>> {
+        let raw = self.kernel.solve(tire, disc, slips)?;
+        let t = self.kernel.timings;
+        self.timings.upload += t.upload;
+        self.timings.dispatch += t.dispatch;
+        self.timings.readback += t.readback;
+        Ok(raw)
+    }
+
+    /// The points at exactly `disc` with their error estimates; `None` where the shader
+    /// could not finish the point or a companion.
+    fn solve_estimated(
+        &mut self,
+        tire: &Tire,
+        disc: &Discretization,
+        slips: &[Slip],
+    ) -> Result<Vec<Option<SteadyResult>>> {
+        let (same, lines) = crate::steady::patch::companions(disc);
+        let base = self.dispatch(tire, disc, slips)?;
+        let c_same = self.dispatch(tire, &same.0, slips)?;
+        let c_lines = self.dispatch(tire, &lines.0, slips)?;
+        let floor = self.precision_floor() * tire.fz();
+        let unfinished =
+            |o: &crate::gpu::steady::GpuResult| o.splits == crate::gpu::codes::STATUS_UNFINISHED;
+        Ok(base
+            .iter()
+            .zip(c_same.iter().zip(&c_lines))
+            .map(|(o, (s, l))| {
+                if unfinished(o) || unfinished(s) || unfinished(l) {
+                    return None;
+                }
+                let f = [o.fx, o.fy, o.mz_d];
+                let fs = [s.fx, s.fy, s.mz_d];
+                let fl = [l.fx, l.fy, l.mz_d];
+                Some(finish(
+                    tire,
+                    &PatchSums {
+                        f: [o.fx, o.fy, o.mz_d, o.adh_area],
+                        lines: (o.lines + s.lines + l.lines) as usize,
+                        splits: o.splits as usize,
+                        err_steps: [0, 1, 2].map(|k| (f[k] - fs[k]).abs() * same.1),
+                        err_lines: [0, 1, 2].map(|k| (f[k] - fl[k]).abs() * lines.1),
+                        err_round: floor,
+                    },
+                    disc,
+                ))
+            })
+            .collect())
     }
 }
 
@@ -145,6 +232,9 @@ impl Solver for GpuSolver {
     fn fallbacks(&self) -> usize {
         self.fallbacks
     }
+    fn tol_fallbacks(&self) -> usize {
+        self.tol_fallbacks
+    }
     fn solve_batch(
         &mut self,
         tire: &Tire,
@@ -152,27 +242,82 @@ impl Solver for GpuSolver {
         slips: &[Slip],
     ) -> Result<Vec<SteadyResult>> {
         validate(tire, disc, slips)?;
-        let raw = self.kernel.solve(tire, disc, slips)?;
         self.fallbacks = 0;
-        let res: Vec<SteadyResult> = raw
-            .iter()
-            .zip(slips)
-            .map(|(o, s)| {
-                if o.splits == crate::gpu::codes::STATUS_UNFINISHED {
+        self.tol_fallbacks = 0;
+        self.timings = GpuTimings::default();
+        let first = self.solve_estimated(tire, &disc.tol_start(), slips)?;
+        let mut res: Vec<SteadyResult> = Vec::with_capacity(slips.len());
+        for (r, s) in first.into_iter().zip(slips) {
+            res.push(match r {
+                Some(r) => r,
+                None => {
                     self.fallbacks += 1;
-                    return solve_unchecked(tire, s, disc);
+                    solve_unchecked(tire, s, disc)
                 }
-                finish(
-                    tire,
-                    o.fx,
-                    o.fy,
-                    o.mz_d,
-                    o.adh_area,
-                    o.lines as usize,
-                    o.splits as usize,
-                )
-            })
-            .collect();
+            });
+        }
+        if let Some(tol) = disc.tol {
+            // The estimate must come down to tol/3 (`meets_tol`): the GPU takes a tolerance
+            // whose third is at least twice its rounding floor.
+            let to_cpu = tol / crate::steady::patch::TOL_SAFETY < 2.0 * self.precision_floor();
+            // Refine the points that miss the tolerance, a group per discretization.
+            let mut pending: Vec<usize> = (0..slips.len())
+                .filter(|&i| !disc.meets_tol(tire, &res[i]))
+                .collect();
+            while !pending.is_empty() {
+                let mut groups: Vec<(Discretization, Vec<usize>)> = Vec::new();
+                for &i in &pending {
+                    let next = if to_cpu {
+                        None
+                    } else {
+                        disc.refine_for(&res[i])
+                    };
+                    match next {
+                        Some(d) if crate::gpu::steady::check_supported(&d).is_ok() => {
+                            match groups.iter_mut().find(|g| g.0 == d) {
+                                Some(g) => g.1.push(i),
+                                None => groups.push((d, vec![i])),
+                            }
+                        }
+                        Some(_) => {
+                            // Beyond the shader's arrays: the CPU goes on from here.
+                            self.fallbacks += 1;
+                            self.tol_fallbacks += 1;
+                            res[i] = solve_unchecked(tire, &slips[i], disc);
+                        }
+                        None if to_cpu => {
+                            self.fallbacks += 1;
+                            self.tol_fallbacks += 1;
+                            res[i] = solve_unchecked(tire, &slips[i], disc);
+                        }
+                        None => {} // at the limits: the best estimate stays
+                    }
+                }
+                let mut next_pending = Vec::new();
+                for (d, idx) in groups {
+                    let sub: Vec<Slip> = idx.iter().map(|&i| slips[i]).collect();
+                    let out = self.solve_estimated(tire, &d, &sub)?;
+                    for (&i, r) in idx.iter().zip(out) {
+                        let done = res[i].lines;
+                        match r {
+                            Some(mut r) => {
+                                r.lines += done;
+                                res[i] = r;
+                                if !disc.meets_tol(tire, &res[i]) {
+                                    next_pending.push(i);
+                                }
+                            }
+                            None => {
+                                // The shader could not finish the refined point.
+                                self.fallbacks += 1;
+                                res[i] = solve_unchecked(tire, &slips[i], disc);
+                            }
+                        }
+                    }
+                }
+                pending = next_pending;
+            }
+        }
         if let Some((i, _)) = res
             .iter()
             .enumerate()

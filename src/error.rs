@@ -64,6 +64,12 @@ pub enum Error {
         /// The allowed range, in words.
         allowed: &'static str,
     },
+    /// The `--tol` tolerance is out of range.
+    #[error("`--tol` = {} is out of range: allowed 1e-9 to 0.1 (relative to Fz)", crate::output::num(*value))]
+    InvalidTolerance {
+        /// The value that was given.
+        value: f64,
+    },
     /// A discretization option is out of range.
     #[error("discretization `{name}` = {value} is out of range: allowed {allowed}")]
     InvalidDiscretization {

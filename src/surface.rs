@@ -12,8 +12,10 @@
 //!
 //! # CSV
 //!
-//! Header `sx,sy,phi,fx,fy,mz_d,mz,fz,fx_n,fy_n,trail,adhesion_fraction` followed by the
-//! input columns that were used instead of σ/φ (`kappa`, `alpha_deg`, `gamma_deg`). Numbers
+//! Header `sx,sy,phi,fx,fy,mz_d,mz,fz,fx_n,fy_n,trail,adhesion_fraction,err_est,err_est_mz`
+//! followed by the input columns that were used instead of σ/φ (`kappa`, `alpha_deg`,
+//! `gamma_deg`). `err_est` (N) and `err_est_mz` (N·m) are each point's estimate of its own
+//! discretization error ([`SteadyResult::err_est`]). Numbers
 //! are written in their shortest round-trip form (exponent form below 1e-5 and from 1e16);
 //! `trail` is empty where |F_y| < 1e-5 F_z.
 
@@ -355,7 +357,9 @@ impl Grid {
 
     /// The CSV header.
     pub fn header(&self) -> String {
-        let mut h = String::from("sx,sy,phi,fx,fy,mz_d,mz,fz,fx_n,fy_n,trail,adhesion_fraction");
+        let mut h = String::from(
+            "sx,sy,phi,fx,fy,mz_d,mz,fz,fx_n,fy_n,trail,adhesion_fraction,err_est,err_est_mz",
+        );
         if matches!(self.x, XAxis::Kappa(_)) {
             h.push_str(",kappa");
         }
@@ -407,8 +411,10 @@ pub fn write_row(
     if let Some(t) = r.trail {
         write_num(w, t)?;
     }
-    w.write_all(b",")?;
-    write_num(w, r.adhesion_fraction)?;
+    for v in [r.adhesion_fraction, r.err_est, r.err_est_mz] {
+        w.write_all(b",")?;
+        write_num(w, v)?;
+    }
     for v in [inp.kappa, inp.alpha_deg, inp.gamma_deg]
         .into_iter()
         .flatten()
@@ -439,8 +445,8 @@ pub fn format_rows(pts: &[(Slip, Inputs)], res: &[SteadyResult]) -> Vec<u8> {
 }
 
 /// Runs the grid in chunks of `chunk` points; `sink` receives each chunk's first row, points
-/// and results in row order and the number of its points the engine handed to the CPU
-/// reference; `progress` the number of points done so far. Memory is bounded by the chunk,
+/// and results in row order, the number of its points the engine handed to the CPU
+/// reference and how many of those for the tolerance; `progress` the number of points done so far. Memory is bounded by the chunk,
 /// not the grid. `cancel` is checked between chunks: once set, the run stops with
 /// [`Error::Interrupted`].
 #[allow(clippy::too_many_arguments, reason = "the run and its two callbacks")]
@@ -455,7 +461,7 @@ pub fn run<S, P>(
     mut progress: P,
 ) -> Result<()>
 where
-    S: FnMut(usize, &[(Slip, Inputs)], &[SteadyResult], usize) -> Result<()>,
+    S: FnMut(usize, &[(Slip, Inputs)], &[SteadyResult], usize, usize) -> Result<()>,
     P: FnMut(usize),
 {
     grid.validate()?;
@@ -489,7 +495,13 @@ where
         for (r, (s, _)) in res.iter().zip(&pts) {
             r.check_finite(s)?;
         }
-        sink(start, &pts, &res, solver.fallbacks())?;
+        sink(
+            start,
+            &pts,
+            &res,
+            solver.fallbacks(),
+            solver.tol_fallbacks(),
+        )?;
         start = end;
         progress(start);
     }

@@ -52,6 +52,8 @@ fn gpu_matches_cpu_on_random_inputs() {
     let mut worst_m = (0.0f64, String::new());
     let mut total = 0;
     let (mut full_sliding, mut readhesion) = (0, 0);
+    let mut diffs = Vec::new();
+    let mut est_ratio = Vec::new();
     for t in 0..48 {
         let tire = random_tire(&mut rng);
         let model = if t % 8 == 7 {
@@ -78,6 +80,12 @@ fn gpu_matches_cpu_on_random_inputs() {
             }
             let ef = (ra.fx - rb.fx).abs().max((ra.fy - rb.fy).abs()) / rb.fz;
             let em = (ra.mz_d - rb.mz_d).abs() / (rb.fz * tire.a);
+            diffs.push(ef);
+            // The GPU's estimate: its own companions plus the f32 rounding floor.
+            assert!(ra.err_est >= bristle::engine::GPU_F32_FLOOR * rb.fz);
+            est_ratio.push(
+                (ra.err_est - bristle::engine::GPU_F32_FLOOR * rb.fz) / rb.err_est.max(1e-300),
+            );
             let what =
                 format!("seed {seed:#x} tire {t} {tire:?} {model:?} {s:?}: gpu {ra:?} cpu {rb:?}");
             if ef > worst_f.0 {
@@ -89,6 +97,23 @@ fn gpu_matches_cpu_on_random_inputs() {
         }
     }
     println!("{total} points ({full_sliding} fully sliding, {readhesion} with jump searches)");
+    diffs.sort_by(f64::total_cmp);
+    let q = |v: &[f64], p: f64| v[((v.len() - 1) as f64 * p) as usize];
+    println!(
+        "|dF|/Fz quantiles: 50 % {:.1e}, 90 % {:.1e}, 99 % {:.1e}, 99.9 % {:.1e}, max {:.1e}",
+        q(&diffs, 0.5),
+        q(&diffs, 0.9),
+        q(&diffs, 0.99),
+        q(&diffs, 0.999),
+        diffs[diffs.len() - 1]
+    );
+    est_ratio.sort_by(f64::total_cmp);
+    println!(
+        "GPU err_est (less the floor) / CPU err_est quantiles: 5 % {:.2}, 50 % {:.2}, 95 % {:.2}",
+        q(&est_ratio, 0.05),
+        q(&est_ratio, 0.5),
+        q(&est_ratio, 0.95)
+    );
     println!("worst |dF| = {:.3e} Fz at {}", worst_f.0, worst_f.1);
     println!("worst |dM| = {:.3e} Fz·a at {}", worst_m.0, worst_m.1);
     assert!(total >= 2000);
@@ -406,5 +431,109 @@ fn gpu_mirrored_points_agree() {
             fell_back * 10 <= n,
             "{fell_back} of {n} pairs were not solved on the GPU"
         );
+    }
+}
+
+/// `--tol` on the GPU: refined on the GPU down to what f32 supports (each result then meets
+/// its estimate and the true error is within the tolerance), handed to the CPU below that
+/// (counted; the answers are the CPU's), and in f64 on the GPU again.
+#[test]
+fn gpu_tol_refines_on_the_gpu_or_hands_to_the_cpu() {
+    let Some(mut g) = gpu() else { return };
+    let mut rng = Rng(0x7010_0001);
+    let tire = Tire {
+        shape: bristle::model::Shape::Ellipse,
+        ..Tire::default()
+    };
+    let slips: Vec<Slip> = (0..24)
+        .map(|_| {
+            Slip::new(
+                rng.range(-0.15, 0.15),
+                rng.range(-0.15, 0.15),
+                rng.range(-6.0, 6.0),
+            )
+        })
+        .collect();
+    let coarse = Discretization {
+        panels: 2,
+        steps: 6,
+        ..Discretization::default()
+    };
+    let reference = CpuSolver
+        .solve_batch(&tire, &Discretization::default().refined(8), &slips)
+        .unwrap();
+
+    // f32, tol 1e-4: refined on the GPU.
+    let d = Discretization {
+        tol: Some(1e-4),
+        ..coarse
+    };
+    let a = g.solve_batch(&tire, &d, &slips).unwrap();
+    assert_eq!(g.tol_fallbacks(), 0);
+    let refined = a
+        .iter()
+        .filter(|r| r.steps > coarse.steps || r.panels > coarse.panels)
+        .count();
+    println!(
+        "f32, tol 1e-4: {refined} of {} points refined on the GPU",
+        a.len()
+    );
+    assert!(refined > 0, "nothing refined: the test checks nothing");
+    for (r, q) in a.iter().zip(&reference) {
+        assert!(d.meets_tol(&tire, r), "{r:?}");
+        let e = (r.fx - q.fx).abs().max((r.fy - q.fy).abs()) / q.fz;
+        assert!(e <= 1e-4, "error {e:e} above the tolerance: {r:?}");
+    }
+
+    // f32, tol 1e-6: below f32's floor; the points that miss it go to the CPU.
+    let d = Discretization {
+        tol: Some(1e-6),
+        ..coarse
+    };
+    let a = g.solve_batch(&tire, &d, &slips).unwrap();
+    let c = CpuSolver.solve_batch(&tire, &d, &slips).unwrap();
+    println!(
+        "f32, tol 1e-6: {} of {} points to the CPU",
+        g.tol_fallbacks(),
+        a.len()
+    );
+    assert!(g.tol_fallbacks() > 0);
+    let same = a.iter().zip(&c).filter(|(x, y)| x == y).count();
+    assert!(
+        same >= g.tol_fallbacks(),
+        "{same} CPU answers for {} fallbacks",
+        g.tol_fallbacks()
+    );
+    for (r, q) in a.iter().zip(&reference) {
+        let e = (r.fx - q.fx).abs().max((r.fy - q.fy).abs()) / q.fz;
+        assert!(e <= 1e-6, "error {e:e} above the tolerance: {r:?}");
+    }
+
+    // f64, tol 1e-6: on the GPU again, where the adapter has f64.
+    let Ok(mut g64) = GpuSolver::with_precision(true, bristle::engine::Precision::F64) else {
+        eprintln!("SKIPPED (f64 part): no SHADER_F64 adapter");
+        return;
+    };
+    let a = g64.solve_batch(&tire, &d, &slips).unwrap();
+    println!(
+        "f64, tol 1e-6: {} of {} points to the CPU ({} for the tolerance); {:?}",
+        g64.fallbacks(),
+        a.len(),
+        g64.tol_fallbacks(),
+        a.iter().map(|r| (r.steps, r.panels)).collect::<Vec<_>>()
+    );
+    // Handed over for the tolerance only where the refinement outgrew the shader's 16 panels;
+    // the rest of the CPU's share are points llvmpipe cut short at the finer steps.
+    let beyond = a.iter().filter(|r| r.panels > 16).count();
+    assert!(
+        g64.tol_fallbacks() <= beyond,
+        "{} > {beyond}",
+        g64.tol_fallbacks()
+    );
+    assert!(g64.fallbacks() <= a.len() / 2, "most points left the GPU");
+    for (r, q) in a.iter().zip(&reference) {
+        assert!(d.meets_tol(&tire, r), "{r:?}");
+        let e = (r.fx - q.fx).abs().max((r.fy - q.fy).abs()) / q.fz;
+        assert!(e <= 1e-6, "error {e:e} above the tolerance: {r:?}");
     }
 }

@@ -57,7 +57,7 @@ fn csv_contract_order_and_sidecar() {
     let (h, r) = rows(&d.join("s.csv"));
     assert_eq!(
         h.join(","),
-        "sx,sy,phi,fx,fy,mz_d,mz,fz,fx_n,fy_n,trail,adhesion_fraction"
+        "sx,sy,phi,fx,fy,mz_d,mz,fz,fx_n,fy_n,trail,adhesion_fraction,err_est,err_est_mz"
     );
     assert_eq!(r.len(), 5 * 9 * 3);
     for (n, row) in r.iter().enumerate() {
@@ -92,6 +92,13 @@ fn csv_contract_order_and_sidecar() {
     assert!(meta["run_time_s"].as_f64().unwrap() >= 0.0);
     assert!((meta["characteristics"]["c_sigma_x_N"].as_f64().unwrap() - 37800.0).abs() < 1e-6);
     assert_eq!(meta["discretization"]["steps"], 24);
+    // Every row carries its error estimate, and the sidecar summarizes them.
+    let est: Vec<f64> = r.iter().map(|row| val(&row[12])).collect();
+    assert!(est.iter().all(|&e| e.is_finite() && e >= 0.0));
+    let max = est.iter().copied().fold(0.0, f64::max);
+    assert_eq!(meta["accuracy"]["max_err_est_n"].as_f64().unwrap(), max);
+    assert!(max > 0.0 && max < 2e-5 * 3360.0, "{max}");
+    assert_eq!(meta["accuracy"]["points_missing_tol"], 0);
     // The solver's numbers are in the file: the point (0.2, -0.1, 0) against `solve`.
     let row = &r[45 + 4 * 9];
     let o = bristle_in(
@@ -102,6 +109,7 @@ fn csv_contract_order_and_sidecar() {
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(val(&row[3]), v["fx"].as_f64().unwrap());
     assert_eq!(val(&row[6]), v["mz"].as_f64().unwrap());
+    assert_eq!(val(&row[12]), v["err_est"].as_f64().unwrap());
 }
 
 #[test]
@@ -127,11 +135,11 @@ fn practical_slip_angle_and_camber_inputs() {
     );
     assert!(o.status.success(), "{}", stderr(&o));
     let (h, r) = rows(&d.join("k.csv"));
-    assert_eq!(&h[12..], ["kappa", "alpha_deg", "gamma_deg"]);
+    assert_eq!(&h[14..], ["kappa", "alpha_deg", "gamma_deg"]);
     assert_eq!(r.len(), 30);
     for row in &r {
         let (sx, sy, phi) = (val(&row[0]), val(&row[1]), val(&row[2]));
-        let (k, a, g) = (val(&row[12]), val(&row[13]), val(&row[14]));
+        let (k, a, g) = (val(&row[14]), val(&row[15]), val(&row[16]));
         assert!((sx - k / (1.0 - k)).abs() < 1e-12);
         assert!((sy - (1.0 + sx) * a.to_radians().tan()).abs() < 1e-12);
         assert!((phi + g.to_radians().sin() / 0.25).abs() < 1e-12);
@@ -231,6 +239,65 @@ fn gpu_and_cpu_surfaces_agree() {
 }
 
 #[test]
+fn tol_refines_each_point_until_its_estimate_meets_it() {
+    let d = tmpdir("tol");
+    let args = |tol: Option<&str>, out: &str| {
+        let mut v = vec![
+            "surface",
+            "--sx",
+            "-0.1:0.3:3",
+            "--sy",
+            "-0.05:0.05:3",
+            "--phi",
+            "-4:4:3",
+            "--out",
+            out,
+            "--no-plots",
+            "--engine",
+            "cpu",
+        ];
+        if let Some(t) = tol {
+            v.extend(["--tol", t]);
+        }
+        v.into_iter().map(String::from).collect::<Vec<_>>()
+    };
+    let run = |a: Vec<String>| {
+        let a: Vec<&str> = a.iter().map(String::as_str).collect();
+        let o = bristle_in(&d, &a, &[]);
+        assert!(o.status.success(), "{}", stderr(&o));
+    };
+    run(args(None, "plain.csv"));
+    run(args(Some("1e-7"), "tight.csv"));
+    let (_, plain) = rows(&d.join("plain.csv"));
+    let (h, tight) = rows(&d.join("tight.csv"));
+    assert_eq!(h[12], "err_est");
+    let fz = 3360.0;
+    let mut refined = 0;
+    for (p, t) in plain.iter().zip(&tight) {
+        let (ep, et) = (val(&p[12]), val(&t[12]));
+        assert!(et <= 1e-7 * fz / 3.0, "err_est {et} above tol/3");
+        // A refined point moved by about the estimate of the unrefined one.
+        let moved = (val(&p[3]) - val(&t[3]))
+            .abs()
+            .max((val(&p[4]) - val(&t[4])).abs());
+        assert!(
+            moved <= 10.0 * ep + 1e-9 * fz,
+            "moved {moved} with err_est {ep}"
+        );
+        refined += usize::from(ep > 1e-7 * fz / 3.0);
+    }
+    assert!(
+        refined > 0,
+        "no point needed refinement: the test checks nothing"
+    );
+    let meta: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("tight.json")).unwrap()).unwrap();
+    assert_eq!(meta["discretization"]["tol"], 1e-7);
+    assert!(meta["accuracy"]["points_refined"].as_u64().unwrap() >= refined as u64);
+    assert_eq!(meta["accuracy"]["points_missing_tol"], 0);
+}
+
+#[test]
 fn bad_grids_refused_and_no_file_written() {
     let d = tmpdir("bad");
     for (flag, v, needle) in [
@@ -244,6 +311,9 @@ fn bad_grids_refused_and_no_file_written() {
         ("--sx", "0:0.1:1", "N = 1"),
         ("--kappa", "0:1:3", "< 1"),
         ("--alpha-deg", "-95:10:3", "90"),
+        ("--tol", "1e-12", "allowed 1e-9 to 0.1"),
+        ("--tol", "NaN", "allowed 1e-9 to 0.1"),
+        ("--tol", "-1e-6", "allowed 1e-9 to 0.1"),
     ] {
         let o = bristle_in(
             &d,

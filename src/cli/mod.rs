@@ -77,6 +77,12 @@ pub(crate) struct Common {
     /// Sliding steps per line length.
     #[arg(long)]
     pub(crate) steps: Option<usize>,
+    /// Error tolerance relative to Fz, 1e-9 to 0.1: each steady point is refined (steps or
+    /// panels doubled, from the discretization above) until its error estimate err_est
+    /// is at most T·Fz (and the moment's at most T·Fz·a). The GPU engine refines down to
+    /// what its precision supports and hands a point that needs more to the CPU.
+    #[arg(long, value_name = "T", allow_hyphen_values = true)]
+    pub(crate) tol: Option<f64>,
     /// Sliding model of the steady state: exact (11.62), fictitious-linear (11.69),
     /// algebraic (11.70).
     #[arg(long = "sliding-model", default_value = "exact")]
@@ -131,6 +137,7 @@ pub(crate) fn discretization(c: &Common) -> Result<Discretization> {
         nodes: c.nodes.unwrap_or(d.nodes),
         steps: c.steps.unwrap_or(d.steps),
         model,
+        tol: c.tol,
     };
     d.validate()?;
     Ok(d)

@@ -30,8 +30,19 @@ pub(crate) fn run(a: &SolveArgs) -> Result<()> {
     r.check_finite(&slip)?;
     let fallbacks = solver.fallbacks();
     let engine = if fallbacks > 0 { "cpu" } else { solver.name() };
-    if fallbacks > 0 {
+    if solver.tol_fallbacks() > 0 {
+        eprintln!(
+            "bristle: --tol is below what the GPU's precision or arrays support here; the point \
+             was solved by the CPU engine"
+        );
+    } else if fallbacks > 0 {
         eprintln!("bristle: the GPU could not finish this point; it was solved by the CPU engine");
+    }
+    if !disc.meets_tol(&tire, &r) {
+        eprintln!(
+            "bristle: warning: err_est {:.2e} Fz misses --tol within the refinement limits",
+            r.err_est / r.fz
+        );
     }
     let device = solver.device();
     let z = |v: f64| v + 0.0;
@@ -44,11 +55,14 @@ pub(crate) fn run(a: &SolveArgs) -> Result<()> {
                 "fx_n": z(r.fx_n), "fy_n": z(r.fy_n),
                 "trail": r.trail.map(z),
                 "adhesion_fraction": z(r.adhesion_fraction),
+                "err_est": r.err_est,
+                "err_est_mz": r.err_est_mz,
+                "err_est_parts": {"steps": r.err_steps, "lines": r.err_lines},
                 "engine": engine,
                 "device": device,
                 "cpu_fallback_points": fallbacks,
                 "model": disc.model.name(),
-                "discretization": {"panels": disc.panels, "nodes": disc.nodes, "steps": disc.steps},
+                "discretization": {"panels": r.panels, "nodes": disc.nodes, "steps": r.steps, "tol": disc.tol},
                 "lines": r.lines,
             });
             writeln!(out, "{}", serde_json::to_string_pretty(&v)?)?;
@@ -92,6 +106,16 @@ pub(crate) fn run(a: &SolveArgs) -> Result<()> {
                 out,
                 "adhesion    {:>14} of the area",
                 fixed(r.adhesion_fraction)
+            )?;
+            writeln!(
+                out,
+                "err_est     {:>14.3e} N ({:.1e} Fz; M_z^D {:.3e} N·m), {} panels × {} lines, {} steps",
+                r.err_est,
+                r.err_est / r.fz,
+                r.err_est_mz,
+                r.panels,
+                disc.nodes,
+                r.steps
             )?;
         }
     }

@@ -156,6 +156,7 @@ pub(crate) fn run(a: &SurfaceArgs) -> Result<()> {
     let mut collector = bristle::surface_plots::PlotCollector::new(&grid);
     let t0 = std::time::Instant::now();
     let mut fallbacks = 0usize;
+    let mut accuracy = Accuracy::default();
     set.write(&csv, |w| {
         let err = io_err(&a.out);
         writeln!(w, "{}", grid.header()).map_err(&err)?;
@@ -166,10 +167,11 @@ pub(crate) fn run(a: &SurfaceArgs) -> Result<()> {
             &mut *solver,
             a.chunk,
             &crate::CANCEL,
-            |start, pts, res, fb| {
+            |start, pts, res, fb, tol_fb| {
                 w.write_all(&sf::format_rows(pts, res)).map_err(&err)?;
                 collector.take(start, pts, res);
                 fallbacks += fb;
+                accuracy.take(&tire, &disc, res, tol_fb);
                 Ok(())
             },
             |done| {
@@ -194,7 +196,8 @@ pub(crate) fn run(a: &SurfaceArgs) -> Result<()> {
             "engine": solver.name(),
             "device": solver.device(),
             "cpu_fallback_points": fallbacks,
-            "discretization": {"panels": disc.panels, "nodes": disc.nodes, "steps": disc.steps, "model": disc.model.name()},
+            "discretization": {"panels": disc.panels, "nodes": disc.nodes, "steps": disc.steps, "model": disc.model.name(), "tol": disc.tol},
+            "accuracy": accuracy.to_json(),
             "run_time_s": elapsed,
             "points_per_second": total as f64 / elapsed.max(1e-12),
             "characteristics": characteristics(&tire),
@@ -210,10 +213,19 @@ pub(crate) fn run(a: &SurfaceArgs) -> Result<()> {
     set.commit(bristle::surface_plots::PLOT_NAMES)?;
     if fallbacks > 0 {
         eprintln!(
-            "bristle: {} the GPU could not finish were solved by the CPU engine",
-            plural(fallbacks, "point")
+            "bristle: {} the GPU could not finish were solved by the CPU engine{}",
+            plural(fallbacks, "point"),
+            if accuracy.tol_fallbacks > 0 {
+                format!(
+                    " ({} for --tol: below what the GPU's precision or arrays support)",
+                    accuracy.tol_fallbacks
+                )
+            } else {
+                String::new()
+            }
         );
     }
+    accuracy.warn(&disc);
     eprintln!(
         "bristle: {} on {} in {elapsed:.3} s ({:.0} points/s) -> {}{}{}",
         plural(total, "point"),
@@ -229,4 +241,68 @@ pub(crate) fn run(a: &SurfaceArgs) -> Result<()> {
         ))
     );
     Ok(())
+}
+
+/// The accuracy summary of a surface run (the sidecar's `accuracy`).
+#[derive(Default)]
+struct Accuracy {
+    points: usize,
+    max_err: f64,
+    max_err_rel: f64,
+    max_err_mz: f64,
+    sum_err_rel: f64,
+    refined: usize,
+    missed_tol: usize,
+    tol_fallbacks: usize,
+    max_steps: usize,
+    max_panels: usize,
+}
+
+impl Accuracy {
+    fn take(
+        &mut self,
+        tire: &bristle::model::Tire,
+        disc: &bristle::steady::Discretization,
+        res: &[bristle::steady::SteadyResult],
+        tol_fallbacks: usize,
+    ) {
+        self.tol_fallbacks += tol_fallbacks;
+        for r in res {
+            self.points += 1;
+            self.max_err = self.max_err.max(r.err_est);
+            self.max_err_rel = self.max_err_rel.max(r.err_est / r.fz);
+            self.max_err_mz = self.max_err_mz.max(r.err_est_mz);
+            self.sum_err_rel += r.err_est / r.fz;
+            self.refined += usize::from(r.steps != disc.steps || r.panels != disc.panels);
+            self.missed_tol += usize::from(!disc.meets_tol(tire, r));
+            self.max_steps = self.max_steps.max(r.steps);
+            self.max_panels = self.max_panels.max(r.panels);
+        }
+    }
+
+    fn to_json(&self) -> serde_json::Value {
+        serde_json::json!({
+            "max_err_est_n": self.max_err,
+            "max_err_est_over_fz": self.max_err_rel,
+            "mean_err_est_over_fz": self.sum_err_rel / self.points.max(1) as f64,
+            "max_err_est_mz_nm": self.max_err_mz,
+            "points_refined": self.refined,
+            "points_missing_tol": self.missed_tol,
+            "points_to_cpu_for_tol": self.tol_fallbacks,
+            "max_steps": self.max_steps,
+            "max_panels": self.max_panels,
+        })
+    }
+
+    fn warn(&self, disc: &bristle::steady::Discretization) {
+        if let (Some(t), true) = (disc.tol, self.missed_tol > 0) {
+            eprintln!(
+                "bristle: warning: {} did not reach --tol {} within the refinement limits \
+                 (largest err_est {:.2e} Fz)",
+                plural(self.missed_tol, "point"),
+                bristle::output::num(t),
+                self.max_err_rel
+            );
+        }
+    }
 }

@@ -104,6 +104,11 @@ pub fn field(
         }
     }
     let result = solve_unchecked(tire, slip, disc);
+    // The display lines are marched with the steps the totals used (refined with --tol).
+    let disc = &Discretization {
+        steps: result.steps,
+        ..*disc
+    };
     let mu1 = tire.mu1();
     let mut points = Vec::with_capacity(nx * ny);
     let mut separation = Vec::with_capacity(ny);

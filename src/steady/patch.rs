@@ -30,7 +30,25 @@ pub struct Discretization {
     pub steps: usize,
     /// Sliding model: exact (11.62), or the approximations (11.69), (11.70).
     pub model: SlidingModel,
+    /// Error tolerance relative to F_z (`--tol`): where set, each slip point is refined
+    /// from this discretization (steps or panels doubled, whichever part of the estimate
+    /// dominates) until its estimate satisfies err_est ≤ tol·F_z and
+    /// err_est_mz ≤ tol·F_z·a, or the refinement limits ([`MAX_TOL_STEPS`],
+    /// [`MAX_TOL_PANELS`]) are reached. Allowed 1e-9 to 0.1.
+    pub tol: Option<f64>,
 }
+
+/// Most sliding steps the `--tol` refinement goes to.
+pub const MAX_TOL_STEPS: usize = 6144;
+/// Most uniform panels the `--tol` refinement goes to.
+pub const MAX_TOL_PANELS: usize = 256;
+/// The `--tol` refinement stops at err_est ≤ tol·F_z / TOL_SAFETY (see
+/// [`Discretization::meets_tol`]).
+pub const TOL_SAFETY: f64 = 3.0;
+/// Smallest `--tol` (relative to F_z).
+pub const MIN_TOL: f64 = 1e-9;
+/// Largest `--tol`.
+pub const MAX_TOL: f64 = 0.1;
 
 impl Default for Discretization {
     /// The default: 4 panels × 6 lines, 24 sliding steps per line (each two half steps and a
@@ -42,6 +60,7 @@ impl Default for Discretization {
             nodes: 6,
             steps: 24,
             model: SlidingModel::Exact,
+            tol: None,
         }
     }
 }
@@ -70,7 +89,74 @@ impl Discretization {
                 allowed: "1 to 1000000",
             });
         }
+        if let Some(t) = self.tol {
+            if !(MIN_TOL..=MAX_TOL).contains(&t) {
+                return Err(Error::InvalidTolerance { value: t });
+            }
+        }
         Ok(())
+    }
+
+    /// Whether `r` (solved with this discretization's tolerance) meets it: always without one.
+    /// The estimate must be within a third of the tolerance, err_est ≤ tol·F_z/3 and
+    /// err_est_mz ≤ tol·F_z·a/3: the estimate is at least a third of the true error on the
+    /// validation set (tests/validation.rs), so the true error is then within tol.
+    pub fn meets_tol(&self, tire: &Tire, r: &SteadyResult) -> bool {
+        self.tol.is_none_or(|t| {
+            let t = t / TOL_SAFETY;
+            r.err_est <= t * r.fz && r.err_est_mz <= t * r.fz * tire.a
+        })
+    }
+
+    /// Where the `--tol` refinement starts: this discretization with at least the default's
+    /// 4 panels (24 lines: coarser, the sampling misses zone changes between lines and the
+    /// estimate, which shares the sampling, cannot see what it misses).
+    pub fn tol_start(&self) -> Discretization {
+        match self.tol {
+            Some(_) => Discretization {
+                panels: self.panels.max(Discretization::default().panels),
+                ..*self
+            },
+            None => *self,
+        }
+    }
+
+    /// The next discretization of the `--tol` refinement after a result `r` that missed the
+    /// tolerance: steps doubled where the march's part of the estimate is at least the
+    /// lines' part, panels doubled where the lines' part is; both where each alone exceeds
+    /// half the tolerance. `None` once at the limits.
+    pub fn refine_for(&self, r: &SteadyResult) -> Option<Discretization> {
+        let t = self.tol? / TOL_SAFETY * r.fz;
+        let more_steps = r.err_steps >= r.err_lines || r.err_steps > 0.5 * t;
+        let more_panels = r.err_lines > r.err_steps || r.err_lines > 0.5 * t;
+        let steps = if more_steps && r.steps < MAX_TOL_STEPS {
+            (r.steps * 2).min(MAX_TOL_STEPS)
+        } else {
+            r.steps
+        };
+        let panels = if more_panels && r.panels < MAX_TOL_PANELS {
+            (r.panels * 2).min(MAX_TOL_PANELS)
+        } else {
+            r.panels
+        };
+        if steps == r.steps && panels == r.panels {
+            // The dominant part is at its limit: refine the other one while it can be.
+            let steps2 = (r.steps * 2).min(MAX_TOL_STEPS);
+            let panels2 = (r.panels * 2).min(MAX_TOL_PANELS);
+            if steps2 == r.steps && panels2 == r.panels {
+                return None;
+            }
+            return Some(Discretization {
+                steps: steps2,
+                panels: panels2,
+                ..*self
+            });
+        }
+        Some(Discretization {
+            steps,
+            panels,
+            ..*self
+        })
     }
 
     /// The same discretization refined by an integer factor in lines and steps.
@@ -112,6 +198,22 @@ pub struct SteadyResult {
     pub trail: Option<f64>,
     /// Fraction of the patch area in adhesion, in [0, 1].
     pub adhesion_fraction: f64,
+    /// Estimated discretization error of the forces, N: an estimate of
+    /// max(|ΔF_x|, |ΔF_y|) against the converged solution of the same model, the sum of
+    /// [`err_steps`](Self::err_steps) and [`err_lines`](Self::err_lines) (per component).
+    pub err_est: f64,
+    /// Estimated discretization error of M_z^D (and so of M_z), N·m.
+    pub err_est_mz: f64,
+    /// The sliding march's part of the force error estimate, N: the same lines marched with
+    /// half the steps; the difference over 3 (the march is third order, ≥ 2 near edges).
+    pub err_steps: f64,
+    /// The quadrature's part across the lines, N: from the decay of the discrete Legendre
+    /// coefficients of the line forces on each panel.
+    pub err_lines: f64,
+    /// Uniform panels across the width used for this point (after `--tol` refinement).
+    pub panels: usize,
+    /// Sliding steps per line length used for this point (after `--tol` refinement).
+    pub steps: usize,
     /// Number of line solves used (including those of the jump search).
     pub lines: usize,
     /// Number of jump points at which the y-integral was split.
@@ -149,27 +251,78 @@ pub fn solve(tire: &Tire, slip: &Slip, disc: &Discretization) -> Result<SteadyRe
 }
 
 /// [`solve`] without validation: the caller guarantees valid inputs (e.g. a batch
-/// driver that validated them once).
+/// driver that validated them once). With a tolerance, refines until the estimate meets
+/// it (see [`Discretization::tol`]).
 pub fn solve_unchecked(tire: &Tire, slip: &Slip, disc: &Discretization) -> SteadyResult {
-    let (fx, fy, mz_d, adh_area, lines, splits) = if slip.phi == 0.0 && tire.is_isotropic() {
+    let mut r = solve_fixed(tire, slip, &disc.tol_start());
+    while !disc.meets_tol(tire, &r) {
+        let Some(d) = disc.refine_for(&r) else { break };
+        let done = r.lines;
+        r = solve_fixed(tire, slip, &d);
+        r.lines += done;
+    }
+    r
+}
+
+/// One solve at exactly this discretization (its tolerance ignored).
+fn solve_fixed(tire: &Tire, slip: &Slip, disc: &Discretization) -> SteadyResult {
+    let sums = if slip.phi == 0.0 && tire.is_isotropic() {
         closed_form_patch(tire, slip, disc)
     } else {
         marched_patch(tire, slip, disc)
     };
-    finish(tire, fx, fy, mz_d, adh_area, lines, splits)
+    finish(tire, &sums, disc)
 }
 
-pub(crate) fn finish(
-    tire: &Tire,
-    fx: f64,
-    fy: f64,
-    mz_d: f64,
-    adh_area: f64,
-    lines: usize,
-    splits: usize,
-) -> SteadyResult {
+/// What a patch integration returns: the integrals and its own error estimate.
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct PatchSums {
+    /// ∫ (F_x, F_y, M_z^D, adhesion length) over the width: N, N, N·m, m².
+    pub(crate) f: [f64; 4],
+    /// Line solves used.
+    pub(crate) lines: usize,
+    /// Jump points split at.
+    pub(crate) splits: usize,
+    /// Estimated error of (F_x, F_y, M_z^D) from the sliding march, N, N, N·m.
+    pub(crate) err_steps: [f64; 3],
+    /// Estimated error of (F_x, F_y, M_z^D) from the quadrature across the lines.
+    pub(crate) err_lines: [f64; 3],
+    /// Rounding floor of the arithmetic, N (the GPU's f32; 0 on the CPU, where it is far
+    /// below the discretization error).
+    pub(crate) err_round: f64,
+}
+
+/// The two companions of the error estimate, each with the factor its difference is scaled
+/// by: the same lines at half the steps (twice the steps where there is one), and half the
+/// panels (two where there is one) at the same steps. The march is third order and at least
+/// second near the edges, the lines at least second order once split at the jumps and the
+/// kink: a difference over 3 bounds the error of the finer (over 4/3 times it where the
+/// companion is the finer). The lines' companion keeps the steps: the march's error jumps in
+/// y where a zone's step count changes, and at half the steps those jumps would pass for a
+/// quadrature error.
+pub(crate) fn companions(disc: &Discretization) -> ((Discretization, f64), (Discretization, f64)) {
+    let (steps, step_scale) = if disc.steps >= 2 {
+        (disc.steps / 2, 1.0 / 3.0)
+    } else {
+        (2, 4.0 / 3.0)
+    };
+    let (panels, line_scale) = if disc.panels >= 2 {
+        (disc.panels / 2, 1.0 / 3.0)
+    } else {
+        (2, 4.0 / 3.0)
+    };
+    let plain = Discretization { tol: None, ..*disc };
+    let same = Discretization { steps, ..plain };
+    let half = Discretization { panels, ..plain };
+    ((same, step_scale), (half, line_scale))
+}
+
+pub(crate) fn finish(tire: &Tire, p: &PatchSums, disc: &Discretization) -> SteadyResult {
+    let [fx, fy, mz_d, adh_area] = p.f;
     let fz = tire.fz();
     let area = tire.shape.area(tire.a, tire.b);
+    let round = [p.err_round, p.err_round, p.err_round * tire.a];
+    let e = |i: usize| p.err_steps[i] + p.err_lines[i] + round[i];
     SteadyResult {
         fx,
         fy,
@@ -180,8 +333,14 @@ pub(crate) fn finish(
         fy_n: fy / fz,
         trail: (fy.abs() >= TRAIL_MIN_FY * fz).then(|| -mz_d / fy),
         adhesion_fraction: (adh_area / area).clamp(0.0, 1.0),
-        lines,
-        splits,
+        err_est: e(0).max(e(1)),
+        err_est_mz: e(2),
+        err_steps: p.err_steps[0].max(p.err_steps[1]),
+        err_lines: p.err_lines[0].max(p.err_lines[1]),
+        panels: disc.panels,
+        steps: disc.steps,
+        lines: p.lines,
+        splits: p.splits,
     }
 }
 
@@ -308,11 +467,7 @@ fn uniform_edges(map: &Map, panels: usize) -> Vec<f64> {
         .collect()
 }
 
-fn closed_form_patch(
-    tire: &Tire,
-    slip: &Slip,
-    disc: &Discretization,
-) -> (f64, f64, f64, f64, usize, usize) {
+fn closed_form_patch(tire: &Tire, slip: &Slip, disc: &Discretization) -> PatchSums {
     let sigma = slip.sigma();
     let (ux, uy) = if sigma > 0.0 {
         (slip.sx / sigma, slip.sy / sigma)
@@ -322,8 +477,13 @@ fn closed_form_patch(
     if tire.shape == Shape::Rectangle {
         let (t, tx, adh) = closed_line(tire, sigma, tire.a);
         let w = 2.0 * tire.b;
-        // The y·t_x term of (11.74) integrates to zero over the symmetric patch.
-        return (-ux * t * w, -uy * t * w, -uy * tx * w, adh * w, 1, 0);
+        // The y·t_x term of (11.74) integrates to zero over the symmetric patch; every
+        // line is the same closed form: nothing to estimate beyond round-off.
+        return PatchSums {
+            f: [-ux * t * w, -uy * t * w, -uy * tx * w, adh * w],
+            lines: 1,
+            ..PatchSums::default()
+        };
     }
     // Ellipse and superellipse: τ with y = b sin τ; the lines at ±y carry the same |t|,
     // so integrate τ ∈ [0, π/2] and double (the y·t_x term of (11.74) cancels).
@@ -342,25 +502,43 @@ fn closed_form_patch(
             }
         }
     }
-    let rule = gauss_legendre_cached(disc.nodes.max(CLOSED_FORM_NODES));
-    let (mut fx, mut fy, mut mz, mut adh) = (0.0, 0.0, 0.0, 0.0);
-    let mut lines = 0;
-    for e in edges.windows(2) {
-        let (mid, half) = (0.5 * (e[0] + e[1]), 0.5 * (e[1] - e[0]));
-        for (&u, &w) in rule.0.iter().zip(&rule.1) {
-            let tau = mid + half * u;
-            let (s, c) = tau.sin_cos();
-            let x0 = tire.shape.x0(tire.a, tire.b, tire.b * s);
-            let (t, tx, a) = closed_line(tire, sigma, x0);
-            let wj = 2.0 * half * w * tire.b * c;
-            fx += -ux * t * wj;
-            fy += -uy * t * wj;
-            mz += -uy * tx * wj;
-            adh += a * wj;
-            lines += 1;
+    let n = disc.nodes.max(CLOSED_FORM_NODES);
+    let quadrature = |n: usize| {
+        let rule = gauss_legendre_cached(n);
+        let mut acc = [0.0; 4];
+        for e in edges.windows(2) {
+            let (mid, half) = (0.5 * (e[0] + e[1]), 0.5 * (e[1] - e[0]));
+            for (&u, &w) in rule.0.iter().zip(&rule.1) {
+                let tau = mid + half * u;
+                let (s, c) = tau.sin_cos();
+                let x0 = tire.shape.x0(tire.a, tire.b, tire.b * s);
+                let (t, tx, a) = closed_line(tire, sigma, x0);
+                let wj = 2.0 * half * w * tire.b * c;
+                acc[0] += -ux * t * wj;
+                acc[1] += -uy * t * wj;
+                acc[2] += -uy * tx * wj;
+                acc[3] += a * wj;
+            }
         }
+        acc
+    };
+    let f = quadrature(n);
+    // Error estimate: the integrand is analytic on each piece, so Gauss–Legendre converges
+    // geometrically and doubling the nodes squares the relative error: from the companion
+    // with half the nodes, |ΔF|²/|F| (with a floor at the rounding of the sum).
+    let half_nodes = quadrature(n / 2);
+    let err_lines = [0, 1, 2].map(|k| {
+        let d = (f[k] - half_nodes[k]).abs();
+        let squared = d * (d / f[k].abs().max(f64::MIN_POSITIVE)).min(1.0);
+        squared.max(16.0 * f64::EPSILON * f[k].abs())
+    });
+    PatchSums {
+        f,
+        lines: (edges.len() - 1) * (n + n / 2),
+        splits,
+        err_lines,
+        ..PatchSums::default()
     }
-    (fx, fy, mz, adh, lines, splits)
 }
 
 /// Gauss nodes per piece on the φ = 0 path (the integrand is analytic in τ on each piece).
@@ -430,11 +608,7 @@ struct Sample {
     f: LineForces,
 }
 
-fn marched_patch(
-    tire: &Tire,
-    slip: &Slip,
-    disc: &Discretization,
-) -> (f64, f64, f64, f64, usize, usize) {
+fn marched_patch(tire: &Tire, slip: &Slip, disc: &Discretization) -> PatchSums {
     let map = Map::new(tire);
     let mut edges = uniform_edges(&map, disc.panels);
     let mut lines = 0usize;
@@ -550,6 +724,7 @@ fn marched_patch(
             }
         }
         samples = kept;
+        edges = all;
     }
 
     // Sum the mirrored lines in pairs, from the outside in: a mirrored problem gives the
@@ -564,20 +739,58 @@ fn marched_patch(
             s.f.adhesion_length * wj,
         ]
     };
+    let [fx, fy, mz, adh] = mirrored_sum(&samples, term);
+
+    // Error estimates, from the two companions (see `companions`): the same lines at half
+    // the steps, and half the uniform panels (the split points kept) at the same steps.
+    let ((coarse, step_scale), (half_panels, line_scale)) = companions(disc);
+    let term_at = |d: &Discretization, y: f64, wj: f64| {
+        let f = solve_line(&make_line(tire, slip, d, y), &mut NoObserver);
+        [f.fx * wj, f.fy * wj, f.mz * wj, 0.0]
+    };
+    let same_lines = mirrored_sum(&samples, |s| term_at(&coarse, s.y, s.w * s.j));
+    lines += samples.len();
+    let mut companion_edges: Vec<f64> = edges
+        .iter()
+        .copied()
+        .filter(|e| !(0..=disc.panels).any(|i| map.symmetric_point(i, disc.panels) == *e))
+        .collect();
+    companion_edges.extend(uniform_edges(&map, half_panels.panels));
+    sort_dedup(&mut companion_edges, &map);
+    let nodes = panel_nodes(&companion_edges, disc.nodes);
+    let half_lines = mirrored_sum(&nodes, |&(v, w)| {
+        let (y, j) = map.y(v);
+        term_at(&half_panels, y, w * j)
+    });
+    lines += nodes.len();
+    let est = |a: &[f64; 4], b: &[f64; 4], k: usize| (a[k] - b[k]).abs();
+    let fine = [fx, fy, mz, adh];
+    PatchSums {
+        f: fine,
+        lines,
+        splits,
+        err_steps: [0, 1, 2].map(|k| est(&fine, &same_lines, k) * step_scale),
+        err_lines: [0, 1, 2].map(|k| est(&fine, &half_lines, k) * line_scale),
+        err_round: 0.0,
+    }
+}
+
+/// Σ term(item) summed in mirrored pairs (first with last, from the outside in), so that
+/// mirrored items give mirrored sums bit for bit.
+fn mirrored_sum<T>(items: &[T], term: impl Fn(&T) -> [f64; 4]) -> [f64; 4] {
     let mut acc = [0.0f64; 4];
-    let n = samples.len();
+    let n = items.len();
     for i in 0..n.div_ceil(2) {
-        let a = term(&samples[i]);
+        let a = term(&items[i]);
         let pair = if n - 1 - i == i {
             a
         } else {
-            let b = term(&samples[n - 1 - i]);
+            let b = term(&items[n - 1 - i]);
             [a[0] + b[0], a[1] + b[1], a[2] + b[2], a[3] + b[3]]
         };
         for (t, p) in acc.iter_mut().zip(pair) {
             *t += p;
         }
     }
-    let [fx, fy, mz, adh] = acc;
-    (fx, fy, mz, adh, lines, splits)
+    acc
 }

@@ -26,7 +26,7 @@ pub fn steady_force(tire: &Tire, disc: &Discretization, rho: [f64; 2]) -> [f64; 
 }
 
 /// ∂F_i/∂ρ_j: (11.101) on an isotropic rectangle, central differences of the field solver
-/// otherwise.
+/// otherwise (with a tolerance, at the discretization it chooses at ρ).
 pub fn force_jacobian(tire: &Tire, disc: &Discretization, rho: [f64; 2]) -> [[f64; 2]; 2] {
     if tire.shape == Shape::Rectangle && tire.is_isotropic() {
         let r = rho[0].hypot(rho[1]);
@@ -43,6 +43,20 @@ pub fn force_jacobian(tire: &Tire, disc: &Discretization, rho: [f64; 2]) -> [[f6
             [-(ux * uy * d), -(uy * uy * d + ft / r)],
         ];
     }
+    // With --tol, differentiate at the discretization chosen at ρ itself: a change of the
+    // refinement between ρ ± h would be a jump, not a derivative.
+    let disc = &match disc.tol {
+        Some(_) => {
+            let r = solve_unchecked(tire, &Slip::new(rho[0], rho[1], 0.0), disc);
+            Discretization {
+                steps: r.steps,
+                panels: r.panels,
+                tol: None,
+                ..*disc
+            }
+        }
+        None => *disc,
+    };
     let h = 1e-6;
     let mut j = [[0.0; 2]; 2];
     for k in 0..2 {
