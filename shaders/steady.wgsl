@@ -664,13 +664,13 @@ fn advance_dt(c: Ctx, st: Slide, un: real, un1: real, dt: real) -> Slide {
         if (dt < BIG) {
             e = exp_r(-min(cc, 80.0));
             // g = 1/2 - 1/C + 1/(e^C - 1): its Bernoulli series below 1 (no cancellation;
-            // truncation < 6e-13 at C = 1).
+            // truncation < 6e-13 at C = 1), above from e = exp(-C): 1/(e^C - 1) = e/(1 - e).
             let c2 = cc * cc;
             if (cc < 1.0) {
                 g = cc * (1.0 / 12.0 - c2 * (1.0 / 720.0 - c2 * (1.0 / 30240.0
                     - c2 * (1.0 / 1209600.0 - c2 / 47900160.0))));
             } else if (cc < 40.0) {
-                g = 0.5 - 1.0 / cc + 1.0 / (exp_r(cc) - 1.0);
+                g = 0.5 - 1.0 / cc + e / (1.0 - e);
             } else {
                 g = 0.5 - 1.0 / cc;
             }

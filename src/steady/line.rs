@@ -340,10 +340,15 @@ impl Ctx<'_> {
                 // relax towards the lagged target of the linearized problem,
                 // θ_λ(mid) + β h g(C), g = 1/2 − 1/C + 1/(e^C − 1) (0 when C → 0, 1/2 when C → ∞).
                 let beta = self.l.phi * lam.x / (ln * ln);
-                let g = if c < 1e-3 {
-                    c / 12.0
+                // g by its Bernoulli series below 1 (no cancellation; truncation < 6e-13 at
+                // C = 1), above from e = exp(−C) already at hand: 1/(e^C − 1) = e/(1 − e).
+                let g = if c < 1.0 {
+                    let c2 = c * c;
+                    c * (1.0 / 12.0
+                        - c2 * (1.0 / 720.0
+                            - c2 * (1.0 / 30240.0 - c2 * (1.0 / 1209600.0 - c2 / 47900160.0))))
                 } else if c.is_finite() {
-                    0.5 - 1.0 / c + 1.0 / c.exp_m1()
+                    0.5 - 1.0 / c + e / (1.0 - e)
                 } else {
                     0.5
                 };

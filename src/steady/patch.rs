@@ -750,19 +750,57 @@ fn marched_patch(tire: &Tire, slip: &Slip, disc: &Discretization) -> PatchSums {
     };
     let same_lines = mirrored_sum(&samples, |s| term_at(&coarse, s.y, s.w * s.j));
     lines += samples.len();
-    let mut companion_edges: Vec<f64> = edges
-        .iter()
-        .copied()
-        .filter(|e| !(0..=disc.panels).any(|i| map.symmetric_point(i, disc.panels) == *e))
-        .collect();
-    companion_edges.extend(uniform_edges(&map, half_panels.panels));
-    sort_dedup(&mut companion_edges, &map);
-    let nodes = panel_nodes(&companion_edges, disc.nodes);
-    let half_lines = mirrored_sum(&nodes, |&(v, w)| {
-        let (y, j) = map.y(v);
-        term_at(&half_panels, y, w * j)
-    });
-    lines += nodes.len();
+    let half_lines = if disc.panels % 2 == 0 {
+        // Half the uniform panels: the fine edges without the uniform ones of odd index.
+        // A panel the two share contributes the same to both: only the merged panels are
+        // solved, against the fine panels they cover.
+        let n = disc.nodes;
+        let odd: Vec<f64> = (1..disc.panels)
+            .step_by(2)
+            .map(|i| map.symmetric_point(i, disc.panels))
+            .collect();
+        let keep: Vec<usize> = (0..edges.len())
+            .filter(|&i| !odd.contains(&edges[i]))
+            .collect();
+        let merged: Vec<(usize, usize)> = keep
+            .windows(2)
+            .filter(|k| k[1] > k[0] + 1)
+            .map(|k| (k[0], k[1]))
+            .collect();
+        let diffs: Vec<[f64; 4]> = merged
+            .iter()
+            .map(|&(i, j)| {
+                let nodes = panel_nodes(&[edges[i], edges[j]], n);
+                let mut d = mirrored_sum(&nodes, |&(v, w)| {
+                    let (y, jac) = map.y(v);
+                    term_at(&half_panels, y, w * jac)
+                });
+                let covered = mirrored_sum(&samples[i * n..j * n], term);
+                for (dk, ck) in d.iter_mut().zip(covered) {
+                    *dk -= ck;
+                }
+                lines += nodes.len();
+                d
+            })
+            .collect();
+        let d = mirrored_sum(&diffs, |d| *d);
+        [fx + d[0], fy + d[1], mz + d[2], adh]
+    } else {
+        // Odd panels: the companion's uniform edges are not among the fine ones.
+        let mut companion_edges: Vec<f64> = edges
+            .iter()
+            .copied()
+            .filter(|e| !(0..=disc.panels).any(|i| map.symmetric_point(i, disc.panels) == *e))
+            .collect();
+        companion_edges.extend(uniform_edges(&map, half_panels.panels));
+        sort_dedup(&mut companion_edges, &map);
+        let nodes = panel_nodes(&companion_edges, disc.nodes);
+        lines += nodes.len();
+        mirrored_sum(&nodes, |&(v, w)| {
+            let (y, j) = map.y(v);
+            term_at(&half_panels, y, w * j)
+        })
+    };
     let est = |a: &[f64; 4], b: &[f64; 4], k: usize| (a[k] - b[k]).abs();
     let fine = [fx, fy, mz, adh];
     PatchSums {
