@@ -750,7 +750,7 @@ fn marched_patch(tire: &Tire, slip: &Slip, disc: &Discretization) -> PatchSums {
     };
     let same_lines = mirrored_sum(&samples, |s| term_at(&coarse, s.y, s.w * s.j));
     lines += samples.len();
-    let half_lines = if disc.panels % 2 == 0 {
+    let half_lines = if disc.panels.is_multiple_of(2) {
         // Half the uniform panels: the fine edges without the uniform ones of odd index.
         // A panel the two share contributes the same to both: only the merged panels are
         // solved, against the fine panels they cover.
