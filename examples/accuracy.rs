@@ -1,7 +1,8 @@
 //! Accuracy against cost of the steady CPU engine: for a few spin and combined-slip cases,
-//! the error of `steps` = 8 … 48 (4 panels × 6 lines) against a reference converged by
-//! refinement (6144 steps, 16 panels; its own change from 3072 steps is printed), and the
-//! time per point on one core.
+//! the error of `steps` = 8 … 48 (4 panels × 6 lines) and of `--tol` 1e-4 … 1e-7 against a
+//! reference converged by refinement (64 panels, 3072 steps; its own change from 32 panels,
+//! 1536 steps is printed), the error estimate `err_est`, and the time per point on one core
+//! (estimate included).
 //!
 //! `cargo run --release --example accuracy`
 
@@ -50,32 +51,57 @@ fn main() {
             Slip::new(0.1, 0.1, 5.0),
         ),
     ];
-    println!("| case | steps | error F / Fz | error M_z^D / (Fz a) | time per point |");
-    println!("|---|---|---|---|---|");
+    println!("| case | discretization | error F / Fz | err_est / Fz | error M_z^D / (Fz a) | time per point |");
+    println!("|---|---|---|---|---|---|");
     for (name, tire, slip) in &cases {
-        let fine = |steps| Discretization {
+        let fine = |steps, panels| Discretization {
             steps,
-            panels: 16,
+            panels,
             ..Discretization::default()
         };
-        let rf = solve(tire, slip, &fine(6144)).unwrap();
-        let rf2 = solve(tire, slip, &fine(3072)).unwrap();
+        let rf = solve(tire, slip, &fine(3072, 64)).unwrap();
+        let rf2 = solve(tire, slip, &fine(1536, 32)).unwrap();
         let (c, _) = err(&rf2, &rf, tire.a);
-        eprintln!("{name}: reference changes by {c:.1e} Fz from 3072 to 6144 steps");
-        for steps in [8, 12, 16, 24, 48] {
-            let d = Discretization {
-                steps,
-                ..Discretization::default()
-            };
-            let n = 50;
+        eprintln!("{name}: reference changes by {c:.1e} Fz from (32 panels, 1536 steps) to (64, 3072)");
+        let mut discs: Vec<(String, Discretization)> = [8, 12, 16, 24, 48]
+            .iter()
+            .map(|&steps| {
+                (
+                    format!("{steps} steps"),
+                    Discretization {
+                        steps,
+                        ..Discretization::default()
+                    },
+                )
+            })
+            .collect();
+        for tol in [1e-4, 1e-5, 1e-6, 1e-7] {
+            discs.push((
+                format!("--tol {tol:e}"),
+                Discretization {
+                    tol: Some(tol),
+                    ..Discretization::default()
+                },
+            ));
+        }
+        for (label, d) in &discs {
+            let n = 20;
             let t0 = Instant::now();
-            let mut r = solve(tire, slip, &d).unwrap();
+            let mut r = solve(tire, slip, d).unwrap();
             for _ in 1..n {
-                r = solve(tire, slip, &d).unwrap();
+                r = solve(tire, slip, d).unwrap();
             }
             let us = t0.elapsed().as_secs_f64() / n as f64 * 1e6;
             let (ef, em) = err(&r, &rf, tire.a);
-            println!("| {name} | {steps} | {ef:.1e} | {em:.1e} | {us:.0} µs |");
+            let label = if d.tol.is_some() {
+                format!("{label} ({} panels, {} steps)", r.panels, r.steps)
+            } else {
+                label.clone()
+            };
+            println!(
+                "| {name} | {label} | {ef:.1e} | {:.1e} | {em:.1e} | {us:.0} µs |",
+                r.err_est / r.fz
+            );
         }
     }
 }

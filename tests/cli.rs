@@ -41,6 +41,21 @@ fn solve_json_contract() {
     assert_eq!(v["engine"], "cpu");
     assert!((v["fx_n"].as_f64().unwrap() + 0.406).abs() < 1e-3);
     assert!((v["fy_n"].as_f64().unwrap() - 0.406).abs() < 1e-3);
+    // The error estimate, and --tol: refined until err_est ≤ tol·Fz/3.
+    let args = ["solve", "--sx", "0.3", "--sy", "0.05", "--phi", "3", "--engine", "cpu"];
+    let v: serde_json::Value = serde_json::from_slice(&bristle(&args).stdout).unwrap();
+    let (e, fz) = (v["err_est"].as_f64().unwrap(), v["fz"].as_f64().unwrap());
+    assert!(e > 0.0 && e < 2e-5 * fz, "err_est {e}");
+    assert!(v["err_est_mz"].as_f64().unwrap() > 0.0);
+    assert_eq!(v["discretization"]["steps"], 24);
+    let mut tight = args.to_vec();
+    tight.extend(["--tol", "1e-7"]);
+    let t: serde_json::Value = serde_json::from_slice(&bristle(&tight).stdout).unwrap();
+    assert!(t["err_est"].as_f64().unwrap() <= 1e-7 * fz / 3.0);
+    assert!(t["discretization"]["steps"].as_u64().unwrap() > 24);
+    assert_eq!(t["discretization"]["tol"], 1e-7);
+    let moved = (t["fx"].as_f64().unwrap() - v["fx"].as_f64().unwrap()).abs();
+    assert!(moved <= 10.0 * e, "moved {moved} N, err_est was {e} N");
 }
 
 #[test]
@@ -741,4 +756,39 @@ fn transient_batches_of_step_heights_and_amplitudes() {
     assert!(!o.status.success());
     assert!(stderr(&o).contains("--values"));
     assert!(!d.join("x.csv").exists());
+}
+
+/// The steady parts of `transient` (the force of the transient slip, (11.126)) take `--tol`:
+/// an anisotropic tread, where the steady force is marched.
+#[test]
+fn transient_steady_parts_take_tol() {
+    let d = tmpdir("transient-tol");
+    write(&d, "aniso.toml", "[tread]\nkx = 3.0e7\nky = 1.5e7\n");
+    let run = |out: &str, tol: Option<&str>| {
+        let mut a = vec![
+            "transient", "--model", "nonlinear", "--sx", "0.02", "--sy", "0.05",
+            "--distance", "0.05", "--out", out, "--params", "aniso.toml",
+        ];
+        if let Some(t) = tol {
+            a.extend(["--tol", t]);
+        }
+        in_dir(&d, &a)
+    };
+    let o = run("plain.csv", None);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = run("tight.csv", Some("1e-7"));
+    assert!(o.status.success(), "{}", stderr(&o));
+    let last = |f: &str| -> Vec<f64> {
+        let t = std::fs::read_to_string(d.join(f)).unwrap();
+        t.lines().last().unwrap().split(',').map(|v| v.parse().unwrap()).collect()
+    };
+    let (p, t) = (last("plain.csv"), last("tight.csv"));
+    let fz = 3360.0;
+    let moved = (p[5] - t[5]).abs().max((p[6] - t[6]).abs());
+    // Refined: the force moved, by about the default's error (≤ 2e-5 Fz).
+    assert!(moved > 0.0 && moved <= 2e-5 * fz, "moved {moved} N");
+    let o = run("bad.csv", Some("1e-12"));
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("--tol"), "{}", stderr(&o));
+    assert!(!d.join("bad.csv").exists());
 }
