@@ -99,6 +99,14 @@ fn batch(c: &mut Criterion) {
     g.bench_function(format!("cpu_{}_threads", rayon_threads()), |b| {
         b.iter(|| cpu.solve_batch(&tire, &disc, black_box(&slips)).unwrap())
     });
+    let quick = Discretization {
+        estimate: false,
+        ..disc
+    };
+    g.bench_function(
+        format!("cpu_{}_threads_no_estimate", rayon_threads()),
+        |b| b.iter(|| cpu.solve_batch(&tire, &quick, black_box(&slips)).unwrap()),
+    );
     match GpuSolver::new(true) {
         Ok(mut gpu) => {
             let name = gpu.device();
@@ -113,6 +121,9 @@ fn batch(c: &mut Criterion) {
             );
             g.bench_function("gpu", |b| {
                 b.iter(|| gpu.solve_batch(&tire, &disc, black_box(&slips)).unwrap())
+            });
+            g.bench_function("gpu_no_estimate", |b| {
+                b.iter(|| gpu.solve_batch(&tire, &quick, black_box(&slips)).unwrap())
             });
         }
         Err(e) => eprintln!("no GPU adapter, GPU batch not measured: {e}"),

@@ -184,8 +184,14 @@ impl GpuSolver {
     ) -> Result<Vec<Option<SteadyResult>>> {
         let (same, lines) = crate::steady::patch::companions(disc);
         let base = self.dispatch(tire, disc, slips)?;
-        let c_same = self.dispatch(tire, &same.0, slips)?;
-        let c_lines = self.dispatch(tire, &lines.0, slips)?;
+        let (c_same, c_lines) = if disc.estimate {
+            (
+                self.dispatch(tire, &same.0, slips)?,
+                self.dispatch(tire, &lines.0, slips)?,
+            )
+        } else {
+            (base.clone(), base.clone())
+        };
         let floor = self.precision_floor() * tire.fz();
         let unfinished =
             |o: &crate::gpu::steady::GpuResult| o.splits == crate::gpu::codes::STATUS_UNFINISHED;
@@ -207,7 +213,7 @@ impl GpuSolver {
                         splits: o.splits as usize,
                         err_steps: [0, 1, 2].map(|k| (f[k] - fs[k]).abs() * same.1),
                         err_lines: [0, 1, 2].map(|k| (f[k] - fl[k]).abs() * lines.1),
-                        err_round: floor,
+                        err_round: if disc.estimate { floor } else { 0.0 },
                     },
                     disc,
                 ))

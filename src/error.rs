@@ -64,6 +64,9 @@ pub enum Error {
         /// The allowed range, in words.
         allowed: &'static str,
     },
+    /// `--tol` was asked for without the error estimate.
+    #[error("`--tol` needs the error estimate: drop `--no-estimate`")]
+    TolWithoutEstimate,
     /// The `--tol` tolerance is out of range.
     #[error("`--tol` = {} is out of range: allowed 1e-9 to 0.1 (relative to Fz)", crate::output::num(*value))]
     InvalidTolerance {

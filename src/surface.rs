@@ -15,7 +15,7 @@
 //! Header `sx,sy,phi,fx,fy,mz_d,mz,fz,fx_n,fy_n,trail,adhesion_fraction,err_est,err_est_mz`
 //! followed by the input columns that were used instead of σ/φ (`kappa`, `alpha_deg`,
 //! `gamma_deg`). `err_est` (N) and `err_est_mz` (N·m) are each point's estimate of its own
-//! discretization error ([`SteadyResult::err_est`]). Numbers
+//! discretization error ([`SteadyResult::err_est`]), empty with `--no-estimate`. Numbers
 //! are written in their shortest round-trip form (exponent form below 1e-5 and from 1e16);
 //! `trail` is empty where |F_y| < 1e-5 F_z.
 
@@ -411,9 +411,13 @@ pub fn write_row(
     if let Some(t) = r.trail {
         write_num(w, t)?;
     }
-    for v in [r.adhesion_fraction, r.err_est, r.err_est_mz] {
+    w.write_all(b",")?;
+    write_num(w, r.adhesion_fraction)?;
+    for v in [r.err_est, r.err_est_mz] {
         w.write_all(b",")?;
-        write_num(w, v)?;
+        if r.estimated {
+            write_num(w, v)?;
+        }
     }
     for v in [inp.kappa, inp.alpha_deg, inp.gamma_deg]
         .into_iter()

@@ -42,7 +42,9 @@ fn solve_json_contract() {
     assert!((v["fx_n"].as_f64().unwrap() + 0.406).abs() < 1e-3);
     assert!((v["fy_n"].as_f64().unwrap() - 0.406).abs() < 1e-3);
     // The error estimate, and --tol: refined until err_est ≤ tol·Fz/3.
-    let args = ["solve", "--sx", "0.3", "--sy", "0.05", "--phi", "3", "--engine", "cpu"];
+    let args = [
+        "solve", "--sx", "0.3", "--sy", "0.05", "--phi", "3", "--engine", "cpu",
+    ];
     let v: serde_json::Value = serde_json::from_slice(&bristle(&args).stdout).unwrap();
     let (e, fz) = (v["err_est"].as_f64().unwrap(), v["fz"].as_f64().unwrap());
     assert!(e > 0.0 && e < 2e-5 * fz, "err_est {e}");
@@ -766,8 +768,19 @@ fn transient_steady_parts_take_tol() {
     write(&d, "aniso.toml", "[tread]\nkx = 3.0e7\nky = 1.5e7\n");
     let run = |out: &str, tol: Option<&str>| {
         let mut a = vec![
-            "transient", "--model", "nonlinear", "--sx", "0.02", "--sy", "0.05",
-            "--distance", "0.05", "--out", out, "--params", "aniso.toml",
+            "transient",
+            "--model",
+            "nonlinear",
+            "--sx",
+            "0.02",
+            "--sy",
+            "0.05",
+            "--distance",
+            "0.05",
+            "--out",
+            out,
+            "--params",
+            "aniso.toml",
         ];
         if let Some(t) = tol {
             a.extend(["--tol", t]);
@@ -780,7 +793,12 @@ fn transient_steady_parts_take_tol() {
     assert!(o.status.success(), "{}", stderr(&o));
     let last = |f: &str| -> Vec<f64> {
         let t = std::fs::read_to_string(d.join(f)).unwrap();
-        t.lines().last().unwrap().split(',').map(|v| v.parse().unwrap()).collect()
+        t.lines()
+            .last()
+            .unwrap()
+            .split(',')
+            .map(|v| v.parse().unwrap())
+            .collect()
     };
     let (p, t) = (last("plain.csv"), last("tight.csv"));
     let fz = 3360.0;

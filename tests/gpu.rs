@@ -537,3 +537,23 @@ fn gpu_tol_refines_on_the_gpu_or_hands_to_the_cpu() {
         assert!(e <= 1e-6, "error {e:e} above the tolerance: {r:?}");
     }
 }
+
+/// Without the estimate the GPU engine dispatches the solution only: the same forces.
+#[test]
+fn gpu_without_the_estimate_gives_the_same_forces() {
+    let Some(mut g) = gpu() else { return };
+    let mut rng = Rng(0x7010_0002);
+    let tire = random_tire(&mut rng);
+    let slips = random_slips(&mut rng, 40);
+    let d = Discretization::default();
+    let off = Discretization {
+        estimate: false,
+        ..d
+    };
+    let a = g.solve_batch(&tire, &d, &slips).unwrap();
+    let b = g.solve_batch(&tire, &off, &slips).unwrap();
+    for (x, y) in a.iter().zip(&b) {
+        assert!(x.estimated && !y.estimated);
+        assert_eq!((x.fx, x.fy, x.mz_d), (y.fx, y.fy, y.mz_d));
+    }
+}

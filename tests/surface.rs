@@ -295,6 +295,25 @@ fn tol_refines_each_point_until_its_estimate_meets_it() {
     assert_eq!(meta["discretization"]["tol"], 1e-7);
     assert!(meta["accuracy"]["points_refined"].as_u64().unwrap() >= refined as u64);
     assert_eq!(meta["accuracy"]["points_missing_tol"], 0);
+    // --no-estimate: the same forces, the estimate columns empty; not with --tol.
+    let mut a = args(None, "quick.csv");
+    a.push("--no-estimate".into());
+    run(a);
+    let (_, quick) = rows(&d.join("quick.csv"));
+    for (p, q) in plain.iter().zip(&quick) {
+        assert_eq!(p[..12], q[..12]);
+        assert!(q[12].is_empty() && q[13].is_empty());
+    }
+    let meta: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("quick.json")).unwrap()).unwrap();
+    assert_eq!(meta["accuracy"]["estimated"], false);
+    let mut a = args(Some("1e-6"), "never.csv");
+    a.push("--no-estimate".into());
+    let a: Vec<&str> = a.iter().map(String::as_str).collect();
+    let o = bristle_in(&d, &a, &[]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("--no-estimate"), "{}", stderr(&o));
+    assert!(!d.join("never.csv").exists());
 }
 
 #[test]

@@ -172,3 +172,26 @@ fn validation_set() {
         n - not_below_m
     );
 }
+
+#[test]
+fn the_estimate_does_not_change_the_answer() {
+    // `--no-estimate` skips the companions only: the same numbers bit for bit.
+    let d = Discretization::default();
+    let off = Discretization {
+        estimate: false,
+        ..d
+    };
+    for (i, (tire, slip)) in cases().iter().enumerate() {
+        let (a, b) = (
+            solve(tire, slip, &d).unwrap(),
+            solve(tire, slip, &off).unwrap(),
+        );
+        assert!(a.estimated && !b.estimated);
+        assert_eq!(
+            (a.fx, a.fy, a.mz_d, a.adhesion_fraction),
+            (b.fx, b.fy, b.mz_d, b.adhesion_fraction),
+            "case {i}"
+        );
+        assert!(a.lines > b.lines && b.err_est == 0.0);
+    }
+}

@@ -72,15 +72,18 @@ pub(crate) fn run(a: &FieldArgs) -> Result<()> {
     }
     set.commit(&[])?;
     eprintln!(
-        "bristle: field {}x{} written to {} (Fx/Fz = {:.4}, Fy/Fz = {:.4}, Mz_D = {:.3} N·m, \
-         err_est {:.1e} N)",
+        "bristle: field {}x{} written to {} (Fx/Fz = {:.4}, Fy/Fz = {:.4}, Mz_D = {:.3} N·m{})",
         a.nx,
         a.ny,
         a.out.display(),
         f.result.fx_n + 0.0,
         f.result.fy_n + 0.0,
         f.result.mz_d + 0.0,
-        f.result.err_est
+        if f.result.estimated {
+            format!(", err_est {:.1e} N", f.result.err_est)
+        } else {
+            String::new()
+        }
     );
     Ok(())
 }

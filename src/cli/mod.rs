@@ -83,6 +83,10 @@ pub(crate) struct Common {
     /// what its precision supports and hands a point that needs more to the CPU.
     #[arg(long, value_name = "T", allow_hyphen_values = true)]
     pub(crate) tol: Option<f64>,
+    /// Skip the error estimate (err_est, err_est_mz left empty): saves its two companions,
+    /// 0.6–1.6× the time of a solve; not with --tol.
+    #[arg(long = "no-estimate")]
+    pub(crate) no_estimate: bool,
     /// Sliding model of the steady state: exact (11.62), fictitious-linear (11.69),
     /// algebraic (11.70).
     #[arg(long = "sliding-model", default_value = "exact")]
@@ -138,6 +142,7 @@ pub(crate) fn discretization(c: &Common) -> Result<Discretization> {
         steps: c.steps.unwrap_or(d.steps),
         model,
         tol: c.tol,
+        estimate: !c.no_estimate,
     };
     d.validate()?;
     Ok(d)

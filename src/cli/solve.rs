@@ -55,9 +55,9 @@ pub(crate) fn run(a: &SolveArgs) -> Result<()> {
                 "fx_n": z(r.fx_n), "fy_n": z(r.fy_n),
                 "trail": r.trail.map(z),
                 "adhesion_fraction": z(r.adhesion_fraction),
-                "err_est": r.err_est,
-                "err_est_mz": r.err_est_mz,
-                "err_est_parts": {"steps": r.err_steps, "lines": r.err_lines},
+                "err_est": r.estimated.then_some(r.err_est),
+                "err_est_mz": r.estimated.then_some(r.err_est_mz),
+                "err_est_parts": r.estimated.then(|| serde_json::json!({"steps": r.err_steps, "lines": r.err_lines})),
                 "engine": engine,
                 "device": device,
                 "cpu_fallback_points": fallbacks,
@@ -107,7 +107,8 @@ pub(crate) fn run(a: &SolveArgs) -> Result<()> {
                 "adhesion    {:>14} of the area",
                 fixed(r.adhesion_fraction)
             )?;
-            writeln!(
+            if r.estimated {
+                writeln!(
                 out,
                 "err_est     {:>14.3e} N ({:.1e} Fz; M_z^D {:.3e} N·m), {} panels × {} lines, {} steps",
                 r.err_est,
@@ -117,6 +118,7 @@ pub(crate) fn run(a: &SolveArgs) -> Result<()> {
                 disc.nodes,
                 r.steps
             )?;
+            }
         }
     }
     Ok(())

@@ -267,7 +267,7 @@ impl Accuracy {
         tol_fallbacks: usize,
     ) {
         self.tol_fallbacks += tol_fallbacks;
-        for r in res {
+        for r in res.iter().filter(|r| r.estimated) {
             self.points += 1;
             self.max_err = self.max_err.max(r.err_est);
             self.max_err_rel = self.max_err_rel.max(r.err_est / r.fz);
@@ -281,7 +281,11 @@ impl Accuracy {
     }
 
     fn to_json(&self) -> serde_json::Value {
+        if self.points == 0 {
+            return serde_json::json!({"estimated": false});
+        }
         serde_json::json!({
+            "estimated": true,
             "max_err_est_n": self.max_err,
             "max_err_est_over_fz": self.max_err_rel,
             "mean_err_est_over_fz": self.sum_err_rel / self.points.max(1) as f64,

@@ -36,6 +36,10 @@ pub struct Discretization {
     /// err_est_mz ≤ tol·F_z·a, or the refinement limits ([`MAX_TOL_STEPS`],
     /// [`MAX_TOL_PANELS`]) are reached. Allowed 1e-9 to 0.1.
     pub tol: Option<f64>,
+    /// Whether to estimate the discretization error (`err_est`; default true). Off
+    /// (`--no-estimate`) saves the estimate's two companions, 0.6–1.6× a solve, for sweeps
+    /// that do not need it; `tol` needs it.
+    pub estimate: bool,
 }
 
 /// Most sliding steps the `--tol` refinement goes to.
@@ -61,6 +65,7 @@ impl Default for Discretization {
             steps: 24,
             model: SlidingModel::Exact,
             tol: None,
+            estimate: true,
         }
     }
 }
@@ -92,6 +97,9 @@ impl Discretization {
         if let Some(t) = self.tol {
             if !(MIN_TOL..=MAX_TOL).contains(&t) {
                 return Err(Error::InvalidTolerance { value: t });
+            }
+            if !self.estimate {
+                return Err(Error::TolWithoutEstimate);
             }
         }
         Ok(())
@@ -198,6 +206,9 @@ pub struct SteadyResult {
     pub trail: Option<f64>,
     /// Fraction of the patch area in adhesion, in [0, 1].
     pub adhesion_fraction: f64,
+    /// Whether the error estimate was made ([`Discretization::estimate`]); where not, the
+    /// four `err_*` fields are 0 and the outputs leave them empty.
+    pub estimated: bool,
     /// Estimated discretization error of the forces, N: an estimate of
     /// max(|ΔF_x|, |ΔF_y|) against the converged solution of the same model, the sum of
     /// [`err_steps`](Self::err_steps) and [`err_lines`](Self::err_lines) (per component).
@@ -333,6 +344,7 @@ pub(crate) fn finish(tire: &Tire, p: &PatchSums, disc: &Discretization) -> Stead
         fy_n: fy / fz,
         trail: (fy.abs() >= TRAIL_MIN_FY * fz).then(|| -mz_d / fy),
         adhesion_fraction: (adh_area / area).clamp(0.0, 1.0),
+        estimated: disc.estimate,
         err_est: e(0).max(e(1)),
         err_est_mz: e(2),
         err_steps: p.err_steps[0].max(p.err_steps[1]),
@@ -523,6 +535,14 @@ fn closed_form_patch(tire: &Tire, slip: &Slip, disc: &Discretization) -> PatchSu
         acc
     };
     let f = quadrature(n);
+    if !disc.estimate {
+        return PatchSums {
+            f,
+            lines: (edges.len() - 1) * n,
+            splits,
+            ..PatchSums::default()
+        };
+    }
     // Error estimate: the integrand is analytic on each piece, so Gauss–Legendre converges
     // geometrically and doubling the nodes squares the relative error: from the companion
     // with half the nodes, |ΔF|²/|F| (with a floor at the rounding of the sum).
@@ -741,6 +761,14 @@ fn marched_patch(tire: &Tire, slip: &Slip, disc: &Discretization) -> PatchSums {
     };
     let [fx, fy, mz, adh] = mirrored_sum(&samples, term);
 
+    if !disc.estimate {
+        return PatchSums {
+            f: [fx, fy, mz, adh],
+            lines,
+            splits,
+            ..PatchSums::default()
+        };
+    }
     // Error estimates, from the two companions (see `companions`): the same lines at half
     // the steps, and half the uniform panels (the split points kept) at the same steps.
     let ((coarse, step_scale), (half_panels, line_scale)) = companions(disc);
