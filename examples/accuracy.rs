@@ -62,7 +62,9 @@ fn main() {
         let rf = solve(tire, slip, &fine(3072, 64)).unwrap();
         let rf2 = solve(tire, slip, &fine(1536, 32)).unwrap();
         let (c, _) = err(&rf2, &rf, tire.a);
-        eprintln!("{name}: reference changes by {c:.1e} Fz from (32 panels, 1536 steps) to (64, 3072)");
+        eprintln!(
+            "{name}: reference changes by {c:.1e} Fz from (32 panels, 1536 steps) to (64, 3072)"
+        );
         let mut discs: Vec<(String, Discretization)> = [8, 12, 16, 24, 48]
             .iter()
             .map(|&steps| {
