@@ -625,7 +625,8 @@ fn relax_half_angle(s: vec2<real>, u: vec2<real>, e: real) -> vec2<real> {
     if (abs(t) > BIG_T_R) { return -u + up * (2.0 / t); }
     let t2 = t * t;
     let r = u * ((1.0 - t2) / (1.0 + t2)) + up * (2.0 * t / (1.0 + t2));
-    return r / len_r(r);
+    // |r| = 1 up to rounding: one Newton step for 1/|r| (as the CPU).
+    return r * (1.5 - 0.5 * dot(r, r));
 }
 
 struct Slide {

@@ -889,7 +889,9 @@ fn relax_half_angle(s: V2, u: V2, e: f64) -> V2 {
     let cd = (1.0 - t2) / (1.0 + t2);
     let sd = 2.0 * t / (1.0 + t2);
     let r = u * cd + up * sd;
-    r / r.norm()
+    // |r| = 1 up to rounding (cd² + sd² = 1, u ⟂ up unit): one Newton step for 1/|r| instead
+    // of a square root and a division (the hot spot of the march).
+    r * (1.5 - 0.5 * r.norm_squared())
 }
 
 #[inline]
