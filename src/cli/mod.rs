@@ -78,9 +78,10 @@ pub(crate) struct Common {
     #[arg(long)]
     pub(crate) steps: Option<usize>,
     /// Error tolerance relative to Fz, 1e-9 to 0.1: each steady point is refined (steps or
-    /// panels doubled, from the discretization above) until its error estimate err_est
-    /// is at most T·Fz (and the moment's at most T·Fz·a). The GPU engine refines down to
-    /// what its precision supports and hands a point that needs more to the CPU.
+    /// panels doubled, from the discretization above, at least 4 panels) until its error
+    /// estimate err_est is at most T·Fz/3 (and the moment's at most T·Fz·a/3: the estimate is
+    /// not below a third of the true error on the validation set). The GPU engine refines
+    /// down to what its precision supports and hands a point that needs more to the CPU.
     #[arg(long, value_name = "T", allow_hyphen_values = true)]
     pub(crate) tol: Option<f64>,
     /// Skip the error estimate (err_est, err_est_mz left empty): saves its two companions,
