@@ -68,7 +68,7 @@ pub enum Error {
     #[error("`--tol` needs the error estimate: drop `--no-estimate`")]
     TolWithoutEstimate,
     /// The `--tol` tolerance is out of range.
-    #[error("`--tol` = {} is out of range: allowed 1e-9 to 0.1 (relative to Fz)", crate::output::num(*value))]
+    #[error("`--tol` = {} is out of range: allowed 1e-9 to 0.1 (relative to Fz)", num(*value))]
     InvalidTolerance {
         /// The value that was given.
         value: f64,
