@@ -110,6 +110,9 @@ pub enum Error {
         /// Why it is refused, with the allowed range.
         reason: String,
     },
+    /// The Magic Formula cannot be fitted as asked (the reason in words).
+    #[error("Magic Formula fit: {0}")]
+    MagicFormula(String),
     /// A solver returned a non-finite number (a bug: please report the input).
     #[error("internal error: non-finite result at {0}; please report this input")]
     NonFinite(String),

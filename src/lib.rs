@@ -26,6 +26,7 @@
 
 pub mod adapter;
 pub mod analytic;
+pub mod characterize;
 pub mod engine;
 pub mod error;
 #[cfg(feature = "gpu")]

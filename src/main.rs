@@ -28,6 +28,8 @@ enum Command {
     Surface(cli::surface::SurfaceArgs),
     /// Transient models (sect. 11.8) for step, sine or tabulated slip inputs.
     Transient(cli::transient::TransientArgs),
+    /// The tire's characteristic numbers and the four-condition Magic Formula fit (sect. 11.5.1).
+    Characterize(cli::characterize::CharacterizeArgs),
     /// Print the built-in default parameter file (the data set (11.52)).
     Params,
     /// List the GPU adapters wgpu can see and the engine `auto` would pick.
@@ -54,6 +56,7 @@ fn main() -> std::process::ExitCode {
         Command::Field(a) => cli::field::run(a),
         Command::Surface(a) => cli::surface::run(a),
         Command::Transient(a) => cli::transient::run(a),
+        Command::Characterize(a) => cli::characterize::run(a),
         Command::Params => {
             print!("{DEFAULT_PARAMS_TOML}");
             Ok(())

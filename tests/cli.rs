@@ -810,3 +810,53 @@ fn transient_steady_parts_take_tol() {
     assert!(stderr(&o).contains("--tol"), "{}", stderr(&o));
     assert!(!d.join("bad.csv").exists());
 }
+
+#[test]
+fn characterize_json_contract() {
+    let o = bristle(&["characterize"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    for k in [
+        "c_sigma",
+        "c_phi",
+        "c_gamma",
+        "c_m_sigma",
+        "c_m_phi",
+        "sigma_s",
+        "sigma_p",
+        "mu_p",
+        "relaxation_length_x",
+        "relaxation_length_y",
+        "magic_formula",
+    ] {
+        assert!(v.get(k).is_some(), "missing {k}");
+    }
+    // Sect. 11.5.1 on the book tire: C_σ = 37.8 kN, σ_p = 0.2, μ_p F_z = 2.835 kN,
+    // B = 12.1, C = 1.10, E = −3.63, with the warning about the initial stiffening.
+    let f = |k: &str| v[k].as_f64().unwrap();
+    assert!((f("c_sigma") - 37_800.0).abs() < 1.0);
+    assert!((f("sigma_p") - 0.2).abs() < 1e-3);
+    assert!((f("mu_p") * 3360.0 - 2835.0).abs() < 1.0);
+    let m = &v["magic_formula"];
+    assert!((m["b"].as_f64().unwrap() - 12.1).abs() < 0.05);
+    assert!((m["c"].as_f64().unwrap() - 1.10).abs() < 0.005);
+    assert!((m["e"].as_f64().unwrap() + 3.63).abs() < 0.05);
+    assert!(stderr(&o).contains("y'''(0) > 0"), "{}", stderr(&o));
+    // Without a peak (χ = 0) there is no fit, and the JSON says why.
+    let d = tmpdir("characterize");
+    write(&d, "chi0.toml", "[friction]\nchi = 0.0\n");
+    let o = in_dir(&d, &["characterize", "--params", "chi0.toml"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(v["magic_formula"].is_null() && v["sigma_p"].is_null());
+    assert!(v["magic_formula_note"]
+        .as_str()
+        .unwrap()
+        .contains("no peak"));
+    let o = in_dir(
+        &d,
+        &["characterize", "--params", "chi0.toml", "--format", "table"],
+    );
+    assert!(o.status.success());
+    assert!(String::from_utf8_lossy(&o.stdout).contains("no peak"));
+}

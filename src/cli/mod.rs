@@ -2,6 +2,7 @@
 //! The binary parses, calls the library and prints; every numeric result comes from the
 //! library.
 
+pub(crate) mod characterize;
 pub(crate) mod field;
 pub(crate) mod info;
 pub(crate) mod solve;

@@ -1,0 +1,245 @@
+//! Tire characterization (sect. 11.5.1): the characteristic numbers of a tire from the
+//! field solver — so that they hold for every shape, anisotropic tread and spin — and the
+//! Magic Formula (2.90) fitted to the brush curve F_t(σ) by the four conditions of Sect. 2.11
+//! (peak, asymptote, slope at the origin, abscissa of the peak).
+//!
+//! Forces in N, moments in N·m, slips dimensionless, φ in 1/m, lengths in m.
+
+use crate::analytic;
+use crate::error::{Error, Result};
+use crate::model::Tire;
+use crate::slip::Slip;
+use crate::steady::{solve, Discretization, SteadyResult};
+use std::f64::consts::PI;
+
+/// The Magic Formula y(x) = D sin(C arctan(Bx − E(Bx − arctan Bx))) (2.90).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MagicFormula {
+    /// Stiffness factor B (1/unit of x).
+    pub b: f64,
+    /// Shape factor C.
+    pub c: f64,
+    /// Peak value D (unit of y; N for a force).
+    pub d: f64,
+    /// Curvature factor E.
+    pub e: f64,
+}
+
+impl MagicFormula {
+    /// y(x) (2.90).
+    pub fn eval(&self, x: f64) -> f64 {
+        let bx = self.b * x;
+        self.d * (self.c * (bx - self.e * (bx - bx.atan())).atan()).sin()
+    }
+
+    /// The four-condition fit (Sect. 2.11, used in sect. 11.5.1): the peak value `y_m`, the
+    /// asymptotic value `y_a` (0 < y_a < y_m), the slope at the origin `slope` (> 0) and the
+    /// abscissa of the peak `x_m` (> 0) give D = y_m, C = 1 + (1 − (2/π) arcsin(y_a/D)),
+    /// B = y'(0)/(C D), E = (B x_m − tan(π/(2C)))/(B x_m − arctan(B x_m)).
+    pub fn four_conditions(y_m: f64, y_a: f64, slope: f64, x_m: f64) -> Result<MagicFormula> {
+        let bad = |reason: String| Error::MagicFormula(reason);
+        if !(y_m.is_finite() && y_m > 0.0) {
+            return Err(bad(format!("peak value {y_m} must be positive")));
+        }
+        if !(y_a.is_finite() && y_a > 0.0 && y_a < y_m) {
+            return Err(bad(format!(
+                "asymptotic value {y_a} must lie in (0, peak = {y_m}): a curve without a peak \
+                 (χ = 0: μ0 = μ1) has no four-condition fit"
+            )));
+        }
+        if !(slope.is_finite() && slope > 0.0 && x_m.is_finite() && x_m > 0.0) {
+            return Err(bad(format!(
+                "slope at the origin {slope} and abscissa of the peak {x_m} must be positive"
+            )));
+        }
+        let d = y_m;
+        let c = 1.0 + (1.0 - 2.0 / PI * (y_a / d).asin());
+        let b = slope / (c * d);
+        let bx = b * x_m;
+        let e = (bx - (PI / (2.0 * c)).tan()) / (bx - bx.atan());
+        Ok(MagicFormula { b, c, d, e })
+    }
+
+    /// E < −(1 + C²/2): y'''(0) > 0, the initial increase of the slope that no measured curve
+    /// shows (sect. 11.5.1, Fig. 11.25).
+    pub fn stiffens_initially(&self) -> bool {
+        self.e < -(1.0 + 0.5 * self.c * self.c)
+    }
+}
+
+/// The characteristic numbers of a tire (sect. 11.5.1), from the field solver.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Characteristics {
+    /// Longitudinal slip stiffness C_σ = −∂F_x/∂σ_x at 0 (11.77), N.
+    pub c_sigma: f64,
+    /// Lateral slip stiffness −∂F_y/∂σ_y at 0 (11.77), N (= C_σ for isotropic K).
+    pub c_sigma_y: f64,
+    /// Spin stiffness C_φ = ∂F_y/∂φ at 0 (11.77), N·m.
+    pub c_phi: f64,
+    /// Camber stiffness C_γ = −C_φ (1 − ε_r)/r_r (11.80), N/rad.
+    pub c_gamma: f64,
+    /// Moment stiffness C_Mσ = ∂M_z^D/∂σ_y at 0 (11.82), N·m.
+    pub c_m_sigma: f64,
+    /// Moment stiffness C_Mφ = ∂M_z^D/∂φ at 0 (11.82), N·m².
+    pub c_m_phi: f64,
+    /// σ_s = 2 μ0 p0/(k_x a) (11.105): the whole patch slides for σ_x ≥ σ_s (its longest line,
+    /// x0 = a, slides from the leading edge).
+    pub sigma_s: f64,
+    /// Slip of the peak of F_t(σ_x) (11.112 on the rectangle); `None` where the curve only
+    /// rises towards its asymptote (χ = 0; the ellipse of data set (11.52)).
+    pub sigma_p: Option<f64>,
+    /// Global friction coefficient μ_p = F_t^max / F_z (11.113 on the rectangle; μ1 without
+    /// a peak).
+    pub mu_p: f64,
+    /// Peak force F_t^max = μ_p F_z (11.111), N.
+    pub ft_max: f64,
+    /// F_t(σ_s), N (μ1 F_z on the rectangle, where the whole patch slides from σ_s; less where
+    /// short lines still adhere, e.g. the ellipse).
+    pub ft_sigma_s: f64,
+    /// The asymptote of F_t(σ) for σ → ∞, μ1 F_z (11.110), N: the fit's y_a.
+    pub ft_asymptote: f64,
+    /// Relaxation length s_x = C_σ/w_x (11.133), m.
+    pub relaxation_length_x: f64,
+    /// Relaxation length s_y = C_σy/w_y (11.133), m.
+    pub relaxation_length_y: f64,
+    /// The four-condition Magic Formula fit of F_t(σ_x), or why there is none.
+    pub magic_formula: std::result::Result<MagicFormula, String>,
+}
+
+/// Relative step of the finite differences (of σ_s, or of σ_s/a for φ): small enough that
+/// the Richardson-extrapolated central difference is exact to ~1e-9 relative.
+const DIFF_STEP: f64 = 1e-4;
+
+/// Tolerance of the golden-section search of the peak, relative to σ_s.
+const PEAK_TOL: f64 = 1e-9;
+
+/// A peak less than this (relative) above the asymptote is rounding: the curve has no peak.
+const NO_PEAK: f64 = 1e-9;
+
+/// The peak is searched on (0, PEAK_RANGE σ_s].
+const PEAK_RANGE: f64 = 10.0;
+
+/// The characteristic numbers of `tire` with the steady solver at `disc`: the linear-range
+/// stiffnesses by Richardson-extrapolated central differences at the origin, the peak of
+/// F_t(σ_x) = |F_x(σ_x, 0, 0)| by golden-section search on (0, 10 σ_s], and the
+/// four-condition Magic Formula fit of that curve (peak, asymptote μ1 F_z, C_σ, σ_p; for the
+/// book's rectangle μ1 F_z = F_t(σ_s), as in sect. 11.5.1).
+pub fn characterize(tire: &Tire, disc: &Discretization) -> Result<Characteristics> {
+    tire.validate()?;
+    disc.validate()?;
+    let at = |sx: f64, sy: f64, phi: f64| -> Result<SteadyResult> {
+        solve(tire, &Slip::new(sx, sy, phi), disc)
+    };
+    let sigma_s = analytic::sigma_s(tire);
+    // Central difference of g at 0 with step h, Richardson-extrapolated over h and h/2:
+    // the first correction of the brush curve is O(|σ|σ), so the plain difference is first
+    // order in h; the extrapolation removes it.
+    let derivative = |g: &dyn Fn(f64) -> Result<f64>, h: f64| -> Result<f64> {
+        let d1 = (g(h)? - g(-h)?) / (2.0 * h);
+        let d2 = (g(0.5 * h)? - g(-0.5 * h)?) / h;
+        Ok(2.0 * d2 - d1)
+    };
+    let hs = DIFF_STEP * sigma_s;
+    let hp = DIFF_STEP * sigma_s / tire.a;
+    let c_sigma = -derivative(&|s| Ok(at(s, 0.0, 0.0)?.fx), hs)?;
+    let c_sigma_y = -derivative(&|s| Ok(at(0.0, s, 0.0)?.fy), hs)?;
+    let c_phi = derivative(&|p| Ok(at(0.0, 0.0, p)?.fy), hp)?;
+    let c_m_sigma = derivative(&|s| Ok(at(0.0, s, 0.0)?.mz_d), hs)?;
+    let c_m_phi = derivative(&|p| Ok(at(0.0, 0.0, p)?.mz_d), hp)?;
+
+    // The peak of F_t(σ): golden section on (0, 10 σ_s] (the curve rises, peaks — at or
+    // below σ_s on the rectangle (11.112), beyond it where short lines still adhere, e.g. on
+    // the ellipse — and falls towards its asymptote μ1 F_z (11.110)).
+    let ft = |s: f64| -> Result<f64> { Ok(-at(s, 0.0, 0.0)?.fx) };
+    let g = 0.5 * (5f64.sqrt() - 1.0);
+    let (mut lo, mut hi) = (0.0, PEAK_RANGE * sigma_s);
+    let (mut x1, mut x2) = (hi - g * (hi - lo), lo + g * (hi - lo));
+    let (mut f1, mut f2) = (ft(x1)?, ft(x2)?);
+    while hi - lo > PEAK_TOL * sigma_s {
+        if f1 >= f2 {
+            hi = x2;
+            x2 = x1;
+            f2 = f1;
+            x1 = hi - g * (hi - lo);
+            f1 = ft(x1)?;
+        } else {
+            lo = x1;
+            x1 = x2;
+            f1 = f2;
+            x2 = lo + g * (hi - lo);
+            f2 = ft(x2)?;
+        }
+    }
+    let fz = tire.fz();
+    let ft_asymptote = tire.mu1() * fz;
+    let (x_p, f_p) = if f1 >= f2 { (x1, f1) } else { (x2, f2) };
+    // A curve that only rises towards its asymptote (χ = 0) has no peak.
+    let peak = (f_p > ft_asymptote * (1.0 + NO_PEAK)).then_some((x_p, f_p));
+    let ft_max = peak.map_or(ft_asymptote, |p| p.1);
+    let magic_formula = match peak {
+        Some((sp, fp)) => {
+            MagicFormula::four_conditions(fp, ft_asymptote, c_sigma, sp).map_err(|e| e.to_string())
+        }
+        None => Err(
+            "F_t(σ) rises to its asymptote μ1 F_z with no peak above it (χ = 0, or short \
+             lines that still adhere, as on the ellipse): the four conditions do not \
+             determine the Magic Formula"
+                .to_string(),
+        ),
+    };
+    Ok(Characteristics {
+        c_sigma,
+        c_sigma_y,
+        c_phi,
+        c_gamma: -c_phi * (1.0 - tire.eps_r) / tire.rr,
+        c_m_sigma,
+        c_m_phi,
+        sigma_s,
+        sigma_p: peak.map(|p| p.0),
+        mu_p: ft_max / fz,
+        ft_max,
+        ft_sigma_s: ft(sigma_s)?,
+        ft_asymptote,
+        relaxation_length_x: c_sigma / tire.wx,
+        relaxation_length_y: c_sigma_y / tire.wy,
+        magic_formula,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn four_conditions_of_the_book() {
+        // Sect. 11.5.1: y_m = 2.835 kN, y_a = 2.80 kN, C_σ = 37.8 kN, σ_p = 0.2 give
+        // B = 12.1, C = 1.10, E = −3.63; with y_a lowered to 0.7·2.80 kN, B = 8.81, C = 1.51,
+        // E = 0.1.
+        let m = MagicFormula::four_conditions(2835.0, 2800.0, 37800.0, 0.2).unwrap();
+        assert!(
+            (m.b - 12.1).abs() < 0.05 && (m.c - 1.10).abs() < 0.005,
+            "{m:?}"
+        );
+        assert!((m.e + 3.63).abs() < 0.02 && m.stiffens_initially(), "{m:?}");
+        let m = MagicFormula::four_conditions(2835.0, 0.7 * 2800.0, 37800.0, 0.2).unwrap();
+        assert!(
+            (m.b - 8.81).abs() < 0.01 && (m.c - 1.51).abs() < 0.005,
+            "{m:?}"
+        );
+        assert!((m.e - 0.1).abs() < 0.01 && !m.stiffens_initially(), "{m:?}");
+        // The four conditions hold: peak at x_m, slope C_σ at 0.
+        let h = 1e-7;
+        assert!(((m.eval(h) - m.eval(-h)) / (2.0 * h) - 37800.0).abs() < 1e-3);
+        let dm = (m.eval(0.2 + h) - m.eval(0.2 - h)) / (2.0 * h);
+        assert!(
+            dm.abs() < 1e-3 && (m.eval(0.2) - 2835.0).abs() < 1e-9,
+            "{dm}"
+        );
+    }
+
+    #[test]
+    fn no_fit_without_a_peak() {
+        assert!(MagicFormula::four_conditions(2800.0, 2800.0, 37800.0, 0.2).is_err());
+        assert!(MagicFormula::four_conditions(2800.0, f64::NAN, 37800.0, 0.2).is_err());
+    }
+}

@@ -1,0 +1,99 @@
+//! `bristle characterize`: the tire's characteristic numbers and the four-condition Magic
+//! Formula fit of F_t(σ) (sect. 11.5.1), from the field solver.
+
+use super::{discretization, load_tire, Common, Engine, Format};
+use anyhow::Result;
+use bristle::characterize::characterize;
+use bristle::steady::Discretization;
+use clap::Args;
+use std::io::Write;
+
+/// Arguments of `bristle characterize`.
+#[derive(Args)]
+pub(crate) struct CharacterizeArgs {
+    #[command(flatten)]
+    pub(crate) common: Common,
+    /// Output format.
+    #[arg(long, value_enum, default_value = "json")]
+    pub(crate) format: Format,
+}
+
+pub(crate) fn run(a: &CharacterizeArgs) -> Result<()> {
+    let tire = load_tire(&a.common)?;
+    let disc = discretization(&a.common)?;
+    if a.common.engine == Engine::Gpu {
+        eprintln!("bristle: the characterization runs on the CPU reference engine");
+    }
+    // The numbers do not use the error estimate; skip it unless --tol asks for it.
+    let disc = Discretization {
+        estimate: disc.tol.is_some(),
+        ..disc
+    };
+    let c = characterize(&tire, &disc)?;
+    let mf = c.magic_formula.as_ref().ok();
+    if let Some(m) = mf {
+        if m.stiffens_initially() {
+            eprintln!(
+                "bristle: warning: the four-condition Magic Formula fit has E = {:.3} < -(1 + C²/2) \
+                 = {:.3}: its slope rises before it falls (y'''(0) > 0), which no measured curve \
+                 does (sect. 11.5.1)",
+                m.e,
+                -(1.0 + 0.5 * m.c * m.c)
+            );
+        }
+    }
+    let mut out = std::io::stdout().lock();
+    match a.format {
+        Format::Json => {
+            let v = serde_json::json!({
+                "c_sigma": c.c_sigma, "c_sigma_y": c.c_sigma_y, "c_phi": c.c_phi,
+                "c_gamma": c.c_gamma, "c_m_sigma": c.c_m_sigma, "c_m_phi": c.c_m_phi,
+                "sigma_s": c.sigma_s, "sigma_p": c.sigma_p, "mu_p": c.mu_p,
+                "ft_max": c.ft_max, "ft_sigma_s": c.ft_sigma_s, "ft_asymptote": c.ft_asymptote,
+                "fz": tire.fz(),
+                "relaxation_length_x": c.relaxation_length_x,
+                "relaxation_length_y": c.relaxation_length_y,
+                "magic_formula": mf.map(|m| serde_json::json!({
+                    "b": m.b, "c": m.c, "d": m.d, "e": m.e,
+                    "method": "four conditions: peak, asymptote mu1*Fz, slope C_sigma, peak abscissa",
+                    "stiffens_initially": m.stiffens_initially(),
+                })),
+                "magic_formula_note": c.magic_formula.as_ref().err(),
+                "units": "N, N·m, N·m², N/rad, m; slips dimensionless",
+            });
+            writeln!(out, "{}", serde_json::to_string_pretty(&v)?)?;
+        }
+        Format::Table => {
+            let rows: [(&str, f64, &str); 12] = [
+                ("C_sigma (11.77)", c.c_sigma, "N"),
+                ("C_sigma_y", c.c_sigma_y, "N"),
+                ("C_phi (11.77)", c.c_phi, "N·m"),
+                ("C_gamma (11.80)", c.c_gamma, "N/rad"),
+                ("C_M_sigma (11.82)", c.c_m_sigma, "N·m"),
+                ("C_M_phi (11.82)", c.c_m_phi, "N·m²"),
+                ("sigma_s (11.105)", c.sigma_s, ""),
+                ("mu_p (11.113)", c.mu_p, ""),
+                ("F_t max (11.111)", c.ft_max, "N"),
+                ("F_t(sigma_s)", c.ft_sigma_s, "N"),
+                ("s_x (11.133)", c.relaxation_length_x, "m"),
+                ("s_y (11.133)", c.relaxation_length_y, "m"),
+            ];
+            for (name, v, unit) in rows {
+                writeln!(out, "{name:<20}{v:>16.6} {unit}")?;
+            }
+            match c.sigma_p {
+                Some(s) => writeln!(out, "{:<20}{s:>16.6}", "sigma_p (11.112)")?,
+                None => writeln!(out, "{:<20}{:>16}", "sigma_p (11.112)", "no peak")?,
+            }
+            match &c.magic_formula {
+                Ok(m) => writeln!(
+                    out,
+                    "Magic Formula       B = {:.4}, C = {:.4}, D = {:.2} N, E = {:.4} (four conditions)",
+                    m.b, m.c, m.d, m.e
+                )?,
+                Err(e) => writeln!(out, "Magic Formula       none: {e}")?,
+            }
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,110 @@
+//! Tire characterization (sect. 11.5.1) from the field solver, against the book's numbers
+//! and the closed forms.
+
+use bristle::analytic;
+use bristle::characterize::characterize;
+use bristle::model::{Shape, Tire};
+use bristle::steady::Discretization;
+
+fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs()
+}
+
+#[test]
+fn book_tire_numbers_and_magic_formula() {
+    // Data set (11.52), sect. 11.5.1: C_σ = 37.8 kN, σ_s = 0.267, σ_p = 0.20,
+    // μ_p F_z = 2.835 kN; four-condition fit B = 12.1, C = 1.10, D = 2.835 kN, E = −3.63.
+    let t = Tire::default();
+    let c = characterize(&t, &Discretization::default()).unwrap();
+    println!("{c:?}");
+    assert!((c.c_sigma - 37_800.0).abs() < 1.0, "{}", c.c_sigma);
+    assert!((c.sigma_s - 0.267).abs() < 5e-4, "{}", c.sigma_s);
+    assert!((c.sigma_p.unwrap() - 0.20).abs() < 1e-3, "{:?}", c.sigma_p);
+    assert!((c.ft_max - 2835.0).abs() < 1.0, "{}", c.ft_max);
+    assert!((c.ft_sigma_s - 2800.0).abs() < 1.0, "{}", c.ft_sigma_s);
+    let m = c.magic_formula.unwrap();
+    assert!((m.b - 12.1).abs() < 0.05, "{m:?}");
+    assert!((m.c - 1.10).abs() < 0.005, "{m:?}");
+    assert!((m.d - 2835.0).abs() < 1.0, "{m:?}");
+    assert!((m.e + 3.63).abs() < 0.05, "{m:?}");
+    assert!(m.stiffens_initially());
+}
+
+#[test]
+fn field_solver_agrees_with_the_closed_forms() {
+    // Rectangles (isotropic, anisotropic, χ = 0) and an ellipse: the linear stiffnesses of
+    // (11.77), (11.82), (11.84)–(11.85), (11.89) to 1e-6; the peak (11.112)–(11.113) on the
+    // isotropic rectangle.
+    let cases = [
+        Tire::default(),
+        Tire {
+            ky: 1.5e7,
+            ..Tire::default()
+        },
+        Tire {
+            chi: 0.0,
+            ..Tire::default()
+        },
+        Tire {
+            shape: Shape::Ellipse,
+            ..Tire::default()
+        },
+        Tire {
+            shape: Shape::Ellipse,
+            kx: 2e7,
+            ky: 4e7,
+            ..Tire::default()
+        },
+    ];
+    for t in &cases {
+        let c = characterize(t, &Discretization::default()).unwrap();
+        let l = analytic::linear_stiffness(t);
+        for (name, got, want) in [
+            ("c_sigma", c.c_sigma, l.c_sigma_x),
+            ("c_sigma_y", c.c_sigma_y, l.c_sigma_y),
+            ("c_phi", c.c_phi, l.c_phi),
+            ("c_m_sigma", c.c_m_sigma, l.c_m_sigma),
+            ("c_m_phi", c.c_m_phi, l.c_m_phi),
+            ("c_gamma", c.c_gamma, l.c_gamma),
+        ] {
+            println!(
+                "{:?} ky {}: {name} relative error {:.1e}",
+                t.shape,
+                t.ky,
+                rel(got, want)
+            );
+            assert!(
+                rel(got, want) < 1e-6,
+                "{:?} ky {}: {name} {got} vs {want} ({:e})",
+                t.shape,
+                t.ky,
+                rel(got, want)
+            );
+        }
+        let (sx, sy) = analytic::relaxation_lengths(t);
+        assert!(rel(c.relaxation_length_x, sx) < 1e-6 && rel(c.relaxation_length_y, sy) < 1e-6);
+        if t.shape == Shape::Rectangle && t.is_isotropic() {
+            if t.chi > 0.0 {
+                let sp = c.sigma_p.unwrap();
+                assert!(rel(sp, analytic::rect_sigma_peak(t)) < 1e-6, "{c:?}");
+            }
+            assert!(rel(c.mu_p, analytic::rect_mu_peak(t)) < 1e-9, "{c:?}");
+            // F_t(σ_s) = μ1 F_z (11.110): the whole patch slides from σ_s.
+            assert!(rel(c.ft_sigma_s, t.mu1() * t.fz()) < 1e-9, "{c:?}");
+        }
+        if t.shape == Shape::Ellipse && t.is_isotropic() {
+            // (11.119) at σ_s.
+            let want = analytic::ellipse_ft(t, c.sigma_s);
+            assert!(rel(c.ft_sigma_s, want) < 1e-6, "{} vs {want}", c.ft_sigma_s);
+        }
+        // A peak above the asymptote on the rectangle with χ > 0; none with χ = 0 nor on
+        // these ellipses (their short lines still adhere: F_t rises to μ1 F_z). Without a peak
+        // there is no four-condition fit, and it says why.
+        let peaked = t.shape == Shape::Rectangle && t.chi > 0.0;
+        assert_eq!(c.sigma_p.is_some(), peaked, "{c:?}");
+        match &c.magic_formula {
+            Ok(_) => assert!(peaked),
+            Err(e) => assert!(!peaked && e.contains("no peak"), "{e}"),
+        }
+    }
+}
