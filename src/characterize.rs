@@ -67,6 +67,98 @@ impl MagicFormula {
     }
 }
 
+/// How well a Magic Formula reproduces a sampled curve: the residual y_MF − y over the samples.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Residual {
+    /// Root mean square residual (unit of y; N for a force).
+    pub rms: f64,
+    /// Largest |residual|.
+    pub max: f64,
+}
+
+impl Residual {
+    /// The residual of `mf` on the samples (x_i, y_i).
+    pub fn of(mf: &MagicFormula, xs: &[f64], ys: &[f64]) -> Residual {
+        let r: Vec<f64> = xs.iter().zip(ys).map(|(&x, &y)| mf.eval(x) - y).collect();
+        Residual {
+            rms: (r.iter().map(|v| v * v).sum::<f64>() / r.len().max(1) as f64).sqrt(),
+            max: r.iter().fold(0.0, |m, v| m.max(v.abs())),
+        }
+    }
+}
+
+/// The least-squares problem of fitting (B, C, D, E) of (2.90) to samples, for the
+/// Levenberg–Marquardt solver of the `levenberg-marquardt` crate (analytic Jacobian).
+struct MfProblem<'a> {
+    xs: &'a [f64],
+    ys: &'a [f64],
+    p: nalgebra::Vector4<f64>,
+}
+
+impl MfProblem<'_> {
+    fn mf(&self) -> MagicFormula {
+        MagicFormula {
+            b: self.p[0],
+            c: self.p[1],
+            d: self.p[2],
+            e: self.p[3],
+        }
+    }
+}
+
+impl levenberg_marquardt::LeastSquaresProblem<f64, nalgebra::Dyn, nalgebra::U4> for MfProblem<'_> {
+    type ResidualStorage = nalgebra::VecStorage<f64, nalgebra::Dyn, nalgebra::U1>;
+    type JacobianStorage = nalgebra::VecStorage<f64, nalgebra::Dyn, nalgebra::U4>;
+    type ParameterStorage = nalgebra::Owned<f64, nalgebra::U4>;
+
+    fn set_params(&mut self, p: &nalgebra::Vector4<f64>) {
+        self.p = *p;
+    }
+    fn params(&self) -> nalgebra::Vector4<f64> {
+        self.p
+    }
+    fn residuals(&self) -> Option<nalgebra::DVector<f64>> {
+        let m = self.mf();
+        Some(nalgebra::DVector::from_iterator(
+            self.xs.len(),
+            self.xs.iter().zip(self.ys).map(|(&x, &y)| m.eval(x) - y),
+        ))
+    }
+    fn jacobian(&self) -> Option<nalgebra::OMatrix<f64, nalgebra::Dyn, nalgebra::U4>> {
+        let m = self.mf();
+        let mut j = nalgebra::OMatrix::<f64, nalgebra::Dyn, nalgebra::U4>::zeros(self.xs.len());
+        for (i, &x) in self.xs.iter().enumerate() {
+            // y = D sin(C atan ψ), ψ = Bx − E(Bx − atan Bx).
+            let bx = m.b * x;
+            let psi = bx - m.e * (bx - bx.atan());
+            let at = psi.atan();
+            let (s, c) = (m.c * at).sin_cos();
+            let dy_dpsi = m.d * c * m.c / (1.0 + psi * psi);
+            j[(i, 0)] = dy_dpsi * x * (1.0 - m.e + m.e / (1.0 + bx * bx));
+            j[(i, 1)] = m.d * c * at;
+            j[(i, 2)] = s;
+            j[(i, 3)] = -dy_dpsi * (bx - bx.atan());
+        }
+        Some(j)
+    }
+}
+
+impl MagicFormula {
+    /// The least-squares fit of (2.90) to the samples (x_i, y_i), by Levenberg–Marquardt
+    /// from `start`; `None` if the solver does not converge to finite coefficients.
+    pub fn least_squares(xs: &[f64], ys: &[f64], start: &MagicFormula) -> Option<MagicFormula> {
+        let problem = MfProblem {
+            xs,
+            ys,
+            p: nalgebra::Vector4::new(start.b, start.c, start.d, start.e),
+        };
+        let (problem, report) = levenberg_marquardt::LevenbergMarquardt::new().minimize(problem);
+        let m = problem.mf();
+        (report.termination.was_successful() && [m.b, m.c, m.d, m.e].iter().all(|v| v.is_finite()))
+            .then_some(m)
+    }
+}
+
 /// The characteristic numbers of a tire (sect. 11.5.1), from the field solver.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Characteristics {
@@ -104,7 +196,17 @@ pub struct Characteristics {
     pub relaxation_length_y: f64,
     /// The four-condition Magic Formula fit of F_t(σ_x), or why there is none.
     pub magic_formula: std::result::Result<MagicFormula, String>,
+    /// Its residual against F_t(σ_x) on the fitted range ([`FIT_RANGE`]).
+    pub magic_formula_residual: Option<Residual>,
+    /// The least-squares fit of (2.90) to F_t(σ_x) on the fitted range (from the
+    /// four-condition fit where there is one), and its residual.
+    pub magic_formula_lsq: Option<(MagicFormula, Residual)>,
 }
+
+/// The Magic Formula fits sample F_t(σ_x) at this many points on (0, FIT_RANGE σ_s].
+pub const FIT_POINTS: usize = 120;
+/// See [`FIT_POINTS`].
+pub const FIT_RANGE: f64 = 3.0;
 
 /// Relative step of the finite differences (of σ_s, or of σ_s/a for φ): small enough that
 /// the Richardson-extrapolated central difference is exact to ~1e-9 relative.
@@ -187,6 +289,27 @@ pub fn characterize(tire: &Tire, disc: &Discretization) -> Result<Characteristic
                 .to_string(),
         ),
     };
+    // The sampled curve on (0, 3 σ_s], and the fits' residuals on it.
+    let xs: Vec<f64> = (1..=FIT_POINTS)
+        .map(|i| FIT_RANGE * sigma_s * i as f64 / FIT_POINTS as f64)
+        .collect();
+    let ys: Vec<f64> = xs.iter().map(|&x| ft(x)).collect::<Result<_>>()?;
+    let magic_formula_residual = magic_formula
+        .as_ref()
+        .ok()
+        .map(|m| Residual::of(m, &xs, &ys));
+    let start = match &magic_formula {
+        Ok(m) if m.e > -10.0 => *m,
+        // No four-condition fit (or a wild one): start from a plain shape.
+        _ => MagicFormula {
+            b: c_sigma / (1.3 * ft_max),
+            c: 1.3,
+            d: ft_max,
+            e: 0.0,
+        },
+    };
+    let magic_formula_lsq =
+        MagicFormula::least_squares(&xs, &ys, &start).map(|m| (m, Residual::of(&m, &xs, &ys)));
     Ok(Characteristics {
         c_sigma,
         c_sigma_y,
@@ -203,6 +326,8 @@ pub fn characterize(tire: &Tire, disc: &Discretization) -> Result<Characteristic
         relaxation_length_x: c_sigma / tire.wx,
         relaxation_length_y: c_sigma_y / tire.wy,
         magic_formula,
+        magic_formula_residual,
+        magic_formula_lsq,
     })
 }
 
@@ -235,6 +360,29 @@ mod tests {
             dm.abs() < 1e-3 && (m.eval(0.2) - 2835.0).abs() < 1e-9,
             "{dm}"
         );
+    }
+
+    #[test]
+    fn least_squares_recovers_a_known_formula() {
+        let truth = MagicFormula {
+            b: 10.0,
+            c: 1.5,
+            d: 3000.0,
+            e: 0.2,
+        };
+        let xs: Vec<f64> = (1..=100).map(|i| 0.01 * i as f64).collect();
+        let ys: Vec<f64> = xs.iter().map(|&x| truth.eval(x)).collect();
+        let start = MagicFormula {
+            b: 8.0,
+            c: 1.3,
+            d: 2800.0,
+            e: 0.0,
+        };
+        let m = MagicFormula::least_squares(&xs, &ys, &start).unwrap();
+        for (a, b) in [(m.b, 10.0), (m.c, 1.5), (m.d, 3000.0), (m.e, 0.2)] {
+            assert!((a - b).abs() <= 1e-8 * b.abs(), "{m:?}");
+        }
+        assert!(Residual::of(&m, &xs, &ys).max < 1e-6);
     }
 
     #[test]

@@ -28,6 +28,12 @@ fn book_tire_numbers_and_magic_formula() {
     assert!((m.d - 2835.0).abs() < 1.0, "{m:?}");
     assert!((m.e + 3.63).abs() < 0.05, "{m:?}");
     assert!(m.stiffens_initially());
+    // The least-squares fit over (0, 3 σ_s] is closer to the brush curve than the
+    // four-condition fit (acceptance of issue 11).
+    let r4 = c.magic_formula_residual.unwrap();
+    let (lsq, rl) = c.magic_formula_lsq.unwrap();
+    println!("four conditions: {r4:?}; least squares {lsq:?}: {rl:?}");
+    assert!(rl.rms < r4.rms && rl.max < r4.max, "{rl:?} vs {r4:?}");
 }
 
 #[test]

@@ -57,7 +57,17 @@ pub(crate) fn run(a: &CharacterizeArgs) -> Result<()> {
                     "b": m.b, "c": m.c, "d": m.d, "e": m.e,
                     "method": "four conditions: peak, asymptote mu1*Fz, slope C_sigma, peak abscissa",
                     "stiffens_initially": m.stiffens_initially(),
+                    "rms_residual": c.magic_formula_residual.map(|r| r.rms),
+                    "max_residual": c.magic_formula_residual.map(|r| r.max),
                 })),
+                "magic_formula_lsq": c.magic_formula_lsq.map(|(m, r)| serde_json::json!({
+                    "b": m.b, "c": m.c, "d": m.d, "e": m.e,
+                    "method": "least squares (Levenberg-Marquardt) over the fitted range",
+                    "stiffens_initially": m.stiffens_initially(),
+                    "rms_residual": r.rms, "max_residual": r.max,
+                })),
+                "fit_range": {"sigma_from": 0.0, "sigma_to": bristle::characterize::FIT_RANGE * c.sigma_s,
+                              "points": bristle::characterize::FIT_POINTS},
                 "magic_formula_note": c.magic_formula.as_ref().err(),
                 "units": "N, N·m, N·m², N/rad, m; slips dimensionless",
             });
@@ -92,6 +102,21 @@ pub(crate) fn run(a: &CharacterizeArgs) -> Result<()> {
                     m.b, m.c, m.d, m.e
                 )?,
                 Err(e) => writeln!(out, "Magic Formula       none: {e}")?,
+            }
+            if let Some(r) = c.magic_formula_residual {
+                writeln!(
+                    out,
+                    "  residual          rms {:.2} N, max {:.2} N",
+                    r.rms, r.max
+                )?;
+            }
+            match &c.magic_formula_lsq {
+                Some((m, r)) => writeln!(
+                    out,
+                    "Magic Formula LSQ   B = {:.4}, C = {:.4}, D = {:.2} N, E = {:.4}; residual rms {:.2} N, max {:.2} N",
+                    m.b, m.c, m.d, m.e, r.rms, r.max
+                )?,
+                None => writeln!(out, "Magic Formula LSQ   did not converge")?,
             }
         }
     }
