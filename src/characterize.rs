@@ -227,6 +227,21 @@ const PEAK_RANGE: f64 = 10.0;
 /// four-condition Magic Formula fit of that curve (peak, asymptote μ1 F_z, C_σ, σ_p; for the
 /// book's rectangle μ1 F_z = F_t(σ_s), as in sect. 11.5.1).
 pub fn characterize(tire: &Tire, disc: &Discretization) -> Result<Characteristics> {
+    characterize_with(tire, disc, 1.0)
+}
+
+/// [`characterize`] with the four-condition fit's asymptote lowered to
+/// `asymptote_factor` · μ1 F_z (in (0, 1]; the chapter takes 0.7 for Fig. 11.26).
+pub fn characterize_with(
+    tire: &Tire,
+    disc: &Discretization,
+    asymptote_factor: f64,
+) -> Result<Characteristics> {
+    if !(asymptote_factor > 0.0 && asymptote_factor <= 1.0) {
+        return Err(Error::MagicFormula(format!(
+            "the asymptote factor {asymptote_factor} must lie in (0, 1]"
+        )));
+    }
     tire.validate()?;
     disc.validate()?;
     let at = |sx: f64, sy: f64, phi: f64| -> Result<SteadyResult> {
@@ -280,7 +295,8 @@ pub fn characterize(tire: &Tire, disc: &Discretization) -> Result<Characteristic
     let ft_max = peak.map_or(ft_asymptote, |p| p.1);
     let magic_formula = match peak {
         Some((sp, fp)) => {
-            MagicFormula::four_conditions(fp, ft_asymptote, c_sigma, sp).map_err(|e| e.to_string())
+            MagicFormula::four_conditions(fp, asymptote_factor * ft_asymptote, c_sigma, sp)
+                .map_err(|e| e.to_string())
         }
         None => Err(
             "F_t(σ) rises to its asymptote μ1 F_z with no peak above it (χ = 0, or short \
@@ -329,6 +345,17 @@ pub fn characterize(tire: &Tire, disc: &Discretization) -> Result<Characteristic
         magic_formula_residual,
         magic_formula_lsq,
     })
+}
+
+/// The generalized slip stiffness C̃_σ(σ_x) = −∂F_y/∂σ_y at σ_y = 0 with σ_x held (11.115):
+/// how a longitudinal slip softens the lateral response, from the field solver (central
+/// differences, Richardson-extrapolated), N. On the isotropic rectangle (11.116).
+pub fn c_sigma_tilde(tire: &Tire, disc: &Discretization, sigma_x: f64) -> Result<f64> {
+    let h = DIFF_STEP * analytic::sigma_s(tire);
+    let fy = |sy: f64| -> Result<f64> { Ok(solve(tire, &Slip::new(sigma_x, sy, 0.0), disc)?.fy) };
+    let d1 = (fy(h)? - fy(-h)?) / (2.0 * h);
+    let d2 = (fy(0.5 * h)? - fy(-0.5 * h)?) / h;
+    Ok(-(2.0 * d2 - d1))
 }
 
 #[cfg(test)]

@@ -2,7 +2,7 @@
 //! and the closed forms.
 
 use bristle::analytic;
-use bristle::characterize::characterize;
+use bristle::characterize::{c_sigma_tilde, characterize};
 use bristle::model::{Shape, Tire};
 use bristle::steady::Discretization;
 
@@ -113,4 +113,48 @@ fn field_solver_agrees_with_the_closed_forms() {
             Err(e) => assert!(!peaked && e.contains("no peak"), "{e}"),
         }
     }
+}
+
+#[test]
+fn generalized_slip_stiffness_from_the_field_solver() {
+    // (11.116) on the rectangle to 1e-6, and Exercise 11.9.10's printed values
+    // (C̃σ/Cσ = 0.80, 0.63, 0.38 at σx = 0.05, 0.1, 0.2 with χ = 0.2; 0.81, 0.65, 0.41 with
+    // χ = 0.1) within 0.007 — the exercise rounds σ_s to 0.27 (tests/chapter.rs).
+    let d = Discretization::default();
+    for (chi, want) in [(0.2, [0.80, 0.63, 0.38]), (0.1, [0.81, 0.65, 0.41])] {
+        let t = Tire {
+            chi,
+            ..Tire::default()
+        };
+        let c = analytic::c_sigma(&t);
+        for (sx, w) in [0.05, 0.1, 0.2].into_iter().zip(want) {
+            let got = c_sigma_tilde(&t, &d, sx).unwrap();
+            let closed = analytic::rect_c_sigma_tilde(&t, sx);
+            assert!(
+                rel(got, closed) < 1e-6,
+                "chi {chi} sx {sx}: {got} vs {closed}"
+            );
+            assert!(
+                (got / c - w).abs() <= 0.007,
+                "chi {chi} sx {sx}: {}",
+                got / c
+            );
+        }
+    }
+    // And where no closed form exists: an anisotropic ellipse softens too, monotonically.
+    let t = Tire {
+        shape: Shape::Ellipse,
+        kx: 2e7,
+        ky: 4e7,
+        ..Tire::default()
+    };
+    let v: Vec<f64> = [0.0, 0.05, 0.1, 0.2]
+        .iter()
+        .map(|&s| c_sigma_tilde(&t, &d, s).unwrap())
+        .collect();
+    assert!(
+        rel(v[0], analytic::linear_stiffness(&t).c_sigma_y) < 1e-6,
+        "{v:?}"
+    );
+    assert!(v.windows(2).all(|w| w[1] < w[0]), "{v:?}");
 }

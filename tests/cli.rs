@@ -842,6 +842,23 @@ fn characterize_json_contract() {
     assert!((m["c"].as_f64().unwrap() - 1.10).abs() < 0.005);
     assert!((m["e"].as_f64().unwrap() + 3.63).abs() < 0.05);
     assert!(stderr(&o).contains("y'''(0) > 0"), "{}", stderr(&o));
+    // The asymptote lowered to 0.7 (Fig. 11.26): B = 8.81, C = 1.51, E = 0.1.
+    let o = bristle(&["characterize", "--mf-asymptote", "0.7"]);
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let m = &v["magic_formula"];
+    assert!((m["b"].as_f64().unwrap() - 8.81).abs() < 0.01, "{m}");
+    assert!((m["c"].as_f64().unwrap() - 1.51).abs() < 0.005, "{m}");
+    assert!((m["e"].as_f64().unwrap() - 0.1).abs() < 0.01, "{m}");
+    // The least-squares fit is closer to the brush curve than either four-condition fit.
+    let lsq = v["magic_formula_lsq"]["rms_residual"].as_f64().unwrap();
+    assert!(lsq < m["rms_residual"].as_f64().unwrap());
+    for bad in ["0", "1.5", "NaN", "-0.7"] {
+        let o = bristle(&["characterize", "--mf-asymptote", bad]);
+        assert!(
+            !o.status.success() && stderr(&o).contains("--mf-asymptote"),
+            "{bad}"
+        );
+    }
     // Without a peak (χ = 0) there is no fit, and the JSON says why.
     let d = tmpdir("characterize");
     write(&d, "chi0.toml", "[friction]\nchi = 0.0\n");

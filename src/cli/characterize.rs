@@ -3,7 +3,7 @@
 
 use super::{discretization, load_tire, Common, Engine, Format};
 use anyhow::Result;
-use bristle::characterize::characterize;
+use bristle::characterize::{c_sigma_tilde, characterize_with};
 use bristle::steady::Discretization;
 use clap::Args;
 use std::io::Write;
@@ -16,6 +16,15 @@ pub(crate) struct CharacterizeArgs {
     /// Output format.
     #[arg(long, value_enum, default_value = "json")]
     pub(crate) format: Format,
+    /// The four-condition fit's asymptote as a fraction of μ1·Fz, in (0, 1]: the chapter lowers
+    /// it to 0.7 for a better fit (Fig. 11.26).
+    #[arg(
+        long = "mf-asymptote",
+        value_name = "F",
+        default_value_t = 1.0,
+        allow_hyphen_values = true
+    )]
+    pub(crate) mf_asymptote: f64,
 }
 
 pub(crate) fn run(a: &CharacterizeArgs) -> Result<()> {
@@ -29,7 +38,20 @@ pub(crate) fn run(a: &CharacterizeArgs) -> Result<()> {
         estimate: disc.tol.is_some(),
         ..disc
     };
-    let c = characterize(&tire, &disc)?;
+    if !(a.mf_asymptote > 0.0 && a.mf_asymptote <= 1.0) {
+        anyhow::bail!(
+            "--mf-asymptote {}: allowed a fraction in (0, 1] of the asymptote μ1·Fz",
+            bristle::output::num(a.mf_asymptote)
+        );
+    }
+    let c = characterize_with(&tire, &disc, a.mf_asymptote)?;
+    // C̃σ(σx) (11.115) at σx = k σ_s / 8, k = 1…7.
+    let tilde: Vec<(f64, f64)> = (1..8)
+        .map(|k| {
+            let sx = c.sigma_s * k as f64 / 8.0;
+            Ok((sx, c_sigma_tilde(&tire, &disc, sx)?))
+        })
+        .collect::<Result<_>>()?;
     let mf = c.magic_formula.as_ref().ok();
     if let Some(m) = mf {
         if m.stiffens_initially() {
@@ -55,7 +77,8 @@ pub(crate) fn run(a: &CharacterizeArgs) -> Result<()> {
                 "relaxation_length_y": c.relaxation_length_y,
                 "magic_formula": mf.map(|m| serde_json::json!({
                     "b": m.b, "c": m.c, "d": m.d, "e": m.e,
-                    "method": "four conditions: peak, asymptote mu1*Fz, slope C_sigma, peak abscissa",
+                    "method": "four conditions: peak, asymptote (asymptote_factor * mu1*Fz), slope C_sigma, peak abscissa",
+                    "asymptote_factor": a.mf_asymptote,
                     "stiffens_initially": m.stiffens_initially(),
                     "rms_residual": c.magic_formula_residual.map(|r| r.rms),
                     "max_residual": c.magic_formula_residual.map(|r| r.max),
@@ -66,6 +89,9 @@ pub(crate) fn run(a: &CharacterizeArgs) -> Result<()> {
                     "stiffens_initially": m.stiffens_initially(),
                     "rms_residual": r.rms, "max_residual": r.max,
                 })),
+                "c_sigma_tilde": tilde.iter().map(|&(sx, v)| serde_json::json!({
+                    "sigma_x": sx, "c_sigma_tilde": v, "over_c_sigma_y": v / c.c_sigma_y,
+                })).collect::<Vec<_>>(),
                 "fit_range": {"sigma_from": 0.0, "sigma_to": bristle::characterize::FIT_RANGE * c.sigma_s,
                               "points": bristle::characterize::FIT_POINTS},
                 "magic_formula_note": c.magic_formula.as_ref().err(),
@@ -90,6 +116,13 @@ pub(crate) fn run(a: &CharacterizeArgs) -> Result<()> {
             ];
             for (name, v, unit) in rows {
                 writeln!(out, "{name:<20}{v:>16.6} {unit}")?;
+            }
+            for (sx, v) in &tilde {
+                writeln!(
+                    out,
+                    "C~sigma({sx:.4})   {v:>16.6} N ({:.4} of C_sigma_y, (11.115))",
+                    v / c.c_sigma_y
+                )?;
             }
             match c.sigma_p {
                 Some(s) => writeln!(out, "{:<20}{s:>16.6}", "sigma_p (11.112)")?,
