@@ -201,6 +201,59 @@ pub struct Characteristics {
     /// The least-squares fit of (2.90) to F_t(σ_x) on the fitted range (from the
     /// four-condition fit where there is one), and its residual.
     pub magic_formula_lsq: Option<(MagicFormula, Residual)>,
+    /// The brush curve (σ_x, F_t) the fits were made to: [`FIT_POINTS`] samples on
+    /// (0, [`FIT_RANGE`] σ_s].
+    pub curve: Vec<(f64, f64)>,
+}
+
+impl Characteristics {
+    /// The picture of Figs. 11.25–11.26: the brush curve F_t(σ) (solid), the four-condition
+    /// Magic Formula fit (dashed) and the least-squares fit (dashed, another colour), SVG.
+    pub fn fit_svg(&self, title: &str) -> String {
+        use crate::plot::{LinePlot, Series, PALETTE};
+        let xs: Vec<f64> = std::iter::once(0.0)
+            .chain(self.curve.iter().map(|p| p.0))
+            .collect();
+        let of = |m: &MagicFormula| xs.iter().map(|&x| (x, m.eval(x) / 1e3)).collect();
+        let mut series = vec![Series {
+            label: "brush model F_t(σ)".into(),
+            points: std::iter::once((0.0, 0.0))
+                .chain(self.curve.iter().map(|&(x, y)| (x, y / 1e3)))
+                .collect(),
+            dashed: false,
+            colour: "#111".into(),
+        }];
+        if let (Ok(m), Some(r)) = (&self.magic_formula, &self.magic_formula_residual) {
+            series.push(Series {
+                label: format!(
+                    "MF four conditions B={:.2} C={:.2} E={:.2} (rms {:.0} N)",
+                    m.b, m.c, m.e, r.rms
+                ),
+                points: of(m),
+                dashed: true,
+                colour: PALETTE[1].into(),
+            });
+        }
+        if let Some((m, r)) = &self.magic_formula_lsq {
+            series.push(Series {
+                label: format!(
+                    "MF least squares B={:.2} C={:.2} E={:.2} (rms {:.0} N)",
+                    m.b, m.c, m.e, r.rms
+                ),
+                points: of(m),
+                dashed: true,
+                colour: PALETTE[0].into(),
+            });
+        }
+        LinePlot {
+            title: title.into(),
+            xlabel: "theoretical slip σ".into(),
+            ylabel: "F_t (kN)".into(),
+            series,
+            equal_aspect: false,
+        }
+        .to_svg()
+    }
 }
 
 /// The Magic Formula fits sample F_t(σ_x) at this many points on (0, FIT_RANGE σ_s].
@@ -344,6 +397,7 @@ pub fn characterize_with(
         magic_formula,
         magic_formula_residual,
         magic_formula_lsq,
+        curve: xs.into_iter().zip(ys).collect(),
     })
 }
 

@@ -859,6 +859,23 @@ fn characterize_json_contract() {
             "{bad}"
         );
     }
+    // The picture of Figs. 11.25–11.26: valid SVG with the brush curve and both fits.
+    let d = tmpdir("characterize-svg");
+    let o = in_dir(
+        &d,
+        &["characterize", "--svg", "fit.svg", "--format", "table"],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let svg = std::fs::read_to_string(d.join("fit.svg")).unwrap();
+    roxmltree::Document::parse(&svg).unwrap();
+    for needle in [
+        "brush model",
+        "four conditions",
+        "least squares",
+        "F_t (kN)",
+    ] {
+        assert!(svg.contains(needle), "{needle}");
+    }
     // Without a peak (χ = 0) there is no fit, and the JSON says why.
     let d = tmpdir("characterize");
     write(&d, "chi0.toml", "[friction]\nchi = 0.0\n");

@@ -25,6 +25,9 @@ pub(crate) struct CharacterizeArgs {
         allow_hyphen_values = true
     )]
     pub(crate) mf_asymptote: f64,
+    /// SVG of the brush curve F_t(σ) and both Magic Formula fits (Figs. 11.25–11.26).
+    #[arg(long)]
+    pub(crate) svg: Option<std::path::PathBuf>,
 }
 
 pub(crate) fn run(a: &CharacterizeArgs) -> Result<()> {
@@ -44,6 +47,9 @@ pub(crate) fn run(a: &CharacterizeArgs) -> Result<()> {
             bristle::output::num(a.mf_asymptote)
         );
     }
+    // The picture's file is claimed (checked against the inputs) before anything is solved.
+    let mut set = bristle::output::OutputSet::new(&super::inputs(&a.common));
+    let svg = a.svg.as_deref().map(|p| set.file(p)).transpose()?;
     let c = characterize_with(&tire, &disc, a.mf_asymptote)?;
     // C̃σ(σx) (11.115) at σx = k σ_s / 8, k = 1…7.
     let tilde: Vec<(f64, f64)> = (1..8)
@@ -64,6 +70,11 @@ pub(crate) fn run(a: &CharacterizeArgs) -> Result<()> {
             );
         }
     }
+    if let Some(svg) = &svg {
+        let text = c.fit_svg("Brush model F_t(σ) and Magic Formula fits (sect. 11.5.1)");
+        set.write_bytes(svg, text.as_bytes())?;
+    }
+    set.commit(&[])?;
     let mut out = std::io::stdout().lock();
     match a.format {
         Format::Json => {
