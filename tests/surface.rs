@@ -90,7 +90,16 @@ fn csv_contract_order_and_sidecar() {
     assert_eq!(meta["grid"]["phi"]["to"], 1.0);
     assert_eq!(meta["params"]["a"], 0.075);
     assert!(meta["run_time_s"].as_f64().unwrap() >= 0.0);
-    assert!((meta["characteristics"]["c_sigma_x_N"].as_f64().unwrap() - 37800.0).abs() < 1e-6);
+    // The characteristic numbers are those of `bristle characterize`.
+    assert!((meta["characteristics"]["c_sigma"].as_f64().unwrap() - 37800.0).abs() < 1e-3);
+    assert!(
+        (meta["characteristics"]["magic_formula"]["b"]
+            .as_f64()
+            .unwrap()
+            - 12.1)
+            .abs()
+            < 0.05
+    );
     assert_eq!(meta["discretization"]["steps"], 24);
     // Every row carries its error estimate, and the sidecar summarizes them.
     let est: Vec<f64> = r.iter().map(|row| val(&row[12])).collect();

@@ -51,13 +51,7 @@ pub(crate) fn run(a: &CharacterizeArgs) -> Result<()> {
     let mut set = bristle::output::OutputSet::new(&super::inputs(&a.common));
     let svg = a.svg.as_deref().map(|p| set.file(p)).transpose()?;
     let c = characterize_with(&tire, &disc, a.mf_asymptote)?;
-    // C̃σ(σx) (11.115) at σx = k σ_s / 8, k = 1…7.
-    let tilde: Vec<(f64, f64)> = (1..8)
-        .map(|k| {
-            let sx = c.sigma_s * k as f64 / 8.0;
-            Ok((sx, c_sigma_tilde(&tire, &disc, sx)?))
-        })
-        .collect::<Result<_>>()?;
+    let tilde = tilde(&tire, &disc, &c)?;
     let mf = c.magic_formula.as_ref().ok();
     if let Some(m) = mf {
         if m.stiffens_initially() {
@@ -78,36 +72,7 @@ pub(crate) fn run(a: &CharacterizeArgs) -> Result<()> {
     let mut out = std::io::stdout().lock();
     match a.format {
         Format::Json => {
-            let v = serde_json::json!({
-                "c_sigma": c.c_sigma, "c_sigma_y": c.c_sigma_y, "c_phi": c.c_phi,
-                "c_gamma": c.c_gamma, "c_m_sigma": c.c_m_sigma, "c_m_phi": c.c_m_phi,
-                "sigma_s": c.sigma_s, "sigma_p": c.sigma_p, "mu_p": c.mu_p,
-                "ft_max": c.ft_max, "ft_sigma_s": c.ft_sigma_s, "ft_asymptote": c.ft_asymptote,
-                "fz": tire.fz(),
-                "relaxation_length_x": c.relaxation_length_x,
-                "relaxation_length_y": c.relaxation_length_y,
-                "magic_formula": mf.map(|m| serde_json::json!({
-                    "b": m.b, "c": m.c, "d": m.d, "e": m.e,
-                    "method": "four conditions: peak, asymptote (asymptote_factor * mu1*Fz), slope C_sigma, peak abscissa",
-                    "asymptote_factor": a.mf_asymptote,
-                    "stiffens_initially": m.stiffens_initially(),
-                    "rms_residual": c.magic_formula_residual.map(|r| r.rms),
-                    "max_residual": c.magic_formula_residual.map(|r| r.max),
-                })),
-                "magic_formula_lsq": c.magic_formula_lsq.map(|(m, r)| serde_json::json!({
-                    "b": m.b, "c": m.c, "d": m.d, "e": m.e,
-                    "method": "least squares (Levenberg-Marquardt) over the fitted range",
-                    "stiffens_initially": m.stiffens_initially(),
-                    "rms_residual": r.rms, "max_residual": r.max,
-                })),
-                "c_sigma_tilde": tilde.iter().map(|&(sx, v)| serde_json::json!({
-                    "sigma_x": sx, "c_sigma_tilde": v, "over_c_sigma_y": v / c.c_sigma_y,
-                })).collect::<Vec<_>>(),
-                "fit_range": {"sigma_from": 0.0, "sigma_to": bristle::characterize::FIT_RANGE * c.sigma_s,
-                              "points": bristle::characterize::FIT_POINTS},
-                "magic_formula_note": c.magic_formula.as_ref().err(),
-                "units": "N, N·m, N·m², N/rad, m; slips dimensionless",
-            });
+            let v = to_json(&tire, &c, a.mf_asymptote, &tilde);
             writeln!(out, "{}", serde_json::to_string_pretty(&v)?)?;
         }
         Format::Table => {
@@ -165,4 +130,59 @@ pub(crate) fn run(a: &CharacterizeArgs) -> Result<()> {
         }
     }
     Ok(())
+}
+
+/// C̃σ(σx) (11.115) at σx = k σ_s / 8, k = 1…7: (σx, C̃σ) in N.
+pub(crate) fn tilde(
+    tire: &bristle::model::Tire,
+    disc: &Discretization,
+    c: &bristle::characterize::Characteristics,
+) -> Result<Vec<(f64, f64)>> {
+    (1..8)
+        .map(|k| {
+            let sx = c.sigma_s * k as f64 / 8.0;
+            Ok((sx, c_sigma_tilde(tire, disc, sx)?))
+        })
+        .collect()
+}
+
+/// The JSON of `bristle characterize` (its keys are a contract), also the `characteristics`
+/// of the surface sidecar.
+pub(crate) fn to_json(
+    tire: &bristle::model::Tire,
+    c: &bristle::characterize::Characteristics,
+    factor: f64,
+    tilde: &[(f64, f64)],
+) -> serde_json::Value {
+    let mf = c.magic_formula.as_ref().ok();
+    serde_json::json!({
+        "c_sigma": c.c_sigma, "c_sigma_y": c.c_sigma_y, "c_phi": c.c_phi,
+        "c_gamma": c.c_gamma, "c_m_sigma": c.c_m_sigma, "c_m_phi": c.c_m_phi,
+        "sigma_s": c.sigma_s, "sigma_p": c.sigma_p, "mu_p": c.mu_p,
+        "ft_max": c.ft_max, "ft_sigma_s": c.ft_sigma_s, "ft_asymptote": c.ft_asymptote,
+        "fz": tire.fz(),
+        "relaxation_length_x": c.relaxation_length_x,
+        "relaxation_length_y": c.relaxation_length_y,
+        "magic_formula": mf.map(|m| serde_json::json!({
+            "b": m.b, "c": m.c, "d": m.d, "e": m.e,
+            "method": "four conditions: peak, asymptote (asymptote_factor * mu1*Fz), slope C_sigma, peak abscissa",
+            "asymptote_factor": factor,
+            "stiffens_initially": m.stiffens_initially(),
+            "rms_residual": c.magic_formula_residual.map(|r| r.rms),
+            "max_residual": c.magic_formula_residual.map(|r| r.max),
+        })),
+        "magic_formula_lsq": c.magic_formula_lsq.map(|(m, r)| serde_json::json!({
+            "b": m.b, "c": m.c, "d": m.d, "e": m.e,
+            "method": "least squares (Levenberg-Marquardt) over the fitted range",
+            "stiffens_initially": m.stiffens_initially(),
+            "rms_residual": r.rms, "max_residual": r.max,
+        })),
+        "c_sigma_tilde": tilde.iter().map(|&(sx, v)| serde_json::json!({
+            "sigma_x": sx, "c_sigma_tilde": v, "over_c_sigma_y": v / c.c_sigma_y,
+        })).collect::<Vec<_>>(),
+        "fit_range": {"sigma_from": 0.0, "sigma_to": bristle::characterize::FIT_RANGE * c.sigma_s,
+                      "points": bristle::characterize::FIT_POINTS},
+        "magic_formula_note": c.magic_formula.as_ref().err(),
+        "units": "N, N·m, N·m², N/rad, m; slips dimensionless",
+    })
 }

@@ -73,21 +73,16 @@ fn tire_json(t: &Tire) -> serde_json::Value {
     v
 }
 
-fn characteristics(t: &Tire) -> serde_json::Value {
-    use bristle::analytic as an;
-    let c = an::linear_stiffness(t);
-    let (sx, sy) = an::relaxation_lengths(t);
-    let mut v = serde_json::json!({
-        "c_sigma_x_N": c.c_sigma_x, "c_sigma_y_N": c.c_sigma_y, "c_phi_Nm": c.c_phi,
-        "c_m_sigma_Nm": c.c_m_sigma, "c_m_phi_Nm2": c.c_m_phi, "c_gamma_N_per_rad": c.c_gamma,
-        "sigma_s": an::sigma_s(t), "relaxation_length_x_m": sx, "relaxation_length_y_m": sy,
-        "fz_N": t.fz(),
-    });
-    if t.shape == bristle::model::Shape::Rectangle && t.is_isotropic() {
-        v["sigma_peak"] = serde_json::json!(an::rect_sigma_peak(t));
-        v["mu_peak"] = serde_json::json!(an::rect_mu_peak(t));
-    }
-    v
+/// The tire's characteristic numbers for the sidecar: the same as `bristle characterize`.
+fn characteristics(t: &Tire, disc: &bristle::steady::Discretization) -> Result<serde_json::Value> {
+    let disc = bristle::steady::Discretization {
+        estimate: false,
+        tol: None,
+        ..*disc
+    };
+    let c = bristle::characterize::characterize(t, &disc)?;
+    let tilde = super::characterize::tilde(t, &disc, &c)?;
+    Ok(super::characterize::to_json(t, &c, 1.0, &tilde))
 }
 
 fn grid(a: &SurfaceArgs) -> Result<Grid> {
@@ -200,7 +195,7 @@ pub(crate) fn run(a: &SurfaceArgs) -> Result<()> {
             "accuracy": accuracy.to_json(),
             "run_time_s": elapsed,
             "points_per_second": total as f64 / elapsed.max(1e-12),
-            "characteristics": characteristics(&tire),
+            "characteristics": characteristics(&tire, &disc)?,
         });
         set.write_bytes(side, serde_json::to_string_pretty(&meta)?.as_bytes())?;
     }
