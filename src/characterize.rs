@@ -223,27 +223,20 @@ impl Characteristics {
             dashed: false,
             colour: "#111".into(),
         }];
+        let fit = |name: &str, m: &MagicFormula, r: &Residual, colour: &str| Series {
+            label: format!(
+                "MF {name} B={:.2} C={:.2} E={:.2} (rms {:.0} N)",
+                m.b, m.c, m.e, r.rms
+            ),
+            points: of(m),
+            dashed: true,
+            colour: colour.into(),
+        };
         if let (Ok(m), Some(r)) = (&self.magic_formula, &self.magic_formula_residual) {
-            series.push(Series {
-                label: format!(
-                    "MF four conditions B={:.2} C={:.2} E={:.2} (rms {:.0} N)",
-                    m.b, m.c, m.e, r.rms
-                ),
-                points: of(m),
-                dashed: true,
-                colour: PALETTE[1].into(),
-            });
+            series.push(fit("four conditions", m, r, PALETTE[1]));
         }
         if let Some((m, r)) = &self.magic_formula_lsq {
-            series.push(Series {
-                label: format!(
-                    "MF least squares B={:.2} C={:.2} E={:.2} (rms {:.0} N)",
-                    m.b, m.c, m.e, r.rms
-                ),
-                points: of(m),
-                dashed: true,
-                colour: PALETTE[0].into(),
-            });
+            series.push(fit("least squares", m, r, PALETTE[0]));
         }
         LinePlot {
             title: title.into(),
