@@ -158,3 +158,30 @@ fn generalized_slip_stiffness_from_the_field_solver() {
     );
     assert!(v.windows(2).all(|w| w[1] < w[0]), "{v:?}");
 }
+
+#[test]
+fn superellipse_stiffnesses_at_the_characterization_panels() {
+    // The superellipse's line ends (x0 ~ (π/2 − τ)^(2/n) in the sine map) need more lines:
+    // at the 16 panels `bristle characterize` uses, C_σ and C_Mφ are within 2e-6 of
+    // (11.77), (11.82) (at the default 4 panels up to 2e-5 was measured).
+    let d = Discretization {
+        panels: 16,
+        estimate: false,
+        ..Discretization::default()
+    };
+    for n in [2.8, 4.0, 7.4] {
+        let t = Tire {
+            shape: Shape::Superellipse { n },
+            ..Tire::default()
+        };
+        let c = characterize(&t, &d).unwrap();
+        let l = analytic::linear_stiffness(&t);
+        for (name, got, want) in [
+            ("c_sigma", c.c_sigma, l.c_sigma_x),
+            ("c_phi", c.c_phi, l.c_phi),
+            ("c_m_phi", c.c_m_phi, l.c_m_phi),
+        ] {
+            assert!(rel(got, want) < 2e-6, "n {n}: {name} {got} vs {want}");
+        }
+    }
+}

@@ -8,6 +8,9 @@ use bristle::steady::Discretization;
 use clap::Args;
 use std::io::Write;
 
+/// Panels of the characterization when `--panels` is not given.
+pub(crate) const CHARACTERIZE_PANELS: usize = 16;
+
 /// Arguments of `bristle characterize`.
 #[derive(Args)]
 pub(crate) struct CharacterizeArgs {
@@ -36,9 +39,12 @@ pub(crate) fn run(a: &CharacterizeArgs) -> Result<()> {
     if a.common.engine == Engine::Gpu {
         eprintln!("bristle: the characterization runs on the CPU reference engine");
     }
-    // The numbers do not use the error estimate; skip it unless --tol asks for it.
+    // The numbers do not use the error estimate; skip it unless --tol asks for it. Panels:
+    // 16 unless given (the superellipse's line ends need them: C_σ within 1e-6 instead of
+    // 2e-5 relative; a characterization is a one-off).
     let disc = Discretization {
         estimate: disc.tol.is_some(),
+        panels: a.common.panels.unwrap_or(CHARACTERIZE_PANELS),
         ..disc
     };
     if !(a.mf_asymptote > 0.0 && a.mf_asymptote <= 1.0) {

@@ -78,6 +78,7 @@ fn characteristics(t: &Tire, disc: &bristle::steady::Discretization) -> Result<s
     let disc = bristle::steady::Discretization {
         estimate: false,
         tol: None,
+        panels: disc.panels.max(super::characterize::CHARACTERIZE_PANELS),
         ..*disc
     };
     let c = bristle::characterize::characterize(t, &disc)?;
