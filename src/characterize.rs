@@ -405,6 +405,213 @@ pub fn c_sigma_tilde(tire: &Tire, disc: &Discretization, sigma_x: f64) -> Result
     Ok(-(2.0 * d2 - d1))
 }
 
+/// Pure-slip Magic Formula 5.2 coefficients at the nominal load (F_z = FNOMIN, so that
+/// df_z = 0; no camber; scaling factors 1; shifts 0): the longitudinal force
+/// Fx0 = Dx sin(Cx atan(Bx κ − Ex(Bx κ − atan Bx κ))), Cx = PCX1, Dx = PDX1 F_z,
+/// Ex = PEX1 (1 − PEX4 sgn κ), Bx = PKX1/(PCX1 PDX1), with κ the ISO longitudinal slip
+/// (SL > 0 driving: bristle's κx = −SL); the lateral force Fy0 with x = tan α, Cy = PCY1,
+/// Dy = PDY1 F_z, Ey = PEY1, By = PKY1/(PCY1 PDY1) (PKY2 = 1, so that K_y = PKY1 F_z at the
+/// nominal load), α the slip angle (the chapter's α: α > 0 gives F_y < 0).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Mf52Pure {
+    /// Shape factor Cx.
+    pub pcx1: f64,
+    /// Peak friction μx = PDX1.
+    pub pdx1: f64,
+    /// Curvature factor Ex.
+    pub pex1: f64,
+    /// Ex's driving/braking asymmetry.
+    pub pex4: f64,
+    /// Slip stiffness K_xκ / F_z.
+    pub pkx1: f64,
+    /// Shape factor Cy.
+    pub pcy1: f64,
+    /// Peak friction μy = PDY1.
+    pub pdy1: f64,
+    /// Curvature factor Ey.
+    pub pey1: f64,
+    /// Cornering stiffness K_yα / F_z (negative: α > 0 gives F_y < 0).
+    pub pky1: f64,
+}
+
+fn mf_asym(x: f64, c: f64, d: f64, e: f64, e4: f64, k: f64) -> f64 {
+    let b = k / (c * d);
+    let bx = b * x;
+    let e = e * (1.0 - e4 * x.signum());
+    d * (c * (bx - e * (bx - bx.atan())).atan()).sin()
+}
+
+impl Mf52Pure {
+    /// Fx0 (N) at the nominal load `fz` (N) and the ISO longitudinal slip `sl`.
+    pub fn fx0(&self, fz: f64, sl: f64) -> f64 {
+        mf_asym(
+            sl,
+            self.pcx1,
+            self.pdx1 * fz,
+            self.pex1,
+            self.pex4,
+            self.pkx1 * fz,
+        )
+    }
+    /// Fy0 (N) at the nominal load `fz` (N) and the slip angle `alpha` (rad).
+    pub fn fy0(&self, fz: f64, alpha: f64) -> f64 {
+        mf_asym(
+            alpha.tan(),
+            self.pcy1,
+            self.pdy1 * fz,
+            self.pey1,
+            0.0,
+            self.pky1 * fz,
+        )
+    }
+}
+
+/// The least-squares problem of a pure-slip channel: parameters (C, μ, E, E4, K/F_z) of
+/// [`mf_asym`] (E4 held at 0 when `asym` is false), numerical Jacobian.
+struct PureProblem<'a> {
+    xs: &'a [f64],
+    ys: &'a [f64],
+    fz: f64,
+    asym: bool,
+    p: nalgebra::Vector5<f64>,
+}
+
+impl PureProblem<'_> {
+    fn eval(&self, p: &nalgebra::Vector5<f64>, x: f64) -> f64 {
+        let e4 = if self.asym { p[3] } else { 0.0 };
+        mf_asym(x, p[0], p[1] * self.fz, p[2], e4, p[4] * self.fz)
+    }
+}
+
+impl levenberg_marquardt::LeastSquaresProblem<f64, nalgebra::Dyn, nalgebra::U5>
+    for PureProblem<'_>
+{
+    type ResidualStorage = nalgebra::VecStorage<f64, nalgebra::Dyn, nalgebra::U1>;
+    type JacobianStorage = nalgebra::VecStorage<f64, nalgebra::Dyn, nalgebra::U5>;
+    type ParameterStorage = nalgebra::Owned<f64, nalgebra::U5>;
+
+    fn set_params(&mut self, p: &nalgebra::Vector5<f64>) {
+        self.p = *p;
+    }
+    fn params(&self) -> nalgebra::Vector5<f64> {
+        self.p
+    }
+    fn residuals(&self) -> Option<nalgebra::DVector<f64>> {
+        Some(nalgebra::DVector::from_iterator(
+            self.xs.len(),
+            self.xs
+                .iter()
+                .zip(self.ys)
+                .map(|(&x, &y)| self.eval(&self.p, x) - y),
+        ))
+    }
+    fn jacobian(&self) -> Option<nalgebra::OMatrix<f64, nalgebra::Dyn, nalgebra::U5>> {
+        let mut j = nalgebra::OMatrix::<f64, nalgebra::Dyn, nalgebra::U5>::zeros(self.xs.len());
+        for k in 0..5 {
+            let h = 1e-7 * self.p[k].abs().max(1e-3);
+            let (mut pp, mut pm) = (self.p, self.p);
+            pp[k] += h;
+            pm[k] -= h;
+            for (i, &x) in self.xs.iter().enumerate() {
+                j[(i, k)] = (self.eval(&pp, x) - self.eval(&pm, x)) / (2.0 * h);
+            }
+        }
+        Some(j)
+    }
+}
+
+/// A fitted pure-slip channel: the samples and the fit's residual on them.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PureFit {
+    /// The coefficients.
+    pub mf: Mf52Pure,
+    /// Residual of Fx0 against the brush model on the samples, N.
+    pub residual_fx: Residual,
+    /// Residual of Fy0 against the brush model on the samples, N.
+    pub residual_fy: Residual,
+    /// The fitted range of the ISO longitudinal slip, ±.
+    pub sl_max: f64,
+    /// The fitted range of the slip angle, ± rad.
+    pub alpha_max: f64,
+}
+
+/// Fits the pure-slip Magic Formula 5.2 coefficients ([`Mf52Pure`]) to the brush model's
+/// F_x(κ) (σ_y = φ = 0) and F_y(α) (σ_x = φ = 0) by least squares (Levenberg–Marquardt)
+/// over SL ∈ [−0.5, 0.5] and tan α ∈ [−3 σ_s, 3 σ_s], 101 samples each; started from the
+/// characteristic numbers `c`.
+pub fn fit_mf52_pure(tire: &Tire, disc: &Discretization, c: &Characteristics) -> Result<PureFit> {
+    let fz = tire.fz();
+    let n = 101;
+    let sl_max = 0.5;
+    let alpha_max = (FIT_RANGE * c.sigma_s).atan();
+    let grid = |m: f64| -> Vec<f64> {
+        (0..n)
+            .map(|i| m * (2.0 * i as f64 / (n - 1) as f64 - 1.0))
+            .collect()
+    };
+    let sls = grid(sl_max);
+    let als = grid(alpha_max);
+    // Bristle's κx = −SL, σx = κx/(1 − κx); σy = tan α at σx = 0 (the slip converters).
+    let fxs: Vec<f64> = sls
+        .iter()
+        .map(|&sl| {
+            let k = -sl;
+            Ok(solve(tire, &Slip::new(k / (1.0 - k), 0.0, 0.0), disc)?.fx)
+        })
+        .collect::<Result<_>>()?;
+    let fys: Vec<f64> = als
+        .iter()
+        .map(|&a| Ok(solve(tire, &Slip::new(0.0, a.tan(), 0.0), disc)?.fy))
+        .collect::<Result<_>>()?;
+    let tans: Vec<f64> = als.iter().map(|a| a.tan()).collect();
+    let fit = |xs: &[f64], ys: &[f64], asym: bool, k0: f64| -> Result<nalgebra::Vector5<f64>> {
+        let problem = PureProblem {
+            xs,
+            ys,
+            fz,
+            asym,
+            p: nalgebra::Vector5::new(1.4, c.mu_p, 0.0, 0.0, k0),
+        };
+        let (problem, report) = levenberg_marquardt::LevenbergMarquardt::new().minimize(problem);
+        let p = problem.p;
+        if report.termination.was_successful() && p.iter().all(|v| v.is_finite()) {
+            Ok(p)
+        } else {
+            Err(Error::MagicFormula(format!(
+                "the pure-slip least-squares fit did not converge ({:?})",
+                report.termination
+            )))
+        }
+    };
+    let px = fit(&sls, &fxs, true, c.c_sigma / fz)?;
+    let py = fit(&tans, &fys, false, -c.c_sigma_y / fz)?;
+    let mf = Mf52Pure {
+        pcx1: px[0],
+        pdx1: px[1],
+        pex1: px[2],
+        pex4: px[3],
+        pkx1: px[4],
+        pcy1: py[0],
+        pdy1: py[1],
+        pey1: py[2],
+        pky1: py[4],
+    };
+    let res = |f: &dyn Fn(f64) -> f64, xs: &[f64], ys: &[f64]| {
+        let r: Vec<f64> = xs.iter().zip(ys).map(|(&x, &y)| f(x) - y).collect();
+        Residual {
+            rms: (r.iter().map(|v| v * v).sum::<f64>() / r.len() as f64).sqrt(),
+            max: r.iter().fold(0.0, |m, v| m.max(v.abs())),
+        }
+    };
+    Ok(PureFit {
+        mf,
+        residual_fx: res(&|sl| mf.fx0(fz, sl), &sls, &fxs),
+        residual_fy: res(&|a| mf.fy0(fz, a), &als, &fys),
+        sl_max,
+        alpha_max,
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

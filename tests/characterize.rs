@@ -2,8 +2,10 @@
 //! and the closed forms.
 
 use bristle::analytic;
-use bristle::characterize::{c_sigma_tilde, characterize};
+use bristle::characterize::{c_sigma_tilde, characterize, fit_mf52_pure};
 use bristle::model::{Shape, Tire};
+use bristle::slip::Slip;
+use bristle::steady::solve;
 use bristle::steady::Discretization;
 
 fn rel(a: f64, b: f64) -> f64 {
@@ -183,5 +185,60 @@ fn superellipse_stiffnesses_at_the_characterization_panels() {
         ] {
             assert!(rel(got, want) < 2e-6, "n {n}: {name} {got} vs {want}");
         }
+    }
+}
+
+#[test]
+fn pure_slip_magic_formula_reproduces_the_brush_model() {
+    // The MF 5.2 pure-slip coefficients, read back by the evaluator, reproduce F_x(κ) and
+    // F_y(α) of the brush model within the reported residual — checked between the samples
+    // too (the fit's midpoints, within 1.5× its largest residual) — with ISO signs: braking
+    // (SL < 0) gives F_x < 0, α > 0 gives F_y < 0. Book tire, an ellipse, an anisotropic tread.
+    let d = Discretization {
+        estimate: false,
+        ..Discretization::default()
+    };
+    for t in [
+        Tire::default(),
+        Tire {
+            shape: Shape::Ellipse,
+            ..Tire::default()
+        },
+        Tire {
+            ky: 1.5e7,
+            ..Tire::default()
+        },
+    ] {
+        let c = characterize(&t, &d).unwrap();
+        let f = fit_mf52_pure(&t, &d, &c).unwrap();
+        let fz = t.fz();
+        println!(
+            "{:?} ky {}: {:?}, Fx {:?}, Fy {:?}",
+            t.shape, t.ky, f.mf, f.residual_fx, f.residual_fy
+        );
+        assert!(f.residual_fx.max < 0.03 * fz && f.residual_fy.max < 0.03 * fz);
+        let n = 100;
+        for i in 0..n {
+            let u = (2.0 * i as f64 + 1.0) / n as f64 - 1.0; // midpoints of the sample grid
+            let sl = u * f.sl_max;
+            let k = -sl;
+            let brush = solve(&t, &Slip::new(k / (1.0 - k), 0.0, 0.0), &d)
+                .unwrap()
+                .fx;
+            let mf = f.mf.fx0(fz, sl);
+            assert!(
+                (mf - brush).abs() <= 1.5 * f.residual_fx.max,
+                "SL {sl}: {mf} vs {brush}"
+            );
+            let a = u * f.alpha_max;
+            let brush = solve(&t, &Slip::new(0.0, a.tan(), 0.0), &d).unwrap().fy;
+            let mf = f.mf.fy0(fz, a);
+            assert!(
+                (mf - brush).abs() <= 1.5 * f.residual_fy.max,
+                "α {a}: {mf} vs {brush}"
+            );
+        }
+        assert!(f.mf.fx0(fz, -0.05) < 0.0 && f.mf.fx0(fz, 0.05) > 0.0);
+        assert!(f.mf.fy0(fz, 0.05) < 0.0 && f.mf.pky1 < 0.0);
     }
 }

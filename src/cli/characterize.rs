@@ -58,6 +58,7 @@ pub(crate) fn run(a: &CharacterizeArgs) -> Result<()> {
     let svg = a.svg.as_deref().map(|p| set.file(p)).transpose()?;
     let c = characterize_with(&tire, &disc, a.mf_asymptote)?;
     let tilde = tilde(&tire, &disc, &c)?;
+    let pure = bristle::characterize::fit_mf52_pure(&tire, &disc, &c)?;
     let mf = c.magic_formula.as_ref().ok();
     if let Some(m) = mf {
         if m.stiffens_initially() {
@@ -78,7 +79,8 @@ pub(crate) fn run(a: &CharacterizeArgs) -> Result<()> {
     let mut out = std::io::stdout().lock();
     match a.format {
         Format::Json => {
-            let v = to_json(&tire, &c, a.mf_asymptote, &tilde);
+            let mut v = to_json(&tire, &c, a.mf_asymptote, &tilde);
+            v["mf52_pure"] = pure_json(&tire, &pure);
             writeln!(out, "{}", serde_json::to_string_pretty(&v)?)?;
         }
         Format::Table => {
@@ -125,6 +127,17 @@ pub(crate) fn run(a: &CharacterizeArgs) -> Result<()> {
                     r.rms, r.max
                 )?;
             }
+            let m = &pure.mf;
+            writeln!(
+                out,
+                "MF 5.2 pure slip    PCX1 {:.4} PDX1 {:.4} PEX1 {:.4} PEX4 {:.4} PKX1 {:.4} (Fx rms {:.1} N)",
+                m.pcx1, m.pdx1, m.pex1, m.pex4, m.pkx1, pure.residual_fx.rms
+            )?;
+            writeln!(
+                out,
+                "                    PCY1 {:.4} PDY1 {:.4} PEY1 {:.4} PKY1 {:.4} (Fy rms {:.1} N)",
+                m.pcy1, m.pdy1, m.pey1, m.pky1, pure.residual_fy.rms
+            )?;
             match &c.magic_formula_lsq {
                 Some((m, r)) => writeln!(
                     out,
@@ -190,5 +203,22 @@ pub(crate) fn to_json(
                       "points": bristle::characterize::FIT_POINTS},
         "magic_formula_note": c.magic_formula.as_ref().err(),
         "units": "N, N·m, N·m², N/rad, m; slips dimensionless",
+    })
+}
+
+/// The pure-slip MF 5.2 coefficients at the nominal load, with their residuals.
+pub(crate) fn pure_json(
+    tire: &bristle::model::Tire,
+    f: &bristle::characterize::PureFit,
+) -> serde_json::Value {
+    let m = &f.mf;
+    serde_json::json!({
+        "FNOMIN": tire.fz(),
+        "PCX1": m.pcx1, "PDX1": m.pdx1, "PEX1": m.pex1, "PEX4": m.pex4, "PKX1": m.pkx1,
+        "PCY1": m.pcy1, "PDY1": m.pdy1, "PEY1": m.pey1, "PKY1": m.pky1, "PKY2": 1.0,
+        "note": "pure slip at the nominal load Fz = FNOMIN (load, camber and shift coefficients neutral); ISO signs: SL > 0 driving (bristle's kappa = -SL), SA = the chapter's alpha",
+        "residual_fx": {"rms": f.residual_fx.rms, "max": f.residual_fx.max, "sl_range": [-f.sl_max, f.sl_max]},
+        "residual_fy": {"rms": f.residual_fy.rms, "max": f.residual_fy.max,
+                        "alpha_range_deg": [-f.alpha_max.to_degrees(), f.alpha_max.to_degrees()]},
     })
 }
