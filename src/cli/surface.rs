@@ -208,17 +208,12 @@ pub(crate) fn run(a: &SurfaceArgs) -> Result<()> {
     let n_plots = plots.map_or(0, |pd| set.plots_written(pd).len());
     set.commit(bristle::surface_plots::PLOT_NAMES)?;
     if fallbacks > 0 {
+        let tol = accuracy.tol_fallbacks;
         eprintln!(
-            "bristle: {} the GPU could not finish were solved by the CPU engine{}",
+            "bristle: {} solved by the CPU engine instead of the GPU ({} the GPU could not finish, \
+             {tol} for --tol: below what its precision or arrays support)",
             plural(fallbacks, "point"),
-            if accuracy.tol_fallbacks > 0 {
-                format!(
-                    " ({} for --tol: below what the GPU's precision or arrays support)",
-                    accuracy.tol_fallbacks
-                )
-            } else {
-                String::new()
-            }
+            fallbacks - tol
         );
     }
     accuracy.warn(&disc);
