@@ -28,8 +28,7 @@ pub struct MagicFormula {
 impl MagicFormula {
     /// y(x) (2.90).
     pub fn eval(&self, x: f64) -> f64 {
-        let bx = self.b * x;
-        self.d * (self.c * (bx - self.e * (bx - bx.atan())).atan()).sin()
+        mf_eval(x, &[self.b, self.c, self.d, self.e, 0.0])
     }
 
     /// The four-condition fit (Sect. 2.11, used in sect. 11.5.1): the peak value `y_m`, the
@@ -79,7 +78,12 @@ pub struct Residual {
 impl Residual {
     /// The residual of `mf` on the samples (x_i, y_i).
     pub fn of(mf: &MagicFormula, xs: &[f64], ys: &[f64]) -> Residual {
-        let r: Vec<f64> = xs.iter().zip(ys).map(|(&x, &y)| mf.eval(x) - y).collect();
+        Residual::of_fn(|x| mf.eval(x), xs, ys)
+    }
+
+    /// The residual of any model `f` on the samples (x_i, y_i).
+    pub fn of_fn(f: impl Fn(f64) -> f64, xs: &[f64], ys: &[f64]) -> Residual {
+        let r: Vec<f64> = xs.iter().zip(ys).map(|(&x, &y)| f(x) - y).collect();
         Residual {
             rms: (r.iter().map(|v| v * v).sum::<f64>() / r.len().max(1) as f64).sqrt(),
             max: r.iter().fold(0.0, |m, v| m.max(v.abs())),
@@ -87,75 +91,97 @@ impl Residual {
     }
 }
 
-/// The least-squares problem of fitting (B, C, D, E) of (2.90) to samples, for the
-/// Levenberg–Marquardt solver of the `levenberg-marquardt` crate (analytic Jacobian).
+/// (2.90) with the curvature made asymmetric as in MF 5.2's Ex (E (1 − E4 sgn x)), at the
+/// coefficients p = (B, C, D, E, E4).
+fn mf_eval(x: f64, p: &[f64; 5]) -> f64 {
+    let [b, c, d, e, e4] = *p;
+    let bx = b * x;
+    let e = e * (1.0 - e4 * x.signum());
+    d * (c * (bx - e * (bx - bx.atan())).atan()).sin()
+}
+
+/// The least-squares problem of fitting p = (B, C, D, E, E4) of [`mf_eval`] to samples, for
+/// the Levenberg–Marquardt solver of the `levenberg-marquardt` crate (analytic Jacobian; E4
+/// held at its start when `asym` is false: its column is zero).
 struct MfProblem<'a> {
     xs: &'a [f64],
     ys: &'a [f64],
-    p: nalgebra::Vector4<f64>,
+    asym: bool,
+    p: nalgebra::Vector5<f64>,
 }
 
 impl MfProblem<'_> {
-    fn mf(&self) -> MagicFormula {
-        MagicFormula {
-            b: self.p[0],
-            c: self.p[1],
-            d: self.p[2],
-            e: self.p[3],
-        }
+    fn coefficients(&self) -> [f64; 5] {
+        [self.p[0], self.p[1], self.p[2], self.p[3], self.p[4]]
     }
 }
 
-impl levenberg_marquardt::LeastSquaresProblem<f64, nalgebra::Dyn, nalgebra::U4> for MfProblem<'_> {
+impl levenberg_marquardt::LeastSquaresProblem<f64, nalgebra::Dyn, nalgebra::U5> for MfProblem<'_> {
     type ResidualStorage = nalgebra::VecStorage<f64, nalgebra::Dyn, nalgebra::U1>;
-    type JacobianStorage = nalgebra::VecStorage<f64, nalgebra::Dyn, nalgebra::U4>;
-    type ParameterStorage = nalgebra::Owned<f64, nalgebra::U4>;
+    type JacobianStorage = nalgebra::VecStorage<f64, nalgebra::Dyn, nalgebra::U5>;
+    type ParameterStorage = nalgebra::Owned<f64, nalgebra::U5>;
 
-    fn set_params(&mut self, p: &nalgebra::Vector4<f64>) {
+    fn set_params(&mut self, p: &nalgebra::Vector5<f64>) {
         self.p = *p;
     }
-    fn params(&self) -> nalgebra::Vector4<f64> {
+    fn params(&self) -> nalgebra::Vector5<f64> {
         self.p
     }
     fn residuals(&self) -> Option<nalgebra::DVector<f64>> {
-        let m = self.mf();
+        let p = self.coefficients();
         Some(nalgebra::DVector::from_iterator(
             self.xs.len(),
-            self.xs.iter().zip(self.ys).map(|(&x, &y)| m.eval(x) - y),
+            self.xs
+                .iter()
+                .zip(self.ys)
+                .map(|(&x, &y)| mf_eval(x, &p) - y),
         ))
     }
-    fn jacobian(&self) -> Option<nalgebra::OMatrix<f64, nalgebra::Dyn, nalgebra::U4>> {
-        let m = self.mf();
-        let mut j = nalgebra::OMatrix::<f64, nalgebra::Dyn, nalgebra::U4>::zeros(self.xs.len());
+    fn jacobian(&self) -> Option<nalgebra::OMatrix<f64, nalgebra::Dyn, nalgebra::U5>> {
+        let [b, c, d, e, e4] = self.coefficients();
+        let mut j = nalgebra::OMatrix::<f64, nalgebra::Dyn, nalgebra::U5>::zeros(self.xs.len());
         for (i, &x) in self.xs.iter().enumerate() {
-            // y = D sin(C atan ψ), ψ = Bx − E(Bx − atan Bx).
-            let bx = m.b * x;
-            let psi = bx - m.e * (bx - bx.atan());
+            // y = D sin(C atan ψ), ψ = Bx − E'(Bx − atan Bx), E' = E (1 − E4 sgn x).
+            let bx = b * x;
+            let sg = x.signum();
+            let ee = e * (1.0 - e4 * sg);
+            let g = bx - bx.atan();
+            let psi = bx - ee * g;
             let at = psi.atan();
-            let (s, c) = (m.c * at).sin_cos();
-            let dy_dpsi = m.d * c * m.c / (1.0 + psi * psi);
-            j[(i, 0)] = dy_dpsi * x * (1.0 - m.e + m.e / (1.0 + bx * bx));
-            j[(i, 1)] = m.d * c * at;
+            let (s, co) = (c * at).sin_cos();
+            let dy_dpsi = d * co * c / (1.0 + psi * psi);
+            j[(i, 0)] = dy_dpsi * x * (1.0 - ee + ee / (1.0 + bx * bx));
+            j[(i, 1)] = d * co * at;
             j[(i, 2)] = s;
-            j[(i, 3)] = -dy_dpsi * (bx - bx.atan());
+            j[(i, 3)] = -dy_dpsi * (1.0 - e4 * sg) * g;
+            if self.asym {
+                j[(i, 4)] = dy_dpsi * e * sg * g;
+            }
         }
         Some(j)
     }
+}
+
+/// Levenberg–Marquardt fit of p = (B, C, D, E, E4) of [`mf_eval`] from `start`; `None` if it
+/// does not converge to finite coefficients.
+fn lm_fit(xs: &[f64], ys: &[f64], start: [f64; 5], asym: bool) -> Option<[f64; 5]> {
+    let problem = MfProblem {
+        xs,
+        ys,
+        asym,
+        p: nalgebra::Vector5::from(start),
+    };
+    let (problem, report) = levenberg_marquardt::LevenbergMarquardt::new().minimize(problem);
+    let p = problem.coefficients();
+    (report.termination.was_successful() && p.iter().all(|v| v.is_finite())).then_some(p)
 }
 
 impl MagicFormula {
     /// The least-squares fit of (2.90) to the samples (x_i, y_i), by Levenberg–Marquardt
     /// from `start`; `None` if the solver does not converge to finite coefficients.
     pub fn least_squares(xs: &[f64], ys: &[f64], start: &MagicFormula) -> Option<MagicFormula> {
-        let problem = MfProblem {
-            xs,
-            ys,
-            p: nalgebra::Vector4::new(start.b, start.c, start.d, start.e),
-        };
-        let (problem, report) = levenberg_marquardt::LevenbergMarquardt::new().minimize(problem);
-        let m = problem.mf();
-        (report.termination.was_successful() && [m.b, m.c, m.d, m.e].iter().all(|v| v.is_finite()))
-            .then_some(m)
+        let [b, c, d, e, _] = lm_fit(xs, ys, [start.b, start.c, start.d, start.e, 0.0], false)?;
+        Some(MagicFormula { b, c, d, e })
     }
 }
 
@@ -434,89 +460,19 @@ pub struct Mf52Pure {
     pub pky1: f64,
 }
 
-fn mf_asym(x: f64, c: f64, d: f64, e: f64, e4: f64, k: f64) -> f64 {
-    let b = k / (c * d);
-    let bx = b * x;
-    let e = e * (1.0 - e4 * x.signum());
-    d * (c * (bx - e * (bx - bx.atan())).atan()).sin()
-}
-
 impl Mf52Pure {
     /// Fx0 (N) at the nominal load `fz` (N) and the ISO longitudinal slip `sl`.
     pub fn fx0(&self, fz: f64, sl: f64) -> f64 {
-        mf_asym(
-            sl,
-            self.pcx1,
-            self.pdx1 * fz,
-            self.pex1,
-            self.pex4,
-            self.pkx1 * fz,
-        )
+        let (c, d) = (self.pcx1, self.pdx1 * fz);
+        mf_eval(sl, &[self.pkx1 * fz / (c * d), c, d, self.pex1, self.pex4])
     }
     /// Fy0 (N) at the nominal load `fz` (N) and the slip angle `alpha` (rad).
     pub fn fy0(&self, fz: f64, alpha: f64) -> f64 {
-        mf_asym(
+        let (c, d) = (self.pcy1, self.pdy1 * fz);
+        mf_eval(
             alpha.tan(),
-            self.pcy1,
-            self.pdy1 * fz,
-            self.pey1,
-            0.0,
-            self.pky1 * fz,
+            &[self.pky1 * fz / (c * d), c, d, self.pey1, 0.0],
         )
-    }
-}
-
-/// The least-squares problem of a pure-slip channel: parameters (C, μ, E, E4, K/F_z) of
-/// [`mf_asym`] (E4 held at 0 when `asym` is false), numerical Jacobian.
-struct PureProblem<'a> {
-    xs: &'a [f64],
-    ys: &'a [f64],
-    fz: f64,
-    asym: bool,
-    p: nalgebra::Vector5<f64>,
-}
-
-impl PureProblem<'_> {
-    fn eval(&self, p: &nalgebra::Vector5<f64>, x: f64) -> f64 {
-        let e4 = if self.asym { p[3] } else { 0.0 };
-        mf_asym(x, p[0], p[1] * self.fz, p[2], e4, p[4] * self.fz)
-    }
-}
-
-impl levenberg_marquardt::LeastSquaresProblem<f64, nalgebra::Dyn, nalgebra::U5>
-    for PureProblem<'_>
-{
-    type ResidualStorage = nalgebra::VecStorage<f64, nalgebra::Dyn, nalgebra::U1>;
-    type JacobianStorage = nalgebra::VecStorage<f64, nalgebra::Dyn, nalgebra::U5>;
-    type ParameterStorage = nalgebra::Owned<f64, nalgebra::U5>;
-
-    fn set_params(&mut self, p: &nalgebra::Vector5<f64>) {
-        self.p = *p;
-    }
-    fn params(&self) -> nalgebra::Vector5<f64> {
-        self.p
-    }
-    fn residuals(&self) -> Option<nalgebra::DVector<f64>> {
-        Some(nalgebra::DVector::from_iterator(
-            self.xs.len(),
-            self.xs
-                .iter()
-                .zip(self.ys)
-                .map(|(&x, &y)| self.eval(&self.p, x) - y),
-        ))
-    }
-    fn jacobian(&self) -> Option<nalgebra::OMatrix<f64, nalgebra::Dyn, nalgebra::U5>> {
-        let mut j = nalgebra::OMatrix::<f64, nalgebra::Dyn, nalgebra::U5>::zeros(self.xs.len());
-        for k in 0..5 {
-            let h = 1e-7 * self.p[k].abs().max(1e-3);
-            let (mut pp, mut pm) = (self.p, self.p);
-            pp[k] += h;
-            pm[k] -= h;
-            for (i, &x) in self.xs.iter().enumerate() {
-                j[(i, k)] = (self.eval(&pp, x) - self.eval(&pm, x)) / (2.0 * h);
-            }
-        }
-        Some(j)
     }
 }
 
@@ -564,49 +520,31 @@ pub fn fit_mf52_pure(tire: &Tire, disc: &Discretization, c: &Characteristics) ->
         .map(|&a| Ok(solve(tire, &Slip::new(0.0, a.tan(), 0.0), disc)?.fy))
         .collect::<Result<_>>()?;
     let tans: Vec<f64> = als.iter().map(|a| a.tan()).collect();
-    let fit = |xs: &[f64], ys: &[f64], asym: bool, k0: f64| -> Result<nalgebra::Vector5<f64>> {
-        let problem = PureProblem {
-            xs,
-            ys,
-            fz,
-            asym,
-            p: nalgebra::Vector5::new(1.4, c.mu_p, 0.0, 0.0, k0),
-        };
-        let (problem, report) = levenberg_marquardt::LevenbergMarquardt::new().minimize(problem);
-        let p = problem.p;
-        if report.termination.was_successful() && p.iter().all(|v| v.is_finite()) {
-            Ok(p)
-        } else {
-            Err(Error::MagicFormula(format!(
-                "the pure-slip least-squares fit did not converge ({:?})",
-                report.termination
-            )))
-        }
+    // From C = 1.4, D = μ_p F_z, E = E4 = 0 and the slope of the characterization; the MF 5.2
+    // coefficients are those of (2.90) with D = PDX1 F_z and B = PKX1 F_z/(C D).
+    let fit = |xs: &[f64], ys: &[f64], asym: bool, k0: f64| -> Result<[f64; 5]> {
+        let (c0, d0) = (1.4, c.mu_p * fz);
+        lm_fit(xs, ys, [k0 / (c0 * d0), c0, d0, 0.0, 0.0], asym).ok_or_else(|| {
+            Error::MagicFormula("the pure-slip least-squares fit did not converge".into())
+        })
     };
-    let px = fit(&sls, &fxs, true, c.c_sigma / fz)?;
-    let py = fit(&tans, &fys, false, -c.c_sigma_y / fz)?;
+    let [bx, cx, dx, ex, ex4] = fit(&sls, &fxs, true, c.c_sigma)?;
+    let [by, cy, dy, ey, _] = fit(&tans, &fys, false, -c.c_sigma_y)?;
     let mf = Mf52Pure {
-        pcx1: px[0],
-        pdx1: px[1],
-        pex1: px[2],
-        pex4: px[3],
-        pkx1: px[4],
-        pcy1: py[0],
-        pdy1: py[1],
-        pey1: py[2],
-        pky1: py[4],
-    };
-    let res = |f: &dyn Fn(f64) -> f64, xs: &[f64], ys: &[f64]| {
-        let r: Vec<f64> = xs.iter().zip(ys).map(|(&x, &y)| f(x) - y).collect();
-        Residual {
-            rms: (r.iter().map(|v| v * v).sum::<f64>() / r.len() as f64).sqrt(),
-            max: r.iter().fold(0.0, |m, v| m.max(v.abs())),
-        }
+        pcx1: cx,
+        pdx1: dx / fz,
+        pex1: ex,
+        pex4: ex4,
+        pkx1: bx * cx * dx / fz,
+        pcy1: cy,
+        pdy1: dy / fz,
+        pey1: ey,
+        pky1: by * cy * dy / fz,
     };
     Ok(PureFit {
         mf,
-        residual_fx: res(&|sl| mf.fx0(fz, sl), &sls, &fxs),
-        residual_fy: res(&|a| mf.fy0(fz, a), &als, &fys),
+        residual_fx: Residual::of_fn(|sl| mf.fx0(fz, sl), &sls, &fxs),
+        residual_fy: Residual::of_fn(|a| mf.fy0(fz, a), &als, &fys),
         sl_max,
         alpha_max,
     })

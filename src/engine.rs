@@ -184,39 +184,46 @@ impl GpuSolver {
     ) -> Result<Vec<Option<SteadyResult>>> {
         let (same, lines) = crate::steady::patch::companions(disc);
         let base = self.dispatch(tire, disc, slips)?;
-        let (c_same, c_lines) = if disc.estimate {
-            (
+        let companions = if disc.estimate {
+            Some((
                 self.dispatch(tire, &same.0, slips)?,
                 self.dispatch(tire, &lines.0, slips)?,
-            )
+            ))
         } else {
-            (base.clone(), base.clone())
+            None
         };
         let floor = self.precision_floor() * tire.fz();
         let unfinished =
             |o: &crate::gpu::steady::GpuResult| o.splits == crate::gpu::codes::STATUS_UNFINISHED;
+        let three = |o: &crate::gpu::steady::GpuResult| [o.fx, o.fy, o.mz_d];
         Ok(base
             .iter()
-            .zip(c_same.iter().zip(&c_lines))
-            .map(|(o, (s, l))| {
-                if unfinished(o) || unfinished(s) || unfinished(l) {
+            .enumerate()
+            .map(|(i, o)| {
+                if unfinished(o) {
                     return None;
                 }
-                let f = [o.fx, o.fy, o.mz_d];
-                let fs = [s.fx, s.fy, s.mz_d];
-                let fl = [l.fx, l.fy, l.mz_d];
-                Some(finish(
-                    tire,
-                    &PatchSums {
-                        f: [o.fx, o.fy, o.mz_d, o.adh_area],
-                        lines: (o.lines + s.lines + l.lines) as usize,
-                        splits: o.splits as usize,
-                        err_steps: [0, 1, 2].map(|k| (f[k] - fs[k]).abs() * same.1),
-                        err_lines: [0, 1, 2].map(|k| (f[k] - fl[k]).abs() * lines.1),
-                        err_round: if disc.estimate { floor } else { 0.0 },
-                    },
-                    disc,
-                ))
+                let mut p = PatchSums {
+                    f: [o.fx, o.fy, o.mz_d, o.adh_area],
+                    lines: o.lines as usize,
+                    splits: o.splits as usize,
+                    ..PatchSums::default()
+                };
+                if let Some((cs, cl)) = &companions {
+                    let (s, l) = (&cs[i], &cl[i]);
+                    if unfinished(s) || unfinished(l) {
+                        return None;
+                    }
+                    p.lines += (s.lines + l.lines) as usize;
+                    (p.err_steps, p.err_lines) = crate::steady::patch::companion_errors(
+                        three(o),
+                        three(s),
+                        three(l),
+                        (same.1, lines.1),
+                    );
+                    p.err_round = floor;
+                }
+                Some(finish(tire, &p, disc))
             })
             .collect())
     }
@@ -285,18 +292,13 @@ impl Solver for GpuSolver {
                                 None => groups.push((d, vec![i])),
                             }
                         }
-                        Some(_) => {
-                            // Beyond the shader's arrays: the CPU goes on from here.
+                        None if !to_cpu => {} // at the limits: the best estimate stays
+                        _ => {
+                            // Below the precision, or beyond the shader's arrays: the CPU.
                             self.fallbacks += 1;
                             self.tol_fallbacks += 1;
                             res[i] = solve_unchecked(tire, &slips[i], disc);
                         }
-                        None if to_cpu => {
-                            self.fallbacks += 1;
-                            self.tol_fallbacks += 1;
-                            res[i] = solve_unchecked(tire, &slips[i], disc);
-                        }
-                        None => {} // at the limits: the best estimate stays
                     }
                 }
                 let mut next_pending = Vec::new();

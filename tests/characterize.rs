@@ -19,11 +19,11 @@ fn book_tire_numbers_and_magic_formula() {
     let t = Tire::default();
     let c = characterize(&t, &Discretization::default()).unwrap();
     println!("{c:?}");
-    assert!((c.c_sigma - 37_800.0).abs() < 1.0, "{}", c.c_sigma);
+    assert!((c.c_sigma - 37_800.0).abs() < 0.01, "{}", c.c_sigma);
     assert!((c.sigma_s - 0.267).abs() < 5e-4, "{}", c.sigma_s);
     assert!((c.sigma_p.unwrap() - 0.20).abs() < 1e-3, "{:?}", c.sigma_p);
-    assert!((c.ft_max - 2835.0).abs() < 1.0, "{}", c.ft_max);
-    assert!((c.ft_sigma_s - 2800.0).abs() < 1.0, "{}", c.ft_sigma_s);
+    assert!((c.ft_max - 2835.0).abs() < 1e-6, "{}", c.ft_max);
+    assert!((c.ft_sigma_s - 2800.0).abs() < 1e-6, "{}", c.ft_sigma_s);
     let m = c.magic_formula.unwrap();
     assert!((m.b - 12.1).abs() < 0.05, "{m:?}");
     assert!((m.c - 1.10).abs() < 0.005, "{m:?}");
@@ -41,7 +41,7 @@ fn book_tire_numbers_and_magic_formula() {
 #[test]
 fn field_solver_agrees_with_the_closed_forms() {
     // Rectangles (isotropic, anisotropic, χ = 0) and an ellipse: the linear stiffnesses of
-    // (11.77), (11.82), (11.84)–(11.85), (11.89) to 1e-6; the peak (11.112)–(11.113) on the
+    // (11.77), (11.82), (11.84)–(11.85), (11.89) to 2e-7 (measured ≤ 7e-8); the peak (11.112)–(11.113) on the
     // isotropic rectangle.
     let cases = [
         Tire::default(),
@@ -82,7 +82,7 @@ fn field_solver_agrees_with_the_closed_forms() {
                 rel(got, want)
             );
             assert!(
-                rel(got, want) < 1e-6,
+                rel(got, want) < 2e-7,
                 "{:?} ky {}: {name} {got} vs {want} ({:e})",
                 t.shape,
                 t.ky,
@@ -90,11 +90,11 @@ fn field_solver_agrees_with_the_closed_forms() {
             );
         }
         let (sx, sy) = analytic::relaxation_lengths(t);
-        assert!(rel(c.relaxation_length_x, sx) < 1e-6 && rel(c.relaxation_length_y, sy) < 1e-6);
+        assert!(rel(c.relaxation_length_x, sx) < 2e-7 && rel(c.relaxation_length_y, sy) < 2e-7);
         if t.shape == Shape::Rectangle && t.is_isotropic() {
             if t.chi > 0.0 {
                 let sp = c.sigma_p.unwrap();
-                assert!(rel(sp, analytic::rect_sigma_peak(t)) < 1e-6, "{c:?}");
+                assert!(rel(sp, analytic::rect_sigma_peak(t)) < 1e-7, "{c:?}");
             }
             assert!(rel(c.mu_p, analytic::rect_mu_peak(t)) < 1e-9, "{c:?}");
             // F_t(σ_s) = μ1 F_z (11.110): the whole patch slides from σ_s.
@@ -103,7 +103,11 @@ fn field_solver_agrees_with_the_closed_forms() {
         if t.shape == Shape::Ellipse && t.is_isotropic() {
             // (11.119) at σ_s.
             let want = analytic::ellipse_ft(t, c.sigma_s);
-            assert!(rel(c.ft_sigma_s, want) < 1e-6, "{} vs {want}", c.ft_sigma_s);
+            assert!(
+                rel(c.ft_sigma_s, want) < 1e-12,
+                "{} vs {want}",
+                c.ft_sigma_s
+            );
         }
         // A peak above the asymptote on the rectangle with χ > 0; none with χ = 0 nor on
         // these ellipses (their short lines still adhere: F_t rises to μ1 F_z). Without a peak
@@ -119,7 +123,7 @@ fn field_solver_agrees_with_the_closed_forms() {
 
 #[test]
 fn generalized_slip_stiffness_from_the_field_solver() {
-    // (11.116) on the rectangle to 1e-6, and Exercise 11.9.10's printed values
+    // (11.116) on the rectangle to 1e-7, and Exercise 11.9.10's printed values
     // (C̃σ/Cσ = 0.80, 0.63, 0.38 at σx = 0.05, 0.1, 0.2 with χ = 0.2; 0.81, 0.65, 0.41 with
     // χ = 0.1) within 0.007 — the exercise rounds σ_s to 0.27 (tests/chapter.rs).
     let d = Discretization::default();
@@ -133,7 +137,7 @@ fn generalized_slip_stiffness_from_the_field_solver() {
             let got = c_sigma_tilde(&t, &d, sx).unwrap();
             let closed = analytic::rect_c_sigma_tilde(&t, sx);
             assert!(
-                rel(got, closed) < 1e-6,
+                rel(got, closed) < 1e-7,
                 "chi {chi} sx {sx}: {got} vs {closed}"
             );
             assert!(
@@ -155,7 +159,7 @@ fn generalized_slip_stiffness_from_the_field_solver() {
         .map(|&s| c_sigma_tilde(&t, &d, s).unwrap())
         .collect();
     assert!(
-        rel(v[0], analytic::linear_stiffness(&t).c_sigma_y) < 1e-6,
+        rel(v[0], analytic::linear_stiffness(&t).c_sigma_y) < 2e-7,
         "{v:?}"
     );
     assert!(v.windows(2).all(|w| w[1] < w[0]), "{v:?}");

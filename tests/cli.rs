@@ -834,7 +834,7 @@ fn characterize_json_contract() {
     // Sect. 11.5.1 on the book tire: C_σ = 37.8 kN, σ_p = 0.2, μ_p F_z = 2.835 kN,
     // B = 12.1, C = 1.10, E = −3.63, with the warning about the initial stiffening.
     let f = |k: &str| v[k].as_f64().unwrap();
-    assert!((f("c_sigma") - 37_800.0).abs() < 1.0);
+    assert!((f("c_sigma") - 37_800.0).abs() < 0.01);
     assert!((f("sigma_p") - 0.2).abs() < 1e-3);
     assert!((f("mu_p") * 3360.0 - 2835.0).abs() < 1.0);
     let m = &v["magic_formula"];

@@ -114,6 +114,12 @@ fn gpu_matches_cpu_on_random_inputs() {
         q(&est_ratio, 0.5),
         q(&est_ratio, 0.95)
     );
+    // The GPU's companions estimate what the CPU's do (measured: median 1.00, 95 % 1.5).
+    let median = q(&est_ratio, 0.5);
+    assert!(
+        (0.8..=1.25).contains(&median),
+        "median estimate ratio {median}"
+    );
     println!("worst |dF| = {:.3e} Fz at {}", worst_f.0, worst_f.1);
     println!("worst |dM| = {:.3e} Fz·a at {}", worst_m.0, worst_m.1);
     assert!(total >= 2000);

@@ -32,8 +32,8 @@ pub struct Discretization {
     pub model: SlidingModel,
     /// Error tolerance relative to F_z (`--tol`): where set, each slip point is refined
     /// from this discretization (steps or panels doubled, whichever part of the estimate
-    /// dominates) until its estimate satisfies err_est ≤ tol·F_z and
-    /// err_est_mz ≤ tol·F_z·a, or the refinement limits ([`MAX_TOL_STEPS`],
+    /// dominates) until [`Discretization::meets_tol`] (err_est ≤ tol·F_z/3 and
+    /// err_est_mz ≤ tol·F_z·a/3), or the refinement limits ([`MAX_TOL_STEPS`],
     /// [`MAX_TOL_PANELS`]) are reached. Allowed 1e-9 to 0.1.
     pub tol: Option<f64>,
     /// Whether to estimate the discretization error (`err_est`; default true). Off
@@ -137,32 +137,21 @@ impl Discretization {
         let t = self.tol? / TOL_SAFETY * r.fz;
         let more_steps = r.err_steps >= r.err_lines || r.err_steps > 0.5 * t;
         let more_panels = r.err_lines > r.err_steps || r.err_lines > 0.5 * t;
-        let steps = if more_steps && r.steps < MAX_TOL_STEPS {
-            (r.steps * 2).min(MAX_TOL_STEPS)
-        } else {
-            r.steps
-        };
-        let panels = if more_panels && r.panels < MAX_TOL_PANELS {
-            (r.panels * 2).min(MAX_TOL_PANELS)
-        } else {
-            r.panels
-        };
-        if steps == r.steps && panels == r.panels {
+        let grow = |v: usize, max: usize, want: bool| if want { (v * 2).min(max) } else { v };
+        let mut next = (
+            grow(r.steps, MAX_TOL_STEPS, more_steps),
+            grow(r.panels, MAX_TOL_PANELS, more_panels),
+        );
+        if next == (r.steps, r.panels) {
             // The dominant part is at its limit: refine the other one while it can be.
-            let steps2 = (r.steps * 2).min(MAX_TOL_STEPS);
-            let panels2 = (r.panels * 2).min(MAX_TOL_PANELS);
-            if steps2 == r.steps && panels2 == r.panels {
-                return None;
-            }
-            return Some(Discretization {
-                steps: steps2,
-                panels: panels2,
-                ..*self
-            });
+            next = (
+                grow(r.steps, MAX_TOL_STEPS, true),
+                grow(r.panels, MAX_TOL_PANELS, true),
+            );
         }
-        Some(Discretization {
-            steps,
-            panels,
+        (next != (r.steps, r.panels)).then_some(Discretization {
+            steps: next.0,
+            panels: next.1,
             ..*self
         })
     }
@@ -218,8 +207,8 @@ pub struct SteadyResult {
     /// The sliding march's part of the force error estimate, N: the same lines marched with
     /// half the steps; the difference over 3 (the march is third order, ≥ 2 near edges).
     pub err_steps: f64,
-    /// The quadrature's part across the lines, N: from the decay of the discrete Legendre
-    /// coefficients of the line forces on each panel.
+    /// The quadrature's part across the lines, N: the same steps on half the uniform panels
+    /// (the splits kept); the difference over 3.
     pub err_lines: f64,
     /// Uniform panels across the width used for this point (after `--tol` refinement).
     pub panels: usize,
@@ -326,6 +315,20 @@ pub(crate) fn companions(disc: &Discretization) -> ((Discretization, f64), (Disc
     let same = Discretization { steps, ..plain };
     let half = Discretization { panels, ..plain };
     ((same, step_scale), (half, line_scale))
+}
+
+/// The error estimates of (F_x, F_y, M_z^D) from a solution and its two companions (see
+/// [`companions`]): (march part, lines part), each |solution − companion| times its scale.
+pub(crate) fn companion_errors(
+    fine: [f64; 3],
+    same_lines: [f64; 3],
+    half_panels: [f64; 3],
+    scales: (f64, f64),
+) -> ([f64; 3], [f64; 3]) {
+    (
+        [0, 1, 2].map(|k| (fine[k] - same_lines[k]).abs() * scales.0),
+        [0, 1, 2].map(|k| (fine[k] - half_panels[k]).abs() * scales.1),
+    )
 }
 
 pub(crate) fn finish(tire: &Tire, p: &PatchSums, disc: &Discretization) -> SteadyResult {
@@ -783,9 +786,10 @@ fn marched_patch(tire: &Tire, slip: &Slip, disc: &Discretization) -> PatchSums {
         // A panel the two share contributes the same to both: only the merged panels are
         // solved, against the fine panels they cover.
         let n = disc.nodes;
-        let odd: Vec<f64> = (1..disc.panels)
+        let odd: Vec<f64> = uniform_edges(&map, disc.panels)
+            .into_iter()
+            .skip(1)
             .step_by(2)
-            .map(|i| map.symmetric_point(i, disc.panels))
             .collect();
         let keep: Vec<usize> = (0..edges.len())
             .filter(|&i| !odd.contains(&edges[i]))
@@ -815,10 +819,11 @@ fn marched_patch(tire: &Tire, slip: &Slip, disc: &Discretization) -> PatchSums {
         [fx + d[0], fy + d[1], mz + d[2], adh]
     } else {
         // Odd panels: the companion's uniform edges are not among the fine ones.
+        let uniform = uniform_edges(&map, disc.panels);
         let mut companion_edges: Vec<f64> = edges
             .iter()
             .copied()
-            .filter(|e| !(0..=disc.panels).any(|i| map.symmetric_point(i, disc.panels) == *e))
+            .filter(|e| !uniform.contains(e))
             .collect();
         companion_edges.extend(uniform_edges(&map, half_panels.panels));
         sort_dedup(&mut companion_edges, &map);
@@ -829,14 +834,19 @@ fn marched_patch(tire: &Tire, slip: &Slip, disc: &Discretization) -> PatchSums {
             term_at(&half_panels, y, w * j)
         })
     };
-    let est = |a: &[f64; 4], b: &[f64; 4], k: usize| (a[k] - b[k]).abs();
-    let fine = [fx, fy, mz, adh];
+    let three = |a: [f64; 4]| [a[0], a[1], a[2]];
+    let (err_steps, err_lines) = companion_errors(
+        [fx, fy, mz],
+        three(same_lines),
+        three(half_lines),
+        (step_scale, line_scale),
+    );
     PatchSums {
-        f: fine,
+        f: [fx, fy, mz, adh],
         lines,
         splits,
-        err_steps: [0, 1, 2].map(|k| est(&fine, &same_lines, k) * step_scale),
-        err_lines: [0, 1, 2].map(|k| est(&fine, &half_lines, k) * line_scale),
+        err_steps,
+        err_lines,
         err_round: 0.0,
     }
 }
