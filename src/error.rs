@@ -113,6 +113,26 @@ pub enum Error {
     /// The Magic Formula cannot be fitted as asked (the reason in words).
     #[error("Magic Formula fit: {0}")]
     MagicFormula(String),
+    /// A `.tir` property file that cannot be read (line 0: the file as a whole).
+    #[error("property file `{origin}`{}: {message}", line_of(*.line))]
+    Tir {
+        /// The file.
+        origin: String,
+        /// The line (1-based), 0 for the file as a whole.
+        line: usize,
+        /// What is wrong, naming the key.
+        message: String,
+    },
+    /// A TYDEX file that cannot be read (line 0: the file as a whole).
+    #[error("TYDEX file `{origin}`{}: {message}", line_of(*.line))]
+    Tydex {
+        /// The file.
+        origin: String,
+        /// The line (1-based), 0 for the file as a whole.
+        line: usize,
+        /// What is wrong.
+        message: String,
+    },
     /// A solver returned a non-finite number (a bug: please report the input).
     #[error("internal error: non-finite result at {0}; please report this input")]
     NonFinite(String),
@@ -129,6 +149,14 @@ pub enum Error {
         /// What the GPU engine supports.
         allowed: &'static str,
     },
+}
+
+fn line_of(line: usize) -> String {
+    if line > 0 {
+        format!(", line {line}")
+    } else {
+        String::new()
+    }
 }
 
 /// Shorthand for results carrying [`Error`].

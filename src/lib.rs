@@ -9,6 +9,9 @@
 //! * [`analytic`]: the chapter's closed forms, the oracles of the tests;
 //! * [`engine`]: the CPU and GPU engines behind one API, steady and transient;
 //! * [`transient`]: the transient models of sect. 11.8;
+//! * [`characterize`]: characteristic numbers and Magic Formula fits (sect. 11.5.1);
+//! * [`mf`]: the Magic Formula 5.2 / 6.1 evaluator and `.tir` property files;
+//! * [`tydex`]: TYDEX measurement files;
 //! * [`output`]: output files that never destroy anything.
 //!
 //! Cargo features (both default): `gpu` (the wgpu engines) and `cli` (the command line).
@@ -31,6 +34,7 @@ pub mod engine;
 pub mod error;
 #[cfg(feature = "gpu")]
 pub mod gpu;
+pub mod mf;
 pub mod model;
 pub mod number;
 pub mod output;
@@ -43,5 +47,6 @@ pub mod surface;
 pub mod surface_plots;
 pub mod svg;
 pub mod transient;
+pub mod tydex;
 
 pub use error::{Error, Result};

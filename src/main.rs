@@ -28,8 +28,10 @@ enum Command {
     Surface(cli::surface::SurfaceArgs),
     /// Transient models (sect. 11.8) for step, sine or tabulated slip inputs.
     Transient(cli::transient::TransientArgs),
-    /// The tire's characteristic numbers and the four-condition Magic Formula fit (sect. 11.5.1).
+    /// The tire's characteristic numbers, Magic Formula fits (sect. 11.5.1) and `.tir` export.
     Characterize(cli::characterize::CharacterizeArgs),
+    /// The Magic Formula of a .tir property file (MF 5.2 or 6.1) on a slip grid (CSV).
+    MfEval(cli::mf_eval::MfEvalArgs),
     /// Print the built-in default parameter file (the data set (11.52)).
     Params,
     /// List the GPU adapters wgpu can see and the engine `auto` would pick.
@@ -57,6 +59,7 @@ fn main() -> std::process::ExitCode {
         Command::Surface(a) => cli::surface::run(a),
         Command::Transient(a) => cli::transient::run(a),
         Command::Characterize(a) => cli::characterize::run(a),
+        Command::MfEval(a) => cli::mf_eval::run(a),
         Command::Params => {
             print!("{DEFAULT_PARAMS_TOML}");
             Ok(())

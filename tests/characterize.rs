@@ -2,10 +2,10 @@
 //! and the closed forms.
 
 use bristle::analytic;
-use bristle::characterize::{c_sigma_tilde, characterize, fit_mf52_pure};
+use bristle::characterize::mf_fit::{brush_at, tir_header, tir_notes, MfPoint, Output};
+use bristle::characterize::{c_sigma_tilde, characterize, fit_mf};
+use bristle::mf::{Version, K};
 use bristle::model::{Shape, Tire};
-use bristle::slip::Slip;
-use bristle::steady::solve;
 use bristle::steady::Discretization;
 
 fn rel(a: f64, b: f64) -> f64 {
@@ -192,57 +192,171 @@ fn superellipse_stiffnesses_at_the_characterization_panels() {
     }
 }
 
+/// The strict shape of a `.tir` line: a section header, a comment, `KEY = value [$comment]`
+/// with a number or a quoted string, or a row of the [SHAPE] table.
+fn check_tir_line(line: &str, section: &str) -> Result<(), String> {
+    let l = line.trim();
+    if l.starts_with('$') || l.starts_with('!') {
+        return Ok(());
+    }
+    if l.starts_with('[') {
+        return if l.ends_with(']') && l.len() > 2 {
+            Ok(())
+        } else {
+            Err(format!("header `{l}`"))
+        };
+    }
+    if section == "SHAPE"
+        && (l == "{radial width}" || l.split_whitespace().all(|v| v.parse::<f64>().is_ok()))
+    {
+        return Ok(());
+    }
+    let (k, rest) = l
+        .split_once('=')
+        .ok_or(format!("`{l}` is not KEY = value"))?;
+    let k = k.trim();
+    if k.is_empty()
+        || !k
+            .chars()
+            .all(|c| c.is_ascii_uppercase() || c.is_ascii_digit() || c == '_')
+    {
+        return Err(format!("key `{k}`"));
+    }
+    let v = rest.split('$').next().unwrap().trim();
+    if v.is_empty() {
+        return Err(format!("`{k}` has a blank value"));
+    }
+    if v.starts_with('\'') {
+        return if v.len() >= 2 && v.ends_with('\'') {
+            Ok(())
+        } else {
+            Err(format!("`{k}` string"))
+        };
+    }
+    v.parse::<f64>()
+        .map(|_| ())
+        .map_err(|_| format!("`{k}` = `{v}` is not a number"))
+}
+
 #[test]
-fn pure_slip_magic_formula_reproduces_the_brush_model() {
-    // The MF 5.2 pure-slip coefficients, read back by the evaluator, reproduce F_x(κ) and
-    // F_y(α) of the brush model within the reported residual — checked between the samples
-    // too (the fit's midpoints, within 1.5× its largest residual) — with ISO signs: braking
-    // (SL < 0) gives F_x < 0, α > 0 gives F_y < 0. Book tire, an ellipse, an anisotropic tread.
+fn exported_tir_reproduces_the_brush_model() {
+    // Book tire, an ellipse and an anisotropic tread, MF 5.2 and 6.1: the exported `.tir`
+    // parses as the standard format (every line of the allowed shapes, every key of the
+    // template present), and read back by bristle's evaluator reproduces the brush model's
+    // F_x(κ), F_y(α), M_z(α), the combined slip and camber on each channel's check grid
+    // within the reported residual (the brush values solved again here); the least-squares
+    // fit's residual is a few per cent of Fz at most; ISO signs.
+    let dir = std::env::temp_dir().join(format!("bristle-tir-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
     let d = Discretization {
         estimate: false,
+        panels: 16,
         ..Discretization::default()
     };
-    for t in [
-        Tire::default(),
-        Tire {
-            shape: Shape::Ellipse,
-            ..Tire::default()
-        },
-        Tire {
-            ky: 1.5e7,
-            ..Tire::default()
-        },
+    for (name, t) in [
+        ("book", Tire::default()),
+        (
+            "ellipse",
+            Tire {
+                shape: Shape::Ellipse,
+                ..Tire::default()
+            },
+        ),
+        (
+            "anisotropic",
+            Tire {
+                ky: 1.5e7,
+                ..Tire::default()
+            },
+        ),
     ] {
         let c = characterize(&t, &d).unwrap();
-        let f = fit_mf52_pure(&t, &d, &c).unwrap();
-        let fz = t.fz();
-        println!(
-            "{:?} ky {}: {:?}, Fx {:?}, Fy {:?}",
-            t.shape, t.ky, f.mf, f.residual_fx, f.residual_fy
-        );
-        assert!(f.residual_fx.max < 0.03 * fz && f.residual_fy.max < 0.03 * fz);
-        let n = 100;
-        for i in 0..n {
-            let u = (2.0 * i as f64 + 1.0) / n as f64 - 1.0; // midpoints of the sample grid
-            let sl = u * f.sl_max;
-            let k = -sl;
-            let brush = solve(&t, &Slip::new(k / (1.0 - k), 0.0, 0.0), &d)
-                .unwrap()
-                .fx;
-            let mf = f.mf.fx0(fz, sl);
-            assert!(
-                (mf - brush).abs() <= 1.5 * f.residual_fx.max,
-                "SL {sl}: {mf} vs {brush}"
+        for version in [Version::V52, Version::V61] {
+            let fit = fit_mf(&t, &d, &c, version).unwrap();
+            let header = tir_header(&t, &fit);
+            let notes = tir_notes(&fit);
+            let text = bristle::mf::tir::write(
+                &fit.coefficients,
+                &bristle::mf::tir::TirText {
+                    header: &header,
+                    notes: &notes,
+                },
             );
-            let a = u * f.alpha_max;
-            let brush = solve(&t, &Slip::new(0.0, a.tan(), 0.0), &d).unwrap().fy;
-            let mf = f.mf.fy0(fz, a);
+            let path = dir.join(format!("{name}-{}.tir", version.name()));
+            std::fs::write(&path, &text).unwrap();
+            assert!(text.is_ascii(), "a .tir is ASCII");
+            let mut section = String::new();
+            for (i, line) in text.lines().enumerate() {
+                if let Some(s) = line.strip_prefix('[') {
+                    section = s.trim_end_matches(']').to_string();
+                }
+                check_tir_line(line, &section).unwrap_or_else(|e| panic!("line {}: {e}", i + 1));
+            }
+            let back = bristle::mf::tir::read(&path).unwrap();
+            assert!(back.missing.is_empty(), "{:?}", back.missing);
+            assert!(back.unknown.is_empty(), "{:?}", back.unknown);
+            assert_eq!(back.coefficients, fit.coefficients);
+            let m = &back.coefficients;
+            let fz = m.get(K::FNOMIN);
+            assert_eq!(fz, t.fz());
+            for ch in &fit.channels {
+                let scale = if ch.output == Output::Mz {
+                    t.fz() * t.a
+                } else {
+                    t.fz()
+                };
+                println!(
+                    "{name} MF {} {:<12} rms {:.3e} max {:.3e} ({:.2} % of scale)",
+                    version.name(),
+                    ch.name,
+                    ch.rms,
+                    ch.max,
+                    100.0 * ch.max / scale
+                );
+                // A guard that the fit converged (not an accuracy claim: the Magic Formula's
+                // combined-slip forms reach 1–2.5 % of Fz rms on these tires).
+                assert!(
+                    ch.rms < 0.03 * scale && ch.max < 0.1 * scale,
+                    "{name} {}",
+                    ch.name
+                );
+                for p in &ch.points {
+                    let brush = brush_at(&t, &d, p).unwrap();
+                    let mf = m.eval(p.sl, p.alpha, p.gamma, fz);
+                    let (b, v) = match ch.output {
+                        Output::Fx => (brush.fx, mf.fx),
+                        Output::Fy => (brush.fy, mf.fy),
+                        Output::Mz => (brush.mz, mf.mz),
+                    };
+                    assert!(
+                        (v - b).abs() <= ch.max * (1.0 + 1e-12) + 1e-9 * scale,
+                        "{name} {} at {p:?}: MF {v} brush {b}, reported max {}",
+                        ch.name,
+                        ch.max
+                    );
+                }
+            }
+            // ISO signs: braking (SL < 0, bristle's κx > 0) gives Fx < 0 in both; α > 0 and
+            // γ > 0 give Fy < 0.
+            let brake = MfPoint {
+                sl: -0.05,
+                alpha: 0.0,
+                gamma: 0.0,
+            };
             assert!(
-                (mf - brush).abs() <= 1.5 * f.residual_fy.max,
-                "α {a}: {mf} vs {brush}"
+                brush_at(&t, &d, &brake).unwrap().fx < 0.0 && m.eval(-0.05, 0.0, 0.0, fz).fx < 0.0
+            );
+            assert!(m.eval(0.05, 0.0, 0.0, fz).fx > 0.0 && m.get(K::PKX1) > 0.0);
+            assert!(m.eval(0.0, 0.05, 0.0, fz).fy < 0.0 && m.get(K::PKY1) < 0.0);
+            let cam = MfPoint {
+                sl: 0.0,
+                alpha: 0.0,
+                gamma: 0.05,
+            };
+            assert!(
+                brush_at(&t, &d, &cam).unwrap().fy < 0.0 && m.eval(0.0, 0.0, 0.05, fz).fy < 0.0
             );
         }
-        assert!(f.mf.fx0(fz, -0.05) < 0.0 && f.mf.fx0(fz, 0.05) > 0.0);
-        assert!(f.mf.fy0(fz, 0.05) < 0.0 && f.mf.pky1 < 0.0);
     }
+    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -894,3 +894,206 @@ fn characterize_json_contract() {
     assert!(o.status.success());
     assert!(String::from_utf8_lossy(&o.stdout).contains("no peak"));
 }
+
+#[test]
+fn tir_export_and_mf_eval() {
+    // `characterize --tir` writes a complete property file; `mf-eval` reads it back and
+    // reproduces the brush model's forces within the residual the fit reports; bristle's
+    // signs on the command line (κx > 0 braking gives Fx < 0), the file's SL = −κx.
+    let d = tmpdir("tir-export");
+    for mf in ["5.2", "6.1"] {
+        let o = in_dir(&d, &["characterize", "--tir", "book.tir", "--mf", mf]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        let fit = &v["mf_fit"];
+        assert_eq!(fit["version"], mf);
+        let text = std::fs::read_to_string(d.join("book.tir")).unwrap();
+        let fittyp = if mf == "5.2" { "6" } else { "61" };
+        assert!(text.lines().any(|l| l
+            .split('$')
+            .next()
+            .unwrap()
+            .split_whitespace()
+            .collect::<Vec<_>>()
+            == ["FITTYP", "=", fittyp]));
+        assert!(text.contains("brush tire model") && text.contains("FNOMIN"));
+        let max = |name: &str| -> f64 {
+            fit["channels"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .find(|c| c["name"] == name)
+                .unwrap()["max_residual"]
+                .as_f64()
+                .unwrap()
+        };
+        // κx = 0.1 (braking), on the fitted grid's range.
+        let o = in_dir(&d, &["mf-eval", "--tir", "book.tir", "--kappa", "0.1"]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let out = String::from_utf8_lossy(&o.stdout).to_string();
+        let mut lines = out.lines();
+        assert_eq!(
+            lines.next().unwrap(),
+            "kappa,sl,alpha_deg,gamma_deg,fz,fx,fy,mz"
+        );
+        let row: Vec<f64> = lines
+            .next()
+            .unwrap()
+            .split(',')
+            .map(|x| x.parse().unwrap())
+            .collect();
+        assert_eq!((row[0], row[1], row[4]), (0.1, -0.1, 3360.0));
+        let sx = 0.1 / 0.9;
+        let o = bristle(&[
+            "solve",
+            "--sx",
+            &sx.to_string(),
+            "--sy",
+            "0",
+            "--engine",
+            "cpu",
+        ]);
+        let s: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        let brush = s["fx"].as_f64().unwrap();
+        assert!(brush < 0.0 && row[5] < 0.0, "braking: {brush} {}", row[5]);
+        assert!(
+            (row[5] - brush).abs() <= max("fx_pure") * 1.5,
+            "{} vs {brush}",
+            row[5]
+        );
+        // A slip angle: Fy < 0 and Mz > 0 in both conventions.
+        let o = in_dir(
+            &d,
+            &["mf-eval", "--tir", "book.tir", "--alpha-deg", "2:4:2"],
+        );
+        let out = String::from_utf8_lossy(&o.stdout).to_string();
+        for l in out.lines().skip(1) {
+            let r: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
+            assert!(r[6] < 0.0 && r[7] > 0.0, "{l}");
+        }
+    }
+    // Bad input: a clear message, non-zero exit.
+    let o = in_dir(&d, &["mf-eval", "--tir", "nope.tir"]);
+    assert!(!o.status.success() && stderr(&o).contains("nope.tir"));
+    write(
+        &d,
+        "v62.tir",
+        "[MODEL]\nFITTYP = 62\n[DIMENSION]\nUNLOADED_RADIUS = 0.3\n[VERTICAL]\nFNOMIN = 4000\n",
+    );
+    let o = in_dir(&d, &["mf-eval", "--tir", "v62.tir"]);
+    assert!(
+        !o.status.success() && stderr(&o).contains("FITTYP"),
+        "{}",
+        stderr(&o)
+    );
+    write(
+        &d,
+        "blank.tir",
+        "[MODEL]\nFITTYP = 6\n[DIMENSION]\nUNLOADED_RADIUS =\n",
+    );
+    let o = in_dir(&d, &["mf-eval", "--tir", "blank.tir"]);
+    assert!(
+        !o.status.success() && stderr(&o).contains("UNLOADED_RADIUS"),
+        "{}",
+        stderr(&o)
+    );
+    for (flag, bad) in [
+        ("--kappa", "1.5"),
+        ("--alpha-deg", "95"),
+        ("--fz", "-1"),
+        ("--kappa", "NaN"),
+    ] {
+        let o = in_dir(&d, &["mf-eval", "--tir", "book.tir", flag, bad]);
+        assert!(
+            !o.status.success() && stderr(&o).contains(flag.trim_start_matches('-')),
+            "{flag} {bad}: {}",
+            stderr(&o)
+        );
+    }
+    // A partial file evaluates with the neutral values and says which keys it lacked.
+    write(&d, "part.tir", "[MODEL]\nFITTYP = 6\n[DIMENSION]\nUNLOADED_RADIUS = 0.3\n[VERTICAL]\nFNOMIN = 4000\n[LONGITUDINAL_COEFFICIENTS]\nPKX1 = 20\n");
+    let o = in_dir(&d, &["mf-eval", "--tir", "part.tir", "--kappa", "-0.01"]);
+    assert!(
+        o.status.success() && stderr(&o).contains("missing"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
+fn surface_tydex_round_trip() {
+    // `surface --tydex`: the TYDEX file reads back with the surface's numbers, ISO signs.
+    let d = tmpdir("tydex");
+    let o = in_dir(
+        &d,
+        &[
+            "surface",
+            "--kappa",
+            "-0.2:0.2:5",
+            "--alpha-deg",
+            "-4:4:3",
+            "--gamma-deg",
+            "0:2:2",
+            "--tydex",
+            "s.tdx",
+            "--no-plots",
+            "--quiet",
+            "--engine",
+            "cpu",
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(d.join("s.tdx")).unwrap();
+    let t = bristle::tydex::Tydex::parse(&text, "s.tdx").unwrap();
+    assert_eq!(
+        t.write(),
+        text,
+        "written, read back, written again: the same file"
+    );
+    for block in [
+        "**HEADER",
+        "**COMMENTS",
+        "**CONSTANTS",
+        "**MEASURCHANNELS",
+        "**MEASURDATA",
+        "**END",
+    ] {
+        assert!(text.contains(block), "{block}");
+    }
+    let csv = std::fs::read_to_string(d.join("action_surface.csv")).unwrap();
+    let rows: Vec<Vec<f64>> = csv
+        .lines()
+        .skip(1)
+        .map(|l| {
+            l.split(',')
+                .map(|x| x.parse().unwrap_or(f64::NAN))
+                .collect()
+        })
+        .collect();
+    assert_eq!(t.data.len(), rows.len());
+    let col = |n: &str| t.column(n).unwrap();
+    let (sl, fx, fy, mz) = (col("LONGSLIP"), col("FXW"), col("FYW"), col("MZW"));
+    let alpha = col("SLIPANGL");
+    for (i, r) in rows.iter().enumerate() {
+        // CSV: sx,sy,phi,fx,fy,mz_d,mz,fz,...,kappa,alpha_deg,gamma_deg (the last three).
+        let n = r.len();
+        assert_eq!((fx[i], fy[i], mz[i]), (r[3], r[4], r[6]));
+        assert_eq!((sl[i], alpha[i]), (-r[n - 3], r[n - 2]));
+        if sl[i] < 0.0 && alpha[i] == 0.0 {
+            assert!(fx[i] < 0.0, "braking, ISO SL < 0: Fx < 0");
+        }
+    }
+    // A spin slip with no camber angle: refused before anything is written.
+    let o = in_dir(
+        &d,
+        &[
+            "surface", "--phi", "10", "--tydex", "bad.tdx", "--out", "bad.csv", "--quiet",
+        ],
+    );
+    assert!(
+        !o.status.success() && stderr(&o).contains("INCLANGL"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!d.join("bad.tdx").exists() && !d.join("bad.csv").exists());
+}

@@ -31,6 +31,34 @@ pub(crate) struct CharacterizeArgs {
     /// SVG of the brush curve F_t(σ) and both Magic Formula fits (Figs. 11.25–11.26).
     #[arg(long)]
     pub(crate) svg: Option<std::path::PathBuf>,
+    /// Write the fitted Magic Formula as a complete `.tir` property file (every section and
+    /// key of the MF 5.2 or 6.1 template; ISO signs: SL > 0 driving, bristle's κx = −SL).
+    #[arg(long)]
+    pub(crate) tir: Option<std::path::PathBuf>,
+    /// Magic Formula version of the fit and of `--tir`: 5.2 (FITTYP = 6, PAC2002) or 6.1
+    /// (FITTYP = 61).
+    #[arg(long = "mf", value_enum, default_value = "6.1")]
+    pub(crate) mf: MfVersion,
+}
+
+/// `--mf`.
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub(crate) enum MfVersion {
+    /// MF 5.2, FITTYP = 6.
+    #[value(name = "5.2")]
+    V52,
+    /// MF 6.1, FITTYP = 61.
+    #[value(name = "6.1")]
+    V61,
+}
+
+impl MfVersion {
+    fn version(self) -> bristle::mf::Version {
+        match self {
+            MfVersion::V52 => bristle::mf::Version::V52,
+            MfVersion::V61 => bristle::mf::Version::V61,
+        }
+    }
 }
 
 pub(crate) fn run(a: &CharacterizeArgs) -> Result<()> {
@@ -56,9 +84,10 @@ pub(crate) fn run(a: &CharacterizeArgs) -> Result<()> {
     // The picture's file is claimed (checked against the inputs) before anything is solved.
     let mut set = bristle::output::OutputSet::new(&super::inputs(&a.common));
     let svg = a.svg.as_deref().map(|p| set.file(p)).transpose()?;
+    let tir = a.tir.as_deref().map(|p| set.file(p)).transpose()?;
     let c = characterize_with(&tire, &disc, a.mf_asymptote)?;
     let tilde = tilde(&tire, &disc, &c)?;
-    let pure = bristle::characterize::fit_mf52_pure(&tire, &disc, &c)?;
+    let fit = bristle::characterize::fit_mf(&tire, &disc, &c, a.mf.version())?;
     let mf = c.magic_formula.as_ref().ok();
     if let Some(m) = mf {
         if m.stiffens_initially() {
@@ -75,12 +104,24 @@ pub(crate) fn run(a: &CharacterizeArgs) -> Result<()> {
         let text = c.fit_svg("Brush model F_t(σ) and Magic Formula fits (sect. 11.5.1)");
         set.write_bytes(svg, text.as_bytes())?;
     }
+    if let Some(tir) = &tir {
+        let header = bristle::characterize::mf_fit::tir_header(&tire, &fit);
+        let notes = bristle::characterize::mf_fit::tir_notes(&fit);
+        let text = bristle::mf::tir::write(
+            &fit.coefficients,
+            &bristle::mf::tir::TirText {
+                header: &header,
+                notes: &notes,
+            },
+        );
+        set.write_bytes(tir, text.as_bytes())?;
+    }
     set.commit(&[])?;
     let mut out = std::io::stdout().lock();
     match a.format {
         Format::Json => {
             let mut v = to_json(&tire, &c, a.mf_asymptote, &tilde);
-            v["mf52_pure"] = pure_json(&tire, &pure);
+            v["mf_fit"] = fit_json(&fit);
             writeln!(out, "{}", serde_json::to_string_pretty(&v)?)?;
         }
         Format::Table => {
@@ -127,17 +168,28 @@ pub(crate) fn run(a: &CharacterizeArgs) -> Result<()> {
                     r.rms, r.max
                 )?;
             }
-            let m = &pure.mf;
             writeln!(
                 out,
-                "MF 5.2 pure slip    PCX1 {:.4} PDX1 {:.4} PEX1 {:.4} PEX4 {:.4} PKX1 {:.4} (Fx rms {:.1} N)",
-                m.pcx1, m.pdx1, m.pex1, m.pex4, m.pkx1, pure.residual_fx.rms
+                "MF {} fit (FNOMIN = {} N), residual MF - brush on the check grids:",
+                fit.coefficients.version.name(),
+                tire.fz()
             )?;
-            writeln!(
-                out,
-                "                    PCY1 {:.4} PDY1 {:.4} PEY1 {:.4} PKY1 {:.4} (Fy rms {:.1} N)",
-                m.pcy1, m.pdy1, m.pey1, m.pky1, pure.residual_fy.rms
-            )?;
+            for ch in &fit.channels {
+                writeln!(
+                    out,
+                    "  {:<14}rms {:>10.3} {u:<4} max {:>10.3} {u:<4} ({} points; fitted {})",
+                    ch.name,
+                    ch.rms,
+                    ch.max,
+                    ch.points.len(),
+                    ch.fitted
+                        .iter()
+                        .map(|k| k.def().name)
+                        .collect::<Vec<_>>()
+                        .join(" "),
+                    u = ch.output.unit()
+                )?;
+            }
             match &c.magic_formula_lsq {
                 Some((m, r)) => writeln!(
                     out,
@@ -206,19 +258,34 @@ pub(crate) fn to_json(
     })
 }
 
-/// The pure-slip MF 5.2 coefficients at the nominal load, with their residuals.
-pub(crate) fn pure_json(
-    tire: &bristle::model::Tire,
-    f: &bristle::characterize::PureFit,
-) -> serde_json::Value {
-    let m = &f.mf;
+/// The Magic Formula fit: version, the coefficients fitted or taken from the brush model,
+/// and each channel's residual on its check grid.
+pub(crate) fn fit_json(f: &bristle::characterize::MfFit) -> serde_json::Value {
+    let c = &f.coefficients;
+    let mut coefficients = serde_json::Map::new();
+    for (k, _) in &f.from_brush {
+        coefficients.insert(k.def().name.into(), c.get(*k).into());
+    }
+    for ch in &f.channels {
+        for k in &ch.fitted {
+            coefficients.insert(k.def().name.into(), c.get(*k).into());
+        }
+    }
     serde_json::json!({
-        "FNOMIN": tire.fz(),
-        "PCX1": m.pcx1, "PDX1": m.pdx1, "PEX1": m.pex1, "PEX4": m.pex4, "PKX1": m.pkx1,
-        "PCY1": m.pcy1, "PDY1": m.pdy1, "PEY1": m.pey1, "PKY1": m.pky1, "PKY2": 1.0,
-        "note": "pure slip at the nominal load Fz = FNOMIN (load, camber and shift coefficients neutral); ISO signs: SL > 0 driving (bristle's kappa = -SL), SA = the chapter's alpha",
-        "residual_fx": {"rms": f.residual_fx.rms, "max": f.residual_fx.max, "sl_range": [-f.sl_max, f.sl_max]},
-        "residual_fy": {"rms": f.residual_fy.rms, "max": f.residual_fy.max,
-                        "alpha_range_deg": [-f.alpha_max.to_degrees(), f.alpha_max.to_degrees()]},
+        "version": c.version.name(),
+        "fittyp": c.version.fittyp(),
+        "coefficients": coefficients,
+        "channels": f.channels.iter().map(|ch| serde_json::json!({
+            "name": ch.name,
+            "unit": ch.output.unit(),
+            "fitted": ch.fitted.iter().map(|k| k.def().name).collect::<Vec<_>>(),
+            "rms_residual": ch.rms,
+            "max_residual": ch.max,
+            "check_points": ch.points.len(),
+        })).collect::<Vec<_>>(),
+        "range": {"sl": bristle::characterize::mf_fit::FIT_SL,
+                  "alpha_rad": f.alpha_max,
+                  "gamma_rad": bristle::characterize::mf_fit::FIT_GAMMA},
+        "note": "at the nominal load Fz = FNOMIN (load, pressure and turn-slip coefficients neutral); ISO signs: SL > 0 driving (bristle's kappa = -SL), SA = the chapter's alpha; residuals MF - brush on check grids twice as fine as the fitted ones",
     })
 }

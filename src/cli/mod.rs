@@ -5,6 +5,7 @@
 pub(crate) mod characterize;
 pub(crate) mod field;
 pub(crate) mod info;
+pub(crate) mod mf_eval;
 pub(crate) mod solve;
 pub(crate) mod surface;
 pub(crate) mod transient;

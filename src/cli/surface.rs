@@ -2,7 +2,7 @@
 //! JSON sidecar and plots, all committed together.
 
 use super::{discretization, inputs, load_tire, open_engine, plural, Common};
-use anyhow::{bail, Result};
+use anyhow::{bail, Context, Result};
 use bristle::model::Tire;
 use bristle::output::{io_err, OutputSet};
 use bristle::surface::{self as sf, Grid, Range, XAxis, YAxis, ZAxis};
@@ -40,6 +40,10 @@ pub(crate) struct SurfaceArgs {
     /// Write no plots.
     #[arg(long, conflicts_with = "plots")]
     pub(crate) no_plots: bool,
+    /// Also write the surface as a TYDEX measurement file (ISO signs, W-axis: LONGSLIP,
+    /// SLIPANGL and INCLANGL in degrees, FZW, FXW, FYW, MZW), for Magic Formula fitting tools.
+    #[arg(long)]
+    pub(crate) tydex: Option<PathBuf>,
     /// Slip points per batch (memory is bounded by this, not by the grid).
     #[arg(long, default_value_t = 65536)]
     pub(crate) chunk: usize,
@@ -107,6 +111,21 @@ fn grid(a: &SurfaceArgs) -> Result<Grid> {
     Ok(grid)
 }
 
+/// TYDEX needs an inclination angle: every φ of the grid must be a camber angle's
+/// (|φ| r_r/(1 − ε_r) ≤ 1), checked before anything is solved.
+fn tydex_check(tire: &Tire, grid: &Grid) -> Result<()> {
+    if let ZAxis::Phi(r) = grid.z {
+        for phi in [r.from, r.to] {
+            bristle::slip::camber_from_phi(phi, tire.eps_r, tire.rr).with_context(|| {
+                format!(
+                    "--tydex: the spin slip phi = {phi} 1/m has no camber angle (TYDEX's INCLANGL)"
+                )
+            })?;
+        }
+    }
+    Ok(())
+}
+
 pub(crate) fn run(a: &SurfaceArgs) -> Result<()> {
     let grid = grid(a)?;
     if !(1..=sf::MAX_CHUNK).contains(&a.chunk) {
@@ -135,6 +154,11 @@ pub(crate) fn run(a: &SurfaceArgs) -> Result<()> {
         }
         (None, false) => None,
     };
+    let tydex = a.tydex.as_deref().map(|p| set.file(p)).transpose()?;
+    if tydex.is_some() {
+        tydex_check(&tire, &grid)?;
+    }
+    let mut tydex_rows: Vec<Vec<f64>> = Vec::new();
     let mut solver = open_engine(&a.common)?;
     let plots = plots_path.as_deref().map(|p| set.plot_dir(p)).transpose()?;
 
@@ -165,6 +189,11 @@ pub(crate) fn run(a: &SurfaceArgs) -> Result<()> {
             &crate::CANCEL,
             |start, pts, res, fb, tol_fb| {
                 w.write_all(&sf::format_rows(pts, res)).map_err(&err)?;
+                if tydex.is_some() {
+                    for ((slip, inp), r) in pts.iter().zip(res) {
+                        tydex_rows.push(bristle::tydex::surface_row(&tire, slip, inp, r)?);
+                    }
+                }
                 collector.take(start, pts, res);
                 fallbacks += fb;
                 accuracy.take(&tire, &disc, res, tol_fb);
@@ -199,6 +228,10 @@ pub(crate) fn run(a: &SurfaceArgs) -> Result<()> {
             "characteristics": characteristics(&tire, &disc)?,
         });
         set.write_bytes(side, serde_json::to_string_pretty(&meta)?.as_bytes())?;
+    }
+    if let Some(t) = &tydex {
+        let file = bristle::tydex::surface_file(&tire, std::mem::take(&mut tydex_rows));
+        set.write_bytes(t, file.write().as_bytes())?;
     }
     if let Some(pd) = plots {
         for (name, svg) in collector.render(&tire, &disc, &mut *solver)? {

@@ -12,6 +12,9 @@ use crate::slip::Slip;
 use crate::steady::{solve, Discretization, SteadyResult};
 use std::f64::consts::PI;
 
+pub mod mf_fit;
+pub use mf_fit::{fit_mf, MfFit};
+
 /// The Magic Formula y(x) = D sin(C arctan(Bx − E(Bx − arctan Bx))) (2.90).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MagicFormula {
@@ -429,125 +432,6 @@ pub fn c_sigma_tilde(tire: &Tire, disc: &Discretization, sigma_x: f64) -> Result
     let d1 = (fy(h)? - fy(-h)?) / (2.0 * h);
     let d2 = (fy(0.5 * h)? - fy(-0.5 * h)?) / h;
     Ok(-(2.0 * d2 - d1))
-}
-
-/// Pure-slip Magic Formula 5.2 coefficients at the nominal load (F_z = FNOMIN, so that
-/// df_z = 0; no camber; scaling factors 1; shifts 0): the longitudinal force
-/// Fx0 = Dx sin(Cx atan(Bx κ − Ex(Bx κ − atan Bx κ))), Cx = PCX1, Dx = PDX1 F_z,
-/// Ex = PEX1 (1 − PEX4 sgn κ), Bx = PKX1/(PCX1 PDX1), with κ the ISO longitudinal slip
-/// (SL > 0 driving: bristle's κx = −SL); the lateral force Fy0 with x = tan α, Cy = PCY1,
-/// Dy = PDY1 F_z, Ey = PEY1, By = PKY1/(PCY1 PDY1) (PKY2 = 1, so that K_y = PKY1 F_z at the
-/// nominal load), α the slip angle (the chapter's α: α > 0 gives F_y < 0).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Mf52Pure {
-    /// Shape factor Cx.
-    pub pcx1: f64,
-    /// Peak friction μx = PDX1.
-    pub pdx1: f64,
-    /// Curvature factor Ex.
-    pub pex1: f64,
-    /// Ex's driving/braking asymmetry.
-    pub pex4: f64,
-    /// Slip stiffness K_xκ / F_z.
-    pub pkx1: f64,
-    /// Shape factor Cy.
-    pub pcy1: f64,
-    /// Peak friction μy = PDY1.
-    pub pdy1: f64,
-    /// Curvature factor Ey.
-    pub pey1: f64,
-    /// Cornering stiffness K_yα / F_z (negative: α > 0 gives F_y < 0).
-    pub pky1: f64,
-}
-
-impl Mf52Pure {
-    /// Fx0 (N) at the nominal load `fz` (N) and the ISO longitudinal slip `sl`.
-    pub fn fx0(&self, fz: f64, sl: f64) -> f64 {
-        let (c, d) = (self.pcx1, self.pdx1 * fz);
-        mf_eval(sl, &[self.pkx1 * fz / (c * d), c, d, self.pex1, self.pex4])
-    }
-    /// Fy0 (N) at the nominal load `fz` (N) and the slip angle `alpha` (rad).
-    pub fn fy0(&self, fz: f64, alpha: f64) -> f64 {
-        let (c, d) = (self.pcy1, self.pdy1 * fz);
-        mf_eval(
-            alpha.tan(),
-            &[self.pky1 * fz / (c * d), c, d, self.pey1, 0.0],
-        )
-    }
-}
-
-/// A fitted pure-slip channel: the samples and the fit's residual on them.
-#[derive(Debug, Clone, PartialEq)]
-pub struct PureFit {
-    /// The coefficients.
-    pub mf: Mf52Pure,
-    /// Residual of Fx0 against the brush model on the samples, N.
-    pub residual_fx: Residual,
-    /// Residual of Fy0 against the brush model on the samples, N.
-    pub residual_fy: Residual,
-    /// The fitted range of the ISO longitudinal slip, ±.
-    pub sl_max: f64,
-    /// The fitted range of the slip angle, ± rad.
-    pub alpha_max: f64,
-}
-
-/// Fits the pure-slip Magic Formula 5.2 coefficients ([`Mf52Pure`]) to the brush model's
-/// F_x(κ) (σ_y = φ = 0) and F_y(α) (σ_x = φ = 0) by least squares (Levenberg–Marquardt)
-/// over SL ∈ [−0.5, 0.5] and tan α ∈ [−3 σ_s, 3 σ_s], 101 samples each; started from the
-/// characteristic numbers `c`.
-pub fn fit_mf52_pure(tire: &Tire, disc: &Discretization, c: &Characteristics) -> Result<PureFit> {
-    let fz = tire.fz();
-    let n = 101;
-    let sl_max = 0.5;
-    let alpha_max = (FIT_RANGE * c.sigma_s).atan();
-    let grid = |m: f64| -> Vec<f64> {
-        (0..n)
-            .map(|i| m * (2.0 * i as f64 / (n - 1) as f64 - 1.0))
-            .collect()
-    };
-    let sls = grid(sl_max);
-    let als = grid(alpha_max);
-    // Bristle's κx = −SL, σx = κx/(1 − κx); σy = tan α at σx = 0 (the slip converters).
-    let fxs: Vec<f64> = sls
-        .iter()
-        .map(|&sl| {
-            let k = -sl;
-            Ok(solve(tire, &Slip::new(k / (1.0 - k), 0.0, 0.0), disc)?.fx)
-        })
-        .collect::<Result<_>>()?;
-    let fys: Vec<f64> = als
-        .iter()
-        .map(|&a| Ok(solve(tire, &Slip::new(0.0, a.tan(), 0.0), disc)?.fy))
-        .collect::<Result<_>>()?;
-    let tans: Vec<f64> = als.iter().map(|a| a.tan()).collect();
-    // From C = 1.4, D = μ_p F_z, E = E4 = 0 and the slope of the characterization; the MF 5.2
-    // coefficients are those of (2.90) with D = PDX1 F_z and B = PKX1 F_z/(C D).
-    let fit = |xs: &[f64], ys: &[f64], asym: bool, k0: f64| -> Result<[f64; 5]> {
-        let (c0, d0) = (1.4, c.mu_p * fz);
-        lm_fit(xs, ys, [k0 / (c0 * d0), c0, d0, 0.0, 0.0], asym).ok_or_else(|| {
-            Error::MagicFormula("the pure-slip least-squares fit did not converge".into())
-        })
-    };
-    let [bx, cx, dx, ex, ex4] = fit(&sls, &fxs, true, c.c_sigma)?;
-    let [by, cy, dy, ey, _] = fit(&tans, &fys, false, -c.c_sigma_y)?;
-    let mf = Mf52Pure {
-        pcx1: cx,
-        pdx1: dx / fz,
-        pex1: ex,
-        pex4: ex4,
-        pkx1: bx * cx * dx / fz,
-        pcy1: cy,
-        pdy1: dy / fz,
-        pey1: ey,
-        pky1: by * cy * dy / fz,
-    };
-    Ok(PureFit {
-        mf,
-        residual_fx: Residual::of_fn(|sl| mf.fx0(fz, sl), &sls, &fxs),
-        residual_fy: Residual::of_fn(|a| mf.fy0(fz, a), &als, &fys),
-        sl_max,
-        alpha_max,
-    })
 }
 
 #[cfg(test)]

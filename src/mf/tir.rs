@@ -1,0 +1,336 @@
+//! The `.tir` property file (the TNO / MSC ADAMS "TeimOrbit" format): `[SECTION]` headers,
+//! `KEY = value $comment` lines, `$` and `!` comment lines, quoted strings and the [SHAPE]
+//! table. The writer writes every key of the version's template ([`super::KEYS`]) with a
+//! value; the reader takes any MF 5.2 (`FITTYP = 6`) or MF 6.1 (`FITTYP = 61`) file.
+
+use super::{Coefficients, Version, K, KEYS};
+use crate::error::{Error, Result};
+
+/// A property file read: its coefficients (the neutral value where a key is absent), the
+/// keys it lacked and the ones bristle does not know.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TirFile {
+    /// The coefficients, every key set.
+    pub coefficients: Coefficients,
+    /// Keys of the version's template the file does not have (their neutral values are used).
+    pub missing: Vec<&'static str>,
+    /// `KEY = value` lines whose key bristle does not know (not used by the evaluator).
+    pub unknown: Vec<String>,
+    /// The string values (`FILE_TYPE`, `PROPERTY_FILE_FORMAT`, `TYRESIDE`, units …).
+    pub strings: Vec<(String, String)>,
+}
+
+fn syntax(origin: &str, line: usize, message: String) -> Error {
+    Error::Tir {
+        origin: origin.to_string(),
+        line,
+        message,
+    }
+}
+
+/// The value text of a `KEY = value $comment` line: up to a `$` outside quotes.
+fn value_part(rest: &str) -> &str {
+    let mut quoted = false;
+    for (i, ch) in rest.char_indices() {
+        match ch {
+            '\'' => quoted = !quoted,
+            '$' if !quoted => return rest[..i].trim(),
+            _ => {}
+        }
+    }
+    rest.trim()
+}
+
+/// Reads a property file's text; `origin` names it in messages.
+pub fn parse(text: &str, origin: &str) -> Result<TirFile> {
+    let mut section = String::new();
+    let mut numbers: Vec<(K, f64)> = Vec::new();
+    let mut unknown = Vec::new();
+    let mut strings = Vec::new();
+    for (i, raw) in text.lines().enumerate() {
+        let line_no = i + 1;
+        let line = raw.trim();
+        if line.is_empty() || line.starts_with('$') || line.starts_with('!') {
+            continue;
+        }
+        if let Some(name) = line.strip_prefix('[') {
+            let Some(name) = name.split(']').next().filter(|_| name.contains(']')) else {
+                return Err(syntax(
+                    origin,
+                    line_no,
+                    format!("section header `{line}` has no `]`"),
+                ));
+            };
+            section = name.trim().to_ascii_uppercase();
+            continue;
+        }
+        let Some((key, rest)) = line.split_once('=') else {
+            // Table rows ([SHAPE], load-deflection tables): not used by the force equations.
+            if section == "SHAPE" || !section.ends_with("COEFFICIENTS") {
+                continue;
+            }
+            return Err(syntax(
+                origin,
+                line_no,
+                format!("`{line}` in [{section}] is not `KEY = value`"),
+            ));
+        };
+        let key = key.trim().to_ascii_uppercase();
+        let value = value_part(rest);
+        if value.is_empty() {
+            return Err(syntax(origin, line_no, format!("`{key}` has no value")));
+        }
+        if let Some(s) = value.strip_prefix('\'') {
+            strings.push((key, s.trim_end_matches('\'').to_string()));
+            continue;
+        }
+        if section == "MDI_HEADER" {
+            // FILE_VERSION: the file format's, not the tyre's.
+            strings.push((key, value.to_string()));
+            continue;
+        }
+        let v: f64 = value.replace(['D', 'd'], "e").parse().map_err(|_| {
+            syntax(
+                origin,
+                line_no,
+                format!("`{key}` = `{value}` is not a number (nor a quoted string)"),
+            )
+        })?;
+        if !v.is_finite() {
+            return Err(syntax(
+                origin,
+                line_no,
+                format!("`{key}` = {value} is not finite"),
+            ));
+        }
+        match K::from_name(&key) {
+            Some(k) => numbers.push((k, v)),
+            None => unknown.push(key),
+        }
+    }
+    let fittyp = numbers
+        .iter()
+        .rev()
+        .find(|(k, _)| *k == K::FITTYP)
+        .map(|p| p.1)
+        .ok_or_else(|| syntax(origin, 0, "no `FITTYP` in [MODEL]".into()))?;
+    let version = Version::from_fittyp(fittyp).ok_or_else(|| {
+        syntax(
+            origin,
+            0,
+            format!(
+                "FITTYP = {fittyp}: bristle evaluates 6 (MF 5.2) and 61 (MF 6.1) property files"
+            ),
+        )
+    })?;
+    let mut coefficients = Coefficients::neutral(version);
+    let mut seen = vec![false; KEYS.len()];
+    for (k, v) in numbers {
+        coefficients.set(k, v);
+        seen[k as usize] = true;
+    }
+    for required in [K::FNOMIN, K::UNLOADED_RADIUS] {
+        if !seen[required as usize] {
+            return Err(syntax(
+                origin,
+                0,
+                format!(
+                    "`{}` is missing: the Magic Formula needs it",
+                    required.def().name
+                ),
+            ));
+        }
+    }
+    for (k, allowed) in [
+        (K::FNOMIN, "> 0 N"),
+        (K::UNLOADED_RADIUS, "> 0 m"),
+        (K::LFZO, "> 0"),
+    ] {
+        if coefficients.get(k) <= 0.0 {
+            return Err(syntax(
+                origin,
+                0,
+                format!(
+                    "`{}` = {}: allowed {allowed}",
+                    k.def().name,
+                    coefficients.get(k)
+                ),
+            ));
+        }
+    }
+    let missing = KEYS
+        .iter()
+        .zip(&seen)
+        .filter(|(d, s)| !**s && version.has(d))
+        .map(|(d, _)| d.name)
+        .collect();
+    Ok(TirFile {
+        coefficients,
+        missing,
+        unknown,
+        strings,
+    })
+}
+
+/// Reads a property file.
+pub fn read(path: &std::path::Path) -> Result<TirFile> {
+    let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    parse(&text, &path.display().to_string())
+}
+
+/// A number as a `.tir` value: the shortest text that reads back to the same f64.
+pub fn format_value(v: f64) -> String {
+    let a = v.abs();
+    if v == 0.0 {
+        "0".into()
+    } else if (1e-4..1e7).contains(&a) {
+        format!("{v}")
+    } else {
+        format!("{v:e}")
+    }
+}
+
+/// What the file says about where its numbers come from, in `$`-comment lines above
+/// [MDI_HEADER] and per key (a key's comment: its meaning, plus the note if any).
+pub struct TirText<'a> {
+    /// Header comment lines (without the leading `$ `).
+    pub header: &'a [String],
+    /// Per-key notes appended to the key's comment (e.g. "fitted", "from the brush model").
+    pub notes: &'a [(K, String)],
+}
+
+/// The complete property file of `c`: every section and key of the version's template.
+pub fn write(c: &Coefficients, text: &TirText<'_>) -> String {
+    use std::fmt::Write;
+    let v = c.version;
+    let mut out = String::new();
+    for h in text.header {
+        let _ = writeln!(out, "$ {h}");
+    }
+    let rule = |out: &mut String, name: &str| {
+        let _ = writeln!(out, "${:-<70}{name}", "");
+    };
+    let string = |out: &mut String, k: &str, s: &str, doc: &str| {
+        let value = format!("'{s}'");
+        let _ = writeln!(out, "{k:<25}= {value:<25} ${doc}");
+    };
+    let _ = writeln!(out, "[MDI_HEADER]");
+    string(&mut out, "FILE_TYPE", "tir", "Property file type");
+    let _ = writeln!(
+        out,
+        "{:<25}= {:<25} $Property file version",
+        "FILE_VERSION", "3.0"
+    );
+    string(&mut out, "FILE_FORMAT", "ASCII", "File format");
+    rule(&mut out, "units");
+    let _ = writeln!(out, "[UNITS]");
+    for (k, s) in [
+        ("LENGTH", "meter"),
+        ("FORCE", "newton"),
+        ("ANGLE", "radians"),
+        ("MASS", "kg"),
+        ("TIME", "second"),
+    ] {
+        string(&mut out, k, s, "SI");
+    }
+    let mut section = "";
+    for (i, d) in KEYS.iter().enumerate() {
+        if !v.has(d) {
+            continue;
+        }
+        if d.section != section {
+            section = d.section;
+            rule(&mut out, &section.to_ascii_lowercase());
+            let _ = writeln!(out, "[{section}]");
+            if section == "MODEL" {
+                let format = match v {
+                    Version::V52 => "PAC2002",
+                    Version::V61 => "MF-TYRE",
+                };
+                string(
+                    &mut out,
+                    "PROPERTY_FILE_FORMAT",
+                    format,
+                    "Tyre model selection",
+                );
+                string(
+                    &mut out,
+                    "TYRESIDE",
+                    "LEFT",
+                    "Position of tyre during measurements",
+                );
+            }
+        }
+        let k = super::ALL_KEYS[i];
+        let value = if matches!(
+            k,
+            K::FITTYP | K::USE_MODE | K::ELLIPS_NWIDTH | K::ELLIPS_NLENGTH
+        ) {
+            format!("{}", c.get(k) as i64)
+        } else {
+            format_value(c.get(k))
+        };
+        let note = text
+            .notes
+            .iter()
+            .find(|(n, _)| *n == k)
+            .map(|(_, s)| format!(" ({s})"))
+            .unwrap_or_default();
+        let _ = writeln!(out, "{:<25}= {value:<25} ${}{note}", d.name, d.doc);
+        if k == K::RIM_WIDTH {
+            rule(&mut out, "shape");
+            let _ = writeln!(out, "[SHAPE]\n{{radial width}}");
+            for row in ["1.0 0.0", "1.0 0.4", "1.0 0.9", "0.9 1.0"] {
+                let _ = writeln!(out, " {row}");
+            }
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn written_files_read_back_equal() {
+        for v in [Version::V52, Version::V61] {
+            let mut c = Coefficients::neutral(v);
+            c.set(K::PCX1, 1.234567890123);
+            c.set(K::PKY1, -12.5e-9);
+            c.set(K::QDZ1, 1.0 / 3.0);
+            let text = write(
+                &c,
+                &TirText {
+                    header: &["synthetic".into()],
+                    notes: &[(K::PCX1, "fitted".into())],
+                },
+            );
+            let back = parse(&text, "test").unwrap();
+            assert_eq!(back.coefficients, c, "{v:?}");
+            assert!(back.missing.is_empty(), "{:?}", back.missing);
+            assert!(back.unknown.is_empty(), "{:?}", back.unknown);
+        }
+    }
+
+    #[test]
+    fn bad_files_are_refused_with_the_line() {
+        let good =
+            "[MODEL]\nFITTYP = 6\n[DIMENSION]\nUNLOADED_RADIUS = 0.3\n[VERTICAL]\nFNOMIN = 4000\n";
+        assert!(parse(good, "t").is_ok());
+        let e = parse(&good.replace("FNOMIN = 4000", "FNOMIN ="), "t").unwrap_err();
+        assert!(
+            e.to_string().contains("line 6") && e.to_string().contains("FNOMIN"),
+            "{e}"
+        );
+        let e = parse(&good.replace("= 6", "= 62"), "t").unwrap_err();
+        assert!(e.to_string().contains("FITTYP"), "{e}");
+        let e = parse(&good.replace("FNOMIN = 4000", "FNOMIN = abc"), "t").unwrap_err();
+        assert!(e.to_string().contains("not a number"), "{e}");
+        let e = parse(&good.replace("FNOMIN = 4000", "PCX1 = 1"), "t").unwrap_err();
+        assert!(e.to_string().contains("FNOMIN"), "{e}");
+    }
+}
