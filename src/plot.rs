@@ -36,21 +36,131 @@ pub const PALETTE: [&str; 8] = [
     "#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#17becf", "#8c564b", "#e377c2",
 ];
 
-/// "Nice" tick positions covering [lo, hi].
+/// "Nice" tick positions covering [lo, hi]: steps of 1, 2, 2.5 or 5 × 10^k with 5–8 ticks,
+/// the count closest to `target`; where none of those steps gives 5–8 ticks (a span just
+/// over 4 or 8 steps), 4 × 10^k is allowed too.
 pub fn ticks(lo: f64, hi: f64, target: usize) -> Vec<f64> {
     if !lo.is_finite() || !hi.is_finite() || hi <= lo {
         return vec![lo];
     }
-    let raw = (hi - lo) / target.max(1) as f64;
-    let mag = 10f64.powf(raw.log10().floor());
-    let step = [1.0, 2.0, 2.5, 5.0, 10.0]
-        .iter()
-        .map(|m| m * mag)
-        .find(|s| *s >= raw)
-        .unwrap_or(10.0 * mag);
+    let target = target.clamp(5, 8) as f64;
+    let count = |step: f64| ((hi / step).floor() - (lo / step).ceil() + 1.0).max(0.0);
+    let k0 = ((hi - lo) / 20.0).log10().floor() as i32;
+    let mut best: Option<(bool, f64, f64)> = None;
+    for (k, m) in (k0..=k0 + 3)
+        .flat_map(|k| [1.0, 2.0, 2.5, 5.0].map(|m| (k, m)))
+        .chain((k0..=k0 + 3).map(|k| (k, 4.0)))
+    {
+        if m == 4.0 && best.is_some_and(|b| b.0) {
+            break;
+        }
+        {
+            let step = m * 10f64.powi(k);
+            let c = count(step);
+            let in_range = (5.0..=8.0).contains(&c);
+            let key = (in_range, -(c - target).abs());
+            let better = match best {
+                None => true,
+                Some((r, d, _)) => (key.0, key.1) > (r, d),
+            };
+            if better {
+                best = Some((key.0, key.1, step));
+            }
+        }
+    }
+    let step = best.map_or(hi - lo, |b| b.2);
     let start = (lo / step).ceil() as i64;
     let end = (hi / step).floor() as i64;
     (start..=end).map(|i| i as f64 * step).collect()
+}
+
+/// The axis of data on [lo, hi] widened to nice limits: steps of 1, 2, 2.5 or 5 × 10^k, the
+/// limits multiples of the step, 5–8 ticks (the count closest to 6). Returns (lower limit,
+/// upper limit, ticks).
+pub fn nice_axis(lo: f64, hi: f64) -> (f64, f64, Vec<f64>) {
+    if !lo.is_finite() || !hi.is_finite() || hi <= lo {
+        let c = if lo.is_finite() { lo } else { 0.0 };
+        let d = 0.5 * c.abs().max(1.0);
+        return nice_axis(c - d, c + d);
+    }
+    let k0 = ((hi - lo) / 20.0).log10().floor() as i32;
+    let mut best: Option<(bool, f64, f64)> = None;
+    for k in k0..=k0 + 3 {
+        for m in [1.0, 2.0, 2.5, 5.0] {
+            let step = m * 10f64.powi(k);
+            let c = (hi / step - 1e-9).ceil() - (lo / step + 1e-9).floor() + 1.0;
+            let key = ((5.0..=8.0).contains(&c), -(c - 6.0).abs());
+            if best.is_none_or(|b| key > (b.0, b.1)) {
+                best = Some((key.0, key.1, step));
+            }
+        }
+    }
+    let step = best.map_or(hi - lo, |b| b.2);
+    let (i0, i1) = (
+        (lo / step + 1e-9).floor() as i64,
+        (hi / step - 1e-9).ceil() as i64,
+    );
+    let t: Vec<f64> = (i0..=i1).map(|i| i as f64 * step).collect();
+    (t[0], t[t.len() - 1], t)
+}
+
+/// A colour for curve `i` of a family of `n`: the palette while it lasts (n ≤ 8), else a
+/// sequential map (viridis), so that no two curves of a family share a colour.
+pub fn family_colour(i: usize, n: usize) -> String {
+    if n <= PALETTE.len() {
+        return PALETTE[i % PALETTE.len()].to_string();
+    }
+    // Viridis at five anchors, linearly interpolated.
+    const V: [[f64; 3]; 5] = [
+        [68.0, 1.0, 84.0],
+        [59.0, 82.0, 139.0],
+        [33.0, 145.0, 140.0],
+        [94.0, 201.0, 98.0],
+        [253.0, 231.0, 37.0],
+    ];
+    // Up to 0.9 of the map: its yellow end is hard to see on white.
+    let t = 0.9 * i.min(n - 1) as f64 / (n - 1) as f64 * 4.0;
+    let j = (t.floor() as usize).min(3);
+    let f = t - j as f64;
+    let c: Vec<u8> = (0..3)
+        .map(|a| (V[j][a] + f * (V[j + 1][a] - V[j][a])).round() as u8)
+        .collect();
+    format!("#{:02x}{:02x}{:02x}", c[0], c[1], c[2])
+}
+
+/// Indices of the series drawn (the first of each group of coinciding ones), each with the
+/// labels of its group: two series coincide where they have the same points within 1e-4 of
+/// the plot's extent (a twentieth of a pixel), as curves equal by a symmetry do.
+fn coincident_groups(series: &[Series], span: (f64, f64)) -> Vec<(usize, Vec<String>)> {
+    let same = |a: &Series, b: &Series| {
+        a.points.len() == b.points.len()
+            && a.dashed == b.dashed
+            && a.points.iter().zip(&b.points).all(|(p, q)| {
+                let ok = |u: f64, v: f64, s: f64| {
+                    (u.is_nan() && v.is_nan()) || (u - v).abs() <= 1e-4 * s
+                };
+                ok(p.0, q.0, span.0) && ok(p.1, q.1, span.1)
+            })
+    };
+    let mut groups: Vec<(usize, Vec<String>)> = Vec::new();
+    for (j, ser) in series.iter().enumerate() {
+        match groups.iter_mut().find(|(i, _)| same(&series[*i], ser)) {
+            Some((_, labels)) => {
+                if !ser.label.is_empty() {
+                    labels.push(ser.label.clone());
+                }
+            }
+            None => groups.push((
+                j,
+                if ser.label.is_empty() {
+                    vec![]
+                } else {
+                    vec![ser.label.clone()]
+                },
+            )),
+        }
+    }
+    groups
 }
 
 fn fmt_tick(v: f64, step: f64) -> String {
@@ -136,6 +246,13 @@ impl LinePlot {
         let (ml, mr, mt, mb) = (90.0, 190.0, 50.0, 70.0);
         let (pw, ph) = (w - ml - mr, h - mt - mb);
         let (mut x0, mut x1, mut y0, mut y1) = bounds(&self.series);
+        let mut nice = None;
+        if !self.equal_aspect {
+            let (a0, a1, xt) = nice_axis(x0, x1);
+            let (b0, b1, yt) = nice_axis(y0, y1);
+            (x0, x1, y0, y1) = (a0, a1, b0, b1);
+            nice = Some((xt, yt));
+        }
         if self.equal_aspect {
             // Same units per pixel on both axes.
             let sx = (x1 - x0) / pw;
@@ -162,8 +279,7 @@ impl LinePlot {
             esc(&self.title)
         );
         // Grid and ticks.
-        let xt = ticks(x0, x1, 7);
-        let yt = ticks(y0, y1, 6);
+        let (xt, yt) = nice.unwrap_or_else(|| (ticks(x0, x1, 7), ticks(y0, y1, 6)));
         let xstep = if xt.len() > 1 { xt[1] - xt[0] } else { 1.0 };
         let ystep = if yt.len() > 1 { yt[1] - yt[0] } else { 1.0 };
         let _ = writeln!(s, r##"<g stroke="#e4e4e4" stroke-width="1">"##);
@@ -252,7 +368,8 @@ impl LinePlot {
             s,
             r#"<g clip-path="url(#area)" fill="none" stroke-width="1.6">"#
         );
-        for ser in &self.series {
+        let groups = coincident_groups(&self.series, (x1 - x0, y1 - y0));
+        for ser in groups.iter().map(|(i, _)| &self.series[*i]) {
             let d = path_data(
                 ser.points
                     .iter()
@@ -269,7 +386,13 @@ impl LinePlot {
         let _ = writeln!(s, "</g>");
         // Legend.
         let mut ly = mt + 8.0;
-        for ser in self.series.iter().filter(|s| !s.label.is_empty()) {
+        for (i, labels) in groups.iter().filter(|(_, l)| !l.is_empty()) {
+            let ser = &self.series[*i];
+            let label = if labels.len() > 1 {
+                format!("{} (coincide)", labels.join(", "))
+            } else {
+                labels[0].clone()
+            };
             let dash = if ser.dashed {
                 r#" stroke-dasharray="6 4""#
             } else {
@@ -283,7 +406,7 @@ impl LinePlot {
                 ser.colour,
                 ml + pw + 46.0,
                 ly + 4.0,
-                esc(&ser.label)
+                esc(&label)
             );
             ly += 18.0;
         }
@@ -357,7 +480,13 @@ pub fn surface_view(title: &str, labels: [&str; 3], lines: &[Line3]) -> String {
             s,
             r#"<line x1="{x1:.1}" y1="{y1:.1}" x2="{x2:.1}" y2="{y2:.1}"/>"#
         );
-        for &t in &ticks(lo[a], hi[a], 4) {
+        let ts = ticks(lo[a], hi[a], 5);
+        let step = if ts.len() > 1 {
+            ts[1] - ts[0]
+        } else {
+            hi[a] - lo[a]
+        };
+        for &t in &ts {
             let mut p = corner;
             p[a] = t;
             let (tx, ty) = proj(p);
@@ -366,7 +495,7 @@ pub fn surface_view(title: &str, labels: [&str; 3], lines: &[Line3]) -> String {
                 r##"<circle cx="{tx:.1}" cy="{ty:.1}" r="1.5" fill="#888"/><text x="{:.1}" y="{:.1}" font-size="11" fill="#444" stroke="none">{}</text>"##,
                 tx + 4.0,
                 ty + 12.0,
-                fmt_tick(t, (hi[a] - lo[a]) / 4.0)
+                fmt_tick(t, step)
             );
         }
         let (lx, ly) = proj(end);
@@ -392,4 +521,93 @@ pub fn surface_view(title: &str, labels: [&str; 3], lines: &[Line3]) -> String {
     let _ = writeln!(s, "</g>");
     s.push_str("</svg>\n");
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ticks_are_five_to_eight_nice_steps() {
+        let mut cases = 0;
+        for e in -6..7 {
+            for span in [1.0, 1.3, 1.7, 2.2, 3.0, 3.9, 4.5, 6.1, 7.7, 9.4] {
+                for off in [-0.73, -0.5, 0.0, 0.11, 0.5, 2.0] {
+                    let w = span * 10f64.powi(e);
+                    let (lo, hi) = (off * w, off * w + w);
+                    let (l0, l1, t) = nice_axis(lo, hi);
+                    assert!((5..=8).contains(&t.len()), "[{lo}, {hi}]: {t:?}");
+                    // Within rounding of the data (a tick a 1e-9 step inside is the limit).
+                    assert!(l0 <= lo + 1e-8 * w && l1 >= hi - 1e-8 * w);
+                    assert_eq!((l0, l1), (t[0], *t.last().unwrap()));
+                    let step = t[1] - t[0];
+                    let m = step / 10f64.powf(step.log10().floor());
+                    assert!(
+                        [1.0, 2.0, 2.5, 5.0, 10.0]
+                            .iter()
+                            .any(|c| (m - c).abs() < 1e-9),
+                        "[{lo}, {hi}]: step {step}"
+                    );
+                    assert!(l1 - l0 <= 2.0 * w, "[{lo}, {hi}] widened to [{l0}, {l1}]");
+                    cases += 1;
+                }
+            }
+        }
+        assert_eq!(cases, 13 * 10 * 6);
+    }
+
+    #[test]
+    fn tick_labels_carry_no_useless_decimals() {
+        // The action surface's axes once read "20.00000" and "2000.0".
+        let lines = [Line3 {
+            points: vec![
+                [0.0, -3000.0, -20.0],
+                [1000.0, 0.0, 0.0],
+                [2000.0, 3000.0, 20.0],
+            ],
+            colour: "#000".into(),
+        }];
+        let svg = surface_view("t", ["x", "y", "z"], &lines);
+        let labels: Vec<&str> = svg
+            .split("fill=\"#444\" stroke=\"none\">")
+            .skip(1)
+            .map(|s| s.split('<').next().unwrap())
+            .collect();
+        assert!(labels.len() >= 15, "{labels:?}");
+        for l in &labels {
+            assert!(!(l.contains('.') && l.ends_with('0')), "label {l}");
+        }
+    }
+
+    #[test]
+    fn family_colours_never_collide() {
+        for n in 1..=40 {
+            let c: std::collections::BTreeSet<String> =
+                (0..n).map(|i| family_colour(i, n)).collect();
+            assert_eq!(c.len(), n, "{n} curves");
+        }
+    }
+
+    #[test]
+    fn coinciding_curves_are_drawn_once_and_said_so() {
+        let s = |label: &str, k: f64| Series {
+            label: label.into(),
+            points: (0..20).map(|i| (i as f64, k * (i as f64).sin())).collect(),
+            dashed: false,
+            colour: "#000".into(),
+        };
+        let svg = LinePlot {
+            title: "t".into(),
+            xlabel: "x".into(),
+            ylabel: "y".into(),
+            series: vec![s("A", 1.0), s("B", 1.0), s("C", 2.0)],
+            equal_aspect: false,
+        }
+        .to_svg();
+        assert_eq!(svg.matches("<path ").count(), 2);
+        assert!(
+            svg.contains("A, B (coincide)") && svg.contains(">C<"),
+            "{svg}"
+        );
+    }
 }

@@ -4,7 +4,7 @@
 use crate::engine::Solver;
 use crate::error::Result;
 use crate::model::Tire;
-use crate::plot::{surface_view, Line3, LinePlot, Series, PALETTE};
+use crate::plot::{family_colour, surface_view, Line3, LinePlot, Series};
 use crate::slip::Slip;
 use crate::steady::{Discretization, SteadyResult};
 use crate::surface::{Grid, Inputs, XAxis, YAxis, ZAxis};
@@ -128,7 +128,6 @@ impl PlotCollector {
         let (nx, ny, _) = self.grid.shape();
         let (xl, yl, zt) = self.labels();
         let yunit = if yl == "α" { "α (deg)" } else { "σy (-)" };
-        let col = |i: usize| PALETTE[i % PALETTE.len()].to_string();
         let mut out = Vec::new();
         if ny >= 2 {
             // Fig. 11.28: Fy and Fx versus σy at constant σx.
@@ -139,13 +138,13 @@ impl PlotCollector {
                     label: format!("Fy, {xl} = {}", fmt(xv)),
                     points: line.iter().map(|p| (p.y, p.r.fy)).collect(),
                     dashed: false,
-                    colour: col(a),
+                    colour: family_colour(a, self.along_y.len()),
                 });
                 series.push(Series {
                     label: format!("Fx, {xl} = {}", fmt(xv)),
                     points: line.iter().map(|p| (p.y, p.r.fx)).collect(),
                     dashed: true,
-                    colour: col(a),
+                    colour: family_colour(a, self.along_y.len()),
                 });
             }
             out.push((
@@ -168,7 +167,7 @@ impl PlotCollector {
                     label: format!("{xl} = {}", fmt(line.first().map_or(0.0, |p| p.x))),
                     points: line.iter().map(|p| (p.y, p.r.mz)).collect(),
                     dashed: false,
-                    colour: col(a),
+                    colour: family_colour(a, self.along_y.len()),
                 })
                 .collect();
             out.push((
@@ -191,7 +190,7 @@ impl PlotCollector {
                     label: format!("{xl} = {}", fmt(line.first().map_or(0.0, |p| p.x))),
                     points: line.iter().map(|p| (-p.r.mz, p.r.fy)).collect(),
                     dashed: false,
-                    colour: col(a),
+                    colour: family_colour(a, self.along_y.len()),
                 })
                 .collect();
             if nx >= 2 {
@@ -226,7 +225,7 @@ impl PlotCollector {
                     label: format!("{yl} = {}", fmt(line.first().map_or(0.0, |p| p.y))),
                     points: line.iter().map(|p| (p.r.fx, p.r.fy)).collect(),
                     dashed: false,
-                    colour: col(b),
+                    colour: family_colour(b, self.along_x.len()),
                 })
                 .collect();
             out.push((
@@ -249,7 +248,7 @@ impl PlotCollector {
                     label: format!("{yl} = {}", fmt(line.first().map_or(0.0, |p| p.y))),
                     points: line.iter().map(|p| (p.r.fx, p.r.mz)).collect(),
                     dashed: false,
-                    colour: col(b),
+                    colour: family_colour(b, self.along_x.len()),
                 })
                 .collect();
             if ny >= 2 {
@@ -318,7 +317,7 @@ impl PlotCollector {
                     label: format!("α = {}°", fmt(line.first().map_or(0.0, |p| p.y))),
                     points: line.iter().map(|p| (p.r.fx, p.r.fy)).collect(),
                     dashed: false,
-                    colour: PALETTE[b % PALETTE.len()].into(),
+                    colour: family_colour(b, self.along_x.len()),
                 })
                 .collect()
         } else {
@@ -334,6 +333,7 @@ impl PlotCollector {
                 .collect();
             let n = nx.min(201);
             let mut series = Vec::new();
+            let n_alphas = alphas.len();
             for (b, alpha_deg) in alphas.into_iter().enumerate() {
                 let alpha = alpha_deg.to_radians();
                 let mut slips = Vec::with_capacity(n);
@@ -349,7 +349,7 @@ impl PlotCollector {
                     label: format!("α = {}°", fmt(alpha_deg)),
                     points: res.iter().map(|r| (r.fx, r.fy)).collect(),
                     dashed: false,
-                    colour: PALETTE[b % PALETTE.len()].into(),
+                    colour: family_colour(b, n_alphas),
                 });
             }
             series

@@ -3,7 +3,7 @@
 //! Figs. 11.57/11.59.
 
 use super::{Direction, Model, Trace};
-use crate::plot::{LinePlot, Series, PALETTE};
+use crate::plot::{family_colour, LinePlot, Series, PALETTE};
 
 fn colour(m: Model) -> &'static str {
     match m {
@@ -66,7 +66,7 @@ pub fn pattern(
                 .map(|(x, e)| (100.0 * x, k * e / 1e6))
                 .collect(),
             dashed: false,
-            colour: PALETTE[n % PALETTE.len()].into(),
+            colour: family_colour(n, snapshots.len()),
         })
         .collect();
     LinePlot {
