@@ -36,70 +36,58 @@ pub const PALETTE: [&str; 8] = [
     "#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#17becf", "#8c564b", "#e377c2",
 ];
 
-/// "Nice" tick positions covering [lo, hi]: steps of 1, 2, 2.5 or 5 × 10^k with 5–8 ticks,
-/// the count closest to `target`; where none of those steps gives 5–8 ticks (a span just
-/// over 4 or 8 steps), 4 × 10^k is allowed too.
+/// The indices (first, last) of the multiples of `step` inside [lo, hi], or (`outward`)
+/// of those covering it (to rounding: a multiple a 1e-9 step beyond a bound counts as on it).
+fn step_range(lo: f64, hi: f64, step: f64, outward: bool) -> (i64, i64) {
+    let (a, b) = (lo / step, hi / step);
+    if outward {
+        ((a + 1e-9).floor() as i64, (b - 1e-9).ceil() as i64)
+    } else {
+        ((a - 1e-9).ceil() as i64, (b + 1e-9).floor() as i64)
+    }
+}
+
+/// The tick step for [lo, hi] (finite, lo < hi): 1, 2, 2.5 or 5 × 10^k giving 5–8 ticks
+/// where one does, the count closest to `target` among those (else overall).
+fn nice_step(lo: f64, hi: f64, target: f64, outward: bool) -> f64 {
+    let k0 = ((hi - lo) / 20.0).log10().floor() as i32;
+    let mut best: Option<((bool, f64), f64)> = None;
+    for k in k0..=k0 + 3 {
+        for m in [1.0, 2.0, 2.5, 5.0] {
+            let step = m * 10f64.powi(k);
+            let (i0, i1) = step_range(lo, hi, step, outward);
+            let c = (i1 - i0 + 1) as f64;
+            let key = ((5.0..=8.0).contains(&c), -(c - target).abs());
+            if best.is_none_or(|b| key > b.0) {
+                best = Some((key, step));
+            }
+        }
+    }
+    best.map_or(hi - lo, |b| b.1)
+}
+
+/// "Nice" tick positions inside [lo, hi] ([`nice_step`]: 5–8 ticks where a nice step gives
+/// them, the count closest to `target`).
 pub fn ticks(lo: f64, hi: f64, target: usize) -> Vec<f64> {
     if !lo.is_finite() || !hi.is_finite() || hi <= lo {
         return vec![lo];
     }
-    let target = target.clamp(5, 8) as f64;
-    let count = |step: f64| ((hi / step).floor() - (lo / step).ceil() + 1.0).max(0.0);
-    let k0 = ((hi - lo) / 20.0).log10().floor() as i32;
-    let mut best: Option<(bool, f64, f64)> = None;
-    for (k, m) in (k0..=k0 + 3)
-        .flat_map(|k| [1.0, 2.0, 2.5, 5.0].map(|m| (k, m)))
-        .chain((k0..=k0 + 3).map(|k| (k, 4.0)))
-    {
-        if m == 4.0 && best.is_some_and(|b| b.0) {
-            break;
-        }
-        {
-            let step = m * 10f64.powi(k);
-            let c = count(step);
-            let in_range = (5.0..=8.0).contains(&c);
-            let key = (in_range, -(c - target).abs());
-            let better = match best {
-                None => true,
-                Some((r, d, _)) => (key.0, key.1) > (r, d),
-            };
-            if better {
-                best = Some((key.0, key.1, step));
-            }
-        }
-    }
-    let step = best.map_or(hi - lo, |b| b.2);
-    let start = (lo / step).ceil() as i64;
-    let end = (hi / step).floor() as i64;
-    (start..=end).map(|i| i as f64 * step).collect()
+    let step = nice_step(lo, hi, target as f64, false);
+    let (i0, i1) = step_range(lo, hi, step, false);
+    (i0..=i1).map(|i| i as f64 * step).collect()
 }
 
-/// The axis of data on [lo, hi] widened to nice limits: steps of 1, 2, 2.5 or 5 × 10^k, the
-/// limits multiples of the step, 5–8 ticks (the count closest to 6). Returns (lower limit,
-/// upper limit, ticks).
+/// The axis of data on [lo, hi] widened to nice limits: multiples of a 1, 2, 2.5 or
+/// 5 × 10^k step with 5–8 ticks (the count closest to 6). Returns (lower limit, upper limit,
+/// ticks).
 pub fn nice_axis(lo: f64, hi: f64) -> (f64, f64, Vec<f64>) {
     if !lo.is_finite() || !hi.is_finite() || hi <= lo {
         let c = if lo.is_finite() { lo } else { 0.0 };
         let d = 0.5 * c.abs().max(1.0);
         return nice_axis(c - d, c + d);
     }
-    let k0 = ((hi - lo) / 20.0).log10().floor() as i32;
-    let mut best: Option<(bool, f64, f64)> = None;
-    for k in k0..=k0 + 3 {
-        for m in [1.0, 2.0, 2.5, 5.0] {
-            let step = m * 10f64.powi(k);
-            let c = (hi / step - 1e-9).ceil() - (lo / step + 1e-9).floor() + 1.0;
-            let key = ((5.0..=8.0).contains(&c), -(c - 6.0).abs());
-            if best.is_none_or(|b| key > (b.0, b.1)) {
-                best = Some((key.0, key.1, step));
-            }
-        }
-    }
-    let step = best.map_or(hi - lo, |b| b.2);
-    let (i0, i1) = (
-        (lo / step + 1e-9).floor() as i64,
-        (hi / step - 1e-9).ceil() as i64,
-    );
+    let step = nice_step(lo, hi, 6.0, true);
+    let (i0, i1) = step_range(lo, hi, step, true);
     let t: Vec<f64> = (i0..=i1).map(|i| i as f64 * step).collect();
     (t[0], t[t.len() - 1], t)
 }

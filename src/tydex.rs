@@ -13,7 +13,7 @@
 
 use crate::error::{Error, Result};
 use crate::model::Tire;
-use crate::slip::{camber_from_phi, Slip};
+use crate::slip::{camber_from_phi, practical_from_sigma, slip_angle, Slip};
 use crate::steady::SteadyResult;
 use crate::surface::Inputs;
 
@@ -223,17 +223,20 @@ pub const SURFACE_CHANNELS: [(&str, &str, &str); 7] = [
 
 /// One surface point as a TYDEX row ([`SURFACE_CHANNELS`]): the user's κx, α, γ where given
 /// (so that the file carries the grid's values exactly), else converted from σ and φ.
-/// Fails where φ has no camber angle (|φ| r_r/(1 − ε_r) > 1).
+/// Fails where φ has no camber angle (|φ| r_r/(1 − ε_r) > 1) or σx ≤ −1.
 pub fn surface_row(
     tire: &Tire,
     slip: &Slip,
     inputs: &Inputs,
     r: &SteadyResult,
 ) -> Result<Vec<f64>> {
-    let kappa = inputs.kappa.unwrap_or(slip.sx / (1.0 + slip.sx));
+    let kappa = match inputs.kappa {
+        Some(k) => k,
+        None => practical_from_sigma(slip.sx, slip.sy)?.0,
+    };
     let alpha = match inputs.alpha_deg {
         Some(a) => a,
-        None => slip.sy.atan2(1.0 + slip.sx).to_degrees(),
+        None => slip_angle(slip.sx, slip.sy)?.to_degrees(),
     };
     let gamma = match inputs.gamma_deg {
         Some(g) => g,

@@ -309,14 +309,14 @@ fn exported_tir_reproduces_the_brush_model() {
                     "{name} MF {} {:<12} rms {:.3e} max {:.3e} ({:.2} % of scale)",
                     version.name(),
                     ch.name,
-                    ch.rms,
-                    ch.max,
-                    100.0 * ch.max / scale
+                    ch.residual.rms,
+                    ch.residual.max,
+                    100.0 * ch.residual.max / scale
                 );
                 // A guard that the fit converged (not an accuracy claim: the Magic Formula's
                 // combined-slip forms reach 1–2.5 % of Fz rms on these tires).
                 assert!(
-                    ch.rms < 0.03 * scale && ch.max < 0.1 * scale,
+                    ch.residual.rms < 0.03 * scale && ch.residual.max < 0.1 * scale,
                     "{name} {}",
                     ch.name
                 );
@@ -328,11 +328,12 @@ fn exported_tir_reproduces_the_brush_model() {
                         Output::Fy => (brush.fy, mf.fy),
                         Output::Mz => (brush.mz, mf.mz),
                     };
+                    // The same solves and the same coefficients bit for bit: no slack.
                     assert!(
-                        (v - b).abs() <= ch.max * (1.0 + 1e-12) + 1e-9 * scale,
+                        (v - b).abs() <= ch.residual.max,
                         "{name} {} at {p:?}: MF {v} brush {b}, reported max {}",
                         ch.name,
-                        ch.max
+                        ch.residual.max
                     );
                 }
             }

@@ -952,12 +952,16 @@ fn tir_export_and_mf_eval() {
             "0",
             "--engine",
             "cpu",
+            "--panels",
+            "16",
         ]);
         let s: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
         let brush = s["fx"].as_f64().unwrap();
         assert!(brush < 0.0 && row[5] < 0.0, "braking: {brush} {}", row[5]);
+        // A point of the fx_pure check grid, solved at the characterization's 16 panels
+        // (the grid's SL differs from −0.1 in the last bits).
         assert!(
-            (row[5] - brush).abs() <= max("fx_pure") * 1.5,
+            (row[5] - brush).abs() <= max("fx_pure") + 1e-9 * 3360.0,
             "{} vs {brush}",
             row[5]
         );
@@ -972,31 +976,27 @@ fn tir_export_and_mf_eval() {
             assert!(r[6] < 0.0 && r[7] > 0.0, "{l}");
         }
     }
-    // Bad input: a clear message, non-zero exit.
-    let o = in_dir(&d, &["mf-eval", "--tir", "nope.tir"]);
-    assert!(!o.status.success() && stderr(&o).contains("nope.tir"));
-    write(
-        &d,
-        "v62.tir",
-        "[MODEL]\nFITTYP = 62\n[DIMENSION]\nUNLOADED_RADIUS = 0.3\n[VERTICAL]\nFNOMIN = 4000\n",
-    );
-    let o = in_dir(&d, &["mf-eval", "--tir", "v62.tir"]);
-    assert!(
-        !o.status.success() && stderr(&o).contains("FITTYP"),
-        "{}",
-        stderr(&o)
-    );
-    write(
-        &d,
-        "blank.tir",
-        "[MODEL]\nFITTYP = 6\n[DIMENSION]\nUNLOADED_RADIUS =\n",
-    );
-    let o = in_dir(&d, &["mf-eval", "--tir", "blank.tir"]);
-    assert!(
-        !o.status.success() && stderr(&o).contains("UNLOADED_RADIUS"),
-        "{}",
-        stderr(&o)
-    );
+    // Bad input: a clear message naming the file or key, non-zero exit.
+    let head = "[MODEL]\nFITTYP = 6\n[DIMENSION]\n";
+    for (name, text, needle) in [
+        ("nope.tir", None, "nope.tir"),
+        (
+            "v62.tir",
+            Some("[MODEL]\nFITTYP = 62\n[DIMENSION]\nUNLOADED_RADIUS = 0.3\n[VERTICAL]\nFNOMIN = 4000\n".to_string()),
+            "FITTYP",
+        ),
+        ("blank.tir", Some(format!("{head}UNLOADED_RADIUS =\n")), "UNLOADED_RADIUS"),
+    ] {
+        if let Some(t) = text {
+            write(&d, name, &t);
+        }
+        let o = in_dir(&d, &["mf-eval", "--tir", name]);
+        assert!(
+            !o.status.success() && stderr(&o).contains(needle),
+            "{name}: {}",
+            stderr(&o)
+        );
+    }
     for (flag, bad) in [
         ("--kappa", "1.5"),
         ("--alpha-deg", "95"),
@@ -1011,7 +1011,11 @@ fn tir_export_and_mf_eval() {
         );
     }
     // A partial file evaluates with the neutral values and says which keys it lacked.
-    write(&d, "part.tir", "[MODEL]\nFITTYP = 6\n[DIMENSION]\nUNLOADED_RADIUS = 0.3\n[VERTICAL]\nFNOMIN = 4000\n[LONGITUDINAL_COEFFICIENTS]\nPKX1 = 20\n");
+    write(
+        &d,
+        "part.tir",
+        &format!("{head}UNLOADED_RADIUS = 0.3\n[VERTICAL]\nFNOMIN = 4000\n[LONGITUDINAL_COEFFICIENTS]\nPKX1 = 20\n"),
+    );
     let o = in_dir(&d, &["mf-eval", "--tir", "part.tir", "--kappa", "-0.01"]);
     assert!(
         o.status.success() && stderr(&o).contains("missing"),

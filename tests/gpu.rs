@@ -137,21 +137,20 @@ fn gpu_matches_cpu_on_random_inputs() {
     );
 }
 
+/// σx, σy uniform in ±`s`, φ uniform in ±`spin`.
+fn box_slips(rng: &mut Rng, n: usize, s: f64, spin: f64) -> Vec<Slip> {
+    (0..n)
+        .map(|_| Slip::new(rng.range(-s, s), rng.range(-s, s), rng.range(-spin, spin)))
+        .collect()
+}
+
 #[test]
 fn results_do_not_depend_on_the_chunk_size() {
     let Some(mut g) = gpu() else { return };
     let tire = common::ellipse();
     let disc = Discretization::default();
     let mut rng = Rng(7);
-    let slips: Vec<Slip> = (0..301)
-        .map(|_| {
-            Slip::new(
-                rng.range(-0.3, 0.3),
-                rng.range(-0.3, 0.3),
-                rng.range(-4.0, 4.0),
-            )
-        })
-        .collect();
+    let slips = box_slips(&mut rng, 301, 0.3, 4.0);
     let whole = g.solve_batch(&tire, &disc, &slips).unwrap();
     g.set_chunk(7);
     let chunked = g.solve_batch(&tire, &disc, &slips).unwrap();
@@ -451,15 +450,7 @@ fn gpu_tol_refines_on_the_gpu_or_hands_to_the_cpu() {
         shape: bristle::model::Shape::Ellipse,
         ..Tire::default()
     };
-    let slips: Vec<Slip> = (0..24)
-        .map(|_| {
-            Slip::new(
-                rng.range(-0.15, 0.15),
-                rng.range(-0.15, 0.15),
-                rng.range(-6.0, 6.0),
-            )
-        })
-        .collect();
+    let slips = box_slips(&mut rng, 24, 0.15, 6.0);
     let coarse = Discretization {
         panels: 2,
         steps: 6,

@@ -10,11 +10,11 @@
 //! Each channel's residual is measured on a check grid twice as fine as the fitted one (the
 //! points between the samples included), and reported with its range.
 
-use super::Characteristics;
+use super::{Characteristics, Residual};
 use crate::error::{Error, Result};
 use crate::mf::{Coefficients, MfForces, Version, K};
 use crate::model::Tire;
-use crate::slip::{phi_from_camber, Slip};
+use crate::slip::{phi_from_camber, sigma_from_practical, sigma_y_from_slip_angle, Slip};
 use crate::steady::{solve, Discretization};
 
 /// The fitted range: |SL| ≤ 0.5, |α| ≤ atan(3 σ_s), |γ| ≤ 0.1 rad.
@@ -35,11 +35,10 @@ pub struct MfPoint {
 
 /// The brush model's F_x, F_y (N) and M_z about O (11.75, N·m) at an [`MfPoint`].
 pub fn brush_at(tire: &Tire, disc: &Discretization, p: &MfPoint) -> Result<MfForces> {
-    let kx = -p.sl;
-    let sx = kx / (1.0 - kx);
+    let (sx, _) = sigma_from_practical(-p.sl, 0.0)?;
     let slip = Slip::new(
         sx,
-        (1.0 + sx) * p.alpha.tan(),
+        sigma_y_from_slip_angle(p.alpha, sx)?,
         phi_from_camber(p.gamma, tire.eps_r, tire.rr)?,
     );
     let r = solve(tire, &slip, disc)?;
@@ -91,12 +90,8 @@ pub struct ChannelFit {
     pub fitted: Vec<K>,
     /// The check grid.
     pub points: Vec<MfPoint>,
-    /// The brush model's values on it.
-    pub brush: Vec<f64>,
-    /// Root mean square residual on the check grid (N or N·m).
-    pub rms: f64,
-    /// Largest |residual| on the check grid.
-    pub max: f64,
+    /// The residual MF − brush on the check grid (N or N·m).
+    pub residual: Residual,
 }
 
 /// The fitted coefficient set and its residuals.
@@ -116,6 +111,19 @@ fn linspace(m: f64, n: usize) -> Vec<f64> {
     (0..n)
         .map(|i| m * (2.0 * i as f64 / (n - 1) as f64 - 1.0))
         .collect()
+}
+
+/// The residuals MF − `target` of `output` at `pts`.
+fn residuals<'a>(
+    c: &'a Coefficients,
+    pts: &'a [MfPoint],
+    target: &'a [f64],
+    output: Output,
+    fz: f64,
+) -> impl Iterator<Item = f64> + 'a {
+    pts.iter()
+        .zip(target)
+        .map(move |(q, t)| output.of(&c.eval(q.sl, q.alpha, q.gamma, fz)) - t)
 }
 
 /// The least-squares problem of one stage: the coefficients `keys` of `base` against
@@ -143,10 +151,9 @@ impl Stage<'_> {
         let c = self.with(p);
         nalgebra::DVector::from_iterator(
             self.pts.len(),
-            self.pts.iter().zip(self.target).map(|(q, t)| {
-                let r = self.output.of(&c.eval(q.sl, q.alpha, q.gamma, self.fz)) - t;
-                // A trial step off the formula's domain (D = 0, …): a large residual, so
-                // that the solver steps back.
+            // A trial step off the formula's domain (D = 0, …): a large residual, so that
+            // the solver steps back.
+            residuals(&c, self.pts, self.target, self.output, self.fz).map(|r| {
                 if r.is_finite() {
                     r
                 } else {
@@ -277,9 +284,6 @@ pub fn fit_mf(
         );
         brush_set(&mut m, K::LATERAL_STIFFNESS, tire.wy, "carcass w_y".into());
     }
-    let solve_all = |pts: &[MfPoint]| -> Result<Vec<MfForces>> {
-        pts.iter().map(|p| brush_at(tire, disc, p)).collect()
-    };
     let axis = |sls: &[f64], als: &[f64], gs: &[f64]| -> Vec<MfPoint> {
         let mut v = Vec::new();
         for &gamma in gs {
@@ -291,19 +295,44 @@ pub fn fit_mf(
         }
         v
     };
-    // The grids: fitted and check (twice as fine).
-    let (n_pure, n_comb, n_cam) = (41, 11, 21);
-    let fine = |n: usize| 2 * n - 1;
-    let pure_x = |n| axis(&linspace(FIT_SL, n), &[0.0], &[0.0]);
-    let pure_y = |n| axis(&[0.0], &linspace(alpha_max, n), &[0.0]);
-    let comb = |n| axis(&linspace(FIT_SL, n), &linspace(alpha_max, n), &[0.0]);
     let cam_gammas = |n: usize| -> Vec<f64> {
         linspace(FIT_GAMMA, n)
             .into_iter()
             .filter(|g| g.abs() > 1e-12)
             .collect()
     };
-    let cam = |n, ng| axis(&[0.0], &linspace(alpha_max, n), &cam_gammas(ng));
+    // The grids, fitted (n points an axis) and checked (2n − 1, the points between the
+    // samples included), each solved once: pure SL, pure α, combined (SL, α), camber (α, γ).
+    const PURE_SL: usize = 0;
+    const PURE_ALPHA: usize = 1;
+    const COMBINED: usize = 2;
+    const CAMBER: usize = 3;
+    let (n_pure, n_comb, n_cam, n_gamma) = (41, 11, 21, 5);
+    let points = |fine: bool| -> [Vec<MfPoint>; 4] {
+        let f = |n: usize| if fine { 2 * n - 1 } else { n };
+        [
+            axis(&linspace(FIT_SL, f(n_pure)), &[0.0], &[0.0]),
+            axis(&[0.0], &linspace(alpha_max, f(n_pure)), &[0.0]),
+            axis(
+                &linspace(FIT_SL, f(n_comb)),
+                &linspace(alpha_max, f(n_comb)),
+                &[0.0],
+            ),
+            axis(
+                &[0.0],
+                &linspace(alpha_max, f(n_cam)),
+                &cam_gammas(f(n_gamma)),
+            ),
+        ]
+    };
+    let (fit_pts, check_pts) = (points(false), points(true));
+    let solve_all = |grids: &[Vec<MfPoint>; 4]| -> Result<Vec<Vec<MfForces>>> {
+        grids
+            .iter()
+            .map(|pts| pts.iter().map(|p| brush_at(tire, disc, p)).collect())
+            .collect()
+    };
+    let (fit_brush, check_brush) = (solve_all(&fit_pts)?, solve_all(&check_pts)?);
 
     // Starting values from the characteristic numbers.
     m.set(K::PDX1, c.mu_p);
@@ -329,8 +358,7 @@ pub fn fit_mf(
         name: &'static str,
         output: Output,
         keys: Vec<K>,
-        fit_pts: Vec<MfPoint>,
-        check_pts: Vec<MfPoint>,
+        grid: usize,
         scan: Option<(K, K)>,
     }
     let plans = vec![
@@ -338,91 +366,79 @@ pub fn fit_mf(
             name: "fx_pure",
             output: Output::Fx,
             keys: vec![K::PCX1, K::PDX1, K::PEX1, K::PEX4, K::PKX1],
-            fit_pts: pure_x(n_pure),
-            check_pts: pure_x(fine(n_pure)),
+            grid: PURE_SL,
             scan: None,
         },
         Plan {
             name: "fy_pure",
             output: Output::Fy,
             keys: vec![K::PCY1, K::PDY1, K::PEY1, K::PKY1],
-            fit_pts: pure_y(n_pure),
-            check_pts: pure_y(fine(n_pure)),
+            grid: PURE_ALPHA,
             scan: None,
         },
         Plan {
             name: "mz_pure",
             output: Output::Mz,
             keys: vec![K::QBZ1, K::QCZ1, K::QDZ1, K::QEZ1],
-            fit_pts: pure_y(n_pure),
-            check_pts: pure_y(fine(n_pure)),
+            grid: PURE_ALPHA,
             scan: None,
         },
         Plan {
             name: "fx_combined",
             output: Output::Fx,
             keys: vec![K::RBX1, K::RBX2, K::RCX1, K::REX1],
-            fit_pts: comb(n_comb),
-            check_pts: comb(fine(n_comb)),
+            grid: COMBINED,
             scan: Some((K::RBX1, K::RBX2)),
         },
         Plan {
             name: "fy_combined",
             output: Output::Fy,
             keys: vec![K::RBY1, K::RBY2, K::RCY1, K::REY1],
-            fit_pts: comb(n_comb),
-            check_pts: comb(fine(n_comb)),
+            grid: COMBINED,
             scan: Some((K::RBY1, K::RBY2)),
         },
         Plan {
             name: "mz_combined",
             output: Output::Mz,
             keys: vec![K::SSZ1, K::SSZ2],
-            fit_pts: comb(n_comb),
-            check_pts: comb(fine(n_comb)),
+            grid: COMBINED,
             scan: None,
         },
         Plan {
             name: "fy_camber",
             output: Output::Fy,
             keys: vec![shift.0, K::PVY3, K::PKY3, K::PDY3, K::PEY4],
-            fit_pts: cam(n_cam, 5),
-            check_pts: cam(fine(n_cam), 9),
+            grid: CAMBER,
             scan: None,
         },
         Plan {
             name: "mz_camber",
             output: Output::Mz,
             keys: vec![K::QHZ3, K::QDZ8, K::QDZ3, K::QEZ5, K::QBZ5],
-            fit_pts: cam(n_cam, 5),
-            check_pts: cam(fine(n_cam), 9),
+            grid: CAMBER,
             scan: None,
         },
     ];
     let mut channels = Vec::new();
     for plan in plans {
-        let fit_brush = solve_all(&plan.fit_pts)?;
-        let target: Vec<f64> = fit_brush.iter().map(|f| plan.output.of(f)).collect();
+        let (pts, check) = (&fit_pts[plan.grid], &check_pts[plan.grid]);
+        let target: Vec<f64> = fit_brush[plan.grid]
+            .iter()
+            .map(|f| plan.output.of(f))
+            .collect();
         if let Some((k, k2)) = plan.scan {
             // The weighting functions' slope and its variation: a coarse scan for a start in
             // the right basin (at RBX2 = 0 the fit cannot move RBX2: cos(atan(RBX2 κ)) is
             // even in it).
-            let rms = |mm: &Coefficients| -> f64 {
-                plan.fit_pts
-                    .iter()
-                    .zip(&target)
-                    .map(|(q, t)| {
-                        (plan.output.of(&mm.eval(q.sl, q.alpha, q.gamma, fz)) - t).powi(2)
-                    })
-                    .sum::<f64>()
-            };
             let mut best = (f64::INFINITY, m.get(k), m.get(k2));
             for b in [1.0, 2.0, 4.0, 8.0, 16.0, 32.0, 64.0] {
                 for b2 in [1.0, 3.0, 10.0, 30.0] {
                     let mut trial = m.clone();
                     trial.set(k, b);
                     trial.set(k2, b2);
-                    let r = rms(&trial);
+                    let r: f64 = residuals(&trial, pts, &target, plan.output, fz)
+                        .map(|r| r * r)
+                        .sum();
                     if r < best.0 {
                         best = (r, b, b2);
                     }
@@ -431,15 +447,12 @@ pub fn fit_mf(
             m.set(k, best.1);
             m.set(k2, best.2);
         }
-        m = fit_stage(&m, &plan.keys, &plan.fit_pts, &target, plan.output, fz);
-        let check = solve_all(&plan.check_pts)?;
-        let brush: Vec<f64> = check.iter().map(|f| plan.output.of(f)).collect();
-        let res: Vec<f64> = plan
-            .check_pts
+        m = fit_stage(&m, &plan.keys, pts, &target, plan.output, fz);
+        let brush: Vec<f64> = check_brush[plan.grid]
             .iter()
-            .zip(&brush)
-            .map(|(q, b)| plan.output.of(&m.eval(q.sl, q.alpha, q.gamma, fz)) - b)
+            .map(|f| plan.output.of(f))
             .collect();
+        let res: Vec<f64> = residuals(&m, check, &brush, plan.output, fz).collect();
         if res.iter().any(|r| !r.is_finite()) {
             return Err(Error::MagicFormula(format!(
                 "the {} fit gives a non-finite value in the fitted range",
@@ -450,10 +463,8 @@ pub fn fit_mf(
             name: plan.name,
             output: plan.output,
             fitted: plan.keys,
-            rms: (res.iter().map(|r| r * r).sum::<f64>() / res.len() as f64).sqrt(),
-            max: res.iter().fold(0.0, |a, r| a.max(r.abs())),
-            points: plan.check_pts,
-            brush,
+            points: check.clone(),
+            residual: Residual::of_values(&res),
         });
     }
     Ok(MfFit {
@@ -505,8 +516,8 @@ pub fn tir_header(tire: &Tire, fit: &MfFit) -> Vec<String> {
         h.push(format!(
             "  {:<12} rms {:.4e} {u}, max {:.4e} {u} ({} points)",
             ch.name,
-            ch.rms,
-            ch.max,
+            ch.residual.rms,
+            ch.residual.max,
             ch.points.len(),
             // The file is ASCII.
             u = ch.output.unit().replace('·', "")

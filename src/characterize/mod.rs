@@ -31,7 +31,7 @@ pub struct MagicFormula {
 impl MagicFormula {
     /// y(x) (2.90).
     pub fn eval(&self, x: f64) -> f64 {
-        mf_eval(x, &[self.b, self.c, self.d, self.e, 0.0])
+        self.d * crate::mf::shape(self.b, self.c, self.e, x)
     }
 
     /// The four-condition fit (Sect. 2.11, used in sect. 11.5.1): the peak value `y_m`, the
@@ -81,12 +81,12 @@ pub struct Residual {
 impl Residual {
     /// The residual of `mf` on the samples (x_i, y_i).
     pub fn of(mf: &MagicFormula, xs: &[f64], ys: &[f64]) -> Residual {
-        Residual::of_fn(|x| mf.eval(x), xs, ys)
+        let r: Vec<f64> = xs.iter().zip(ys).map(|(&x, &y)| mf.eval(x) - y).collect();
+        Residual::of_values(&r)
     }
 
-    /// The residual of any model `f` on the samples (x_i, y_i).
-    pub fn of_fn(f: impl Fn(f64) -> f64, xs: &[f64], ys: &[f64]) -> Residual {
-        let r: Vec<f64> = xs.iter().zip(ys).map(|(&x, &y)| f(x) - y).collect();
+    /// The rms and largest magnitude of residuals `r`.
+    pub fn of_values(r: &[f64]) -> Residual {
         Residual {
             rms: (r.iter().map(|v| v * v).sum::<f64>() / r.len().max(1) as f64).sqrt(),
             max: r.iter().fold(0.0, |m, v| m.max(v.abs())),
@@ -94,97 +94,76 @@ impl Residual {
     }
 }
 
-/// (2.90) with the curvature made asymmetric as in MF 5.2's Ex (E (1 − E4 sgn x)), at the
-/// coefficients p = (B, C, D, E, E4).
-fn mf_eval(x: f64, p: &[f64; 5]) -> f64 {
-    let [b, c, d, e, e4] = *p;
-    let bx = b * x;
-    let e = e * (1.0 - e4 * x.signum());
-    d * (c * (bx - e * (bx - bx.atan())).atan()).sin()
-}
-
-/// The least-squares problem of fitting p = (B, C, D, E, E4) of [`mf_eval`] to samples, for
-/// the Levenberg–Marquardt solver of the `levenberg-marquardt` crate (analytic Jacobian; E4
-/// held at its start when `asym` is false: its column is zero).
+/// The least-squares problem of fitting (B, C, D, E) of (2.90) to samples, for the
+/// Levenberg–Marquardt solver of the `levenberg-marquardt` crate (analytic Jacobian).
 struct MfProblem<'a> {
     xs: &'a [f64],
     ys: &'a [f64],
-    asym: bool,
-    p: nalgebra::Vector5<f64>,
+    p: nalgebra::Vector4<f64>,
 }
 
 impl MfProblem<'_> {
-    fn coefficients(&self) -> [f64; 5] {
-        [self.p[0], self.p[1], self.p[2], self.p[3], self.p[4]]
+    fn formula(&self) -> MagicFormula {
+        MagicFormula {
+            b: self.p[0],
+            c: self.p[1],
+            d: self.p[2],
+            e: self.p[3],
+        }
     }
 }
 
-impl levenberg_marquardt::LeastSquaresProblem<f64, nalgebra::Dyn, nalgebra::U5> for MfProblem<'_> {
+impl levenberg_marquardt::LeastSquaresProblem<f64, nalgebra::Dyn, nalgebra::U4> for MfProblem<'_> {
     type ResidualStorage = nalgebra::VecStorage<f64, nalgebra::Dyn, nalgebra::U1>;
-    type JacobianStorage = nalgebra::VecStorage<f64, nalgebra::Dyn, nalgebra::U5>;
-    type ParameterStorage = nalgebra::Owned<f64, nalgebra::U5>;
+    type JacobianStorage = nalgebra::VecStorage<f64, nalgebra::Dyn, nalgebra::U4>;
+    type ParameterStorage = nalgebra::Owned<f64, nalgebra::U4>;
 
-    fn set_params(&mut self, p: &nalgebra::Vector5<f64>) {
+    fn set_params(&mut self, p: &nalgebra::Vector4<f64>) {
         self.p = *p;
     }
-    fn params(&self) -> nalgebra::Vector5<f64> {
+    fn params(&self) -> nalgebra::Vector4<f64> {
         self.p
     }
     fn residuals(&self) -> Option<nalgebra::DVector<f64>> {
-        let p = self.coefficients();
+        let m = self.formula();
         Some(nalgebra::DVector::from_iterator(
             self.xs.len(),
-            self.xs
-                .iter()
-                .zip(self.ys)
-                .map(|(&x, &y)| mf_eval(x, &p) - y),
+            self.xs.iter().zip(self.ys).map(|(&x, &y)| m.eval(x) - y),
         ))
     }
-    fn jacobian(&self) -> Option<nalgebra::OMatrix<f64, nalgebra::Dyn, nalgebra::U5>> {
-        let [b, c, d, e, e4] = self.coefficients();
-        let mut j = nalgebra::OMatrix::<f64, nalgebra::Dyn, nalgebra::U5>::zeros(self.xs.len());
+    fn jacobian(&self) -> Option<nalgebra::OMatrix<f64, nalgebra::Dyn, nalgebra::U4>> {
+        let MagicFormula { b, c, d, e } = self.formula();
+        let mut j = nalgebra::OMatrix::<f64, nalgebra::Dyn, nalgebra::U4>::zeros(self.xs.len());
         for (i, &x) in self.xs.iter().enumerate() {
-            // y = D sin(C atan ψ), ψ = Bx − E'(Bx − atan Bx), E' = E (1 − E4 sgn x).
+            // y = D sin(C atan ψ), ψ = Bx − E (Bx − atan Bx).
             let bx = b * x;
-            let sg = x.signum();
-            let ee = e * (1.0 - e4 * sg);
             let g = bx - bx.atan();
-            let psi = bx - ee * g;
+            let psi = bx - e * g;
             let at = psi.atan();
             let (s, co) = (c * at).sin_cos();
             let dy_dpsi = d * co * c / (1.0 + psi * psi);
-            j[(i, 0)] = dy_dpsi * x * (1.0 - ee + ee / (1.0 + bx * bx));
+            j[(i, 0)] = dy_dpsi * x * (1.0 - e + e / (1.0 + bx * bx));
             j[(i, 1)] = d * co * at;
             j[(i, 2)] = s;
-            j[(i, 3)] = -dy_dpsi * (1.0 - e4 * sg) * g;
-            if self.asym {
-                j[(i, 4)] = dy_dpsi * e * sg * g;
-            }
+            j[(i, 3)] = -dy_dpsi * g;
         }
         Some(j)
     }
-}
-
-/// Levenberg–Marquardt fit of p = (B, C, D, E, E4) of [`mf_eval`] from `start`; `None` if it
-/// does not converge to finite coefficients.
-fn lm_fit(xs: &[f64], ys: &[f64], start: [f64; 5], asym: bool) -> Option<[f64; 5]> {
-    let problem = MfProblem {
-        xs,
-        ys,
-        asym,
-        p: nalgebra::Vector5::from(start),
-    };
-    let (problem, report) = levenberg_marquardt::LevenbergMarquardt::new().minimize(problem);
-    let p = problem.coefficients();
-    (report.termination.was_successful() && p.iter().all(|v| v.is_finite())).then_some(p)
 }
 
 impl MagicFormula {
     /// The least-squares fit of (2.90) to the samples (x_i, y_i), by Levenberg–Marquardt
     /// from `start`; `None` if the solver does not converge to finite coefficients.
     pub fn least_squares(xs: &[f64], ys: &[f64], start: &MagicFormula) -> Option<MagicFormula> {
-        let [b, c, d, e, _] = lm_fit(xs, ys, [start.b, start.c, start.d, start.e, 0.0], false)?;
-        Some(MagicFormula { b, c, d, e })
+        let problem = MfProblem {
+            xs,
+            ys,
+            p: nalgebra::Vector4::new(start.b, start.c, start.d, start.e),
+        };
+        let (problem, report) = levenberg_marquardt::LevenbergMarquardt::new().minimize(problem);
+        let m = problem.formula();
+        (report.termination.was_successful() && [m.b, m.c, m.d, m.e].iter().all(|v| v.is_finite()))
+            .then_some(m)
     }
 }
 

@@ -179,8 +179,8 @@ pub(crate) fn run(a: &CharacterizeArgs) -> Result<()> {
                     out,
                     "  {:<14}rms {:>10.3} {u:<4} max {:>10.3} {u:<4} ({} points; fitted {})",
                     ch.name,
-                    ch.rms,
-                    ch.max,
+                    ch.residual.rms,
+                    ch.residual.max,
                     ch.points.len(),
                     ch.fitted
                         .iter()
@@ -279,8 +279,8 @@ pub(crate) fn fit_json(f: &bristle::characterize::MfFit) -> serde_json::Value {
             "name": ch.name,
             "unit": ch.output.unit(),
             "fitted": ch.fitted.iter().map(|k| k.def().name).collect::<Vec<_>>(),
-            "rms_residual": ch.rms,
-            "max_residual": ch.max,
+            "rms_residual": ch.residual.rms,
+            "max_residual": ch.residual.max,
             "check_points": ch.points.len(),
         })).collect::<Vec<_>>(),
         "range": {"sl": bristle::characterize::mf_fit::FIT_SL,

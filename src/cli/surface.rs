@@ -111,8 +111,8 @@ fn grid(a: &SurfaceArgs) -> Result<Grid> {
     Ok(grid)
 }
 
-/// TYDEX needs an inclination angle: every φ of the grid must be a camber angle's
-/// (|φ| r_r/(1 − ε_r) ≤ 1), checked before anything is solved.
+/// TYDEX needs an inclination angle and a practical slip: every φ of the grid must be a
+/// camber angle's (|φ| r_r/(1 − ε_r) ≤ 1) and σx > −1, checked before anything is solved.
 fn tydex_check(tire: &Tire, grid: &Grid) -> Result<()> {
     if let ZAxis::Phi(r) = grid.z {
         for phi in [r.from, r.to] {
@@ -121,6 +121,14 @@ fn tydex_check(tire: &Tire, grid: &Grid) -> Result<()> {
                     "--tydex: the spin slip phi = {phi} 1/m has no camber angle (TYDEX's INCLANGL)"
                 )
             })?;
+        }
+    }
+    if let XAxis::Sigma(r) = grid.x {
+        if r.from <= -1.0 {
+            bail!(
+                "--tydex: sx = {} has no longitudinal slip (LONGSLIP needs sx > -1)",
+                r.from
+            );
         }
     }
     Ok(())

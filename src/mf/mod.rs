@@ -117,8 +117,8 @@ pub struct MfForces {
     pub mz: f64,
 }
 
-/// y = D sin(C atan(B x − E (B x − atan B x))) without D: the Magic Formula's shape.
-fn shape(b: f64, c: f64, e: f64, x: f64) -> f64 {
+/// y = D sin(C atan(B x − E (B x − atan B x))) without D: the Magic Formula's shape (2.90).
+pub(crate) fn shape(b: f64, c: f64, e: f64, x: f64) -> f64 {
     let bx = b * x;
     (c * (bx - e * (bx - bx.atan())).atan()).sin()
 }
@@ -149,12 +149,9 @@ struct Eval<'a> {
     r0: f64,
 }
 
-/// The pure-slip quantities the combined formulas reuse.
-struct Pure {
-    fx0: f64,
-    kx: f64,
+/// Pure lateral slip: F_y0 and the parts the combined formulas and M_z reuse.
+struct Lateral {
     fy0: f64,
-    fy0_no_camber: f64,
     mu_y: f64,
     ky: f64,
     by: f64,
@@ -230,13 +227,15 @@ impl<'a> Eval<'a> {
     }
 
     /// Fy0 at the version's angles (a, g), and what the combined formulas reuse.
-    #[allow(clippy::type_complexity, reason = "a private tuple of named parts")]
-    fn fy0(&self, a: f64, g: f64) -> (f64, f64, f64, f64, f64, f64, f64) {
+    fn fy0(&self, a: f64, g: f64) -> Lateral {
         let (p, fz, fz0, dfz, dpi) = (|k| self.p(k), self.fz, self.fz0, self.dfz, self.dpi);
         let cy = p(K::PCY1) * p(K::LCY);
-        let (ky, shy, svy, ey_cam) = match self.c.version {
+        let g = match self.c.version {
+            Version::V52 => g * p(K::LGAY),
+            Version::V61 => g,
+        };
+        let (ky, shy, svy) = match self.c.version {
             Version::V52 => {
-                let g = g * p(K::LGAY);
                 let ky = p(K::PKY1)
                     * fz0
                     * (2.0 * (fz / (p(K::PKY2) * fz0)).atan()).sin()
@@ -247,7 +246,7 @@ impl<'a> Eval<'a> {
                     * ((p(K::PVY1) + p(K::PVY2) * dfz) * p(K::LVY)
                         + (p(K::PVY3) + p(K::PVY4) * dfz) * g)
                     * p(K::LMUY);
-                (ky, shy, svy, g)
+                (ky, shy, svy)
             }
             Version::V61 => {
                 let ky = p(K::PKY1)
@@ -267,16 +266,15 @@ impl<'a> Eval<'a> {
                 let kyg0 =
                     fz * (p(K::PKY6) + p(K::PKY7) * dfz) * (1.0 + p(K::PPY5) * dpi) * p(K::LKYC);
                 let shy = (p(K::PHY1) + p(K::PHY2) * dfz) * p(K::LHY) + (kyg0 * g - svyg) / ky;
-                (ky, shy, svy, g)
+                (ky, shy, svy)
             }
         };
-        let g = ey_cam;
         let ay = a + shy;
-        let mu = (p(K::PDY1) + p(K::PDY2) * dfz)
+        let mu_y = (p(K::PDY1) + p(K::PDY2) * dfz)
             * (1.0 + p(K::PPY3) * dpi + p(K::PPY4) * dpi * dpi)
             * (1.0 - p(K::PDY3) * g * g)
             * p(K::LMUY);
-        let dy = mu * fz;
+        let dy = mu_y * fz;
         let e5 = match self.c.version {
             Version::V52 => 0.0,
             Version::V61 => p(K::PEY5) * g * g,
@@ -286,21 +284,8 @@ impl<'a> Eval<'a> {
             * p(K::LEY))
         .min(1.0);
         let by = ky / (cy * dy);
-        (dy * shape(by, cy, ey, ay) + svy, mu, ky, by, cy, shy, svy)
-    }
-
-    fn pure(&self, kappa: f64, a: f64, g: f64) -> Pure {
-        let (fx0, kx) = self.fx0(kappa, g);
-        let (fy0, mu_y, ky, by, cy, shy, svy) = self.fy0(a, g);
-        let fy0_no_camber = match self.c.version {
-            Version::V52 => fy0,
-            Version::V61 => self.fy0(a, 0.0).0,
-        };
-        Pure {
-            fx0,
-            kx,
-            fy0,
-            fy0_no_camber,
+        Lateral {
+            fy0: dy * shape(by, cy, ey, ay) + svy,
             mu_y,
             ky,
             by,
@@ -316,7 +301,13 @@ impl<'a> Eval<'a> {
         let (fz, fz0, dfz, dpi, r0) = (self.fz, self.fz0, self.dfz, self.dpi, self.r0);
         let (a, g) = self.angles(alpha, gamma);
         let kappa = sl;
-        let pu = self.pure(kappa, a, g);
+        let (fx0, kx) = self.fx0(kappa, g);
+        let lat = self.fy0(a, g);
+        // The trail multiplies F_y0 with camber in 5.2, at γ = 0 in 6.1.
+        let fy0_no_camber = match self.c.version {
+            Version::V52 => lat.fy0,
+            Version::V61 => self.fy0(a, 0.0).fy0,
+        };
         let v61 = self.c.version == Version::V61;
         // Fx: Gxα.
         let rbx3 = if v61 { p(K::RBX3) * g * g } else { 0.0 };
@@ -327,7 +318,7 @@ impl<'a> Eval<'a> {
             p(K::RHX1),
         );
         let gxa = cos_shape(bxa, cxa, exa, a + shxa) / cos_shape(bxa, cxa, exa, shxa);
-        let fx = gxa * pu.fx0;
+        let fx = gxa * fx0;
         // Fy: Gyκ and the κ-induced side force.
         let rby4 = if v61 { p(K::RBY4) * g * g } else { 0.0 };
         let byk = (p(K::RBY1) + rby4) * (p(K::RBY2) * (a - p(K::RBY3))).atan().cos() * p(K::LYKA);
@@ -337,17 +328,17 @@ impl<'a> Eval<'a> {
             p(K::RHY1) + p(K::RHY2) * dfz,
         );
         let gyk = cos_shape(byk, cyk, eyk, kappa + shyk) / cos_shape(byk, cyk, eyk, shyk);
-        let dvyk = pu.mu_y
+        let dvyk = lat.mu_y
             * fz
             * (p(K::RVY1) + p(K::RVY2) * dfz + p(K::RVY3) * g)
             * (p(K::RVY4) * a).atan().cos();
         let svyk = dvyk * (p(K::RVY5) * (p(K::RVY6) * kappa).atan()).sin() * p(K::LVYKA);
-        let fy = gyk * pu.fy0 + svyk;
+        let fy = gyk * lat.fy0 + svyk;
         // Mz: the trail and the residual moment at the equivalent slip angles, and Fx's arm.
         let gz = if v61 { g } else { g * p(K::LGAZ) };
         let sht = p(K::QHZ1) + p(K::QHZ2) * dfz + (p(K::QHZ3) + p(K::QHZ4) * dfz) * gz;
         let at = a + sht;
-        let ar = a + pu.shy + pu.svy / pu.ky;
+        let ar = a + lat.shy + lat.svy / lat.ky;
         let bt = (p(K::QBZ1) + p(K::QBZ2) * dfz + p(K::QBZ3) * dfz * dfz)
             * if v61 {
                 1.0 + p(K::QBZ5) * gz.abs() + p(K::QBZ6) * gz * gz
@@ -370,7 +361,7 @@ impl<'a> Eval<'a> {
         let et = ((p(K::QEZ1) + p(K::QEZ2) * dfz + p(K::QEZ3) * dfz * dfz)
             * (1.0 + (p(K::QEZ4) + p(K::QEZ5) * gz) * FRAC_2_PI * (bt * ct * at).atan()))
         .min(1.0);
-        let br = p(K::QBZ9) * p(K::LKY) / p(K::LMUY) + p(K::QBZ10) * pu.by * pu.cy;
+        let br = p(K::QBZ9) * p(K::LKY) / p(K::LMUY) + p(K::QBZ10) * lat.by * lat.cy;
         let dr = fz
             * r0
             * p(K::LMUY)
@@ -383,7 +374,7 @@ impl<'a> Eval<'a> {
             } else {
                 (p(K::QDZ6) + p(K::QDZ7) * dfz) * p(K::LRES) + (p(K::QDZ8) + p(K::QDZ9) * dfz) * gz
             };
-        let r = (pu.kx / pu.ky) * kappa;
+        let r = (kx / lat.ky) * kappa;
         // The equivalent slip angles: the 6.1 slips are tangents already.
         let eq = |x: f64| -> f64 {
             if v61 {
@@ -399,7 +390,7 @@ impl<'a> Eval<'a> {
         let s = r0
             * (p(K::SSZ1) + p(K::SSZ2) * (fy / fz0) + (p(K::SSZ3) + p(K::SSZ4) * dfz) * gz)
             * p(K::LS);
-        let fy_prime = gyk * pu.fy0_no_camber;
+        let fy_prime = gyk * fy0_no_camber;
         MfForces {
             fx,
             fy,
