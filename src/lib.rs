@@ -40,6 +40,9 @@ pub mod number;
 pub mod output;
 pub mod plot;
 pub mod quad;
+#[cfg(feature = "png")]
+pub mod raster;
+pub mod report;
 pub(crate) mod roots;
 pub mod slip;
 pub mod steady;

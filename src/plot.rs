@@ -14,6 +14,9 @@ pub struct Series {
     pub dashed: bool,
     /// Colour (any SVG colour).
     pub colour: String,
+    /// Text written beside the curve's last point (the labels of secondary curves, such
+    /// as the dashed lines of constant σy in a Gough plot).
+    pub end_label: Option<String>,
 }
 
 /// A 2-D line plot.
@@ -92,12 +95,8 @@ pub fn nice_axis(lo: f64, hi: f64) -> (f64, f64, Vec<f64>) {
     (t[0], t[t.len() - 1], t)
 }
 
-/// A colour for curve `i` of a family of `n`: the palette while it lasts (n ≤ 8), else a
-/// sequential map (viridis), so that no two curves of a family share a colour.
-pub fn family_colour(i: usize, n: usize) -> String {
-    if n <= PALETTE.len() {
-        return PALETTE[i % PALETTE.len()].to_string();
-    }
+/// The sequential colour map viridis at t ∈ [0, 1] (dark blue to yellow), as RGB.
+pub fn viridis(t: f64) -> [f64; 3] {
     // Viridis at five anchors, linearly interpolated.
     const V: [[f64; 3]; 5] = [
         [68.0, 1.0, 84.0],
@@ -106,20 +105,43 @@ pub fn family_colour(i: usize, n: usize) -> String {
         [94.0, 201.0, 98.0],
         [253.0, 231.0, 37.0],
     ];
-    // Up to 0.9 of the map: its yellow end is hard to see on white.
-    let t = 0.9 * i.min(n - 1) as f64 / (n - 1) as f64 * 4.0;
+    let t = if t.is_finite() {
+        t.clamp(0.0, 1.0)
+    } else {
+        0.0
+    } * 4.0;
     let j = (t.floor() as usize).min(3);
     let f = t - j as f64;
-    let c: Vec<u8> = (0..3)
-        .map(|a| (V[j][a] + f * (V[j + 1][a] - V[j][a])).round() as u8)
-        .collect();
-    format!("#{:02x}{:02x}{:02x}", c[0], c[1], c[2])
+    [0, 1, 2].map(|a| V[j][a] + f * (V[j + 1][a] - V[j][a]))
 }
 
-/// Indices of the series drawn (the first of each group of coinciding ones), each with the
-/// labels of its group: two series coincide where they have the same points within 1e-4 of
-/// the plot's extent (a twentieth of a pixel), as curves equal by a symmetry do.
-fn coincident_groups(series: &[Series], span: (f64, f64)) -> Vec<(usize, Vec<String>)> {
+/// An RGB triple (0–255 each) as an SVG colour.
+fn hex(c: [f64; 3]) -> String {
+    let b = |v: f64| v.round().clamp(0.0, 255.0) as u8;
+    format!("#{:02x}{:02x}{:02x}", b(c[0]), b(c[1]), b(c[2]))
+}
+
+/// A colour for curve `i` of a family of `n`: the palette while it lasts (n ≤ 8), else a
+/// sequential map (viridis), so that no two curves of a family share a colour.
+pub fn family_colour(i: usize, n: usize) -> String {
+    if n <= PALETTE.len() {
+        return PALETTE[i % PALETTE.len()].to_string();
+    }
+    // Up to 0.9 of the map: its yellow end is hard to see on white.
+    hex(viridis(0.9 * i.min(n - 1) as f64 / (n - 1) as f64))
+}
+
+/// A group of series with the same points: the first is drawn, the labels of all are kept.
+struct Group {
+    first: usize,
+    labels: Vec<String>,
+    end_labels: Vec<String>,
+}
+
+/// The series drawn (the first of each group of coinciding ones), each with the labels of
+/// its group: two series coincide where they have the same points within 1e-4 of the plot's
+/// extent (a twentieth of a pixel), as curves equal by a symmetry do.
+fn coincident_groups(series: &[Series], span: (f64, f64)) -> Vec<Group> {
     let same = |a: &Series, b: &Series| {
         a.points.len() == b.points.len()
             && a.dashed == b.dashed
@@ -130,26 +152,66 @@ fn coincident_groups(series: &[Series], span: (f64, f64)) -> Vec<(usize, Vec<Str
                 ok(p.0, q.0, span.0) && ok(p.1, q.1, span.1)
             })
     };
-    let mut groups: Vec<(usize, Vec<String>)> = Vec::new();
+    let mut groups: Vec<Group> = Vec::new();
     for (j, ser) in series.iter().enumerate() {
-        match groups.iter_mut().find(|(i, _)| same(&series[*i], ser)) {
-            Some((_, labels)) => {
-                if !ser.label.is_empty() {
-                    labels.push(ser.label.clone());
-                }
+        let g = match groups.iter_mut().find(|g| same(&series[g.first], ser)) {
+            Some(g) => g,
+            None => {
+                groups.push(Group {
+                    first: j,
+                    labels: vec![],
+                    end_labels: vec![],
+                });
+                groups.last_mut().expect("just pushed")
             }
-            None => groups.push((
-                j,
-                if ser.label.is_empty() {
-                    vec![]
-                } else {
-                    vec![ser.label.clone()]
-                },
-            )),
+        };
+        if !ser.label.is_empty() {
+            g.labels.push(ser.label.clone());
+        }
+        if let Some(e) = &ser.end_label {
+            g.end_labels.push(e.clone());
         }
     }
     groups
 }
+
+/// One text for the labels of coinciding curves: "Fy, σx = -0.3" and "Fy, σx = 0.3" give
+/// "Fy, σx = -0.3, 0.3" and `suffix`; labels without a common "… = " prefix are joined whole.
+fn merged_label(labels: &[String], suffix: &str) -> String {
+    if labels.len() == 1 {
+        return labels[0].clone();
+    }
+    let prefix = labels[0].rfind("= ").map(|i| &labels[0][..i + 2]);
+    let body = match prefix {
+        Some(p) if labels.iter().all(|l| l.starts_with(p)) => {
+            let values: Vec<&str> = labels.iter().map(|l| &l[p.len()..]).collect();
+            format!("{p}{}", values.join(", "))
+        }
+        _ => labels.join(", "),
+    };
+    format!("{body}{suffix}")
+}
+
+/// `text` broken at spaces into lines of at most `width` characters (a longer word stays
+/// whole on its line).
+fn wrap(text: &str, width: usize) -> Vec<String> {
+    let mut lines: Vec<String> = Vec::new();
+    let mut cur = String::new();
+    for word in text.split(' ') {
+        if !cur.is_empty() && cur.chars().count() + 1 + word.chars().count() > width {
+            lines.push(std::mem::take(&mut cur));
+        }
+        if !cur.is_empty() {
+            cur.push(' ');
+        }
+        cur.push_str(word);
+    }
+    lines.push(cur);
+    lines
+}
+
+/// Legend text wraps at this many characters (the right margin at 12 px).
+const LEGEND_WIDTH: usize = 22;
 
 fn fmt_tick(v: f64, step: f64) -> String {
     // As many decimals as the step needs (2.5 → 1, 0.05 → 2, 1000 → 0).
@@ -197,7 +259,9 @@ fn esc(s: &str) -> String {
         .replace('>', "&gt;")
 }
 
-fn bounds(series: &[Series]) -> (f64, f64, f64, f64) {
+/// The data's extent; widened by 5 % each side where `pad` (the equal-aspect plots, whose
+/// limits are not moved onto ticks).
+fn bounds(series: &[Series], pad: bool) -> (f64, f64, f64, f64) {
     let mut b = (
         f64::INFINITY,
         f64::NEG_INFINITY,
@@ -214,16 +278,20 @@ fn bounds(series: &[Series]) -> (f64, f64, f64, f64) {
     if !b.0.is_finite() {
         return (0.0, 1.0, 0.0, 1.0);
     }
-    let pad = |lo: f64, hi: f64| {
+    let widen = |lo: f64, hi: f64| {
         let d = if hi > lo {
-            0.05 * (hi - lo)
+            if pad {
+                0.05 * (hi - lo)
+            } else {
+                0.0
+            }
         } else {
             0.5 * lo.abs().max(1.0)
         };
         (lo - d, hi + d)
     };
-    let (x0, x1) = pad(b.0, b.1);
-    let (y0, y1) = pad(b.2, b.3);
+    let (x0, x1) = widen(b.0, b.1);
+    let (y0, y1) = widen(b.2, b.3);
     (x0, x1, y0, y1)
 }
 
@@ -231,9 +299,9 @@ impl LinePlot {
     /// Renders the plot as a standalone SVG document.
     pub fn to_svg(&self) -> String {
         let (w, h) = (720.0, 540.0);
-        let (ml, mr, mt, mb) = (90.0, 190.0, 50.0, 70.0);
+        let (ml, mr, mt, mb) = (90.0, 200.0, 50.0, 70.0);
         let (pw, ph) = (w - ml - mr, h - mt - mb);
-        let (mut x0, mut x1, mut y0, mut y1) = bounds(&self.series);
+        let (mut x0, mut x1, mut y0, mut y1) = bounds(&self.series, self.equal_aspect);
         let mut nice = None;
         if !self.equal_aspect {
             let (a0, a1, xt) = nice_axis(x0, x1);
@@ -318,7 +386,7 @@ impl LinePlot {
         for &t in &xt {
             let _ = writeln!(
                 s,
-                r#"<text x="{:.2}" y="{:.2}" text-anchor="middle">{}</text>"#,
+                r#"<text class="xtick" x="{:.2}" y="{:.2}" text-anchor="middle">{}</text>"#,
                 px(t),
                 mt + ph + 18.0,
                 fmt_tick(t, xstep)
@@ -327,7 +395,7 @@ impl LinePlot {
         for &t in &yt {
             let _ = writeln!(
                 s,
-                r#"<text x="{:.2}" y="{:.2}" text-anchor="end">{}</text>"#,
+                r#"<text class="ytick" x="{:.2}" y="{:.2}" text-anchor="end">{}</text>"#,
                 ml - 6.0,
                 py(t) + 4.0,
                 fmt_tick(t, ystep)
@@ -357,93 +425,185 @@ impl LinePlot {
             r#"<g clip-path="url(#area)" fill="none" stroke-width="1.6">"#
         );
         let groups = coincident_groups(&self.series, (x1 - x0, y1 - y0));
-        for ser in groups.iter().map(|(i, _)| &self.series[*i]) {
+        let dash = |ser: &Series| {
+            if ser.dashed {
+                r#" stroke-dasharray="6 4""#
+            } else {
+                ""
+            }
+        };
+        for ser in groups.iter().map(|g| &self.series[g.first]) {
             let d = path_data(
                 ser.points
                     .iter()
                     .map(|&(x, y)| (x.is_finite() && y.is_finite()).then(|| (px(x), py(y)))),
                 2,
             );
-            let dash = if ser.dashed {
-                r#" stroke-dasharray="6 4""#
-            } else {
-                ""
-            };
-            let _ = writeln!(s, r#"<path d="{}" stroke="{}"{dash}/>"#, d, ser.colour);
-        }
-        let _ = writeln!(s, "</g>");
-        // Legend.
-        let mut ly = mt + 8.0;
-        for (i, labels) in groups.iter().filter(|(_, l)| !l.is_empty()) {
-            let ser = &self.series[*i];
-            let label = if labels.len() > 1 {
-                format!("{} (coincide)", labels.join(", "))
-            } else {
-                labels[0].clone()
-            };
-            let dash = if ser.dashed {
-                r#" stroke-dasharray="6 4""#
-            } else {
-                ""
-            };
             let _ = writeln!(
                 s,
-                r#"<line x1="{:.1}" y1="{ly:.1}" x2="{:.1}" y2="{ly:.1}" stroke="{}" stroke-width="2"{dash}/><text x="{:.1}" y="{:.1}">{}</text>"#,
+                r#"<path d="{}" stroke="{}"{}/>"#,
+                d,
+                ser.colour,
+                dash(ser)
+            );
+        }
+        let _ = writeln!(s, "</g>");
+        // Labels of secondary curves at their last points, moved off each other.
+        let mut placed: Vec<(f64, f64, f64)> = Vec::new();
+        for g in groups.iter().filter(|g| !g.end_labels.is_empty()) {
+            let ser = &self.series[g.first];
+            let Some(&(x, y)) = ser
+                .points
+                .iter()
+                .rev()
+                .find(|(x, y)| x.is_finite() && y.is_finite())
+            else {
+                continue;
+            };
+            let text = merged_label(&g.end_labels, "");
+            let tw = 6.3 * text.chars().count() as f64;
+            let (sx, sy) = (px(x), py(y));
+            let right = sx + 5.0 + tw <= ml + pw - 2.0;
+            let (l, r) = if right {
+                (sx + 5.0, sx + 5.0 + tw)
+            } else {
+                (sx - 5.0 - tw, sx - 5.0)
+            };
+            let (l, r) = (l.max(ml + 2.0), r.max(ml + 2.0 + tw));
+            let clamp = |v: f64| v.clamp(mt + 12.0, mt + ph - 4.0);
+            let free = |yy: f64| {
+                placed
+                    .iter()
+                    .all(|&(a, b, c)| (yy - c).abs() >= 12.0 || r < a || l > b)
+            };
+            let mut ty = clamp(sy + 4.0);
+            for k in 1..=12u32 {
+                if free(ty) {
+                    break;
+                }
+                let shift = 12.0 * k.div_ceil(2) as f64 * if k % 2 == 1 { 1.0 } else { -1.0 };
+                ty = clamp(sy + 4.0 + shift);
+            }
+            placed.push((l, r, ty));
+            let _ = writeln!(
+                s,
+                r##"<text class="curvelabel" x="{l:.1}" y="{ty:.1}" font-size="11" fill="#333" stroke="white" stroke-width="3" paint-order="stroke">{}</text>"##,
+                esc(&text)
+            );
+        }
+        // Legend.
+        let mut ly = mt + 8.0;
+        for g in groups.iter().filter(|g| !g.labels.is_empty()) {
+            let ser = &self.series[g.first];
+            let lines = wrap(&merged_label(&g.labels, " (coincide)"), LEGEND_WIDTH);
+            let _ = writeln!(
+                s,
+                r#"<line class="legendkey" x1="{:.1}" y1="{ly:.1}" x2="{:.1}" y2="{ly:.1}" stroke="{}" stroke-width="2"{}/>"#,
                 ml + pw + 12.0,
                 ml + pw + 40.0,
                 ser.colour,
-                ml + pw + 46.0,
-                ly + 4.0,
-                esc(&label)
+                dash(ser)
             );
-            ly += 18.0;
+            for line in lines {
+                let _ = writeln!(
+                    s,
+                    r#"<text class="legend" x="{:.1}" y="{:.1}" font-size="12">{}</text>"#,
+                    ml + pw + 46.0,
+                    ly + 4.0,
+                    esc(&line)
+                );
+                ly += 15.0;
+            }
+            ly += 3.0;
         }
         s.push_str("</svg>\n");
         s
     }
 }
 
-/// A 3-D polyline for [`surface_view`].
+/// A surface over a parameter grid, for [`surface_view`]: `rows × cols` points (x, y, z) in
+/// data units, row-major (point (r, c) at r · cols + c). One row or one column is a curve.
 #[derive(Debug, Clone)]
-pub struct Line3 {
-    /// Points (x, y, z) in data units.
+pub struct Mesh3 {
+    /// Number of rows (the first parameter).
+    pub rows: usize,
+    /// Number of columns (the second parameter).
+    pub cols: usize,
+    /// The points, row-major; a non-finite coordinate leaves out the faces it touches.
     pub points: Vec<[f64; 3]>,
-    /// Colour.
-    pub colour: String,
 }
 
-/// An axonometric view of 3-D polylines (the tire action surface, Fig. 11.38), each axis
-/// scaled to its own range, with labelled axes.
-pub fn surface_view(title: &str, labels: [&str; 3], lines: &[Line3]) -> String {
-    let (w, h) = (760.0, 620.0);
+/// Azimuth of the viewer of [`surface_view`] (from +x towards +y), rad.
+const VIEW_AZIMUTH: f64 = -60.0 * std::f64::consts::PI / 180.0;
+/// Elevation of the viewer above the x–y plane, rad.
+const VIEW_ELEVATION: f64 = 25.0 * std::f64::consts::PI / 180.0;
+/// Half-height of the box in the units of its half-width.
+const BOX_HEIGHT: f64 = 0.8;
+
+/// An orthographic view of a surface (the tire action surface, Fig. 11.38): each axis on
+/// its own nice limits, the faces coloured by height (viridis, with a colour bar) and lit
+/// from above, drawn back to front (painter's order) over the three back panes of the box
+/// with their grid lines, ticks on the front edges; a one-row mesh is drawn as a curve
+/// coloured by height with its shadow on the floor.
+pub fn surface_view(title: &str, labels: [&str; 3], mesh: &Mesh3) -> String {
+    let (w, h) = (780.0, 620.0);
     let mut lo = [f64::INFINITY; 3];
     let mut hi = [f64::NEG_INFINITY; 3];
-    for l in lines {
-        for p in &l.points {
-            for a in 0..3 {
-                if p[a].is_finite() {
-                    lo[a] = lo[a].min(p[a]);
-                    hi[a] = hi[a].max(p[a]);
-                }
-            }
+    for p in mesh
+        .points
+        .iter()
+        .filter(|p| p.iter().all(|v| v.is_finite()))
+    {
+        for a in 0..3 {
+            lo[a] = lo[a].min(p[a]);
+            hi[a] = hi[a].max(p[a]);
         }
     }
+    let mut tk: Vec<Vec<f64>> = Vec::with_capacity(3);
     for a in 0..3 {
-        if hi[a].is_nan() || lo[a].is_nan() || hi[a] <= lo[a] {
-            lo[a] = if lo[a].is_finite() { lo[a] - 1.0 } else { -1.0 };
-            hi[a] = lo[a] + 2.0;
-        }
+        let (l0, l1, t) = nice_axis(lo[a], hi[a]);
+        (lo[a], hi[a]) = (l0, l1);
+        tk.push(t);
     }
-    // Unit cube → screen: x to the right-down, y to the left-down, z up.
-    let (cx, cy, r) = (w / 2.0, h / 2.0 + 25.0, 200.0);
-    let proj = |p: [f64; 3]| {
-        let u: Vec<f64> = (0..3)
-            .map(|a| 2.0 * (p[a] - lo[a]) / (hi[a] - lo[a]) - 1.0)
-            .collect();
-        let sx = cx + r * (0.8 * u[0] - 0.8 * u[1]);
-        let sy = cy + r * (0.3 * u[0] + 0.3 * u[1] - 0.6 * u[2]);
-        (sx, sy)
+    let half = [1.0, 1.0, BOX_HEIGHT];
+    let norm = |p: [f64; 3]| -> [f64; 3] {
+        [0, 1, 2].map(|a| half[a] * (2.0 * (p[a] - lo[a]) / (hi[a] - lo[a]) - 1.0))
     };
+    let (sa, ca) = VIEW_AZIMUTH.sin_cos();
+    let (se, ce) = VIEW_ELEVATION.sin_cos();
+    let view = [ce * ca, ce * sa, se];
+    let right = [-sa, ca, 0.0];
+    let up = [-se * ca, -se * sa, ce];
+    let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    // Fit the box's corners into the drawing area left of the colour bar.
+    let corners: Vec<[f64; 3]> = (0..8)
+        .map(|c| [0, 1, 2].map(|a| if c >> a & 1 == 1 { half[a] } else { -half[a] }))
+        .collect();
+    let (mut bx0, mut bx1, mut by0, mut by1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+    for &c in &corners {
+        let (x, y) = (dot(c, right), dot(c, up));
+        (bx0, bx1, by0, by1) = (bx0.min(x), bx1.max(x), by0.min(y), by1.max(y));
+    }
+    let (ax0, ax1, ay0, ay1) = (110.0, w - 200.0, 70.0, h - 80.0);
+    let k = ((ax1 - ax0) / (bx1 - bx0)).min((ay1 - ay0) / (by1 - by0));
+    let (ox, oy) = (
+        0.5 * (ax0 + ax1) - k * 0.5 * (bx0 + bx1),
+        0.5 * (ay0 + ay1) + k * 0.5 * (by0 + by1),
+    );
+    let scr = |u: [f64; 3]| (ox + k * dot(u, right), oy - k * dot(u, up));
+    let proj = |p: [f64; 3]| scr(norm(p));
+    let pts = |us: &[[f64; 3]]| -> String {
+        us.iter()
+            .map(|&u| {
+                let (x, y) = scr(u);
+                format!("{x:.1},{y:.1}")
+            })
+            .collect::<Vec<_>>()
+            .join(" ")
+    };
+    let nt = |a: usize, t: f64| half[a] * (2.0 * (t - lo[a]) / (hi[a] - lo[a]) - 1.0);
+    let zcol = |z: f64| viridis((z - lo[2]) / (hi[2] - lo[2]));
+
     let mut s = String::new();
     let _ = writeln!(
         s,
@@ -456,56 +616,247 @@ pub fn surface_view(title: &str, labels: [&str; 3], lines: &[Line3]) -> String {
         w / 2.0,
         esc(title)
     );
-    // Box edges at the back and the three labelled axes from the corner (lo, lo, lo).
-    let corner = [lo[0], lo[1], lo[2]];
-    let _ = writeln!(s, r##"<g stroke="#888" stroke-width="1" fill="none">"##);
+    // The three back panes (each at the far side of its axis) with grid lines at the ticks.
+    let far = [0, 1, 2].map(|a| -view[a].signum() * half[a]);
+    let near = [0, 1, 2].map(|a| view[a].signum() * half[a]);
+    let _ = writeln!(
+        s,
+        r##"<g class="panes" stroke="#c8c8c8" stroke-width="0.8">"##
+    );
     for a in 0..3 {
-        let mut end = corner;
-        end[a] = hi[a];
-        let (x1, y1) = proj(corner);
-        let (x2, y2) = proj(end);
+        let (b, c) = ((a + 1) % 3, (a + 2) % 3);
+        let corner = |sb: f64, sc: f64| {
+            let mut u = [0.0; 3];
+            u[a] = far[a];
+            u[b] = sb * half[b];
+            u[c] = sc * half[c];
+            u
+        };
+        let quad = [
+            corner(-1.0, -1.0),
+            corner(1.0, -1.0),
+            corner(1.0, 1.0),
+            corner(-1.0, 1.0),
+        ];
+        let _ = writeln!(s, r##"<polygon points="{}" fill="#f3f3f3"/>"##, pts(&quad));
+        for (d, e) in [(b, c), (c, b)] {
+            for &t in &tk[d] {
+                let mut u0 = [0.0; 3];
+                u0[a] = far[a];
+                u0[d] = nt(d, t);
+                u0[e] = -half[e];
+                let mut u1 = u0;
+                u1[e] = half[e];
+                let _ = writeln!(s, r#"<polyline points="{}" fill="none"/>"#, pts(&[u0, u1]));
+            }
+        }
+    }
+    let _ = writeln!(s, "</g>");
+    // The surface.
+    let finite = |p: &[f64; 3]| p.iter().all(|v| v.is_finite());
+    let (rows, cols) = (mesh.rows, mesh.cols);
+    if rows >= 2 && cols >= 2 && mesh.points.len() == rows * cols {
+        let light = {
+            let l = [0, 1, 2].map(|a| view[a] + 0.8 * up[a] - 0.4 * right[a]);
+            let n = dot(l, l).sqrt();
+            l.map(|v| v / n)
+        };
+        let mut faces: Vec<(f64, String)> = Vec::with_capacity((rows - 1) * (cols - 1));
+        for r in 0..rows - 1 {
+            for c in 0..cols - 1 {
+                let q = [
+                    mesh.points[r * cols + c],
+                    mesh.points[r * cols + c + 1],
+                    mesh.points[(r + 1) * cols + c + 1],
+                    mesh.points[(r + 1) * cols + c],
+                ];
+                if !q.iter().all(finite) {
+                    continue;
+                }
+                let u = q.map(norm);
+                let depth = u.iter().map(|&v| dot(v, view)).sum::<f64>() / 4.0;
+                let d1 = [0, 1, 2].map(|a| u[2][a] - u[0][a]);
+                let d2 = [0, 1, 2].map(|a| u[3][a] - u[1][a]);
+                let n = [
+                    d1[1] * d2[2] - d1[2] * d2[1],
+                    d1[2] * d2[0] - d1[0] * d2[2],
+                    d1[0] * d2[1] - d1[1] * d2[0],
+                ];
+                let nn = dot(n, n).sqrt();
+                let shade = if nn > 0.0 {
+                    0.72 + 0.28 * (dot(n, light) / nn).abs()
+                } else {
+                    1.0
+                };
+                let z = q.iter().map(|p| p[2]).sum::<f64>() / 4.0;
+                let fill = zcol(z).map(|v| v * shade);
+                faces.push((
+                    depth,
+                    format!(
+                        r#"<polygon class="face" points="{}" fill="{}" stroke="{}"/>"#,
+                        pts(&u),
+                        hex(fill),
+                        hex(fill.map(|v| 0.6 * v))
+                    ),
+                ));
+            }
+        }
+        // Back to front; ties in the order of the grid (deterministic).
+        faces.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let _ = writeln!(s, r#"<g stroke-width="0.4" stroke-linejoin="round">"#);
+        for (_, f) in &faces {
+            let _ = writeln!(s, "{f}");
+        }
+        let _ = writeln!(s, "</g>");
+    } else {
+        // A curve: its shadow on the floor, then segments coloured by height.
+        let shadow = path_data(
+            mesh.points.iter().map(|p| {
+                finite(p).then(|| {
+                    let mut u = norm(*p);
+                    u[2] = far[2];
+                    scr(u)
+                })
+            }),
+            1,
+        );
         let _ = writeln!(
             s,
-            r#"<line x1="{x1:.1}" y1="{y1:.1}" x2="{x2:.1}" y2="{y2:.1}"/>"#
+            r##"<path class="shadow" d="{shadow}" fill="none" stroke="#aaa" stroke-width="1.2" stroke-dasharray="4 3"/>"##
         );
-        let ts = ticks(lo[a], hi[a], 5);
-        let step = if ts.len() > 1 {
-            ts[1] - ts[0]
+        let _ = writeln!(
+            s,
+            r#"<g class="curve" stroke-width="2.4" stroke-linecap="round">"#
+        );
+        for pq in mesh.points.windows(2) {
+            if finite(&pq[0]) && finite(&pq[1]) {
+                let ((x0, y0), (x1, y1)) = (proj(pq[0]), proj(pq[1]));
+                let _ = writeln!(
+                    s,
+                    r#"<line x1="{x0:.1}" y1="{y0:.1}" x2="{x1:.1}" y2="{y1:.1}" stroke="{}"/>"#,
+                    hex(zcol(0.5 * (pq[0][2] + pq[1][2])))
+                );
+            }
+        }
+        let _ = writeln!(s, "</g>");
+    }
+    // Ticks and labels: x and y on the floor's front edges, z on the leftmost vertical edge.
+    let floor_centre = scr([0.0, 0.0, far[2]]);
+    let axis_edge = |s: &mut String, a: usize, fixed: [f64; 3], outward: (f64, f64)| {
+        let step = if tk[a].len() > 1 {
+            tk[a][1] - tk[a][0]
         } else {
-            hi[a] - lo[a]
+            1.0
         };
-        for &t in &ts {
-            let mut p = corner;
-            p[a] = t;
-            let (tx, ty) = proj(p);
+        let anchor = if outward.0 > 0.35 {
+            "start"
+        } else if outward.0 < -0.35 {
+            "end"
+        } else {
+            "middle"
+        };
+        let _ = writeln!(s, r##"<g class="axis" font-size="11" fill="#333">"##);
+        for (n, &t) in tk[a].iter().enumerate() {
+            let mut u = fixed;
+            u[a] = nt(a, t);
+            let (x, y) = scr(u);
             let _ = writeln!(
                 s,
-                r##"<circle cx="{tx:.1}" cy="{ty:.1}" r="1.5" fill="#888"/><text x="{:.1}" y="{:.1}" font-size="11" fill="#444" stroke="none">{}</text>"##,
-                tx + 4.0,
-                ty + 12.0,
+                r##"<line x1="{x:.1}" y1="{y:.1}" x2="{:.1}" y2="{:.1}" stroke="#666"/>"##,
+                x + 5.0 * outward.0,
+                y + 5.0 * outward.1,
+            );
+            // The vertical axis's lowest label would sit on the floor's corner label.
+            if a == 2 && n == 0 {
+                continue;
+            }
+            let _ = writeln!(
+                s,
+                r#"<text class="tick" x="{:.1}" y="{:.1}" text-anchor="{anchor}">{}</text>"#,
+                x + 12.0 * outward.0,
+                y + 12.0 * outward.1 + 4.0,
                 fmt_tick(t, step)
             );
         }
-        let (lx, ly) = proj(end);
+        // The vertical axis is labelled above its top, the floor's at their middles.
+        let mut mid = fixed;
+        mid[a] = if a == 2 { half[2] } else { 0.0 };
+        let (x, y) = scr(mid);
+        let (lx, ly, anchor) = if a == 2 {
+            (x, y - 18.0, "middle")
+        } else {
+            (x + 52.0 * outward.0, y + 52.0 * outward.1 + 5.0, anchor)
+        };
         let _ = writeln!(
             s,
-            r#"<text class="axislabel" x="{:.1}" y="{:.1}" font-size="14" fill="black" stroke="none">{}</text>"#,
-            lx + 6.0,
-            ly - 6.0,
+            r#"<text class="axislabel" x="{lx:.1}" y="{ly:.1}" text-anchor="{anchor}" font-size="14" fill="black">{}</text>"#,
             esc(labels[a])
         );
-    }
-    let _ = writeln!(s, "</g>");
-    let _ = writeln!(s, r#"<g fill="none" stroke-width="1.1">"#);
-    for l in lines {
-        let d = path_data(
-            l.points
-                .iter()
-                .map(|p| p.iter().all(|v| v.is_finite()).then(|| proj(*p))),
-            1,
+        let _ = writeln!(s, "</g>");
+    };
+    let outward_from = |u: [f64; 3]| {
+        let (x, y) = scr(u);
+        let (dx, dy) = (x - floor_centre.0, y - floor_centre.1);
+        let n = (dx * dx + dy * dy).sqrt().max(1e-9);
+        (dx / n, dy / n)
+    };
+    let x_edge = [0.0, near[1], far[2]];
+    axis_edge(&mut s, 0, x_edge, outward_from(x_edge));
+    let y_edge = [near[0], 0.0, far[2]];
+    axis_edge(&mut s, 1, y_edge, outward_from(y_edge));
+    let z_edge = [(-1.0, -1.0), (-1.0, 1.0), (1.0, -1.0), (1.0, 1.0)]
+        .into_iter()
+        .map(|(sx, sy)| [sx, sy, 0.0])
+        .min_by(|a, b| scr(*a).0.total_cmp(&scr(*b).0))
+        .expect("four edges");
+    axis_edge(&mut s, 2, z_edge, (-1.0, 0.0));
+    // Colour bar.
+    let (cbx, cb0, cb1) = (w - 110.0, 110.0, h - 130.0);
+    // Viridis is linear between its five anchors: a five-stop gradient is the map exactly.
+    let stops: String = (0..5)
+        .rev()
+        .map(|i| {
+            let t = i as f64 / 4.0;
+            format!(
+                r#"<stop offset="{}" stop-color="{}"/>"#,
+                1.0 - t,
+                hex(viridis(t))
+            )
+        })
+        .collect();
+    let _ = writeln!(
+        s,
+        r#"<g class="colourbar"><defs><linearGradient id="zmap" x1="0" y1="0" x2="0" y2="1">{stops}</linearGradient></defs>"#
+    );
+    let _ = writeln!(
+        s,
+        r##"<rect x="{cbx:.1}" y="{cb0:.1}" width="18" height="{:.1}" fill="url(#zmap)" stroke="#444"/>"##,
+        cb1 - cb0
+    );
+    let zstep = if tk[2].len() > 1 {
+        tk[2][1] - tk[2][0]
+    } else {
+        1.0
+    };
+    for &t in &tk[2] {
+        let y = cb1 - (t - lo[2]) / (hi[2] - lo[2]) * (cb1 - cb0);
+        let _ = writeln!(
+            s,
+            r##"<line x1="{:.1}" y1="{y:.1}" x2="{:.1}" y2="{y:.1}" stroke="#444"/><text x="{:.1}" y="{:.1}" font-size="11">{}</text>"##,
+            cbx + 18.0,
+            cbx + 23.0,
+            cbx + 26.0,
+            y + 4.0,
+            fmt_tick(t, zstep)
         );
-        let _ = writeln!(s, r#"<path d="{d}" stroke="{}"/>"#, l.colour);
     }
+    let _ = writeln!(
+        s,
+        r#"<text x="{:.1}" y="{:.1}" text-anchor="middle" font-size="13">{}</text>"#,
+        cbx + 9.0,
+        cb0 - 14.0,
+        esc(labels[2])
+    );
     let _ = writeln!(s, "</g>");
     s.push_str("</svg>\n");
     s
@@ -547,19 +898,20 @@ mod tests {
     #[test]
     fn tick_labels_carry_no_useless_decimals() {
         // The action surface's axes once read "20.00000" and "2000.0".
-        let lines = [Line3 {
+        let mesh = Mesh3 {
+            rows: 1,
+            cols: 3,
             points: vec![
                 [0.0, -3000.0, -20.0],
                 [1000.0, 0.0, 0.0],
                 [2000.0, 3000.0, 20.0],
             ],
-            colour: "#000".into(),
-        }];
-        let svg = surface_view("t", ["x", "y", "z"], &lines);
+        };
+        let svg = surface_view("t", ["x", "y", "z"], &mesh);
         let labels: Vec<&str> = svg
-            .split("fill=\"#444\" stroke=\"none\">")
+            .split("class=\"tick\"")
             .skip(1)
-            .map(|s| s.split('<').next().unwrap())
+            .map(|s| s.split('>').nth(1).unwrap().split('<').next().unwrap())
             .collect();
         assert!(labels.len() >= 15, "{labels:?}");
         for l in &labels {
@@ -583,6 +935,7 @@ mod tests {
             points: (0..20).map(|i| (i as f64, k * (i as f64).sin())).collect(),
             dashed: false,
             colour: "#000".into(),
+            end_label: None,
         };
         let svg = LinePlot {
             title: "t".into(),
@@ -597,5 +950,81 @@ mod tests {
             svg.contains("A, B (coincide)") && svg.contains(">C<"),
             "{svg}"
         );
+    }
+
+    /// Face centres on screen, in the order drawn.
+    fn face_centres(svg: &str) -> Vec<(f64, f64)> {
+        svg.split("class=\"face\" points=\"")
+            .skip(1)
+            .map(|f| {
+                let pts: Vec<(f64, f64)> = f
+                    .split('"')
+                    .next()
+                    .unwrap()
+                    .split(' ')
+                    .map(|p| {
+                        let (x, y) = p.split_once(',').unwrap();
+                        (x.parse().unwrap(), y.parse().unwrap())
+                    })
+                    .collect();
+                let n = pts.len() as f64;
+                (
+                    pts.iter().map(|p| p.0).sum::<f64>() / n,
+                    pts.iter().map(|p| p.1).sum::<f64>() / n,
+                )
+            })
+            .collect()
+    }
+
+    #[test]
+    fn surface_faces_are_drawn_back_to_front() {
+        // A level plane seen from above: the nearer a face, the lower on the screen its
+        // centre (exactly: orthographic view); painter's order draws them with y increasing.
+        let n = 12;
+        let points = (0..n * n)
+            .map(|k| {
+                let (x, y) = ((k / n) as f64, (k % n) as f64);
+                [x, y, 0.0]
+            })
+            .collect();
+        let svg = surface_view(
+            "t",
+            ["x", "y", "z"],
+            &Mesh3 {
+                rows: n,
+                cols: n,
+                points,
+            },
+        );
+        let c = face_centres(&svg);
+        assert_eq!(c.len(), (n - 1) * (n - 1));
+        for w in c.windows(2) {
+            assert!(
+                w[1].1 >= w[0].1 - 0.051,
+                "{:?} drawn after {:?}",
+                w[1],
+                w[0]
+            );
+        }
+        assert!(c.first().unwrap().1 < c.last().unwrap().1 - 100.0);
+    }
+
+    #[test]
+    fn surface_mesh_skips_faces_with_a_non_finite_corner() {
+        let mut points: Vec<[f64; 3]> = (0..16)
+            .map(|k| [(k / 4) as f64, (k % 4) as f64, (k as f64).sin()])
+            .collect();
+        points[5] = [f64::NAN; 3];
+        let svg = surface_view(
+            "t",
+            ["x", "y", "z"],
+            &Mesh3 {
+                rows: 4,
+                cols: 4,
+                points,
+            },
+        );
+        assert_eq!(face_centres(&svg).len(), 9 - 4);
+        assert!(!svg.contains("NaN"));
     }
 }

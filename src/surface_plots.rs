@@ -4,7 +4,7 @@
 use crate::engine::Solver;
 use crate::error::Result;
 use crate::model::Tire;
-use crate::plot::{family_colour, surface_view, Line3, LinePlot, Series};
+use crate::plot::{family_colour, surface_view, LinePlot, Mesh3, Series};
 use crate::slip::Slip;
 use crate::steady::{Discretization, SteadyResult};
 use crate::surface::{Grid, Inputs, XAxis, YAxis, ZAxis};
@@ -18,6 +18,25 @@ fn select(n: usize) -> Vec<usize> {
     }
 }
 
+/// The indices of 0..n the action surface's mesh takes: every s-th with at most
+/// `lines` − 1 intervals, and the last.
+fn mesh_select(n: usize, lines: usize) -> Vec<usize> {
+    let stride = n.saturating_sub(1).div_ceil(lines - 1).max(1);
+    let mut v: Vec<usize> = (0..n).step_by(stride).collect();
+    if v.last() != Some(&(n - 1)) {
+        v.push(n - 1);
+    }
+    v
+}
+
+/// Points on each line of constant slip angle (Fig. 11.30), solved for the picture.
+pub const ALPHA_POINTS: usize = 121;
+
+/// At most this many mesh lines each way on the action surface (from the grid's own lines).
+pub const MESH_LINES: usize = 41;
+/// At most this many points on the action surface's curve when the grid has one row.
+pub const CURVE_POINTS: usize = 401;
+
 #[derive(Clone, Copy)]
 struct Pt {
     x: f64,
@@ -25,16 +44,23 @@ struct Pt {
     r: SteadyResult,
 }
 
-/// Every file name a plot of the action surface can have: what a plot directory may hold
-/// from an earlier run (removed there when a run does not write it).
+/// Every file name a plot of the action surface can have (SVG, and PNG with `--png`): what
+/// a plot directory may hold from an earlier run (removed there when a run does not write it).
 pub const PLOT_NAMES: &[&str] = &[
     "fy_vs_sy.svg",
+    "fy_vs_sy.png",
     "mz_vs_sy.svg",
+    "mz_vs_sy.png",
     "gough.svg",
+    "gough.png",
     "friction_circle_sy.svg",
+    "friction_circle_sy.png",
     "mz_vs_fx.svg",
+    "mz_vs_fx.png",
     "friction_circle_alpha.svg",
+    "friction_circle_alpha.png",
     "action_surface.svg",
+    "action_surface.png",
 ];
 
 /// Keeps the grid lines the plots need (at the first value of the third axis).
@@ -46,6 +72,19 @@ pub struct PlotCollector {
     along_y: Vec<Vec<Pt>>,
     /// For each selected j: points along i.
     along_x: Vec<Vec<Pt>>,
+    /// The mesh of the action surface: indices along i and j, and (Fx, Fy, Mz) row-major.
+    mesh_x: Vec<usize>,
+    mesh_y: Vec<usize>,
+    mesh: Vec<[f64; 3]>,
+}
+
+/// "σy = 0.1", "α = 2°".
+fn value_text(name: &str, v: f64) -> String {
+    if name == "α" {
+        format!("α = {}°", fmt(v))
+    } else {
+        format!("{name} = {}", fmt(v))
+    }
 }
 
 fn fmt(v: f64) -> String {
@@ -64,8 +103,13 @@ impl PlotCollector {
         let (nx, ny, _) = grid.shape();
         let sel_x = select(nx);
         let sel_y = select(ny);
+        let lines = |other: usize| if other > 1 { MESH_LINES } else { CURVE_POINTS };
+        let (mesh_x, mesh_y) = (mesh_select(nx, lines(ny)), mesh_select(ny, lines(nx)));
         PlotCollector {
             grid: *grid,
+            mesh: vec![[f64::NAN; 3]; mesh_x.len() * mesh_y.len()],
+            mesh_x,
+            mesh_y,
             along_y: vec![Vec::with_capacity(ny); sel_x.len()],
             along_x: vec![Vec::with_capacity(nx); sel_y.len()],
             sel_x,
@@ -98,6 +142,9 @@ impl PlotCollector {
             if let Some(b) = self.sel_y.iter().position(|&v| v == j) {
                 self.along_x[b].push(p);
             }
+            if let (Ok(a), Ok(b)) = (self.mesh_x.binary_search(&i), self.mesh_y.binary_search(&j)) {
+                self.mesh[a * self.mesh_y.len() + b] = [r.fx, r.fy, r.mz];
+            }
         }
     }
 
@@ -115,6 +162,38 @@ impl PlotCollector {
             ZAxis::GammaDeg(r) => format!("γ = {}°", fmt(r.value(0))),
         };
         (xl, yl, z)
+    }
+
+    /// The dashed secondary curves of a plot, grey, each labelled at its end, the first
+    /// with the legend entry that says so: lines of constant y running along x
+    /// (`along_x`, `const_y`) or of constant x running along y.
+    fn secondary(
+        &self,
+        lines: &[Vec<Pt>],
+        const_y: bool,
+        xy: impl Fn(&Pt) -> (f64, f64),
+    ) -> Vec<Series> {
+        let (xl, yl, _) = self.labels();
+        let (name, along) = if const_y { (yl, xl) } else { (xl, yl) };
+        let value = |p: &Pt| if const_y { p.y } else { p.x };
+        let end = |p: &Pt| if const_y { p.x } else { p.y };
+        lines
+            .iter()
+            .enumerate()
+            .map(|(n, line)| Series {
+                label: match (n, line.last()) {
+                    (0, Some(p)) => format!(
+                        "{name} const. (dashed), labelled at {}",
+                        value_text(along, end(p))
+                    ),
+                    _ => String::new(),
+                },
+                points: line.iter().map(&xy).collect(),
+                dashed: true,
+                colour: "#666".into(),
+                end_label: line.first().map(|p| value_text(name, value(p))),
+            })
+            .collect()
     }
 
     /// Renders every picture the grid supports: (file name, SVG). Lines of constant slip
@@ -139,12 +218,14 @@ impl PlotCollector {
                     points: line.iter().map(|p| (p.y, p.r.fy)).collect(),
                     dashed: false,
                     colour: family_colour(a, self.along_y.len()),
+                    end_label: None,
                 });
                 series.push(Series {
                     label: format!("Fx, {xl} = {}", fmt(xv)),
                     points: line.iter().map(|p| (p.y, p.r.fx)).collect(),
                     dashed: true,
                     colour: family_colour(a, self.along_y.len()),
+                    end_label: None,
                 });
             }
             out.push((
@@ -164,10 +245,11 @@ impl PlotCollector {
                 .iter()
                 .enumerate()
                 .map(|(a, line)| Series {
-                    label: format!("{xl} = {}", fmt(line.first().map_or(0.0, |p| p.x))),
+                    label: value_text(xl, line.first().map_or(0.0, |p| p.x)),
                     points: line.iter().map(|p| (p.y, p.r.mz)).collect(),
                     dashed: false,
                     colour: family_colour(a, self.along_y.len()),
+                    end_label: None,
                 })
                 .collect();
             out.push((
@@ -187,26 +269,26 @@ impl PlotCollector {
                 .iter()
                 .enumerate()
                 .map(|(a, line)| Series {
-                    label: format!("{xl} = {}", fmt(line.first().map_or(0.0, |p| p.x))),
+                    label: value_text(xl, line.first().map_or(0.0, |p| p.x)),
                     points: line.iter().map(|p| (-p.r.mz, p.r.fy)).collect(),
                     dashed: false,
                     colour: family_colour(a, self.along_y.len()),
+                    end_label: None,
                 })
                 .collect();
             if nx >= 2 {
-                series.extend(self.along_x.iter().map(|line| Series {
-                    label: String::new(),
-                    points: line.iter().map(|p| (-p.r.mz, p.r.fy)).collect(),
-                    dashed: true,
-                    colour: "#555".into(),
-                }));
+                series.extend(self.secondary(&self.along_x, true, |p| (-p.r.mz, p.r.fy)));
             }
             out.push((
                 "gough.svg".to_string(),
                 LinePlot {
-                    title: format!(
-                        "Fig. 11.37 Gough plot: Fy vs −Mz; solid {xl}, dashed {yl} const.; {zt}"
-                    ),
+                    title: if nx >= 2 {
+                        format!(
+                            "Fig. 11.37 Gough plot: Fy vs −Mz; solid {xl}, dashed {yl} const.; {zt}"
+                        )
+                    } else {
+                        format!("Fig. 11.37 Gough plot: Fy vs −Mz at constant {xl}; {zt}")
+                    },
                     xlabel: "−Mz (N·m)".into(),
                     ylabel: "Fy (N)".into(),
                     series,
@@ -222,10 +304,11 @@ impl PlotCollector {
                 .iter()
                 .enumerate()
                 .map(|(b, line)| Series {
-                    label: format!("{yl} = {}", fmt(line.first().map_or(0.0, |p| p.y))),
+                    label: value_text(yl, line.first().map_or(0.0, |p| p.y)),
                     points: line.iter().map(|p| (p.r.fx, p.r.fy)).collect(),
                     dashed: false,
                     colour: family_colour(b, self.along_x.len()),
+                    end_label: None,
                 })
                 .collect();
             out.push((
@@ -245,24 +328,24 @@ impl PlotCollector {
                 .iter()
                 .enumerate()
                 .map(|(b, line)| Series {
-                    label: format!("{yl} = {}", fmt(line.first().map_or(0.0, |p| p.y))),
+                    label: value_text(yl, line.first().map_or(0.0, |p| p.y)),
                     points: line.iter().map(|p| (p.r.fx, p.r.mz)).collect(),
                     dashed: false,
                     colour: family_colour(b, self.along_x.len()),
+                    end_label: None,
                 })
                 .collect();
             if ny >= 2 {
-                series.extend(self.along_y.iter().map(|line| Series {
-                    label: String::new(),
-                    points: line.iter().map(|p| (p.r.fx, p.r.mz)).collect(),
-                    dashed: true,
-                    colour: "#555".into(),
-                }));
+                series.extend(self.secondary(&self.along_y, false, |p| (p.r.fx, p.r.mz)));
             }
             out.push((
                 "mz_vs_fx.svg".to_string(),
                 LinePlot {
-                    title: format!("Fig. 11.36: Mz vs Fx; solid {yl}, dashed {xl} const.; {zt}"),
+                    title: if ny >= 2 {
+                        format!("Fig. 11.36: Mz vs Fx; solid {yl}, dashed {xl} const.; {zt}")
+                    } else {
+                        format!("Fig. 11.36: Mz vs Fx at constant {yl}; {zt}")
+                    },
                     xlabel: "Fx (N)".into(),
                     ylabel: "Mz (N·m)".into(),
                     series,
@@ -276,25 +359,22 @@ impl PlotCollector {
             ));
         }
         if nx >= 2 || ny >= 2 {
-            // Fig. 11.38: the action surface (Fx, Fy, Mz).
-            let mut lines: Vec<Line3> = self
-                .along_y
-                .iter()
-                .map(|l| Line3 {
-                    points: l.iter().map(|p| [p.r.fx, p.r.fy, p.r.mz]).collect(),
-                    colour: "#1f4fd6".into(),
-                })
-                .collect();
-            lines.extend(self.along_x.iter().map(|l| Line3 {
-                points: l.iter().map(|p| [p.r.fx, p.r.fy, p.r.mz]).collect(),
-                colour: "#222".into(),
-            }));
+            // Fig. 11.38: the action surface (Fx, Fy, Mz) over the grid's mesh.
+            let what = match (nx >= 2, ny >= 2) {
+                (true, true) => format!("over the {xl}–{yl} grid"),
+                (true, false) => format!("along {xl}"),
+                _ => format!("along {yl}"),
+            };
             out.push((
                 "action_surface.svg".to_string(),
                 surface_view(
-                    &format!("Fig. 11.38: tire action surface; blue {xl}, black {yl} const.; {zt}"),
+                    &format!("Fig. 11.38: tire action surface {what}; {zt}"),
                     ["Fx (N)", "Fy (N)", "Mz (N·m)"],
-                    &lines,
+                    &Mesh3 {
+                        rows: self.mesh_x.len(),
+                        cols: self.mesh_y.len(),
+                        points: self.mesh.clone(),
+                    },
                 ),
             ));
         }
@@ -318,6 +398,7 @@ impl PlotCollector {
                     points: line.iter().map(|p| (p.r.fx, p.r.fy)).collect(),
                     dashed: false,
                     colour: family_colour(b, self.along_x.len()),
+                    end_label: None,
                 })
                 .collect()
         } else {
@@ -331,25 +412,26 @@ impl PlotCollector {
                 .into_iter()
                 .filter(|a: &f64| a.abs() <= amax + 1e-9)
                 .collect();
-            let n = nx.min(201);
+            // Each line solved at ALPHA_POINTS values of σx over the grid's range, however
+            // coarse the grid (a 5-point grid would draw polygons).
+            let (sx0, sx1) = (s_lo.sx, self.grid.point(tire, 0, nx - 1, 0).0.sx);
+            let n = ALPHA_POINTS;
             let mut series = Vec::new();
             let n_alphas = alphas.len();
             for (b, alpha_deg) in alphas.into_iter().enumerate() {
                 let alpha = alpha_deg.to_radians();
-                let mut slips = Vec::with_capacity(n);
-                for t in 0..n {
-                    let i = if n > 1 { t * (nx - 1) / (n - 1) } else { 0 };
-                    let (s, _) = self.grid.point(tire, 0, i, 0);
-                    if s.sx > -1.0 {
-                        slips.push(Slip::new(s.sx, (1.0 + s.sx) * alpha.tan(), s.phi));
-                    }
-                }
+                let slips: Vec<Slip> = (0..n)
+                    .map(|t| sx0 + (sx1 - sx0) * t as f64 / (n - 1) as f64)
+                    .filter(|&sx| sx > -1.0)
+                    .map(|sx| Slip::new(sx, (1.0 + sx) * alpha.tan(), s_lo.phi))
+                    .collect();
                 let res = solver.solve_batch(tire, disc, &slips)?;
                 series.push(Series {
                     label: format!("α = {}°", fmt(alpha_deg)),
                     points: res.iter().map(|r| (r.fx, r.fy)).collect(),
                     dashed: false,
                     colour: family_colour(b, n_alphas),
+                    end_label: None,
                 });
             }
             series

@@ -490,7 +490,11 @@ fn aliased_sine_inputs_are_refused() {
         ],
     );
     assert_eq!(o.status.code(), Some(1));
-    assert!(err(&o).contains("--svg draws one run"), "{}", err(&o));
+    assert!(
+        err(&o).contains("--svg and --report show one run"),
+        "{}",
+        err(&o)
+    );
     // Two steps per period is the limit: 2 ds = 1.5 mm passes.
     let o = run_in(
         &d,

@@ -479,7 +479,11 @@ fn plots_are_valid_svg_with_labelled_axes() {
             assert!(x.len() == 1 && x[0].contains('('), "{n}: {x:?}");
             assert!(y.len() == 1 && y[0].contains('('), "{n}: {y:?}");
         }
-        let paths = doc.descendants().filter(|e| e.has_tag_name("path")).count();
-        assert!(paths >= 3, "{n}: {paths} lines");
+        let drawn = if n == "action_surface.svg" {
+            classed("face").len()
+        } else {
+            doc.descendants().filter(|e| e.has_tag_name("path")).count()
+        };
+        assert!(drawn >= 3, "{n}: {drawn} lines or faces");
     }
 }

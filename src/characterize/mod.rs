@@ -230,6 +230,7 @@ impl Characteristics {
                 .collect(),
             dashed: false,
             colour: "#111".into(),
+            end_label: None,
         }];
         let fit = |name: &str, m: &MagicFormula, r: &Residual, colour: &str| Series {
             label: format!(
@@ -239,6 +240,7 @@ impl Characteristics {
             points: of(m),
             dashed: true,
             colour: colour.into(),
+            end_label: None,
         };
         if let (Ok(m), Some(r)) = (&self.magic_formula, &self.magic_formula_residual) {
             series.push(fit("four conditions", m, r, PALETTE[1]));

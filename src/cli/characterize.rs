@@ -31,6 +31,10 @@ pub(crate) struct CharacterizeArgs {
     /// SVG of the brush curve F_t(σ) and both Magic Formula fits (Figs. 11.25–11.26).
     #[arg(long)]
     pub(crate) svg: Option<std::path::PathBuf>,
+    /// Also write each picture as PNG (the same name with .png, 2 pixels per SVG unit), for
+    /// reports and slides.
+    #[arg(long, requires = "svg")]
+    pub(crate) png: bool,
     /// Write the fitted Magic Formula as a complete `.tir` property file (every section and
     /// key of the MF 5.2 or 6.1 template; ISO signs: SL > 0 driving, bristle's κx = −SL).
     #[arg(long)]
@@ -83,7 +87,11 @@ pub(crate) fn run(a: &CharacterizeArgs) -> Result<()> {
     }
     // The picture's file is claimed (checked against the inputs) before anything is solved.
     let mut set = bristle::output::OutputSet::new(&super::inputs(&a.common));
-    let svg = a.svg.as_deref().map(|p| set.file(p)).transpose()?;
+    let svg = a
+        .svg
+        .as_deref()
+        .map(|p| super::Picture::claim(&mut set, p, a.png))
+        .transpose()?;
     let tir = a.tir.as_deref().map(|p| set.file(p)).transpose()?;
     let c = characterize_with(&tire, &disc, a.mf_asymptote)?;
     let tilde = tilde(&tire, &disc, &c)?;
@@ -102,7 +110,7 @@ pub(crate) fn run(a: &CharacterizeArgs) -> Result<()> {
     }
     if let Some(svg) = &svg {
         let text = c.fit_svg("Brush model F_t(σ) and Magic Formula fits (sect. 11.5.1)");
-        set.write_bytes(svg, text.as_bytes())?;
+        svg.write(&mut set, &text)?;
     }
     if let Some(tir) = &tir {
         let header = bristle::characterize::mf_fit::tir_header(&tire, &fit);

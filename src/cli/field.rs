@@ -20,6 +20,10 @@ pub(crate) struct FieldArgs {
     /// SVG picture of the field.
     #[arg(long)]
     pub(crate) svg: Option<PathBuf>,
+    /// Also write each picture as PNG (the same name with .png, 2 pixels per SVG unit), for
+    /// reports and slides.
+    #[arg(long, requires = "svg")]
+    pub(crate) png: bool,
     /// Samples per line on the display grid.
     #[arg(long, default_value_t = 25)]
     pub(crate) nx: usize,
@@ -35,7 +39,11 @@ pub(crate) fn run(a: &FieldArgs) -> Result<()> {
     // Outputs are checked before anything is solved or written.
     let mut set = OutputSet::new(&inputs(&a.common));
     let csv = set.file(&a.out)?;
-    let svg = a.svg.as_deref().map(|p| set.file(p)).transpose()?;
+    let svg = a
+        .svg
+        .as_deref()
+        .map(|p| super::Picture::claim(&mut set, p, a.png))
+        .transpose()?;
     if a.common.engine == Engine::Gpu {
         eprintln!("bristle: the field is sampled by the CPU reference engine");
     }
@@ -67,8 +75,7 @@ pub(crate) fn run(a: &FieldArgs) -> Result<()> {
         Ok(())
     })?;
     if let Some(svg) = &svg {
-        let text = bristle::svg::field_svg(&tire, &slip, &f);
-        set.write_bytes(svg, text.as_bytes())?;
+        svg.write(&mut set, &bristle::svg::field_svg(&tire, &slip, &f))?;
     }
     set.commit(&[])?;
     eprintln!(

@@ -6,6 +6,7 @@ pub(crate) mod characterize;
 pub(crate) mod field;
 pub(crate) mod info;
 pub(crate) mod mf_eval;
+pub(crate) mod report;
 pub(crate) mod solve;
 pub(crate) mod surface;
 pub(crate) mod transient;
@@ -242,5 +243,69 @@ pub(crate) fn plural(n: usize, word: &str) -> String {
         format!("1 {word}")
     } else {
         format!("{n} {word}s")
+    }
+}
+
+/// Pixels per SVG unit of the `--png` pictures (a 720 × 540 plot gives 1440 × 1080).
+#[cfg(feature = "png")]
+pub(crate) const PNG_SCALE: f32 = 2.0;
+
+/// The PNG of an SVG picture (`--png`), at [`PNG_SCALE`].
+pub(crate) fn png_of(svg: &str) -> Result<Vec<u8>> {
+    #[cfg(feature = "png")]
+    {
+        static WARNED: std::sync::Once = std::sync::Once::new();
+        if !bristle::raster::fonts_found() {
+            WARNED.call_once(|| {
+                eprintln!(
+                    "bristle: warning: no font found on this system: the PNG pictures have no \
+                     text (install one, e.g. Debian's fonts-dejavu-core)"
+                )
+            });
+        }
+        Ok(bristle::raster::svg_to_png(svg, PNG_SCALE)?)
+    }
+    #[cfg(not(feature = "png"))]
+    {
+        let _ = svg;
+        anyhow::bail!(
+            "this bristle was built without PNG support (the `png` feature): leave out --png"
+        )
+    }
+}
+
+/// An SVG picture claimed in an output set, with its PNG twin (same name, `.png`) where
+/// `--png` asks for one.
+pub(crate) struct Picture {
+    svg: bristle::output::OutputFile,
+    png: Option<bristle::output::OutputFile>,
+}
+
+impl Picture {
+    /// Claims `path` (and its `.png` twin when `png`) in `set`.
+    pub(crate) fn claim(
+        set: &mut bristle::output::OutputSet,
+        path: &std::path::Path,
+        png: bool,
+    ) -> Result<Picture> {
+        let svg = set.file(path)?;
+        let png = match png {
+            true if !svg.is_regular() => anyhow::bail!(
+                "--png writes a file beside the picture: give a file for the SVG, not `{}`",
+                path.display()
+            ),
+            true => Some(set.file(&path.with_extension("png"))?),
+            false => None,
+        };
+        Ok(Picture { svg, png })
+    }
+
+    /// Writes the picture (and its PNG).
+    pub(crate) fn write(&self, set: &mut bristle::output::OutputSet, svg: &str) -> Result<()> {
+        set.write_bytes(&self.svg, svg.as_bytes())?;
+        if let Some(p) = &self.png {
+            set.write_bytes(p, &png_of(svg)?)?;
+        }
+        Ok(())
     }
 }

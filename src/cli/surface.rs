@@ -40,10 +40,19 @@ pub(crate) struct SurfaceArgs {
     /// Write no plots.
     #[arg(long, conflicts_with = "plots")]
     pub(crate) no_plots: bool,
+    /// Also write each plot as PNG (the same name with .png, 2 pixels per SVG unit), for
+    /// reports and slides.
+    #[arg(long, conflicts_with = "no_plots")]
+    pub(crate) png: bool,
     /// Also write the surface as a TYDEX measurement file (ISO signs, W-axis: LONGSLIP,
     /// SLIPANGL and INCLANGL in degrees, FZW, FXW, FYW, MZW), for Magic Formula fitting tools.
     #[arg(long)]
     pub(crate) tydex: Option<PathBuf>,
+    /// One self-contained HTML report of the run: parameters, grid, engine and timings,
+    /// characteristic numbers, every plot inline and the CSV's first rows (no network, no
+    /// other file; readable on a phone, printable).
+    #[arg(long)]
+    pub(crate) report: Option<PathBuf>,
     /// Slip points per batch (memory is bounded by this, not by the grid).
     #[arg(long, default_value_t = 65536)]
     pub(crate) chunk: usize,
@@ -75,19 +84,6 @@ fn tire_json(t: &Tire) -> serde_json::Value {
         v["n"] = serde_json::json!(n);
     }
     v
-}
-
-/// The tire's characteristic numbers for the sidecar: the same as `bristle characterize`.
-fn characteristics(t: &Tire, disc: &bristle::steady::Discretization) -> Result<serde_json::Value> {
-    let disc = bristle::steady::Discretization {
-        estimate: false,
-        tol: None,
-        panels: disc.panels.max(super::characterize::CHARACTERIZE_PANELS),
-        ..*disc
-    };
-    let c = bristle::characterize::characterize(t, &disc)?;
-    let tilde = super::characterize::tilde(t, &disc, &c)?;
-    Ok(super::characterize::to_json(t, &c, 1.0, &tilde))
 }
 
 fn grid(a: &SurfaceArgs) -> Result<Grid> {
@@ -163,6 +159,7 @@ pub(crate) fn run(a: &SurfaceArgs) -> Result<()> {
         (None, false) => None,
     };
     let tydex = a.tydex.as_deref().map(|p| set.file(p)).transpose()?;
+    let report = a.report.as_deref().map(|p| set.file(p)).transpose()?;
     if tydex.is_some() {
         tydex_check(&tire, &grid)?;
     }
@@ -185,6 +182,7 @@ pub(crate) fn run(a: &SurfaceArgs) -> Result<()> {
     let t0 = std::time::Instant::now();
     let mut fallbacks = 0usize;
     let mut accuracy = Accuracy::default();
+    let mut head: Vec<String> = vec![grid.header()];
     set.write(&csv, |w| {
         let err = io_err(&a.out);
         writeln!(w, "{}", grid.header()).map_err(&err)?;
@@ -196,7 +194,13 @@ pub(crate) fn run(a: &SurfaceArgs) -> Result<()> {
             a.chunk,
             &crate::CANCEL,
             |start, pts, res, fb, tol_fb| {
-                w.write_all(&sf::format_rows(pts, res)).map_err(&err)?;
+                let rows = sf::format_rows(pts, res);
+                w.write_all(&rows).map_err(&err)?;
+                if report.is_some() && head.len() <= super::report::CSV_ROWS {
+                    let text = String::from_utf8_lossy(&rows);
+                    let more = super::report::CSV_ROWS + 1 - head.len();
+                    head.extend(text.lines().take(more).map(String::from));
+                }
                 if tydex.is_some() {
                     for ((slip, inp), r) in pts.iter().zip(res) {
                         tydex_rows.push(bristle::tydex::surface_row(&tire, slip, inp, r)?);
@@ -218,32 +222,51 @@ pub(crate) fn run(a: &SurfaceArgs) -> Result<()> {
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
+    let (chars_section, chars_json) = if side.is_some() || report.is_some() {
+        let (s, j) = super::report::characteristics_section(&tire, &disc)?;
+        (Some(s), j)
+    } else {
+        (None, serde_json::Value::Null)
+    };
+    let meta = serde_json::json!({
+        "bristle_version": env!("CARGO_PKG_VERSION"),
+        "csv": a.out.file_name().map(|n| n.to_string_lossy().into_owned()),
+        "rows": total,
+        "columns": grid.header().split(',').collect::<Vec<_>>(),
+        "grid": grid.to_json(),
+        "params": tire_json(&tire),
+        "engine": solver.name(),
+        "device": solver.device(),
+        "cpu_fallback_points": fallbacks,
+        "discretization": {"panels": disc.panels, "nodes": disc.nodes, "steps": disc.steps, "model": disc.model.name(), "tol": disc.tol},
+        "accuracy": accuracy.to_json(),
+        "run_time_s": elapsed,
+        "points_per_second": total as f64 / elapsed.max(1e-12),
+        "characteristics": chars_json,
+    });
     if let Some((_, side)) = &side {
-        let meta = serde_json::json!({
-            "bristle_version": env!("CARGO_PKG_VERSION"),
-            "csv": a.out.file_name().map(|n| n.to_string_lossy().into_owned()),
-            "rows": total,
-            "columns": grid.header().split(',').collect::<Vec<_>>(),
-            "grid": grid.to_json(),
-            "params": tire_json(&tire),
-            "engine": solver.name(),
-            "device": solver.device(),
-            "cpu_fallback_points": fallbacks,
-            "discretization": {"panels": disc.panels, "nodes": disc.nodes, "steps": disc.steps, "model": disc.model.name(), "tol": disc.tol},
-            "accuracy": accuracy.to_json(),
-            "run_time_s": elapsed,
-            "points_per_second": total as f64 / elapsed.max(1e-12),
-            "characteristics": characteristics(&tire, &disc)?,
-        });
         set.write_bytes(side, serde_json::to_string_pretty(&meta)?.as_bytes())?;
     }
     if let Some(t) = &tydex {
         let file = bristle::tydex::surface_file(&tire, std::mem::take(&mut tydex_rows));
         set.write_bytes(t, file.write().as_bytes())?;
     }
+    let pictures = if plots.is_some() || report.is_some() {
+        collector.render(&tire, &disc, &mut *solver)?
+    } else {
+        vec![]
+    };
+    if let Some(r) = &report {
+        let html = surface_report(&tire, &meta, chars_section, &pictures, &head, a)?;
+        set.write_bytes(r, html.as_bytes())?;
+    }
     if let Some(pd) = plots {
-        for (name, svg) in collector.render(&tire, &disc, &mut *solver)? {
+        for (name, svg) in pictures {
             set.write_plot(pd, &name, svg.as_bytes())?;
+            if a.png {
+                let png = std::path::Path::new(&name).with_extension("png");
+                set.write_plot(pd, &png.to_string_lossy(), &super::png_of(&svg)?)?;
+            }
         }
     }
     let n_plots = plots.map_or(0, |pd| set.plots_written(pd).len());
@@ -259,7 +282,7 @@ pub(crate) fn run(a: &SurfaceArgs) -> Result<()> {
     }
     accuracy.warn(&disc);
     eprintln!(
-        "bristle: {} on {} in {elapsed:.3} s ({:.0} points/s) -> {}{}{}",
+        "bristle: {} on {} in {elapsed:.3} s ({:.0} points/s) -> {}{}{}{}",
         plural(total, "point"),
         solver.name(),
         total as f64 / elapsed.max(1e-12),
@@ -270,9 +293,80 @@ pub(crate) fn run(a: &SurfaceArgs) -> Result<()> {
             ", {} in {}",
             plural(n_plots, "plot"),
             d.display()
-        ))
+        )),
+        a.report
+            .as_ref()
+            .map_or(String::new(), |r| format!(", report {}", r.display()))
     );
     Ok(())
+}
+
+/// The HTML report of a surface run (`--report`).
+fn surface_report(
+    tire: &Tire,
+    meta: &serde_json::Value,
+    characteristics: Option<bristle::report::Section>,
+    pictures: &[(String, String)],
+    head: &[String],
+    a: &SurfaceArgs,
+) -> Result<String> {
+    use super::report::{self as rp, sig};
+    use bristle::report::{json_rows, Block, Report, Section};
+    let s = |k: &str| meta[k].as_str().unwrap_or("").to_string();
+    let f = |k: &str| meta[k].as_f64().unwrap_or(f64::NAN);
+    let rows = meta["rows"].as_u64().unwrap_or(0) as usize;
+    let mut run = vec![
+        ("bristle".to_string(), s("bristle_version"), String::new()),
+        ("engine".into(), s("engine"), String::new()),
+        ("device".into(), s("device"), String::new()),
+        ("points".into(), rows.to_string(), String::new()),
+        ("run time".into(), sig(f("run_time_s"), 4), "s".into()),
+        (
+            "throughput".into(),
+            sig(f("points_per_second"), 4),
+            "points/s".into(),
+        ),
+        (
+            "points solved by the CPU instead of the GPU".into(),
+            meta["cpu_fallback_points"].to_string(),
+            String::new(),
+        ),
+    ];
+    json_rows("discretization", &meta["discretization"], &mut run);
+    json_rows("accuracy", &meta["accuracy"], &mut run);
+    let mut grid = Vec::new();
+    json_rows("", &meta["grid"], &mut grid);
+    let mut sections = vec![
+        Section {
+            heading: "Run".into(),
+            blocks: vec![
+                Block::Text(format!("Command: {}", rp::command_line())),
+                Block::Values(run),
+            ],
+        },
+        rp::tire_section(tire),
+        Section {
+            heading: "Grid".into(),
+            blocks: vec![Block::Values(grid)],
+        },
+    ];
+    sections.extend(characteristics);
+    if !pictures.is_empty() {
+        sections.push(rp::pictures_section(pictures, "action surface"));
+    }
+    sections.push(rp::csv_section(head, rows, &a.out.display().to_string()));
+    Ok(Report {
+        title: "bristle: tire action surface".into(),
+        summary: format!(
+            "{} points of the brush model on the {} engine, {} patch, Fz = {} N.",
+            rows,
+            s("engine"),
+            tire.shape,
+            sig(tire.fz(), 6)
+        ),
+        sections,
+    }
+    .to_html())
 }
 
 /// The accuracy summary of a surface run (the sidecar's `accuracy`).

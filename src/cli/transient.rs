@@ -59,6 +59,14 @@ pub(crate) struct TransientArgs {
     /// SVG comparison of the models (and, with the full patch, `<stem>_pattern.svg`).
     #[arg(long)]
     pub(crate) svg: Option<PathBuf>,
+    /// Also write each picture as PNG (the same name with .png, 2 pixels per SVG unit), for
+    /// reports and slides.
+    #[arg(long, requires = "svg")]
+    pub(crate) png: bool,
+    /// One self-contained HTML report of the run: parameters, input, models and timing,
+    /// characteristic numbers, the pictures inline and the CSV's first rows.
+    #[arg(long)]
+    pub(crate) report: Option<PathBuf>,
     /// Cells along the patch for the full-patch model (Δs = 2a/cells for every model).
     #[arg(long, default_value_t = bristle::transient::full_patch::DEFAULT_CELLS)]
     pub(crate) cells: usize,
@@ -123,6 +131,7 @@ pub(crate) fn run(a: &TransientArgs) -> Result<()> {
     ins.extend(a.speed_table.as_deref());
     let mut set = OutputSet::new(&ins);
     let csv = set.file(&a.out)?;
+    let report = a.report.as_deref().map(|p| set.file(p)).transpose()?;
     for (name, v) in [("sx", a.sx), ("sy", a.sy)] {
         if let Some(v) = v {
             if !v.is_finite() {
@@ -198,10 +207,10 @@ pub(crate) fn run(a: &TransientArgs) -> Result<()> {
         bail!("--values drives one direction: give --sx or --sy, not both");
     }
     let batch = values.is_some() || (a.input == "sine" && wl.is_some_and(|w| w.n > 1));
-    if batch && a.svg.is_some() {
+    if batch && (a.svg.is_some() || a.report.is_some()) {
         bail!(
-            "--svg draws one run; batches (--values, a --wavelength sweep) write their CSV only: \
-             leave out --svg, or run one value"
+            "--svg and --report show one run; batches (--values, a --wavelength sweep) write \
+             their CSV only: leave them out, or run one value"
         );
     }
     if let (true, Some(w)) = (a.input == "sine", wl) {
@@ -233,13 +242,21 @@ pub(crate) fn run(a: &TransientArgs) -> Result<()> {
             let stem = svg
                 .file_stem()
                 .map_or("transient".into(), |s| s.to_string_lossy().into_owned());
-            let main = set.file(svg)?;
+            let main = super::Picture::claim(&mut set, svg, a.png)?;
             let fy = match &yinput {
-                Some(_) => Some(set.file(&svg.with_file_name(format!("{stem}_fy.svg")))?),
+                Some(_) => Some(super::Picture::claim(
+                    &mut set,
+                    &svg.with_file_name(format!("{stem}_fy.svg")),
+                    a.png,
+                )?),
                 None => None,
             };
             let pattern = match models.contains(&Model::FullPatch) {
-                true => Some(set.file(&svg.with_file_name(format!("{stem}_pattern.svg")))?),
+                true => Some(super::Picture::claim(
+                    &mut set,
+                    &svg.with_file_name(format!("{stem}_pattern.svg")),
+                    a.png,
+                )?),
                 false => None,
             };
             Some((main, fy, pattern))
@@ -248,6 +265,8 @@ pub(crate) fn run(a: &TransientArgs) -> Result<()> {
     };
     let mut snaps: Vec<(f64, Vec<f64>, Vec<f64>)> = Vec::new();
     let mut traces = Vec::new();
+    let mut csv_head: Vec<String> = Vec::new();
+    let t0 = std::time::Instant::now();
     for &m in &models {
         let t = if m == Model::FullPatch {
             // Snapshots of e(x) for the stress pattern: 9 distances over 1.2 patch lengths.
@@ -283,6 +302,7 @@ pub(crate) fn run(a: &TransientArgs) -> Result<()> {
         };
         traces.push(t);
     }
+    let elapsed = t0.elapsed().as_secs_f64();
     let n = traces[0].s.len();
     set.write(&csv, |w| {
         let err = io_err(&a.out);
@@ -302,6 +322,7 @@ pub(crate) fn run(a: &TransientArgs) -> Result<()> {
             }
         }
         writeln!(w, "{head}").map_err(&err)?;
+        csv_head.push(head);
         for k in 0..n {
             let s = traces[0].s[k];
             let sig = input.at(s);
@@ -322,10 +343,15 @@ pub(crate) fn run(a: &TransientArgs) -> Result<()> {
                 }
             }
             writeln!(w, "{line}").map_err(&err)?;
+            if csv_head.len() <= super::report::CSV_ROWS {
+                csv_head.push(line);
+            }
         }
         Ok(())
     })?;
-    if let Some((main, fy, pattern)) = &svgs {
+    let head = csv_head;
+    let mut pictures: Vec<(String, String)> = Vec::new();
+    if svgs.is_some() || report.is_some() {
         let comp = match (&yinput, dir) {
             (Some(_), _) => format!("σx = {}, σy = {}", num(v), num(a.sy.unwrap_or(0.0))),
             (None, Direction::X) => format!("σx = {}", num(v)),
@@ -335,33 +361,133 @@ pub(crate) fn run(a: &TransientArgs) -> Result<()> {
             "{} input {comp}: {} (Figs. 11.56/11.58)",
             a.input, tire.shape
         );
-        set.write_bytes(main, plots::comparison(&traces, dir, &title).as_bytes())?;
-        if let Some(fy) = fy {
-            let text = plots::comparison(&traces, Direction::Y, &format!("{title}, lateral"));
-            set.write_bytes(fy, text.as_bytes())?;
+        pictures.push((
+            "the models compared".into(),
+            plots::comparison(&traces, dir, &title),
+        ));
+        if yinput.is_some() {
+            pictures.push((
+                "the lateral force".into(),
+                plots::comparison(&traces, Direction::Y, &format!("{title}, lateral")),
+            ));
         }
-        if let Some(p) = pattern {
+        if models.contains(&Model::FullPatch) {
             let k = if dir == Direction::X {
                 tire.kx
             } else {
                 tire.ky
             };
-            let text = plots::pattern(
-                &snaps,
-                k,
-                dir,
-                &format!("full patch: stress along the patch, {comp} (Figs. 11.57/11.59)"),
-            );
-            set.write_bytes(p, text.as_bytes())?;
+            pictures.push((
+                "the stress pattern of the full patch".into(),
+                plots::pattern(
+                    &snaps,
+                    k,
+                    dir,
+                    &format!("full patch: stress along the patch, {comp} (Figs. 11.57/11.59)"),
+                ),
+            ));
         }
+    }
+    if let Some((main, fy, pattern)) = &svgs {
+        let mut pics = pictures.iter().map(|p| &p.1);
+        let mut next = || pics.next().expect("one picture per claimed file");
+        main.write(&mut set, next())?;
+        if let Some(fy) = fy {
+            fy.write(&mut set, next())?;
+        }
+        if let Some(p) = pattern {
+            p.write(&mut set, next())?;
+        }
+    }
+    if let Some(r) = &report {
+        use super::report::{self as rp, sig};
+        use bristle::report::{Block, Report, Section};
+        let names: Vec<&str> = traces.iter().map(|t| t.model.name()).collect();
+        let mut run = vec![
+            (
+                "bristle".to_string(),
+                env!("CARGO_PKG_VERSION").to_string(),
+                String::new(),
+            ),
+            ("models".into(), names.join(", "), String::new()),
+            ("input".into(), a.input.clone(), String::new()),
+            (
+                "direction".into(),
+                if combined {
+                    "combined".into()
+                } else if dir == Direction::X {
+                    "longitudinal".into()
+                } else {
+                    "lateral".into()
+                },
+                String::new(),
+            ),
+            (
+                "σx".into(),
+                a.sx.map_or("—".into(), |v| sig(v, 6)),
+                "–".into(),
+            ),
+            (
+                "σy".into(),
+                a.sy.map_or("—".into(), |v| sig(v, 6)),
+                "–".into(),
+            ),
+            ("rolling distance".into(), sig(a.distance, 6), "m".into()),
+            (
+                "cells along the patch".into(),
+                a.cells.to_string(),
+                String::new(),
+            ),
+            ("step Δs = 2a/cells".into(), sig(h, 6), "m".into()),
+            ("samples".into(), n.to_string(), String::new()),
+            ("run time".into(), sig(elapsed, 4), "s".into()),
+        ];
+        if let Some(w) = wl {
+            run.push(("wavelength".into(), sig(w.from, 6), "m".into()));
+        }
+        if let Some(v) = a.speed {
+            run.push(("rolling speed".into(), sig(v, 6), "m/s".into()));
+        }
+        let mut sections = vec![
+            Section {
+                heading: "Run".into(),
+                blocks: vec![
+                    Block::Text(format!("Command: {}", rp::command_line())),
+                    Block::Values(run),
+                ],
+            },
+            rp::tire_section(&tire),
+            rp::characteristics_section(&tire, &disc)?.0,
+        ];
+        if !pictures.is_empty() {
+            sections.push(rp::pictures_section(&pictures, "transient"));
+        }
+        sections.push(rp::csv_section(&head, n, &a.out.display().to_string()));
+        let html = Report {
+            title: "bristle: transient models".into(),
+            summary: format!(
+                "{} over {} m of rolling, {} input, {} patch, Fz = {} N.",
+                plural(traces.len(), "model"),
+                sig(a.distance, 6),
+                a.input,
+                tire.shape,
+                sig(tire.fz(), 6)
+            ),
+            sections,
+        }
+        .to_html();
+        set.write_bytes(r, html.as_bytes())?;
     }
     set.commit(&[])?;
     eprintln!(
-        "bristle: {}, {} over {} m -> {}",
+        "bristle: {}, {} over {} m -> {}{}",
         plural(traces.len(), "model"),
         plural(n, "sample"),
         a.distance,
-        a.out.display()
+        a.out.display(),
+        a.report
+            .as_ref()
+            .map_or(String::new(), |r| format!(", report {}", r.display()))
     );
     Ok(())
 }

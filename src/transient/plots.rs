@@ -34,6 +34,7 @@ pub fn comparison(traces: &[Trace], dir: Direction, title: &str) -> String {
                 .collect(),
             dashed: t.model == Model::SemiNonlinear || t.model == Model::Linear,
             colour: colour(t.model).into(),
+            end_label: None,
         })
         .collect();
     LinePlot {
@@ -67,6 +68,7 @@ pub fn pattern(
                 .collect(),
             dashed: false,
             colour: family_colour(n, snapshots.len()),
+            end_label: None,
         })
         .collect();
     LinePlot {
