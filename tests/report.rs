@@ -58,6 +58,16 @@ fn table_rows(html: &str) -> Vec<Vec<String>> {
         .collect()
 }
 
+/// The header and first 20 rows of a CSV, split into cells.
+fn csv_head(path: &Path) -> Vec<Vec<String>> {
+    std::fs::read_to_string(path)
+        .unwrap()
+        .lines()
+        .take(21)
+        .map(|l| l.split(',').map(String::from).collect())
+        .collect()
+}
+
 /// The browser, where there is one: `BRISTLE_CHROMIUM`, else /usr/bin/chromium.
 fn chromium() -> Option<PathBuf> {
     let p = std::env::var_os("BRISTLE_CHROMIUM")
@@ -158,13 +168,7 @@ fn surface_report_is_whole_self_contained_and_opens_in_a_browser() {
         assert!(html.contains(s), "{s} missing from the report");
     }
     // The CSV's first rows, as written.
-    let csv = std::fs::read_to_string(d.join("s.csv")).unwrap();
-    let want: Vec<Vec<String>> = csv
-        .lines()
-        .take(21)
-        .map(|l| l.split(',').map(String::from).collect())
-        .collect();
-    assert_eq!(table_rows(&html), want);
+    assert_eq!(table_rows(&html), csv_head(&d.join("s.csv")));
     assert!(html.contains("The first 20 of 117 rows"));
     browser_check(&d.join("r.html"), "surface");
 }
@@ -201,13 +205,7 @@ fn transient_report_has_every_model_picture_and_the_csv() {
     for m in ["linear", "semi-nonlinear", "nonlinear", "full-patch"] {
         assert!(html.contains(m), "{m}");
     }
-    let csv = std::fs::read_to_string(d.join("t.csv")).unwrap();
-    let want: Vec<Vec<String>> = csv
-        .lines()
-        .take(21)
-        .map(|l| l.split(',').map(String::from).collect())
-        .collect();
-    assert_eq!(table_rows(&html), want);
+    assert_eq!(table_rows(&html), csv_head(&d.join("t.csv")));
     browser_check(&d.join("t.html"), "transient");
 }
 

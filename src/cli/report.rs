@@ -58,6 +58,17 @@ pub(crate) fn command_line() -> String {
         .join(" ")
 }
 
+/// The run: the command line, then `rows` (name, value, unit).
+pub(crate) fn run_section(rows: Vec<(String, String, String)>) -> Section {
+    Section {
+        heading: "Run".into(),
+        blocks: vec![
+            Block::Text(format!("Command: {}", command_line())),
+            Block::Values(rows),
+        ],
+    }
+}
+
 /// The tire's parameters with their units (the parameter file's keys).
 pub(crate) fn tire_section(t: &Tire) -> Section {
     let mut rows = vec![row("shape", t.shape.to_string(), "")];

@@ -337,13 +337,7 @@ fn surface_report(
     let mut grid = Vec::new();
     json_rows("", &meta["grid"], &mut grid);
     let mut sections = vec![
-        Section {
-            heading: "Run".into(),
-            blocks: vec![
-                Block::Text(format!("Command: {}", rp::command_line())),
-                Block::Values(run),
-            ],
-        },
+        rp::run_section(run),
         rp::tire_section(tire),
         Section {
             heading: "Grid".into(),

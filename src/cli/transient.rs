@@ -401,7 +401,7 @@ pub(crate) fn run(a: &TransientArgs) -> Result<()> {
     }
     if let Some(r) = &report {
         use super::report::{self as rp, sig};
-        use bristle::report::{Block, Report, Section};
+        use bristle::report::Report;
         let names: Vec<&str> = traces.iter().map(|t| t.model.name()).collect();
         let mut run = vec![
             (
@@ -449,13 +449,7 @@ pub(crate) fn run(a: &TransientArgs) -> Result<()> {
             run.push(("rolling speed".into(), sig(v, 6), "m/s".into()));
         }
         let mut sections = vec![
-            Section {
-                heading: "Run".into(),
-                blocks: vec![
-                    Block::Text(format!("Command: {}", rp::command_line())),
-                    Block::Values(run),
-                ],
-            },
+            rp::run_section(run),
             rp::tire_section(&tire),
             rp::characteristics_section(&tire, &disc)?.0,
         ];
