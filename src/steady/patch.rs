@@ -476,6 +476,20 @@ fn panel_nodes(edges: &[f64], n: usize) -> Vec<(f64, f64)> {
     out
 }
 
+/// The lines across the patch width of `panels` uniform panels of `nodes` Gauss–Legendre
+/// lines each (in y on the rectangle, in v with y = b sin v on the rounded shapes, mirror
+/// symmetric): (y, width weight) per line, y in m, weights in m summing to 2b.
+pub(crate) fn width_lines(tire: &Tire, panels: usize, nodes: usize) -> Vec<(f64, f64)> {
+    let map = Map::new(tire);
+    panel_nodes(&uniform_edges(&map, panels), nodes)
+        .into_iter()
+        .map(|(v, w)| {
+            let (y, dy) = map.y(v);
+            (y, w * dy)
+        })
+        .collect()
+}
+
 fn uniform_edges(map: &Map, panels: usize) -> Vec<f64> {
     (0..=panels)
         .map(|i| map.symmetric_point(i, panels))

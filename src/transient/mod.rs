@@ -14,6 +14,7 @@
 
 pub mod engine;
 pub mod full_patch;
+pub mod general;
 pub mod plots;
 pub mod single;
 pub mod sweep;

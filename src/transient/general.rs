@@ -1,0 +1,755 @@
+//! The general transient brush model (sect. 11.2): the bristle field e(x̂, ŷ, s) over the
+//! whole patch with translational slip σ(s) and spin slip φ(s), each longitudinal line a
+//! two-state system — adhesion (11.49) or sliding (11.50) — with e = 0 at the leading edge
+//! (11.44), all lines coupled through the carcass by (11.51). Any patch shape, anisotropic
+//! K = diag(kx, ky), μ0 ≥ μ1; the chapter calls it prohibitive and solves it only in special
+//! cases (sect. 11.8.2 for one).
+//!
+//! **Grid.** Lines across the width at the steady solver's Gauss lines (uniform panels of
+//! `Discretization::nodes` Gauss–Legendre lines, in y on the rectangle and in v with
+//! y = b sin v on the rounded shapes); along each line nodes x̂_m = x̂0(ŷ) − m h,
+//! m = 0 … M (M h ≤ 2x̂0 < (M + 1) h), and the step Δs = h = 2a/cells. The characteristics
+//! run x̂ = x̂_start − (s − s_start), so that one step carries the bristle at node m − 1 to
+//! node m exactly and a new bristle enters at the leading edge with e = 0 (11.44).
+//!
+//! **One step** s_n → s_n + h with the step's transient slip ρ (the unknown, constant over
+//! the step as in the full-patch model) and σ, φ at the step's midpoint:
+//! * adhesion (11.49): along the characteristic de/ds = −ε, ε = ρ − (x̂ j − ŷ i) φ; x̂ enters
+//!   linearly, so the midpoint x̂_m − h/2 of the bristle's path integrates it exactly: the
+//!   trial e* = e_{m−1} − h ε(x̂_{m−1} − h/2);
+//! * sliding (11.50): K e = μ1 p u with u along the discrete sliding velocity
+//!   −(Δe/h + ε) = (e* − e)/h: the implicit (backward Euler) return of e* onto the friction
+//!   ellipse |K e| = μ1 p in the K metric. Isotropic K: the radial return
+//!   e = μ1 p e*/(k |e*|). Anisotropic: e* = (μ1 p K⁻¹ + δ I) u with |u| = 1, one scalar
+//!   equation for δ ≥ 0, convex and decreasing, solved by Newton from δ = 0 (the closest
+//!   point is not the radial one when kx ≠ ky; this one keeps the stress along the sliding
+//!   velocity, which is what (11.50) says);
+//! * switching (the steady line marcher's state machine): an adhering bristle starts to slide
+//!   where |K e*| ≥ μ0 p (the static limit), and then jumps to μ1 p (11.61); a sliding one
+//!   slides on while |K e*| > μ1 p and adheres again where the trial falls inside the
+//!   kinetic limit, that is where the sliding velocity would reverse;
+//! * the carcass (11.51), W dq/ds = W(ρ − σ) with F = W q: F_patch(ρ) − F_n = h W(ρ − σ),
+//!   one 2-vector equation, solved by Newton with the 2 × 2 Jacobian (from the nodes' exact
+//!   derivatives), with backtracking, and the chord iteration with the all-adhesion
+//!   Jacobian as the fallback where the patch snaps between states (μ0 > μ1 makes F_patch
+//!   jump where a bristle passes the static limit); the iterations are reported.
+//!
+//! **Patch integrals** on each line: the trapezoid rule between adhering nodes; on sliding
+//! pieces μ1 p times the linearly interpolated direction, by 3-point Gauss–Legendre (exact:
+//! a polynomial of degree ≤ 4); the adhesion → sliding point located between two nodes by
+//! linear interpolation of |K e| − μ0 p (the trial at the sliding node), as the full-patch
+//! model does; the stress vanishes at the trailing edge (p = 0). In the full-patch model's
+//! case (rectangle, φ = 0, one direction, μ0 = μ1) the discrete equations are that model's
+//! (`full_patch.rs`), which the tests check.
+
+use super::Input;
+use crate::analytic::mz_from_mzd;
+use crate::error::{Error, Result};
+use crate::model::Tire;
+use crate::quad::{GL3_W, GL3_X};
+use crate::steady::field::{FieldPoint, ZoneState};
+use crate::steady::Discretization;
+
+/// Cells along the patch length 2a by default (Δs = 2a/200 = 0.75 mm for the data set).
+pub const DEFAULT_CELLS: usize = super::full_patch::DEFAULT_CELLS;
+
+/// Most Newton iterations of the carcass balance per step.
+const MAX_NEWTON: u32 = 60;
+
+/// The slip history of a general transient run: any of σx(s), σy(s), φ(s) (1/m); a missing
+/// one is 0 throughout.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct History {
+    /// σx(s).
+    pub sx: Option<Input>,
+    /// σy(s).
+    pub sy: Option<Input>,
+    /// φ(s), 1/m.
+    pub phi: Option<Input>,
+}
+
+impl History {
+    /// (σx, σy, φ) at s.
+    pub fn at(&self, s: f64) -> [f64; 3] {
+        let v = |i: &Option<Input>| i.as_ref().map_or(0.0, |i| i.at(s));
+        [v(&self.sx), v(&self.sy), v(&self.phi)]
+    }
+
+    /// The inputs given, each checked ([`Input::validate`]).
+    pub fn validate(&self) -> Result<()> {
+        for i in [&self.sx, &self.sy, &self.phi].into_iter().flatten() {
+            i.validate()?;
+        }
+        Ok(())
+    }
+}
+
+/// The initial state.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Start {
+    /// The undeformed tire: e = 0, q = 0 (the chapter's tests, sect. 11.8.4).
+    #[default]
+    Undeformed,
+    /// The discrete steady state at the history's first value (σ(0), φ(0)): ρ = σ,
+    /// q = W⁻¹ F (`--from-steady`).
+    Steady,
+}
+
+/// The general transient's result, sampled at s = 0, h, 2h, …
+#[derive(Debug, Clone, PartialEq)]
+pub struct GeneralTrace {
+    /// Rolling distance, m.
+    pub s: Vec<f64>,
+    /// The input (σx, σy, φ) at each s (φ in 1/m).
+    pub input: Vec<[f64; 3]>,
+    /// Transient slip ρ (11.33) of the step that ended at s (at s = 0: the instantaneous
+    /// balance of the starting state).
+    pub rho: Vec<[f64; 2]>,
+    /// Tangential force F = W q (11.13), N.
+    pub f: Vec<[f64; 2]>,
+    /// Vertical moment about the patch centre M_z^D (11.74), N·m.
+    pub mz_d: Vec<f64>,
+    /// Vertical moment about O, M_z (11.75) with the carcass deflection q, N·m.
+    pub mz: Vec<f64>,
+    /// Fraction of the patch area in adhesion, in [0, 1].
+    pub adhesion_fraction: Vec<f64>,
+    /// Newton iterations of the carcass balance at each step (0 at s = 0).
+    pub iterations: Vec<u32>,
+    /// Steps whose balance had no root (the patch snapped between states within the step):
+    /// there the carcass is advanced with the ρ of smallest residual.
+    pub snapped_steps: usize,
+    /// The field at the requested distances (each at the nearest step).
+    pub snapshots: Vec<Snapshot>,
+}
+
+/// The bristle field at one distance.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Snapshot {
+    /// Rolling distance, m (the step nearest the one asked for).
+    pub s: f64,
+    /// The nodes of every line: position, state, deflection and stress.
+    pub points: Vec<FieldPoint>,
+}
+
+struct Line {
+    y: f64,
+    x0: f64,
+    /// Width weight (quadrature across the patch), m.
+    wy: f64,
+    /// Last node index M.
+    m: usize,
+    /// Trailing remainder 2x0 − M h, m.
+    r: f64,
+    /// Index of node 0 in the state arrays.
+    at: usize,
+}
+
+/// The discretized patch of one tire.
+struct Patch {
+    lines: Vec<Line>,
+    nodes: usize,
+    h: f64,
+    k: [f64; 2],
+    mu0: f64,
+    mu1: f64,
+    p0: f64,
+    w: [f64; 2],
+}
+
+/// What one evaluation of a step gives: the patch integrals and the Jacobian of F.
+#[derive(Debug, Clone, Copy, Default)]
+struct Sums {
+    f: [f64; 2],
+    mz: f64,
+    adhesion: f64,
+    /// dF/dρ (row i, column j: dF_i/dρ_j), from the nodes, N.
+    jac: [[f64; 2]; 2],
+}
+
+/// The state of the field: e and the state of each node.
+#[derive(Debug, Clone)]
+struct Field {
+    e: Vec<[f64; 2]>,
+    sliding: Vec<bool>,
+    /// The trial value e* of each node's last step (the transition's interpolation).
+    trial: Vec<[f64; 2]>,
+}
+
+impl Patch {
+    fn new(tire: &Tire, disc: &Discretization, cells: usize) -> Patch {
+        let h = 2.0 * tire.a / cells as f64;
+        let mut lines = Vec::new();
+        let mut at = 0;
+        for (y, wy) in crate::steady::patch::width_lines(tire, disc.panels, disc.nodes) {
+            let x0 = tire.shape.x0(tire.a, tire.b, y);
+            let m = ((2.0 * x0 / h) * (1.0 + 1e-12)).floor() as usize;
+            let r = (2.0 * x0 - m as f64 * h).max(0.0);
+            lines.push(Line {
+                y,
+                x0,
+                wy,
+                m,
+                r,
+                at,
+            });
+            at += m + 1;
+        }
+        Patch {
+            lines,
+            nodes: at,
+            h,
+            k: [tire.kx, tire.ky],
+            mu0: tire.mu0,
+            mu1: tire.mu1(),
+            p0: tire.p0,
+            w: [tire.wx, tire.wy],
+        }
+    }
+
+    fn x(&self, l: &Line, m: usize) -> f64 {
+        l.x0 - m as f64 * self.h
+    }
+
+    fn p(&self, l: &Line, x: f64) -> f64 {
+        let r = x / l.x0;
+        (self.p0 * (1.0 - r * r)).max(0.0)
+    }
+
+    fn norm_k(&self, e: [f64; 2]) -> f64 {
+        (self.k[0] * e[0]).hypot(self.k[1] * e[1])
+    }
+
+    /// The sliding return of the trial `t` onto |K e| = c (c > 0, |K t| > c): e and de/de*.
+    fn project(&self, t: [f64; 2], c: f64) -> ([f64; 2], [[f64; 2]; 2]) {
+        let [kx, ky] = self.k;
+        if kx == ky {
+            let n = t[0].hypot(t[1]);
+            let s = c / (kx * n);
+            let u = [t[0] / n, t[1] / n];
+            let d = [
+                [s * (1.0 - u[0] * u[0]), -s * u[0] * u[1]],
+                [-s * u[0] * u[1], s * (1.0 - u[1] * u[1])],
+            ];
+            return ([s * t[0], s * t[1]], d);
+        }
+        // e* = (c K⁻¹ + δ I) u, |u| = 1: g(δ) = Σ (t_i / (c/k_i + δ))² − 1 = 0.
+        let a0 = [c / kx, c / ky];
+        let mut delta = 0.0f64;
+        for _ in 0..100 {
+            let q = [a0[0] + delta, a0[1] + delta];
+            let u = [t[0] / q[0], t[1] / q[1]];
+            let g = u[0] * u[0] + u[1] * u[1] - 1.0;
+            let dg = -2.0 * (u[0] * u[0] / q[0] + u[1] * u[1] / q[1]);
+            let step = -g / dg;
+            delta += step;
+            if step.abs() <= 1e-15 * (delta + a0[0].min(a0[1])) {
+                break;
+            }
+        }
+        let q = [a0[0] + delta, a0[1] + delta];
+        let u = [t[0] / q[0], t[1] / q[1]];
+        let e = [a0[0] * u[0], a0[1] * u[1]];
+        // de = c K⁻¹ A⁻¹ [I − u (A⁻¹u)ᵀ / (uᵀA⁻¹u)] de*, A = diag(q).
+        let ai = [u[0] / q[0], u[1] / q[1]];
+        let den = u[0] * ai[0] + u[1] * ai[1];
+        let mut d = [[0.0; 2]; 2];
+        for i in 0..2 {
+            for j in 0..2 {
+                let id = if i == j { 1.0 } else { 0.0 };
+                d[i][j] = a0[i] / q[i] * (id - u[i] * ai[j] / den);
+            }
+        }
+        (e, d)
+    }
+
+    /// One node's step: from the bristle `from` (state `was_sliding`) at node m − 1 to node
+    /// m of line `l`, with ε's slip `rho` and spin `phi`: (e, sliding, trial, de/dρ).
+    #[allow(clippy::type_complexity, reason = "one node's four results")]
+    fn node(
+        &self,
+        l: &Line,
+        m: usize,
+        from: [f64; 2],
+        was_sliding: bool,
+        rho: [f64; 2],
+        phi: f64,
+    ) -> ([f64; 2], bool, [f64; 2], [[f64; 2]; 2]) {
+        let h = self.h;
+        let xm = self.x(l, m - 1) - 0.5 * h;
+        let eps = [rho[0] + l.y * phi, rho[1] - xm * phi];
+        let t = [from[0] - h * eps[0], from[1] - h * eps[1]];
+        let p = self.p(l, self.x(l, m));
+        let nk = self.norm_k(t);
+        let slide = if was_sliding {
+            nk > self.mu1 * p
+        } else {
+            nk >= self.mu0 * p && nk > 0.0
+        };
+        if !slide {
+            return (t, false, t, [[-h, 0.0], [0.0, -h]]);
+        }
+        let c = self.mu1 * p;
+        if c <= 0.0 {
+            return ([0.0; 2], true, t, [[0.0; 2]; 2]);
+        }
+        if was_sliding && self.k[0] == self.k[1] {
+            if let Some(r) = self.relax(l, m, from, eps, c) {
+                return (r.0, true, t, r.1);
+            }
+        }
+        if !was_sliding && self.k[0] != self.k[1] {
+            // Adhesion → sliding: the deflection jumps along itself onto the kinetic limit,
+            // e → (μ1 p / |K e*|) e* (11.61), keeping the stress's direction.
+            let s = c / nk;
+            let kt = [self.k[0] * t[0], self.k[1] * t[1]];
+            // d(s e*)/de* = s (I − e* (Kᵀ K e*)ᵀ / |K e*|²).
+            let g = [self.k[0] * kt[0] / (nk * nk), self.k[1] * kt[1] / (nk * nk)];
+            let d = [
+                [s * (1.0 - t[0] * g[0]), -s * t[0] * g[1]],
+                [-s * t[1] * g[0], s * (1.0 - t[1] * g[1])],
+            ];
+            return ([s * t[0], s * t[1]], true, t, d.map(|r| r.map(|v| -h * v)));
+        }
+        let (e, d) = self.project(t, c);
+        (e, true, t, d.map(|r| r.map(|v| -h * v)))
+    }
+
+    /// A sliding bristle's step on the isotropic tire, exact for ε frozen at the step's
+    /// midpoint (the steady line marcher's update): the stress direction θ relaxes towards
+    /// −ε, dψ/dτ = −(k|ε|/μ1) sin ψ with ψ = θ − θ_ε − π and τ = ∫ ds/p (exact for the
+    /// parabolic pressure: (x0/p0) artanh), so tan(ψ/2) ← tan(ψ/2) exp(−k|ε|Δτ/μ1); then
+    /// e = (μ1 p/k) u(θ). Returns e and de/dρ; `None` where ε or the old deflection is 0.
+    fn relax(
+        &self,
+        l: &Line,
+        m: usize,
+        from: [f64; 2],
+        eps: [f64; 2],
+        c: f64,
+    ) -> Option<([f64; 2], [[f64; 2]; 2])> {
+        let k = self.k[0];
+        let ne = eps[0].hypot(eps[1]);
+        if !(ne > 0.0 && from[0].hypot(from[1]) > 0.0) {
+            return None;
+        }
+        let x1 = self.x(l, m - 1) / l.x0;
+        let x2 = self.x(l, m) / l.x0;
+        let at = |u: f64| u.clamp(-1.0 + 1e-15, 1.0 - 1e-15).atanh();
+        let dtau = l.x0 / self.p0 * (at(x1) - at(x2));
+        let te = eps[1].atan2(eps[0]);
+        let th0 = from[1].atan2(from[0]);
+        let wrap = |a: f64| {
+            let pi = std::f64::consts::PI;
+            (a + pi).rem_euclid(2.0 * pi) - pi
+        };
+        let psi0 = wrap(th0 - te - std::f64::consts::PI);
+        let cc = k * ne / self.mu1;
+        let e_ = (-cc * dtau).exp();
+        let tt = (0.5 * psi0).tan();
+        let psi = 2.0 * (tt * e_).atan();
+        let th = te + std::f64::consts::PI + psi;
+        let (sn, cs) = th.sin_cos();
+        let lim = c / k;
+        let e = [lim * cs, lim * sn];
+        // dθ/dε = dθ_ε/dε (1 − dψ/dψ0) + dψ/dc · dc/dε.
+        let den = 1.0 + tt * tt * e_ * e_;
+        let dpsi_dpsi0 = e_ * (1.0 + tt * tt) / den;
+        let dpsi_dc = -2.0 * tt * dtau * e_ / den;
+        let dte = [-eps[1] / (ne * ne), eps[0] / (ne * ne)];
+        let dc = [k / self.mu1 * eps[0] / ne, k / self.mu1 * eps[1] / ne];
+        let dth = [0, 1].map(|j| dte[j] * (1.0 - dpsi_dpsi0) + dpsi_dc * dc[j]);
+        let perp = [-lim * sn, lim * cs];
+        Some((
+            e,
+            [
+                [perp[0] * dth[0], perp[0] * dth[1]],
+                [perp[1] * dth[0], perp[1] * dth[1]],
+            ],
+        ))
+    }
+
+    /// The direction of the stress at a sliding node (from its trial where the stress is 0).
+    fn direction(&self, e: [f64; 2], trial: [f64; 2]) -> [f64; 2] {
+        let te = [self.k[0] * e[0], self.k[1] * e[1]];
+        let n = te[0].hypot(te[1]);
+        if n > 0.0 {
+            return [te[0] / n, te[1] / n];
+        }
+        let tt = [self.k[0] * trial[0], self.k[1] * trial[1]];
+        let n = tt[0].hypot(tt[1]);
+        if n > 0.0 {
+            [tt[0] / n, tt[1] / n]
+        } else {
+            [0.0; 2]
+        }
+    }
+
+    /// ∫ over [xl, xr] of μ1 p(x) u(x) (u linear from `ur` at xr to `ul` at xl), and of its
+    /// moment x t_y − y t_x: 3-point Gauss–Legendre, exact for these polynomials.
+    fn sliding_piece(&self, l: &Line, xl: f64, xr: f64, ul: [f64; 2], ur: [f64; 2]) -> [f64; 3] {
+        let (mid, half) = (0.5 * (xl + xr), 0.5 * (xr - xl));
+        let mut acc = [0.0; 3];
+        for (&g, &w) in GL3_X.iter().zip(&GL3_W) {
+            let x = mid + half * g;
+            let th = if xr > xl { (xr - x) / (xr - xl) } else { 0.0 };
+            let u = [
+                (1.0 - th) * ur[0] + th * ul[0],
+                (1.0 - th) * ur[1] + th * ul[1],
+            ];
+            let s = self.mu1 * self.p(l, x) * w * half;
+            acc[0] += s * u[0];
+            acc[1] += s * u[1];
+            acc[2] += s * (x * u[1] - l.y * u[0]);
+        }
+        acc
+    }
+
+    /// The integrals of one line's nodes (states, deflections, trials): ∫ t_x, ∫ t_y,
+    /// ∫ (x t_y − y t_x), adhesion length.
+    fn line_integrals(&self, l: &Line, f: &Field) -> [f64; 4] {
+        let h = self.h;
+        let n = |m: usize| l.at + m;
+        let t = |m: usize| {
+            let e = f.e[n(m)];
+            [self.k[0] * e[0], self.k[1] * e[1]]
+        };
+        let moment = |x: f64, t: [f64; 2]| x * t[1] - l.y * t[0];
+        let mut acc = [0.0; 4];
+        let add = |acc: &mut [f64; 4], v: [f64; 3]| {
+            acc[0] += v[0];
+            acc[1] += v[1];
+            acc[2] += v[2];
+        };
+        let trap = |xa: f64, ta: [f64; 2], xb: f64, tb: [f64; 2]| {
+            let d = 0.5 * (xa - xb);
+            [
+                d * (ta[0] + tb[0]),
+                d * (ta[1] + tb[1]),
+                d * (moment(xa, ta) + moment(xb, tb)),
+            ]
+        };
+        let dir = |m: usize| self.direction(f.e[n(m)], f.trial[n(m)]);
+        for m in 0..l.m {
+            let (xa, xb) = (self.x(l, m), self.x(l, m + 1));
+            match (f.sliding[n(m)], f.sliding[n(m + 1)]) {
+                (false, false) => {
+                    add(&mut acc, trap(xa, t(m), xb, t(m + 1)));
+                    acc[3] += h;
+                }
+                (true, true) => add(&mut acc, self.sliding_piece(l, xb, xa, dir(m + 1), dir(m))),
+                (false, true) => {
+                    // Adhesion → sliding inside the interval, where |K e| reaches μ0 p.
+                    let ga = self.norm_k(f.e[n(m)]) - self.mu0 * self.p(l, xa);
+                    let gb = self.norm_k(f.trial[n(m + 1)]) - self.mu0 * self.p(l, xb);
+                    let th = if gb - ga > 0.0 {
+                        (-ga / (gb - ga)).clamp(0.0, 1.0)
+                    } else {
+                        0.0
+                    };
+                    let xs = xa + th * (xb - xa);
+                    let u = self.direction(f.trial[n(m + 1)], f.trial[n(m + 1)]);
+                    let ps = self.mu0 * self.p(l, xs);
+                    add(&mut acc, trap(xa, t(m), xs, [ps * u[0], ps * u[1]]));
+                    acc[3] += xa - xs;
+                    add(&mut acc, self.sliding_piece(l, xb, xs, dir(m + 1), u));
+                }
+                (true, false) => {
+                    add(&mut acc, trap(xa, t(m), xb, t(m + 1)));
+                    acc[3] += 0.5 * h;
+                }
+            }
+        }
+        // The trailing piece [−x0, x_M], where p and the stress vanish.
+        let xm = self.x(l, l.m);
+        if l.r > 0.0 {
+            if f.sliding[n(l.m)] {
+                let u = dir(l.m);
+                add(&mut acc, self.sliding_piece(l, -l.x0, xm, u, u));
+            } else {
+                add(&mut acc, trap(xm, t(l.m), -l.x0, [0.0; 2]));
+                acc[3] += l.r;
+            }
+        }
+        acc
+    }
+
+    /// Advances every node from `old` with (ρ, φ) into `new`; returns the patch integrals and
+    /// dF/dρ (each node's derivative with its trapezoid weight).
+    fn step(&self, old: &Field, rho: [f64; 2], phi: f64, new: &mut Field) -> Sums {
+        let mut s = Sums::default();
+        for l in &self.lines {
+            new.e[l.at] = [0.0; 2];
+            new.sliding[l.at] = false;
+            new.trial[l.at] = [0.0; 2];
+            let mut jac = [[0.0; 2]; 2];
+            for m in 1..=l.m {
+                let (i, j) = (l.at + m, l.at + m - 1);
+                let (e, sl, tr, d) = self.node(l, m, old.e[j], old.sliding[j], rho, phi);
+                new.e[i] = e;
+                new.sliding[i] = sl;
+                new.trial[i] = tr;
+                let wx = if m == l.m {
+                    0.5 * (self.h + l.r)
+                } else {
+                    self.h
+                };
+                for a in 0..2 {
+                    for b in 0..2 {
+                        jac[a][b] += wx * self.k[a] * d[a][b];
+                    }
+                }
+            }
+            let li = self.line_integrals(l, new);
+            s.f[0] += l.wy * li[0];
+            s.f[1] += l.wy * li[1];
+            s.mz += l.wy * li[2];
+            s.adhesion += l.wy * li[3];
+            for (row, jr) in s.jac.iter_mut().zip(&jac) {
+                for (v, j) in row.iter_mut().zip(jr) {
+                    *v += l.wy * j;
+                }
+            }
+        }
+        s
+    }
+
+    /// The discrete steady state at (σ, φ): each line marched once with ρ = σ.
+    fn steady(&self, sigma: [f64; 2], phi: f64, f: &mut Field) -> Sums {
+        for l in &self.lines {
+            f.e[l.at] = [0.0; 2];
+            f.sliding[l.at] = false;
+            f.trial[l.at] = [0.0; 2];
+            for m in 1..=l.m {
+                let j = l.at + m - 1;
+                let (e, sl, tr, _) = self.node(l, m, f.e[j], f.sliding[j], sigma, phi);
+                f.e[j + 1] = e;
+                f.sliding[j + 1] = sl;
+                f.trial[j + 1] = tr;
+            }
+        }
+        let mut s = Sums::default();
+        for l in &self.lines {
+            let li = self.line_integrals(l, f);
+            s.f[0] += l.wy * li[0];
+            s.f[1] += l.wy * li[1];
+            s.mz += l.wy * li[2];
+            s.adhesion += l.wy * li[3];
+        }
+        s
+    }
+
+    fn points(&self, f: &Field) -> Vec<FieldPoint> {
+        let mut out = Vec::with_capacity(self.nodes);
+        for l in &self.lines {
+            for m in 0..=l.m {
+                let e = f.e[l.at + m];
+                out.push(FieldPoint {
+                    x: self.x(l, m),
+                    y: l.y,
+                    state: if f.sliding[l.at + m] {
+                        ZoneState::Sliding
+                    } else {
+                        ZoneState::Adhesion
+                    },
+                    e,
+                    t: [self.k[0] * e[0], self.k[1] * e[1]],
+                });
+            }
+        }
+        out
+    }
+}
+
+fn solve2(j: [[f64; 2]; 2], r: [f64; 2]) -> Option<[f64; 2]> {
+    let det = j[0][0] * j[1][1] - j[0][1] * j[1][0];
+    if !(det.is_finite() && det.abs() > 0.0) {
+        return None;
+    }
+    Some([
+        (j[1][1] * r[0] - j[0][1] * r[1]) / det,
+        (j[0][0] * r[1] - j[1][0] * r[0]) / det,
+    ])
+}
+
+/// Checks the grid: cells in 8..=100 000 and lines × nodes per line ≤ 5·10⁷ (the field's
+/// memory, 40 bytes a node in three copies).
+fn check(tire: &Tire, disc: &Discretization, cells: usize, distance: f64) -> Result<()> {
+    tire.validate()?;
+    disc.validate()?;
+    if !(8..=100_000).contains(&cells) {
+        return Err(Error::InvalidDiscretization {
+            name: "cells",
+            value: cells,
+            allowed: "8 to 100000",
+        });
+    }
+    let nodes = disc.panels * disc.nodes * (cells + 1);
+    if nodes > 50_000_000 {
+        return Err(Error::InvalidDiscretization {
+            name: "lines x cells (panels*nodes*(cells+1))",
+            value: nodes,
+            allowed: "at most 50000000 nodes (memory): fewer --cells or panels",
+        });
+    }
+    let h = 2.0 * tire.a / cells as f64;
+    super::single::check(&Input::Step { sigma: 0.0 }, distance, h)
+}
+
+/// Runs the general transient on the CPU: the history `hist` over `distance` (m) from
+/// `start`, on the lines of `disc` (panels × nodes) and `cells` cells along 2a; the field
+/// is kept at the distances `snapshots` (m, each ≤ `distance`).
+pub fn general(
+    tire: &Tire,
+    disc: &Discretization,
+    hist: &History,
+    distance: f64,
+    cells: usize,
+    start: Start,
+    snapshots: &[f64],
+) -> Result<GeneralTrace> {
+    check(tire, disc, cells, distance)?;
+    hist.validate()?;
+    for &s in snapshots {
+        if !(s.is_finite() && (0.0..=distance * (1.0 + 1e-12)).contains(&s)) {
+            return Err(Error::InvalidInput {
+                name: format!("snapshot distance (m; the run is {} m long)", distance),
+                value: s,
+                allowed: "0 to the run's distance",
+            });
+        }
+    }
+    let patch = Patch::new(tire, disc, cells);
+    let h = patch.h;
+    let s_grid = super::single::grid(distance, h);
+    let fz = tire.fz();
+    let empty = Field {
+        e: vec![[0.0; 2]; patch.nodes],
+        sliding: vec![false; patch.nodes],
+        trial: vec![[0.0; 2]; patch.nodes],
+    };
+    let mut cur = empty.clone();
+    let mut next = empty;
+    let first = hist.at(0.0);
+    let w = patch.w;
+    let area = tire.shape.area(tire.a, tire.b);
+    let (mut q, rho0, sums0) = match start {
+        Start::Undeformed => {
+            // The instantaneous balance of the undeformed patch: −K A ρ = W (ρ − σ) (11.147).
+            let rho0 = [0, 1].map(|i| w[i] * first[i] / (w[i] + patch.k[i] * area));
+            ([0.0; 2], rho0, Sums::default())
+        }
+        Start::Steady => {
+            let s = patch.steady([first[0], first[1]], first[2], &mut cur);
+            ([s.f[0] / w[0], s.f[1] / w[1]], [first[0], first[1]], s)
+        }
+    };
+    let n = s_grid.len();
+    let mut tr = GeneralTrace {
+        s: s_grid.clone(),
+        input: Vec::with_capacity(n),
+        rho: Vec::with_capacity(n),
+        f: Vec::with_capacity(n),
+        mz_d: Vec::with_capacity(n),
+        mz: Vec::with_capacity(n),
+        adhesion_fraction: Vec::with_capacity(n),
+        iterations: Vec::with_capacity(n),
+        snapped_steps: 0,
+        snapshots: Vec::new(),
+    };
+    let snap_steps: Vec<usize> = snapshots
+        .iter()
+        .map(|&s| ((s / h).round() as usize).min(n - 1))
+        .collect();
+    let record = |tr: &mut GeneralTrace,
+                  k: usize,
+                  rho: [f64; 2],
+                  q: [f64; 2],
+                  s: &Sums,
+                  it: u32,
+                  f: &Field| {
+        let force = [w[0] * q[0], w[1] * q[1]];
+        tr.input.push(hist.at(s_grid[k]));
+        tr.rho.push(rho);
+        tr.f.push(force);
+        tr.mz_d.push(s.mz);
+        tr.mz.push(mz_from_mzd(tire, force[0], force[1], s.mz));
+        tr.adhesion_fraction
+            .push(if start == Start::Undeformed && k == 0 {
+                1.0
+            } else {
+                (s.adhesion / area).clamp(0.0, 1.0)
+            });
+        tr.iterations.push(it);
+        for &st in &snap_steps {
+            if st == k {
+                tr.snapshots.push(Snapshot {
+                    s: s_grid[k],
+                    points: patch.points(f),
+                });
+            }
+        }
+    };
+    record(&mut tr, 0, rho0, q, &sums0, 0, &cur);
+    let mut rho = rho0;
+    let tol = 1e-11 * fz;
+    // The all-adhesion Jacobian of the residual: −h (K A + W), the chord fallback's.
+    let j_adh = [
+        [-h * (patch.k[0] * area + w[0]), 0.0],
+        [0.0, -h * (patch.k[1] * area + w[1])],
+    ];
+    for k in 1..n {
+        let mid = hist.at(s_grid[k - 1] + 0.5 * h);
+        let fn_ = [w[0] * q[0], w[1] * q[1]];
+        let resid =
+            |s: &Sums, r: [f64; 2]| [0, 1].map(|i| s.f[i] - fn_[i] - h * w[i] * (r[i] - mid[i]));
+        let norm = |r: [f64; 2]| r[0].hypot(r[1]);
+        let mut sums = patch.step(&cur, rho, mid[2], &mut next);
+        let mut res = resid(&sums, rho);
+        let (mut best_rho, mut best) = (rho, norm(res));
+        let mut it = 0u32;
+        let mut chord = false;
+        while norm(res) > tol && it < MAX_NEWTON {
+            it += 1;
+            let jac = [0, 1]
+                .map(|a| [0, 1].map(|b| sums.jac[a][b] - if a == b { h * w[a] } else { 0.0 }));
+            let dir = if chord { None } else { solve2(jac, res) };
+            let d = dir.unwrap_or_else(|| solve2(j_adh, res).unwrap_or([0.0; 2]));
+            let mut lambda = 1.0;
+            let mut accepted = false;
+            for _ in 0..12 {
+                let trial = [rho[0] - lambda * d[0], rho[1] - lambda * d[1]];
+                let s2 = patch.step(&cur, trial, mid[2], &mut next);
+                let r2 = resid(&s2, trial);
+                if norm(r2) < norm(res) || chord {
+                    rho = trial;
+                    sums = s2;
+                    res = r2;
+                    accepted = true;
+                    break;
+                }
+                lambda *= 0.5;
+            }
+            if !accepted {
+                chord = true;
+            }
+            if norm(res) < best {
+                (best_rho, best) = (rho, norm(res));
+            }
+            if lambda * (d[0].hypot(d[1])) <= 1e-15 * (1.0 + rho[0].hypot(rho[1])) {
+                break;
+            }
+        }
+        if norm(res) > tol && best < norm(res) {
+            rho = best_rho;
+            sums = patch.step(&cur, rho, mid[2], &mut next);
+        }
+        if best > 1e-6 * fz {
+            tr.snapped_steps += 1;
+        }
+        std::mem::swap(&mut cur, &mut next);
+        // The carcass: W q' = W (ρ − σ) (11.51); F = W q.
+        q = [0, 1].map(|i| q[i] + h * (rho[i] - mid[i]));
+        record(&mut tr, k, rho, q, &sums, it, &cur);
+    }
+    Ok(tr)
+}
