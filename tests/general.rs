@@ -5,7 +5,7 @@ mod common;
 
 use bristle::model::Tire;
 use bristle::steady::{solve, Discretization};
-use bristle::transient::general::{general, History, Start};
+use bristle::transient::general::{self, general, History, Start};
 use bristle::transient::{full_patch, Direction, Input};
 use common::Rng;
 
@@ -70,7 +70,10 @@ fn steps(sx: f64, sy: f64, phi: f64) -> History {
 #[ignore = "open acceptance of issue 10: y-quadrature across zone jumps, the anisotropic return's order, a stick-slip case"]
 fn steady_limit_on_seeded_cases() {
     use rayon::prelude::*;
-    let disc = Discretization::default();
+    let disc = Discretization {
+        panels: general::DEFAULT_PANELS,
+        ..Discretization::default()
+    };
     let fine = Discretization {
         panels: 16,
         ..Discretization::default()
@@ -301,4 +304,193 @@ fn one_direction_case_is_the_full_patch_model() {
         );
         assert!(worst <= 1e-6 * scale, "{worst} vs {scale}");
     }
+}
+
+#[test]
+#[ignore]
+fn diag_lines() {
+    let fine = Discretization {
+        panels: 16,
+        ..Discretization::default()
+    };
+    for (i, (tire, sx, sy, phi)) in cases(20).into_iter().enumerate() {
+        let st = solve(&tire, &bristle::slip::Slip::new(sx, sy, phi), &fine).unwrap();
+        let fz = tire.fz();
+        let mut row = format!(
+            "{i:2} {} kx/ky {:.2} chi {:.2}:",
+            tire.shape.name(),
+            tire.kx / tire.ky,
+            tire.chi
+        );
+        for (panels, cells) in [(4, 200), (8, 200), (16, 200), (32, 200), (16, 800)] {
+            let d = Discretization {
+                panels,
+                ..Discretization::default()
+            };
+            let g = general(
+                &tire,
+                &d,
+                &steps(sx, sy, phi),
+                2.0 * tire.a,
+                cells,
+                Start::Steady,
+                &[],
+            )
+            .unwrap();
+            let e = ((g.f[0][0] - st.fx).abs().max((g.f[0][1] - st.fy).abs()) / fz)
+                .max((g.mz_d[0] - st.mz_d).abs() / (fz * tire.a));
+            row += &format!(" {panels}/{cells} {e:.1e}");
+        }
+        eprintln!("{row}");
+    }
+}
+
+/// `bristle transient --model general`: the CSV contract, the field of --snapshots, the
+/// pictures, determinism; bad histories and snapshots refused with no output.
+#[test]
+fn general_command_line() {
+    let d = common::cli::tmpdir("general", "cli");
+    let run = |args: &[&str]| {
+        let o = common::cli::run_in(&d, args);
+        (o.status.success(), common::cli::stderr(&o))
+    };
+    let base = [
+        "transient",
+        "--model",
+        "general",
+        "--sx",
+        "0.05",
+        "--sy",
+        "-0.03",
+        "--phi",
+        "1.5",
+        "--distance",
+        "0.05",
+        "--cells",
+        "100",
+        "--panels",
+        "2",
+    ];
+    let args = [
+        &base[..],
+        &[
+            "--out",
+            "g.csv",
+            "--snapshots",
+            "0.01,0.04",
+            "--svg",
+            "g.svg",
+        ],
+    ]
+    .concat();
+    let (ok, err) = run(&args);
+    assert!(ok, "{err}");
+    let text = std::fs::read_to_string(d.join("g.csv")).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next().unwrap(),
+        "s,sigma_x,sigma_y,phi,rho_x,rho_y,fx,fy,mz_d,mz,adhesion_fraction,newton_iterations"
+    );
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    // 0.05 m at ds = 2a/100 = 1.5 mm: 33 steps and s = 0.
+    assert_eq!(rows.len(), 34);
+    assert_eq!(&rows[1][1..4], &[0.05, -0.03, 1.5]);
+    assert!(rows.iter().all(|r| r.iter().all(|v| v.is_finite())));
+    // σx > 0 brakes: Fx < 0; σy < 0 gives Fy > 0 (with the spin's push).
+    let last = rows.last().unwrap();
+    assert!(last[6] < 0.0 && last[7] > 0.0, "{last:?}");
+    let field = std::fs::read_to_string(d.join("g_field.csv")).unwrap();
+    assert!(field.starts_with("s,x,y,state,ex,ey,tx,ty\n"));
+    let distances: std::collections::BTreeSet<&str> = field
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').next().unwrap())
+        .collect();
+    assert_eq!(distances.len(), 2, "{distances:?}");
+    for f in ["g.svg", "g_field_1.svg", "g_field_2.svg"] {
+        let s = std::fs::read_to_string(d.join(f)).unwrap();
+        roxmltree::Document::parse(&s).unwrap();
+    }
+    // The same input twice: the same bytes.
+    let again = [&base[..], &["--out", "g2.csv"]].concat();
+    let (ok, err) = run(&again);
+    assert!(ok, "{err}");
+    assert_eq!(text, std::fs::read_to_string(d.join("g2.csv")).unwrap());
+    // A whole history by table, named columns.
+    std::fs::write(
+        d.join("h.csv"),
+        "s,phi,sx\n0,0,0\n0.02,3,0.05\n0.05,-3,0.05\n",
+    )
+    .unwrap();
+    let (ok, err) = run(&[
+        "transient",
+        "--model",
+        "general",
+        "--history",
+        "h.csv",
+        "--distance",
+        "0.05",
+        "--cells",
+        "100",
+        "--panels",
+        "2",
+        "--out",
+        "h_out.csv",
+    ]);
+    assert!(ok, "{err}");
+    let h = std::fs::read_to_string(d.join("h_out.csv")).unwrap();
+    for row in h.lines().skip(1) {
+        let v: Vec<f64> = row.split(',').map(|x| x.parse().unwrap()).collect();
+        let (phi, sx) = if v[0] <= 0.02 {
+            (3.0 * v[0] / 0.02, 0.05 * v[0] / 0.02)
+        } else {
+            (3.0 - 6.0 * (v[0] - 0.02) / 0.03, 0.05)
+        };
+        assert!(
+            (v[3] - phi).abs() < 1e-9 && (v[1] - sx).abs() < 1e-12,
+            "{row}"
+        );
+        assert_eq!(v[2], 0.0);
+    }
+    // Refused, with no output.
+    for (name, table, extra) in [
+        ("s not ascending", "s,sx\n0,0\n0.02,0.1\n0.01,0.1\n", ""),
+        ("a NaN", "s,sx\n0,0\n0.02,nan\n", ""),
+        ("an unknown column", "s,sz\n0,0\n0.02,0.1\n", "sz"),
+        ("no s", "sx,sy\n0,0\n", "first column"),
+    ] {
+        std::fs::write(d.join("bad.csv"), table).unwrap();
+        let (ok, err) = run(&[
+            "transient",
+            "--model",
+            "general",
+            "--history",
+            "bad.csv",
+            "--distance",
+            "0.05",
+            "--out",
+            "bad_out.csv",
+        ]);
+        assert!(!ok, "{name}");
+        assert!(
+            err.contains("bad.csv") && err.contains(extra),
+            "{name}: {err}"
+        );
+        assert!(!d.join("bad_out.csv").exists(), "{name}");
+    }
+    let (ok, err) = run(&[&base[..], &["--out", "late.csv", "--snapshots", "0.5"]].concat());
+    assert!(!ok && err.contains("snapshot"), "{err}");
+    assert!(!d.join("late.csv").exists() && !d.join("late_field.csv").exists());
+    let (ok, err) = run(&[
+        "transient",
+        "--model",
+        "nonlinear",
+        "--sx",
+        "0.1",
+        "--phi",
+        "1",
+    ]);
+    assert!(!ok && err.contains("--model general"), "{err}");
 }

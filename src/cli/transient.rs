@@ -13,7 +13,8 @@ use std::path::PathBuf;
 /// Arguments of `bristle transient`.
 #[derive(Args)]
 pub(crate) struct TransientArgs {
-    /// linear | semi-nonlinear | nonlinear | full-patch | all.
+    /// linear | semi-nonlinear | nonlinear | full-patch | all | general (the whole patch with
+    /// spin and combined slip, (11.49)–(11.51); run on its own).
     #[arg(long, default_value = "all")]
     pub(crate) model: String,
     /// Longitudinal input: step height, sine amplitude, or scale of the table (with --sy
@@ -23,6 +24,26 @@ pub(crate) struct TransientArgs {
     /// Lateral input: step height, sine amplitude, or scale of the table.
     #[arg(long, allow_hyphen_values = true)]
     pub(crate) sy: Option<f64>,
+    /// Spin input φ (1/m) of `--model general`: step height, sine amplitude, or scale of
+    /// the table, like --sx and --sy.
+    #[arg(long, allow_hyphen_values = true)]
+    pub(crate) phi: Option<f64>,
+    /// The whole history for `--model general`: a CSV whose header names its columns, `s`
+    /// (m; or t in s with --table-time) and any of `sx`, `sy`, `phi` (linear in between,
+    /// constant beyond the ends); instead of --sx/--sy/--phi.
+    #[arg(long)]
+    pub(crate) history: Option<PathBuf>,
+    /// `--model general`: start from the steady state at the first input value instead of
+    /// the undeformed tire.
+    #[arg(long = "from-steady")]
+    pub(crate) from_steady: bool,
+    /// `--model general`: write the bristle field at these distances (m, comma separated;
+    /// each at the nearest step) to `--field-out` (columns s,x,y,state,ex,ey,tx,ty).
+    #[arg(long, allow_hyphen_values = true)]
+    pub(crate) snapshots: Option<String>,
+    /// The field CSV of --snapshots [default: <out stem>_field.csv beside --out].
+    #[arg(long = "field-out")]
+    pub(crate) field_out: Option<PathBuf>,
     /// step | sine | table.
     #[arg(long, default_value = "step")]
     pub(crate) input: String,
@@ -122,16 +143,72 @@ fn read_table(
     Ok(input)
 }
 
+/// The input of one direction from `--input` (step height, sine amplitude or table scale
+/// `v`).
+pub(crate) fn make_input(
+    a: &TransientArgs,
+    v: f64,
+    wl: Option<bristle::surface::Range>,
+    table_time: Option<&bristle::transient::TimeMap>,
+) -> Result<bristle::transient::Input> {
+    use bristle::transient::Input;
+    Ok(match a.input.as_str() {
+        "step" => Input::Step { sigma: v },
+        "sine" => {
+            let w = wl.context("--input sine needs --wavelength L (m) or A:B:N")?;
+            if w.from <= 0.0 {
+                bail!("--wavelength {}: allowed > 0 m", w.from);
+            }
+            Input::Sine {
+                amplitude: v,
+                wavelength: w.from,
+                offset: a.offset,
+            }
+        }
+        "table" => read_table(
+            a.table
+                .as_deref()
+                .context("--input table needs --table FILE")?,
+            v,
+            table_time,
+        )?,
+        other => bail!("unknown --input `{other}`: allowed step, sine, table"),
+    })
+}
+
+/// The map between time and distance of `--speed` / `--speed-table`, if given.
+pub(crate) fn time_map(a: &TransientArgs) -> Result<Option<bristle::transient::TimeMap>> {
+    use bristle::transient::TimeMap;
+    Ok(match (a.speed, &a.speed_table) {
+        (Some(v), _) => Some(TimeMap::constant(v)?),
+        (None, Some(p)) => {
+            let (t, v) = read_pairs(p)?;
+            Some(TimeMap::table(&t, &v)?)
+        }
+        (None, None) => None,
+    })
+}
+
 pub(crate) fn run(a: &TransientArgs) -> Result<()> {
     use bristle::surface::Range;
-    use bristle::transient::{self as tr, full_patch, plots, Direction, Input, Model};
+    use bristle::transient::{self as tr, full_patch, plots, Direction, Model};
     // Outputs are claimed (and checked against the inputs) before anything is solved.
     let mut ins = inputs(&a.common);
     ins.extend(a.table.as_deref());
     ins.extend(a.speed_table.as_deref());
+    ins.extend(a.history.as_deref());
     let mut set = OutputSet::new(&ins);
     let csv = set.file(&a.out)?;
     let report = a.report.as_deref().map(|p| set.file(p)).transpose()?;
+    if a.model == "general" {
+        return super::general::run(a, set, csv, report);
+    }
+    if a.phi.is_some() || a.history.is_some() || a.snapshots.is_some() || a.from_steady {
+        bail!(
+            "--phi, --history, --snapshots and --from-steady belong to --model general (the \
+             whole patch with spin); the other models take --sx/--sy"
+        );
+    }
     for (name, v) in [("sx", a.sx), ("sy", a.sy)] {
         if let Some(v) = v {
             if !v.is_finite() {
@@ -161,42 +238,12 @@ pub(crate) fn run(a: &TransientArgs) -> Result<()> {
         .as_deref()
         .map(|w| Range::parse("wavelength", w))
         .transpose()?;
-    let time = match (a.speed, &a.speed_table) {
-        (Some(v), _) => Some(tr::TimeMap::constant(v)?),
-        (None, Some(p)) => {
-            let (t, v) = read_pairs(p)?;
-            Some(tr::TimeMap::table(&t, &v)?)
-        }
-        (None, None) => None,
-    };
+    let time = time_map(a)?;
     if a.table_time && time.is_none() {
         bail!("--table-time needs the rolling speed: --speed V or --speed-table FILE");
     }
     let table_time = if a.table_time { time.as_ref() } else { None };
-    let make = |v: f64| -> Result<Input> {
-        Ok(match a.input.as_str() {
-            "step" => Input::Step { sigma: v },
-            "sine" => {
-                let w = wl.context("--input sine needs --wavelength L (m) or A:B:N")?;
-                if w.from <= 0.0 {
-                    bail!("--wavelength {}: allowed > 0 m", w.from);
-                }
-                Input::Sine {
-                    amplitude: v,
-                    wavelength: w.from,
-                    offset: a.offset,
-                }
-            }
-            "table" => read_table(
-                a.table
-                    .as_deref()
-                    .context("--input table needs --table FILE")?,
-                v,
-                table_time,
-            )?,
-            other => bail!("unknown --input `{other}`: allowed step, sine, table"),
-        })
-    };
+    let make = |v: f64| make_input(a, v, wl, table_time);
     let input = make(v)?;
     let values: Option<Vec<f64>> = a
         .values

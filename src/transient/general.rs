@@ -53,6 +53,12 @@ use crate::steady::Discretization;
 /// Cells along the patch length 2a by default (Δs = 2a/200 = 0.75 mm for the data set).
 pub const DEFAULT_CELLS: usize = super::full_patch::DEFAULT_CELLS;
 
+/// Uniform panels across the width by default (of `Discretization::nodes` = 6 Gauss lines
+/// each: 48 lines), twice the steady solver's: the transient cannot split its panels at
+/// the jumps of the zone sequence across the width as the steady solver does, and twice the
+/// lines keep the jumps' quadrature error under 2e-4·Fz on the tests' seeded cases.
+pub const DEFAULT_PANELS: usize = 8;
+
 /// Most Newton iterations of the carcass balance per step.
 const MAX_NEWTON: u32 = 60;
 
@@ -297,6 +303,14 @@ impl Patch {
                 return (r.0, true, t, r.1);
             }
         }
+        if was_sliding {
+            if let Some(e) = self.relax_general(l, m, from, eps, c) {
+                // The derivative of the implicit return stands in for the update's (the
+                // carcass Newton then converges linearly, in a few more iterations).
+                let (_, d) = self.project(t, c);
+                return (e, true, t, d.map(|r| r.map(|v| -h * v)));
+            }
+        }
         if !was_sliding && self.k[0] != self.k[1] {
             // Adhesion → sliding: the deflection jumps along itself onto the kinetic limit,
             // e → (μ1 p / |K e*|) e* (11.61), keeping the stress's direction.
@@ -366,6 +380,62 @@ impl Patch {
                 [perp[1] * dth[0], perp[1] * dth[1]],
             ],
         ))
+    }
+
+    /// A sliding bristle's step on the anisotropic tire: the stress direction θ obeys, in
+    /// τ = ∫ ds/p, dθ/dτ = f(θ) = −(u⊥·ε + μ1 p_s u⊥ᵀK⁻¹u)/(μ1 u⊥ᵀK⁻¹u⊥) (from
+    /// e = μ1 p K⁻¹u with the sliding velocity −(e_s + ε) along u; p_s = dp/ds), with ε and
+    /// p_s frozen at the step's midpoint; one exponential Rosenbrock–Euler step
+    /// θ ← θ + Δτ φ1(J Δτ) f(θ), J = f'(θ) (second order; at a large J Δτ it lands on the
+    /// stable direction, like the isotropic update); then e = μ1 p K⁻¹u(θ). `None` where
+    /// the old deflection is 0.
+    fn relax_general(
+        &self,
+        l: &Line,
+        m: usize,
+        from: [f64; 2],
+        eps: [f64; 2],
+        c: f64,
+    ) -> Option<[f64; 2]> {
+        let [kx, ky] = self.k;
+        let ke = [kx * from[0], ky * from[1]];
+        if ke[0].hypot(ke[1]) <= 0.0 {
+            return None;
+        }
+        let x1 = self.x(l, m - 1);
+        let x2 = self.x(l, m);
+        let xm = 0.5 * (x1 + x2);
+        let ps = 2.0 * self.p0 * xm / (l.x0 * l.x0);
+        let at = |u: f64| u.clamp(-1.0 + 1e-15, 1.0 - 1e-15).atanh();
+        let dtau = l.x0 / self.p0 * (at(x1 / l.x0) - at(x2 / l.x0));
+        let mu1 = self.mu1;
+        let f = |th: f64| {
+            let (sn, cs) = th.sin_cos();
+            let (u, up) = ([cs, sn], [-sn, cs]);
+            let num = up[0] * eps[0]
+                + up[1] * eps[1]
+                + mu1 * ps * (up[0] * u[0] / kx + up[1] * u[1] / ky);
+            let den = mu1 * (up[0] * up[0] / kx + up[1] * up[1] / ky);
+            -num / den
+        };
+        let th0 = ke[1].atan2(ke[0]);
+        let f0 = f(th0);
+        let dth = 1e-6;
+        let jac = (f(th0 + dth) - f(th0 - dth)) / (2.0 * dth);
+        let z = jac * dtau;
+        let phi1 = if z.abs() < 1e-8 {
+            1.0 + 0.5 * z
+        } else if z < -700.0 {
+            -1.0 / z
+        } else {
+            z.exp_m1() / z
+        };
+        let th = th0 + dtau * phi1 * f0;
+        if !th.is_finite() {
+            return None;
+        }
+        let (sn, cs) = th.sin_cos();
+        Some([c * cs / kx, c * sn / ky])
     }
 
     /// The direction of the stress at a sliding node (from its trial where the stress is 0).

@@ -1,0 +1,498 @@
+//! `bristle transient --model general`: the general transient of the whole patch with spin
+//! and combined slip ((11.49)–(11.51), `bristle::transient::general`) for one history of
+//! σx(s), σy(s), φ(s): the CSV, the field at chosen distances, pictures and the report.
+
+use super::transient::{make_input, time_map, TransientArgs};
+use super::{discretization, load_tire, plural, Picture};
+use anyhow::{bail, Context, Result};
+use bristle::output::{io_err, num, OutputFile, OutputSet};
+use bristle::transient::general::{self, GeneralTrace, History, Snapshot, Start};
+use bristle::transient::{Input, TimeMap};
+use std::path::{Path, PathBuf};
+
+/// The CSV columns (after `s` and, with a speed, `t`).
+pub(crate) const COLUMNS: &str =
+    "sigma_x,sigma_y,phi,rho_x,rho_y,fx,fy,mz_d,mz,adhesion_fraction,newton_iterations";
+
+/// A `--history` table: `s` (or t) and any of sx, sy, phi, named by the header.
+fn read_history(path: &Path, time: Option<&TimeMap>) -> Result<History> {
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("cannot read the history `{}`", path.display()))?;
+    let mut lines = text
+        .lines()
+        .enumerate()
+        .filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
+    let Some((_, head)) = lines.next() else {
+        bail!("history `{}`: empty", path.display());
+    };
+    let names: Vec<String> = head.split(',').map(|c| c.trim().to_string()).collect();
+    let first = if time.is_some() { "t" } else { "s" };
+    if names.first().map(String::as_str) != Some(first) {
+        bail!(
+            "history `{}`: the first column must be `{first}` (the header names the columns: \
+             {first} and any of sx, sy, phi), got `{head}`",
+            path.display()
+        );
+    }
+    for n in &names[1..] {
+        if !["sx", "sy", "phi"].contains(&n.as_str()) {
+            bail!(
+                "history `{}`: unknown column `{n}`: allowed sx, sy, phi",
+                path.display()
+            );
+        }
+    }
+    if names.len() < 2 {
+        bail!(
+            "history `{}`: no input column (sx, sy, phi)",
+            path.display()
+        );
+    }
+    let mut cols: Vec<Vec<f64>> = vec![Vec::new(); names.len()];
+    for (n, line) in lines {
+        let cells: Vec<&str> = line.split(',').map(str::trim).collect();
+        if cells.len() != names.len() {
+            bail!(
+                "history `{}` line {}: {} values, the header has {}",
+                path.display(),
+                n + 1,
+                cells.len(),
+                names.len()
+            );
+        }
+        for (c, v) in cells.iter().enumerate() {
+            let x: f64 = v
+                .parse()
+                .ok()
+                .filter(|x: &f64| x.is_finite())
+                .with_context(|| {
+                    format!(
+                        "history `{}` line {}: `{v}` in column `{}` is not a finite number",
+                        path.display(),
+                        n + 1,
+                        names[c]
+                    )
+                })?;
+            cols[c].push(x);
+        }
+    }
+    let s: Vec<f64> = match time {
+        Some(m) => cols[0].iter().map(|&t| m.s_of_t(t)).collect(),
+        None => cols[0].clone(),
+    };
+    let mut h = History::default();
+    for (c, name) in names.iter().enumerate().skip(1) {
+        let input = Input::Table {
+            s: s.clone(),
+            sigma: cols[c].clone(),
+        };
+        input
+            .validate()
+            .with_context(|| format!("history `{}`, column `{name}`", path.display()))?;
+        match name.as_str() {
+            "sx" => h.sx = Some(input),
+            "sy" => h.sy = Some(input),
+            _ => h.phi = Some(input),
+        }
+    }
+    Ok(h)
+}
+
+/// The distances of `--snapshots`.
+fn snapshot_distances(list: &str) -> Result<Vec<f64>> {
+    list.split(',')
+        .map(|v| {
+            v.trim()
+                .parse::<f64>()
+                .ok()
+                .filter(|x| x.is_finite())
+                .with_context(|| format!("--snapshots: `{v}` is not a distance in m"))
+        })
+        .collect()
+}
+
+/// `<stem><suffix>` beside `path`.
+fn beside(path: &Path, suffix: &str) -> PathBuf {
+    let stem = path
+        .file_stem()
+        .map_or("transient".into(), |s| s.to_string_lossy().into_owned());
+    path.with_file_name(format!("{stem}{suffix}"))
+}
+
+/// F_x, F_y (kN) and M_z (N·m) against s.
+fn forces_svg(tr: &GeneralTrace, title: &str) -> String {
+    use bristle::plot::{LinePlot, Series, PALETTE};
+    let s: Vec<f64> = tr.s.iter().map(|s| 100.0 * s).collect();
+    let series = vec![
+        Series {
+            label: "Fx (kN)".into(),
+            points: s.iter().zip(&tr.f).map(|(s, f)| (*s, f[0] / 1e3)).collect(),
+            dashed: false,
+            colour: PALETTE[0].into(),
+            end_label: None,
+        },
+        Series {
+            label: "Fy (kN)".into(),
+            points: s.iter().zip(&tr.f).map(|(s, f)| (*s, f[1] / 1e3)).collect(),
+            dashed: false,
+            colour: PALETTE[1].into(),
+            end_label: None,
+        },
+        Series {
+            label: "Mz (10 N·m)".into(),
+            points: s.iter().zip(&tr.mz).map(|(s, m)| (*s, m / 10.0)).collect(),
+            dashed: true,
+            colour: PALETTE[2].into(),
+            end_label: None,
+        },
+    ];
+    LinePlot {
+        title: title.into(),
+        xlabel: "rolling distance s (cm)".into(),
+        ylabel: "Fx, Fy (kN); Mz (10 N·m)".into(),
+        series,
+        equal_aspect: false,
+    }
+    .to_svg()
+}
+
+/// The field of a snapshot as the stress figures draw it (arrows, states, separation).
+fn snapshot_svg(tire: &bristle::model::Tire, tr: &GeneralTrace, snap: &Snapshot) -> String {
+    use bristle::steady::field::{Field, ZoneState};
+    let k =
+        tr.s.iter()
+            .position(|&s| s == snap.s)
+            .unwrap_or(tr.s.len() - 1);
+    // Every line's nodes, thinned to about 25 arrows a line; the separation line where a
+    // line's first sliding node is.
+    let mut rows: Vec<Vec<bristle::steady::field::FieldPoint>> = Vec::new();
+    for p in &snap.points {
+        match rows.last_mut() {
+            Some(r) if r[0].y == p.y => r.push(*p),
+            _ => rows.push(vec![*p]),
+        }
+    }
+    let mut points = Vec::new();
+    let mut separation = Vec::new();
+    for r in &rows {
+        let every = r.len().div_ceil(25).max(1);
+        points.extend(r.iter().step_by(every).copied());
+        let x0 = r[0].x;
+        let xs = r
+            .iter()
+            .find(|p| p.state == ZoneState::Sliding)
+            .map_or(-x0, |p| p.x);
+        separation.push((r[0].y, xs));
+    }
+    let input = tr.input[k];
+    let fz = tire.fz();
+    let result = bristle::steady::SteadyResult {
+        fx: tr.f[k][0],
+        fy: tr.f[k][1],
+        mz_d: tr.mz_d[k],
+        mz: tr.mz[k],
+        fz,
+        fx_n: tr.f[k][0] / fz,
+        fy_n: tr.f[k][1] / fz,
+        adhesion_fraction: tr.adhesion_fraction[k],
+        ..Default::default()
+    };
+    let field = Field {
+        points,
+        separation,
+        nx: 25,
+        ny: rows.len(),
+        result,
+    };
+    let slip = bristle::slip::Slip::new(input[0], input[1], input[2]);
+    let svg = bristle::svg::field_svg(tire, &slip, &field);
+    // Say which distance this is.
+    svg.replacen(
+        "(σx, σy, φ) = (",
+        &format!(
+            "s = {} cm: (σx, σy, φ) = (",
+            super::report::sig(100.0 * snap.s, 6)
+        ),
+        1,
+    )
+}
+
+pub(crate) fn run(
+    a: &TransientArgs,
+    mut set: OutputSet,
+    csv: OutputFile,
+    report: Option<OutputFile>,
+) -> Result<()> {
+    let tire = load_tire(&a.common)?;
+    let mut disc = discretization(&a.common)?;
+    if a.common.panels.is_none() {
+        disc.panels = general::DEFAULT_PANELS;
+    }
+    if a.values.is_some() {
+        bail!(
+            "--model general runs one history: --values batches are for the single-point and \
+             full-patch models (run one value per call)"
+        );
+    }
+    let wl = a
+        .wavelength
+        .as_deref()
+        .map(|w| bristle::surface::Range::parse("wavelength", w))
+        .transpose()?;
+    if wl.is_some_and(|w| w.n > 1) {
+        bail!("--model general runs one history: give one --wavelength, not a sweep");
+    }
+    let time = time_map(a)?;
+    if a.table_time && time.is_none() {
+        bail!("--table-time needs the rolling speed: --speed V or --speed-table FILE");
+    }
+    let table_time = if a.table_time { time.as_ref() } else { None };
+    let hist = match &a.history {
+        Some(p) => {
+            if a.sx.is_some() || a.sy.is_some() || a.phi.is_some() {
+                bail!("--history gives the whole input: leave out --sx, --sy and --phi");
+            }
+            read_history(p, table_time)?
+        }
+        None => {
+            let make = |v: Option<f64>, name: &str| -> Result<Option<Input>> {
+                match v {
+                    Some(v) if !v.is_finite() => {
+                        bail!("input `{name}` = {v} is invalid: allowed a finite number")
+                    }
+                    Some(v) => Ok(Some(make_input(a, v, wl, table_time)?)),
+                    None => Ok(None),
+                }
+            };
+            History {
+                sx: make(a.sx, "sx")?,
+                sy: make(a.sy, "sy")?,
+                phi: make(a.phi, "phi")?,
+            }
+        }
+    };
+    if hist.sx.is_none() && hist.sy.is_none() && hist.phi.is_none() {
+        bail!("give the input: any of --sx, --sy, --phi, or --history FILE");
+    }
+    let snaps = a
+        .snapshots
+        .as_deref()
+        .map(snapshot_distances)
+        .transpose()?
+        .unwrap_or_default();
+    let field_file = match (&a.field_out, snaps.is_empty()) {
+        (Some(_), true) => bail!("--field-out writes the field of --snapshots: give them"),
+        (Some(p), false) => Some((p.clone(), set.file(p)?)),
+        (None, false) if csv.is_regular() => {
+            let p = beside(&a.out, "_field.csv");
+            Some((p.clone(), set.file(&p)?))
+        }
+        (None, false) => bail!("--snapshots with --out -: give --field-out FILE"),
+        (None, true) => None,
+    };
+    let pictures = match &a.svg {
+        Some(svg) => {
+            let main = Picture::claim(&mut set, svg, a.png)?;
+            let fields = (0..snaps.len())
+                .map(|i| {
+                    Picture::claim(
+                        &mut set,
+                        &beside(svg, &format!("_field_{}.svg", i + 1)),
+                        a.png,
+                    )
+                })
+                .collect::<Result<Vec<_>>>()?;
+            Some((main, fields))
+        }
+        None => None,
+    };
+    let start = if a.from_steady {
+        Start::Steady
+    } else {
+        Start::Undeformed
+    };
+    let t0 = std::time::Instant::now();
+    let tr = general::general(&tire, &disc, &hist, a.distance, a.cells, start, &snaps)?;
+    let elapsed = t0.elapsed().as_secs_f64();
+    let mut head: Vec<String> = Vec::new();
+    set.write(&csv, |w| {
+        let err = io_err(&a.out);
+        let header = if time.is_some() {
+            format!("s,t,{COLUMNS}")
+        } else {
+            format!("s,{COLUMNS}")
+        };
+        writeln!(w, "{header}").map_err(&err)?;
+        head.push(header);
+        for k in 0..tr.s.len() {
+            let mut line = num(tr.s[k]);
+            if let Some(m) = &time {
+                line.push(',');
+                line.push_str(&num(m.t_of_s(tr.s[k])));
+            }
+            let [sx, sy, phi] = tr.input[k];
+            for v in [
+                sx,
+                sy,
+                phi,
+                tr.rho[k][0],
+                tr.rho[k][1],
+                tr.f[k][0],
+                tr.f[k][1],
+                tr.mz_d[k],
+                tr.mz[k],
+                tr.adhesion_fraction[k],
+            ] {
+                line.push(',');
+                line.push_str(&num(v));
+            }
+            line.push_str(&format!(",{}", tr.iterations[k]));
+            writeln!(w, "{line}").map_err(&err)?;
+            if head.len() <= super::report::CSV_ROWS {
+                head.push(line);
+            }
+        }
+        Ok(())
+    })?;
+    if let Some((path, f)) = &field_file {
+        set.write(f, |w| {
+            let err = io_err(path);
+            writeln!(w, "s,x,y,state,ex,ey,tx,ty").map_err(&err)?;
+            for sn in &tr.snapshots {
+                for p in &sn.points {
+                    writeln!(
+                        w,
+                        "{},{},{},{},{},{},{},{}",
+                        num(sn.s),
+                        num(p.x),
+                        num(p.y),
+                        p.state.name(),
+                        num(p.e[0]),
+                        num(p.e[1]),
+                        num(p.t[0]),
+                        num(p.t[1])
+                    )
+                    .map_err(&err)?;
+                }
+            }
+            Ok(())
+        })?;
+    }
+    let title = format!(
+        "general transient, {} input: {} patch",
+        if a.history.is_some() {
+            "history"
+        } else {
+            a.input.as_str()
+        },
+        tire.shape
+    );
+    let mut figures: Vec<(String, String)> = Vec::new();
+    if pictures.is_some() || report.is_some() {
+        figures.push(("forces and moment".into(), forces_svg(&tr, &title)));
+        for (i, sn) in tr.snapshots.iter().enumerate() {
+            figures.push((
+                format!(
+                    "the field at s = {} cm (snapshot {})",
+                    num(100.0 * sn.s),
+                    i + 1
+                ),
+                snapshot_svg(&tire, &tr, sn),
+            ));
+        }
+    }
+    if let Some((main, fields)) = &pictures {
+        main.write(&mut set, &figures[0].1)?;
+        for (p, (_, svg)) in fields.iter().zip(&figures[1..]) {
+            p.write(&mut set, svg)?;
+        }
+    }
+    if let Some(r) = &report {
+        use super::report::{self as rp, sig};
+        let n = tr.s.len();
+        let its: u32 = tr.iterations.iter().sum();
+        let run = vec![
+            (
+                "bristle".to_string(),
+                env!("CARGO_PKG_VERSION").to_string(),
+                String::new(),
+            ),
+            (
+                "model".into(),
+                "general (11.49)–(11.51)".into(),
+                String::new(),
+            ),
+            (
+                "start".into(),
+                if a.from_steady {
+                    "steady state".into()
+                } else {
+                    "undeformed".into()
+                },
+                String::new(),
+            ),
+            ("rolling distance".into(), sig(a.distance, 6), "m".into()),
+            (
+                "lines across the width".into(),
+                (disc.panels * disc.nodes).to_string(),
+                String::new(),
+            ),
+            ("cells along 2a".into(), a.cells.to_string(), String::new()),
+            ("steps".into(), (n - 1).to_string(), String::new()),
+            (
+                "Newton iterations a step".into(),
+                sig(its as f64 / (n - 1).max(1) as f64, 3),
+                String::new(),
+            ),
+            (
+                "steps where the patch snapped".into(),
+                tr.snapped_steps.to_string(),
+                String::new(),
+            ),
+            ("run time".into(), sig(elapsed, 4), "s".into()),
+        ];
+        let mut sections = vec![
+            rp::run_section(run),
+            rp::tire_section(&tire),
+            rp::characteristics_section(&tire, &disc)?.0,
+            rp::pictures_section(&figures, "general transient"),
+        ];
+        sections.push(rp::csv_section(&head, n, &a.out.display().to_string()));
+        let html = bristle::report::Report {
+            title: "bristle: general transient".into(),
+            summary: format!(
+                "The whole patch over {} m of rolling, {} patch, Fz = {} N.",
+                sig(a.distance, 6),
+                tire.shape,
+                sig(tire.fz(), 6)
+            ),
+            sections,
+        }
+        .to_html();
+        set.write_bytes(r, html.as_bytes())?;
+    }
+    set.commit(&[])?;
+    let n = tr.s.len();
+    eprintln!(
+        "bristle: general transient, {} over {} m in {elapsed:.2} s ({} lines x {} cells, {} Newton iterations a step{}) -> {}{}",
+        plural(n, "sample"),
+        a.distance,
+        disc.panels * disc.nodes,
+        a.cells,
+        sig3(tr.iterations.iter().sum::<u32>() as f64 / (n - 1).max(1) as f64),
+        if tr.snapped_steps > 0 {
+            format!(", {} snapped", plural(tr.snapped_steps, "step"))
+        } else {
+            String::new()
+        },
+        a.out.display(),
+        field_file
+            .as_ref()
+            .map_or(String::new(), |(p, _)| format!(", field {}", p.display()))
+    );
+    Ok(())
+}
+
+fn sig3(v: f64) -> String {
+    super::report::sig(v, 3)
+}
