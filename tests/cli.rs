@@ -704,15 +704,15 @@ fn transient_batches_of_step_heights_and_amplitudes() {
     let rows: Vec<Vec<String>> = lines
         .map(|l| l.split(',').map(String::from).collect())
         .collect();
-    // 3 heights × 4 models × (samples of 0.1 m at Δs = 0.75 mm).
-    let per = rows.len() / 12;
-    assert_eq!(rows.len(), 12 * per);
+    // 3 heights × 5 models (the general transient with the four) × (samples of 0.1 m at Δs = 0.75 mm).
+    let per = rows.len() / 15;
+    assert_eq!(rows.len(), 15 * per);
     let mut seen = std::collections::HashSet::new();
     for r in &rows {
         seen.insert((r[0].clone(), r[1].clone()));
         assert_eq!(r[0], r[3]); // the step height is σx
     }
-    assert_eq!(seen.len(), 12);
+    assert_eq!(seen.len(), 15);
     // Amplitudes × wavelengths.
     let o = in_dir(
         &d,

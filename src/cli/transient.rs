@@ -13,8 +13,8 @@ use std::path::PathBuf;
 /// Arguments of `bristle transient`.
 #[derive(Args)]
 pub(crate) struct TransientArgs {
-    /// linear | semi-nonlinear | nonlinear | full-patch | all | general (the whole patch with
-    /// spin and combined slip, (11.49)–(11.51); run on its own).
+    /// linear | semi-nonlinear | nonlinear | full-patch | general (the whole patch with spin
+    /// and combined slip, (11.49)–(11.51)) | all (the five side by side).
     #[arg(long, default_value = "all")]
     pub(crate) model: String,
     /// Longitudinal input: step height, sine amplitude, or scale of the table (with --sy
@@ -341,6 +341,14 @@ pub(crate) fn run(a: &TransientArgs) -> Result<()> {
                 Model::Linear => tr::single::linear_combined(&tire, sig, a.distance, h),
                 Model::SemiNonlinear => {
                     tr::single::semi_nonlinear_combined(&tire, &disc, sig, a.distance, h)
+                }
+                Model::General => {
+                    let hist = tr::general::History {
+                        sx: Some(input.clone()),
+                        sy: Some(yin.clone()),
+                        phi: None,
+                    };
+                    tr::general::trace(&tire, &disc, &hist, a.distance, a.cells)?
                 }
                 _ => tr::single::nonlinear_combined(&tire, &disc, sig, a.distance, h),
             }

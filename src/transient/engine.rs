@@ -64,19 +64,20 @@ impl Engine for CpuEngine {
 pub enum Request {
     /// One model; an error if the tire or the input violates its assumptions.
     One(Model),
-    /// Every model; those whose assumptions fail are left out with a note.
+    /// Every model (the chapter's four and the general transient); those whose assumptions
+    /// fail are left out with a note.
     All,
 }
 
 impl Request {
-    /// Parses `linear`, `semi-nonlinear`, `nonlinear`, `full-patch` or `all`.
+    /// Parses `linear`, `semi-nonlinear`, `nonlinear`, `full-patch`, `general` or `all`.
     pub fn parse(s: &str) -> Result<Request> {
         if s == "all" {
             return Ok(Request::All);
         }
         Model::parse(s).map(Request::One).ok_or_else(|| {
             Error::Request(format!(
-                "unknown --model `{s}`: allowed linear, semi-nonlinear, nonlinear, full-patch, all"
+                "unknown --model `{s}`: allowed linear, semi-nonlinear, nonlinear, full-patch, general, all"
             ))
         })
     }

@@ -823,3 +823,31 @@ pub fn general(
     }
     Ok(tr)
 }
+
+/// [`general`] from the undeformed tire as a [`super::Trace`] (ρ, F, q = W⁻¹F), for the
+/// comparison with the other transient models (`--model all`, batches, sweeps); at least
+/// [`DEFAULT_PANELS`] panels.
+pub fn trace(
+    tire: &Tire,
+    disc: &Discretization,
+    hist: &History,
+    distance: f64,
+    cells: usize,
+) -> Result<super::Trace> {
+    let disc = Discretization {
+        panels: disc.panels.max(DEFAULT_PANELS),
+        ..*disc
+    };
+    let g = general(tire, &disc, hist, distance, cells, Start::Undeformed, &[])?;
+    let q =
+        g.f.iter()
+            .map(|f| [f[0] / tire.wx, f[1] / tire.wy])
+            .collect();
+    Ok(super::Trace {
+        model: super::Model::General,
+        s: g.s,
+        rho: g.rho,
+        f: g.f,
+        q,
+    })
+}

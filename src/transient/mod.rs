@@ -166,6 +166,8 @@ pub enum Model {
     Nonlinear,
     /// Nonlinear full contact patch (11.146), (11.153)–(11.154).
     FullPatch,
+    /// The general transient of the whole patch (11.49)–(11.51) ([`general`]).
+    General,
 }
 
 impl Model {
@@ -176,27 +178,22 @@ impl Model {
             Model::SemiNonlinear => "semi-nonlinear",
             Model::Nonlinear => "nonlinear",
             Model::FullPatch => "full-patch",
+            Model::General => "general",
         }
     }
 
     /// Parses a CLI name.
     pub fn parse(s: &str) -> Option<Model> {
-        [
-            Model::Linear,
-            Model::SemiNonlinear,
-            Model::Nonlinear,
-            Model::FullPatch,
-        ]
-        .into_iter()
-        .find(|m| m.name() == s)
+        Model::ALL.into_iter().find(|m| m.name() == s)
     }
 
-    /// All four, in the chapter's order of complexity.
-    pub const ALL: [Model; 4] = [
+    /// All five, in order of complexity (the chapter's four, then the general transient).
+    pub const ALL: [Model; 5] = [
         Model::Linear,
         Model::SemiNonlinear,
         Model::Nonlinear,
         Model::FullPatch,
+        Model::General,
     ];
 }
 
@@ -238,6 +235,19 @@ pub fn run(
         Model::SemiNonlinear => single::semi_nonlinear(tire, disc, dir, input, distance, h),
         Model::Nonlinear => single::nonlinear(tire, disc, dir, input, distance, h),
         Model::FullPatch => full_patch::full_patch(tire, dir, input, distance, cells)?,
+        Model::General => {
+            let hist = match dir {
+                Direction::X => general::History {
+                    sx: Some(input.clone()),
+                    ..Default::default()
+                },
+                Direction::Y => general::History {
+                    sy: Some(input.clone()),
+                    ..Default::default()
+                },
+            };
+            general::trace(tire, disc, &hist, distance, cells)?
+        }
     })
 }
 

@@ -11,6 +11,7 @@ fn colour(m: Model) -> &'static str {
         Model::SemiNonlinear => PALETTE[0],
         Model::Nonlinear => PALETTE[1],
         Model::FullPatch => "#111",
+        Model::General => PALETTE[4],
     }
 }
 
