@@ -335,6 +335,20 @@ fn bad_runs_are_refused() {
     };
     assert!(!err(general(&t, &d, &nan, 0.1, 200, Start::Undeformed, &[])).is_empty());
     assert!(!err(general(&t, &d, &h, f64::NAN, 200, Start::Undeformed, &[])).is_empty());
+    let spin = History {
+        phi: Some(Input::Step { sigma: 1e6 }),
+        ..h.clone()
+    };
+    assert!(err(general(&t, &d, &spin, 0.1, 200, Start::Undeformed, &[])).contains("phi"));
+    let short = History {
+        sy: Some(Input::Sine {
+            amplitude: 0.1,
+            wavelength: 1e-3,
+            offset: 0.0,
+        }),
+        ..h.clone()
+    };
+    assert!(err(general(&t, &d, &short, 0.1, 200, Start::Undeformed, &[])).contains("wavelength"));
 }
 
 #[test]

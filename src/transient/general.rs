@@ -679,6 +679,31 @@ pub fn general(
 ) -> Result<GeneralTrace> {
     check(tire, disc, cells, distance)?;
     hist.validate()?;
+    let h = 2.0 * tire.a / cells as f64;
+    for i in [&hist.sx, &hist.sy, &hist.phi].into_iter().flatten() {
+        // The sine's resolution by the grid, the distance.
+        super::single::check(i, distance, h)?;
+    }
+    if let Some(phi) = &hist.phi {
+        let max = match phi {
+            Input::Step { sigma } => sigma.abs(),
+            Input::Sine {
+                amplitude, offset, ..
+            } => amplitude.abs() + offset.abs(),
+            Input::Table { sigma, .. } => sigma.iter().fold(0.0, |m, v| v.abs().max(m)),
+        };
+        let half = tire.a.max(tire.b);
+        if max * half > crate::slip::MAX_SPIN {
+            return Err(Error::InvalidInput {
+                name: format!(
+                    "phi (1/m; |phi| <= {:.4e} for this patch)",
+                    crate::slip::MAX_SPIN / half
+                ),
+                value: max,
+                allowed: "|phi| * max(a, b) <= 1e4",
+            });
+        }
+    }
     for &s in snapshots {
         if !(s.is_finite() && (0.0..=distance * (1.0 + 1e-12)).contains(&s)) {
             return Err(Error::InvalidInput {
@@ -689,7 +714,6 @@ pub fn general(
         }
     }
     let patch = Patch::new(tire, disc, cells);
-    let h = patch.h;
     let s_grid = super::single::grid(distance, h);
     let fz = tire.fz();
     let empty = Field {
