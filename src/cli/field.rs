@@ -32,6 +32,20 @@ pub(crate) struct FieldArgs {
     pub(crate) ny: usize,
 }
 
+/// One sample of the field as a CSV row `x,y,state,ex,ey,tx,ty` (m, m, state, m, m, Pa, Pa).
+pub(crate) fn row(p: &bristle::steady::field::FieldPoint) -> String {
+    format!(
+        "{},{},{},{},{},{},{}",
+        num(p.x),
+        num(p.y),
+        p.state.name(),
+        num(p.e[0]),
+        num(p.e[1]),
+        num(p.t[0]),
+        num(p.t[1])
+    )
+}
+
 pub(crate) fn run(a: &FieldArgs) -> Result<()> {
     let tire = load_tire(&a.common)?;
     let disc = discretization(&a.common)?;
@@ -59,18 +73,7 @@ pub(crate) fn run(a: &FieldArgs) -> Result<()> {
         let err = io_err(&a.out);
         writeln!(w, "x,y,state,ex,ey,tx,ty").map_err(&err)?;
         for p in &f.points {
-            writeln!(
-                w,
-                "{},{},{},{},{},{},{}",
-                num(p.x),
-                num(p.y),
-                p.state.name(),
-                num(p.e[0]),
-                num(p.e[1]),
-                num(p.t[0]),
-                num(p.t[1])
-            )
-            .map_err(&err)?;
+            writeln!(w, "{}", row(p)).map_err(&err)?;
         }
         Ok(())
     })?;

@@ -5,7 +5,7 @@
 use super::transient::{make_input, time_map, TransientArgs};
 use super::{discretization, load_tire, plural, Picture};
 use anyhow::{bail, Context, Result};
-use bristle::output::{io_err, num, OutputFile, OutputSet};
+use bristle::output::{io_err, num, OutputSet};
 use bristle::transient::general::{self, GeneralTrace, History, Snapshot, Start};
 use bristle::transient::{Input, TimeMap};
 use std::path::{Path, PathBuf};
@@ -217,12 +217,16 @@ fn snapshot_svg(tire: &bristle::model::Tire, tr: &GeneralTrace, snap: &Snapshot)
     )
 }
 
-pub(crate) fn run(
-    a: &TransientArgs,
-    mut set: OutputSet,
-    csv: OutputFile,
-    report: Option<OutputFile>,
-) -> Result<()> {
+/// `bristle transient --model general` (the dispatch is in `main.rs`).
+pub(crate) fn run(a: &TransientArgs) -> Result<()> {
+    // Outputs are claimed (and checked against the inputs) before anything is solved.
+    let mut ins = super::inputs(&a.common);
+    ins.extend(a.table.as_deref());
+    ins.extend(a.speed_table.as_deref());
+    ins.extend(a.history.as_deref());
+    let mut set = OutputSet::new(&ins);
+    let csv = set.file(&a.out)?;
+    let report = a.report.as_deref().map(|p| set.file(p)).transpose()?;
     let tire = load_tire(&a.common)?;
     let mut disc = discretization(&a.common)?;
     if a.common.panels.is_none() {
@@ -360,19 +364,7 @@ pub(crate) fn run(
             writeln!(w, "s,x,y,state,ex,ey,tx,ty").map_err(&err)?;
             for sn in &tr.snapshots {
                 for p in &sn.points {
-                    writeln!(
-                        w,
-                        "{},{},{},{},{},{},{},{}",
-                        num(sn.s),
-                        num(p.x),
-                        num(p.y),
-                        p.state.name(),
-                        num(p.e[0]),
-                        num(p.e[1]),
-                        num(p.t[0]),
-                        num(p.t[1])
-                    )
-                    .map_err(&err)?;
+                    writeln!(w, "{},{}", num(sn.s), super::field::row(p)).map_err(&err)?;
                 }
             }
             Ok(())

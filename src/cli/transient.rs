@@ -196,13 +196,9 @@ pub(crate) fn run(a: &TransientArgs) -> Result<()> {
     let mut ins = inputs(&a.common);
     ins.extend(a.table.as_deref());
     ins.extend(a.speed_table.as_deref());
-    ins.extend(a.history.as_deref());
     let mut set = OutputSet::new(&ins);
     let csv = set.file(&a.out)?;
     let report = a.report.as_deref().map(|p| set.file(p)).transpose()?;
-    if a.model == "general" {
-        return super::general::run(a, set, csv, report);
-    }
     if a.phi.is_some() || a.history.is_some() || a.snapshots.is_some() || a.from_steady {
         bail!(
             "--phi, --history, --snapshots and --from-steady belong to --model general (the \

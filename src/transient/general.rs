@@ -328,6 +328,13 @@ impl Patch {
         (e, true, t, d.map(|r| r.map(|v| -h * v)))
     }
 
+    /// τ = ∫ ds/p over the step from node m − 1 to node m of line `l` (exact for the
+    /// parabolic pressure: (x0/p0) [artanh(x/x0)] between the nodes), m/Pa.
+    fn dtau(&self, l: &Line, m: usize) -> f64 {
+        let at = |x: f64| (x / l.x0).clamp(-1.0 + 1e-15, 1.0 - 1e-15).atanh();
+        l.x0 / self.p0 * (at(self.x(l, m - 1)) - at(self.x(l, m)))
+    }
+
     /// A sliding bristle's step on the isotropic tire, exact for ε frozen at the step's
     /// midpoint (the steady line marcher's update): the stress direction θ relaxes towards
     /// −ε, dψ/dτ = −(k|ε|/μ1) sin ψ with ψ = θ − θ_ε − π and τ = ∫ ds/p (exact for the
@@ -346,10 +353,7 @@ impl Patch {
         if !(ne > 0.0 && from[0].hypot(from[1]) > 0.0) {
             return None;
         }
-        let x1 = self.x(l, m - 1) / l.x0;
-        let x2 = self.x(l, m) / l.x0;
-        let at = |u: f64| u.clamp(-1.0 + 1e-15, 1.0 - 1e-15).atanh();
-        let dtau = l.x0 / self.p0 * (at(x1) - at(x2));
+        let dtau = self.dtau(l, m);
         let te = eps[1].atan2(eps[0]);
         let th0 = from[1].atan2(from[0]);
         let wrap = |a: f64| {
@@ -402,12 +406,9 @@ impl Patch {
         if ke[0].hypot(ke[1]) <= 0.0 {
             return None;
         }
-        let x1 = self.x(l, m - 1);
-        let x2 = self.x(l, m);
-        let xm = 0.5 * (x1 + x2);
+        let xm = self.x(l, m - 1) - 0.5 * self.h;
         let ps = 2.0 * self.p0 * xm / (l.x0 * l.x0);
-        let at = |u: f64| u.clamp(-1.0 + 1e-15, 1.0 - 1e-15).atanh();
-        let dtau = l.x0 / self.p0 * (at(x1 / l.x0) - at(x2 / l.x0));
+        let dtau = self.dtau(l, m);
         let mu1 = self.mu1;
         let f = |th: f64| {
             let (sn, cs) = th.sin_cos();
