@@ -730,11 +730,29 @@ fn transient_batches_of_step_heights_and_amplitudes() {
             "0.5:1:2",
             "--out",
             "amps.csv",
+            "--svg",
+            "amps.svg",
         ],
     );
     assert!(o.status.success(), "{}", stderr(&o));
     let text = std::fs::read_to_string(d.join("amps.csv")).unwrap();
     assert_eq!(text.lines().count(), 1 + 3 * 2);
+    // A sweep's pictures: gain and phase against the wavelength, with (11.138).
+    for (f, y) in [("amps.svg", "gain"), ("amps_phase.svg", "phase lag")] {
+        let s = std::fs::read_to_string(d.join(f)).unwrap();
+        let doc = roxmltree::Document::parse(&s).unwrap();
+        let legend: String = doc
+            .descendants()
+            .filter(|e| e.attribute("class") == Some("legend"))
+            .filter_map(|e| e.text())
+            .collect::<Vec<_>>()
+            .join(" ");
+        assert!(
+            legend.contains("(11.138)") && legend.contains("σ0 ="),
+            "{f}: {legend}"
+        );
+        assert!(s.contains(y) && s.contains("wavelength L (m)"), "{f}");
+    }
     // --values with a table is refused.
     write(&d, "tab.csv", "0,0\n1,0.1\n");
     let o = in_dir(

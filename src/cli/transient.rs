@@ -250,10 +250,11 @@ pub(crate) fn run(a: &TransientArgs) -> Result<()> {
         bail!("--values drives one direction: give --sx or --sy, not both");
     }
     let batch = values.is_some() || (a.input == "sine" && wl.is_some_and(|w| w.n > 1));
-    if batch && (a.svg.is_some() || a.report.is_some()) {
+    let sweep = a.input == "sine" && wl.is_some() && batch;
+    if batch && (a.report.is_some() || (a.svg.is_some() && !sweep)) {
         bail!(
-            "--svg and --report show one run; batches (--values, a --wavelength sweep) write \
-             their CSV only: leave them out, or run one value"
+            "--svg and --report show one run; batches (--values of steps) write their CSV only \
+             (a sine sweep's --svg draws its gain and phase): leave them out, or run one value"
         );
     }
     if let (true, Some(w)) = (a.input == "sine", wl) {
@@ -623,6 +624,20 @@ fn run_sweep(
     if amps.contains(&0.0) {
         bail!("a sine sweep needs non-zero amplitudes (--sx, --sy or --values)");
     }
+    // The pictures (gain, and phase in <stem>_phase.svg) are claimed before solving.
+    let pictures = match &a.svg {
+        Some(p) => {
+            let stem = p
+                .file_stem()
+                .map_or("sweep".into(), |s| s.to_string_lossy().into_owned());
+            let phase = p.with_file_name(format!("{stem}_phase.svg"));
+            Some((
+                super::Picture::claim(&mut set, p, a.png)?,
+                super::Picture::claim(&mut set, &phase, a.png)?,
+            ))
+        }
+        None => None,
+    };
     let wls = wl.values();
     // The full patch runs as one GPU batch when the engine is a GPU (`gpu`, or `auto` with a
     // hardware adapter); everything else on the CPU, wavelengths in parallel.
@@ -672,6 +687,25 @@ fn run_sweep(
         }
         Ok(())
     })?;
+    if let Some((gain, phase)) = &pictures {
+        let what = if dir == bristle::transient::Direction::X {
+            "Fx to σx"
+        } else {
+            "Fy to σy"
+        };
+        let title = format!(
+            "sine inputs: first harmonic of {what}, {} patch",
+            tire.shape
+        );
+        gain.write(
+            &mut set,
+            &bristle::transient::plots::sweep(&rows, false, &format!("{title}: gain")),
+        )?;
+        phase.write(
+            &mut set,
+            &bristle::transient::plots::sweep(&rows, true, &format!("{title}: phase lag")),
+        )?;
+    }
     set.commit(&[])?;
     eprintln!(
         "bristle: sine sweep over {} -> {}",

@@ -81,3 +81,52 @@ pub fn pattern(
     }
     .to_svg()
 }
+
+/// The gain (N per unit slip) or the phase lag (deg) of the force's first harmonic against
+/// the wavelength (m) of a sine sweep: one curve per (amplitude, model) in `rows`, and the
+/// linear model's (11.138) dashed in grey (the same at every amplitude).
+pub fn sweep(
+    rows: &[(f64, Model, Vec<super::sweep::Harmonic>)],
+    phase: bool,
+    title: &str,
+) -> String {
+    let value = |h: &super::sweep::Harmonic, linear: bool| match (phase, linear) {
+        (false, false) => h.gain,
+        (false, true) => h.gain_linear,
+        (true, false) => h.phase.to_degrees(),
+        (true, true) => h.phase_linear.to_degrees(),
+    };
+    let n = rows.len();
+    let mut series: Vec<Series> = rows
+        .iter()
+        .enumerate()
+        .map(|(i, (amp, m, hs))| Series {
+            label: format!("{}, σ0 = {}", m.name(), crate::output::num(*amp)),
+            points: hs.iter().map(|h| (h.wavelength, value(h, false))).collect(),
+            dashed: false,
+            colour: family_colour(i, n),
+            end_label: None,
+        })
+        .collect();
+    if let Some((_, _, hs)) = rows.first() {
+        series.push(Series {
+            label: "linear (11.138)".into(),
+            points: hs.iter().map(|h| (h.wavelength, value(h, true))).collect(),
+            dashed: true,
+            colour: "#666".into(),
+            end_label: None,
+        });
+    }
+    LinePlot {
+        title: title.into(),
+        xlabel: "wavelength L (m)".into(),
+        ylabel: if phase {
+            "phase lag (deg)".into()
+        } else {
+            "gain |F1|/σ0 (N)".into()
+        },
+        series,
+        equal_aspect: false,
+    }
+    .to_svg()
+}
