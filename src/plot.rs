@@ -253,7 +253,8 @@ fn path_data(points: impl Iterator<Item = Option<(f64, f64)>>, decimals: usize) 
     d
 }
 
-fn esc(s: &str) -> String {
+/// `s` as XML/HTML text: `&`, `<`, `>` escaped (for text content, not attribute values).
+pub(crate) fn esc(s: &str) -> String {
     s.replace('&', "&amp;")
         .replace('<', "&lt;")
         .replace('>', "&gt;")

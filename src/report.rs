@@ -4,6 +4,7 @@
 //! inline SVG; readable on a phone (the tables scroll, the pictures scale) and printable
 //! (a picture never split across pages).
 
+use crate::plot::esc;
 use std::fmt::Write;
 
 /// One part of a section.
@@ -49,13 +50,6 @@ pub struct Report {
     pub summary: String,
     /// Sections, in order.
     pub sections: Vec<Section>,
-}
-
-fn esc(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-        .replace('"', "&quot;")
 }
 
 const STYLE: &str = "

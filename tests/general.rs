@@ -13,17 +13,10 @@ fn step(v: f64) -> Option<Input> {
     Some(Input::Step { sigma: v })
 }
 
-/// The longer relaxation length max(C_σ/w_x, C_σy/w_y) (11.133), m, with the linear slip
-/// stiffness C = k ∫ 2 x0(y)² dy (4 k a² b on the rectangle).
+/// The longer relaxation length max(C_σx/w_x, C_σy/w_y) (11.133), m.
 fn relaxation(t: &Tire) -> f64 {
-    let n = 2000;
-    let int: f64 = (0..n)
-        .map(|i| {
-            let y = -t.b + (i as f64 + 0.5) * 2.0 * t.b / n as f64;
-            2.0 * t.shape.x0(t.a, t.b, y).powi(2) * 2.0 * t.b / n as f64
-        })
-        .sum();
-    (t.kx * int / t.wx).max(t.ky * int / t.wy)
+    let c = bristle::analytic::linear_stiffness(t);
+    (c.c_sigma_x / t.wx).max(c.c_sigma_y / t.wy)
 }
 
 /// The seeded cases of the steady limit: random tires (every shape, anisotropic K, μ0 > μ1)
@@ -249,6 +242,10 @@ fn steady_state_converges_under_refinement() {
     }
 }
 
+/// Round-off of a run, relative to Fz (Fz·a for the moment): the order in which ~10⁴ node
+/// values are summed (measured: ≤ 4.1e-15 for the mirror, exactly 0 for the steady start).
+const TOL_ROUND: f64 = 1e-13;
+
 /// A constant slip started from its steady state stays there (to round-off).
 #[test]
 fn steady_start_is_stationary() {
@@ -264,12 +261,17 @@ fn steady_start_is_stationary() {
         )
         .unwrap();
         let fz = tire.fz();
-        for k in 0..g.s.len() {
-            for i in 0..2 {
-                assert!((g.f[k][i] - g.f[0][i]).abs() <= 1e-9 * fz, "s = {}", g.s[k]);
-            }
-            assert!((g.mz_d[k] - g.mz_d[0]).abs() <= 1e-9 * fz * tire.a);
-        }
+        let worst = (0..g.s.len())
+            .map(|k| {
+                let f = (0..2).map(|i| (g.f[k][i] - g.f[0][i]).abs() / fz);
+                f.fold((g.mz_d[k] - g.mz_d[0]).abs() / (fz * tire.a), f64::max)
+            })
+            .fold(0.0, f64::max);
+        eprintln!(
+            "{}: drift from the steady start {worst:.1e} of Fz",
+            tire.shape.name()
+        );
+        assert!(worst <= TOL_ROUND, "{worst:e}");
     }
 }
 
@@ -295,23 +297,19 @@ fn mirrored_inputs_mirror_the_response() {
         let a = general(&tire, &disc, &hist, 0.3, 120, Start::Undeformed, &[]).unwrap();
         let b = general(&tire, &disc, &mirror, 0.3, 120, Start::Undeformed, &[]).unwrap();
         let fz = tire.fz();
-        for k in 0..a.s.len() {
-            assert!(
-                (a.f[k][0] - b.f[k][0]).abs() <= 1e-9 * fz,
-                "Fx at s = {}",
-                a.s[k]
-            );
-            assert!(
-                (a.f[k][1] + b.f[k][1]).abs() <= 1e-9 * fz,
-                "Fy at s = {}",
-                a.s[k]
-            );
-            assert!(
-                (a.mz_d[k] + b.mz_d[k]).abs() <= 1e-9 * fz * tire.a,
-                "Mz at s = {}",
-                a.s[k]
-            );
-        }
+        let worst = (0..a.s.len())
+            .map(|k| {
+                [
+                    (a.f[k][0] - b.f[k][0]).abs() / fz,
+                    (a.f[k][1] + b.f[k][1]).abs() / fz,
+                    (a.mz_d[k] + b.mz_d[k]).abs() / (fz * tire.a),
+                ]
+                .into_iter()
+                .fold(0.0, f64::max)
+            })
+            .fold(0.0, f64::max);
+        eprintln!("{}: mirror asymmetry {worst:.1e} of Fz", tire.shape.name());
+        assert!(worst <= TOL_ROUND, "{worst:e}");
     }
 }
 
@@ -395,8 +393,9 @@ fn one_direction_case_is_the_full_patch_model() {
         let mut worst: f64 = 0.0;
         for k in 0..g.s.len() {
             worst = worst.max((g.f[k][i] - fp.f[k][i]).abs());
+            // No input drives it: round-off of the 2 × 2 Newton (seen: 1e-17 N).
             assert!(
-                g.f[k][1 - i].abs() <= 1e-9 * scale,
+                g.f[k][1 - i].abs() <= 1e-12 * scale,
                 "cross force at s = {}",
                 g.s[k]
             );
@@ -454,10 +453,7 @@ fn measure_lines_and_cells() {
 #[test]
 fn general_command_line() {
     let d = common::cli::tmpdir("general", "cli");
-    let run = |args: &[&str]| {
-        let o = common::cli::run_in(&d, args);
-        (o.status.success(), common::cli::stderr(&o))
-    };
+    let run = |args: &[&str]| common::cli::outcome(&d, args);
     let base = [
         "transient",
         "--model",

@@ -311,10 +311,7 @@ fn action_surface_is_a_shaded_mesh_as_fine_as_the_grid() {
 #[test]
 fn png_beside_every_svg() {
     let d = common::cli::tmpdir("plots", "png");
-    let run = |args: &[&str]| {
-        let o = common::cli::run_in(&d, args);
-        (o.status.success(), common::cli::stderr(&o))
-    };
+    let run = |args: &[&str]| common::cli::outcome(&d, args);
     let base = [
         "surface",
         "--sx",

@@ -133,21 +133,7 @@ pub(crate) fn run(a: &CharacterizeArgs) -> Result<()> {
             writeln!(out, "{}", serde_json::to_string_pretty(&v)?)?;
         }
         Format::Table => {
-            let rows: [(&str, f64, &str); 12] = [
-                ("C_sigma (11.77)", c.c_sigma, "N"),
-                ("C_sigma_y", c.c_sigma_y, "N"),
-                ("C_phi (11.77)", c.c_phi, "N·m"),
-                ("C_gamma (11.80)", c.c_gamma, "N/rad"),
-                ("C_M_sigma (11.82)", c.c_m_sigma, "N·m"),
-                ("C_M_phi (11.82)", c.c_m_phi, "N·m²"),
-                ("sigma_s (11.105)", c.sigma_s, ""),
-                ("mu_p (11.113)", c.mu_p, ""),
-                ("F_t max (11.111)", c.ft_max, "N"),
-                ("F_t(sigma_s)", c.ft_sigma_s, "N"),
-                ("s_x (11.133)", c.relaxation_length_x, "m"),
-                ("s_y (11.133)", c.relaxation_length_y, "m"),
-            ];
-            for (name, v, unit) in rows {
+            for (name, _, v, unit) in numbers(&c) {
                 writeln!(out, "{name:<20}{v:>16.6} {unit}")?;
             }
             for (sx, v) in &tilde {
@@ -296,4 +282,65 @@ pub(crate) fn fit_json(f: &bristle::characterize::MfFit) -> serde_json::Value {
                   "gamma_rad": bristle::characterize::mf_fit::FIT_GAMMA},
         "note": "at the nominal load Fz = FNOMIN (load, pressure and turn-slip coefficients neutral); ISO signs: SL > 0 driving (bristle's kappa = -SL), SA = the chapter's alpha; residuals MF - brush on check grids twice as fine as the fitted ones",
     })
+}
+
+/// The characteristic numbers every output lists, in order: (the table's name, the name
+/// with its meaning, value, unit; "" where dimensionless).
+pub(crate) fn numbers(
+    c: &bristle::characterize::Characteristics,
+) -> [(&'static str, &'static str, f64, &'static str); 12] {
+    [
+        (
+            "C_sigma (11.77)",
+            "C_σ, slip stiffness (11.77)",
+            c.c_sigma,
+            "N",
+        ),
+        (
+            "C_sigma_y",
+            "C_σy, lateral slip stiffness",
+            c.c_sigma_y,
+            "N",
+        ),
+        (
+            "C_phi (11.77)",
+            "C_φ, spin stiffness (11.77)",
+            c.c_phi,
+            "N·m",
+        ),
+        (
+            "C_gamma (11.80)",
+            "C_γ, camber stiffness (11.80)",
+            c.c_gamma,
+            "N/rad",
+        ),
+        (
+            "C_M_sigma (11.82)",
+            "C_Mσ, aligning stiffness (11.82)",
+            c.c_m_sigma,
+            "N·m",
+        ),
+        ("C_M_phi (11.82)", "C_Mφ (11.82)", c.c_m_phi, "N·m²"),
+        (
+            "sigma_s (11.105)",
+            "σ_s, full sliding (11.105)",
+            c.sigma_s,
+            "",
+        ),
+        ("mu_p (11.113)", "μ_p (11.113)", c.mu_p, ""),
+        ("F_t max (11.111)", "F_t max (11.111)", c.ft_max, "N"),
+        ("F_t(sigma_s)", "F_t(σ_s)", c.ft_sigma_s, "N"),
+        (
+            "s_x (11.133)",
+            "s_x, relaxation length (11.133)",
+            c.relaxation_length_x,
+            "m",
+        ),
+        (
+            "s_y (11.133)",
+            "s_y, relaxation length (11.133)",
+            c.relaxation_length_y,
+            "m",
+        ),
+    ]
 }

@@ -3,12 +3,12 @@
 //! σx(s), σy(s), φ(s): the CSV, the field at chosen distances, pictures and the report.
 
 use super::transient::{make_input, time_map, TransientArgs};
-use super::{discretization, load_tire, plural, Picture};
+use super::{beside, discretization, load_tire, plural, Picture};
 use anyhow::{bail, Context, Result};
 use bristle::output::{io_err, num, OutputSet};
 use bristle::transient::general::{self, GeneralTrace, History, Snapshot, Start};
 use bristle::transient::{Input, TimeMap};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// The CSV columns (after `s` and, with a speed, `t`).
 pub(crate) const COLUMNS: &str =
@@ -111,41 +111,30 @@ fn snapshot_distances(list: &str) -> Result<Vec<f64>> {
         .collect()
 }
 
-/// `<stem><suffix>` beside `path`.
-fn beside(path: &Path, suffix: &str) -> PathBuf {
-    let stem = path
-        .file_stem()
-        .map_or("transient".into(), |s| s.to_string_lossy().into_owned());
-    path.with_file_name(format!("{stem}{suffix}"))
-}
-
 /// F_x, F_y (kN) and M_z (N·m) against s.
 fn forces_svg(tr: &GeneralTrace, title: &str) -> String {
     use bristle::plot::{LinePlot, Series, PALETTE};
     let s: Vec<f64> = tr.s.iter().map(|s| 100.0 * s).collect();
-    let series = vec![
-        Series {
-            label: "Fx (kN)".into(),
-            points: s.iter().zip(&tr.f).map(|(s, f)| (*s, f[0] / 1e3)).collect(),
-            dashed: false,
-            colour: PALETTE[0].into(),
-            end_label: None,
-        },
-        Series {
-            label: "Fy (kN)".into(),
-            points: s.iter().zip(&tr.f).map(|(s, f)| (*s, f[1] / 1e3)).collect(),
-            dashed: false,
-            colour: PALETTE[1].into(),
-            end_label: None,
-        },
-        Series {
-            label: "Mz (10 N·m)".into(),
-            points: s.iter().zip(&tr.mz).map(|(s, m)| (*s, m / 10.0)).collect(),
-            dashed: true,
-            colour: PALETTE[2].into(),
-            end_label: None,
-        },
+    let curves: [(&str, Vec<f64>, bool); 3] = [
+        ("Fx (kN)", tr.f.iter().map(|f| f[0] / 1e3).collect(), false),
+        ("Fy (kN)", tr.f.iter().map(|f| f[1] / 1e3).collect(), false),
+        (
+            "Mz (10 N·m)",
+            tr.mz.iter().map(|m| m / 10.0).collect(),
+            true,
+        ),
     ];
+    let series = curves
+        .into_iter()
+        .enumerate()
+        .map(|(i, (label, v, dashed))| Series {
+            label: label.into(),
+            points: s.iter().copied().zip(v).collect(),
+            dashed,
+            colour: PALETTE[i].into(),
+            end_label: None,
+        })
+        .collect();
     LinePlot {
         title: title.into(),
         xlabel: "rolling distance s (cm)".into(),
@@ -288,7 +277,7 @@ pub(crate) fn run(a: &TransientArgs) -> Result<()> {
         (Some(_), true) => bail!("--field-out writes the field of --snapshots: give them"),
         (Some(p), false) => Some((p.clone(), set.file(p)?)),
         (None, false) if csv.is_regular() => {
-            let p = beside(&a.out, "_field.csv");
+            let p = beside(&a.out, "transient", "_field.csv");
             Some((p.clone(), set.file(&p)?))
         }
         (None, false) => bail!("--snapshots with --out -: give --field-out FILE"),
@@ -301,7 +290,7 @@ pub(crate) fn run(a: &TransientArgs) -> Result<()> {
                 .map(|i| {
                     Picture::claim(
                         &mut set,
-                        &beside(svg, &format!("_field_{}.svg", i + 1)),
+                        &beside(svg, "transient", &format!("_field_{}.svg", i + 1)),
                         a.png,
                     )
                 })
@@ -471,7 +460,7 @@ pub(crate) fn run(a: &TransientArgs) -> Result<()> {
         a.distance,
         disc.panels * disc.nodes,
         a.cells,
-        sig3(tr.iterations.iter().sum::<u32>() as f64 / (n - 1).max(1) as f64),
+        super::report::sig(tr.iterations.iter().sum::<u32>() as f64 / (n - 1).max(1) as f64, 3),
         if tr.snapped_steps > 0 {
             format!(", {} snapped", plural(tr.snapped_steps, "step"))
         } else {
@@ -483,8 +472,4 @@ pub(crate) fn run(a: &TransientArgs) -> Result<()> {
             .map_or(String::new(), |(p, _)| format!(", field {}", p.display()))
     );
     Ok(())
-}
-
-fn sig3(v: f64) -> String {
-    super::report::sig(v, 3)
 }

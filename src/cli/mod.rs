@@ -247,6 +247,15 @@ pub(crate) fn plural(n: usize, word: &str) -> String {
     }
 }
 
+/// `<stem><suffix>` beside `path` (`fallback` as the stem of a path without one): the
+/// companions of an output (`t_fy.svg` beside `t.svg`, `s_plots` beside `s.csv`).
+pub(crate) fn beside(path: &std::path::Path, fallback: &str, suffix: &str) -> PathBuf {
+    let stem = path
+        .file_stem()
+        .map_or(fallback.into(), |s| s.to_string_lossy().into_owned());
+    path.with_file_name(format!("{stem}{suffix}"))
+}
+
 /// Pixels per SVG unit of the `--png` pictures (a 720 × 540 plot gives 1440 × 1080).
 #[cfg(feature = "png")]
 pub(crate) const PNG_SCALE: f32 = 2.0;

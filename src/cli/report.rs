@@ -110,31 +110,11 @@ pub(crate) fn characteristics_section(
     let c: Characteristics = bristle::characterize::characterize(t, &disc)?;
     let tilde = super::characterize::tilde(t, &disc, &c)?;
     let json = super::characterize::to_json(t, &c, 1.0, &tilde);
-    let mut rows = vec![];
-    for (name, v, unit) in [
-        ("C_σ, slip stiffness (11.77)", c.c_sigma, "N"),
-        ("C_σy, lateral slip stiffness", c.c_sigma_y, "N"),
-        ("C_φ, spin stiffness (11.77)", c.c_phi, "N·m"),
-        ("C_γ, camber stiffness (11.80)", c.c_gamma, "N/rad"),
-        ("C_Mσ, aligning stiffness (11.82)", c.c_m_sigma, "N·m"),
-        ("C_Mφ (11.82)", c.c_m_phi, "N·m²"),
-        ("σ_s, full sliding (11.105)", c.sigma_s, "–"),
-        ("μ_p (11.113)", c.mu_p, "–"),
-        ("F_t max (11.111)", c.ft_max, "N"),
-        ("F_t(σ_s)", c.ft_sigma_s, "N"),
-        (
-            "s_x, relaxation length (11.133)",
-            c.relaxation_length_x,
-            "m",
-        ),
-        (
-            "s_y, relaxation length (11.133)",
-            c.relaxation_length_y,
-            "m",
-        ),
-    ] {
-        rows.push(row(name, sig(v, 6), unit));
-    }
+    let mut rows: Vec<(String, String, String)> = super::characterize::numbers(&c)
+        .into_iter()
+        // The report writes "–" for a dimensionless number.
+        .map(|(_, name, v, unit)| row(name, sig(v, 6), if unit.is_empty() { "–" } else { unit }))
+        .collect();
     rows.push(row(
         "σ_p, peak slip (11.112)",
         c.sigma_p.map_or("no peak".into(), |s| sig(s, 6)),

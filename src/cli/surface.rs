@@ -151,10 +151,7 @@ pub(crate) fn run(a: &SurfaceArgs) -> Result<()> {
         (_, true) => None,
         (Some(p), false) => Some(p.clone()),
         (None, false) if csv.is_regular() => {
-            let stem = a.out.file_stem().map_or("action_surface".into(), |s| {
-                s.to_string_lossy().into_owned()
-            });
-            Some(a.out.with_file_name(format!("{stem}_plots")))
+            Some(super::beside(&a.out, "action_surface", "_plots"))
         }
         (None, false) => None,
     };

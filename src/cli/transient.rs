@@ -283,14 +283,11 @@ pub(crate) fn run(a: &TransientArgs) -> Result<()> {
     bristle::transient::single::check(&input, a.distance, h)?;
     let svgs = match &a.svg {
         Some(svg) => {
-            let stem = svg
-                .file_stem()
-                .map_or("transient".into(), |s| s.to_string_lossy().into_owned());
             let main = super::Picture::claim(&mut set, svg, a.png)?;
             let fy = match &yinput {
                 Some(_) => Some(super::Picture::claim(
                     &mut set,
-                    &svg.with_file_name(format!("{stem}_fy.svg")),
+                    &super::beside(svg, "transient", "_fy.svg"),
                     a.png,
                 )?),
                 None => None,
@@ -298,7 +295,7 @@ pub(crate) fn run(a: &TransientArgs) -> Result<()> {
             let pattern = match models.contains(&Model::FullPatch) {
                 true => Some(super::Picture::claim(
                     &mut set,
-                    &svg.with_file_name(format!("{stem}_pattern.svg")),
+                    &super::beside(svg, "transient", "_pattern.svg"),
                     a.png,
                 )?),
                 false => None,
@@ -627,10 +624,7 @@ fn run_sweep(
     // The pictures (gain, and phase in <stem>_phase.svg) are claimed before solving.
     let pictures = match &a.svg {
         Some(p) => {
-            let stem = p
-                .file_stem()
-                .map_or("sweep".into(), |s| s.to_string_lossy().into_owned());
-            let phase = p.with_file_name(format!("{stem}_phase.svg"));
+            let phase = super::beside(p, "sweep", "_phase.svg");
             Some((
                 super::Picture::claim(&mut set, p, a.png)?,
                 super::Picture::claim(&mut set, &phase, a.png)?,

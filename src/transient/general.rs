@@ -160,6 +160,10 @@ struct Patch {
     mu1: f64,
     p0: f64,
     w: [f64; 2],
+    /// The pressure at each node, p(x_m, y), Pa (index l.at + m; the same at every step).
+    p_node: Vec<f64>,
+    /// τ = ∫ ds/p over the step that ends at each node (index l.at + m, m ≥ 1), m/Pa.
+    dtau_node: Vec<f64>,
 }
 
 /// What one evaluation of a step gives: the patch integrals and the Jacobian of F.
@@ -170,6 +174,17 @@ struct Sums {
     adhesion: f64,
     /// dF/dρ (row i, column j: dF_i/dρ_j), from the nodes, N.
     jac: [[f64; 2]; 2],
+}
+
+impl Sums {
+    /// Adds a line's integrals (∫t_x, ∫t_y, ∫(x t_y − y t_x), adhesion length) with its
+    /// width weight `wy`.
+    fn add_line(&mut self, wy: f64, li: [f64; 4]) {
+        self.f[0] += wy * li[0];
+        self.f[1] += wy * li[1];
+        self.mz += wy * li[2];
+        self.adhesion += wy * li[3];
+    }
 }
 
 /// The state of the field: e and the state of each node.
@@ -200,7 +215,7 @@ impl Patch {
             });
             at += m + 1;
         }
-        Patch {
+        let mut patch = Patch {
             lines,
             nodes: at,
             h,
@@ -209,7 +224,19 @@ impl Patch {
             mu1: tire.mu1(),
             p0: tire.p0,
             w: [tire.wx, tire.wy],
+            p_node: Vec::with_capacity(at),
+            dtau_node: Vec::with_capacity(at),
+        };
+        // What every step needs at a node and never changes, computed once.
+        for l in &patch.lines {
+            for m in 0..=l.m {
+                let p = patch.p(l, patch.x(l, m));
+                let dt = if m == 0 { 0.0 } else { patch.dtau(l, m) };
+                patch.p_node.push(p);
+                patch.dtau_node.push(dt);
+            }
         }
+        patch
     }
 
     fn x(&self, l: &Line, m: usize) -> f64 {
@@ -284,7 +311,7 @@ impl Patch {
         let xm = self.x(l, m - 1) - 0.5 * h;
         let eps = [rho[0] + l.y * phi, rho[1] - xm * phi];
         let t = [from[0] - h * eps[0], from[1] - h * eps[1]];
-        let p = self.p(l, self.x(l, m));
+        let p = self.p_node[l.at + m];
         let nk = self.norm_k(t);
         let slide = if was_sliding {
             nk > self.mu1 * p
@@ -353,7 +380,7 @@ impl Patch {
         if !(ne > 0.0 && from[0].hypot(from[1]) > 0.0) {
             return None;
         }
-        let dtau = self.dtau(l, m);
+        let dtau = self.dtau_node[l.at + m];
         let te = eps[1].atan2(eps[0]);
         let th0 = from[1].atan2(from[0]);
         let wrap = |a: f64| {
@@ -408,7 +435,7 @@ impl Patch {
         }
         let xm = self.x(l, m - 1) - 0.5 * self.h;
         let ps = 2.0 * self.p0 * xm / (l.x0 * l.x0);
-        let dtau = self.dtau(l, m);
+        let dtau = self.dtau_node[l.at + m];
         let mu1 = self.mu1;
         let f = |th: f64| {
             let (sn, cs) = th.sin_cos();
@@ -570,11 +597,7 @@ impl Patch {
                     }
                 }
             }
-            let li = self.line_integrals(l, new);
-            s.f[0] += l.wy * li[0];
-            s.f[1] += l.wy * li[1];
-            s.mz += l.wy * li[2];
-            s.adhesion += l.wy * li[3];
+            s.add_line(l.wy, self.line_integrals(l, new));
             for (row, jr) in s.jac.iter_mut().zip(&jac) {
                 for (v, j) in row.iter_mut().zip(jr) {
                     *v += l.wy * j;
@@ -600,11 +623,7 @@ impl Patch {
         }
         let mut s = Sums::default();
         for l in &self.lines {
-            let li = self.line_integrals(l, f);
-            s.f[0] += l.wy * li[0];
-            s.f[1] += l.wy * li[1];
-            s.mz += l.wy * li[2];
-            s.adhesion += l.wy * li[3];
+            s.add_line(l.wy, self.line_integrals(l, f));
         }
         s
     }
@@ -803,6 +822,8 @@ pub fn general(
         let (mut best_rho, mut best) = (rho, norm(res));
         let mut it = 0u32;
         let mut chord = false;
+        // Whether `next` holds a rejected trial instead of the field of `rho`.
+        let mut stale = false;
         while norm(res) > tol && it < MAX_NEWTON {
             it += 1;
             let jac = [0, 1]
@@ -824,6 +845,7 @@ pub fn general(
                 }
                 lambda *= 0.5;
             }
+            stale = !accepted;
             if !accepted {
                 chord = true;
             }
@@ -836,6 +858,9 @@ pub fn general(
         }
         if norm(res) > tol && best < norm(res) {
             rho = best_rho;
+            stale = true;
+        }
+        if stale {
             sums = patch.step(&cur, rho, mid[2], &mut next);
         }
         if best > 1e-6 * fz {

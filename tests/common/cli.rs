@@ -29,3 +29,9 @@ pub(crate) fn tmpdir(tag: &str, name: &str) -> PathBuf {
 pub(crate) fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
+
+/// Runs `bristle args…` in `dir`: (whether it succeeded, its stderr).
+pub(crate) fn outcome(dir: &Path, args: &[&str]) -> (bool, String) {
+    let o = run_in(dir, args);
+    (o.status.success(), stderr(&o))
+}
