@@ -42,7 +42,7 @@ fn transient(c: &mut Criterion) {
                 .collect::<Vec<_>>()
         })
     });
-    match bristle::gpu::transient::open(true) {
+    match bristle::gpu::transient::open(true, bristle::gpu::steady::Precision::F32) {
         Ok(mut k) => {
             g.bench_function("gpu", |b| {
                 b.iter(|| {

@@ -401,14 +401,20 @@ fn gpu_solver(allow_software: bool, precision: Precision) -> Result<Box<dyn Solv
 }
 
 /// The GPU transient engine on the best adapter (software ones if `allow_software`).
-fn gpu_transient(allow_software: bool) -> Result<Box<dyn crate::transient::Engine>> {
+fn gpu_transient(
+    allow_software: bool,
+    precision: Precision,
+) -> Result<Box<dyn crate::transient::Engine>> {
     #[cfg(feature = "gpu")]
     {
-        Ok(Box::new(crate::gpu::transient::open(allow_software)?))
+        Ok(Box::new(crate::gpu::transient::open(
+            allow_software,
+            precision,
+        )?))
     }
     #[cfg(not(feature = "gpu"))]
     {
-        let _ = allow_software;
+        let _ = (allow_software, precision);
         Err(no_gpu())
     }
 }
@@ -426,14 +432,16 @@ pub fn open_with(
     )
 }
 
-/// Opens the transient batch engine (the full-patch model): the CPU reference, or the GPU
-/// kernel of `shaders/transient.wgsl` (f32); for `auto`, a note saying which one runs.
+/// Opens the transient batch engine (the full-patch model and the general transient): the
+/// CPU reference, or the GPU kernels of `shaders/transient.wgsl` (f32) and
+/// `shaders/general.wgsl` (in `precision`); for `auto`, a note saying which one runs.
 pub fn open_transient(
     choice: EngineChoice,
+    precision: Precision,
 ) -> Result<(Box<dyn crate::transient::Engine>, Option<String>)> {
     choose(
         choice,
-        gpu_transient,
+        |sw| gpu_transient(sw, precision),
         || Box::new(crate::transient::CpuEngine),
         |e: &(dyn crate::transient::Engine + 'static)| e.device(),
     )

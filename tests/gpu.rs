@@ -195,7 +195,8 @@ fn unsupported_discretization_is_an_error() {
 fn gpu_full_patch_matches_cpu() {
     use bristle::transient::full_patch::full_patch;
     use bristle::transient::{single::steady_force, Direction, Input};
-    let Ok(mut k) = bristle::gpu::transient::open(true) else {
+    let Ok(mut k) = bristle::gpu::transient::open(true, bristle::gpu::steady::Precision::F32)
+    else {
         assert!(
             std::env::var("BRISTLE_REQUIRE_GPU").map_or(true, |v| v != "1"),
             "BRISTLE_REQUIRE_GPU=1 but no adapter"

@@ -26,6 +26,17 @@ fn steady_shader_parses_and_validates_in_both_precisions() {
 }
 
 #[test]
+fn general_shader_parses_and_validates_in_both_precisions() {
+    use bristle::gpu::general::general_source;
+    use bristle::gpu::steady::Precision;
+    validate(&general_source(Precision::F32));
+    validate_with(
+        &general_source(Precision::F64),
+        naga::valid::Capabilities::FLOAT64,
+    );
+}
+
+#[test]
 fn transient_shader_parses_and_validates() {
     validate(&bristle::gpu::transient::transient_source());
 }
@@ -112,6 +123,19 @@ fn host_structs_match_naga_layout() {
         [kind, _pad0, _pad1, _pad2, value, wavelength, offset, _pad3]
     );
     check!(&mt, "Chunk", GpuChunk, [step0, nsteps, _pad0, _pad1]);
+    use bristle::gpu::general::{general_source, GpuGeneralParams};
+    for p in [Precision::F32, Precision::F64] {
+        let mg = naga::front::wgsl::parse_str(&general_source(p)).unwrap();
+        check!(
+            &mg,
+            "Params",
+            GpuGeneralParams,
+            [
+                lines, stride, steps, count, start, aniso, lines_at, dtau_at, drive_at, state_at,
+                budget, _pad2
+            ]
+        );
+    }
 }
 
 /// The codes shared with the shaders are the ones the shaders use: no bare literal of a

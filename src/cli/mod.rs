@@ -179,7 +179,8 @@ pub(crate) fn open_transient_engine(c: &Common) -> Result<Box<dyn bristle::trans
     if c.engine != Engine::Cpu {
         quiet_driver_probe();
     }
-    let (e, note) = engine::open_transient(c.engine.choice()).context("--engine gpu")?;
+    let (e, note) =
+        engine::open_transient(c.engine.choice(), precision(c)).context("--engine gpu")?;
     if let Some(n) = note {
         eprintln!("bristle: {n}");
     }

@@ -2,6 +2,7 @@
 //! chunking. The kernels (`shaders/*.wgsl`) and the CPU reference never import wgpu.
 
 pub mod codes;
+pub mod general;
 pub mod steady;
 pub mod transient;
 

@@ -99,6 +99,10 @@ pub struct TransientKernel {
     pub dispatch_seconds: f64,
     /// Cases of the last batch that the driver cut short and that ran on the CPU instead.
     pub fallbacks: usize,
+    /// The precision of the general transient's kernel.
+    precision: super::steady::Precision,
+    /// The general transient's kernel, built on first use.
+    general: Option<super::general::GeneralKernel>,
 }
 
 impl std::fmt::Debug for TransientKernel {
@@ -138,7 +142,17 @@ impl TransientKernel {
             params,
             dispatch_seconds: 0.0,
             fallbacks: 0,
+            precision: super::steady::Precision::F32,
+            general: None,
         })
+    }
+
+    /// Sets the precision of the general transient's kernel (f64 needs a context opened
+    /// with SHADER_F64; the full-patch kernel is f32).
+    pub fn with_general_precision(mut self, p: super::steady::Precision) -> TransientKernel {
+        self.precision = p;
+        self.general = None;
+        self
     }
 
     fn dispatch(
@@ -272,7 +286,11 @@ impl crate::transient::Engine for TransientKernel {
     }
     fn device(&self) -> String {
         let a = &self.ctx.adapter;
-        format!("{} ({}, {}, f32)", a.name, a.backend, a.device_type)
+        let p = match self.precision {
+            super::steady::Precision::F32 => "f32",
+            super::steady::Precision::F64 => "f32; the general transient f64",
+        };
+        format!("{} ({}, {}, {p})", a.name, a.backend, a.device_type)
     }
     /// Every case (step or sine inputs) of the full-patch model in GPU dispatches; the same
     /// grid as [`crate::transient::full_patch::full_patch`] (Δs = 2a/cells).
@@ -396,14 +414,41 @@ impl crate::transient::Engine for TransientKernel {
         }
         Ok(out)
     }
+    /// The general transient in GPU batches ([`super::general::GeneralKernel`]).
+    fn general_batch(
+        &mut self,
+        tire: &Tire,
+        disc: &crate::steady::Discretization,
+        hists: &[crate::transient::general::History],
+        distance: f64,
+        cells: usize,
+        start: crate::transient::general::Start,
+    ) -> Result<Vec<crate::transient::general::GeneralTrace>> {
+        let kernel = match &mut self.general {
+            Some(k) => k,
+            None => self.general.insert(super::general::GeneralKernel::new(
+                self.ctx.clone(),
+                self.precision,
+            )?),
+        };
+        let out = kernel.run(tire, disc, hists, distance, cells, start)?;
+        self.dispatch_seconds = kernel.dispatch_seconds;
+        self.fallbacks = kernel.fallbacks;
+        Ok(out)
+    }
     fn fallbacks(&self) -> usize {
         self.fallbacks
     }
 }
 
-/// Opens a transient kernel on the best adapter (software ones if `allow_software`).
-pub fn open(allow_software: bool) -> Result<TransientKernel> {
-    TransientKernel::new(GpuContext::new(allow_software)?)
+/// Opens a transient kernel on the best adapter (software ones if `allow_software`), its
+/// general transient in `precision` (f64: an adapter with SHADER_F64).
+pub fn open(allow_software: bool, precision: super::steady::Precision) -> Result<TransientKernel> {
+    let f64 = precision == super::steady::Precision::F64;
+    Ok(
+        TransientKernel::new(GpuContext::open(allow_software, f64)?)?
+            .with_general_precision(precision),
+    )
 }
 
 #[cfg(test)]

@@ -4,9 +4,10 @@
 //! by [`plan`], so that every front end (the command line, an embedding program) skips the
 //! same models for the same reasons.
 
-use super::{full_patch, Direction, Input, Model, Trace};
+use super::{full_patch, general, Direction, Input, Model, Trace};
 use crate::error::{Error, Result};
 use crate::model::Tire;
+use crate::steady::Discretization;
 
 /// A transient batch engine.
 pub trait Engine {
@@ -24,10 +25,42 @@ pub trait Engine {
         distance: f64,
         cells: usize,
     ) -> Result<Vec<Trace>>;
+    /// The general transient (11.49)–(11.51) for every history of `hists`, each over
+    /// `distance` (m) from `start` on the lines of `disc` and `cells` cells along 2a (the
+    /// grid and checks of [`general::general`]); traces in the order of `hists`, without
+    /// snapshots. The CPU reference runs the cases in parallel (rayon).
+    fn general_batch(
+        &mut self,
+        tire: &Tire,
+        disc: &Discretization,
+        hists: &[general::History],
+        distance: f64,
+        cells: usize,
+        start: general::Start,
+    ) -> Result<Vec<general::GeneralTrace>> {
+        cpu_general_batch(tire, disc, hists, distance, cells, start)
+    }
     /// Cases of the last batch that the engine handed to the CPU reference (0 for the CPU).
     fn fallbacks(&self) -> usize {
         0
     }
+}
+
+/// [`Engine::general_batch`] on the CPU: the cases in parallel, each independent (the
+/// result does not depend on the thread count).
+pub fn cpu_general_batch(
+    tire: &Tire,
+    disc: &Discretization,
+    hists: &[general::History],
+    distance: f64,
+    cells: usize,
+    start: general::Start,
+) -> Result<Vec<general::GeneralTrace>> {
+    use rayon::prelude::*;
+    hists
+        .par_iter()
+        .map(|h| general::general(tire, disc, h, distance, cells, start, &[]))
+        .collect()
 }
 
 /// The CPU reference: cases in parallel (rayon); each case is independent, so the result

@@ -265,20 +265,8 @@ impl Patch {
             ];
             return ([s * t[0], s * t[1]], d);
         }
-        // e* = (c K⁻¹ + δ I) u, |u| = 1: g(δ) = Σ (t_i / (c/k_i + δ))² − 1 = 0.
         let a0 = [c / kx, c / ky];
-        let mut delta = 0.0f64;
-        for _ in 0..100 {
-            let q = [a0[0] + delta, a0[1] + delta];
-            let u = [t[0] / q[0], t[1] / q[1]];
-            let g = u[0] * u[0] + u[1] * u[1] - 1.0;
-            let dg = -2.0 * (u[0] * u[0] / q[0] + u[1] * u[1] / q[1]);
-            let step = -g / dg;
-            delta += step;
-            if step.abs() <= 1e-15 * (delta + a0[0].min(a0[1])) {
-                break;
-            }
-        }
+        let delta = return_delta(t, a0).0;
         let q = [a0[0] + delta, a0[1] + delta];
         let u = [t[0] / q[0], t[1] / q[1]];
         let e = [a0[0] * u[0], a0[1] * u[1]];
@@ -413,6 +401,23 @@ impl Patch {
         ))
     }
 
+    /// The anisotropic sliding's rate of the stress direction, f(θ) = dθ/dτ =
+    /// −(u⊥·ε + μ1 p_s u⊥ᵀK⁻¹u)/(μ1 u⊥ᵀK⁻¹u⊥), and f'(θ) exactly (u' = u⊥, u⊥' = −u):
+    /// with f = −N/D, N' = −u·ε + μ1 p_s (u⊥ᵀK⁻¹u⊥ − uᵀK⁻¹u) and D' = −2 μ1 uᵀK⁻¹u⊥.
+    fn theta_rate(&self, th: f64, eps: [f64; 2], ps: f64) -> (f64, f64) {
+        let [kx, ky] = self.k;
+        let mu1 = self.mu1;
+        let (sn, cs) = th.sin_cos();
+        let (u, up) = ([cs, sn], [-sn, cs]);
+        let kuu = u[0] * u[0] / kx + u[1] * u[1] / ky;
+        let kpp = up[0] * up[0] / kx + up[1] * up[1] / ky;
+        let kup = u[0] * up[0] / kx + u[1] * up[1] / ky;
+        let num = up[0] * eps[0] + up[1] * eps[1] + mu1 * ps * kup;
+        let dnum = -(u[0] * eps[0] + u[1] * eps[1]) + mu1 * ps * (kpp - kuu);
+        let (den, dden) = (mu1 * kpp, -2.0 * mu1 * kup);
+        (-num / den, -(dnum * den - num * dden) / (den * den))
+    }
+
     /// A sliding bristle's step on the anisotropic tire: the stress direction θ obeys, in
     /// τ = ∫ ds/p, dθ/dτ = f(θ) = −(u⊥·ε + μ1 p_s u⊥ᵀK⁻¹u)/(μ1 u⊥ᵀK⁻¹u⊥) (from
     /// e = μ1 p K⁻¹u with the sliding velocity −(e_s + ε) along u; p_s = dp/ds), with ε and
@@ -436,20 +441,8 @@ impl Patch {
         let xm = self.x(l, m - 1) - 0.5 * self.h;
         let ps = 2.0 * self.p0 * xm / (l.x0 * l.x0);
         let dtau = self.dtau_node[l.at + m];
-        let mu1 = self.mu1;
-        let f = |th: f64| {
-            let (sn, cs) = th.sin_cos();
-            let (u, up) = ([cs, sn], [-sn, cs]);
-            let num = up[0] * eps[0]
-                + up[1] * eps[1]
-                + mu1 * ps * (up[0] * u[0] / kx + up[1] * u[1] / ky);
-            let den = mu1 * (up[0] * up[0] / kx + up[1] * up[1] / ky);
-            -num / den
-        };
         let th0 = ke[1].atan2(ke[0]);
-        let f0 = f(th0);
-        let dth = 1e-6;
-        let jac = (f(th0 + dth) - f(th0 - dth)) / (2.0 * dth);
+        let (f0, jac) = self.theta_rate(th0, eps, ps);
         let z = jac * dtau;
         let phi1 = if z.abs() < 1e-8 {
             1.0 + 0.5 * z
@@ -650,6 +643,26 @@ impl Patch {
     }
 }
 
+/// The anisotropic return's δ (m) for the trial `t` and a0 = c K⁻¹ (m): e* = (a0 + δ) ∘ u
+/// with |u| = 1, the root of g(δ) = Σ (t_i / (a0_i + δ))² − 1, convex and decreasing, by
+/// Newton from its lower bound max(0, |t| − max a0) (monotone from there); with the
+/// iterations taken (at most 8 on every tested case, which the GPU kernel unrolls).
+fn return_delta(t: [f64; 2], a0: [f64; 2]) -> (f64, u32) {
+    let mut delta = (t[0].hypot(t[1]) - a0[0].max(a0[1])).max(0.0);
+    for it in 1..=100 {
+        let q = [a0[0] + delta, a0[1] + delta];
+        let u = [t[0] / q[0], t[1] / q[1]];
+        let g = u[0] * u[0] + u[1] * u[1] - 1.0;
+        let dg = -2.0 * (u[0] * u[0] / q[0] + u[1] * u[1] / q[1]);
+        let step = (-g / dg).max(0.0);
+        delta += step;
+        if step <= 1e-15 * (delta + a0[0].min(a0[1])) {
+            return (delta, it);
+        }
+    }
+    (delta, 100)
+}
+
 fn solve2(j: [[f64; 2]; 2], r: [f64; 2]) -> Option<[f64; 2]> {
     let det = j[0][0] * j[1][1] - j[0][1] * j[1][0];
     if !(det.is_finite() && det.abs() > 0.0) {
@@ -685,18 +698,17 @@ fn check(tire: &Tire, disc: &Discretization, cells: usize, distance: f64) -> Res
     super::single::check(&Input::Step { sigma: 0.0 }, distance, h)
 }
 
-/// Runs the general transient on the CPU: the history `hist` over `distance` (m) from
-/// `start`, on the lines of `disc` (panels × nodes) and `cells` cells along 2a; the field
-/// is kept at the distances `snapshots` (m, each ≤ `distance`).
-pub fn general(
+/// Every check of a run before it solves (the grid, the inputs and their resolution by the
+/// grid, the spin's range, the snapshot distances): the CPU run and the GPU batch refuse the
+/// same requests with the same messages.
+pub(crate) fn prepare(
     tire: &Tire,
     disc: &Discretization,
     hist: &History,
     distance: f64,
     cells: usize,
-    start: Start,
     snapshots: &[f64],
-) -> Result<GeneralTrace> {
+) -> Result<()> {
     check(tire, disc, cells, distance)?;
     hist.validate()?;
     let h = 2.0 * tire.a / cells as f64;
@@ -733,6 +745,118 @@ pub fn general(
             });
         }
     }
+    Ok(())
+}
+
+/// The discretized patch as the GPU kernel takes it: the step h (m), the contact area
+/// (m²), each line's (ŷ, x̂0, width weight, last node M, trailing remainder r) in metres
+/// (M as a number), the node slots per line (the longest M + 1), and τ = ∫ ds/p of the step
+/// ending at each node (m/Pa; line-major, `stride` per line, 0 at m = 0).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Layout {
+    /// Δs = cell width, m.
+    pub h: f64,
+    /// Contact area, m².
+    pub area: f64,
+    /// (ŷ, x̂0, width weight, M, r) per line.
+    pub lines: Vec<[f64; 5]>,
+    /// Node slots per line.
+    pub stride: usize,
+    /// τ per node, m/Pa.
+    pub dtau: Vec<f64>,
+}
+
+/// The [`Layout`] of `tire`'s patch on the lines of `disc` and `cells` cells.
+pub fn layout(tire: &Tire, disc: &Discretization, cells: usize) -> Layout {
+    let patch = Patch::new(tire, disc, cells);
+    let stride = patch.lines.iter().map(|l| l.m + 1).max().unwrap_or(1);
+    let mut dtau = vec![0.0; stride * patch.lines.len()];
+    for (i, l) in patch.lines.iter().enumerate() {
+        dtau[i * stride..i * stride + l.m + 1].copy_from_slice(&patch.dtau_node[l.at..=l.at + l.m]);
+    }
+    Layout {
+        h: patch.h,
+        area: tire.shape.area(tire.a, tire.b),
+        lines: patch
+            .lines
+            .iter()
+            .map(|l| [l.y, l.x0, l.wy, l.m as f64, l.r])
+            .collect(),
+        stride,
+        dtau,
+    }
+}
+
+/// The inputs a batch engine needs at each step: (σx, σy, φ) at s = 0, then at the midpoint
+/// of each step s_{k−1} + h/2 (k = 1 … steps), the values the CPU's steps use.
+pub fn drive(hist: &History, distance: f64, h: f64) -> Vec<[f64; 3]> {
+    let s = super::single::grid(distance, h);
+    let mut out = Vec::with_capacity(s.len());
+    out.push(hist.at(0.0));
+    out.extend(s.windows(2).map(|w| hist.at(w[0] + 0.5 * h)));
+    out
+}
+
+/// One sample of a batch engine's run: ρ, F = W q, M_z^D, the adhesion area, the Newton
+/// iterations.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Row {
+    /// ρ of the step that ended here.
+    pub rho: [f64; 2],
+    /// F = W q, N.
+    pub f: [f64; 2],
+    /// M_z^D, N·m.
+    pub mz_d: f64,
+    /// Area in adhesion, m².
+    pub adhesion: f64,
+    /// Newton iterations of the step.
+    pub iterations: u32,
+}
+
+/// The trace of a run from its rows (one per s = k h), as the CPU run records it.
+pub fn assemble(
+    tire: &Tire,
+    hist: &History,
+    h: f64,
+    rows: &[Row],
+    snapped_steps: usize,
+) -> GeneralTrace {
+    let area = tire.shape.area(tire.a, tire.b);
+    let s: Vec<f64> = (0..rows.len()).map(|k| k as f64 * h).collect();
+    GeneralTrace {
+        input: s.iter().map(|&s| hist.at(s)).collect(),
+        rho: rows.iter().map(|r| r.rho).collect(),
+        f: rows.iter().map(|r| r.f).collect(),
+        mz_d: rows.iter().map(|r| r.mz_d).collect(),
+        mz: rows
+            .iter()
+            .map(|r| mz_from_mzd(tire, r.f[0], r.f[1], r.mz_d))
+            .collect(),
+        adhesion_fraction: rows
+            .iter()
+            .map(|r| (r.adhesion / area).clamp(0.0, 1.0))
+            .collect(),
+        iterations: rows.iter().map(|r| r.iterations).collect(),
+        snapped_steps,
+        snapshots: Vec::new(),
+        s,
+    }
+}
+
+/// Runs the general transient on the CPU: the history `hist` over `distance` (m) from
+/// `start`, on the lines of `disc` (panels × nodes) and `cells` cells along 2a; the field
+/// is kept at the distances `snapshots` (m, each ≤ `distance`).
+pub fn general(
+    tire: &Tire,
+    disc: &Discretization,
+    hist: &History,
+    distance: f64,
+    cells: usize,
+    start: Start,
+    snapshots: &[f64],
+) -> Result<GeneralTrace> {
+    prepare(tire, disc, hist, distance, cells, snapshots)?;
+    let h = 2.0 * tire.a / cells as f64;
     let patch = Patch::new(tire, disc, cells);
     let s_grid = super::single::grid(distance, h);
     let fz = tire.fz();
@@ -900,4 +1024,54 @@ pub fn trace(
         f: g.f,
         q,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The anisotropic return converges within the 8 Newton steps the GPU kernel unrolls,
+    /// from just outside the limit to 10⁶ times it, at stiffness ratios 1/4 to 4.
+    #[test]
+    fn return_converges_in_eight_steps() {
+        let mut worst = 0;
+        for i in 0..400 {
+            let th = 0.0157 * i as f64;
+            for ratio in [0.25, 0.5, 0.9, 1.1, 2.0, 4.0] {
+                for over in [1.0 + 1e-9, 1.001, 1.5, 10.0, 1e3, 1e6] {
+                    let a0 = [1e-3, 1e-3 / ratio];
+                    // A trial `over` times outside the ellipse along direction θ.
+                    let t = [over * a0[0] * th.cos(), over * a0[1] * th.sin()];
+                    let (d, it) = return_delta(t, a0);
+                    let g = (t[0] / (a0[0] + d)).powi(2) + (t[1] / (a0[1] + d)).powi(2) - 1.0;
+                    assert!(g.abs() < 1e-12, "{th} {ratio} {over}: g {g}");
+                    worst = worst.max(it);
+                }
+            }
+        }
+        assert!(worst <= 8, "{worst} iterations");
+    }
+
+    /// The exact f'(θ) of the anisotropic sliding against central differences, at
+    /// directions all round and both signs of p_s.
+    #[test]
+    fn theta_rate_derivative() {
+        let mut tire = Tire::default();
+        tire.ky = 0.6 * tire.kx;
+        let patch = Patch::new(&tire, &Discretization::default(), 40);
+        for i in 0..24 {
+            let th = -3.0 + 0.25 * i as f64;
+            for (eps, ps) in [([0.05, -0.02], 3e6), ([-0.1, 0.3], -2e6)] {
+                let (_, d) = patch.theta_rate(th, eps, ps);
+                let dt = 1e-6;
+                let fd = (patch.theta_rate(th + dt, eps, ps).0
+                    - patch.theta_rate(th - dt, eps, ps).0)
+                    / (2.0 * dt);
+                assert!(
+                    (d - fd).abs() <= 1e-6 * (1.0 + fd.abs()),
+                    "{th}: {d} vs {fd}"
+                );
+            }
+        }
+    }
 }

@@ -1,0 +1,685 @@
+// bristle: the general transient brush model (11.49)-(11.51) in batches; written in `real`
+// (f32, or f64 with SHADER_F64; the precision prelude comes first).
+//
+// Mirrors src/transient/general.rs step for step. One workgroup per case; the lines of the
+// patch across the invocations (line l on invocation l mod WG), each invocation marching
+// its lines node by node: every node of the new field comes from the node before it in the
+// old field (the exact shift along the characteristics, Δs = h), through adhesion (11.49),
+// the sliding update (11.50) or the switch between them, and the line's integrals (force,
+// moment, adhesion length, dF/dρ, and the sum of |t| that bounds the rounding of the sums)
+// are taken in the same march. The patch totals are reduced over the workgroup (a fixed
+// tree in workgroup memory: the same order every run). Invocation 0 runs the carcass Newton
+// (11.51) of the step — the same iteration, backtracking and chord fallback as the CPU —
+// as a small state machine whose next trial ρ it broadcasts; every invocation evaluates it.
+//
+// Memory: the field (e and the sliding flag at every node, two copies: the old field and
+// the new) lives in storage buffers, node-major so that the lines of a case are adjacent:
+// index ((case·2 + copy)·stride + m)·L + l. A run is marched in passes (llvmpipe caps the
+// loop work of an invocation; some drivers stop long invocations): a pass goes on while its
+// budget of evaluations holds a step's worst case, and each case keeps its own state between
+// passes (the field, q, ρ, the steps done), so the host dispatches passes until every case
+// is done. A march cut short is flagged, and the host runs that case on the CPU, as it
+// does a case with a non-finite row.
+//
+// Host layout: src/gpu/general.rs (GpuGeneralParams, the offsets into RO, the row layout).
+
+struct Params {
+    lines: u32,      // L
+    stride: u32,     // node slots per line (the longest line's M + 1)
+    steps: u32,      // steps per case (rows = steps + 1)
+    count: u32,      // cases in this dispatch
+    start: u32,      // 0 the undeformed tire, 1 the steady state at the first input
+    aniso: u32,      // 1 when kx != ky
+    lines_at: u32,   // offset of the lines in RO
+    dtau_at: u32,    // offset of dtau in RO
+    drive_at: u32,   // offset of the inputs in RO
+    state_at: u32,   // offset of the per-case u32 state in FU
+    budget: u32,     // evaluations per pass (llvmpipe's cap on an invocation's loop work)
+    _pad2: u32,
+}
+
+@group(0) @binding(0) var<uniform> P: Params;
+// The tire (RO[0..16): h, kx, ky, mu0, mu1, p0, wx, wy, area, fz, tol, step_tol), the lines
+// (8 each: y, x0, wy, M, r), dtau[l·stride + m], and the inputs of each case
+// ((steps + 1) × 3: (σx, σy, φ) at s = 0, then at the midpoint of each step).
+@group(0) @binding(1) var<storage, read> RO: array<real>;
+@group(0) @binding(2) var<storage, read_write> FE: array<vec2<real>>;
+// Sliding flags (the same index as FE), then 4 per case: parity, completed steps, snapped
+// steps, flags (1: started, 2: a march was cut short). Zero before the first pass.
+@group(0) @binding(3) var<storage, read_write> FU: array<u32>;
+// 4 per case (q, ρ) between passes, then the rows, 8 per sample: ρx, ρy, Fx, Fy, M_z^D,
+// adhesion area, Newton iterations, best residual.
+@group(0) @binding(4) var<storage, read_write> OUT: array<real>;
+
+const WG: u32 = 64u;
+const MAX_NEWTON: u32 = 60u;
+const PI_G: real = 3.141592653589793;
+
+// The patch totals: Fx, Fy, M_z^D, adhesion area, dF/dρ (row-major), Σ|t| dA.
+struct Sums {
+    f: vec2<real>,
+    mz: real,
+    adh: real,
+    jac: vec4<real>,
+    abs_t: real,
+}
+
+struct Node {
+    e: vec2<real>,
+    t: vec2<real>,     // the trial e*
+    d: vec4<real>,     // de/dρ, row-major
+    sl: bool,
+}
+
+struct Line {
+    y: real,
+    x0: real,
+    wy: real,
+    m: u32,
+    r: real,
+}
+
+var<workgroup> red_a: array<vec4<real>, 64>;   // Fx, Fy, M_z^D, adhesion
+var<workgroup> red_b: array<vec4<real>, 64>;   // dF/dρ
+var<workgroup> red_c: array<real, 64>;         // Σ|t| dA
+var<workgroup> sh_sum: Sums;
+// Evaluations in this pass (invocation 0).
+var<workgroup> sh_evals: u32;
+var<workgroup> sh_rho: vec2<real>;
+var<workgroup> sh_go: u32;
+var<workgroup> sh_bad: atomic<u32>;
+
+// The tire, read once per invocation.
+var<private> h: real;
+var<private> kx: real;
+var<private> ky: real;
+var<private> mu0: real;
+var<private> mu1: real;
+var<private> p0: real;
+var<private> wc: vec2<real>;
+var<private> area: real;
+var<private> fz: real;
+var<private> tol: real;
+var<private> step_tol: real;
+
+fn line_of(l: u32) -> Line {
+    let b = P.lines_at + 8u * l;
+    return Line(RO[b], RO[b + 1u], RO[b + 2u], u32(RO[b + 3u] + 0.5), RO[b + 4u]);
+}
+
+fn fidx(c: u32, copy: u32, m: u32, l: u32) -> u32 {
+    return ((c * 2u + copy) * P.stride + m) * P.lines + l;
+}
+
+fn x_at(ln: Line, m: u32) -> real {
+    return ln.x0 - real(m) * h;
+}
+
+fn p_at(ln: Line, x: real) -> real {
+    let r = x / ln.x0;
+    return max(p0 * (1.0 - r * r), 0.0);
+}
+
+fn norm_k(e: vec2<real>) -> real {
+    return len_r(vec2<real>(kx * e.x, ky * e.y));
+}
+
+fn scale4(d: vec4<real>, s: real) -> vec4<real> {
+    return d * s;
+}
+
+// The sliding return of the trial t onto |K e| = c (|K t| > c): e, with de/de* in d.
+struct Proj {
+    e: vec2<real>,
+    d: vec4<real>,
+}
+
+fn project(t: vec2<real>, c: real) -> Proj {
+    if (P.aniso == 0u) {
+        let n = len_r(t);
+        let s = c / (kx * n);
+        let u = t / n;
+        return Proj(s * t, vec4<real>(s * (1.0 - u.x * u.x), -s * u.x * u.y,
+                                       -s * u.x * u.y, s * (1.0 - u.y * u.y)));
+    }
+    // e* = (c K^-1 + δ I) u, |u| = 1: g(δ) = Σ (t_i / (c/k_i + δ))^2 - 1 = 0, convex and
+    // decreasing, by Newton from the lower bound max(0, |t| − max a0) of the root (eight
+    // steps unrolled: llvmpipe caps an invocation's loop work; see Patch::project).
+    let a0 = vec2<real>(c / kx, c / ky);
+    var delta = max(len_r(t) - max(a0.x, a0.y), 0.0);
+    delta = project_step(t, a0, delta);
+    delta = project_step(t, a0, delta);
+    delta = project_step(t, a0, delta);
+    delta = project_step(t, a0, delta);
+    delta = project_step(t, a0, delta);
+    delta = project_step(t, a0, delta);
+    delta = project_step(t, a0, delta);
+    delta = project_step(t, a0, delta);
+    let q = a0 + vec2<real>(delta, delta);
+    let u = t / q;
+    let ai = u / q;
+    let den = dot(u, ai);
+    let r = a0 / q;
+    return Proj(a0 * u, vec4<real>(r.x * (1.0 - u.x * ai.x / den), -r.x * u.x * ai.y / den,
+                                   -r.y * u.y * ai.x / den, r.y * (1.0 - u.y * ai.y / den)));
+}
+
+// One Newton step of the anisotropic return's g(δ) = 0 (a fixed point once converged).
+fn project_step(t: vec2<real>, a0: vec2<real>, delta: real) -> real {
+    let q = a0 + vec2<real>(delta, delta);
+    let u = t / q;
+    let g = dot(u, u) - 1.0;
+    let dg = -2.0 * (u.x * u.x / q.x + u.y * u.y / q.y);
+    return max(delta - g / dg, delta);
+}
+
+// φ1(z) = (e^z − 1)/z.
+fn phi1(z: real) -> real {
+    if (abs(z) < 0.1) {
+        var p: real = 1.0 / 362880.0;
+        p = p * z + 1.0 / 40320.0;
+        p = p * z + 1.0 / 5040.0;
+        p = p * z + 1.0 / 720.0;
+        p = p * z + 1.0 / 120.0;
+        p = p * z + 1.0 / 24.0;
+        p = p * z + 1.0 / 6.0;
+        p = p * z + 0.5;
+        return p * z + 1.0;
+    }
+    if (z < -700.0) { return -1.0 / z; }
+    return (exp_r(z) - 1.0) / z;
+}
+
+// The anisotropic sliding's f(θ) = dθ/dτ and f'(θ) (see Patch::theta_rate).
+fn theta_rate(th: real, eps: vec2<real>, ps: real) -> vec2<real> {
+    let u = vec2<real>(cos_r(th), sin_r(th));
+    let up = vec2<real>(-u.y, u.x);
+    let kuu = u.x * u.x / kx + u.y * u.y / ky;
+    let kpp = up.x * up.x / kx + up.y * up.y / ky;
+    let kup = u.x * up.x / kx + u.y * up.y / ky;
+    let num = dot(up, eps) + mu1 * ps * kup;
+    let dnum = -dot(u, eps) + mu1 * ps * (kpp - kuu);
+    let den = mu1 * kpp;
+    let dden = -2.0 * mu1 * kup;
+    return vec2<real>(-num / den, -(dnum * den - num * dden) / (den * den));
+}
+
+// One node's step: from the bristle `e_from` (sliding if `was`) at node m − 1 to node m of
+// line ln with slip rho and spin phi (Patch::node).
+fn node(ln: Line, l: u32, m: u32, e_from: vec2<real>, was: bool, rho: vec2<real>, phi: real) -> Node {
+    let xm = x_at(ln, m - 1u) - 0.5 * h;
+    let eps = vec2<real>(rho.x + ln.y * phi, rho.y - xm * phi);
+    let t = e_from - h * eps;
+    let p = p_at(ln, x_at(ln, m));
+    let nk = norm_k(t);
+    var slide = false;
+    if (was) {
+        slide = nk > mu1 * p;
+    } else {
+        slide = nk >= mu0 * p && nk > 0.0;
+    }
+    let adh_d = vec4<real>(-h, 0.0, 0.0, -h);
+    if (!slide) {
+        return Node(t, t, adh_d, false);
+    }
+    let c = mu1 * p;
+    if (c <= 0.0) {
+        return Node(vec2<real>(0.0, 0.0), t, vec4<real>(0.0, 0.0, 0.0, 0.0), true);
+    }
+    let dtau = RO[P.dtau_at + l * P.stride + m];
+    if (was && P.aniso == 0u) {
+        // The exact relaxation of the stress direction (Patch::relax).
+        let k = kx;
+        let ne = len_r(eps);
+        if (ne > 0.0 && len_r(e_from) > 0.0) {
+            let te = atan2_r(eps.y, eps.x);
+            let th0 = atan2_r(e_from.y, e_from.x);
+            let a = th0 - te;
+            let psi0 = a - 2.0 * PI_G * floor(a / (2.0 * PI_G)) - PI_G;
+            let cc = k * ne / mu1;
+            let ee = exp_r(-cc * dtau);
+            let sn = sin_r(0.5 * psi0);
+            let cs = cos_r(0.5 * psi0);
+            let psi = 2.0 * atan2_r(sn * ee, cs);
+            let th = te + PI_G + psi;
+            let u = vec2<real>(cos_r(th), sin_r(th));
+            let lim = c / k;
+            let den = cs * cs + sn * sn * ee * ee;
+            let dpsi_dpsi0 = ee / den;
+            let dpsi_dc = -2.0 * sn * cs * dtau * ee / den;
+            let dte = vec2<real>(-eps.y, eps.x) / (ne * ne);
+            let dc = (k / mu1) * eps / ne;
+            let dth = dte * (1.0 - dpsi_dpsi0) + dpsi_dc * dc;
+            let perp = vec2<real>(-lim * u.y, lim * u.x);
+            return Node(lim * u, t, vec4<real>(perp.x * dth.x, perp.x * dth.y,
+                                               perp.y * dth.x, perp.y * dth.y), true);
+        }
+    }
+    if (was) {
+        // The exponential Rosenbrock–Euler step of the direction (Patch::relax_general).
+        let ke = vec2<real>(kx * e_from.x, ky * e_from.y);
+        if (len_r(ke) > 0.0) {
+            let ps = 2.0 * p0 * xm / (ln.x0 * ln.x0);
+            let th0 = atan2_r(ke.y, ke.x);
+            let fr = theta_rate(th0, eps, ps);
+            let th = th0 + dtau * phi1(fr.y * dtau) * fr.x;
+            let e = vec2<real>(c * cos_r(th) / kx, c * sin_r(th) / ky);
+            let pr = project(t, c);
+            return Node(e, t, scale4(pr.d, -h), true);
+        }
+    }
+    if (!was && P.aniso == 1u) {
+        // Adhesion → sliding: the jump along e* onto the kinetic limit (11.61).
+        let s = c / nk;
+        let kt = vec2<real>(kx * t.x, ky * t.y);
+        let g = vec2<real>(kx * kt.x, ky * kt.y) / (nk * nk);
+        let d = vec4<real>(s * (1.0 - t.x * g.x), -s * t.x * g.y,
+                           -s * t.y * g.x, s * (1.0 - t.y * g.y));
+        return Node(s * t, t, scale4(d, -h), true);
+    }
+    let pr = project(t, c);
+    return Node(pr.e, t, scale4(pr.d, -h), true);
+}
+
+// The direction of the stress at a sliding node (from its trial where the stress is 0).
+fn direction(e: vec2<real>, trial: vec2<real>) -> vec2<real> {
+    let te = vec2<real>(kx * e.x, ky * e.y);
+    let n = len_r(te);
+    if (n > 0.0) { return te / n; }
+    let tt = vec2<real>(kx * trial.x, ky * trial.y);
+    let nt = len_r(tt);
+    if (nt > 0.0) { return tt / nt; }
+    return vec2<real>(0.0, 0.0);
+}
+
+// ∫ over [xl, xr] of μ1 p u (u linear from ur at xr to ul at xl) and of its moment:
+// 3-point Gauss–Legendre, exact. (x: Fx, y: Fy, z: moment, w: Σ|t|.)
+fn sliding_piece(ln: Line, xl: real, xr: real, ul: vec2<real>, ur: vec2<real>) -> vec4<real> {
+    let g: real = 0.7745966692414834;
+    // No loop: llvmpipe caps the loop work of an invocation.
+    return gl_point(ln, xl, xr, ul, ur, -g, 5.0 / 9.0)
+        + gl_point(ln, xl, xr, ul, ur, 0.0, 8.0 / 9.0)
+        + gl_point(ln, xl, xr, ul, ur, g, 5.0 / 9.0);
+}
+
+fn gl_point(ln: Line, xl: real, xr: real, ul: vec2<real>, ur: vec2<real>, gx: real, w: real) -> vec4<real> {
+    let mid = 0.5 * (xl + xr);
+    let half = 0.5 * (xr - xl);
+    let x = mid + half * gx;
+    var th: real = 0.0;
+    if (xr > xl) { th = (xr - x) / (xr - xl); }
+    let u = (1.0 - th) * ur + th * ul;
+    let s = mu1 * p_at(ln, x) * w * half;
+    return vec4<real>(s * u.x, s * u.y, s * (x * u.y - ln.y * u.x), abs(s) * (abs(u.x) + abs(u.y)));
+}
+
+// The trapezoid between (xa, ta) and (xb, tb).
+fn trap(ln: Line, xa: real, ta: vec2<real>, xb: real, tb: vec2<real>) -> vec4<real> {
+    let d = 0.5 * (xa - xb);
+    let ma = xa * ta.y - ln.y * ta.x;
+    let mb = xb * tb.y - ln.y * tb.x;
+    return vec4<real>(d * (ta.x + tb.x), d * (ta.y + tb.y), d * (ma + mb),
+                      abs(d) * (abs(ta.x) + abs(tb.x) + abs(ta.y) + abs(tb.y)));
+}
+
+fn kmul(e: vec2<real>) -> vec2<real> {
+    return vec2<real>(kx * e.x, ky * e.y);
+}
+
+// Marches line l of case c from the field copy `src` (or, for the steady state, from the
+// nodes just computed) into `dst`, and returns the line's integrals with its width weight.
+fn march(c: u32, l: u32, src: u32, dst: u32, rho: vec2<real>, phi: real, steady: bool) -> Sums {
+    let ln = line_of(l);
+    var s = Sums(vec2<real>(0.0, 0.0), 0.0, 0.0, vec4<real>(0.0, 0.0, 0.0, 0.0), 0.0);
+    var acc = vec4<real>(0.0, 0.0, 0.0, 0.0);
+    var adh: real = 0.0;
+    var jac = vec4<real>(0.0, 0.0, 0.0, 0.0);
+    FE[fidx(c, dst, 0u, l)] = vec2<real>(0.0, 0.0);
+    FU[fidx(c, dst, 0u, l)] = 0u;
+    // Node m − 1 of the new field (e, trial, state).
+    var pe = vec2<real>(0.0, 0.0);
+    var pt = vec2<real>(0.0, 0.0);
+    var psl = false;
+    var m = 1u;
+    for (; m <= ln.m; m++) {
+        var e_from = pe;
+        var was = psl;
+        if (!steady) {
+            e_from = FE[fidx(c, src, m - 1u, l)];
+            was = FU[fidx(c, src, m - 1u, l)] != 0u;
+        }
+        let n = node(ln, l, m, e_from, was, rho, phi);
+        FE[fidx(c, dst, m, l)] = n.e;
+        FU[fidx(c, dst, m, l)] = select(0u, 1u, n.sl);
+        var wx = h;
+        if (m == ln.m) { wx = 0.5 * (h + ln.r); }
+        jac += wx * vec4<real>(kx * n.d.x, kx * n.d.y, ky * n.d.z, ky * n.d.w);
+        // The interval [x_m, x_{m-1}].
+        let xa = x_at(ln, m - 1u);
+        let xb = x_at(ln, m);
+        if (!psl && !n.sl) {
+            acc += trap(ln, xa, kmul(pe), xb, kmul(n.e));
+            adh += h;
+        } else if (psl && n.sl) {
+            acc += sliding_piece(ln, xb, xa, direction(n.e, n.t), direction(pe, pt));
+        } else if (!psl && n.sl) {
+            // Adhesion → sliding inside the interval, where |K e| reaches μ0 p.
+            let ga = norm_k(pe) - mu0 * p_at(ln, xa);
+            let gb = norm_k(n.t) - mu0 * p_at(ln, xb);
+            var th: real = 0.0;
+            if (gb - ga > 0.0) { th = clamp(-ga / (gb - ga), 0.0, 1.0); }
+            let xs = xa + th * (xb - xa);
+            let u = direction(n.t, n.t);
+            let ps = mu0 * p_at(ln, xs);
+            acc += trap(ln, xa, kmul(pe), xs, ps * u);
+            adh += xa - xs;
+            acc += sliding_piece(ln, xb, xs, direction(n.e, n.t), u);
+        } else {
+            acc += trap(ln, xa, kmul(pe), xb, kmul(n.e));
+            adh += 0.5 * h;
+        }
+        pe = n.e;
+        pt = n.t;
+        psl = n.sl;
+    }
+    if (m != ln.m + 1u) {
+        // The march was cut short.
+        atomicOr(&sh_bad, 1u);
+    }
+    // The trailing piece [−x0, x_M], where p and the stress vanish.
+    if (ln.r > 0.0) {
+        let xm = x_at(ln, ln.m);
+        if (psl) {
+            let u = direction(pe, pt);
+            acc += sliding_piece(ln, -ln.x0, xm, u, u);
+        } else {
+            acc += trap(ln, xm, kmul(pe), -ln.x0, vec2<real>(0.0, 0.0));
+            adh += ln.r;
+        }
+    }
+    s.f = ln.wy * acc.xy;
+    s.mz = ln.wy * acc.z;
+    s.adh = ln.wy * adh;
+    s.jac = ln.wy * jac;
+    s.abs_t = ln.wy * acc.w;
+    return s;
+}
+
+// Every invocation: marches its lines with sh_rho and reduces the totals into sh_sum.
+fn evaluate(lid: u32, c: u32, src: u32, dst: u32, phi: real, steady: bool) {
+    let rho = workgroupUniformLoad(&sh_rho);
+    var a = vec4<real>(0.0, 0.0, 0.0, 0.0);
+    var b = vec4<real>(0.0, 0.0, 0.0, 0.0);
+    var c1: real = 0.0;
+    for (var l = lid; l < P.lines; l += WG) {
+        let s = march(c, l, src, dst, rho, phi, steady);
+        a += vec4<real>(s.f, s.mz, s.adh);
+        b += s.jac;
+        c1 += s.abs_t;
+    }
+    red_a[lid] = a;
+    red_b[lid] = b;
+    red_c[lid] = c1;
+    workgroupBarrier();
+    for (var w = WG / 2u; w > 0u; w = w / 2u) {
+        if (lid < w) {
+            red_a[lid] = red_a[lid] + red_a[lid + w];
+            red_b[lid] = red_b[lid] + red_b[lid + w];
+            red_c[lid] = red_c[lid] + red_c[lid + w];
+        }
+        workgroupBarrier();
+    }
+    if (lid == 0u) {
+        sh_sum = Sums(red_a[0].xy, red_a[0].z, red_a[0].w, red_b[0], red_c[0]);
+        sh_evals += 1u;
+    }
+    workgroupBarrier();
+}
+
+fn sums_now() -> Sums {
+    return sh_sum;
+}
+
+// The carcass Newton of one step (invocation 0 only): the CPU's loop as a state machine.
+var<private> ns_rho: vec2<real>;
+var<private> ns_res: vec2<real>;
+var<private> ns_best_rho: vec2<real>;
+var<private> ns_best: real;
+var<private> ns_it: u32;
+var<private> ns_chord: bool;
+var<private> ns_stale: bool;
+var<private> ns_lambda: real;
+var<private> ns_d: vec2<real>;
+var<private> ns_tries: u32;
+var<private> ns_final: bool;
+var<private> ns_sums: Sums;
+var<private> ns_fn: vec2<real>;
+var<private> ns_mid: vec2<real>;
+var<private> ns_tol: real;
+
+fn resid(s: Sums, r: vec2<real>) -> vec2<real> {
+    return s.f - ns_fn - h * wc * (r - ns_mid);
+}
+
+fn solve2(j: vec4<real>, r: vec2<real>) -> vec3<real> {
+    let det = j.x * j.w - j.y * j.z;
+    if (!(abs(det) > 0.0)) { return vec3<real>(0.0, 0.0, 0.0); }
+    return vec3<real>((j.w * r.x - j.y * r.y) / det, (j.x * r.y - j.z * r.x) / det, 1.0);
+}
+
+// Stops, or sets sh_rho to the last evaluation (a stale field); returns whether to evaluate.
+fn finalize() -> bool {
+    if (len_r(ns_res) > ns_tol && ns_best < len_r(ns_res)) {
+        ns_rho = ns_best_rho;
+        ns_stale = true;
+    }
+    if (ns_stale) {
+        ns_final = true;
+        sh_rho = ns_rho;
+        return true;
+    }
+    return false;
+}
+
+fn plan_outer() -> bool {
+    if (len_r(ns_res) > ns_tol && ns_it < MAX_NEWTON) {
+        ns_it += 1u;
+        let j = ns_sums.jac - vec4<real>(h * wc.x, 0.0, 0.0, h * wc.y);
+        var d = vec3<real>(0.0, 0.0, 0.0);
+        if (!ns_chord) { d = solve2(j, ns_res); }
+        if (d.z == 0.0) {
+            let ja = vec4<real>(-h * (kx * area + wc.x), 0.0, 0.0, -h * (ky * area + wc.y));
+            d = solve2(ja, ns_res);
+        }
+        ns_d = d.xy;
+        ns_lambda = 1.0;
+        ns_tries = 0u;
+        ns_final = false;
+        sh_rho = ns_rho - ns_d;
+        return true;
+    }
+    return finalize();
+}
+
+fn post(accepted: bool) -> bool {
+    ns_stale = !accepted;
+    if (!accepted) { ns_chord = true; }
+    if (len_r(ns_res) < ns_best) {
+        ns_best_rho = ns_rho;
+        ns_best = len_r(ns_res);
+    }
+    if (ns_lambda * len_r(ns_d) <= step_tol * (1.0 + len_r(ns_rho))) {
+        return finalize();
+    }
+    return plan_outer();
+}
+
+// The result of an evaluation at sh_rho; returns whether to evaluate again.
+fn process(s2: Sums) -> bool {
+    if (ns_final) {
+        ns_sums = s2;
+        return false;
+    }
+    let trial = sh_rho;
+    let r2 = resid(s2, trial);
+    if (len_r(r2) < len_r(ns_res) || ns_chord) {
+        ns_rho = trial;
+        ns_sums = s2;
+        ns_res = r2;
+        return post(true);
+    }
+    ns_lambda *= 0.5;
+    ns_tries += 1u;
+    if (ns_tries < 12u) {
+        sh_rho = ns_rho - ns_lambda * ns_d;
+        return true;
+    }
+    return post(false);
+}
+
+fn drive(c: u32, k: u32) -> vec3<real> {
+    let b = P.drive_at + (c * (P.steps + 1u) + k) * 3u;
+    return vec3<real>(RO[b], RO[b + 1u], RO[b + 2u]);
+}
+
+fn put_row(c: u32, k: u32, rho: vec2<real>, f: vec2<real>, s: Sums, it: u32, best: real) {
+    let b = 4u * P.count + (c * (P.steps + 1u) + k) * 8u;
+    OUT[b] = rho.x;
+    OUT[b + 1u] = rho.y;
+    OUT[b + 2u] = f.x;
+    OUT[b + 3u] = f.y;
+    OUT[b + 4u] = s.mz;
+    OUT[b + 5u] = s.adh;
+    OUT[b + 6u] = real(it);
+    OUT[b + 7u] = best;
+}
+
+// Whether this pass goes on with the next step (invocation 0 decides).
+var<workgroup> sh_more: u32;
+var<workgroup> sh_parity: u32;
+var<workgroup> sh_k0: u32;
+var<workgroup> sh_init: u32;
+
+@compute @workgroup_size(64)
+fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_index) lid: u32,
+        @builtin(num_workgroups) nwg: vec3<u32>) {
+    let c = wid.x + wid.y * nwg.x;
+    if (c >= P.count) { return; }
+    h = RO[0]; kx = RO[1]; ky = RO[2]; mu0 = RO[3]; mu1 = RO[4]; p0 = RO[5];
+    wc = vec2<real>(RO[6], RO[7]); area = RO[8]; fz = RO[9]; tol = RO[10]; step_tol = RO[11];
+    let su = P.state_at + 4u * c;
+    // The case's state, read by invocation 0 and shared (storage loads are not uniform).
+    var q = vec2<real>(0.0, 0.0);
+    var rho = vec2<real>(0.0, 0.0);
+    var parity = 0u;
+    var completed = 0u;
+    var snapped = 0u;
+    var flags = 0u;
+    if (lid == 0u) {
+        atomicStore(&sh_bad, 0u);
+        sh_evals = 0u;
+        flags = FU[su + 3u];
+        parity = FU[su];
+        completed = FU[su + 1u];
+        snapped = FU[su + 2u];
+        q = vec2<real>(OUT[4u * c], OUT[4u * c + 1u]);
+        rho = vec2<real>(OUT[4u * c + 2u], OUT[4u * c + 3u]);
+        sh_init = select(1u, 0u, (flags & 1u) != 0u);
+        sh_k0 = completed + 1u;
+    }
+    if (workgroupUniformLoad(&sh_init) == 1u) {
+        let d0 = drive(c, 0u);
+        if (P.start == 0u) {
+            // The undeformed tire: e = 0 everywhere; ρ(0) from −K A ρ = W (ρ − σ) (11.147).
+            for (var i = lid; i < P.stride * P.lines; i += WG) {
+                FE[(c * 2u) * P.stride * P.lines + i] = vec2<real>(0.0, 0.0);
+                FU[(c * 2u) * P.stride * P.lines + i] = 0u;
+            }
+            if (lid == 0u) {
+                q = vec2<real>(0.0, 0.0);
+                rho = wc * d0.xy / (wc + vec2<real>(kx, ky) * area);
+                put_row(c, 0u, rho, vec2<real>(0.0, 0.0),
+                        Sums(vec2<real>(0.0, 0.0), 0.0, area, vec4<real>(0.0, 0.0, 0.0, 0.0), 0.0),
+                        0u, 0.0);
+            }
+        } else {
+            // The discrete steady state at the first input: each line marched with ρ = σ.
+            if (lid == 0u) { sh_rho = d0.xy; }
+            evaluate(lid, c, 0u, 0u, d0.z, true);
+            if (lid == 0u) {
+                let s = sums_now();
+                q = s.f / wc;
+                rho = d0.xy;
+                put_row(c, 0u, rho, s.f, s, 0u, 0.0);
+            }
+        }
+        if (lid == 0u) {
+            parity = 0u;
+            completed = 0u;
+            snapped = 0u;
+            flags = 1u;
+        }
+    }
+    let k0 = workgroupUniformLoad(&sh_k0);
+    for (var k = k0; k <= P.steps; k++) {
+        if (lid == 0u) {
+            // The first step of a pass always runs; a later one only where the pass's
+            // budget still holds a step's worst case (MAX_NEWTON + 14 evaluations).
+            let room = sh_evals + MAX_NEWTON + 14u <= P.budget;
+            sh_more = select(0u, 1u, k == k0 || room);
+            sh_parity = parity;
+        }
+        if (workgroupUniformLoad(&sh_more) == 0u) { break; }
+        let src = workgroupUniformLoad(&sh_parity);
+        let dst = 1u - src;
+        let mid = drive(c, k);
+        if (lid == 0u) {
+            ns_fn = wc * q;
+            ns_mid = mid.xy;
+            sh_rho = rho;
+        }
+        evaluate(lid, c, src, dst, mid.z, false);
+        if (lid == 0u) {
+            let s = sums_now();
+            ns_sums = s;
+            ns_rho = rho;
+            ns_res = resid(s, rho);
+            ns_best_rho = rho;
+            ns_best = len_r(ns_res);
+            ns_it = 0u;
+            ns_chord = false;
+            ns_stale = false;
+            ns_final = false;
+            ns_d = vec2<real>(0.0, 0.0);
+            ns_lambda = 1.0;
+            // The tolerance, or the rounding of the sums where that is larger (f32).
+            ns_tol = max(tol, 8.0 * EPS_R * (s.abs_t + len_r(ns_fn)));
+            sh_go = select(0u, 1u, plan_outer());
+        }
+        for (var g = 0u; g < 1000u; g++) {
+            if (workgroupUniformLoad(&sh_go) == 0u) { break; }
+            evaluate(lid, c, src, dst, mid.z, false);
+            if (lid == 0u) { sh_go = select(0u, 1u, process(sums_now())); }
+        }
+        if (lid == 0u) {
+            if (ns_best > 1e-6 * fz + ns_tol) { snapped += 1u; }
+            rho = ns_rho;
+            // The carcass: W q' = W (ρ − σ) (11.51); F = W q.
+            q = q + h * (rho - mid.xy);
+            put_row(c, k, rho, wc * q, ns_sums, ns_it, ns_best);
+            parity = dst;
+            completed = k;
+        }
+    }
+    workgroupBarrier();
+    if (lid == 0u) {
+        OUT[4u * c] = q.x;
+        OUT[4u * c + 1u] = q.y;
+        OUT[4u * c + 2u] = rho.x;
+        OUT[4u * c + 3u] = rho.y;
+        FU[su] = parity;
+        FU[su + 1u] = completed;
+        FU[su + 2u] = snapped;
+        FU[su + 3u] = flags | select(0u, 2u, atomicLoad(&sh_bad) != 0u);
+    }
+}

@@ -1,0 +1,479 @@
+//! The general transient (11.49)–(11.51) on the GPU: host side of `shaders/general.wgsl`.
+//! One workgroup per case, the lines across its invocations; cases in chunks sized from the
+//! adapter's limits with every buffer counted; each chunk one submit of short passes and one
+//! readback; a case the shader could not finish (a march or a pass cut short, a non-finite
+//! row) runs on the CPU reference instead.
+
+use super::steady::{Precision, REAL_F32_WGSL, REAL_F64_WGSL};
+use super::{buffer_entry, GpuContext};
+use crate::error::{Error, Result};
+use crate::model::Tire;
+use crate::steady::Discretization;
+use crate::transient::general::{self, GeneralTrace, History, Row, Start};
+use bytemuck::{Pod, Zeroable};
+
+/// The WGSL source, embedded; written in `real`, see [`general_source`].
+pub const GENERAL_WGSL: &str = include_str!("../../shaders/general.wgsl");
+
+/// The complete shader for a precision: the precision prelude followed by the source.
+pub fn general_source(p: Precision) -> String {
+    let prelude = match p {
+        Precision::F32 => REAL_F32_WGSL,
+        Precision::F64 => REAL_F64_WGSL,
+    };
+    format!("{prelude}\n{GENERAL_WGSL}")
+}
+
+/// Uniform parameters; kept in sync with `struct Params` in shaders/general.wgsl.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable, PartialEq, Eq)]
+pub struct GpuGeneralParams {
+    /// Lines L.
+    pub lines: u32,
+    /// Node slots per line.
+    pub stride: u32,
+    /// Steps per case.
+    pub steps: u32,
+    /// Cases in the dispatch.
+    pub count: u32,
+    /// 0 the undeformed tire, 1 the steady state.
+    pub start: u32,
+    /// 1 when kx ≠ ky.
+    pub aniso: u32,
+    /// Offset of the lines in the read-only buffer (reals).
+    pub lines_at: u32,
+    /// Offset of τ in the read-only buffer.
+    pub dtau_at: u32,
+    /// Offset of the inputs in the read-only buffer.
+    pub drive_at: u32,
+    /// Offset of the per-case state in the flag buffer (u32).
+    pub state_at: u32,
+    /// Evaluations per pass.
+    pub budget: u32,
+    /// Padding.
+    pub _pad2: u32,
+}
+
+/// Reals per output row (ρx, ρy, Fx, Fy, M_z^D, adhesion area, iterations, best residual).
+const ROW: usize = 8;
+/// Reals of the tire constants at the start of the read-only buffer.
+const TIRE: usize = 16;
+/// Invocations per workgroup (`WG` in the shader).
+const WG: usize = 64;
+/// Loop iterations one invocation may do in a pass: llvmpipe cuts an invocation's loops
+/// short beyond 65 535 iterations in all (the shader's inner loops are unrolled; what is
+/// left is a node loop per line and evaluation).
+const WORK_PER_PASS: usize = 60_000;
+/// The most device memory one chunk may take, bytes (the field of every case, the inputs
+/// and the rows), whatever the binding limits allow.
+const MAX_CHUNK_BYTES: u64 = 1 << 30;
+
+/// What one case takes in each buffer, bytes, and the shared part of the read-only one.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct CaseBytes {
+    /// Inputs in the read-only buffer.
+    pub drive: u64,
+    /// The field: e at every node, two copies.
+    pub field: u64,
+    /// Sliding flags, two copies, and 4 u32 of state.
+    pub flags: u64,
+    /// Rows and 4 reals of state.
+    pub out: u64,
+    /// The tire, the lines and τ (once per dispatch).
+    pub shared: u64,
+}
+
+impl CaseBytes {
+    /// The bytes of a case with `lines` lines of `stride` node slots, `steps` steps, reals
+    /// of `real` bytes.
+    pub fn new(lines: usize, stride: usize, steps: usize, real: usize) -> CaseBytes {
+        let (nodes, rows) = ((lines * stride) as u64, steps as u64 + 1);
+        let r = real as u64;
+        CaseBytes {
+            drive: rows * 3 * r,
+            field: 2 * nodes * 2 * r,
+            flags: 2 * nodes * 4 + 16,
+            out: (4 + rows * ROW as u64) * r,
+            shared: (TIRE as u64 + 8 * lines as u64 + nodes) * r,
+        }
+    }
+
+    /// Cases per dispatch within the binding and buffer limits of every buffer and
+    /// [`MAX_CHUNK_BYTES`] in all (0 when one case alone does not fit).
+    pub fn chunk(&self, limits: &wgpu::Limits) -> usize {
+        let max = limits
+            .max_storage_buffer_binding_size
+            .min(limits.max_buffer_size);
+        let ro = max.saturating_sub(self.shared) / self.drive.max(1);
+        let per = [self.field, self.flags, self.out]
+            .iter()
+            .map(|&b| max / b.max(1))
+            .min()
+            .unwrap_or(0);
+        let total = MAX_CHUNK_BYTES.saturating_sub(self.shared)
+            / (self.drive + self.field + self.flags + 2 * self.out).max(1);
+        ro.min(per).min(total).min(65_535) as usize
+    }
+}
+
+/// The general transient kernel.
+pub struct GeneralKernel {
+    ctx: GpuContext,
+    precision: Precision,
+    pipeline: wgpu::ComputePipeline,
+    layout: wgpu::BindGroupLayout,
+    params: wgpu::Buffer,
+    /// Time of the last batch's dispatches (submit and wait), s.
+    pub dispatch_seconds: f64,
+    /// Cases of the last batch that ran on the CPU instead.
+    pub fallbacks: usize,
+}
+
+impl std::fmt::Debug for GeneralKernel {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("GeneralKernel")
+            .field("ctx", &self.ctx)
+            .field("precision", &self.precision)
+            .finish()
+    }
+}
+
+fn pack(v: &[f64], p: Precision) -> Vec<u8> {
+    match p {
+        Precision::F32 => {
+            let f: Vec<f32> = v.iter().map(|&x| x as f32).collect();
+            bytemuck::cast_slice(&f).to_vec()
+        }
+        Precision::F64 => bytemuck::cast_slice(v).to_vec(),
+    }
+}
+
+fn unpack(b: &[u8], p: Precision) -> Vec<f64> {
+    match p {
+        Precision::F32 => bytemuck::pod_collect_to_vec::<u8, f32>(b)
+            .into_iter()
+            .map(f64::from)
+            .collect(),
+        Precision::F64 => bytemuck::pod_collect_to_vec::<u8, f64>(b),
+    }
+}
+
+impl GeneralKernel {
+    /// Builds the pipeline on `ctx` (f64 needs a context opened with SHADER_F64).
+    pub fn new(ctx: GpuContext, precision: Precision) -> Result<GeneralKernel> {
+        use std::mem::size_of;
+        use wgpu::BufferBindingType as T;
+        if precision == Precision::F64 && !ctx.f64 {
+            return Err(Error::Gpu(
+                "the f64 general kernel needs a device opened with SHADER_F64".into(),
+            ));
+        }
+        let r = real_bytes(precision);
+        let (pipeline, layout) = ctx.compute_pipeline(
+            "general",
+            &general_source(precision),
+            &[
+                buffer_entry(0, T::Uniform, size_of::<GpuGeneralParams>(), false),
+                buffer_entry(1, T::Storage { read_only: true }, r, false),
+                buffer_entry(2, T::Storage { read_only: false }, 2 * r, false),
+                buffer_entry(3, T::Storage { read_only: false }, 4, false),
+                buffer_entry(4, T::Storage { read_only: false }, r, false),
+            ],
+        )?;
+        let params = ctx.uniform_buffer("general params", size_of::<GpuGeneralParams>());
+        Ok(GeneralKernel {
+            ctx,
+            precision,
+            pipeline,
+            layout,
+            params,
+            dispatch_seconds: 0.0,
+            fallbacks: 0,
+        })
+    }
+
+    /// The adapter and precision, in words.
+    pub fn device(&self) -> String {
+        let a = &self.ctx.adapter;
+        let p = match self.precision {
+            Precision::F32 => "f32",
+            Precision::F64 => "f64",
+        };
+        format!("{} ({}, {}, {p})", a.name, a.backend, a.device_type)
+    }
+
+    /// Every history of `hists` over `distance` (m) from `start`, on the lines of `disc`
+    /// and `cells` cells (the CPU's grid and checks: [`general::general`]); traces in the
+    /// order of `hists`, without snapshots.
+    pub fn run(
+        &mut self,
+        tire: &Tire,
+        disc: &Discretization,
+        hists: &[History],
+        distance: f64,
+        cells: usize,
+        start: Start,
+    ) -> Result<Vec<GeneralTrace>> {
+        for hist in hists {
+            general::prepare(tire, disc, hist, distance, cells, &[])?;
+        }
+        let lay = general::layout(tire, disc, cells);
+        let h = lay.h;
+        let steps = crate::transient::single::grid(distance, h).len() - 1;
+        let (nl, stride) = (lay.lines.len(), lay.stride);
+        let bytes = CaseBytes::new(nl, stride, steps, real_bytes(self.precision));
+        let chunk = bytes.chunk(&self.ctx.limits);
+        if chunk == 0 {
+            return Err(Error::GpuUnsupported {
+                name: "lines x cells x steps of one case",
+                value: nl * stride * (steps + 1),
+                allowed: "a case whose field and trace fit the adapter's storage buffer limit \
+                          (fewer --cells or panels, a shorter --distance, or --engine cpu)",
+            });
+        }
+        // The shared part of the read-only buffer: the tire, the lines, τ.
+        let fz = tire.fz();
+        let eps = match self.precision {
+            Precision::F32 => f64::from(f32::EPSILON),
+            Precision::F64 => f64::EPSILON,
+        };
+        let mut shared = vec![0.0; TIRE];
+        shared[..12].copy_from_slice(&[
+            h,
+            tire.kx,
+            tire.ky,
+            tire.mu0,
+            tire.mu1(),
+            tire.p0,
+            tire.wx,
+            tire.wy,
+            lay.area,
+            fz,
+            1e-11 * fz,
+            (4.0 * eps).max(1e-15),
+        ]);
+        for l in &lay.lines {
+            shared.extend_from_slice(&[l[0], l[1], l[2], l[3], l[4], 0.0, 0.0, 0.0]);
+        }
+        shared.extend_from_slice(&lay.dtau);
+        let drives: Vec<Vec<[f64; 3]>> = hists
+            .iter()
+            .map(|hh| general::drive(hh, distance, h))
+            .collect();
+        self.dispatch_seconds = 0.0;
+        self.fallbacks = 0;
+        let mut out = Vec::with_capacity(hists.len());
+        for (ci, part) in drives.chunks(chunk).enumerate() {
+            let params = GpuGeneralParams {
+                lines: nl as u32,
+                stride: stride as u32,
+                steps: steps as u32,
+                count: part.len() as u32,
+                start: u32::from(start == Start::Steady),
+                aniso: u32::from(tire.kx != tire.ky),
+                lines_at: TIRE as u32,
+                dtau_at: (TIRE + 8 * nl) as u32,
+                drive_at: shared.len() as u32,
+                state_at: (part.len() * 2 * nl * stride) as u32,
+                // An evaluation: a node loop per line of the invocation, the reduction.
+                budget: (WORK_PER_PASS / (nl.div_ceil(WG) * (stride + 1) + 8)) as u32,
+                _pad2: 0,
+            };
+            let (rows, state) = self.dispatch(&params, &shared, part)?;
+            for (c, st) in state.chunks(4).enumerate() {
+                let k0 = ci * chunk + c;
+                let r = &rows[c * (steps + 1) * ROW..(c + 1) * (steps + 1) * ROW];
+                let finished = st[1] as usize == steps && st[3] == 1;
+                if !finished || r.iter().any(|v| !v.is_finite()) {
+                    self.fallbacks += 1;
+                    out.push(general::general(
+                        tire,
+                        disc,
+                        &hists[k0],
+                        distance,
+                        cells,
+                        start,
+                        &[],
+                    )?);
+                    continue;
+                }
+                let rows: Vec<Row> = r
+                    .chunks(ROW)
+                    .map(|v| Row {
+                        rho: [v[0], v[1]],
+                        f: [v[2], v[3]],
+                        mz_d: v[4],
+                        adhesion: v[5],
+                        iterations: v[6] as u32,
+                    })
+                    .collect();
+                out.push(general::assemble(
+                    tire,
+                    &hists[k0],
+                    h,
+                    &rows,
+                    st[2] as usize,
+                ));
+            }
+        }
+        Ok(out)
+    }
+
+    /// One chunk: uploads, passes until every case is done (each pass a bounded amount of
+    /// work; the per-case state read back after each group of passes), one readback of the
+    /// rows. Returns the rows (reals, case-major) and the 4 u32 of state of each case
+    /// (parity, completed steps, snapped steps, flags).
+    fn dispatch(
+        &mut self,
+        params: &GpuGeneralParams,
+        shared: &[f64],
+        drives: &[Vec<[f64; 3]>],
+    ) -> Result<(Vec<f64>, Vec<u32>)> {
+        use wgpu::BufferUsages as U;
+        let dev = &self.ctx.device;
+        let q = &self.ctx.queue;
+        let p = self.precision;
+        let r = real_bytes(p) as u64;
+        let n = drives.len() as u64;
+        let steps = params.steps as usize;
+        let nodes = u64::from(params.lines) * u64::from(params.stride);
+        let mut ro = shared.to_vec();
+        for d in drives {
+            ro.extend(d.iter().flatten());
+        }
+        let mk = |label: &str, size: u64, usage: wgpu::BufferUsages| {
+            dev.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size: size.max(16),
+                usage,
+                mapped_at_creation: false,
+            })
+        };
+        let ro_bytes = pack(&ro, p);
+        let ro_buf = mk(
+            "general inputs",
+            ro_bytes.len() as u64,
+            U::STORAGE | U::COPY_DST,
+        );
+        // (wgpu zero-initializes new buffers: every case starts unstarted.)
+        let field = mk("general field", n * 2 * nodes * 2 * r, U::STORAGE);
+        let state_at = n * 2 * nodes * 4;
+        let state_bytes = 4 * n * 4;
+        let flags = mk(
+            "general flags",
+            state_at + state_bytes,
+            U::STORAGE | U::COPY_SRC,
+        );
+        let rows_bytes = n * (steps as u64 + 1) * ROW as u64 * r;
+        let out = mk(
+            "general rows",
+            4 * n * r + rows_bytes,
+            U::STORAGE | U::COPY_SRC,
+        );
+        let staging_state = mk("general state", state_bytes, U::MAP_READ | U::COPY_DST);
+        let staging = mk("general staging", rows_bytes, U::MAP_READ | U::COPY_DST);
+        q.write_buffer(&self.params, 0, bytemuck::bytes_of(params));
+        q.write_buffer(&ro_buf, 0, &ro_bytes);
+        fn entry(binding: u32, buffer: &wgpu::Buffer) -> wgpu::BindGroupEntry<'_> {
+            wgpu::BindGroupEntry {
+                binding,
+                resource: buffer.as_entire_binding(),
+            }
+        }
+        let bind = dev.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("general"),
+            layout: &self.layout,
+            entries: &[
+                entry(0, &self.params),
+                entry(1, &ro_buf),
+                entry(2, &field),
+                entry(3, &flags),
+                entry(4, &out),
+            ],
+        });
+        let (gx, gy) = self.ctx.workgroup_grid(drives.len());
+        // Passes in groups: the first group as many as a typical run needs (about six
+        // evaluations a step), then more until every case is done. Every pass advances
+        // every unfinished case by at least one step, so `steps` passes always suffice.
+        let typical = (params.budget as usize / 6).max(1);
+        let mut group = steps.div_ceil(typical) + 1;
+        let mut passes = 0;
+        let state = loop {
+            let mut enc = dev.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("general"),
+            });
+            {
+                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                    label: Some("general"),
+                    timestamp_writes: None,
+                });
+                pass.set_pipeline(&self.pipeline);
+                pass.set_bind_group(0, &bind, &[]);
+                for _ in 0..group {
+                    pass.dispatch_workgroups(gx, gy, 1);
+                }
+            }
+            passes += group;
+            enc.copy_buffer_to_buffer(&flags, state_at, &staging_state, 0, state_bytes);
+            let mut data: Vec<u32> = Vec::with_capacity(4 * drives.len());
+            let (wait, _) =
+                self.ctx
+                    .submit_and_read(enc, &staging_state, state_bytes, &mut data)?;
+            self.dispatch_seconds += wait;
+            let left = data
+                .chunks(4)
+                .filter(|s| (s[1] as usize) < steps && s[3] & 2 == 0)
+                .count();
+            if left == 0 || passes >= steps {
+                break data;
+            }
+            group = group.div_ceil(2).max(1);
+        };
+        let mut enc = dev.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("general rows"),
+        });
+        enc.copy_buffer_to_buffer(&out, 4 * n * r, &staging, 0, rows_bytes);
+        let mut data: Vec<u8> = Vec::with_capacity(rows_bytes as usize);
+        let (wait, _) = self
+            .ctx
+            .submit_and_read(enc, &staging, rows_bytes, &mut data)?;
+        self.dispatch_seconds += wait;
+        Ok((unpack(&data, p), state))
+    }
+}
+
+fn real_bytes(p: Precision) -> usize {
+    match p {
+        Precision::F32 => 4,
+        Precision::F64 => 8,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A chunk keeps every buffer within the binding limit and the whole within
+    /// MAX_CHUNK_BYTES; a case that cannot fit at all gives 0.
+    #[test]
+    fn chunks_fit_every_buffer() {
+        let limits = wgpu::Limits {
+            max_storage_buffer_binding_size: 128 << 20,
+            max_buffer_size: 256 << 20,
+            ..wgpu::Limits::downlevel_defaults()
+        };
+        // The default grid: 48 lines of 201 slots, 2000 steps, f32.
+        let b = CaseBytes::new(48, 201, 2000, 4);
+        let n = b.chunk(&limits) as u64;
+        assert!(n > 0);
+        for per in [b.drive, b.field, b.flags, b.out] {
+            assert!(n * per <= 128 << 20, "{n} x {per}");
+        }
+        assert!(b.shared + n * b.drive <= 128 << 20);
+        assert!(n * (b.drive + b.field + b.flags + 2 * b.out) <= MAX_CHUNK_BYTES);
+        // The field is the largest: 48 × 201 × 2 copies × 8 B = 154 kB a case.
+        assert_eq!(n, (128u64 << 20) / b.field);
+        let huge = CaseBytes::new(4800, 100_001, 10, 8);
+        assert_eq!(huge.chunk(&limits), 0);
+    }
+}

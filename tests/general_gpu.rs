@@ -1,0 +1,171 @@
+//! The general transient's GPU kernel (shaders/general.wgsl) held to the CPU reference
+//! (src/transient/general.rs) at every s. Runs on any adapter wgpu finds (lavapipe in CI);
+//! reported as skipped when there is none, unless BRISTLE_REQUIRE_GPU=1.
+
+mod common;
+
+use bristle::gpu::general::GeneralKernel;
+use bristle::gpu::steady::Precision;
+use bristle::gpu::GpuContext;
+use bristle::model::Tire;
+use bristle::steady::Discretization;
+use bristle::transient::engine::cpu_general_batch;
+use bristle::transient::general::{GeneralTrace, History, Start};
+use bristle::transient::Input;
+use common::{random_tire, Rng};
+
+fn kernel(precision: Precision) -> Option<GeneralKernel> {
+    let ctx = match GpuContext::open(true, precision == Precision::F64) {
+        Ok(c) => c,
+        Err(e) => {
+            let f64_missing = precision == Precision::F64 && GpuContext::new(true).is_ok();
+            if std::env::var("BRISTLE_REQUIRE_GPU").is_ok_and(|v| v == "1") && !f64_missing {
+                panic!("BRISTLE_REQUIRE_GPU=1 but no GPU adapter: {e}");
+            }
+            eprintln!("SKIPPED: no adapter for {precision:?} ({e})");
+            return None;
+        }
+    };
+    let k = GeneralKernel::new(ctx, precision).expect("the general pipeline builds");
+    eprintln!("general kernel on {}", k.device());
+    Some(k)
+}
+
+/// The largest difference of Fx, Fy (N) and M_z^D (N·m) between two traces over every s.
+fn max_diff(a: &GeneralTrace, b: &GeneralTrace) -> (f64, f64) {
+    assert_eq!(a.s.len(), b.s.len());
+    let mut df: f64 = 0.0;
+    let mut dm: f64 = 0.0;
+    for k in 0..a.s.len() {
+        df = df
+            .max((a.f[k][0] - b.f[k][0]).abs())
+            .max((a.f[k][1] - b.f[k][1]).abs());
+        dm = dm.max((a.mz_d[k] - b.mz_d[k]).abs());
+    }
+    (df, dm)
+}
+
+fn sine(amplitude: f64, wavelength: f64, offset: f64) -> Option<Input> {
+    Some(Input::Sine {
+        amplitude,
+        wavelength,
+        offset,
+    })
+}
+
+/// The histories of one tire: steps in all three inputs together, a sine in σy with a spin
+/// step, a sine in spin with a σx step, and an ABS-like braking cycle in σx with σy and φ.
+fn histories(rng: &mut Rng) -> Vec<History> {
+    let step = |v: f64| Some(Input::Step { sigma: v });
+    vec![
+        History {
+            sx: step(rng.range(-0.15, 0.15)),
+            sy: step(rng.range(-0.15, 0.15)),
+            phi: step(rng.range(-4.0, 4.0)),
+        },
+        History {
+            sx: None,
+            sy: sine(rng.range(0.02, 0.1), rng.range(0.1, 0.4), 0.0),
+            phi: step(rng.range(-3.0, 3.0)),
+        },
+        History {
+            sx: step(rng.range(-0.1, 0.1)),
+            sy: None,
+            phi: sine(rng.range(1.0, 4.0), rng.range(0.1, 0.4), 0.0),
+        },
+        History {
+            sx: sine(0.08, 0.15, -0.1),
+            sy: step(rng.range(-0.05, 0.05)),
+            phi: step(rng.range(-2.0, 2.0)),
+        },
+        History {
+            sx: Some(Input::Table {
+                s: vec![0.0, 0.05, 0.1, 0.15, 0.2],
+                sigma: vec![0.0, -0.15, -0.02, -0.2, -0.05],
+            }),
+            sy: step(0.03),
+            phi: step(rng.range(-1.0, 1.0)),
+        },
+    ]
+}
+
+/// Runs the 55 seeded cases with spin — 11 tires (the book's, then random: every shape,
+/// anisotropic K, μ0 > μ1), five histories each, from the undeformed tire and (every third
+/// tire) from the steady state — on the default grid in `precision`, and returns the largest
+/// |ΔF|/Fz and |ΔM_z^D|/(Fz a) against the CPU reference at any s.
+fn compare(g: &mut GeneralKernel, tol: f64, tires: usize, skip_snapped: bool) -> (usize, f64, f64) {
+    let mut rng = Rng(20261215);
+    let disc = Discretization {
+        panels: bristle::transient::general::DEFAULT_PANELS,
+        ..Discretization::default()
+    };
+    let cells = bristle::transient::general::DEFAULT_CELLS;
+    let distance = 0.25;
+    let (mut worst_f, mut worst_m, mut cases) = (0.0f64, 0.0f64, 0);
+    for i in 0..tires {
+        let tire = if i == 0 {
+            Tire::default()
+        } else {
+            random_tire(&mut rng)
+        };
+        let hists = histories(&mut rng);
+        let start = if i % 3 == 2 {
+            Start::Steady
+        } else {
+            Start::Undeformed
+        };
+        let gpu = g
+            .run(&tire, &disc, &hists, distance, cells, start)
+            .expect("the GPU batch runs");
+        assert_eq!(g.fallbacks, 0, "cases ran on the CPU");
+        let cpu = cpu_general_batch(&tire, &disc, &hists, distance, cells, start).unwrap();
+        let fz = tire.fz();
+        for ((h, tg), tc) in hists.iter().zip(&gpu).zip(&cpu) {
+            if skip_snapped && (tg.snapped_steps > 0 || tc.snapped_steps > 0) {
+                eprintln!("tire {i}: a snapped step, left out ({h:?})");
+                continue;
+            }
+            let (df, dm) = max_diff(tg, tc);
+            worst_f = worst_f.max(df / fz);
+            worst_m = worst_m.max(dm / (fz * tire.a));
+            cases += 1;
+            assert!(
+                df <= tol * fz && dm <= tol * fz * tire.a,
+                "tire {i} {h:?}: |dF| {df:.3e} N, |dMz| {dm:.3e} N m (Fz {fz:.0} N)"
+            );
+            assert_eq!(tg.s, tc.s);
+            assert!(tg.adhesion_fraction.iter().all(|a| (0.0..=1.0).contains(a)));
+        }
+    }
+    (cases, worst_f, worst_m)
+}
+
+/// f32: ≤ 5e-4·Fz (forces) and 5e-4·Fz·a (M_z^D) at every s on the 55 cases (measured on
+/// lavapipe: 4e-6 Fz; the f32 rounding of a node near its switching threshold moves it, and
+/// coarser grids amplify that: 1.1e-4 Fz at 24 lines × 60 cells).
+#[test]
+fn gpu_f32_agrees_with_cpu_on_seeded_cases() {
+    let Some(mut g) = kernel(Precision::F32) else {
+        return;
+    };
+    let (n, f, m) = compare(&mut g, 5e-4, 11, false);
+    assert_eq!(n, 55);
+    eprintln!("f32, {n} cases: max |dF|/Fz {f:.2e}, max |dMz|/(Fz a) {m:.2e}");
+}
+
+/// f64 (where the adapter has SHADER_F64, as lavapipe does): the same discrete steps as the
+/// CPU, so the same result to the rounding of the sums (measured: 1e-13 Fz) — except after
+/// a snapped step (the balance of a step has no root where a bristle passing the static
+/// limit makes the patch force jump, and the step takes the residual's minimum: a branch
+/// that a rounding difference can change, as on one braking case of tire 7, 1.1 % apart
+/// after its snap; f32 happened to take the CPU's branch there). The first 6 tires (f64 is
+/// slow on lavapipe).
+#[test]
+fn gpu_f64_is_the_cpu_reference() {
+    let Some(mut g) = kernel(Precision::F64) else {
+        return;
+    };
+    let (n, f, m) = compare(&mut g, 1e-9, 6, true);
+    assert!(n >= 25, "{n} cases");
+    eprintln!("f64, {n} cases: max |dF|/Fz {f:.2e}, max |dMz|/(Fz a) {m:.2e}");
+}
