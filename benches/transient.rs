@@ -4,9 +4,10 @@
 //! GPU engine (whatever adapter wgpu finds). Throughput in case-steps per second.
 //!
 //! And the general transient (the whole patch with spin, `transient::general`): a batch of
-//! 16 cases, σy a sine (amplitude 0.05, wavelengths 0.1–2 m) with a spin step φ = 1 1/m and
-//! σx = 0.03, data set (11.52), 48 lines × 200 cells, 40 steps each, on the CPU with one
-//! thread and with all (rayon across cases).
+//! 1024 cases, σy a sine (amplitude 0.05, wavelengths 0.1–2 m) with a spin step φ = 1 1/m and
+//! σx = 0.03, data set (11.52), 48 lines × 200 cells, 10 steps each from the steady state, on
+//! the CPU with one thread and with all (rayon across cases), and on the GPU kernel
+//! (`shaders/general.wgsl`) in f32 and, where the adapter has SHADER_F64, f64.
 #![allow(missing_docs, reason = "criterion macros generate undocumented items")]
 
 use bristle::model::Tire;
@@ -65,21 +66,25 @@ fn general(c: &mut Criterion) {
         ..Discretization::default()
     };
     let cells = 200;
-    let steps = 40;
+    let steps = 10;
     let dist = steps as f64 * 2.0 * tire.a / cells as f64;
-    let cases: Vec<History> = (0..16)
+    let n = 1024;
+    let cases: Vec<History> = (0..n)
         .map(|i| History {
             sx: Some(Input::Step { sigma: 0.03 }),
             sy: Some(Input::Sine {
                 amplitude: 0.05,
-                wavelength: 0.1 + 1.9 * i as f64 / 15.0,
+                wavelength: 0.1 + 1.9 * i as f64 / (n - 1) as f64,
                 offset: 0.0,
             }),
             phi: Some(Input::Step { sigma: 1.0 }),
         })
         .collect();
-    let run = |h: &History| general(&tire, &disc, h, dist, cells, Start::Undeformed, &[]).unwrap();
-    let mut g = c.benchmark_group("general_16_sine_cases_with_spin");
+    // From the steady state at the first input: every step measured is a step of a
+    // deformed, partly sliding patch (not the cheap first steps of an undeformed one).
+    let start = Start::Steady;
+    let run = |h: &History| general(&tire, &disc, h, dist, cells, start, &[]).unwrap();
+    let mut g = c.benchmark_group("general_1024_sine_cases_with_spin");
     g.sample_size(10);
     g.throughput(Throughput::Elements((cases.len() * steps) as u64));
     let one = rayon::ThreadPoolBuilder::new()
@@ -92,6 +97,31 @@ fn general(c: &mut Criterion) {
     g.bench_function("cpu_all_threads", |b| {
         b.iter(|| cases.par_iter().map(run).collect::<Vec<_>>())
     });
+    for p in [
+        bristle::gpu::steady::Precision::F32,
+        bristle::gpu::steady::Precision::F64,
+    ] {
+        let ctx =
+            match bristle::gpu::GpuContext::open(true, p == bristle::gpu::steady::Precision::F64) {
+                Ok(c) => c,
+                Err(e) => {
+                    eprintln!("no adapter for {p:?}, the GPU general batch not measured: {e}");
+                    continue;
+                }
+            };
+        let mut k = bristle::gpu::general::GeneralKernel::new(ctx, p).unwrap();
+        eprintln!("general kernel on {}", k.device());
+        let name = format!("gpu_{p:?}").to_lowercase();
+        g.bench_function(&name, |b| {
+            b.iter(|| {
+                let out = k
+                    .run(&tire, &disc, &cases, dist, cells, start, &[])
+                    .unwrap();
+                assert_eq!(k.fallbacks, 0);
+                out
+            })
+        });
+    }
     g.finish();
 }
 

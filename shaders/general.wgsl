@@ -35,7 +35,7 @@ struct Params {
     drive_at: u32,   // offset of the inputs in RO
     state_at: u32,   // offset of the per-case u32 state in FU
     budget: u32,     // evaluations per pass (llvmpipe's cap on an invocation's loop work)
-    _pad2: u32,
+    stop: u32,       // the last step to march in this pass (a snapshot's, or steps)
 }
 
 @group(0) @binding(0) var<uniform> P: Params;
@@ -45,7 +45,7 @@ struct Params {
 @group(0) @binding(1) var<storage, read> RO: array<real>;
 @group(0) @binding(2) var<storage, read_write> FE: array<vec2<real>>;
 // Sliding flags (the same index as FE), then 4 per case: parity, completed steps, snapped
-// steps, flags (1: started, 2: a march was cut short). Zero before the first pass.
+// steps, flags (1: started, 2: a loop was cut short). Zero before the first pass.
 @group(0) @binding(3) var<storage, read_write> FU: array<u32>;
 // 4 per case (q, ρ) between passes, then the rows, 8 per sample: ρx, ρy, Fx, Fy, M_z^D,
 // adhesion area, Newton iterations, best residual.
@@ -411,17 +411,22 @@ fn evaluate(lid: u32, c: u32, src: u32, dst: u32, phi: real, steady: bool) {
     var a = vec4<real>(0.0, 0.0, 0.0, 0.0);
     var b = vec4<real>(0.0, 0.0, 0.0, 0.0);
     var c1: real = 0.0;
+    var done = 0u;
     for (var l = lid; l < P.lines; l += WG) {
         let s = march(c, l, src, dst, rho, phi, steady);
         a += vec4<real>(s.f, s.mz, s.adh);
         b += s.jac;
         c1 += s.abs_t;
+        done += 1u;
     }
+    // Every loop's end is checked: llvmpipe ends loops silently beyond its cap.
+    if (lid < P.lines && done != (P.lines - 1u - lid) / WG + 1u) { atomicOr(&sh_bad, 1u); }
     red_a[lid] = a;
     red_b[lid] = b;
     red_c[lid] = c1;
     workgroupBarrier();
-    for (var w = WG / 2u; w > 0u; w = w / 2u) {
+    var w = WG / 2u;
+    for (; w > 0u; w = w / 2u) {
         if (lid < w) {
             red_a[lid] = red_a[lid] + red_a[lid + w];
             red_b[lid] = red_b[lid] + red_b[lid + w];
@@ -429,6 +434,7 @@ fn evaluate(lid: u32, c: u32, src: u32, dst: u32, phi: real, steady: bool) {
         }
         workgroupBarrier();
     }
+    if (w != 0u) { atomicOr(&sh_bad, 1u); }
     if (lid == 0u) {
         sh_sum = Sums(red_a[0].xy, red_a[0].z, red_a[0].w, red_b[0], red_c[0]);
         sh_evals += 1u;
@@ -591,10 +597,12 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_index) 
         let d0 = drive(c, 0u);
         if (P.start == 0u) {
             // The undeformed tire: e = 0 everywhere; ρ(0) from −K A ρ = W (ρ − σ) (11.147).
-            for (var i = lid; i < P.stride * P.lines; i += WG) {
+            var i = lid;
+            for (; i < P.stride * P.lines; i += WG) {
                 FE[(c * 2u) * P.stride * P.lines + i] = vec2<real>(0.0, 0.0);
                 FU[(c * 2u) * P.stride * P.lines + i] = 0u;
             }
+            if (i < P.stride * P.lines) { atomicOr(&sh_bad, 1u); }
             if (lid == 0u) {
                 q = vec2<real>(0.0, 0.0);
                 rho = wc * d0.xy / (wc + vec2<real>(kx, ky) * area);
@@ -621,7 +629,9 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_index) 
         }
     }
     let k0 = workgroupUniformLoad(&sh_k0);
-    for (var k = k0; k <= P.steps; k++) {
+    var k = k0;
+    var stopped = false;
+    for (; k <= min(P.steps, P.stop); k++) {
         if (lid == 0u) {
             // The first step of a pass always runs; a later one only where the pass's
             // budget still holds a step's worst case (MAX_NEWTON + 14 evaluations).
@@ -629,7 +639,10 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_index) 
             sh_more = select(0u, 1u, k == k0 || room);
             sh_parity = parity;
         }
-        if (workgroupUniformLoad(&sh_more) == 0u) { break; }
+        if (workgroupUniformLoad(&sh_more) == 0u) {
+            stopped = true;
+            break;
+        }
         let src = workgroupUniformLoad(&sh_parity);
         let dst = 1u - src;
         let mid = drive(c, k);
@@ -656,11 +669,17 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_index) 
             ns_tol = max(tol, 8.0 * EPS_R * (s.abs_t + len_r(ns_fn)));
             sh_go = select(0u, 1u, plan_outer());
         }
+        // Every invocation checks that its loop ended by its own test, not cut short.
+        var ended = false;
         for (var g = 0u; g < 1000u; g++) {
-            if (workgroupUniformLoad(&sh_go) == 0u) { break; }
+            if (workgroupUniformLoad(&sh_go) == 0u) {
+                ended = true;
+                break;
+            }
             evaluate(lid, c, src, dst, mid.z, false);
             if (lid == 0u) { sh_go = select(0u, 1u, process(sums_now())); }
         }
+        if (!ended) { atomicOr(&sh_bad, 1u); }
         if (lid == 0u) {
             if (ns_best > 1e-6 * fz + ns_tol) { snapped += 1u; }
             rho = ns_rho;
@@ -671,6 +690,7 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_index) 
             completed = k;
         }
     }
+    if (!stopped && k <= min(P.steps, P.stop)) { atomicOr(&sh_bad, 1u); }
     workgroupBarrier();
     if (lid == 0u) {
         OUT[4u * c] = q.x;

@@ -101,6 +101,7 @@ fn compare(g: &mut GeneralKernel, tol: f64, tires: usize, skip_snapped: bool) ->
     };
     let cells = bristle::transient::general::DEFAULT_CELLS;
     let distance = 0.25;
+    let snaps = [0.01, 0.2];
     let (mut worst_f, mut worst_m, mut cases) = (0.0f64, 0.0f64, 0);
     for i in 0..tires {
         let tire = if i == 0 {
@@ -115,10 +116,10 @@ fn compare(g: &mut GeneralKernel, tol: f64, tires: usize, skip_snapped: bool) ->
             Start::Undeformed
         };
         let gpu = g
-            .run(&tire, &disc, &hists, distance, cells, start)
+            .run(&tire, &disc, &hists, distance, cells, start, &snaps)
             .expect("the GPU batch runs");
         assert_eq!(g.fallbacks, 0, "cases ran on the CPU");
-        let cpu = cpu_general_batch(&tire, &disc, &hists, distance, cells, start).unwrap();
+        let cpu = cpu_general_batch(&tire, &disc, &hists, distance, cells, start, &snaps).unwrap();
         let fz = tire.fz();
         for ((h, tg), tc) in hists.iter().zip(&gpu).zip(&cpu) {
             if skip_snapped && (tg.snapped_steps > 0 || tc.snapped_steps > 0) {
@@ -134,6 +135,19 @@ fn compare(g: &mut GeneralKernel, tol: f64, tires: usize, skip_snapped: bool) ->
                 "tire {i} {h:?}: |dF| {df:.3e} N, |dMz| {dm:.3e} N m (Fz {fz:.0} N)"
             );
             assert_eq!(tg.s, tc.s);
+            // The field snapshots: the same nodes, states nearly everywhere, e close.
+            assert_eq!(tg.snapshots.len(), 2);
+            for (a, b) in tg.snapshots.iter().zip(&tc.snapshots) {
+                assert_eq!(a.s, b.s);
+                assert_eq!(a.points.len(), b.points.len());
+                let same = a
+                    .points
+                    .iter()
+                    .zip(&b.points)
+                    .filter(|(p, q)| p.state == q.state && p.x == q.x && p.y == q.y)
+                    .count();
+                assert!(same as f64 >= 0.99 * a.points.len() as f64, "{same}");
+            }
             assert!(tg.adhesion_fraction.iter().all(|a| (0.0..=1.0).contains(a)));
         }
     }
@@ -168,4 +182,130 @@ fn gpu_f64_is_the_cpu_reference() {
     let (n, f, m) = compare(&mut g, 1e-9, 6, true);
     assert!(n >= 25, "{n} cases");
     eprintln!("f64, {n} cases: max |dF|/Fz {f:.2e}, max |dMz|/(Fz a) {m:.2e}");
+}
+
+/// Reads a CSV's header and rows of numbers (non-numeric cells as NaN).
+fn read_csv(path: &std::path::Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let head: Vec<String> = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .map(str::to_string)
+        .collect();
+    let rows = lines
+        .map(|l| {
+            l.split(',')
+                .map(|v| v.parse().unwrap_or(f64::NAN))
+                .collect()
+        })
+        .collect();
+    (head, rows)
+}
+
+/// `bristle transient --model general --engine gpu`: one run with snapshots, a batch of step
+/// heights with a spin and a sine sweep with a spin, each against `--engine cpu`: the same
+/// columns and samples, forces within 5e-4·Fz, the same sweep harmonics within 1e-3.
+#[test]
+fn general_command_line_on_the_gpu() {
+    if kernel(Precision::F32).is_none() {
+        return;
+    }
+    let d = common::cli::tmpdir("general_gpu", "cli");
+    let fz = Tire::default().fz();
+    let runs: [&[&str]; 3] = [
+        &[
+            "--sx",
+            "0.05",
+            "--sy",
+            "-0.03",
+            "--phi",
+            "1.5",
+            "--distance",
+            "0.06",
+            "--snapshots",
+            "0.01,0.05",
+        ],
+        &[
+            "--sy",
+            "0.05",
+            "--values",
+            "0.02:0.1:3",
+            "--phi",
+            "1",
+            "--distance",
+            "0.04",
+        ],
+        &[
+            "--input",
+            "sine",
+            "--sy",
+            "0.03",
+            "--wavelength",
+            "0.1:0.3:2",
+            "--phi",
+            "1",
+        ],
+    ];
+    for (i, extra) in runs.iter().enumerate() {
+        let mut out = Vec::new();
+        for engine in ["gpu", "cpu"] {
+            let name = format!("r{i}_{engine}.csv");
+            let args = [
+                &[
+                    "transient",
+                    "--model",
+                    "general",
+                    "--cells",
+                    "100",
+                    "--panels",
+                    "4",
+                ][..],
+                extra,
+                &["--engine", engine, "--out", &name],
+            ]
+            .concat();
+            let (ok, err) = common::cli::outcome(&d, &args);
+            assert!(ok, "{args:?}: {err}");
+            assert!(
+                engine == "cpu" || err.contains("gpu engine") || i == 0,
+                "{err}"
+            );
+            out.push(read_csv(&d.join(&name)));
+        }
+        let ((hg, rg), (hc, rc)) = (&out[0], &out[1]);
+        assert_eq!(hg, hc);
+        assert_eq!(rg.len(), rc.len());
+        let cols: Vec<usize> = hg
+            .iter()
+            .enumerate()
+            .filter(|(_, h)| ["fx", "fy", "gain"].contains(&h.as_str()))
+            .map(|(j, _)| j)
+            .collect();
+        assert!(!cols.is_empty());
+        for (a, b) in rg.iter().zip(rc) {
+            for &j in &cols {
+                let tol = if hg[j] == "gain" {
+                    1e-3 * b[j].abs()
+                } else {
+                    5e-4 * fz
+                };
+                assert!(
+                    (a[j] - b[j]).abs() <= tol,
+                    "{}: {} vs {}",
+                    hg[j],
+                    a[j],
+                    b[j]
+                );
+            }
+        }
+        if i == 0 {
+            let (fg, fc) = (
+                std::fs::read_to_string(d.join("r0_gpu_field.csv")).unwrap(),
+                std::fs::read_to_string(d.join("r0_cpu_field.csv")).unwrap(),
+            );
+            assert_eq!(fg.lines().count(), fc.lines().count());
+        }
+    }
 }

@@ -132,7 +132,7 @@ fn host_structs_match_naga_layout() {
             GpuGeneralParams,
             [
                 lines, stride, steps, count, start, aniso, lines_at, dtau_at, drive_at, state_at,
-                budget, _pad2
+                budget, stop
             ]
         );
     }

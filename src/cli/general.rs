@@ -221,19 +221,22 @@ pub(crate) fn run(a: &TransientArgs) -> Result<()> {
     if a.common.panels.is_none() {
         disc.panels = general::DEFAULT_PANELS;
     }
-    if a.values.is_some() {
-        bail!(
-            "--model general runs one history: --values batches are for the single-point and \
-             full-patch models (run one value per call)"
-        );
-    }
     let wl = a
         .wavelength
         .as_deref()
         .map(|w| bristle::surface::Range::parse("wavelength", w))
         .transpose()?;
-    if wl.is_some_and(|w| w.n > 1) {
-        bail!("--model general runs one history: give one --wavelength, not a sweep");
+    if a.values.is_some() || (a.input == "sine" && wl.is_some_and(|w| w.n > 1)) {
+        // A batch (step heights, or a sine sweep) in one direction, with the spin --phi
+        // held: the batch paths of every model.
+        if a.history.is_some() || a.snapshots.is_some() || a.from_steady {
+            bail!(
+                "--history, --snapshots and --from-steady belong to one run of --model general: \
+                 batches (--values, a sine sweep over --wavelength A:B:N) take --sx or --sy and \
+                 the spin --phi"
+            );
+        }
+        return super::transient::run(a);
     }
     let time = time_map(a)?;
     if a.table_time && time.is_none() {
@@ -304,9 +307,21 @@ pub(crate) fn run(a: &TransientArgs) -> Result<()> {
     } else {
         Start::Undeformed
     };
+    let mut engine = super::open_transient_engine(&a.common)?;
     let t0 = std::time::Instant::now();
-    let tr = general::general(&tire, &disc, &hist, a.distance, a.cells, start, &snaps)?;
+    let tr = engine
+        .general_batch(
+            &tire,
+            &disc,
+            std::slice::from_ref(&hist),
+            a.distance,
+            a.cells,
+            start,
+            &snaps,
+        )?
+        .remove(0);
     let elapsed = t0.elapsed().as_secs_f64();
+    super::transient::report_fallbacks(engine.as_ref());
     let mut head: Vec<String> = Vec::new();
     set.write(&csv, |w| {
         let err = io_err(&a.out);
@@ -431,6 +446,8 @@ pub(crate) fn run(a: &TransientArgs) -> Result<()> {
                 String::new(),
             ),
             ("run time".into(), sig(elapsed, 4), "s".into()),
+            ("engine".into(), engine.name().into(), String::new()),
+            ("device".into(), engine.device(), String::new()),
         ];
         let mut sections = vec![
             rp::run_section(run),

@@ -199,11 +199,21 @@ pub(crate) fn run(a: &TransientArgs) -> Result<()> {
     let mut set = OutputSet::new(&ins);
     let csv = set.file(&a.out)?;
     let report = a.report.as_deref().map(|p| set.file(p)).transpose()?;
-    if a.phi.is_some() || a.history.is_some() || a.snapshots.is_some() || a.from_steady {
+    let general_only = a.model == "general";
+    if (a.phi.is_some() && !general_only)
+        || a.history.is_some()
+        || a.snapshots.is_some()
+        || a.from_steady
+    {
         bail!(
             "--phi, --history, --snapshots and --from-steady belong to --model general (the \
              whole patch with spin); the other models take --sx/--sy"
         );
+    }
+    if let Some(phi) = a.phi {
+        if !phi.is_finite() {
+            bail!("input `phi` = {phi} is invalid: allowed a finite number");
+        }
     }
     for (name, v) in [("sx", a.sx), ("sy", a.sy)] {
         if let Some(v) = v {
@@ -554,8 +564,11 @@ fn run_step_batch(
     for i in &inputs {
         tr::single::check(i, a.distance, h)?;
     }
+    // The full patch and the general transient run as one batch of the engine (the GPU
+    // where `--engine` gives one), the other models case by case on the CPU.
     let mut engine = models
-        .contains(&Model::FullPatch)
+        .iter()
+        .any(|m| matches!(m, Model::FullPatch | Model::General))
         .then(|| open_transient_engine(&a.common))
         .transpose()?;
     let mut traces: Vec<(f64, tr::Trace)> = Vec::new();
@@ -565,6 +578,31 @@ fn run_step_batch(
             let ts = e.full_patch_batch(tire, dir, &inputs, a.distance, a.cells)?;
             report_fallbacks(e.as_ref());
             traces.extend(values.iter().copied().zip(ts));
+        } else if let (Some(e), Model::General) = (&mut engine, m) {
+            eprintln!(
+                "bristle: general transient batch on the {} engine",
+                e.name()
+            );
+            let hists: Vec<tr::general::History> = inputs
+                .iter()
+                .map(|i| tr::general::History::along(dir, i.clone(), a.phi))
+                .collect();
+            let ts = e.general_batch(
+                tire,
+                &tr::general::lines_for(disc),
+                &hists,
+                a.distance,
+                a.cells,
+                tr::general::Start::Undeformed,
+                &[],
+            )?;
+            report_fallbacks(e.as_ref());
+            traces.extend(
+                values
+                    .iter()
+                    .copied()
+                    .zip(ts.into_iter().map(|g| tr::general::to_trace(tire, g))),
+            );
         } else {
             for (v, inp) in values.iter().zip(&inputs) {
                 traces.push((
@@ -576,7 +614,13 @@ fn run_step_batch(
     }
     set.write(csv, |w| {
         let err = io_err(&a.out);
-        writeln!(w, "value,model,s,sigma_x,sigma_y,rho_x,rho_y,fx,fy,qx,qy").map_err(&err)?;
+        // With the spin held (--phi, the general transient only) it is a column.
+        let phi_col = if a.phi.is_some() { ",phi" } else { "" };
+        writeln!(
+            w,
+            "value,model,s,sigma_x,sigma_y,rho_x,rho_y,fx,fy,qx,qy{phi_col}"
+        )
+        .map_err(&err)?;
         for (v, t) in &traces {
             for k in 0..t.s.len() {
                 let (sx, sy) = if dir == tr::Direction::X {
@@ -589,6 +633,10 @@ fn run_step_batch(
                 for x in [sx, sy, r[0], r[1], f[0], f[1], q[0], q[1]] {
                     line.push(',');
                     line.push_str(&num(x));
+                }
+                if let Some(phi) = a.phi {
+                    line.push(',');
+                    line.push_str(&num(phi));
                 }
                 writeln!(w, "{line}").map_err(&err)?;
             }
@@ -635,18 +683,30 @@ fn run_sweep(
     let wls = wl.values();
     // The full patch runs as one GPU batch when the engine is a GPU (`gpu`, or `auto` with a
     // hardware adapter); everything else on the CPU, wavelengths in parallel.
+    use bristle::transient::Model;
     let mut engine = models
-        .contains(&bristle::transient::Model::FullPatch)
+        .iter()
+        .any(|m| matches!(m, Model::FullPatch | Model::General))
         .then(|| open_transient_engine(&a.common))
         .transpose()?;
     let mut rows = Vec::new();
     for &amp in amps {
         for &m in models {
             let h = match (&mut engine, m) {
-                (Some(e), bristle::transient::Model::FullPatch) => {
-                    eprintln!("bristle: full-patch sweep on the {} engine", e.name());
-                    let h =
-                        sweep::sweep_batch(e.as_mut(), tire, dir, amp, a.offset, &wls, a.cells)?;
+                (Some(e), Model::FullPatch | Model::General) => {
+                    eprintln!("bristle: {} sweep on the {} engine", m.name(), e.name());
+                    let h = sweep::sweep_batch(
+                        e.as_mut(),
+                        tire,
+                        disc,
+                        m,
+                        dir,
+                        amp,
+                        a.offset,
+                        a.phi,
+                        &wls,
+                        a.cells,
+                    )?;
                     report_fallbacks(e.as_ref());
                     h
                 }
@@ -659,14 +719,16 @@ fn run_sweep(
         let err = io_err(&a.out);
         writeln!(
             w,
-            "wavelength,amplitude,offset,model,gain,phase_deg,gain_linear_11_138,phase_linear_11_138_deg"
+            "wavelength,amplitude,offset,model,gain,phase_deg,gain_linear_11_138,phase_linear_11_138_deg{}",
+            if a.phi.is_some() { ",phi" } else { "" }
         )
         .map_err(&err)?;
+        let phi = a.phi.map_or(String::new(), |v| format!(",{}", num(v)));
         for (amp, m, hs) in &rows {
             for h in hs {
                 writeln!(
                     w,
-                    "{},{},{},{},{},{},{},{}",
+                    "{},{},{},{},{},{},{},{}{phi}",
                     num(h.wavelength),
                     num(*amp),
                     num(a.offset),
@@ -709,7 +771,7 @@ fn run_sweep(
     Ok(())
 }
 
-fn report_fallbacks(e: &dyn bristle::transient::Engine) {
+pub(crate) fn report_fallbacks(e: &dyn bristle::transient::Engine) {
     if e.fallbacks() > 0 {
         eprintln!(
             "bristle: {} the GPU could not finish ran on the CPU engine",

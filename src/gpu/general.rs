@@ -50,8 +50,8 @@ pub struct GpuGeneralParams {
     pub state_at: u32,
     /// Evaluations per pass.
     pub budget: u32,
-    /// Padding.
-    pub _pad2: u32,
+    /// The last step a pass marches to (a snapshot's step, or `steps`).
+    pub stop: u32,
 }
 
 /// Reals per output row (ρx, ρy, Fx, Fy, M_z^D, adhesion area, iterations, best residual).
@@ -60,10 +60,14 @@ const ROW: usize = 8;
 const TIRE: usize = 16;
 /// Invocations per workgroup (`WG` in the shader).
 const WG: usize = 64;
-/// Loop iterations one invocation may do in a pass: llvmpipe cuts an invocation's loops
-/// short beyond 65 535 iterations in all (the shader's inner loops are unrolled; what is
-/// left is a node loop per line and evaluation).
-const WORK_PER_PASS: usize = 60_000;
+/// Loop iterations one invocation may do in a pass: llvmpipe counts the iterations of every
+/// loop of an invocation against one limit of 65 535 and ends every loop beyond it (the
+/// shader's inner loops are unrolled; what is left is a node loop per line and evaluation).
+/// Half the limit, counted as the host does: at 60 000 one case of the tests (f64, with
+/// snapshots) came out 2 % off the CPU with no loop seen to end early — a cut the shader
+/// could not detect (it checks how every loop of every invocation ended, and at 58 000 and
+/// below the case is exact) — so the budget keeps a factor of two from the limit.
+const WORK_PER_PASS: usize = 30_000;
 /// The most device memory one chunk may take, bytes (the field of every case, the inputs
 /// and the rows), whatever the binding limits allow.
 const MAX_CHUNK_BYTES: u64 = 1 << 30;
@@ -203,8 +207,13 @@ impl GeneralKernel {
     }
 
     /// Every history of `hists` over `distance` (m) from `start`, on the lines of `disc`
-    /// and `cells` cells (the CPU's grid and checks: [`general::general`]); traces in the
-    /// order of `hists`, without snapshots.
+    /// and `cells` cells (the CPU's grid and checks: [`general::general`]), with the field
+    /// of every case at the distances `snapshots` (m, each at the nearest step); traces in
+    /// the order of `hists`.
+    #[allow(
+        clippy::too_many_arguments,
+        reason = "a batch is defined by all of these"
+    )]
     pub fn run(
         &mut self,
         tire: &Tire,
@@ -213,9 +222,10 @@ impl GeneralKernel {
         distance: f64,
         cells: usize,
         start: Start,
+        snapshots: &[f64],
     ) -> Result<Vec<GeneralTrace>> {
         for hist in hists {
-            general::prepare(tire, disc, hist, distance, cells, &[])?;
+            general::prepare(tire, disc, hist, distance, cells, snapshots)?;
         }
         let lay = general::layout(tire, disc, cells);
         let h = lay.h;
@@ -277,9 +287,14 @@ impl GeneralKernel {
                 state_at: (part.len() * 2 * nl * stride) as u32,
                 // An evaluation: a node loop per line of the invocation, the reduction.
                 budget: (WORK_PER_PASS / (nl.div_ceil(WG) * (stride + 1) + 8)) as u32,
-                _pad2: 0,
+                stop: steps as u32,
             };
-            let (rows, state) = self.dispatch(&params, &shared, part)?;
+            // The steps whose field is kept (the CPU's nearest step to each distance).
+            let snap_steps: Vec<usize> = snapshots
+                .iter()
+                .map(|&d| ((d / h).round() as usize).min(steps))
+                .collect();
+            let (rows, state, fields) = self.dispatch(&params, &shared, part, &snap_steps)?;
             for (c, st) in state.chunks(4).enumerate() {
                 let k0 = ci * chunk + c;
                 let r = &rows[c * (steps + 1) * ROW..(c + 1) * (steps + 1) * ROW];
@@ -287,13 +302,7 @@ impl GeneralKernel {
                 if !finished || r.iter().any(|v| !v.is_finite()) {
                     self.fallbacks += 1;
                     out.push(general::general(
-                        tire,
-                        disc,
-                        &hists[k0],
-                        distance,
-                        cells,
-                        start,
-                        &[],
+                        tire, disc, &hists[k0], distance, cells, start, snapshots,
                     )?);
                     continue;
                 }
@@ -307,28 +316,38 @@ impl GeneralKernel {
                         iterations: v[6] as u32,
                     })
                     .collect();
-                out.push(general::assemble(
-                    tire,
-                    &hists[k0],
-                    h,
-                    &rows,
-                    st[2] as usize,
-                ));
+                let mut tr = general::assemble(tire, &hists[k0], h, &rows, st[2] as usize);
+                for (&k, f) in snap_steps.iter().zip(&fields) {
+                    let n = nl * stride;
+                    let e: Vec<[f64; 2]> = f.0[c * 2 * n..(c + 1) * 2 * n]
+                        .chunks(2)
+                        .map(|v| [v[0], v[1]])
+                        .collect();
+                    let sliding: Vec<bool> =
+                        f.1[c * n..(c + 1) * n].iter().map(|&v| v != 0).collect();
+                    tr.snapshots
+                        .push(general::snapshot(tire, &lay, k as f64 * h, &e, &sliding));
+                }
+                out.push(tr);
             }
         }
         Ok(out)
     }
 
     /// One chunk: uploads, passes until every case is done (each pass a bounded amount of
-    /// work; the per-case state read back after each group of passes), one readback of the
-    /// rows. Returns the rows (reals, case-major) and the 4 u32 of state of each case
-    /// (parity, completed steps, snapped steps, flags).
+    /// work; the per-case state read back after each group of passes), stopping at each
+    /// snapshot step to read the field, one readback of the rows. Returns the rows (reals,
+    /// case-major), the 4 u32 of state of each case (parity, completed steps, snapped steps,
+    /// flags), and at each snapshot step the field (e as reals, node-major per case) and
+    /// the sliding flags.
+    #[allow(clippy::type_complexity, reason = "rows, states and fields")]
     fn dispatch(
         &mut self,
         params: &GpuGeneralParams,
         shared: &[f64],
         drives: &[Vec<[f64; 3]>],
-    ) -> Result<(Vec<f64>, Vec<u32>)> {
+        snap_steps: &[usize],
+    ) -> Result<(Vec<f64>, Vec<u32>, Vec<(Vec<f64>, Vec<u32>)>)> {
         use wgpu::BufferUsages as U;
         let dev = &self.ctx.device;
         let q = &self.ctx.queue;
@@ -356,7 +375,11 @@ impl GeneralKernel {
             U::STORAGE | U::COPY_DST,
         );
         // (wgpu zero-initializes new buffers: every case starts unstarted.)
-        let field = mk("general field", n * 2 * nodes * 2 * r, U::STORAGE);
+        let field = mk(
+            "general field",
+            n * 2 * nodes * 2 * r,
+            U::STORAGE | U::COPY_SRC,
+        );
         let state_at = n * 2 * nodes * 4;
         let state_bytes = 4 * n * 4;
         let flags = mk(
@@ -396,39 +419,83 @@ impl GeneralKernel {
         // evaluations a step), then more until every case is done. Every pass advances
         // every unfinished case by at least one step, so `steps` passes always suffice.
         let typical = (params.budget as usize / 6).max(1);
-        let mut group = steps.div_ceil(typical) + 1;
-        let mut passes = 0;
-        let state = loop {
-            let mut enc = dev.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                label: Some("general"),
-            });
-            {
-                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+        let mut stops: Vec<usize> = snap_steps.to_vec();
+        stops.push(steps);
+        stops.sort_unstable();
+        stops.dedup();
+        let mut fields = vec![(Vec::new(), Vec::new()); snap_steps.len()];
+        let mut state = Vec::new();
+        let mut done = 0;
+        let node_bytes = nodes * 2 * r;
+        for &stop in &stops {
+            let mut pp = *params;
+            pp.stop = stop as u32;
+            q.write_buffer(&self.params, 0, bytemuck::bytes_of(&pp));
+            let mut group = (stop - done).div_ceil(typical) + 1;
+            let mut passes = 0;
+            state = loop {
+                let mut enc = dev.create_command_encoder(&wgpu::CommandEncoderDescriptor {
                     label: Some("general"),
-                    timestamp_writes: None,
                 });
-                pass.set_pipeline(&self.pipeline);
-                pass.set_bind_group(0, &bind, &[]);
-                for _ in 0..group {
-                    pass.dispatch_workgroups(gx, gy, 1);
+                {
+                    let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                        label: Some("general"),
+                        timestamp_writes: None,
+                    });
+                    pass.set_pipeline(&self.pipeline);
+                    pass.set_bind_group(0, &bind, &[]);
+                    for _ in 0..group {
+                        pass.dispatch_workgroups(gx, gy, 1);
+                    }
                 }
+                passes += group;
+                enc.copy_buffer_to_buffer(&flags, state_at, &staging_state, 0, state_bytes);
+                let mut data: Vec<u32> = Vec::with_capacity(4 * drives.len());
+                let (wait, _) =
+                    self.ctx
+                        .submit_and_read(enc, &staging_state, state_bytes, &mut data)?;
+                self.dispatch_seconds += wait;
+                let left = data
+                    .chunks(4)
+                    .filter(|s| (s[1] as usize) < stop && s[3] & 2 == 0)
+                    .count();
+                if left == 0 || passes > stop - done {
+                    break data;
+                }
+                group = group.div_ceil(2).max(1);
+            };
+            done = stop;
+            // The field after `stop` steps is copy stop mod 2 of each case.
+            for (i, _) in snap_steps.iter().enumerate().filter(|(_, &k)| k == stop) {
+                let copy = (stop % 2) as u64;
+                let fb = mk(
+                    "general snapshot",
+                    n * node_bytes,
+                    U::MAP_READ | U::COPY_DST,
+                );
+                let ub = mk(
+                    "general snapshot flags",
+                    n * nodes * 4,
+                    U::MAP_READ | U::COPY_DST,
+                );
+                let mut enc = dev.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                    label: Some("general snapshot"),
+                });
+                for c in 0..n {
+                    let at = (c * 2 + copy) * nodes;
+                    enc.copy_buffer_to_buffer(&field, at * 2 * r, &fb, c * node_bytes, node_bytes);
+                    enc.copy_buffer_to_buffer(&flags, at * 4, &ub, c * nodes * 4, nodes * 4);
+                }
+                let mut e: Vec<u8> = Vec::new();
+                self.ctx.submit_and_read(enc, &fb, n * node_bytes, &mut e)?;
+                let enc = dev.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                    label: Some("general snapshot flags"),
+                });
+                let mut sl: Vec<u32> = Vec::new();
+                self.ctx.submit_and_read(enc, &ub, n * nodes * 4, &mut sl)?;
+                fields[i] = (unpack(&e, p), sl);
             }
-            passes += group;
-            enc.copy_buffer_to_buffer(&flags, state_at, &staging_state, 0, state_bytes);
-            let mut data: Vec<u32> = Vec::with_capacity(4 * drives.len());
-            let (wait, _) =
-                self.ctx
-                    .submit_and_read(enc, &staging_state, state_bytes, &mut data)?;
-            self.dispatch_seconds += wait;
-            let left = data
-                .chunks(4)
-                .filter(|s| (s[1] as usize) < steps && s[3] & 2 == 0)
-                .count();
-            if left == 0 || passes >= steps {
-                break data;
-            }
-            group = group.div_ceil(2).max(1);
-        };
+        }
         let mut enc = dev.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("general rows"),
         });
@@ -438,7 +505,7 @@ impl GeneralKernel {
             .ctx
             .submit_and_read(enc, &staging, rows_bytes, &mut data)?;
         self.dispatch_seconds += wait;
-        Ok((unpack(&data, p), state))
+        Ok((unpack(&data, p), state, fields))
     }
 }
 

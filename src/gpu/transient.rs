@@ -423,6 +423,7 @@ impl crate::transient::Engine for TransientKernel {
         distance: f64,
         cells: usize,
         start: crate::transient::general::Start,
+        snapshots: &[f64],
     ) -> Result<Vec<crate::transient::general::GeneralTrace>> {
         let kernel = match &mut self.general {
             Some(k) => k,
@@ -431,7 +432,7 @@ impl crate::transient::Engine for TransientKernel {
                 self.precision,
             )?),
         };
-        let out = kernel.run(tire, disc, hists, distance, cells, start)?;
+        let out = kernel.run(tire, disc, hists, distance, cells, start, snapshots)?;
         self.dispatch_seconds = kernel.dispatch_seconds;
         self.fallbacks = kernel.fallbacks;
         Ok(out)

@@ -27,8 +27,13 @@ pub trait Engine {
     ) -> Result<Vec<Trace>>;
     /// The general transient (11.49)–(11.51) for every history of `hists`, each over
     /// `distance` (m) from `start` on the lines of `disc` and `cells` cells along 2a (the
-    /// grid and checks of [`general::general`]); traces in the order of `hists`, without
-    /// snapshots. The CPU reference runs the cases in parallel (rayon).
+    /// grid and checks of [`general::general`]), with every case's field at the distances
+    /// `snapshots` (m); traces in the order of `hists`. The CPU reference runs the cases in
+    /// parallel (rayon).
+    #[allow(
+        clippy::too_many_arguments,
+        reason = "a batch is defined by all of these"
+    )]
     fn general_batch(
         &mut self,
         tire: &Tire,
@@ -37,8 +42,9 @@ pub trait Engine {
         distance: f64,
         cells: usize,
         start: general::Start,
+        snapshots: &[f64],
     ) -> Result<Vec<general::GeneralTrace>> {
-        cpu_general_batch(tire, disc, hists, distance, cells, start)
+        cpu_general_batch(tire, disc, hists, distance, cells, start, snapshots)
     }
     /// Cases of the last batch that the engine handed to the CPU reference (0 for the CPU).
     fn fallbacks(&self) -> usize {
@@ -48,6 +54,10 @@ pub trait Engine {
 
 /// [`Engine::general_batch`] on the CPU: the cases in parallel, each independent (the
 /// result does not depend on the thread count).
+#[allow(
+    clippy::too_many_arguments,
+    reason = "a batch is defined by all of these"
+)]
 pub fn cpu_general_batch(
     tire: &Tire,
     disc: &Discretization,
@@ -55,11 +65,12 @@ pub fn cpu_general_batch(
     distance: f64,
     cells: usize,
     start: general::Start,
+    snapshots: &[f64],
 ) -> Result<Vec<general::GeneralTrace>> {
     use rayon::prelude::*;
     hists
         .par_iter()
-        .map(|h| general::general(tire, disc, h, distance, cells, start, &[]))
+        .map(|h| general::general(tire, disc, h, distance, cells, start, snapshots))
         .collect()
 }
 

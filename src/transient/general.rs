@@ -75,6 +75,23 @@ pub struct History {
 }
 
 impl History {
+    /// One input along `dir` (σx or σy), with the spin step `phi` (1/m) where given.
+    pub fn along(dir: super::Direction, input: Input, phi: Option<f64>) -> History {
+        let phi = phi.map(|v| Input::Step { sigma: v });
+        match dir {
+            super::Direction::X => History {
+                sx: Some(input),
+                sy: None,
+                phi,
+            },
+            super::Direction::Y => History {
+                sx: None,
+                sy: Some(input),
+                phi,
+            },
+        }
+    }
+
     /// (σx, σy, φ) at s.
     pub fn at(&self, s: f64) -> [f64; 3] {
         let v = |i: &Option<Input>| i.as_ref().map_or(0.0, |i| i.at(s));
@@ -843,6 +860,32 @@ pub fn assemble(
     }
 }
 
+/// The field of a batch engine's run after some steps, as a [`Snapshot`] at `s` (m): `e`
+/// (m) and `sliding` at the [`Layout`]'s node slots, node-major (slot m of line l at
+/// m·L + l), in the CPU's order (line by line, leading edge first).
+pub fn snapshot(tire: &Tire, lay: &Layout, s: f64, e: &[[f64; 2]], sliding: &[bool]) -> Snapshot {
+    let nl = lay.lines.len();
+    let mut points = Vec::new();
+    for (l, line) in lay.lines.iter().enumerate() {
+        let [y, x0, _, m, _] = *line;
+        for j in 0..=(m as usize) {
+            let ej = e[j * nl + l];
+            points.push(FieldPoint {
+                x: x0 - j as f64 * lay.h,
+                y,
+                state: if sliding[j * nl + l] {
+                    ZoneState::Sliding
+                } else {
+                    ZoneState::Adhesion
+                },
+                e: ej,
+                t: [tire.kx * ej[0], tire.ky * ej[1]],
+            });
+        }
+    }
+    Snapshot { s, points }
+}
+
 /// Runs the general transient on the CPU: the history `hist` over `distance` (m) from
 /// `start`, on the lines of `disc` (panels × nodes) and `cells` cells along 2a; the field
 /// is kept at the distances `snapshots` (m, each ≤ `distance`).
@@ -998,9 +1041,32 @@ pub fn general(
     Ok(tr)
 }
 
-/// [`general`] from the undeformed tire as a [`super::Trace`] (ρ, F, q = W⁻¹F), for the
-/// comparison with the other transient models (`--model all`, batches, sweeps); at least
-/// [`DEFAULT_PANELS`] panels.
+/// The lines the general transient uses where it runs beside the other models (`--model
+/// all`, batches, sweeps): at least [`DEFAULT_PANELS`] panels.
+pub fn lines_for(disc: &Discretization) -> Discretization {
+    Discretization {
+        panels: disc.panels.max(DEFAULT_PANELS),
+        ..*disc
+    }
+}
+
+/// A general trace as a [`super::Trace`] (ρ, F, q = W⁻¹F), for the comparison with the other
+/// transient models.
+pub fn to_trace(tire: &Tire, g: GeneralTrace) -> super::Trace {
+    let q =
+        g.f.iter()
+            .map(|f| [f[0] / tire.wx, f[1] / tire.wy])
+            .collect();
+    super::Trace {
+        model: super::Model::General,
+        s: g.s,
+        rho: g.rho,
+        f: g.f,
+        q,
+    }
+}
+
+/// [`general`] from the undeformed tire as a [`super::Trace`], on [`lines_for`] `disc`.
 pub fn trace(
     tire: &Tire,
     disc: &Discretization,
@@ -1008,70 +1074,14 @@ pub fn trace(
     distance: f64,
     cells: usize,
 ) -> Result<super::Trace> {
-    let disc = Discretization {
-        panels: disc.panels.max(DEFAULT_PANELS),
-        ..*disc
-    };
-    let g = general(tire, &disc, hist, distance, cells, Start::Undeformed, &[])?;
-    let q =
-        g.f.iter()
-            .map(|f| [f[0] / tire.wx, f[1] / tire.wy])
-            .collect();
-    Ok(super::Trace {
-        model: super::Model::General,
-        s: g.s,
-        rho: g.rho,
-        f: g.f,
-        q,
-    })
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// The anisotropic return converges within the 8 Newton steps the GPU kernel unrolls,
-    /// from just outside the limit to 10⁶ times it, at stiffness ratios 1/4 to 4.
-    #[test]
-    fn return_converges_in_eight_steps() {
-        let mut worst = 0;
-        for i in 0..400 {
-            let th = 0.0157 * i as f64;
-            for ratio in [0.25, 0.5, 0.9, 1.1, 2.0, 4.0] {
-                for over in [1.0 + 1e-9, 1.001, 1.5, 10.0, 1e3, 1e6] {
-                    let a0 = [1e-3, 1e-3 / ratio];
-                    // A trial `over` times outside the ellipse along direction θ.
-                    let t = [over * a0[0] * th.cos(), over * a0[1] * th.sin()];
-                    let (d, it) = return_delta(t, a0);
-                    let g = (t[0] / (a0[0] + d)).powi(2) + (t[1] / (a0[1] + d)).powi(2) - 1.0;
-                    assert!(g.abs() < 1e-12, "{th} {ratio} {over}: g {g}");
-                    worst = worst.max(it);
-                }
-            }
-        }
-        assert!(worst <= 8, "{worst} iterations");
-    }
-
-    /// The exact f'(θ) of the anisotropic sliding against central differences, at
-    /// directions all round and both signs of p_s.
-    #[test]
-    fn theta_rate_derivative() {
-        let mut tire = Tire::default();
-        tire.ky = 0.6 * tire.kx;
-        let patch = Patch::new(&tire, &Discretization::default(), 40);
-        for i in 0..24 {
-            let th = -3.0 + 0.25 * i as f64;
-            for (eps, ps) in [([0.05, -0.02], 3e6), ([-0.1, 0.3], -2e6)] {
-                let (_, d) = patch.theta_rate(th, eps, ps);
-                let dt = 1e-6;
-                let fd = (patch.theta_rate(th + dt, eps, ps).0
-                    - patch.theta_rate(th - dt, eps, ps).0)
-                    / (2.0 * dt);
-                assert!(
-                    (d - fd).abs() <= 1e-6 * (1.0 + fd.abs()),
-                    "{th}: {d} vs {fd}"
-                );
-            }
-        }
-    }
+    let g = general(
+        tire,
+        &lines_for(disc),
+        hist,
+        distance,
+        cells,
+        Start::Undeformed,
+        &[],
+    )?;
+    Ok(to_trace(tire, g))
 }

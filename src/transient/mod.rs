@@ -236,16 +236,7 @@ pub fn run(
         Model::Nonlinear => single::nonlinear(tire, disc, dir, input, distance, h),
         Model::FullPatch => full_patch::full_patch(tire, dir, input, distance, cells)?,
         Model::General => {
-            let hist = match dir {
-                Direction::X => general::History {
-                    sx: Some(input.clone()),
-                    ..Default::default()
-                },
-                Direction::Y => general::History {
-                    sy: Some(input.clone()),
-                    ..Default::default()
-                },
-            };
+            let hist = general::History::along(dir, input.clone(), None);
             general::trace(tire, disc, &hist, distance, cells)?
         }
     })

@@ -1,7 +1,7 @@
 //! Sine inputs over a range of wavelengths: gain and phase of the force's first harmonic,
 //! the nonlinear counterpart of the linear model's (11.138).
 
-use super::{Direction, Engine, Input, Model, Trace};
+use super::{general, Direction, Engine, Input, Model, Trace};
 use crate::analytic::{linear_stiffness, transient_sine_gain};
 use crate::error::Result;
 use crate::model::Tire;
@@ -149,9 +149,10 @@ pub fn harmonic_row(
     }
 }
 
-/// The full-patch sweep as one batch of a transient [`Engine`] (on the GPU, one workgroup per
-/// wavelength), every case run to the longest wavelength's distance; the fit window of each
-/// case is its own.
+/// A sweep of the full-patch model or of the general transient (with the spin `phi`, 1/m,
+/// held) as one batch of a transient [`Engine`] (on the GPU, one workgroup per wavelength),
+/// every case run to the longest wavelength's distance; the fit window of each case is its
+/// own. The general transient runs on [`general::lines_for`] `disc`.
 #[allow(
     clippy::too_many_arguments,
     reason = "a sweep is defined by all of these"
@@ -159,9 +160,12 @@ pub fn harmonic_row(
 pub fn sweep_batch(
     engine: &mut dyn Engine,
     tire: &Tire,
+    disc: &Discretization,
+    model: Model,
     dir: Direction,
     amplitude: f64,
     offset: f64,
+    phi: Option<f64>,
     wavelengths: &[f64],
     cells: usize,
 ) -> Result<Vec<Harmonic>> {
@@ -177,7 +181,34 @@ pub fn sweep_batch(
             offset,
         })
         .collect();
-    let traces = engine.full_patch_batch(tire, dir, &inputs, dist, cells)?;
+    let traces = match model {
+        Model::FullPatch if phi.is_none() => engine.full_patch_batch(tire, dir, &inputs, dist, cells)?,
+        Model::General => {
+            let hists: Vec<general::History> = inputs
+                .iter()
+                .map(|i| general::History::along(dir, i.clone(), phi))
+                .collect();
+            engine
+                .general_batch(
+                    tire,
+                    &general::lines_for(disc),
+                    &hists,
+                    dist,
+                    cells,
+                    general::Start::Undeformed,
+                    &[],
+                )?
+                .into_iter()
+                .map(|g| general::to_trace(tire, g))
+                .collect()
+        }
+        _ => {
+            return Err(crate::error::Error::Request(format!(
+                "a batch sweep runs the full-patch model (without spin) or the general transient, not {}",
+                model.name()
+            )))
+        }
+    };
     Ok(wavelengths
         .iter()
         .zip(&traces)
