@@ -26,6 +26,8 @@ enum Command {
     Field(cli::field::FieldArgs),
     /// The tire action surface over a slip grid: CSV (+ JSON sidecar) and plots.
     Surface(cli::surface::SurfaceArgs),
+    /// Joins the shards of one action surface (`surface --shard K/N`) into the whole CSV.
+    Merge(cli::merge::MergeArgs),
     /// Transient models (sect. 11.8) for step, sine or tabulated slip inputs.
     Transient(cli::transient::TransientArgs),
     /// The tire's characteristic numbers, Magic Formula fits (sect. 11.5.1) and `.tir` export.
@@ -57,6 +59,7 @@ fn main() -> std::process::ExitCode {
         Command::Solve(a) => cli::solve::run(a),
         Command::Field(a) => cli::field::run(a),
         Command::Surface(a) => cli::surface::run(a),
+        Command::Merge(a) => cli::merge::run(a),
         Command::Transient(a) if a.model == "general" => cli::general::run(a),
         Command::Transient(a) => cli::transient::run(a),
         Command::Characterize(a) => cli::characterize::run(a),

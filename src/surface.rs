@@ -448,6 +448,14 @@ pub fn format_rows(pts: &[(Slip, Inputs)], res: &[SteadyResult]) -> Vec<u8> {
     parts.concat()
 }
 
+/// The rows of shard `k` of `n` (1 ≤ k ≤ n) of a grid of `total` rows: the k-th of n
+/// contiguous slices of the row order, ⌊(k−1)·total/n⌋ … ⌊k·total/n⌋ (sizes differ by at
+/// most one; their union is every row, once).
+pub fn shard_rows(total: usize, k: usize, n: usize) -> std::ops::Range<usize> {
+    let at = |i: usize| ((i as u128 * total as u128) / n.max(1) as u128) as usize;
+    at(k.saturating_sub(1))..at(k)
+}
+
 /// Runs the grid in chunks of `chunk` points; `sink` receives each chunk's first row, points
 /// and results in row order, the number of its points the engine handed to the CPU
 /// reference and how many of those for the tolerance; `progress` the number of points done so far. Memory is bounded by the chunk,
@@ -458,6 +466,30 @@ pub fn run<S, P>(
     tire: &Tire,
     disc: &Discretization,
     grid: &Grid,
+    solver: &mut dyn Solver,
+    chunk: usize,
+    cancel: &AtomicBool,
+    sink: S,
+    progress: P,
+) -> Result<()>
+where
+    S: FnMut(usize, &[(Slip, Inputs)], &[SteadyResult], usize, usize) -> Result<()>,
+    P: FnMut(usize),
+{
+    let rows = 0..grid.len();
+    run_rows(
+        tire, disc, grid, rows, solver, chunk, cancel, sink, progress,
+    )
+}
+
+/// [`run`] over the rows `rows` of the grid's row order only (a shard: [`shard_rows`]); the
+/// sink receives global row indices, `progress` the rows done since `rows.start`.
+#[allow(clippy::too_many_arguments, reason = "the run and its two callbacks")]
+pub fn run_rows<S, P>(
+    tire: &Tire,
+    disc: &Discretization,
+    grid: &Grid,
+    rows: std::ops::Range<usize>,
     solver: &mut dyn Solver,
     chunk: usize,
     cancel: &AtomicBool,
@@ -472,10 +504,11 @@ where
     grid.validate_for(tire)?;
     tire.validate()?;
     disc.validate()?;
-    let total = grid.len();
+    let total = rows.end.min(grid.len());
     let chunk = chunk.clamp(1, MAX_CHUNK);
     let (xs, ys, zs) = grid.axis_values();
-    let mut start = 0;
+    let first = rows.start.min(total);
+    let mut start = first;
     let mut pts: Vec<(Slip, Inputs)> = Vec::with_capacity(chunk.min(total));
     let mut slips: Vec<Slip> = Vec::with_capacity(chunk.min(total));
     while start < total {
@@ -507,7 +540,7 @@ where
             solver.tol_fallbacks(),
         )?;
         start = end;
-        progress(start);
+        progress(start - first);
     }
     Ok(())
 }

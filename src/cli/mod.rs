@@ -6,6 +6,7 @@ pub(crate) mod characterize;
 pub(crate) mod field;
 pub(crate) mod general;
 pub(crate) mod info;
+pub(crate) mod merge;
 pub(crate) mod mf_eval;
 pub(crate) mod report;
 pub(crate) mod solve;

@@ -53,6 +53,13 @@ pub(crate) struct SurfaceArgs {
     /// other file; readable on a phone, printable).
     #[arg(long)]
     pub(crate) report: Option<PathBuf>,
+    /// Solve only shard K of N (`K/N`, 1 ≤ K ≤ N): the K-th of N contiguous slices of the
+    /// grid's row order, written as a CSV with the header and its rows, the sidecar naming
+    /// its row range; `bristle merge` joins the shards into the whole surface (a Slurm job
+    /// array or a Kubernetes indexed Job runs one shard per task). No plots, report or
+    /// TYDEX file: those come from the whole surface.
+    #[arg(long)]
+    pub(crate) shard: Option<String>,
     /// Slip points per batch (memory is bounded by this, not by the grid).
     #[arg(long, default_value_t = 65536)]
     pub(crate) chunk: usize,
@@ -130,8 +137,42 @@ fn tydex_check(tire: &Tire, grid: &Grid) -> Result<()> {
     Ok(())
 }
 
+/// Parses `--shard K/N` for a grid of `total` rows: (K, N) with 1 ≤ K ≤ N ≤ total.
+pub(crate) fn parse_shard(s: &str, total: usize) -> Result<(usize, usize)> {
+    let bad = || {
+        anyhow::anyhow!(
+            "--shard `{s}`: allowed K/N with whole numbers 1 <= K <= N <= {total} (the grid's rows)"
+        )
+    };
+    let (k, n) = s.split_once('/').ok_or_else(bad)?;
+    let (k, n): (usize, usize) = (
+        k.trim().parse().map_err(|_| bad())?,
+        n.trim().parse().map_err(|_| bad())?,
+    );
+    if !(1 <= k && k <= n && n <= total) {
+        return Err(bad());
+    }
+    Ok((k, n))
+}
+
 pub(crate) fn run(a: &SurfaceArgs) -> Result<()> {
     let grid = grid(a)?;
+    let shard = a
+        .shard
+        .as_deref()
+        .map(|s| parse_shard(s, grid.len()))
+        .transpose()?;
+    if shard.is_some() && (a.plots.is_some() || a.png || a.report.is_some() || a.tydex.is_some()) {
+        bail!(
+            "--shard solves part of the grid: its plots, --report and --tydex come from the \
+             whole surface (merge the shards with `bristle merge`, then run the whole grid for \
+             pictures); leave --plots, --png, --report and --tydex out"
+        );
+    }
+    let rows = match shard {
+        Some((k, n)) => sf::shard_rows(grid.len(), k, n),
+        None => 0..grid.len(),
+    };
     if !(1..=sf::MAX_CHUNK).contains(&a.chunk) {
         bail!("--chunk {}: allowed 1 to {}", a.chunk, sf::MAX_CHUNK);
     }
@@ -142,12 +183,15 @@ pub(crate) fn run(a: &SurfaceArgs) -> Result<()> {
     // Every output is claimed (and checked against the inputs and each other) first.
     let mut set = OutputSet::new(&inputs(&a.common));
     let csv = set.file(&a.out)?;
+    if shard.is_some() && !csv.is_regular() {
+        bail!("--shard writes a file with its sidecar for `bristle merge`: give --out FILE, not -");
+    }
     let side = if csv.is_regular() {
         Some((sidecar_path(&a.out), set.file(&sidecar_path(&a.out))?))
     } else {
         None
     };
-    let plots_path = match (&a.plots, a.no_plots) {
+    let plots_path = match (&a.plots, a.no_plots || shard.is_some()) {
         (_, true) => None,
         (Some(p), false) => Some(p.clone()),
         (None, false) if csv.is_regular() => {
@@ -164,7 +208,7 @@ pub(crate) fn run(a: &SurfaceArgs) -> Result<()> {
     let mut solver = open_engine(&a.common)?;
     let plots = plots_path.as_deref().map(|p| set.plot_dir(p)).transpose()?;
 
-    let total = grid.len();
+    let total = rows.len();
     use std::io::IsTerminal;
     let bar = (!a.quiet && std::io::stderr().is_terminal()).then(|| {
         let b = indicatif::ProgressBar::new(total as u64);
@@ -183,10 +227,11 @@ pub(crate) fn run(a: &SurfaceArgs) -> Result<()> {
     set.write(&csv, |w| {
         let err = io_err(&a.out);
         writeln!(w, "{}", grid.header()).map_err(&err)?;
-        sf::run(
+        sf::run_rows(
             &tire,
             &disc,
             &grid,
+            rows.clone(),
             &mut *solver,
             a.chunk,
             &crate::CANCEL,
@@ -225,7 +270,7 @@ pub(crate) fn run(a: &SurfaceArgs) -> Result<()> {
     } else {
         (None, serde_json::Value::Null)
     };
-    let meta = serde_json::json!({
+    let mut meta = serde_json::json!({
         "bristle_version": env!("CARGO_PKG_VERSION"),
         "csv": a.out.file_name().map(|n| n.to_string_lossy().into_owned()),
         "rows": total,
@@ -241,6 +286,15 @@ pub(crate) fn run(a: &SurfaceArgs) -> Result<()> {
         "points_per_second": total as f64 / elapsed.max(1e-12),
         "characteristics": chars_json,
     });
+    if let Some((k, n)) = shard {
+        meta["shard"] = serde_json::json!({
+            "index": k,
+            "count": n,
+            "first_row": rows.start,
+            "end_row": rows.end,
+            "grid_rows": grid.len(),
+        });
+    }
     if let Some((_, side)) = &side {
         set.write_bytes(side, serde_json::to_string_pretty(&meta)?.as_bytes())?;
     }

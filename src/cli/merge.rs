@@ -1,0 +1,252 @@
+//! `bristle merge OUT SHARD…`: joins the shards of one action surface (`bristle surface
+//! --shard K/N`) into the whole CSV and its sidecar, after checking that they are the same
+//! grid, parameters and discretization, complete and disjoint. On the CPU engine the result
+//! is byte for byte the one-process run's CSV.
+
+use super::surface::sidecar_path;
+use anyhow::{bail, Context, Result};
+use bristle::output::{io_err, OutputSet};
+use clap::Args;
+use std::path::{Path, PathBuf};
+
+/// Arguments of `bristle merge`.
+#[derive(Args)]
+pub(crate) struct MergeArgs {
+    /// The merged CSV (its sidecar beside it, `.json`).
+    pub(crate) out: PathBuf,
+    /// The shard CSVs (`bristle surface --shard K/N --out …`), each with its sidecar, in any
+    /// order.
+    #[arg(required = true)]
+    pub(crate) shards: Vec<PathBuf>,
+}
+
+/// What a shard's sidecar says of it.
+struct Shard {
+    csv: PathBuf,
+    meta: serde_json::Value,
+    index: usize,
+    count: usize,
+    rows: std::ops::Range<usize>,
+    grid_rows: usize,
+}
+
+/// The keys of the sidecar that must be the same in every shard: the surface they are parts of.
+const SAME: [&str; 5] = [
+    "grid",
+    "params",
+    "discretization",
+    "columns",
+    "bristle_version",
+];
+
+fn read_shard(csv: &Path) -> Result<Shard> {
+    let side = sidecar_path(csv);
+    let text = std::fs::read_to_string(&side).with_context(|| {
+        format!(
+            "shard {}: cannot read its sidecar {} (written beside the CSV by `bristle surface \
+             --shard K/N`)",
+            csv.display(),
+            side.display()
+        )
+    })?;
+    let meta: serde_json::Value = serde_json::from_str(&text).with_context(|| {
+        format!(
+            "shard {}: its sidecar {} is not JSON",
+            csv.display(),
+            side.display()
+        )
+    })?;
+    let sh = &meta["shard"];
+    let num = |k: &str| -> Result<usize> {
+        sh[k].as_u64().map(|v| v as usize).with_context(|| {
+            format!(
+                "{} is not a shard's sidecar (no shard.{k}; written by `bristle surface --shard K/N`)",
+                side.display()
+            )
+        })
+    };
+    let (index, count) = (num("index")?, num("count")?);
+    let rows = num("first_row")?..num("end_row")?;
+    let grid_rows = num("grid_rows")?;
+    if !(1..=count).contains(&index)
+        || rows != bristle::surface::shard_rows(grid_rows, index, count)
+    {
+        bail!(
+            "shard {}: its sidecar's rows {}..{} are not shard {index}/{count} of {grid_rows} rows",
+            csv.display(),
+            rows.start,
+            rows.end
+        );
+    }
+    Ok(Shard {
+        csv: csv.to_path_buf(),
+        meta,
+        index,
+        count,
+        rows,
+        grid_rows,
+    })
+}
+
+pub(crate) fn run(a: &MergeArgs) -> Result<()> {
+    let mut shards = a
+        .shards
+        .iter()
+        .map(|p| read_shard(p))
+        .collect::<Result<Vec<_>>>()?;
+    // Every shard is held to the first one given.
+    let (first_meta, first_csv) = (shards[0].meta.clone(), shards[0].csv.clone());
+    let (count, grid_rows) = (shards[0].count, shards[0].grid_rows);
+    for s in &shards[1..] {
+        for key in SAME {
+            if s.meta[key] != first_meta[key] {
+                bail!(
+                    "shard {} is not a part of the same surface as {}: its {key} differs",
+                    s.csv.display(),
+                    first_csv.display()
+                );
+            }
+        }
+        if (s.count, s.grid_rows) != (count, grid_rows) {
+            bail!(
+                "shard {} is {}/{} of {} rows, {} is one of {count} of {grid_rows}: not the same \
+                 split",
+                s.csv.display(),
+                s.index,
+                s.count,
+                s.grid_rows,
+                first_csv.display()
+            );
+        }
+    }
+    shards.sort_by_key(|s| s.index);
+    for w in shards.windows(2) {
+        if w[0].index == w[1].index {
+            bail!(
+                "shard {}/{count} given twice: {} and {} (overlapping rows {}..{})",
+                w[0].index,
+                w[0].csv.display(),
+                w[1].csv.display(),
+                w[0].rows.start,
+                w[0].rows.end
+            );
+        }
+    }
+    let missing: Vec<String> = (1..=count)
+        .filter(|k| !shards.iter().any(|s| s.index == *k))
+        .map(|k| {
+            let r = bristle::surface::shard_rows(grid_rows, k, count);
+            format!("{k}/{count} (rows {}..{})", r.start, r.end)
+        })
+        .collect();
+    if !missing.is_empty() {
+        bail!("shards missing: {}", missing.join(", "));
+    }
+    // Every shard whole: the header, then exactly its rows.
+    let header = first_meta["columns"]
+        .as_array()
+        .map(|c| {
+            c.iter()
+                .filter_map(|v| v.as_str())
+                .collect::<Vec<_>>()
+                .join(",")
+        })
+        .unwrap_or_default();
+    let mut bodies = Vec::with_capacity(shards.len());
+    for s in &shards {
+        let text =
+            std::fs::read(&s.csv).with_context(|| format!("reading shard {}", s.csv.display()))?;
+        let nl = text.iter().position(|&b| b == b'\n').unwrap_or(text.len());
+        if text[..nl] != *header.as_bytes() {
+            bail!(
+                "shard {}: its header is not the sidecar's columns ({header})",
+                s.csv.display()
+            );
+        }
+        let body = text.get(nl + 1..).unwrap_or_default().to_vec();
+        let lines = body.iter().filter(|&&b| b == b'\n').count();
+        if lines != s.rows.len() || body.last().is_some_and(|&b| b != b'\n') {
+            bail!(
+                "shard {} is incomplete: {lines} of its {} rows",
+                s.csv.display(),
+                s.rows.len()
+            );
+        }
+        bodies.push(body);
+    }
+    let sides: Vec<PathBuf> = shards.iter().map(|s| sidecar_path(&s.csv)).collect();
+    let mut ins: Vec<&Path> = shards.iter().map(|s| s.csv.as_path()).collect();
+    ins.extend(sides.iter().map(PathBuf::as_path));
+    let mut set = OutputSet::new(&ins);
+    let csv = set.file(&a.out)?;
+    if !csv.is_regular() {
+        bail!("bristle merge writes a file and its sidecar: give OUT as a file, not -");
+    }
+    let side_out = set.file(&sidecar_path(&a.out))?;
+    set.write(&csv, |w| {
+        let err = io_err(&a.out);
+        writeln!(w, "{header}").map_err(&err)?;
+        for b in &bodies {
+            w.write_all(b).map_err(&err)?;
+        }
+        Ok(())
+    })?;
+    let mut meta = first_meta;
+    let engines: std::collections::BTreeSet<String> = shards
+        .iter()
+        .filter_map(|s| s.meta["engine"].as_str().map(String::from))
+        .collect();
+    let sum = |k: &str| -> f64 { shards.iter().filter_map(|s| s.meta[k].as_f64()).sum() };
+    if let Some(m) = meta.as_object_mut() {
+        m.remove("shard");
+        m.remove("points_per_second");
+        m.insert(
+            "csv".into(),
+            serde_json::json!(a.out.file_name().map(|n| n.to_string_lossy().into_owned())),
+        );
+        m.insert("rows".into(), serde_json::json!(grid_rows));
+        m.insert(
+            "engine".into(),
+            serde_json::json!(if engines.len() == 1 {
+                engines.iter().next().cloned().unwrap_or_default()
+            } else {
+                "mixed".to_string()
+            }),
+        );
+        m.insert(
+            "cpu_fallback_points".into(),
+            serde_json::json!(sum("cpu_fallback_points") as u64),
+        );
+        m.insert("run_time_s".into(), serde_json::json!(sum("run_time_s")));
+        m.insert(
+            "merged_from".into(),
+            serde_json::Value::Array(
+                shards
+                    .iter()
+                    .map(|s| {
+                        serde_json::json!({
+                            "csv": s.csv.display().to_string(),
+                            "index": s.index,
+                            "count": s.count,
+                            "first_row": s.rows.start,
+                            "end_row": s.rows.end,
+                            "engine": s.meta["engine"],
+                            "device": s.meta["device"],
+                            "run_time_s": s.meta["run_time_s"],
+                            "accuracy": s.meta["accuracy"],
+                        })
+                    })
+                    .collect(),
+            ),
+        );
+    }
+    set.write_bytes(&side_out, serde_json::to_string_pretty(&meta)?.as_bytes())?;
+    set.commit(&[])?;
+    eprintln!(
+        "bristle: {} of {grid_rows} rows -> {}, {}",
+        super::plural(shards.len(), "shard"),
+        a.out.display(),
+        sidecar_path(&a.out).display()
+    );
+    Ok(())
+}
