@@ -70,5 +70,53 @@ fn surface(c: &mut Criterion) {
     }
 }
 
-criterion_group!(benches, surface);
+/// The output alone: the 256 × 256 points at φ = 0 solved once, then written as CSV rows
+/// (formatted in parallel, as the CLI does) and as one Parquet row group (Snappy), each into
+/// memory; rows per second of each format beside the solver's.
+fn output(c: &mut Criterion) {
+    let g = grid(0.0);
+    let tire = Tire::default();
+    let disc = Discretization::default();
+    let mut pts = Vec::new();
+    let mut res = Vec::new();
+    run(
+        &tire,
+        &disc,
+        &g,
+        &mut CpuSolver,
+        65536,
+        &std::sync::atomic::AtomicBool::new(false),
+        |_, p, r, _, _| {
+            pts.extend_from_slice(p);
+            res.extend_from_slice(r);
+            Ok(())
+        },
+        |_| {},
+    )
+    .unwrap();
+    let mut group = c.benchmark_group("surface_output_256x256_phi0");
+    group.sample_size(10);
+    group.throughput(Throughput::Elements(pts.len() as u64));
+    group.bench_function("csv", |b| {
+        b.iter(|| {
+            let mut sink = Vec::with_capacity(pts.len() * 200);
+            sink.write_all(&format_rows(&pts, &res)).unwrap();
+            sink.len()
+        })
+    });
+    let header = g.header();
+    let columns: Vec<&str> = header.split(',').collect();
+    group.bench_function("parquet", |b| {
+        b.iter(|| {
+            let mut sink: Vec<u8> = Vec::with_capacity(pts.len() * 60);
+            let mut pq = bristle::columnar::SurfaceParquet::new(&mut sink, &columns).unwrap();
+            pq.write_chunk(&pts, &res).unwrap();
+            pq.finish(&[]).unwrap();
+            sink.len()
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(benches, surface, output);
 criterion_main!(benches);

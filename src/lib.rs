@@ -30,6 +30,8 @@
 pub mod adapter;
 pub mod analytic;
 pub mod characterize;
+#[cfg(feature = "parquet")]
+pub mod columnar;
 pub mod engine;
 pub mod error;
 #[cfg(feature = "gpu")]

@@ -284,12 +284,31 @@ impl OutputSet {
     where
         F: FnOnce(&mut dyn Write) -> Result<()>,
     {
+        match &f.kind {
+            Kind::Stdout => {
+                // Streamed (a surface to a pipe can be larger than memory).
+                let mut w = std::io::BufWriter::new(std::io::stdout().lock());
+                body(&mut w)?;
+                w.flush().map_err(io_err(&f.path))
+            }
+            _ => self.write_send(f, |w| body(w)),
+        }
+    }
+
+    /// [`OutputSet::write`] for writers that need a `Send` sink (the Parquet writer): a
+    /// file as there; standard output through a buffer written when `body` is done.
+    pub fn write_send<F>(&mut self, f: &OutputFile, body: F) -> Result<()>
+    where
+        F: FnOnce(&mut (dyn Write + Send)) -> Result<()>,
+    {
         let io = io_err(&f.path);
         match &f.kind {
             Kind::Stdout => {
-                let mut w = std::io::BufWriter::new(std::io::stdout().lock());
-                body(&mut w)?;
-                w.flush().map_err(io)
+                let mut buf: Vec<u8> = Vec::new();
+                body(&mut buf)?;
+                let mut out = std::io::stdout().lock();
+                out.write_all(&buf).map_err(&io)?;
+                out.flush().map_err(io)
             }
             Kind::Through => {
                 let file = OpenOptions::new().write(true).open(&f.path).map_err(&io)?;

@@ -53,6 +53,11 @@ pub(crate) struct SurfaceArgs {
     /// other file; readable on a phone, printable).
     #[arg(long)]
     pub(crate) report: Option<PathBuf>,
+    /// Output format: `csv`, or `parquet` (typed columns, one row group per chunk, the
+    /// sidecar's metadata in the file) [default: by the extension of --out: .parquet or .pq
+    /// is Parquet, anything else CSV].
+    #[arg(long, value_parser = ["csv", "parquet"])]
+    pub(crate) format: Option<String>,
     /// Solve only shard K of N (`K/N`, 1 ≤ K ≤ N): the K-th of N contiguous slices of the
     /// grid's row order, written as a CSV with the header and its rows, the sidecar naming
     /// its row range; `bristle merge` joins the shards into the whole surface (a Slurm job
@@ -173,6 +178,19 @@ pub(crate) fn run(a: &SurfaceArgs) -> Result<()> {
         Some((k, n)) => sf::shard_rows(grid.len(), k, n),
         None => 0..grid.len(),
     };
+    let parquet = match a.format.as_deref() {
+        Some(f) => f == "parquet",
+        None => a
+            .out
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("parquet") || e.eq_ignore_ascii_case("pq")),
+    };
+    if parquet && shard.is_some() {
+        bail!(
+            "--shard writes CSV shards (`bristle merge` joins them byte for byte): give --out \
+             FILE.csv"
+        );
+    }
     if !(1..=sf::MAX_CHUNK).contains(&a.chunk) {
         bail!("--chunk {}: allowed 1 to {}", a.chunk, sf::MAX_CHUNK);
     }
@@ -220,72 +238,122 @@ pub(crate) fn run(a: &SurfaceArgs) -> Result<()> {
         b
     });
     let mut collector = bristle::surface_plots::PlotCollector::new(&grid);
-    let t0 = std::time::Instant::now();
-    let mut fallbacks = 0usize;
-    let mut accuracy = Accuracy::default();
+    // The CPU fallbacks and the accuracy, tallied by every chunk, read by the metadata.
+    let tally = std::cell::RefCell::new((0usize, Accuracy::default()));
+    let (solver_name, solver_device) = (solver.name(), solver.device());
     let mut head: Vec<String> = vec![grid.header()];
-    set.write(&csv, |w| {
-        let err = io_err(&a.out);
-        writeln!(w, "{}", grid.header()).map_err(&err)?;
-        sf::run_rows(
-            &tire,
-            &disc,
-            &grid,
-            rows.clone(),
-            &mut *solver,
-            a.chunk,
-            &crate::CANCEL,
-            |start, pts, res, fb, tol_fb| {
-                let rows = sf::format_rows(pts, res);
-                w.write_all(&rows).map_err(&err)?;
-                if report.is_some() && head.len() <= super::report::CSV_ROWS {
-                    let text = String::from_utf8_lossy(&rows);
-                    let more = super::report::CSV_ROWS + 1 - head.len();
-                    head.extend(text.lines().take(more).map(String::from));
-                }
-                if tydex.is_some() {
-                    for ((slip, inp), r) in pts.iter().zip(res) {
-                        tydex_rows.push(bristle::tydex::surface_row(&tire, slip, inp, r)?);
-                    }
-                }
-                collector.take(start, pts, res);
-                fallbacks += fb;
-                accuracy.take(&tire, &disc, res, tol_fb);
-                Ok(())
-            },
-            |done| {
-                if let Some(b) = &bar {
-                    b.set_position(done as u64);
-                }
-            },
-        )
-    })?;
-    let elapsed = t0.elapsed().as_secs_f64();
-    if let Some(b) = &bar {
-        b.finish_and_clear();
-    }
-    let (chars_section, chars_json) = if side.is_some() || report.is_some() {
+    // The characteristic numbers (sidecar, report, Parquet metadata), before the run.
+    let (chars_section, chars_json) = if side.is_some() || report.is_some() || parquet {
         let (s, j) = super::report::characteristics_section(&tire, &disc)?;
         (Some(s), j)
     } else {
         (None, serde_json::Value::Null)
     };
-    let mut meta = serde_json::json!({
-        "bristle_version": env!("CARGO_PKG_VERSION"),
-        "csv": a.out.file_name().map(|n| n.to_string_lossy().into_owned()),
-        "rows": total,
-        "columns": grid.header().split(',').collect::<Vec<_>>(),
-        "grid": grid.to_json(),
-        "params": tire_json(&tire),
-        "engine": solver.name(),
-        "device": solver.device(),
-        "cpu_fallback_points": fallbacks,
-        "discretization": {"panels": disc.panels, "nodes": disc.nodes, "steps": disc.steps, "model": disc.model.name(), "tol": disc.tol},
-        "accuracy": accuracy.to_json(),
-        "run_time_s": elapsed,
-        "points_per_second": total as f64 / elapsed.max(1e-12),
-        "characteristics": chars_json,
-    });
+    let columns_of = grid.header();
+    let meta_of = |elapsed: f64| {
+        let (fallbacks, accuracy) = &*tally.borrow();
+        serde_json::json!({
+            "bristle_version": env!("CARGO_PKG_VERSION"),
+            (if parquet { "parquet" } else { "csv" }): a.out.file_name().map(|n| n.to_string_lossy().into_owned()),
+            "rows": total,
+            "columns": columns_of.split(',').collect::<Vec<_>>(),
+            "grid": grid.to_json(),
+            "params": tire_json(&tire),
+            "engine": solver_name,
+            "device": solver_device,
+            "cpu_fallback_points": fallbacks,
+            "discretization": {"panels": disc.panels, "nodes": disc.nodes, "steps": disc.steps, "model": disc.model.name(), "tol": disc.tol},
+            "accuracy": accuracy.to_json(),
+            "run_time_s": elapsed,
+            "points_per_second": total as f64 / elapsed.max(1e-12),
+            "characteristics": chars_json,
+        })
+    };
+    let t0 = std::time::Instant::now();
+    // What every chunk feeds besides the output itself.
+    let mut take = |start: usize,
+                    pts: &[(bristle::slip::Slip, bristle::surface::Inputs)],
+                    res: &[bristle::steady::SteadyResult],
+                    rows_text: Option<&[u8]>,
+                    fb: usize,
+                    tol_fb: usize|
+     -> Result<(), bristle::error::Error> {
+        if report.is_some() && head.len() <= super::report::CSV_ROWS {
+            let more = super::report::CSV_ROWS + 1 - head.len();
+            let n = more.min(pts.len());
+            let own;
+            let text = match rows_text {
+                Some(t) => String::from_utf8_lossy(t),
+                None => {
+                    own = sf::format_rows(&pts[..n], &res[..n]);
+                    String::from_utf8_lossy(&own)
+                }
+            };
+            head.extend(text.lines().take(more).map(String::from));
+        }
+        if tydex.is_some() {
+            for ((slip, inp), r) in pts.iter().zip(res) {
+                tydex_rows.push(bristle::tydex::surface_row(&tire, slip, inp, r)?);
+            }
+        }
+        collector.take(start, pts, res);
+        let mut t = tally.borrow_mut();
+        t.0 += fb;
+        t.1.take(&tire, &disc, res, tol_fb);
+        Ok(())
+    };
+    let progress = |done: usize| {
+        if let Some(b) = &bar {
+            b.set_position(done as u64);
+        }
+    };
+    let mut meta = serde_json::Value::Null;
+    if parquet {
+        write_parquet(
+            &mut set,
+            &csv,
+            a,
+            &grid,
+            rows.clone(),
+            &tire,
+            &disc,
+            &mut *solver,
+            &mut take,
+            progress,
+            &mut |elapsed| {
+                meta = meta_of(elapsed);
+                meta.clone()
+            },
+        )?;
+    } else {
+        set.write(&csv, |w| {
+            let err = io_err(&a.out);
+            writeln!(w, "{}", grid.header()).map_err(&err)?;
+            sf::run_rows(
+                &tire,
+                &disc,
+                &grid,
+                rows.clone(),
+                &mut *solver,
+                a.chunk,
+                &crate::CANCEL,
+                |start, pts, res, fb, tol_fb| {
+                    let text = sf::format_rows(pts, res);
+                    w.write_all(&text).map_err(&err)?;
+                    take(start, pts, res, Some(&text), fb, tol_fb)
+                },
+                progress,
+            )
+        })?;
+    }
+    let elapsed = t0.elapsed().as_secs_f64();
+    if let Some(b) = &bar {
+        b.finish_and_clear();
+    }
+    // The sidecar (for Parquet: what its footer holds).
+    let run_time = meta["run_time_s"].as_f64().unwrap_or(elapsed);
+    let mut meta = meta_of(run_time);
+    let (fallbacks, accuracy) = tally.into_inner();
     if let Some((k, n)) = shard {
         meta["shard"] = serde_json::json!({
             "index": k,
@@ -353,6 +421,70 @@ pub(crate) fn run(a: &SurfaceArgs) -> Result<()> {
 }
 
 /// The HTML report of a surface run (`--report`).
+/// The surface as Parquet (`bristle::columnar`): one row group per chunk as it finishes; the
+/// footer's key-value metadata `bristle` is the sidecar's JSON (from `meta`, called with the
+/// run time once the last chunk is written).
+#[allow(clippy::too_many_arguments, reason = "the run's parts")]
+fn write_parquet(
+    set: &mut OutputSet,
+    out: &bristle::output::OutputFile,
+    a: &SurfaceArgs,
+    grid: &Grid,
+    rows: std::ops::Range<usize>,
+    tire: &Tire,
+    disc: &bristle::steady::Discretization,
+    solver: &mut dyn bristle::engine::Solver,
+    take: &mut TakeFn<'_>,
+    progress: impl FnMut(usize),
+    meta: &mut dyn FnMut(f64) -> serde_json::Value,
+) -> Result<()> {
+    #[cfg(feature = "parquet")]
+    {
+        let header = grid.header();
+        let columns: Vec<&str> = header.split(',').collect();
+        let t0 = std::time::Instant::now();
+        set.write_send(out, |w| {
+            let mut pq = bristle::columnar::SurfaceParquet::new(w, &columns)?;
+            sf::run_rows(
+                tire,
+                disc,
+                grid,
+                rows,
+                solver,
+                a.chunk,
+                &crate::CANCEL,
+                |start, pts, res, fb, tol_fb| {
+                    pq.write_chunk(pts, res)?;
+                    take(start, pts, res, None, fb, tol_fb)
+                },
+                progress,
+            )?;
+            let m = meta(t0.elapsed().as_secs_f64());
+            pq.finish(&[("bristle", m.to_string())])
+        })?;
+        Ok(())
+    }
+    #[cfg(not(feature = "parquet"))]
+    {
+        let _ = (
+            set, out, a, grid, rows, tire, disc, solver, take, progress, meta,
+        );
+        bail!("this bristle was built without the `parquet` feature: write CSV (--out FILE.csv)")
+    }
+}
+
+/// What every chunk of a surface run feeds besides its output: (first row, points, results,
+/// the CSV text of the rows where it was formatted, CPU fallbacks, fallbacks for --tol).
+type TakeFn<'a> = dyn FnMut(
+        usize,
+        &[(bristle::slip::Slip, bristle::surface::Inputs)],
+        &[bristle::steady::SteadyResult],
+        Option<&[u8]>,
+        usize,
+        usize,
+    ) -> Result<(), bristle::error::Error>
+    + 'a;
+
 fn surface_report(
     tire: &Tire,
     meta: &serde_json::Value,
