@@ -4,11 +4,12 @@
 // Mirrors src/transient/full_patch.rs step for step: nodes x_j = a - j dx, ds = dx so that
 // advection is the exact shift e_{j+1}(s + ds) = e_j(s) - rho ds; each step solves the
 // carcass balance F(rho) - F(s) = w (rho - sigma) ds for rho by a bracketed secant
-// (Illinois), where F(rho) needs the first node with k|e| >= mu p (a workgroup atomicMin),
-// the trapezoid sum of the adhesion stress (a workgroup tree reduction) and the exact
-// sliding integral. The bracket [-span, span], span = 1 + |rho_prev| + |sigma| >= 1 > sigma_s,
-// holds without widening: at -span every node slides with positive stress, so
-// F(-span) = mu Fz >= F(s) and the residual is > 0 (and < 0 at +span).
+// (Illinois, stopped once the root is resolved in f32), where F(rho) needs the first node
+// with k|e| >= mu p (a workgroup atomicMin), the trapezoid sum of the adhesion stress (a
+// workgroup tree reduction) and the exact sliding integral. The bracket [-span, span],
+// span = 1 + |rho_prev| + |sigma| >= 1 > sigma_s, holds without widening: at -span every
+// node slides with positive stress, so F(-span) = mu Fz >= F(s) and the residual is > 0
+// (and < 0 at +span).
 //
 // Long runs are split into passes of at most a few dozen steps (some drivers stop or kill
 // long-running invocations): the state of each case (e at the nodes, F, the last rho) is kept
@@ -46,7 +47,8 @@ struct Case {
 
 @group(0) @binding(0) var<uniform> P: Params;
 @group(0) @binding(1) var<storage, read> cases: array<Case>;
-// (rho, F) at s = 0, ds, ..., steps ds for each case, case-major.
+// (rho, F) at s = 0, ds, ..., steps ds for each case, case-major, then one row
+// (evaluations of F(rho) in the whole run, 0): stride steps + 2.
 @group(0) @binding(2) var<storage, read_write> outs: array<vec2<f32>>;
 
 struct Chunk {
@@ -57,7 +59,7 @@ struct Chunk {
 }
 
 @group(0) @binding(3) var<uniform> C: Chunk;
-// Per case: e at nodes 0..=N, then F, then the last rho (stride N + 3).
+// Per case: e at nodes 0..=N, then F, the last rho, the evaluations so far (stride N + 4).
 @group(0) @binding(4) var<storage, read_write> state: array<f32>;
 
 const WG: u32 = 256u;
@@ -71,6 +73,9 @@ var<workgroup> sh_js: u32;
 var<workgroup> sh_val: f32;               // F(rho) of the last evaluation
 var<workgroup> sh_rho: f32;               // the rho being evaluated
 var<workgroup> sh_sec: array<f32, 8>;     // secant state: a, fa, b, fb, side, f_prev, guess, sigma
+var<workgroup> sh_done: u32;              // the root is resolved: stop the iterations
+var<workgroup> sh_nev: f32;               // evaluations of F(rho) so far in this case
+const F32_EPS: f32 = 1.1920929e-7;
 
 fn sigma_at(c: Case, s: f32) -> f32 {
     if (c.kind == 0u) {
@@ -106,7 +111,10 @@ fn cand(src: u32, j: u32, rho: f32) -> f32 {
 fn evaluate(lid: u32, src: u32, dst: u32, write: bool) {
     let n = P.cells;
     let rho = workgroupUniformLoad(&sh_rho);
-    if (lid == 0u) { atomicStore(&js_min, n + 1u); }
+    if (lid == 0u) {
+        atomicStore(&js_min, n + 1u);
+        sh_nev += 1.0;
+    }
     workgroupBarrier();
     for (var j = lid + 1u; j <= n; j += WG) {
         if (abs(cand(src, j, rho)) >= lim(j)) {
@@ -176,8 +184,8 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
     let c = cases[idx];
     let n = P.cells;
     let stride = MAX_NODES;
-    let sbase = idx * (n + 3u);
-    let base = idx * (P.steps + 1u);
+    let sbase = idx * (n + 4u);
+    let base = idx * (P.steps + 2u);
     var f = 0.0;
     let first = C.step0;
     let last = min(C.step0 + C.nsteps - 1u, P.steps);
@@ -191,6 +199,7 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
         if (lid == 0u) {
             outs[base] = vec2<f32>(rho0, 0.0);
             sh_sec[6] = rho0;
+            sh_nev = 0.0;
         }
     } else {
         let src0 = ((first - 1u) % 2u) * stride;
@@ -200,6 +209,7 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
         f = state[sbase + n + 1u];
         if (lid == 0u) {
             sh_sec[6] = state[sbase + n + 2u];
+            sh_nev = state[sbase + n + 3u];
         }
     }
     workgroupBarrier();
@@ -229,8 +239,11 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
             sh_sec[3] = sh_val - sh_sec[5] - P.w * (sh_sec[2] - sig) * P.dx;
             sh_sec[4] = 0.0;
         }
-        // Illinois iterations (a fixed count: uniform control flow).
+        // Illinois iterations until the root is resolved in f32 (at most ITER): invocation 0
+        // decides, every invocation reads the flag (uniform control flow).
+        if (lid == 0u) { sh_done = 0u; }
         for (var it = 0u; it < ITER; it++) {
+            if (workgroupUniformLoad(&sh_done) == 1u) { break; }
             if (lid == 0u) {
                 let a = sh_sec[0];
                 let fa = sh_sec[1];
@@ -263,6 +276,14 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
                     sh_sec[1] = 0.0;
                     sh_sec[3] = 0.0;
                 }
+                // Resolved: the residual at the rounding of the forces it is made of, or the
+                // bracket at the resolution of ρ (where F jumps, the secant closes on the jump).
+                let scale = abs(sh_val) + abs(sh_sec[5]) + P.w * P.dx * (abs(x) + abs(sig));
+                let width = sh_sec[2] - sh_sec[0];
+                if (abs(fx) <= 8.0 * F32_EPS * scale
+                    || width <= 4.0 * F32_EPS * (abs(sh_sec[0]) + abs(sh_sec[2]))) {
+                    sh_done = 1u;
+                }
             }
         }
         // The root: the last evaluated point, or the bracket's midpoint once it collapsed.
@@ -293,5 +314,8 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
     if (lid == 0u) {
         state[sbase + n + 1u] = f;
         state[sbase + n + 2u] = sh_sec[6];
+        state[sbase + n + 3u] = sh_nev;
+        // After the trace: the evaluations of F(rho) so far (the host reads the last pass's).
+        outs[base + P.steps + 1u] = vec2<f32>(sh_nev, 0.0);
     }
 }

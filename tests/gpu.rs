@@ -244,6 +244,17 @@ fn gpu_full_patch_matches_cpu() {
         let gpu = k
             .full_patch_batch(&tire, dir, &inputs, dist, cells)
             .unwrap();
+        // The Illinois iteration stops once the root is resolved in f32: 2 bracket ends, the
+        // iterations and the final evaluation (it was 43 fixed).
+        eprintln!(
+            "tire {t}: {:.2} evaluations of F a step",
+            k.evaluations_per_step
+        );
+        assert!(
+            k.evaluations_per_step > 3.0 && k.evaluations_per_step <= 20.0,
+            "{}",
+            k.evaluations_per_step
+        );
         let d = bristle::steady::Discretization::default();
         for (inp, g) in inputs.iter().zip(&gpu) {
             n += 1;

@@ -99,6 +99,9 @@ pub struct TransientKernel {
     pub dispatch_seconds: f64,
     /// Cases of the last batch that the driver cut short and that ran on the CPU instead.
     pub fallbacks: usize,
+    /// Evaluations of the patch force F(ρ) per step, the mean over the last full-patch batch's
+    /// GPU cases (the Illinois iteration stops once the root is resolved in f32).
+    pub evaluations_per_step: f64,
     /// The precision of the general transient's kernel.
     precision: super::steady::Precision,
     /// The general transient's kernel, built on first use.
@@ -142,6 +145,7 @@ impl TransientKernel {
             params,
             dispatch_seconds: 0.0,
             fallbacks: 0,
+            evaluations_per_step: 0.0,
             precision: super::steady::Precision::F32,
             general: None,
         })
@@ -208,7 +212,7 @@ impl TransientKernel {
         q.write_buffer(&chunks, 0, &chunk_bytes);
         let state = dev.create_buffer(&wgpu::BufferDescriptor {
             label: Some("transient state"),
-            size: (n * (params.cells as usize + 3) * 4) as u64,
+            size: (n * (params.cells as usize + 4) * 4) as u64,
             usage: wgpu::BufferUsages::STORAGE,
             mapped_at_creation: false,
         });
@@ -348,10 +352,11 @@ impl crate::transient::Engine for TransientKernel {
                 }
             });
         }
-        let per_case = (steps + 1) * 8;
+        // The trace's rows and one row of the run's evaluation count.
+        let per_case = (steps + 2) * 8;
         // Every storage buffer of a dispatch must fit the binding limit (and the buffer
         // size limit): the output rows, and the persistent state of each case's cells.
-        let chunk = chunk_cases(&self.ctx.limits, per_case, (cells + 3) * 4);
+        let chunk = chunk_cases(&self.ctx.limits, per_case, (cells + 4) * 4);
         if chunk == 0 {
             return Err(Error::GpuUnsupported {
                 name: "steps per case",
@@ -362,6 +367,7 @@ impl crate::transient::Engine for TransientKernel {
         let mut out = Vec::with_capacity(inputs.len());
         self.dispatch_seconds = 0.0;
         self.fallbacks = 0;
+        let (mut evals_sum, mut gpu_cases) = (0.0, 0usize);
         for part in gcases.chunks(chunk) {
             let params = GpuTransientParams {
                 cells: cells as u32,
@@ -379,7 +385,9 @@ impl crate::transient::Engine for TransientKernel {
             };
             let raw = self.dispatch(&params, part, per_case)?;
             for c in 0..part.len() {
-                let mut rows = raw[c * (steps + 1)..(c + 1) * (steps + 1)].to_vec();
+                let at = c * (steps + 2);
+                let mut rows = raw[at..at + steps + 1].to_vec();
+                let evals = f64::from(raw[at + steps + 1][0]);
                 // outs[base].y holds the number of steps completed (F(0) = 0 itself).
                 if rows[0][1] as usize != steps {
                     self.fallbacks += 1;
@@ -393,6 +401,8 @@ impl crate::transient::Engine for TransientKernel {
                     continue;
                 }
                 rows[0][1] = 0.0;
+                evals_sum += evals / steps.max(1) as f64;
+                gpu_cases += 1;
                 let i = dir.index();
                 let pack = |v: f64| {
                     let mut r = [0.0; 2];
@@ -412,6 +422,7 @@ impl crate::transient::Engine for TransientKernel {
                 });
             }
         }
+        self.evaluations_per_step = evals_sum / gpu_cases.max(1) as f64;
         Ok(out)
     }
     /// The general transient in GPU batches ([`super::general::GeneralKernel`]).
