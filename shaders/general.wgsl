@@ -124,10 +124,6 @@ fn norm_k(e: vec2<real>) -> real {
     return len_r(vec2<real>(kx * e.x, ky * e.y));
 }
 
-fn scale4(d: vec4<real>, s: real) -> vec4<real> {
-    return d * s;
-}
-
 // The sliding return of the trial t onto |K e| = c (|K t| > c): e, with de/de* in d.
 struct Proj {
     e: vec2<real>,
@@ -265,7 +261,7 @@ fn node(ln: Line, l: u32, m: u32, e_from: vec2<real>, was: bool, rho: vec2<real>
             let th = th0 + dtau * phi1(fr.y * dtau) * fr.x;
             let e = vec2<real>(c * cos_r(th) / kx, c * sin_r(th) / ky);
             let pr = project(t, c);
-            return Node(e, t, scale4(pr.d, -h), true);
+            return Node(e, t, -h * pr.d, true);
         }
     }
     if (!was && P.aniso == 1u) {
@@ -275,10 +271,10 @@ fn node(ln: Line, l: u32, m: u32, e_from: vec2<real>, was: bool, rho: vec2<real>
         let g = vec2<real>(kx * kt.x, ky * kt.y) / (nk * nk);
         let d = vec4<real>(s * (1.0 - t.x * g.x), -s * t.x * g.y,
                            -s * t.y * g.x, s * (1.0 - t.y * g.y));
-        return Node(s * t, t, scale4(d, -h), true);
+        return Node(s * t, t, -h * d, true);
     }
     let pr = project(t, c);
-    return Node(pr.e, t, scale4(pr.d, -h), true);
+    return Node(pr.e, t, -h * pr.d, true);
 }
 
 // The direction of the stress at a sliding node (from its trial where the stress is 0).
@@ -440,10 +436,6 @@ fn evaluate(lid: u32, c: u32, src: u32, dst: u32, phi: real, steady: bool) {
         sh_evals += 1u;
     }
     workgroupBarrier();
-}
-
-fn sums_now() -> Sums {
-    return sh_sum;
 }
 
 // The carcass Newton of one step (invocation 0 only): the CPU's loop as a state machine.
@@ -615,7 +607,7 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_index) 
             if (lid == 0u) { sh_rho = d0.xy; }
             evaluate(lid, c, 0u, 0u, d0.z, true);
             if (lid == 0u) {
-                let s = sums_now();
+                let s = sh_sum;
                 q = s.f / wc;
                 rho = d0.xy;
                 put_row(c, 0u, rho, s.f, s, 0u, 0.0);
@@ -653,7 +645,7 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_index) 
         }
         evaluate(lid, c, src, dst, mid.z, false);
         if (lid == 0u) {
-            let s = sums_now();
+            let s = sh_sum;
             ns_sums = s;
             ns_rho = rho;
             ns_res = resid(s, rho);
@@ -677,7 +669,7 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_index) 
                 break;
             }
             evaluate(lid, c, src, dst, mid.z, false);
-            if (lid == 0u) { sh_go = select(0u, 1u, process(sums_now())); }
+            if (lid == 0u) { sh_go = select(0u, 1u, process(sh_sum)); }
         }
         if (!ended) { atomicOr(&sh_bad, 1u); }
         if (lid == 0u) {

@@ -168,7 +168,7 @@ fn gpu_f32_agrees_with_cpu_on_seeded_cases() {
 }
 
 /// f64 (where the adapter has SHADER_F64, as lavapipe does): the same discrete steps as the
-/// CPU, so the same result to the rounding of the sums (measured: 1e-13 Fz) — except after
+/// CPU, so the same result to the rounding of the sums (measured: 1.3e-15 Fz; held to 1e-12) — except after
 /// a snapped step (the balance of a step has no root where a bristle passing the static
 /// limit makes the patch force jump, and the step takes the residual's minimum: a branch
 /// that a rounding difference can change, as on one braking case of tire 7, 1.1 % apart
@@ -179,7 +179,7 @@ fn gpu_f64_is_the_cpu_reference() {
     let Some(mut g) = kernel(Precision::F64) else {
         return;
     };
-    let (n, f, m) = compare(&mut g, 1e-9, 6, true);
+    let (n, f, m) = compare(&mut g, 1e-12, 6, true);
     assert!(n >= 25, "{n} cases");
     eprintln!("f64, {n} cases: max |dF|/Fz {f:.2e}, max |dMz|/(Fz a) {m:.2e}");
 }

@@ -245,13 +245,14 @@ fn gpu_full_patch_matches_cpu() {
             .full_patch_batch(&tire, dir, &inputs, dist, cells)
             .unwrap();
         // The Illinois iteration stops once the root is resolved in f32: 2 bracket ends, the
-        // iterations and the final evaluation (it was 43 fixed).
+        // iterations and the final evaluation (it was 43 fixed; measured 9.0–10.5, the issue asks
+        // for at most 12).
         eprintln!(
             "tire {t}: {:.2} evaluations of F a step",
             k.evaluations_per_step
         );
         assert!(
-            k.evaluations_per_step > 3.0 && k.evaluations_per_step <= 20.0,
+            k.evaluations_per_step > 3.0 && k.evaluations_per_step <= 12.0,
             "{}",
             k.evaluations_per_step
         );

@@ -91,33 +91,10 @@ fn parquet_equals_the_csv_with_its_metadata() {
 #[test]
 fn interrupted_parquet_leaves_no_file() {
     let d = tmpdir("parquet", "interrupt");
-    let mut child = common::cli::bin()
-        .current_dir(&d)
-        .args([
-            "surface",
-            "--sx",
-            "-0.3:0.3:400",
-            "--sy",
-            "-0.3:0.3:400",
-            "--phi",
-            "1.0",
-            "--out",
-            "big.parquet",
-            "--engine",
-            "cpu",
-            "--chunk",
-            "2000",
-            "--quiet",
-        ])
-        .stderr(std::process::Stdio::null())
-        .spawn()
-        .unwrap();
-    std::thread::sleep(std::time::Duration::from_millis(700));
-    let _ = std::process::Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status();
-    let st = child.wait().unwrap();
-    assert_eq!(st.code(), Some(130));
+    assert_eq!(
+        common::cli::interrupted_surface(&d, "big.parquet", "INT"),
+        Some(130)
+    );
     let left: Vec<_> = std::fs::read_dir(&d)
         .unwrap()
         .filter_map(|e| e.ok())

@@ -4,7 +4,7 @@ mod common;
 
 use common::cli::stderr;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
 fn bristle_in(dir: &Path, args: &[&str], env: &[(&str, &str)]) -> Output {
     let mut c = common::cli::bin();
@@ -382,34 +382,10 @@ fn bad_grids_refused_and_no_file_written() {
 #[test]
 fn interrupt_leaves_no_file() {
     let d = tmpdir("interrupt");
-    let mut child = common::cli::bin()
-        .current_dir(&d)
-        .args([
-            "surface",
-            "--sx",
-            "-0.3:0.3:400",
-            "--sy",
-            "-0.3:0.3:400",
-            "--phi",
-            "1.0",
-            "--out",
-            "big.csv",
-            "--engine",
-            "cpu",
-            "--chunk",
-            "2000",
-            "--quiet",
-        ])
-        .stderr(std::process::Stdio::null())
-        .spawn()
-        .unwrap();
-    std::thread::sleep(std::time::Duration::from_millis(700));
-    let _ = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status();
-    let st = child.wait().unwrap();
-    assert!(!st.success());
-    assert_eq!(st.code(), Some(130));
+    assert_eq!(
+        common::cli::interrupted_surface(&d, "big.csv", "INT"),
+        Some(130)
+    );
     let left: Vec<_> = std::fs::read_dir(&d)
         .unwrap()
         .filter_map(|e| e.ok())

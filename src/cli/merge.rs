@@ -7,6 +7,7 @@ use super::surface::sidecar_path;
 use anyhow::{bail, Context, Result};
 use bristle::output::{io_err, OutputSet};
 use clap::Args;
+use std::io::BufRead;
 use std::path::{Path, PathBuf};
 
 /// Arguments of `bristle merge`.
@@ -38,6 +39,31 @@ const SAME: [&str; 5] = [
     "columns",
     "bristle_version",
 ];
+
+/// A shard CSV's header line, the number of lines after it, and whether it ends with a
+/// newline (a whole last row), read in blocks.
+fn scan(csv: &Path) -> Result<(String, usize, bool)> {
+    let f = std::fs::File::open(csv).with_context(|| format!("reading shard {}", csv.display()))?;
+    let mut r = std::io::BufReader::with_capacity(1 << 20, f);
+    let mut head = String::new();
+    r.read_line(&mut head)
+        .with_context(|| format!("reading shard {}", csv.display()))?;
+    let head = head.trim_end_matches('\n').to_string();
+    let (mut lines, mut last) = (0usize, b'\n');
+    loop {
+        let buf = r
+            .fill_buf()
+            .with_context(|| format!("reading shard {}", csv.display()))?;
+        if buf.is_empty() {
+            break;
+        }
+        lines += buf.iter().filter(|&&b| b == b'\n').count();
+        last = buf[buf.len() - 1];
+        let n = buf.len();
+        r.consume(n);
+    }
+    Ok((head, lines, last == b'\n'))
+}
 
 fn read_shard(csv: &Path) -> Result<Shard> {
     let side = sidecar_path(csv);
@@ -152,27 +178,22 @@ pub(crate) fn run(a: &MergeArgs) -> Result<()> {
                 .join(",")
         })
         .unwrap_or_default();
-    let mut bodies = Vec::with_capacity(shards.len());
+    // Checked by streaming (a shard may be larger than memory); copied the same way below.
     for s in &shards {
-        let text =
-            std::fs::read(&s.csv).with_context(|| format!("reading shard {}", s.csv.display()))?;
-        let nl = text.iter().position(|&b| b == b'\n').unwrap_or(text.len());
-        if text[..nl] != *header.as_bytes() {
+        let (head, lines, ends_whole) = scan(&s.csv)?;
+        if head != header {
             bail!(
                 "shard {}: its header is not the sidecar's columns ({header})",
                 s.csv.display()
             );
         }
-        let body = text.get(nl + 1..).unwrap_or_default().to_vec();
-        let lines = body.iter().filter(|&&b| b == b'\n').count();
-        if lines != s.rows.len() || body.last().is_some_and(|&b| b != b'\n') {
+        if lines != s.rows.len() || !ends_whole {
             bail!(
                 "shard {} is incomplete: {lines} of its {} rows",
                 s.csv.display(),
                 s.rows.len()
             );
         }
-        bodies.push(body);
     }
     let sides: Vec<PathBuf> = shards.iter().map(|s| sidecar_path(&s.csv)).collect();
     let mut ins: Vec<&Path> = shards.iter().map(|s| s.csv.as_path()).collect();
@@ -186,8 +207,12 @@ pub(crate) fn run(a: &MergeArgs) -> Result<()> {
     set.write(&csv, |w| {
         let err = io_err(&a.out);
         writeln!(w, "{header}").map_err(&err)?;
-        for b in &bodies {
-            w.write_all(b).map_err(&err)?;
+        for s in &shards {
+            let mut r =
+                std::io::BufReader::new(std::fs::File::open(&s.csv).map_err(io_err(&s.csv))?);
+            let mut first = String::new();
+            r.read_line(&mut first).map_err(io_err(&s.csv))?;
+            std::io::copy(&mut r, w).map_err(&err)?;
         }
         Ok(())
     })?;

@@ -307,8 +307,8 @@ pub(crate) fn run(a: &SurfaceArgs) -> Result<()> {
             b.set_position(done as u64);
         }
     };
-    let mut meta = serde_json::Value::Null;
-    if parquet {
+    // The run time: for Parquet the one its footer's metadata holds.
+    let elapsed = if parquet {
         write_parquet(
             &mut set,
             &csv,
@@ -320,11 +320,9 @@ pub(crate) fn run(a: &SurfaceArgs) -> Result<()> {
             &mut *solver,
             &mut take,
             progress,
-            &mut |elapsed| {
-                meta = meta_of(elapsed);
-                meta.clone()
-            },
-        )?;
+            t0,
+            &meta_of,
+        )?
     } else {
         set.write(&csv, |w| {
             let err = io_err(&a.out);
@@ -345,14 +343,13 @@ pub(crate) fn run(a: &SurfaceArgs) -> Result<()> {
                 progress,
             )
         })?;
-    }
-    let elapsed = t0.elapsed().as_secs_f64();
+        t0.elapsed().as_secs_f64()
+    };
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
     // The sidecar (for Parquet: what its footer holds).
-    let run_time = meta["run_time_s"].as_f64().unwrap_or(elapsed);
-    let mut meta = meta_of(run_time);
+    let mut meta = meta_of(elapsed);
     let (fallbacks, accuracy) = tally.into_inner();
     if let Some((k, n)) = shard {
         meta["shard"] = serde_json::json!({
@@ -423,7 +420,7 @@ pub(crate) fn run(a: &SurfaceArgs) -> Result<()> {
 /// The HTML report of a surface run (`--report`).
 /// The surface as Parquet (`bristle::columnar`): one row group per chunk as it finishes; the
 /// footer's key-value metadata `bristle` is the sidecar's JSON (from `meta`, called with the
-/// run time once the last chunk is written).
+/// run time since `t0` once the last chunk is written); returns that run time.
 #[allow(clippy::too_many_arguments, reason = "the run's parts")]
 fn write_parquet(
     set: &mut OutputSet,
@@ -436,13 +433,14 @@ fn write_parquet(
     solver: &mut dyn bristle::engine::Solver,
     take: &mut TakeFn<'_>,
     progress: impl FnMut(usize),
-    meta: &mut dyn FnMut(f64) -> serde_json::Value,
-) -> Result<()> {
+    t0: std::time::Instant,
+    meta: &dyn Fn(f64) -> serde_json::Value,
+) -> Result<f64> {
     #[cfg(feature = "parquet")]
     {
         let header = grid.header();
         let columns: Vec<&str> = header.split(',').collect();
-        let t0 = std::time::Instant::now();
+        let mut elapsed = 0.0;
         set.write_send(out, |w| {
             let mut pq = bristle::columnar::SurfaceParquet::new(w, &columns)?;
             sf::run_rows(
@@ -459,10 +457,10 @@ fn write_parquet(
                 },
                 progress,
             )?;
-            let m = meta(t0.elapsed().as_secs_f64());
-            pq.finish(&[("bristle", m.to_string())])
+            elapsed = t0.elapsed().as_secs_f64();
+            pq.finish(&[("bristle", meta(elapsed).to_string())])
         })?;
-        Ok(())
+        Ok(elapsed)
     }
     #[cfg(not(feature = "parquet"))]
     {

@@ -290,10 +290,7 @@ impl GeneralKernel {
                 stop: steps as u32,
             };
             // The steps whose field is kept (the CPU's nearest step to each distance).
-            let snap_steps: Vec<usize> = snapshots
-                .iter()
-                .map(|&d| ((d / h).round() as usize).min(steps))
-                .collect();
+            let snap_steps = general::snapshot_steps(snapshots, h, steps);
             let (rows, state, fields) = self.dispatch(&params, &shared, part, &snap_steps)?;
             for (c, st) in state.chunks(4).enumerate() {
                 let k0 = ci * chunk + c;
@@ -395,7 +392,6 @@ impl GeneralKernel {
         );
         let staging_state = mk("general state", state_bytes, U::MAP_READ | U::COPY_DST);
         let staging = mk("general staging", rows_bytes, U::MAP_READ | U::COPY_DST);
-        q.write_buffer(&self.params, 0, bytemuck::bytes_of(params));
         q.write_buffer(&ro_buf, 0, &ro_bytes);
         fn entry(binding: u32, buffer: &wgpu::Buffer) -> wgpu::BindGroupEntry<'_> {
             wgpu::BindGroupEntry {
@@ -465,17 +461,15 @@ impl GeneralKernel {
                 group = group.div_ceil(2).max(1);
             };
             done = stop;
-            // The field after `stop` steps is copy stop mod 2 of each case.
-            for (i, _) in snap_steps.iter().enumerate().filter(|(_, &k)| k == stop) {
+            // The field after `stop` steps is copy stop mod 2 of each case: e then the
+            // flags of every case into one staging buffer, one readback for every snapshot
+            // at this step.
+            if snap_steps.contains(&stop) {
                 let copy = (stop % 2) as u64;
-                let fb = mk(
+                let flag_bytes = nodes * 4;
+                let sb = mk(
                     "general snapshot",
-                    n * node_bytes,
-                    U::MAP_READ | U::COPY_DST,
-                );
-                let ub = mk(
-                    "general snapshot flags",
-                    n * nodes * 4,
+                    n * (node_bytes + flag_bytes),
                     U::MAP_READ | U::COPY_DST,
                 );
                 let mut enc = dev.create_command_encoder(&wgpu::CommandEncoderDescriptor {
@@ -483,17 +477,27 @@ impl GeneralKernel {
                 });
                 for c in 0..n {
                     let at = (c * 2 + copy) * nodes;
-                    enc.copy_buffer_to_buffer(&field, at * 2 * r, &fb, c * node_bytes, node_bytes);
-                    enc.copy_buffer_to_buffer(&flags, at * 4, &ub, c * nodes * 4, nodes * 4);
+                    enc.copy_buffer_to_buffer(&field, at * 2 * r, &sb, c * node_bytes, node_bytes);
+                    enc.copy_buffer_to_buffer(
+                        &flags,
+                        at * 4,
+                        &sb,
+                        n * node_bytes + c * flag_bytes,
+                        flag_bytes,
+                    );
                 }
-                let mut e: Vec<u8> = Vec::new();
-                self.ctx.submit_and_read(enc, &fb, n * node_bytes, &mut e)?;
-                let enc = dev.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                    label: Some("general snapshot flags"),
-                });
-                let mut sl: Vec<u32> = Vec::new();
-                self.ctx.submit_and_read(enc, &ub, n * nodes * 4, &mut sl)?;
-                fields[i] = (unpack(&e, p), sl);
+                let mut raw: Vec<u8> = Vec::new();
+                self.ctx
+                    .submit_and_read(enc, &sb, n * (node_bytes + flag_bytes), &mut raw)?;
+                let (e, sl) = raw.split_at((n * node_bytes) as usize);
+                let snap = (unpack(e, p), bytemuck::pod_collect_to_vec::<u8, u32>(sl));
+                for (f, _) in fields
+                    .iter_mut()
+                    .zip(snap_steps)
+                    .filter(|(_, &k)| k == stop)
+                {
+                    *f = snap.clone();
+                }
             }
         }
         let mut enc = dev.create_command_encoder(&wgpu::CommandEncoderDescriptor {

@@ -925,52 +925,31 @@ pub fn general(
         }
     };
     let n = s_grid.len();
-    let mut tr = GeneralTrace {
-        s: s_grid.clone(),
-        input: Vec::with_capacity(n),
-        rho: Vec::with_capacity(n),
-        f: Vec::with_capacity(n),
-        mz_d: Vec::with_capacity(n),
-        mz: Vec::with_capacity(n),
-        adhesion_fraction: Vec::with_capacity(n),
-        iterations: Vec::with_capacity(n),
-        snapped_steps: 0,
-        snapshots: Vec::new(),
-    };
-    let snap_steps: Vec<usize> = snapshots
-        .iter()
-        .map(|&s| ((s / h).round() as usize).min(n - 1))
-        .collect();
-    let record = |tr: &mut GeneralTrace,
-                  k: usize,
-                  rho: [f64; 2],
-                  q: [f64; 2],
-                  s: &Sums,
-                  it: u32,
-                  f: &Field| {
-        let force = [w[0] * q[0], w[1] * q[1]];
-        tr.input.push(hist.at(s_grid[k]));
-        tr.rho.push(rho);
-        tr.f.push(force);
-        tr.mz_d.push(s.mz);
-        tr.mz.push(mz_from_mzd(tire, force[0], force[1], s.mz));
-        tr.adhesion_fraction
-            .push(if start == Start::Undeformed && k == 0 {
-                1.0
+    let mut rows: Vec<Row> = Vec::with_capacity(n);
+    let mut snaps: Vec<Snapshot> = Vec::new();
+    let mut snapped_steps = 0;
+    let snap_steps = snapshot_steps(snapshots, h, n - 1);
+    let mut record = |k: usize, rho: [f64; 2], q: [f64; 2], s: &Sums, it: u32, f: &Field| {
+        rows.push(Row {
+            rho,
+            f: [w[0] * q[0], w[1] * q[1]],
+            mz_d: s.mz,
+            // The undeformed tire adheres everywhere (its sums are empty).
+            adhesion: if start == Start::Undeformed && k == 0 {
+                area
             } else {
-                (s.adhesion / area).clamp(0.0, 1.0)
+                s.adhesion
+            },
+            iterations: it,
+        });
+        for _ in snap_steps.iter().filter(|&&st| st == k) {
+            snaps.push(Snapshot {
+                s: s_grid[k],
+                points: patch.points(f),
             });
-        tr.iterations.push(it);
-        for &st in &snap_steps {
-            if st == k {
-                tr.snapshots.push(Snapshot {
-                    s: s_grid[k],
-                    points: patch.points(f),
-                });
-            }
         }
     };
-    record(&mut tr, 0, rho0, q, &sums0, 0, &cur);
+    record(0, rho0, q, &sums0, 0, &cur);
     let mut rho = rho0;
     let tol = 1e-11 * fz;
     // The all-adhesion Jacobian of the residual: −h (K A + W), the chord fallback's.
@@ -1031,14 +1010,25 @@ pub fn general(
             sums = patch.step(&cur, rho, mid[2], &mut next);
         }
         if best > 1e-6 * fz {
-            tr.snapped_steps += 1;
+            snapped_steps += 1;
         }
         std::mem::swap(&mut cur, &mut next);
         // The carcass: W q' = W (ρ − σ) (11.51); F = W q.
         q = [0, 1].map(|i| q[i] + h * (rho[i] - mid[i]));
-        record(&mut tr, k, rho, q, &sums, it, &cur);
+        record(k, rho, q, &sums, it, &cur);
     }
+    let mut tr = assemble(tire, hist, h, &rows, snapped_steps);
+    tr.snapshots = snaps;
     Ok(tr)
+}
+
+/// The steps whose field a run keeps for the distances `snapshots` (m): the nearest step
+/// to each, at most `steps`.
+pub fn snapshot_steps(snapshots: &[f64], h: f64, steps: usize) -> Vec<usize> {
+    snapshots
+        .iter()
+        .map(|&s| ((s / h).round() as usize).min(steps))
+        .collect()
 }
 
 /// The lines the general transient uses where it runs beside the other models (`--model

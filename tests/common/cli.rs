@@ -35,3 +35,39 @@ pub(crate) fn outcome(dir: &Path, args: &[&str]) -> (bool, String) {
     let o = run_in(dir, args);
     (o.status.success(), stderr(&o))
 }
+
+/// Starts a long surface run (400 × 400 points with spin, CPU) writing `out` in `dir`, waits
+/// until it is under way (its staged output exists), sends it `signal` (`INT`, `TERM`, …)
+/// and returns its exit code.
+#[cfg(unix)]
+pub(crate) fn interrupted_surface(dir: &Path, out: &str, signal: &str) -> Option<i32> {
+    let mut child = bin()
+        .current_dir(dir)
+        .args([
+            "surface",
+            "--sx",
+            "-0.3:0.3:400",
+            "--sy",
+            "-0.3:0.3:400",
+            "--phi",
+            "1.0",
+            "--out",
+            out,
+            "--engine",
+            "cpu",
+            "--chunk",
+            "2000",
+            "--quiet",
+        ])
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .expect("run bristle");
+    let t0 = std::time::Instant::now();
+    while std::fs::read_dir(dir).map_or(0, |d| d.count()) == 0 && t0.elapsed().as_secs() < 60 {
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let _ = Command::new("kill")
+        .args([format!("-{signal}"), child.id().to_string()])
+        .status();
+    child.wait().expect("wait for bristle").code()
+}
