@@ -26,8 +26,9 @@ use crate::steady::patch::{finish, PatchSums};
 use crate::steady::{solve_unchecked, Discretization, SteadyResult};
 use rayon::prelude::*;
 
-/// A steady-state batch solver.
-pub trait Solver {
+/// A steady-state batch solver. `Send`: an engine can move to another thread (the Python
+/// bindings solve with the GIL released).
+pub trait Solver: Send {
     /// "cpu" or "gpu".
     fn name(&self) -> &'static str;
     /// A description of the hardware (adapter name, or the thread count).

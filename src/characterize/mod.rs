@@ -259,6 +259,11 @@ impl Characteristics {
     }
 }
 
+/// Uniform panels of a characterization unless the user gives them (`bristle characterize`,
+/// the Python `characteristics`): the superellipse's line ends need them (C_σ within 1e-6
+/// instead of 2e-5 relative); a characterization is a one-off.
+pub const DEFAULT_PANELS: usize = 16;
+
 /// The Magic Formula fits sample F_t(σ_x) at this many points on (0, FIT_RANGE σ_s].
 pub const FIT_POINTS: usize = 120;
 /// See [`FIT_POINTS`].

@@ -8,9 +8,6 @@ use bristle::steady::Discretization;
 use clap::Args;
 use std::io::Write;
 
-/// Panels of the characterization when `--panels` is not given.
-pub(crate) const CHARACTERIZE_PANELS: usize = 16;
-
 /// Arguments of `bristle characterize`.
 #[derive(Args)]
 pub(crate) struct CharacterizeArgs {
@@ -76,7 +73,10 @@ pub(crate) fn run(a: &CharacterizeArgs) -> Result<()> {
     // 2e-5 relative; a characterization is a one-off).
     let disc = Discretization {
         estimate: disc.tol.is_some(),
-        panels: a.common.panels.unwrap_or(CHARACTERIZE_PANELS),
+        panels: a
+            .common
+            .panels
+            .unwrap_or(bristle::characterize::DEFAULT_PANELS),
         ..disc
     };
     if !(a.mf_asymptote > 0.0 && a.mf_asymptote <= 1.0) {

@@ -104,7 +104,7 @@ pub(crate) fn characteristics_section(
     let disc = Discretization {
         estimate: false,
         tol: None,
-        panels: disc.panels.max(super::characterize::CHARACTERIZE_PANELS),
+        panels: disc.panels.max(bristle::characterize::DEFAULT_PANELS),
         ..*disc
     };
     let c: Characteristics = bristle::characterize::characterize(t, &disc)?;

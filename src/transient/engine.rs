@@ -9,8 +9,8 @@ use crate::error::{Error, Result};
 use crate::model::Tire;
 use crate::steady::Discretization;
 
-/// A transient batch engine.
-pub trait Engine {
+/// A transient batch engine. `Send`, as [`crate::engine::Solver`].
+pub trait Engine: Send {
     /// "cpu" or "gpu".
     fn name(&self) -> &'static str;
     /// A description of the hardware.

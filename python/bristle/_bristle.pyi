@@ -1,0 +1,93 @@
+"""Type stubs of the native module bristle._bristle (python/src/lib.rs). The public API is
+the package's (bristle/__init__.py); these take the options dict it builds."""
+
+from os import PathLike
+from typing import Any, Dict, List, Optional, Tuple, Union
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+
+class Tire:
+    """A brush-model tire (sect. 11.2), validated. Keywords are the parameter file's keys
+    (docs/parameters.md), SI units: shape ("rectangle" | "ellipse" | "superellipse"), a, b
+    (half-length and half-width, m), n (superellipse exponent), p0 (peak pressure, Pa) or fz
+    (vertical load, N), mu0, chi (μ0 = (1 + χ) μ1 (11.19)), k (N/m³) or kx and ky, wx, wy
+    (carcass stiffness, N/m), rr (rolling radius, m), eps_r, c_r (m). ``params`` is a
+    parameter file whose keys the keywords override. Raises ValueError naming the key and its
+    allowed range; OSError for a file that cannot be read."""
+
+    def __init__(
+        self,
+        params: Optional[Union[str, PathLike[str]]] = None,
+        *,
+        shape: str = ...,
+        a: float = ...,
+        b: float = ...,
+        n: float = ...,
+        p0: float = ...,
+        fz: float = ...,
+        mu0: float = ...,
+        chi: float = ...,
+        k: float = ...,
+        kx: float = ...,
+        ky: float = ...,
+        wx: float = ...,
+        wy: float = ...,
+        rr: float = ...,
+        eps_r: float = ...,
+        c_r: float = ...,
+    ) -> None: ...
+    def params(self) -> Dict[str, Union[str, float]]:
+        """The parameters as keywords (p0, kx, ky; exact floats): Tire(**t.params()) == t."""
+    def to_toml(self) -> str:
+        """The tire as a parameter file."""
+    @property
+    def fz(self) -> float:
+        """Vertical load F_z = (2/3) p0 · area, N (11.4)."""
+    @property
+    def mu1(self) -> float:
+        """Kinetic friction coefficient μ1 = μ0 / (1 + χ) (11.19)."""
+    def __eq__(self, other: object) -> bool: ...
+
+Columns = Dict[str, npt.NDArray[np.float64]]
+Axes = Tuple[Tuple[str, Any], Tuple[str, Any], Tuple[str, Any]]
+
+def engine_info(options: Dict[str, Any]) -> Dict[str, Optional[str]]: ...
+def solve(
+    tire: Tire,
+    sx: npt.NDArray[np.float64],
+    sy: npt.NDArray[np.float64],
+    phi: npt.NDArray[np.float64],
+    options: Dict[str, Any],
+) -> Columns: ...
+def surface(
+    tire: Tire, axes: Axes, start: Optional[int], end: Optional[int], options: Dict[str, Any]
+) -> Columns: ...
+def surface_len(axes: Axes) -> int: ...
+def surface_header(axes: Axes) -> List[str]: ...
+def surface_parquet(
+    tire: Tire,
+    axes: Axes,
+    start: Optional[int],
+    end: Optional[int],
+    path: Union[str, PathLike[str]],
+    options: Dict[str, Any],
+) -> int: ...
+def field(
+    tire: Tire, sx: float, sy: float, phi: float, nx: int, ny: int, options: Dict[str, Any]
+) -> Dict[str, Any]: ...
+def transient(
+    tire: Tire,
+    model: str,
+    sx: Optional[tuple],
+    sy: Optional[tuple],
+    phi: Optional[tuple],
+    distance: float,
+    cells: int,
+    from_steady: bool,
+    snapshots: List[float],
+    options: Dict[str, Any],
+) -> Dict[str, Any]: ...
+def characteristics(tire: Tire, options: Dict[str, Any]) -> Dict[str, Any]: ...

@@ -1,0 +1,1216 @@
+//! `bristle._bristle`: the native half of the Python package `bristle` (python/bristle/ holds
+//! the other half: broadcasting, docstrings, Dask). Every number comes from the Rust library,
+//! through the same calls as the command line; every error is the library's message, raised
+//! as `ValueError` (`OSError` for a file that cannot be read). The solving calls release the
+//! GIL.
+//!
+//! SI units everywhere: m, N, Pa, N/m³, N·m; slips dimensionless, φ in 1/m. Forces and moments
+//! are those the road applies to the tire (F_x > 0 driving, σx > 0 braking).
+
+use bristle::engine::{self, EngineChoice, Precision, Solver};
+use bristle::model::{Shape, Tire as RsTire};
+use bristle::slip::Slip;
+use bristle::steady::{Discretization, SlidingModel, SteadyResult};
+use bristle::surface::{Grid, Inputs, Range, XAxis, YAxis, ZAxis};
+use bristle::transient::{self as tr, Direction, Input, Model};
+use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1};
+use pyo3::exceptions::{PyOSError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyTuple};
+use std::sync::atomic::AtomicBool;
+use std::sync::Mutex;
+
+/// The library's error as a Python exception: its message and the chain of its causes.
+fn py_err(e: bristle::Error) -> PyErr {
+    let mut msg = e.to_string();
+    let mut src = std::error::Error::source(&e);
+    while let Some(s) = src {
+        msg.push_str(": ");
+        msg.push_str(&s.to_string());
+        src = s.source();
+    }
+    match e {
+        bristle::Error::Io { .. } => PyOSError::new_err(msg),
+        _ => PyValueError::new_err(msg),
+    }
+}
+
+fn value_err(msg: impl Into<String>) -> PyErr {
+    PyValueError::new_err(msg.into())
+}
+
+// ---------------------------------------------------------------------------------------
+// The tire.
+// ---------------------------------------------------------------------------------------
+
+/// Keyword arguments of `Tire(...)`: (keyword, section of the parameter file, key).
+const TIRE_KEYS: [(&str, &str, &str); 16] = [
+    ("shape", "patch", "shape"),
+    ("a", "patch", "a"),
+    ("b", "patch", "b"),
+    ("n", "patch", "n"),
+    ("p0", "pressure", "p0"),
+    ("fz", "pressure", "fz"),
+    ("mu0", "friction", "mu0"),
+    ("chi", "friction", "chi"),
+    ("k", "tread", "k"),
+    ("kx", "tread", "kx"),
+    ("ky", "tread", "ky"),
+    ("wx", "carcass", "wx"),
+    ("wy", "carcass", "wy"),
+    ("rr", "wheel", "rr"),
+    ("eps_r", "wheel", "eps_r"),
+    ("c_r", "wheel", "c_r"),
+];
+
+/// Keys a keyword replaces in the file: `k` replaces `kx`/`ky` and back, `p0` replaces `fz`
+/// and back, `shape` drops an `n` that only a superellipse takes.
+fn replaced_by(key: &str) -> &'static [&'static str] {
+    match key {
+        "k" => &["kx", "ky"],
+        "kx" | "ky" => &["k"],
+        "p0" => &["fz"],
+        "fz" => &["p0"],
+        "shape" => &["n"],
+        _ => &[],
+    }
+}
+
+/// A scalar of the parameter file as TOML text (floats in their shortest round-trip form,
+/// which TOML reads back to the same bits).
+fn toml_scalar(v: &toml::Value) -> Option<String> {
+    Some(match v {
+        toml::Value::Float(f) => fmt_float(*f),
+        toml::Value::Integer(i) => i.to_string(),
+        toml::Value::String(s) if s.chars().all(|c| c.is_ascii_alphanumeric() || c == '-') => {
+            format!("\"{s}\"")
+        }
+        _ => return None,
+    })
+}
+
+fn fmt_float(f: f64) -> String {
+    if f.is_finite() {
+        // `{:?}` is the shortest representation that reads back to the same f64, and always
+        // a TOML float (`1.0`, `3e-7`).
+        format!("{f:?}")
+    } else if f.is_nan() {
+        "nan".into()
+    } else if f > 0.0 {
+        "inf".into()
+    } else {
+        "-inf".into()
+    }
+}
+
+/// A brush-model tire (sect. 11.2), validated: the parameter file's keys as keyword
+/// arguments (`Tire(mu0=0.8, shape="ellipse")`), or a parameter file (`Tire("tire.toml")`)
+/// with keywords overriding its keys. The data set (11.52) where nothing is given.
+#[pyclass(module = "bristle._bristle", name = "Tire", frozen, eq)]
+#[derive(Clone, PartialEq)]
+struct Tire {
+    inner: RsTire,
+}
+
+#[pymethods]
+impl Tire {
+    #[new]
+    #[pyo3(signature = (params = None, **kwargs))]
+    fn new(
+        params: Option<std::path::PathBuf>,
+        kwargs: Option<&Bound<'_, PyDict>>,
+    ) -> PyResult<Tire> {
+        let (origin, mut table) = match &params {
+            Some(path) => {
+                // The file alone first: its errors read as the command line's.
+                RsTire::from_file(path).map_err(py_err)?;
+                let text = std::fs::read_to_string(path).map_err(|e| {
+                    PyOSError::new_err(format!("cannot read `{}`: {e}", path.display()))
+                })?;
+                let t: toml::Table = toml::from_str(&text)
+                    .map_err(|e| value_err(format!("parameter file `{}`: {e}", path.display())))?;
+                (path.display().to_string(), t)
+            }
+            None => ("<keyword arguments>".to_string(), toml::Table::new()),
+        };
+        if let Some(kw) = kwargs {
+            for (k, v) in kw.iter() {
+                let key: String = k.extract()?;
+                let Some(&(_, section, name)) = TIRE_KEYS.iter().find(|(kw, _, _)| *kw == key)
+                else {
+                    let allowed: Vec<&str> = TIRE_KEYS.iter().map(|k| k.0).collect();
+                    return Err(value_err(format!(
+                        "unknown tire parameter `{key}`: allowed {}",
+                        allowed.join(", ")
+                    )));
+                };
+                let value = if name == "shape" {
+                    toml::Value::String(v.extract::<String>().map_err(|_| {
+                        value_err(format!(
+                            "tire parameter `shape` must be a string: \"rectangle\", \"ellipse\" or \"superellipse\", not {}",
+                            v.repr().map_or("?".into(), |r| r.to_string())
+                        ))
+                    })?)
+                } else {
+                    toml::Value::Float(v.extract::<f64>().map_err(|_| {
+                        value_err(format!(
+                            "tire parameter `{key}` must be a number, not {}",
+                            v.repr().map_or("?".into(), |r| r.to_string())
+                        ))
+                    })?)
+                };
+                let sec = table
+                    .entry(section)
+                    .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+                if let toml::Value::Table(sec) = sec {
+                    for r in replaced_by(name) {
+                        if !kw.contains(*r)? {
+                            sec.remove(*r);
+                        }
+                    }
+                    sec.insert(name.to_string(), value);
+                }
+            }
+        }
+        let mut text = String::new();
+        for (section, body) in &table {
+            let toml::Value::Table(body) = body else {
+                return Err(value_err(format!(
+                    "parameter file `{origin}`: `{section}` is not a section"
+                )));
+            };
+            text.push_str(&format!("[{section}]\n"));
+            for (k, v) in body {
+                let s = toml_scalar(v).ok_or_else(|| {
+                    value_err(format!(
+                        "parameter `{section}.{k}`: not a number or a shape name"
+                    ))
+                })?;
+                text.push_str(&format!("{k} = {s}\n"));
+            }
+        }
+        let inner = RsTire::from_toml_str(&text, &origin).map_err(py_err)?;
+        Ok(Tire { inner })
+    }
+
+    /// The parameters as keyword arguments of `Tire(...)` (p0 and kx, ky always; the exact
+    /// floats: `Tire(**t.params()) == t`).
+    fn params<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let t = &self.inner;
+        let d = PyDict::new(py);
+        let shape = match t.shape {
+            Shape::Rectangle => "rectangle",
+            Shape::Ellipse => "ellipse",
+            Shape::Superellipse { n } => {
+                d.set_item("n", n)?;
+                "superellipse"
+            }
+        };
+        d.set_item("shape", shape)?;
+        for (k, v) in [
+            ("a", t.a),
+            ("b", t.b),
+            ("p0", t.p0),
+            ("mu0", t.mu0),
+            ("chi", t.chi),
+            ("kx", t.kx),
+            ("ky", t.ky),
+            ("wx", t.wx),
+            ("wy", t.wy),
+            ("rr", t.rr),
+            ("eps_r", t.eps_r),
+            ("c_r", t.c_r),
+        ] {
+            d.set_item(k, v)?;
+        }
+        Ok(d)
+    }
+
+    /// The tire as a parameter file (TOML; `Tire(path)` reads it back to the same tire).
+    fn to_toml(&self) -> String {
+        let t = &self.inner;
+        let (shape, n) = match t.shape {
+            Shape::Rectangle => ("rectangle", None),
+            Shape::Ellipse => ("ellipse", None),
+            Shape::Superellipse { n } => ("superellipse", Some(n)),
+        };
+        let f = fmt_float;
+        let mut s = format!(
+            "[patch]\nshape = \"{shape}\"\na = {}\nb = {}\n",
+            f(t.a),
+            f(t.b)
+        );
+        if let Some(n) = n {
+            s.push_str(&format!("n = {}\n", f(n)));
+        }
+        s.push_str(&format!(
+            "\n[pressure]\np0 = {}\n\n[friction]\nmu0 = {}\nchi = {}\n\n[tread]\nkx = {}\nky = {}\n\n\
+             [carcass]\nwx = {}\nwy = {}\n\n[wheel]\nrr = {}\neps_r = {}\nc_r = {}\n",
+            f(t.p0),
+            f(t.mu0),
+            f(t.chi),
+            f(t.kx),
+            f(t.ky),
+            f(t.wx),
+            f(t.wy),
+            f(t.rr),
+            f(t.eps_r),
+            f(t.c_r)
+        ));
+        s
+    }
+
+    /// Vertical load F_z = (2/3) p0 · area, N ((11.4), (11.6), (11.9)).
+    #[getter]
+    fn fz(&self) -> f64 {
+        self.inner.fz()
+    }
+
+    /// Kinetic friction coefficient μ1 = μ0 / (1 + χ) (11.19).
+    #[getter]
+    fn mu1(&self) -> f64 {
+        self.inner.mu1()
+    }
+
+    fn __repr__(&self) -> String {
+        let t = &self.inner;
+        format!(
+            "Tire(shape={:?}, a={:?}, b={:?}, p0={:?}, mu0={:?}, chi={:?}, kx={:?}, ky={:?}, wx={:?}, wy={:?}, rr={:?}, eps_r={:?}, c_r={:?})",
+            t.shape.name(),
+            t.a,
+            t.b,
+            t.p0,
+            t.mu0,
+            t.chi,
+            t.kx,
+            t.ky,
+            t.wx,
+            t.wy,
+            t.rr,
+            t.eps_r,
+            t.c_r
+        )
+    }
+}
+
+// ---------------------------------------------------------------------------------------
+// Options: the engine and the discretization (the command line's common options).
+// ---------------------------------------------------------------------------------------
+
+/// The options every solving call takes (the keywords of the Python functions).
+struct Options {
+    engine: EngineChoice,
+    precision: Precision,
+    disc: Discretization,
+    /// Whether `panels` was given (the general transient's default differs).
+    panels_given: bool,
+}
+
+fn opt<'py>(d: &Bound<'py, PyDict>, key: &str) -> PyResult<Option<Bound<'py, PyAny>>> {
+    Ok(d.get_item(key)?.filter(|v| !v.is_none()))
+}
+
+fn opt_usize(d: &Bound<'_, PyDict>, key: &str) -> PyResult<Option<usize>> {
+    match opt(d, key)? {
+        None => Ok(None),
+        Some(v) => {
+            let i: i64 = v
+                .extract()
+                .map_err(|_| value_err(format!("`{key}` must be an integer")))?;
+            usize::try_from(i)
+                .map(Some)
+                .map_err(|_| value_err(format!("`{key}` = {i}: allowed a positive integer")))
+        }
+    }
+}
+
+fn opt_f64(d: &Bound<'_, PyDict>, key: &str) -> PyResult<Option<f64>> {
+    match opt(d, key)? {
+        None => Ok(None),
+        Some(v) => v
+            .extract::<f64>()
+            .map(Some)
+            .map_err(|_| value_err(format!("`{key}` must be a number"))),
+    }
+}
+
+fn opt_str(d: &Bound<'_, PyDict>, key: &str) -> PyResult<Option<String>> {
+    match opt(d, key)? {
+        None => Ok(None),
+        Some(v) => v
+            .extract::<String>()
+            .map(Some)
+            .map_err(|_| value_err(format!("`{key}` must be a string"))),
+    }
+}
+
+const OPTION_KEYS: [&str; 8] = [
+    "engine",
+    "gpu_precision",
+    "panels",
+    "nodes",
+    "steps",
+    "tol",
+    "estimate",
+    "sliding_model",
+];
+
+impl Options {
+    fn parse(d: &Bound<'_, PyDict>) -> PyResult<Options> {
+        for k in d.keys() {
+            let k: String = k.extract()?;
+            if !OPTION_KEYS.contains(&k.as_str()) {
+                return Err(value_err(format!(
+                    "unknown option `{k}`: allowed {}",
+                    OPTION_KEYS.join(", ")
+                )));
+            }
+        }
+        let engine = match opt_str(d, "engine")?.as_deref().unwrap_or("auto") {
+            "auto" => EngineChoice::Auto,
+            "cpu" => EngineChoice::Cpu,
+            "gpu" => EngineChoice::Gpu,
+            other => {
+                return Err(value_err(format!(
+                    "unknown engine `{other}`: allowed \"auto\", \"cpu\", \"gpu\""
+                )))
+            }
+        };
+        let precision = match opt_str(d, "gpu_precision")?.as_deref().unwrap_or("f32") {
+            "f32" => Precision::F32,
+            "f64" => Precision::F64,
+            other => {
+                return Err(value_err(format!(
+                    "unknown gpu_precision `{other}`: allowed \"f32\", \"f64\""
+                )))
+            }
+        };
+        let def = Discretization::default();
+        let model = opt_str(d, "sliding_model")?.unwrap_or_else(|| "exact".into());
+        let model = SlidingModel::parse(&model).ok_or_else(|| {
+            value_err(format!(
+                "unknown sliding_model `{model}`: allowed \"exact\", \"fictitious-linear\", \"algebraic\""
+            ))
+        })?;
+        let estimate = match opt(d, "estimate")? {
+            None => true,
+            Some(v) => v
+                .extract::<bool>()
+                .map_err(|_| value_err("`estimate` must be True or False"))?,
+        };
+        let disc = Discretization {
+            panels: opt_usize(d, "panels")?.unwrap_or(def.panels),
+            nodes: opt_usize(d, "nodes")?.unwrap_or(def.nodes),
+            steps: opt_usize(d, "steps")?.unwrap_or(def.steps),
+            model,
+            tol: opt_f64(d, "tol")?,
+            estimate,
+        };
+        disc.validate().map_err(py_err)?;
+        Ok(Options {
+            engine,
+            precision,
+            disc,
+            panels_given: opt(d, "panels")?.is_some(),
+        })
+    }
+}
+
+/// The steady engines opened so far, one per (choice, precision): opening a GPU adapter
+/// costs up to a second, so every call after the first reuses it.
+type Engines = Vec<(EngineChoice, Precision, Box<dyn Solver>, Option<String>)>;
+static ENGINES: Mutex<Engines> = Mutex::new(Vec::new());
+
+/// Runs `f` on the steady engine of `o` (opened on first use).
+fn with_engine<T>(
+    o: &Options,
+    f: impl FnOnce(&mut dyn Solver) -> bristle::Result<T>,
+) -> bristle::Result<T> {
+    let mut engines = ENGINES.lock().unwrap_or_else(|p| p.into_inner());
+    let at = match engines
+        .iter()
+        .position(|(c, p, _, _)| *c == o.engine && *p == o.precision)
+    {
+        Some(i) => i,
+        None => {
+            let (s, note) = engine::open_with(o.engine, o.precision)?;
+            engines.push((o.engine, o.precision, s, note));
+            engines.len() - 1
+        }
+    };
+    f(engines[at].2.as_mut())
+}
+
+/// `engine_info(options)`: the engine the options open, and on which device.
+#[pyfunction]
+fn engine_info<'py>(py: Python<'py>, options: &Bound<'py, PyDict>) -> PyResult<Bound<'py, PyDict>> {
+    let o = Options::parse(options)?;
+    let (name, device, note) = py
+        .detach(|| {
+            with_engine(&o, |s| Ok((s.name(), s.device())))?;
+            let engines = ENGINES.lock().unwrap_or_else(|p| p.into_inner());
+            let e = engines
+                .iter()
+                .find(|(c, p, _, _)| *c == o.engine && *p == o.precision)
+                .map(|e| (e.2.name(), e.2.device(), e.3.clone()));
+            Ok(e.unwrap_or(("cpu", String::new(), None)))
+        })
+        .map_err(py_err)?;
+    let d = PyDict::new(py);
+    d.set_item("engine", name)?;
+    d.set_item("device", device)?;
+    d.set_item("note", note)?;
+    Ok(d)
+}
+
+// ---------------------------------------------------------------------------------------
+// Steady state.
+// ---------------------------------------------------------------------------------------
+
+/// The columns of a steady result (the surface CSV's, in its order).
+const STEADY_COLUMNS: [&str; 14] = [
+    "sx",
+    "sy",
+    "phi",
+    "fx",
+    "fy",
+    "mz_d",
+    "mz",
+    "fz",
+    "fx_n",
+    "fy_n",
+    "trail",
+    "adhesion_fraction",
+    "err_est",
+    "err_est_mz",
+];
+
+/// The results as columns (NaN where the CSV leaves a field empty: `trail` where
+/// |F_y| < 1e-5 F_z, the estimates without `estimate`).
+fn steady_columns(slips: &[Slip], res: &[SteadyResult]) -> Vec<Vec<f64>> {
+    let mut cols = vec![Vec::with_capacity(res.len()); STEADY_COLUMNS.len()];
+    for (s, r) in slips.iter().zip(res) {
+        let est = |v: f64| if r.estimated { v } else { f64::NAN };
+        for (c, v) in cols.iter_mut().zip([
+            s.sx,
+            s.sy,
+            s.phi,
+            r.fx,
+            r.fy,
+            r.mz_d,
+            r.mz,
+            r.fz,
+            r.fx_n,
+            r.fy_n,
+            r.trail.unwrap_or(f64::NAN),
+            r.adhesion_fraction,
+            est(r.err_est),
+            est(r.err_est_mz),
+        ]) {
+            // No negative zero (the CSV writes "0").
+            c.push(v + 0.0);
+        }
+    }
+    cols
+}
+
+fn columns_dict<'py>(
+    py: Python<'py>,
+    names: &[&str],
+    cols: Vec<Vec<f64>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    for (n, c) in names.iter().zip(cols) {
+        d.set_item(*n, c.into_pyarray(py))?;
+    }
+    Ok(d)
+}
+
+/// Most points one `solve` call hands to the engine at a time.
+const SOLVE_CHUNK: usize = 1 << 18;
+
+/// `solve(tire, sx, sy, phi, options)`: steady forces and moments at every point of three
+/// equal-length float64 arrays (the Python side broadcasts). GIL released while solving.
+#[pyfunction]
+fn solve<'py>(
+    py: Python<'py>,
+    tire: &Tire,
+    sx: PyReadonlyArray1<'py, f64>,
+    sy: PyReadonlyArray1<'py, f64>,
+    phi: PyReadonlyArray1<'py, f64>,
+    options: &Bound<'py, PyDict>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let o = Options::parse(options)?;
+    let (sx, sy, phi) = (sx.as_array(), sy.as_array(), phi.as_array());
+    if sx.len() != sy.len() || sx.len() != phi.len() {
+        return Err(value_err(format!(
+            "sx, sy and phi must have one length: {}, {}, {}",
+            sx.len(),
+            sy.len(),
+            phi.len()
+        )));
+    }
+    let tire = tire.inner.clone();
+    let mut slips = Vec::with_capacity(sx.len());
+    for i in 0..sx.len() {
+        let s = Slip::checked(sx[i], sy[i], phi[i]).map_err(|e| at_point(e, i))?;
+        s.validate_for(&tire).map_err(|e| at_point(e, i))?;
+        slips.push(s);
+    }
+    let cols = py
+        .detach(|| {
+            with_engine(&o, |solver| {
+                let mut res = Vec::with_capacity(slips.len());
+                for c in slips.chunks(SOLVE_CHUNK) {
+                    let r = solver.solve_batch(&tire, &o.disc, c)?;
+                    for (r, s) in r.iter().zip(c) {
+                        r.check_finite(s)?;
+                    }
+                    res.extend(r);
+                }
+                Ok(steady_columns(&slips, &res))
+            })
+        })
+        .map_err(py_err)?;
+    columns_dict(py, &STEADY_COLUMNS, cols)
+}
+
+/// The error of point `i` of an array, with its index.
+fn at_point(e: bristle::Error, i: usize) -> PyErr {
+    value_err(format!("point {i}: {e}"))
+}
+
+// ---------------------------------------------------------------------------------------
+// Surfaces.
+// ---------------------------------------------------------------------------------------
+
+/// An axis: "A:B:N", a number, or (A, B, N).
+fn axis(name: &str, spec: &Bound<'_, PyAny>) -> PyResult<Range> {
+    if let Ok(s) = spec.extract::<String>() {
+        return Range::parse(name, &s).map_err(py_err);
+    }
+    if let Ok(v) = spec.extract::<f64>() {
+        return Ok(Range::single(v));
+    }
+    if let Ok((from, to, n)) = spec.extract::<(f64, f64, i64)>() {
+        let n = usize::try_from(n)
+            .map_err(|_| value_err(format!("`{name}` = ({from}, {to}, {n}): N must be >= 1")))?;
+        return Ok(Range { from, to, n });
+    }
+    Err(value_err(format!(
+        "`{name}` must be \"A:B:N\", a number or a tuple (A, B, N)"
+    )))
+}
+
+/// An axis as the Python side passes it: (name, spec).
+type NamedAxis<'py> = (String, Bound<'py, PyAny>);
+
+/// The grid of `surface(...)`: (x, y, z) as (name, spec) with names sx|kappa, sy|alpha_deg,
+/// phi|gamma_deg.
+fn grid_of(axes: &Bound<'_, PyTuple>) -> PyResult<Grid> {
+    let (x, y, z): (NamedAxis<'_>, NamedAxis<'_>, NamedAxis<'_>) = axes.extract()?;
+    let gx = match x.0.as_str() {
+        "sx" => XAxis::Sigma(axis("sx", &x.1)?),
+        "kappa" => XAxis::Kappa(axis("kappa", &x.1)?),
+        other => {
+            return Err(value_err(format!(
+                "unknown x axis `{other}`: allowed sx, kappa"
+            )))
+        }
+    };
+    let gy = match y.0.as_str() {
+        "sy" => YAxis::Sigma(axis("sy", &y.1)?),
+        "alpha_deg" => YAxis::AlphaDeg(axis("alpha_deg", &y.1)?),
+        other => {
+            return Err(value_err(format!(
+                "unknown y axis `{other}`: allowed sy, alpha_deg"
+            )))
+        }
+    };
+    let gz = match z.0.as_str() {
+        "phi" => ZAxis::Phi(axis("phi", &z.1)?),
+        "gamma_deg" => ZAxis::GammaDeg(axis("gamma_deg", &z.1)?),
+        other => {
+            return Err(value_err(format!(
+                "unknown third axis `{other}`: allowed phi, gamma_deg"
+            )))
+        }
+    };
+    let g = Grid {
+        x: gx,
+        y: gy,
+        z: gz,
+    };
+    g.validate().map_err(py_err)?;
+    Ok(g)
+}
+
+/// `surface_len(axes)`: the number of rows of the grid (validated).
+#[pyfunction]
+fn surface_len(axes: &Bound<'_, PyTuple>) -> PyResult<usize> {
+    Ok(grid_of(axes)?.len())
+}
+
+/// `surface_header(axes)`: the CSV's column names for the grid.
+#[pyfunction]
+fn surface_header(axes: &Bound<'_, PyTuple>) -> PyResult<Vec<String>> {
+    Ok(grid_of(axes)?
+        .header()
+        .split(',')
+        .map(str::to_string)
+        .collect())
+}
+
+/// Points per chunk handed to the engine by the surface calls (the command line's default).
+const SURFACE_CHUNK: usize = 1 << 16;
+
+fn rows_of(
+    grid: &Grid,
+    start: Option<usize>,
+    end: Option<usize>,
+) -> PyResult<std::ops::Range<usize>> {
+    let n = grid.len();
+    let (s, e) = (start.unwrap_or(0), end.unwrap_or(n));
+    if s > e || e > n {
+        return Err(value_err(format!(
+            "rows {s}..{e}: allowed 0 <= start <= end <= {n} (the grid's rows)"
+        )));
+    }
+    Ok(s..e)
+}
+
+/// `surface(tire, axes, start, end, options)`: the rows start..end of the grid's row order
+/// (φ outermost, then σx, then σy: row = (k·Nx + i)·Ny + j) as the CSV's columns. GIL
+/// released while solving.
+#[pyfunction]
+#[pyo3(signature = (tire, axes, start, end, options))]
+fn surface<'py>(
+    py: Python<'py>,
+    tire: &Tire,
+    axes: &Bound<'py, PyTuple>,
+    start: Option<usize>,
+    end: Option<usize>,
+    options: &Bound<'py, PyDict>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let o = Options::parse(options)?;
+    let grid = grid_of(axes)?;
+    let rows = rows_of(&grid, start, end)?;
+    let tire = tire.inner.clone();
+    let header = grid.header();
+    let names: Vec<&str> = header.split(',').collect();
+    let cols = py
+        .detach(|| {
+            with_engine(&o, |solver| {
+                let mut cols: Vec<Vec<f64>> = vec![Vec::with_capacity(rows.len()); names.len()];
+                let cancel = AtomicBool::new(false);
+                bristle::surface::run_rows(
+                    &tire,
+                    &o.disc,
+                    &grid,
+                    rows.clone(),
+                    solver,
+                    SURFACE_CHUNK,
+                    &cancel,
+                    |_, pts, res, _, _| {
+                        let slips: Vec<Slip> = pts.iter().map(|p| p.0).collect();
+                        let steady = steady_columns(&slips, res);
+                        for (c, v) in cols.iter_mut().zip(steady) {
+                            c.extend(v);
+                        }
+                        // The user's variables, where the grid is in them (the CSV's last columns).
+                        for (c, name) in cols.iter_mut().zip(&names).skip(STEADY_COLUMNS.len()) {
+                            let pick = |i: &Inputs| match *name {
+                                "kappa" => i.kappa,
+                                "alpha_deg" => i.alpha_deg,
+                                _ => i.gamma_deg,
+                            };
+                            c.extend(pts.iter().map(|p| pick(&p.1).unwrap_or(f64::NAN) + 0.0));
+                        }
+                        Ok(())
+                    },
+                    |_| {},
+                )?;
+                Ok(cols)
+            })
+        })
+        .map_err(py_err)?;
+    columns_dict(py, &names, cols)
+}
+
+/// `surface_parquet(tire, axes, start, end, path, options)`: the rows start..end written to
+/// the Parquet file `path` (the command line's columns and writer, atomically: nothing at
+/// `path` unless the whole partition was written; a file there is replaced only then). Returns the
+/// number of rows.
+#[pyfunction]
+#[pyo3(signature = (tire, axes, start, end, path, options))]
+fn surface_parquet(
+    py: Python<'_>,
+    tire: &Tire,
+    axes: &Bound<'_, PyTuple>,
+    start: Option<usize>,
+    end: Option<usize>,
+    path: std::path::PathBuf,
+    options: &Bound<'_, PyDict>,
+) -> PyResult<usize> {
+    let o = Options::parse(options)?;
+    let grid = grid_of(axes)?;
+    let rows = rows_of(&grid, start, end)?;
+    let tire = tire.inner.clone();
+    py.detach(|| {
+        let mut set = bristle::output::OutputSet::new(&[]);
+        let file = set.file(&path)?;
+        let header = grid.header();
+        let names: Vec<&str> = header.split(',').collect();
+        let meta = serde_json::json!({
+            "grid": grid.to_json(),
+            "rows": {"first_row": rows.start, "end_row": rows.end, "grid_rows": grid.len()},
+            "engine": with_engine(&o, |s| Ok(s.name()))?,
+            "model": o.disc.model.name(),
+            "discretization": {"panels": o.disc.panels, "nodes": o.disc.nodes, "steps": o.disc.steps, "tol": o.disc.tol},
+        })
+        .to_string();
+        let n = rows.len();
+        with_engine(&o, |solver| {
+            set.write_send(&file, |w| {
+                let mut pq = bristle::columnar::SurfaceParquet::new(w, &names)?;
+                let cancel = AtomicBool::new(false);
+                bristle::surface::run_rows(
+                    &tire,
+                    &o.disc,
+                    &grid,
+                    rows.clone(),
+                    solver,
+                    SURFACE_CHUNK,
+                    &cancel,
+                    |_, pts, res, _, _| pq.write_chunk(pts, res),
+                    |_| {},
+                )?;
+                pq.finish(&[("bristle", meta.clone())])
+            })
+        })?;
+        set.commit(&[])?;
+        Ok(n)
+    })
+    .map_err(py_err)
+}
+
+// ---------------------------------------------------------------------------------------
+// The field.
+// ---------------------------------------------------------------------------------------
+
+/// `field(tire, sx, sy, phi, nx, ny, options)`: the stress field on an nx × ny display grid
+/// (the command line's `field`): columns x, y (m), sliding (1 where the bristle slides),
+/// ex, ey (m), tx, ty (Pa), row by row (y ascending, x ascending within a row); the
+/// separation line (separation_y, separation_x, m); the patch totals.
+#[pyfunction]
+#[allow(
+    clippy::too_many_arguments,
+    reason = "the point, the grid and the options"
+)]
+fn field<'py>(
+    py: Python<'py>,
+    tire: &Tire,
+    sx: f64,
+    sy: f64,
+    phi: f64,
+    nx: usize,
+    ny: usize,
+    options: &Bound<'py, PyDict>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let o = Options::parse(options)?;
+    let tire = tire.inner.clone();
+    let slip = Slip::checked(sx, sy, phi).map_err(py_err)?;
+    slip.validate_for(&tire).map_err(py_err)?;
+    let f = py
+        .detach(|| bristle::steady::field::field(&tire, &slip, &o.disc, nx, ny))
+        .map_err(py_err)?;
+    f.result.check_finite(&slip).map_err(py_err)?;
+    let names = ["x", "y", "sliding", "ex", "ey", "tx", "ty"];
+    let mut cols = vec![Vec::with_capacity(f.points.len()); names.len()];
+    for p in &f.points {
+        let sliding = matches!(p.state, bristle::steady::field::ZoneState::Sliding);
+        for (c, v) in cols.iter_mut().zip([
+            p.x,
+            p.y,
+            f64::from(u8::from(sliding)),
+            p.e[0],
+            p.e[1],
+            p.t[0],
+            p.t[1],
+        ]) {
+            c.push(v + 0.0);
+        }
+    }
+    let d = columns_dict(py, &names, cols)?;
+    d.set_item("nx", f.nx)?;
+    d.set_item("ny", f.ny)?;
+    let (sy_, sx_): (Vec<f64>, Vec<f64>) = f.separation.iter().copied().unzip();
+    d.set_item("separation_y", sy_.into_pyarray(py))?;
+    d.set_item("separation_x", sx_.into_pyarray(py))?;
+    let totals = columns_dict(py, &STEADY_COLUMNS, steady_columns(&[slip], &[f.result]))?;
+    let t = PyDict::new(py);
+    for (k, v) in totals.iter() {
+        let arr = v.cast_into::<PyArray1<f64>>()?;
+        t.set_item(k, arr.get_item(0)?)?;
+    }
+    d.set_item("totals", t)?;
+    Ok(d)
+}
+
+// ---------------------------------------------------------------------------------------
+// Transient models.
+// ---------------------------------------------------------------------------------------
+
+/// An input from the Python side: ("step", v), ("sine", amplitude, wavelength, offset) or
+/// ("table", s, sigma).
+fn input_of(name: &str, spec: &Bound<'_, PyAny>) -> PyResult<Input> {
+    let kind: String = spec
+        .get_item(0)
+        .and_then(|k| k.extract())
+        .map_err(|_| value_err(format!("`{name}`: not an input")))?;
+    let input = match kind.as_str() {
+        "step" => {
+            let (_, sigma): (String, f64) = spec.extract()?;
+            Input::Step { sigma }
+        }
+        "sine" => {
+            let (_, amplitude, wavelength, offset): (String, f64, f64, f64) = spec.extract()?;
+            if !(wavelength.is_finite() && wavelength > 0.0) {
+                return Err(value_err(format!(
+                    "`{name}`: wavelength {wavelength}: allowed > 0 m"
+                )));
+            }
+            Input::Sine {
+                amplitude,
+                wavelength,
+                offset,
+            }
+        }
+        "table" => {
+            let (_, s, sigma): (String, PyReadonlyArray1<'_, f64>, PyReadonlyArray1<'_, f64>) =
+                spec.extract()?;
+            let s = s.as_array().to_vec();
+            let sigma = sigma.as_array().to_vec();
+            if s.len() != sigma.len() || s.is_empty() {
+                return Err(value_err(format!(
+                    "`{name}`: a table needs s and sigma of one non-zero length ({} and {})",
+                    s.len(),
+                    sigma.len()
+                )));
+            }
+            Input::Table { s, sigma }
+        }
+        other => {
+            return Err(value_err(format!(
+                "`{name}`: unknown input `{other}`: allowed step, sine, table"
+            )))
+        }
+    };
+    input
+        .validate()
+        .map_err(|e| value_err(format!("`{name}`: {}", e)))?;
+    Ok(input)
+}
+
+/// The columns of a transient run (the command line's CSV).
+const TRANSIENT_COLUMNS: [&str; 9] = [
+    "s", "sigma_x", "sigma_y", "rho_x", "rho_y", "fx", "fy", "qx", "qy",
+];
+
+/// `transient(tire, model, sx, sy, phi, distance, cells, options)`: one transient model
+/// (sect. 11.8) over the rolling distance (m), sampled every 2a/cells; sx, sy, phi are None
+/// or inputs. GIL released while solving.
+#[pyfunction]
+#[pyo3(signature = (tire, model, sx, sy, phi, distance, cells, from_steady, snapshots, options))]
+#[allow(
+    clippy::too_many_arguments,
+    reason = "the model, its inputs and the grids"
+)]
+fn transient<'py>(
+    py: Python<'py>,
+    tire: &Tire,
+    model: &str,
+    sx: Option<&Bound<'py, PyAny>>,
+    sy: Option<&Bound<'py, PyAny>>,
+    phi: Option<&Bound<'py, PyAny>>,
+    distance: f64,
+    cells: usize,
+    from_steady: bool,
+    snapshots: Vec<f64>,
+    options: &Bound<'py, PyDict>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let o = Options::parse(options)?;
+    let m = Model::parse(model).ok_or_else(|| {
+        value_err(format!(
+            "unknown model `{model}`: allowed linear, semi-nonlinear, nonlinear, full-patch, general"
+        ))
+    })?;
+    if !(8..=100_000).contains(&cells) {
+        return Err(value_err(format!("cells = {cells}: allowed 8 to 100000")));
+    }
+    let tire = tire.inner.clone();
+    let sx = sx.map(|v| input_of("sx", v)).transpose()?;
+    let sy = sy.map(|v| input_of("sy", v)).transpose()?;
+    let phi = phi.map(|v| input_of("phi", v)).transpose()?;
+    if m == Model::General {
+        return general_run(
+            py,
+            &tire,
+            &o,
+            sx,
+            sy,
+            phi,
+            distance,
+            cells,
+            from_steady,
+            snapshots,
+        );
+    }
+    if from_steady || !snapshots.is_empty() {
+        return Err(value_err(
+            "from_steady and snapshots belong to model \"general\"",
+        ));
+    }
+    let h = 2.0 * tire.a / cells as f64;
+    let trace = py
+        .detach(|| -> bristle::Result<(tr::Trace, Vec<[f64; 3]>)> {
+            if phi.is_some() {
+                return Err(bristle::Error::Request(
+                    "phi belongs to model \"general\" (the whole patch with spin); the other models take sx or sy".into(),
+                ));
+            }
+            let (dir, input) = match (sx, sy) {
+                (Some(i), None) => (Direction::X, i),
+                (None, Some(i)) => (Direction::Y, i),
+                (Some(_), Some(_)) => {
+                    return Err(bristle::Error::Request(
+                        "combined sx and sy belong to model \"general\"; the other models take one direction".into(),
+                    ))
+                }
+                (None, None) => {
+                    return Err(bristle::Error::Request("give the input: sx or sy".into()))
+                }
+            };
+            let plan = tr::plan(tr::Request::One(m), &tire, false)?;
+            let _ = plan;
+            let t = tr::run(m, &tire, &o.disc, dir, &input, distance, h, cells)?;
+            let inputs = t
+                .s
+                .iter()
+                .map(|&s| match dir {
+                    Direction::X => [input.at(s), 0.0, 0.0],
+                    Direction::Y => [0.0, input.at(s), 0.0],
+                })
+                .collect();
+            Ok((t, inputs))
+        })
+        .map_err(py_err)?;
+    let (t, inputs) = trace;
+    let mut cols = vec![Vec::with_capacity(t.s.len()); TRANSIENT_COLUMNS.len()];
+    for (k, &s) in t.s.iter().enumerate() {
+        for (c, v) in cols.iter_mut().zip([
+            s,
+            inputs[k][0],
+            inputs[k][1],
+            t.rho[k][0],
+            t.rho[k][1],
+            t.f[k][0],
+            t.f[k][1],
+            t.q[k][0],
+            t.q[k][1],
+        ]) {
+            c.push(v + 0.0);
+        }
+    }
+    columns_dict(py, &TRANSIENT_COLUMNS, cols)
+}
+
+/// The columns of a general transient run (the command line's CSV of `--model general`).
+const GENERAL_COLUMNS: [&str; 12] = [
+    "s",
+    "sigma_x",
+    "sigma_y",
+    "phi",
+    "rho_x",
+    "rho_y",
+    "fx",
+    "fy",
+    "mz_d",
+    "mz",
+    "adhesion_fraction",
+    "newton_iterations",
+];
+
+/// The general transient (11.49)–(11.51), as `bristle transient --model general` runs it
+/// (the CPU engine, [`tr::general::DEFAULT_PANELS`] panels unless given).
+#[allow(clippy::too_many_arguments, reason = "the run's inputs and grids")]
+fn general_run<'py>(
+    py: Python<'py>,
+    tire: &RsTire,
+    o: &Options,
+    sx: Option<Input>,
+    sy: Option<Input>,
+    phi: Option<Input>,
+    distance: f64,
+    cells: usize,
+    from_steady: bool,
+    snapshots: Vec<f64>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let hist = tr::general::History { sx, sy, phi };
+    if hist.sx.is_none() && hist.sy.is_none() && hist.phi.is_none() {
+        return Err(value_err("give the input: any of sx, sy, phi"));
+    }
+    let mut disc = o.disc;
+    if !o.panels_given {
+        disc.panels = tr::general::DEFAULT_PANELS;
+    }
+    let start = if from_steady {
+        tr::general::Start::Steady
+    } else {
+        tr::general::Start::Undeformed
+    };
+    let g = py
+        .detach(|| {
+            hist.validate()?;
+            let mut e = tr::CpuEngine;
+            let mut v = tr::Engine::general_batch(
+                &mut e,
+                tire,
+                &disc,
+                std::slice::from_ref(&hist),
+                distance,
+                cells,
+                start,
+                &snapshots,
+            )?;
+            Ok(v.remove(0))
+        })
+        .map_err(py_err)?;
+    let mut cols = vec![Vec::with_capacity(g.s.len()); GENERAL_COLUMNS.len()];
+    for k in 0..g.s.len() {
+        let [a, b, c] = g.input[k];
+        for (col, v) in cols.iter_mut().zip([
+            g.s[k],
+            a,
+            b,
+            c,
+            g.rho[k][0],
+            g.rho[k][1],
+            g.f[k][0],
+            g.f[k][1],
+            g.mz_d[k],
+            g.mz[k],
+            g.adhesion_fraction[k],
+            f64::from(g.iterations[k]),
+        ]) {
+            col.push(v + 0.0);
+        }
+    }
+    let d = columns_dict(py, &GENERAL_COLUMNS, cols)?;
+    let snaps = pyo3::types::PyList::empty(py);
+    for sn in &g.snapshots {
+        let names = ["x", "y", "sliding", "ex", "ey", "tx", "ty"];
+        let mut c = vec![Vec::with_capacity(sn.points.len()); names.len()];
+        for p in &sn.points {
+            let sliding = matches!(p.state, bristle::steady::field::ZoneState::Sliding);
+            for (col, v) in c.iter_mut().zip([
+                p.x,
+                p.y,
+                f64::from(u8::from(sliding)),
+                p.e[0],
+                p.e[1],
+                p.t[0],
+                p.t[1],
+            ]) {
+                col.push(v + 0.0);
+            }
+        }
+        let sd = columns_dict(py, &names, c)?;
+        sd.set_item("s", sn.s)?;
+        snaps.append(sd)?;
+    }
+    d.set_item("snapshots", snaps)?;
+    d.set_item("snapped_steps", g.snapped_steps)?;
+    Ok(d)
+}
+
+// ---------------------------------------------------------------------------------------
+// Characteristic numbers.
+// ---------------------------------------------------------------------------------------
+
+/// `characteristics(tire, options)`: the characteristic numbers of sect. 11.5.1 (the
+/// command line's `characterize`) and the four-condition Magic Formula fit.
+#[pyfunction]
+fn characteristics<'py>(
+    py: Python<'py>,
+    tire: &Tire,
+    options: &Bound<'py, PyDict>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let o = Options::parse(options)?;
+    let mut disc = o.disc;
+    if !o.panels_given {
+        disc.panels = bristle::characterize::DEFAULT_PANELS;
+    }
+    let tire = tire.inner.clone();
+    let c = py
+        .detach(|| bristle::characterize::characterize(&tire, &disc))
+        .map_err(py_err)?;
+    let d = PyDict::new(py);
+    for (k, v) in [
+        ("c_sigma", c.c_sigma),
+        ("c_sigma_y", c.c_sigma_y),
+        ("c_phi", c.c_phi),
+        ("c_gamma", c.c_gamma),
+        ("c_m_sigma", c.c_m_sigma),
+        ("c_m_phi", c.c_m_phi),
+        ("sigma_s", c.sigma_s),
+        ("mu_p", c.mu_p),
+        ("ft_max", c.ft_max),
+        ("ft_sigma_s", c.ft_sigma_s),
+        ("ft_asymptote", c.ft_asymptote),
+        ("relaxation_length_x", c.relaxation_length_x),
+        ("relaxation_length_y", c.relaxation_length_y),
+    ] {
+        d.set_item(k, v)?;
+    }
+    d.set_item("sigma_p", c.sigma_p)?;
+    let mf = |m: &bristle::characterize::MagicFormula| -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        for (k, v) in [("b", m.b), ("c", m.c), ("d", m.d), ("e", m.e)] {
+            d.set_item(k, v)?;
+        }
+        Ok(d)
+    };
+    match &c.magic_formula {
+        Ok(m) => {
+            d.set_item("magic_formula", mf(m)?)?;
+            d.set_item("magic_formula_note", py.None())?;
+        }
+        Err(why) => {
+            d.set_item("magic_formula", py.None())?;
+            d.set_item("magic_formula_note", why)?;
+        }
+    }
+    match &c.magic_formula_lsq {
+        Some((m, _)) => d.set_item("magic_formula_lsq", mf(m)?)?,
+        None => d.set_item("magic_formula_lsq", py.None())?,
+    }
+    Ok(d)
+}
+
+/// The native module.
+#[pymodule]
+fn _bristle(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add_class::<Tire>()?;
+    m.add_function(wrap_pyfunction!(engine_info, m)?)?;
+    m.add_function(wrap_pyfunction!(solve, m)?)?;
+    m.add_function(wrap_pyfunction!(surface, m)?)?;
+    m.add_function(wrap_pyfunction!(surface_len, m)?)?;
+    m.add_function(wrap_pyfunction!(surface_header, m)?)?;
+    m.add_function(wrap_pyfunction!(surface_parquet, m)?)?;
+    m.add_function(wrap_pyfunction!(field, m)?)?;
+    m.add_function(wrap_pyfunction!(transient, m)?)?;
+    m.add_function(wrap_pyfunction!(characteristics, m)?)?;
+    Ok(())
+}

@@ -1,0 +1,379 @@
+"""The Python package against the command line: the same numbers (to the last digit the CLI
+prints, which is the shortest round-trip form, so: equal floats), clear exceptions for bad
+input, broadcasting, pickling, the GIL released."""
+
+import math
+import os
+import pickle
+import threading
+import time
+import tomllib
+
+import numpy as np
+import pytest
+
+import bristle
+from conftest import ROOT, read_csv, read_json
+
+CHAPTER = tomllib.loads((ROOT / "tests" / "data" / "chapter-values.toml").read_text())
+NEEDS_GPU = os.environ.get("BRISTLE_REQUIRE_GPU") == "1"
+
+
+def same(a, b):
+    """Equal floats (None and NaN for an empty field)."""
+    if a is None or (isinstance(a, float) and math.isnan(a)):
+        return b is None or (isinstance(b, float) and math.isnan(b))
+    return a == b
+
+
+def ellipse_file(tmp_path):
+    p = tmp_path / "ellipse.toml"
+    p.write_text('[patch]\nshape = "ellipse"\n')
+    return p
+
+
+def test_readme_example():
+    r = bristle.solve(bristle.Tire(), 0.05, -0.05, 0.0)
+    assert set(r) == set(bristle.STEADY_COLUMNS)
+    assert all(isinstance(v, float) for v in r.values())
+    # Fig. 11.19a: -0.41, 0.41 (two printed decimals).
+    assert round(r["fx_n"], 2) == -0.41 and round(r["fy_n"], 2) == 0.41
+
+
+@pytest.mark.parametrize("case", CHAPTER["figure"], ids=lambda c: c["id"])
+def test_chapter_cases_equal_the_cli(cli, tmp_path, case):
+    params = tmp_path / "case.toml"
+    patch = "".join(f"{k} = {case[k]}\n" for k in ("a", "b") if k in case)
+    params.write_text(f'[patch]\nshape = "{case["shape"]}"\n{patch}')
+    args = ["solve", "--engine", "cpu", "--format", "json", "--params", params]
+    tire = bristle.Tire(params)
+    assert tire == bristle.Tire(**{k: case[k] for k in ("shape", "a", "b") if k in case})
+    sx, sy, phi = case["slip"]
+    out = read_json(cli(*args, "--sx", sx, "--sy", sy, "--phi", phi).stdout)
+    r = bristle.solve(tire, sx, sy, phi, engine="cpu")
+    for k in bristle.STEADY_COLUMNS:
+        assert same(r[k], out[k]), (k, r[k], out[k])
+    # And the chapter's printed values, to their printed digits (tests/chapter.rs's rule).
+    want = case.get("fy_n_corrected", case.get("fy_n"))
+    if want is not None:
+        assert abs(r["fy_n"] - want) <= 0.005
+    if "fx_n" in case and "fy_n_corrected" not in case:
+        assert abs(r["fx_n"] - case["fx_n"]) <= 0.005
+    if "mz_d" in case:
+        assert abs(r["mz_d"] - case["mz_d"]) <= 0.1
+
+
+def random_grid(rng):
+    a = rng.uniform(-0.4, 0.1)
+    b = a + rng.uniform(0.05, 0.5)
+    c = rng.uniform(-0.3, 0.0)
+    d = c + rng.uniform(0.05, 0.4)
+    nz = int(rng.integers(1, 4))
+    phi = f"{rng.uniform(-3, 0):.3f}:{rng.uniform(0, 3):.3f}:{nz}" if nz > 1 else "0.7"
+    return (f"{a:.4f}:{b:.4f}:{rng.integers(3, 9)}", f"{c:.4f}:{d:.4f}:{rng.integers(3, 9)}", phi)
+
+
+@pytest.mark.parametrize("seed", [1, 2, 3])
+def test_random_surface_equals_the_cli_csv(cli, tmp_path, seed):
+    rng = np.random.default_rng(seed)
+    sx, sy, phi = random_grid(rng)
+    shape = ["rectangle", "ellipse", "superellipse"][seed % 3]
+    params = tmp_path / "t.toml"
+    mu0 = round(float(rng.uniform(0.6, 1.2)), 3)
+    params.write_text(f'[patch]\nshape = "{shape}"\n[friction]\nmu0 = {mu0}\n')
+    out = tmp_path / "s.csv"
+    cli("surface", "--engine", "cpu", "--params", params, "--sx", sx, "--sy", sy,
+        "--phi", phi, "--out", out)
+    want = read_csv(out)
+    got = bristle.surface(bristle.Tire(params), sx=sx, sy=sy, phi=phi, engine="cpu")
+    assert list(got) == list(want)
+    for k in want:
+        assert len(got[k]) == len(want[k])
+        for g, w in zip(got[k], want[k]):
+            assert same(float(g), w), (k, g, w)
+
+
+def test_surface_in_the_users_variables_equals_the_cli(cli, tmp_path):
+    out = tmp_path / "s.csv"
+    cli("surface", "--engine", "cpu", "--kappa", "-0.2:0.3:6", "--alpha-deg", "-8:8:5",
+        "--gamma-deg", "-4:4:3", "--no-estimate", "--out", out)
+    want = read_csv(out)
+    got = bristle.surface(bristle.Tire(), kappa="-0.2:0.3:6", alpha_deg=(-8, 8, 5),
+                          gamma_deg="-4:4:3", estimate=False, engine="cpu")
+    assert list(got) == list(want)
+    for k in want:
+        for g, w in zip(got[k], want[k]):
+            assert same(float(g), w), (k, g, w)
+
+
+def test_surface_as_frame():
+    pd = pytest.importorskip("pandas")
+    df = bristle.surface(bristle.Tire(), sx="0:0.1:3", sy=0.0, as_frame=True, engine="cpu")
+    assert isinstance(df, pd.DataFrame)
+    assert list(df.columns) == list(bristle.STEADY_COLUMNS) and len(df) == 3
+
+
+def test_field_equals_the_cli(cli, tmp_path):
+    out = tmp_path / "f.csv"
+    cli("field", "--engine", "cpu", "--sx", 0.1, "--sy", 0.05, "--phi", 2.0, "--nx", 13,
+        "--ny", 7, "--out", out)
+    want = read_csv(out)
+    f = bristle.field(bristle.Tire(), 0.1, 0.05, 2.0, nx=13, ny=7)
+    assert f["x"].shape == (7, 13)
+    for k in ("x", "y", "ex", "ey", "tx", "ty"):
+        assert [float(v) for v in f[k].reshape(-1)] == want[k], k
+    assert list(f["state"].reshape(-1)) == want["state"]
+    assert {"adhesion", "sliding"} == set(want["state"])
+    tot = bristle.solve(bristle.Tire(), 0.1, 0.05, 2.0, engine="cpu")
+    assert f["totals"]["fx"] == tot["fx"] and f["totals"]["mz"] == tot["mz"]
+    assert len(f["separation_y"]) == 7
+
+
+@pytest.mark.parametrize("model,direction,value", [
+    ("linear", "sx", -0.1),
+    ("semi-nonlinear", "sy", 0.2),
+    ("nonlinear", "sx", -0.21),
+    ("full-patch", "sy", -0.21),
+])
+def test_transient_equals_the_cli(cli, tmp_path, model, direction, value):
+    # chi = 0: the full-patch model assumes mu0 = mu1.
+    params = tmp_path / "chi0.toml"
+    params.write_text("[friction]\nchi = 0.0\n")
+    out = tmp_path / "t.csv"
+    cli("transient", "--engine", "cpu", "--params", params, "--model", model,
+        f"--{direction}", value, "--distance", 0.1, "--out", out)
+    want = read_csv(out)
+    got = bristle.transient(bristle.Tire(params), model, **{direction: value}, distance=0.1)
+    assert list(got) == list(want)
+    for k in want:
+        assert [float(v) for v in got[k]] == want[k], k
+
+
+def test_general_transient_with_spin_equals_the_cli(cli, tmp_path):
+    out = tmp_path / "g.csv"
+    cli("transient", "--engine", "cpu", "--model", "general", "--sy", 0.05, "--input", "sine",
+        "--wavelength", 0.2, "--phi", 1.5, "--distance", 0.05, "--out", out)
+    want = read_csv(out)
+    # The command line's --input applies to every given direction: φ is a sine too.
+    got = bristle.transient(bristle.Tire(), "general", sy=bristle.Sine(0.05, 0.2),
+                            phi=bristle.Sine(1.5, 0.2), distance=0.05)
+    assert list(want) == list(bristle.GENERAL_COLUMNS)
+    for k in bristle.GENERAL_COLUMNS:
+        assert [float(v) for v in got[k]] == want[k], k
+
+
+def test_general_transient_snapshots_equal_the_cli(cli, tmp_path):
+    out = tmp_path / "g.csv"
+    cli("transient", "--engine", "cpu", "--model", "general", "--sx", 0.1, "--sy", -0.05,
+        "--phi", 2.0, "--from-steady", "--snapshots", "0.01,0.02", "--distance", 0.03,
+        "--out", out)
+    want = read_csv(out)
+    field = read_csv(tmp_path / "g_field.csv")
+    got = bristle.transient(bristle.Tire(), "general", sx=0.1, sy=-0.05, phi=2.0,
+                            from_steady=True, snapshots=[0.01, 0.02], distance=0.03)
+    for k in bristle.GENERAL_COLUMNS:
+        assert [float(v) for v in got[k]] == want[k], k
+    assert len(got["snapshots"]) == 2
+    rows = [(sn["s"], i) for sn in got["snapshots"] for i in range(len(sn["x"]))]
+    assert [r[0] for r in rows] == field["s"]
+    for k in ("x", "y", "ex", "ey", "tx", "ty"):
+        assert [float(v) for sn in got["snapshots"] for v in sn[k]] == field[k], k
+    assert [v for sn in got["snapshots"] for v in sn["state"]] == field["state"]
+
+
+def test_transient_table_input():
+    s = [0.0, 0.02, 0.04, 0.1]
+    sig = [0.0, 0.1, -0.05, 0.0]
+    got = bristle.transient(bristle.Tire(), "nonlinear", sx=bristle.Table(s, sig), distance=0.1)
+    assert np.max(np.abs(got["sigma_x"] - np.interp(got["s"], s, sig))) < 1e-15
+    assert np.all(got["sigma_y"] == 0.0)
+    # Back to 0 slip at the end: the force decays towards 0.
+    assert abs(got["fx"][-1]) < abs(got["fx"]).max()
+
+
+def test_characteristics_equal_the_cli(cli):
+    want = read_json(cli("characterize", "--engine", "cpu").stdout)
+    got = bristle.characteristics(bristle.Tire())
+    for k in ("c_sigma", "c_sigma_y", "c_phi", "c_gamma", "c_m_sigma", "c_m_phi", "sigma_s",
+              "sigma_p", "mu_p", "ft_max", "ft_sigma_s", "ft_asymptote",
+              "relaxation_length_x", "relaxation_length_y"):
+        assert got[k] == want[k], k
+    for k in "bcde":
+        assert got["magic_formula"][k] == want["magic_formula"][k]
+        assert got["magic_formula_lsq"][k] == want["magic_formula_lsq"][k]
+
+
+def test_broadcasting_matches_points():
+    t = bristle.Tire()
+    sx = np.linspace(-0.2, 0.2, 4)[:, None]
+    sy = np.array([-0.1, 0.0, 0.05])[None, :]
+    r = bristle.solve(t, sx, sy, 0.5, engine="cpu")
+    assert r["fx"].shape == (4, 3) and r["phi"].shape == (4, 3)
+    for i in range(4):
+        for j in range(3):
+            p = bristle.solve(t, float(sx[i, 0]), float(sy[0, j]), 0.5, engine="cpu")
+            assert r["fy"][i, j] == p["fy"] and r["mz"][i, j] == p["mz"]
+    # Lists, 0-d arrays, a column against a row.
+    assert bristle.solve(t, [0.1, 0.2], 0.0)["fx"].shape == (2,)
+    assert bristle.solve(t, np.float64(0.1), np.array(0.0))["fx"] < 0.0
+
+
+def test_trail_and_estimates_are_empty_where_the_cli_leaves_them():
+    t = bristle.Tire()
+    r = bristle.solve(t, 0.1, 0.0, 0.0, estimate=False)
+    assert r["trail"] is None and r["err_est"] is None and r["err_est_mz"] is None
+    a = bristle.solve(t, [0.1, 0.1], [0.0, 0.1])
+    assert np.isnan(a["trail"][0]) and not np.isnan(a["trail"][1])
+
+
+@pytest.mark.parametrize("call,match", [
+    (lambda: bristle.solve(bristle.Tire(), float("nan"), 0.0), "point 0: input `sx`"),
+    (lambda: bristle.solve(bristle.Tire(), [0.1, 0.2], [0.1, np.inf]), "point 1: input `sy`"),
+    (lambda: bristle.solve(bristle.Tire(), [0.1, 0.2, 0.3], [0.1, 0.2]), "cannot be broadcast"),
+    (lambda: bristle.solve(bristle.Tire(), "abc", 0.1), "`sx` must be numbers"),
+    (lambda: bristle.solve(bristle.Tire(), 2e6, 0.1), "sx"),
+    (lambda: bristle.solve(bristle.Tire(), 0.1, 0.1, engine="tpu"), "unknown engine `tpu`"),
+    (lambda: bristle.solve(bristle.Tire(), 0.1, 0.1, panels=0), "panels"),
+    (lambda: bristle.solve(bristle.Tire(), 0.1, 0.1, panels=-3), "panels"),
+    (lambda: bristle.solve(bristle.Tire(), 0.1, 0.1, tol=1.0), "tol"),
+    (lambda: bristle.solve(bristle.Tire(), 0.1, 0.1, sliding_model="magic"), "sliding_model"),
+    (lambda: bristle.Tire(mu0=-1.0), "friction.mu0"),
+    (lambda: bristle.Tire(mu0=float("nan")), "friction.mu0"),
+    (lambda: bristle.Tire(k=1e7, kx=1e7), "tread.k"),
+    (lambda: bristle.Tire(kx=1e7), "tread.ky"),
+    (lambda: bristle.Tire(p0=1e5, fz=3000.0), "pressure.p0"),
+    (lambda: bristle.Tire(shape="triangle"), "unknown patch shape `triangle`"),
+    (lambda: bristle.Tire(shape=3), "`shape` must be a string"),
+    (lambda: bristle.Tire(mu0="high"), "`mu0` must be a number"),
+    (lambda: bristle.Tire(n=4.0), "superellipse"),
+    (lambda: bristle.Tire(wheelbase=2.7), "unknown tire parameter `wheelbase`"),
+    (lambda: bristle.surface(bristle.Tire(), sx="0:1:0", sy=0.0), "sx"),
+    (lambda: bristle.surface(bristle.Tire(), sx="1:0:5", sy=0.0), "sx"),
+    (lambda: bristle.surface(bristle.Tire(), sx="0:0.1:3"), "give `sy` or `alpha_deg`"),
+    (lambda: bristle.surface(bristle.Tire(), sx=0.1, kappa=0.1, sy=0), "not both"),
+    (lambda: bristle.surface(bristle.Tire(), kappa="0:1:3", sy=0.0), "kappa"),
+    (lambda: bristle.surface(bristle.Tire(), sx=[0.1, 0.2], sy=0.0), "`sx` must be"),
+    (lambda: bristle.field(bristle.Tire(), 0.1, 0.0, nx=0), "nx"),
+    (lambda: bristle.field(bristle.Tire(), 0.1, 0.0, ny=5000), "ny"),
+    (lambda: bristle.transient(bristle.Tire(), "quantum", sx=0.1), "unknown model `quantum`"),
+    (lambda: bristle.transient(bristle.Tire(), "nonlinear"), "give the input"),
+    (lambda: bristle.transient(bristle.Tire(), "linear", sx=0.1, phi=1.0), "phi belongs"),
+    (lambda: bristle.transient(bristle.Tire(), "linear", sx=0.1, sy=0.1), "combined"),
+    (lambda: bristle.transient(bristle.Tire(), "linear", sx=bristle.Sine(0.1, -1.0)),
+     "wavelength"),
+    (lambda: bristle.transient(bristle.Tire(), "linear", sx=bristle.Table([0, 0], [0, 1])),
+     "sx"),
+    (lambda: bristle.transient(bristle.Tire(), "linear", sx=0.1, cells=2), "cells"),
+    (lambda: bristle.transient(bristle.Tire(), "linear", sx="big"), "`sx` must be"),
+    (lambda: bristle.transient(bristle.Tire(), "linear", sx=0.1,
+                               distance=float("nan")), "distance"),
+    (lambda: bristle.transient(bristle.Tire(), "full-patch", sx=0.1), "friction.chi"),
+    (lambda: bristle.transient(bristle.Tire(), "linear", sx=0.1, snapshots=[0.1]),
+     "general"),
+    (lambda: bristle.transient(bristle.Tire(), "general", sx=0.1, snapshots="x"),
+     "snapshots"),
+])
+def test_bad_input_raises_a_clear_value_error(call, match):
+    with pytest.raises(ValueError, match=match.replace("(", r"\(").replace(")", r"\)")):
+        call()
+
+
+def test_wrong_types_raise():
+    with pytest.raises(TypeError, match="bristle.Tire"):
+        bristle.solve({"mu0": 1.0}, 0.1, 0.1)
+    with pytest.raises(TypeError):
+        bristle.solve(bristle.Tire(), 0.1, 0.1, pannels=4)  # a typo of a keyword
+    with pytest.raises(OSError, match="missing.toml"):
+        bristle.Tire("/nonexistent/missing.toml")
+
+
+def test_parameter_file_errors_read_as_the_cli(cli, tmp_path):
+    p = tmp_path / "bad.toml"
+    p.write_text("[friction]\nmu0 = 1.0\nfoo = 2\n")
+    cli_err = cli("solve", "--params", p, "--sx", 0.1, "--sy", 0.0, ok=False)
+    assert cli_err.returncode != 0
+    with pytest.raises(ValueError) as e:
+        bristle.Tire(p)
+    assert "foo" in str(e.value) and str(e.value) in cli_err.stderr
+
+
+def test_tire_from_a_file_with_overrides(tmp_path):
+    p = ellipse_file(tmp_path)
+    t = bristle.Tire(p, mu0=0.8, k=2e7)
+    assert t.params()["shape"] == "ellipse" and t.params()["mu0"] == 0.8
+    assert t.params()["kx"] == 2e7 == t.params()["ky"]
+    # k replaces a file's kx/ky, fz a file's p0.
+    q = tmp_path / "aniso.toml"
+    q.write_text("[tread]\nkx = 3e7\nky = 2e7\n[pressure]\np0 = 2e5\n")
+    t = bristle.Tire(q, k=1e7, fz=3360.0)
+    assert t.params()["kx"] == 1e7 and abs(t.fz - 3360.0) < 1e-9
+    # The TOML it writes reads back to the same tire.
+    r = tmp_path / "back.toml"
+    r.write_text(t.to_toml())
+    assert bristle.Tire(r) == t
+
+
+def test_tire_params_and_pickle_round_trip():
+    t = bristle.Tire(shape="superellipse", n=3.7, mu0=0.9131, chi=0.17, kx=2.9e7, ky=1.7e7,
+                     eps_r=0.3, c_r=0.004)
+    assert bristle.Tire(**t.params()) == t
+    u = pickle.loads(pickle.dumps(t))
+    assert u == t and u is not t
+    assert bristle.solve(u, 0.1, 0.2, 1.0)["fx"] == bristle.solve(t, 0.1, 0.2, 1.0)["fx"]
+    assert bristle.Tire() == bristle.Tire() and bristle.Tire(mu0=0.9) != bristle.Tire()
+    assert abs(bristle.Tire().fz - 3360.0) < 1e-9 and abs(bristle.Tire().mu1 - 1 / 1.2) < 1e-15
+
+
+def test_deterministic():
+    t = bristle.Tire(shape="ellipse")
+    sx = np.linspace(-0.3, 0.3, 41)
+    a = bristle.solve(t, sx[:, None], sx[None, :], 2.0, engine="cpu")
+    b = bristle.solve(t, sx[:, None], sx[None, :], 2.0, engine="cpu")
+    for k in a:
+        assert np.array_equal(a[k], b[k], equal_nan=True)
+
+
+def test_the_gil_is_released_while_solving():
+    """A Python thread keeps running while another solves (a GIL-holding solve would stop it
+    for the whole call)."""
+    t = bristle.Tire(shape="ellipse")
+    sx = np.linspace(-0.3, 0.3, 150)
+    ticks = []
+    done = threading.Event()
+
+    def ticker():
+        while not done.is_set():
+            ticks.append(time.perf_counter())
+            time.sleep(0.002)
+
+    th = threading.Thread(target=ticker)
+    th.start()
+    t0 = time.perf_counter()
+    bristle.solve(t, sx[:, None], sx[None, :], 3.0, engine="cpu", steps=96)
+    t1 = time.perf_counter()
+    done.set()
+    th.join()
+    inside = [x for x in ticks if t0 < x < t1]
+    assert t1 - t0 > 0.2, "the solve is too short to tell"
+    # A held GIL lets no tick in until the call returns; released, the ticker runs every few
+    # ms of the solve (10 of an expected ~100 leave room for a loaded machine).
+    assert len(inside) >= 10, (len(inside), t1 - t0)
+
+
+def test_gpu_engine_agrees_with_the_cpu():
+    info = bristle.engine_info("gpu") if NEEDS_GPU else None
+    if info is None:
+        try:
+            info = bristle.engine_info("gpu")
+        except ValueError as e:
+            pytest.skip(f"no GPU adapter: {e}")
+    rng = np.random.default_rng(7)
+    sx = rng.uniform(-0.4, 0.4, 400)
+    sy = rng.uniform(-0.4, 0.4, 400)
+    phi = rng.uniform(-4, 4, 400)
+    t = bristle.Tire()
+    g = bristle.solve(t, sx, sy, phi, engine="gpu")
+    c = bristle.solve(t, sx, sy, phi, engine="cpu")
+    for k in ("fx", "fy"):
+        assert np.max(np.abs(g[k] - c[k])) <= 2e-4 * t.fz, k
+    assert np.max(np.abs(g["mz_d"] - c["mz_d"])) <= 2e-4 * t.fz * 0.075
