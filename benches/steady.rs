@@ -113,9 +113,15 @@ fn batch(c: &mut Criterion) {
             gpu.solve_batch(&tire, &disc, &slips).unwrap();
             let t = gpu.timings();
             eprintln!(
-                "GPU {name}: upload {:.3} ms, dispatch {:.3} ms, readback {:.3} ms for {} points",
+                "GPU {name}: upload {:.3} ms, dispatch {:.3} ms (kernels {}), readback {:.3} ms \
+                 for {} points",
                 t.upload * 1e3,
                 t.dispatch * 1e3,
+                t.kernel
+                    .map_or("not timed: no timestamps".into(), |k| format!(
+                        "{:.3} ms",
+                        k * 1e3
+                    )),
                 t.readback * 1e3,
                 slips.len()
             );

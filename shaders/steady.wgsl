@@ -884,6 +884,13 @@ fn find_readhesion(c: Ctx, st: Slide, un: real, um: real, un1: real, end_speed: 
 // Set when a bounded loop of the current line ended before its work was done (llvmpipe cuts
 // an invocation's loops short beyond a cap): the line then reports itself unfinished.
 var<private> g_cut: bool;
+// The counting build (COUNTING, set by the host): the work units of this invocation in the
+// current phase (one per adhesion zone and per sliding step of a line march), and on lane 0
+// the point's totals: the useful units summed over the lanes, and the capacity, the lanes
+// times the longest lane's units, summed over the phases (lanes run a phase in lock step).
+var<private> g_work: u32;
+var<private> g_useful: u32;
+var<private> g_capacity: u32;
 
 fn mix_sig(sig: u32, code: u32) -> u32 {
     return (sig ^ code) * 16777619u;
@@ -943,6 +950,7 @@ fn solve_line(y: real, sx: real, sy: real, phi: real) -> LineOut {
     loop {
         zones += 1u;
         let last_zone = zones >= MAX_ZONES;
+        if (COUNTING) { g_work += 1u; }
         if (state == 0u) {
             out.sig = mix_sig(out.sig, 1u);
             // At the zone cap the line slides to its end (see src/steady/line.rs).
@@ -1003,6 +1011,7 @@ fn solve_line(y: real, sx: real, sy: real, phi: real) -> LineOut {
                     un1 = -1.0 + 0.25 * h;
                 }
                 if (un1 >= un && un1 > -1.0) { continue; }
+                if (COUNTING) { g_work += 1u; }
                 let um = 0.5 * (un + un1);
                 let tm = tau_(um);
                 let tn1 = tau_(un1);
@@ -1084,6 +1093,12 @@ var<workgroup> sh_pair_lo: array<real, MAX_NEW>;
 var<workgroup> sh_pair_hi: array<real, MAX_NEW>;
 var<workgroup> sh_pair_sig: array<u32, MAX_NEW>;
 var<workgroup> sh_npairs: u32;
+// The search: bisection steps each pair has left (0: done), pairs still searching, each
+// lane's tree node result (0 same signature, 1 different, 2 not evaluated).
+var<workgroup> sh_pair_left: array<u32, MAX_NEW>;
+var<workgroup> sh_active: u32;
+var<workgroup> sh_tree: array<u32, WG>;
+
 var<workgroup> sh_red: array<vec4<real>, WG>;
 var<workgroup> sh_redc: array<vec4<real>, WG>;
 var<workgroup> sh_count: u32;
@@ -1093,6 +1108,36 @@ var<workgroup> sh_used: atomic<u32>;
 var<workgroup> sh_overflow: atomic<u32>;
 // Lines marched to their end in the last solve_nodes (see solve_line's `done`).
 var<workgroup> sh_done: atomic<u32>;
+var<workgroup> sh_work_sum: atomic<u32>;
+// The counting build: the busiest lane's units in each round of the current phase.
+const ROUNDS: u32 = 48u;
+var<workgroup> sh_round: array<atomic<u32>, ROUNDS>;
+
+// The counting build, after a lane's line solve in round `round` of a phase (a round: one
+// iteration of a loop the lanes run in lock step, reconverging after it).
+fn count_line(round: u32) {
+    if (!COUNTING) { return; }
+    atomicMax(&sh_round[min(round, ROUNDS - 1u)], g_work);
+    atomicAdd(&sh_work_sum, g_work);
+    g_work = 0u;
+}
+
+// The end of a phase of the counting build (in uniform control flow): lane 0 adds the
+// phase's useful units and its lock-step capacity, the lanes times the busiest lane's units
+// summed over the rounds.
+fn count_phase(lid: u32) {
+    if (!COUNTING) { return; }
+    workgroupBarrier();
+    if (lid == 0u) {
+        g_useful += atomicLoad(&sh_work_sum);
+        atomicStore(&sh_work_sum, 0u);
+        for (var r = 0u; r < ROUNDS; r++) {
+            g_capacity += WG * atomicLoad(&sh_round[r]);
+            atomicStore(&sh_round[r], 0u);
+        }
+    }
+    workgroupBarrier();
+}
 
 fn leading_margin(y: real, sx: real, sy: real, phi: real) -> real {
     let x0 = x0_of(y);
@@ -1106,7 +1151,11 @@ fn leading_margin(y: real, sx: real, sy: real, phi: real) -> real {
 // Insert sh_new[0..n) into the sorted edges, drop near-duplicates (lid 0 only).
 fn merge_edges(n: u32) {
     var ne = sh_nedges;
+    // Every loop counted: a loop cut short (llvmpipe's work cap) fails the point.
+    var ran = 0u;
+    var want = n;
     for (var i = 0u; i < n; i++) {
+        ran += 1u;
         if (ne < MAX_EDGES) {
             sh_edges[ne] = sh_new[i];
             ne += 1u;
@@ -1116,7 +1165,9 @@ fn merge_edges(n: u32) {
     }
     // Insertion sort; then each cluster closer than the tolerance becomes the midpoint of
     // its first and last member, or the outer end it reaches (mirror-invariant, as the CPU).
+    if (ne > 1u) { want += ne - 1u; }
     for (var i = 1u; i < ne; i++) {
+        ran += 1u;
         let key = sh_edges[i];
         var j = i;
         loop {
@@ -1131,7 +1182,9 @@ fn merge_edges(n: u32) {
     let tol = TOL_EDGE_R * (hi - lo);
     var m = 0u;
     var first = sh_edges[0];
+    want += ne;
     for (var i = 1u; i <= ne; i++) {
+        ran += 1u;
         // A cluster ends at i - 1 where the gap to the next edge exceeds the tolerance.
         var split = i == ne;
         if (!split) { split = sh_edges[i] - sh_edges[i - 1u] > tol; }
@@ -1151,9 +1204,12 @@ fn merge_edges(n: u32) {
     // A merge cut short (llvmpipe's cap on an invocation's loop work) must not pass for a
     // result: the edges must run from lo to hi, strictly increasing.
     var ok = m >= 2u && sh_edges[0] == lo && sh_edges[m - 1u] == hi;
+    if (m > 1u) { want += m - 1u; }
     for (var q = 1u; q < m; q++) {
+        ran += 1u;
         if (!(sh_edges[q] > sh_edges[q - 1u])) { ok = false; }
     }
+    if (ran != want) { ok = false; }
     if (!ok) { atomicStore(&sh_overflow, 1u); }
 }
 
@@ -1177,13 +1233,30 @@ fn line_at(v: real, w: real, sx: real, sy: real, phi: real) -> LineRec {
     return r;
 }
 
+// Whether this invocation's loops still run (see reduce_and_store): one iteration of a loop
+// whose trip count, min(P.count, 1) = 1, is not a compile-time constant.
+fn canary_alive() -> bool {
+    var ran = 0u;
+    for (var z = 0u; z < min(P.count, 1u); z++) {
+        ran += 1u;
+    }
+    return ran == 1u;
+}
+
 // Kahan sum of (fx, fy, mz, adh) * w over this invocation's lines, then across the group.
 // Lines are taken in mirrored pairs (i, total - 1 - i): a mirrored problem gives the mirrored
 // sums bit for bit (as the CPU).
 fn reduce_and_store(idx: u32, lid: u32, total: u32, lines_used: u32, splits: u32) {
     var s = vec4<real>(0.0);
     var comp = vec4<real>(0.0);
+    // Counted: a lane whose work llvmpipe has spent ends its loops silently; a sum cut short
+    // must make the point unfinished, not wrong.
+    var summed = 0u;
+    let half = (total + 1u) / 2u;
+    var want = 0u;
+    if (half > lid) { want = (half - lid + WG - 1u) / WG; }
     for (var i = lid; 2u * i < total; i += WG) {
+        summed += 1u;
         let r = sh_lines[i];
         var pair = vec4<real>(r.fx, r.fy, r.mz, r.adh) * r.w;
         let j = total - 1u - i;
@@ -1198,11 +1271,22 @@ fn reduce_and_store(idx: u32, lid: u32, total: u32, lines_used: u32, splits: u32
     }
     sh_red[lid] = s;
     sh_redc[lid] = comp;
+    if (summed != want) {
+        atomicStore(&sh_overflow, 1u);
+    }
+    // The canary: where llvmpipe's limiter of this invocation's loop iterations is spent,
+    // a loop the compiler cannot unroll (its bound comes from the parameters), run last,
+    // runs no iteration, and the point goes to the CPU.
+    if (!canary_alive()) {
+        atomicStore(&sh_overflow, 1u);
+    }
     workgroupBarrier();
     if (lid == 0u) {
         var tot = vec4<real>(0.0);
         var cc = vec4<real>(0.0);
+        var combined = 0u;
         for (var i = 0u; i < WG; i++) {
+            combined += 1u;
             let term = sh_red[i] - sh_redc[i] - cc;
             let t = tot + term;
             cc = (t - tot) - term;
@@ -1215,11 +1299,11 @@ fn reduce_and_store(idx: u32, lid: u32, total: u32, lines_used: u32, splits: u32
         o.adh_area = tot.w;
         o.lines = lines_used;
         o.splits = splits;
-        if (atomicLoad(&sh_overflow) != 0u) {
+        if (atomicLoad(&sh_overflow) != 0u || combined != WG || !canary_alive()) {
             o.splits = STATUS_UNFINISHED;
         }
-        o._pad0 = 0u;
-        o._pad1 = 0u;
+        o._pad0 = g_useful;
+        o._pad1 = g_capacity;
         outs[idx] = o;
     }
 }
@@ -1233,6 +1317,7 @@ fn solve_nodes(lid: u32, total: u32, sx: real, sy: real, phi: real) {
         let b = sh_edges[pnl + 1u];
         let g = gl[k];
         sh_lines[i] = line_at(0.5 * (a + b) + 0.5 * (b - a) * g.x, 0.5 * (b - a) * g.y, sx, sy, phi);
+        count_line((i - lid) / WG);
     }
 }
 
@@ -1381,6 +1466,7 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
     var total = min((nedges - 1u) * P.nodes, MAX_LINES);
     var used = total;
     solve_nodes(lid, total, sx, sy, phi);
+    count_phase(lid);
     workgroupBarrier();
     if (lid == 0u && atomicLoad(&sh_done) != total) {
         atomicStore(&sh_overflow, 1u);
@@ -1389,12 +1475,19 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
     // 3. Other zone-sequence changes between neighbouring lines: bisect on the signature.
     if (lid == 0u) {
         var np = 0u;
+        // Counted: a loop of lane 0 cut short by llvmpipe's work cap must not pass.
+        var scanned = 0u;
+        var inner = 0u;
+        var compared = 0u;
         for (var i = 0u; i + 1u < total; i++) {
+            scanned += 1u;
             let l = sh_lines[i];
             let r = sh_lines[i + 1u];
             if (l.sig == r.sig) { continue; }
+            compared += 1u;
             var between = false;
             for (var e = 0u; e < nedges; e++) {
+                inner += 1u;
                 if (sh_edges[e] > l.v && sh_edges[e] < r.v) { between = true; }
             }
             if (between && l.lead != r.lead) { continue; }
@@ -1414,38 +1507,118 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
                 atomicStore(&sh_overflow, 1u);
             }
         }
+        if (scanned + 1u < total || inner != compared * nedges) {
+            atomicStore(&sh_overflow, 1u);
+        }
         sh_npairs = np;
+        var armed = 0u;
+        for (var p = 0u; p < np; p++) {
+            sh_pair_left[p] = 40u;
+            armed += 1u;
+        }
+        if (armed != np) {
+            atomicStore(&sh_overflow, 1u);
+        }
+        sh_active = np;
         atomicStore(&sh_nnew, 0u);
         atomicStore(&sh_used, 0u);
     }
     let npairs = workgroupUniformLoad(&sh_npairs);
     if (npairs > 0u) {
-        // Lane 0 merges the edges afterwards: the searches run on the other lanes (llvmpipe
-        // caps the loop work of an invocation, and a lane that searched could be cut short in
-        // the merge).
-        for (var p = lid - 1u; lid >= 1u && p < npairs; p += WG - 1u) {
-            var a = sh_pair_lo[p];
-            var b = sh_pair_hi[p];
-            let sa = sh_pair_sig[p];
-            let tol = TOL_SIG_R * (hi - lo);
-            for (var it = 0u; it < 40u; it++) {
-                if (abs(b - a) <= tol) { break; }
-                let cc = 0.5 * (a + b);
-                let yj = map_y(cc);
-                let lf = solve_line(yj.x, sx, sy, phi);
-                atomicAdd(&sh_used, 1u);
-                if (lf.ok == 0u) {
+        // The bisections of every pair at once, all lanes but lane 0 (which walks the trees
+        // and merges; llvmpipe caps the loop work of an invocation): each round, the L lanes
+        // of a pair evaluate the midpoints of the first d levels of its bisection tree from the
+        // current bracket (2^d - 1 nodes, heap order), and the walk then takes d bisection
+        // steps with them. The same midpoints, the same decisions and the same brackets as
+        // one lane bisecting alone (the CPU's search), in 40/d rounds instead of 40.
+        let tol = TOL_SIG_R * (hi - lo);
+        let per = (WG - 1u) / npairs;
+        var depth = 1u;
+        while ((2u << depth) - 1u <= per) { depth += 1u; }
+        let nodes_per = (1u << depth) - 1u;
+        var round = 0u;
+        loop {
+            let searching = workgroupUniformLoad(&sh_active);
+            if (searching == 0u || round >= 40u) { break; }
+            if (lid >= 1u) {
+                let q = lid - 1u;
+                let p = q / per;
+                let k = q % per;
+                var res = 2u;
+                if (p < npairs && k < nodes_per && sh_pair_left[p] > 0u) {
+                    var a = sh_pair_lo[p];
+                    var b = sh_pair_hi[p];
+                    // The path from the root to node k: the bits of k + 1 after its leading 1
+                    // (0: the midpoint had the bracket's signature, a moves; 1: b moves).
+                    let n = k + 1u;
+                    let level = 31u - countLeadingZeros(n);
+                    var ok = true;
+                    for (var bit = level; bit > 0u; bit--) {
+                        if (abs(b - a) <= tol) { ok = false; break; }
+                        let cc = 0.5 * (a + b);
+                        if (((n >> (bit - 1u)) & 1u) == 0u) { a = cc; } else { b = cc; }
+                    }
+                    if (ok && level < sh_pair_left[p] && abs(b - a) > tol) {
+                        let cc = 0.5 * (a + b);
+                        let lf = solve_line(map_y(cc).x, sx, sy, phi);
+                        count_line(round);
+                        atomicAdd(&sh_used, 1u);
+                        if (lf.ok == 0u) {
+                            atomicStore(&sh_overflow, 1u);
+                        }
+                        res = select(1u, 0u, lf.sig == sh_pair_sig[p]);
+                    }
+                }
+                sh_tree[q] = res;
+            }
+            count_phase(lid);
+            workgroupBarrier();
+            if (lid == 0u) {
+                var left = 0u;
+                for (var p = 0u; p < npairs; p++) {
+                    var a = sh_pair_lo[p];
+                    var b = sh_pair_hi[p];
+                    var k = 0u;
+                    var it = sh_pair_left[p];
+                    for (var level = 0u; level < depth && it > 0u; level++) {
+                        if (abs(b - a) <= tol) { it = 0u; break; }
+                        let r = sh_tree[p * per + k];
+                        if (r > 1u) { atomicStore(&sh_overflow, 1u); it = 0u; break; }
+                        let cc = 0.5 * (a + b);
+                        if (r == 0u) { a = cc; k = 2u * k + 1u; } else { b = cc; k = 2u * k + 2u; }
+                        it -= 1u;
+                    }
+                    if (abs(b - a) <= tol) { it = 0u; }
+                    sh_pair_lo[p] = a;
+                    sh_pair_hi[p] = b;
+                    sh_pair_left[p] = it;
+                    if (it > 0u) { left += 1u; }
+                }
+                // Every node back to "not evaluated": a lane whose loops llvmpipe ended (its
+                // work spent) leaves it so, and the next walk then fails the point instead
+                // of reading a stale result.
+                var cleared = 0u;
+                for (var q = 0u; q + 1u < WG; q++) {
+                    sh_tree[q] = 2u;
+                    cleared += 1u;
+                }
+                if (cleared + 1u != WG) { atomicStore(&sh_overflow, 1u); }
+                sh_active = left;
+            }
+            round += 1u;
+        }
+        if (lid == 0u) {
+            var ended = 0u;
+            for (var p = 0u; p < npairs; p++) {
+                ended += 1u;
+                let a = sh_pair_lo[p];
+                let b = sh_pair_hi[p];
+                if (abs(b - a) > tol) {
                     atomicStore(&sh_overflow, 1u);
                 }
-                if (lf.sig == sa) { a = cc; } else { b = cc; }
+                sh_new[p] = 0.5 * (a + b);
             }
-            if (abs(b - a) > tol) {
-                atomicStore(&sh_overflow, 1u);
-            }
-            sh_new[p] = 0.5 * (a + b);
-        }
-        workgroupBarrier();
-        if (lid == 0u) {
+            if (ended != npairs) { atomicStore(&sh_overflow, 1u); }
             merge_edges(min(npairs, MAX_NEW));
         }
         workgroupBarrier();
@@ -1455,12 +1628,16 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
             atomicStore(&sh_overflow, 1u);
         }
         total = min((nedges - 1u) * P.nodes, MAX_LINES);
+        // Every panel is solved again on the new edges. (Reusing the lines of the panels the
+        // merge left whole, as the CPU does, gave a wrong f64 point on llvmpipe that no check
+        // caught: the first pass's lines are only trusted for their signatures.)
         used += total + atomicLoad(&sh_used);
         if (lid == 0u) {
             atomicStore(&sh_done, 0u);
         }
         workgroupBarrier();
         solve_nodes(lid, total, sx, sy, phi);
+        count_phase(lid);
         workgroupBarrier();
         if (lid == 0u && atomicLoad(&sh_done) != total) {
             atomicStore(&sh_overflow, 1u);

@@ -14,6 +14,10 @@ pub struct AdapterSummary {
     pub driver: String,
     /// Whether this is a software rasterizer (lavapipe, llvmpipe, WARP).
     pub software: bool,
+    /// Whether it has SHADER_F64 (the f64 GPU engine).
+    pub f64: bool,
+    /// Whether it has TIMESTAMP_QUERY (kernel-side timing of the GPU engine).
+    pub timestamps: bool,
 }
 
 /// Arithmetic precision of the GPU engine.

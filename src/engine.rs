@@ -50,6 +50,12 @@ pub trait Solver: Send {
     fn tol_fallbacks(&self) -> usize {
         0
     }
+    /// Seconds the engine's kernels ran on the GPU since it was opened, from timestamp
+    /// queries (None for the CPU engine and on adapters without TIMESTAMP_QUERY): the
+    /// kernel-side time beside a run's wall clock.
+    fn gpu_kernel_seconds(&self) -> Option<f64> {
+        None
+    }
 }
 
 fn validate(tire: &Tire, disc: &Discretization, slips: &[Slip]) -> Result<()> {
@@ -103,6 +109,8 @@ pub struct GpuSolver {
     kernel: SteadyKernel,
     fallbacks: usize,
     tol_fallbacks: usize,
+    /// Kernel seconds since opened (timestamps), where the adapter has them.
+    kernel_total: Option<f64>,
     timings: GpuTimings,
 }
 
@@ -129,6 +137,7 @@ impl GpuSolver {
             fallbacks: 0,
             tol_fallbacks: 0,
             timings: GpuTimings::default(),
+            kernel_total: None,
         })
     }
 
@@ -172,6 +181,10 @@ impl GpuSolver {
         self.timings.upload += t.upload;
         self.timings.dispatch += t.dispatch;
         self.timings.readback += t.readback;
+        if let Some(k) = t.kernel {
+            *self.timings.kernel.get_or_insert(0.0) += k;
+            *self.kernel_total.get_or_insert(0.0) += k;
+        }
         Ok(raw)
     }
 
@@ -235,6 +248,9 @@ impl Solver for GpuSolver {
     fn name(&self) -> &'static str {
         "gpu"
     }
+    fn gpu_kernel_seconds(&self) -> Option<f64> {
+        self.kernel_total
+    }
     fn device(&self) -> String {
         let a = self.adapter();
         let p = match self.precision() {
@@ -259,17 +275,18 @@ impl Solver for GpuSolver {
         self.fallbacks = 0;
         self.tol_fallbacks = 0;
         self.timings = GpuTimings::default();
-        let first = self.solve_estimated(tire, &disc.tol_start(), slips)?;
-        let mut res: Vec<SteadyResult> = Vec::with_capacity(slips.len());
-        for (r, s) in first.into_iter().zip(slips) {
-            res.push(match r {
-                Some(r) => r,
-                None => {
-                    self.fallbacks += 1;
-                    solve_unchecked(tire, s, disc)
-                }
-            });
+        let mut first = self.solve_estimated(tire, &disc.tol_start(), slips)?;
+        // The points the GPU could not finish, on the CPU reference, in parallel.
+        let missing: Vec<usize> = (0..first.len()).filter(|&i| first[i].is_none()).collect();
+        self.fallbacks += missing.len();
+        let solved: Vec<(usize, SteadyResult)> = missing
+            .par_iter()
+            .map(|&i| (i, solve_unchecked(tire, &slips[i], disc)))
+            .collect();
+        for (i, r) in solved {
+            first[i] = Some(r);
         }
+        let mut res: Vec<SteadyResult> = first.into_iter().flatten().collect();
         if let Some(tol) = disc.tol {
             // The estimate must come down to tol/3 (`meets_tol`): the GPU takes a tolerance
             // whose third is at least twice its rounding floor.

@@ -17,10 +17,16 @@ fn validate(src: &str) {
 
 #[test]
 fn steady_shader_parses_and_validates_in_both_precisions() {
-    use bristle::gpu::steady::{steady_source, Precision};
+    use bristle::gpu::steady::{steady_source, steady_source_with, Precision};
     validate(&steady_source(Precision::F32));
     validate_with(
         &steady_source(Precision::F64),
+        naga::valid::Capabilities::FLOAT64,
+    );
+    // The counting build.
+    validate(&steady_source_with(Precision::F32, true));
+    validate_with(
+        &steady_source_with(Precision::F64, true),
         naga::valid::Capabilities::FLOAT64,
     );
 }

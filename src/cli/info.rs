@@ -12,12 +12,18 @@ pub(crate) fn run() -> Result<()> {
     }
     for a in &adapters {
         println!(
-            "{} [{} {}{}] {}",
+            "{} [{} {}{}] {}; f64 {}, timestamps {}",
             a.name,
             a.backend,
             a.device_type,
             if a.software { ", software" } else { "" },
-            a.driver
+            a.driver,
+            if a.f64 { "yes" } else { "no" },
+            if a.timestamps {
+                "yes (kernel time in the sidecars)"
+            } else {
+                "no"
+            }
         );
     }
     let (solver, _) = engine::open(EngineChoice::Auto)?;

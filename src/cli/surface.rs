@@ -269,6 +269,7 @@ pub(crate) fn run(a: &SurfaceArgs) -> Result<()> {
             "characteristics": chars_json,
         })
     };
+    let kernel0 = solver.gpu_kernel_seconds();
     let t0 = std::time::Instant::now();
     // What every chunk feeds besides the output itself.
     let mut take = |start: usize,
@@ -350,6 +351,7 @@ pub(crate) fn run(a: &SurfaceArgs) -> Result<()> {
     }
     // The sidecar (for Parquet: what its footer holds).
     let mut meta = meta_of(elapsed);
+    meta["gpu_kernel_s"] = kernel_since(&*solver, kernel0);
     let (fallbacks, accuracy) = tally.into_inner();
     if let Some((k, n)) = shard {
         meta["shard"] = serde_json::json!({
@@ -417,7 +419,15 @@ pub(crate) fn run(a: &SurfaceArgs) -> Result<()> {
     Ok(())
 }
 
-/// The HTML report of a surface run (`--report`).
+/// The GPU kernels' seconds since `before` (timestamp queries), or null where the engine
+/// has none (the CPU engine, an adapter without TIMESTAMP_QUERY).
+fn kernel_since(solver: &dyn bristle::engine::Solver, before: Option<f64>) -> serde_json::Value {
+    match solver.gpu_kernel_seconds() {
+        Some(k) => serde_json::json!(k - before.unwrap_or(0.0)),
+        None => serde_json::Value::Null,
+    }
+}
+
 /// The surface as Parquet (`bristle::columnar`): one row group per chunk as it finishes; the
 /// footer's key-value metadata `bristle` is the sidecar's JSON (from `meta`, called with the
 /// run time since `t0` once the last chunk is written); returns that run time.
@@ -441,6 +451,7 @@ fn write_parquet(
         let header = grid.header();
         let columns: Vec<&str> = header.split(',').collect();
         let mut elapsed = 0.0;
+        let kernel0 = solver.gpu_kernel_seconds();
         set.write_send(out, |w| {
             let mut pq = bristle::columnar::SurfaceParquet::new(w, &columns)?;
             sf::run_rows(
@@ -458,7 +469,9 @@ fn write_parquet(
                 progress,
             )?;
             elapsed = t0.elapsed().as_secs_f64();
-            pq.finish(&[("bristle", meta(elapsed).to_string())])
+            let mut m = meta(elapsed);
+            m["gpu_kernel_s"] = kernel_since(solver, kernel0);
+            pq.finish(&[("bristle", m.to_string())])
         })?;
         Ok(elapsed)
     }

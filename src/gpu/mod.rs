@@ -30,8 +30,10 @@ pub(crate) fn buffer_entry(
 
 pub use crate::adapter::AdapterSummary;
 
-fn summarize(info: &wgpu::AdapterInfo) -> AdapterSummary {
+fn summarize(info: &wgpu::AdapterInfo, features: wgpu::Features) -> AdapterSummary {
     AdapterSummary {
+        f64: features.contains(wgpu::Features::SHADER_F64),
+        timestamps: features.contains(wgpu::Features::TIMESTAMP_QUERY),
         name: info.name.clone(),
         backend: format!("{:?}", info.backend),
         device_type: format!("{:?}", info.device_type),
@@ -51,7 +53,7 @@ pub fn list_adapters() -> Vec<AdapterSummary> {
     let inst = instance();
     pollster::block_on(inst.enumerate_adapters(wgpu::Backends::all()))
         .iter()
-        .map(|a| summarize(&a.get_info()))
+        .map(|a| summarize(&a.get_info(), a.features()))
         .collect()
 }
 
@@ -76,6 +78,8 @@ pub struct GpuContext {
     pub(crate) limits: wgpu::Limits,
     /// Whether the device was opened with SHADER_F64.
     pub(crate) f64: bool,
+    /// Whether the device was opened with TIMESTAMP_QUERY (kernel-side timing).
+    timestamps: bool,
     errors: Arc<Mutex<Vec<String>>>,
 }
 
@@ -123,19 +127,22 @@ impl GpuContext {
         })?;
         let info = adapter.get_info();
         let limits = adapter.limits();
+        // Kernel-side timing wherever the adapter offers it (it costs two timestamp writes
+        // per dispatch).
+        let timestamps = adapter.features().contains(wgpu::Features::TIMESTAMP_QUERY);
+        let mut features = wgpu::Features::empty();
+        if f64 {
+            features |= wgpu::Features::SHADER_F64;
+        }
+        if timestamps {
+            features |= wgpu::Features::TIMESTAMP_QUERY;
+        }
         let desc = wgpu::DeviceDescriptor {
             label: Some("bristle"),
-            required_features: if f64 {
-                wgpu::Features::SHADER_F64
-            } else {
-                wgpu::Features::empty()
-            },
-            required_limits: wgpu::Limits {
-                max_storage_buffer_binding_size: limits.max_storage_buffer_binding_size,
-                max_buffer_size: limits.max_buffer_size,
-                max_compute_workgroups_per_dimension: limits.max_compute_workgroups_per_dimension,
-                ..wgpu::Limits::downlevel_defaults()
-            },
+            required_features: features,
+            // The adapter's own limits (buffer sizes, workgroup memory, storage buffers), not
+            // the downlevel defaults: the kernels size their chunks from `limits`.
+            required_limits: limits,
             ..Default::default()
         };
         let (device, queue) = pollster::block_on(adapter.request_device(&desc))
@@ -151,11 +158,17 @@ impl GpuContext {
         Ok(GpuContext {
             device,
             queue,
-            adapter: summarize(&info),
+            adapter: summarize(&info, adapter.features()),
             limits,
             f64,
+            timestamps,
             errors,
         })
+    }
+
+    /// Whether dispatches are timed on the GPU (TIMESTAMP_QUERY): [`KernelTimer`].
+    pub fn has_timestamps(&self) -> bool {
+        self.timestamps
     }
 
     /// Submits `enc` (which ends by copying the results into `staging`), waits for it, maps
@@ -280,6 +293,92 @@ impl GpuContext {
             v.clear();
             Err(Error::Gpu(msg))
         }
+    }
+}
+
+/// Kernel-side timing of a compute pass: a timestamp at its beginning and its end, resolved
+/// and read back after the pass's submission completed.
+pub(crate) struct KernelTimer {
+    set: wgpu::QuerySet,
+    resolve: wgpu::Buffer,
+    staging: wgpu::Buffer,
+    /// Nanoseconds per timestamp tick.
+    period_ns: f64,
+}
+
+impl KernelTimer {
+    /// A timer on `ctx`, if its device has TIMESTAMP_QUERY.
+    pub(crate) fn new(ctx: &GpuContext) -> Option<KernelTimer> {
+        if !ctx.timestamps {
+            return None;
+        }
+        let dev = &ctx.device;
+        let set = dev.create_query_set(&wgpu::QuerySetDescriptor {
+            label: Some("kernel timer"),
+            ty: wgpu::QueryType::Timestamp,
+            count: 2,
+        });
+        let mk = |label, usage| {
+            dev.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size: 2 * u64::from(wgpu::QUERY_SIZE),
+                usage,
+                mapped_at_creation: false,
+            })
+        };
+        use wgpu::BufferUsages as U;
+        Some(KernelTimer {
+            set,
+            resolve: mk("timestamps", U::QUERY_RESOLVE | U::COPY_SRC),
+            staging: mk("timestamps staging", U::MAP_READ | U::COPY_DST),
+            period_ns: f64::from(ctx.queue.get_timestamp_period()),
+        })
+    }
+
+    /// The pass's timestamp writes.
+    pub(crate) fn writes(&self) -> wgpu::ComputePassTimestampWrites<'_> {
+        wgpu::ComputePassTimestampWrites {
+            query_set: &self.set,
+            beginning_of_pass_write_index: Some(0),
+            end_of_pass_write_index: Some(1),
+        }
+    }
+
+    /// Resolves the timestamps into the staging buffer (after the pass, in its encoder).
+    pub(crate) fn resolve(&self, enc: &mut wgpu::CommandEncoder) {
+        enc.resolve_query_set(&self.set, 0..2, &self.resolve, 0);
+        enc.copy_buffer_to_buffer(
+            &self.resolve,
+            0,
+            &self.staging,
+            0,
+            2 * u64::from(wgpu::QUERY_SIZE),
+        );
+    }
+
+    /// The pass's duration in seconds, once its submission completed (None if the mapping
+    /// failed or the counter ran backwards).
+    pub(crate) fn read(&self, ctx: &GpuContext) -> Option<f64> {
+        let slice = self.staging.slice(..);
+        let (tx, rx) = std::sync::mpsc::channel();
+        slice.map_async(wgpu::MapMode::Read, move |r| {
+            let _ = tx.send(r);
+        });
+        ctx.device
+            .poll(wgpu::PollType::Wait {
+                submission_index: None,
+                timeout: None,
+            })
+            .ok()?;
+        rx.recv().ok()?.ok()?;
+        let ticks = {
+            let view = slice.get_mapped_range().ok()?;
+            let t: &[u64] = bytemuck::cast_slice(&view);
+            (t[0], t[1])
+        };
+        self.staging.unmap();
+        let (a, b) = ticks;
+        (b >= a).then(|| (b - a) as f64 * self.period_ns * 1e-9)
     }
 }
 

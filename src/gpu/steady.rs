@@ -23,12 +23,19 @@ pub use crate::adapter::Precision;
 
 /// The complete shader for a precision: the prelude followed by the one source.
 pub fn steady_source(p: Precision) -> String {
+    steady_source_with(p, false)
+}
+
+/// [`steady_source`], or with `counting` its counting build: the constant `COUNTING` (false
+/// in the engine's build, where the compiler removes every use) makes each point also report
+/// its lane work (see [`GpuResult::useful`]).
+pub fn steady_source_with(p: Precision, counting: bool) -> String {
     let (prelude, lines) = match p {
         Precision::F32 => (REAL_F32_WGSL, super::codes::MAX_LINES_F32),
         Precision::F64 => (REAL_F64_WGSL, super::codes::MAX_LINES_F64),
     };
     format!(
-        "{}\n{prelude}\n{STEADY_WGSL}",
+        "{}const COUNTING: bool = {counting};\n{prelude}\n{STEADY_WGSL}",
         super::codes::wgsl_prelude(lines)
     )
 }
@@ -220,6 +227,14 @@ pub struct GpuResult {
     pub lines: u32,
     /// Jump splits (u32::MAX: overflowed, solve on the CPU).
     pub splits: u32,
+    /// The counting build's useful lane work: the work units (an adhesion zone or a sliding
+    /// step of a line march) of every invocation of the point's workgroup (0 in the engine's
+    /// build, and on the closed-form path of φ = 0).
+    pub useful: u32,
+    /// The counting build's lane capacity: over the phases between barriers, the
+    /// workgroup's lanes times its busiest lane's units. useful / capacity is the lane
+    /// efficiency, the fraction of the lock-step lane-iterations doing useful work.
+    pub capacity: u32,
 }
 
 /// Largest discretization the shader's workgroup arrays hold.
@@ -236,6 +251,8 @@ pub struct GpuTimings {
     pub dispatch: f64,
     /// Mapping and reading the results.
     pub readback: f64,
+    /// The kernels' own time on the GPU (timestamp queries), where the adapter has them.
+    pub kernel: Option<f64>,
 }
 
 /// The steady-state GPU kernel with its buffers.
@@ -249,6 +266,7 @@ pub struct SteadyKernel {
     gl: Option<wgpu::Buffer>,
     bind: Option<wgpu::BindGroup>,
     precision: Precision,
+    timer: Option<super::KernelTimer>,
     /// Slip points per chunk (default: as many as the limits allow, up to 2^18).
     pub chunk: usize,
     /// Timings of the last call.
@@ -293,6 +311,17 @@ fn sizes(p: Precision) -> (usize, usize, usize, usize) {
 impl SteadyKernel {
     /// Builds the pipeline on `ctx` (the f64 build needs a context opened with f64).
     pub fn new(ctx: GpuContext, precision: Precision) -> Result<SteadyKernel> {
+        SteadyKernel::build(ctx, precision, false)
+    }
+
+    /// The counting build of the kernel (the same results, and each point's lane work in
+    /// [`GpuResult::useful`] and [`GpuResult::capacity`]): lane efficiency measured on any
+    /// adapter, a software one included.
+    pub fn counting(ctx: GpuContext, precision: Precision) -> Result<SteadyKernel> {
+        SteadyKernel::build(ctx, precision, true)
+    }
+
+    fn build(ctx: GpuContext, precision: Precision, counting: bool) -> Result<SteadyKernel> {
         if precision == Precision::F64 && !ctx.f64 {
             return Err(Error::Gpu(format!(
                 "the adapter {} has no SHADER_F64: use the f32 GPU engine",
@@ -303,7 +332,7 @@ impl SteadyKernel {
         use wgpu::BufferBindingType as T;
         let (pipeline, layout) = ctx.compute_pipeline(
             "steady",
-            &steady_source(precision),
+            &steady_source_with(precision, counting),
             &[
                 buffer_entry(0, T::Uniform, sp, false),
                 buffer_entry(1, T::Storage { read_only: true }, ss, false),
@@ -314,6 +343,7 @@ impl SteadyKernel {
         let params = ctx.uniform_buffer("steady params", sp);
         let max_by_binding = (ctx.limits.max_storage_buffer_binding_size as usize) / so;
         let chunk = max_by_binding.clamp(1, 1 << 18);
+        let timer = super::KernelTimer::new(&ctx);
         Ok(SteadyKernel {
             ctx,
             pipeline,
@@ -324,6 +354,7 @@ impl SteadyKernel {
             gl: None,
             bind: None,
             precision,
+            timer,
             chunk,
             timings: GpuTimings::default(),
         })
@@ -512,11 +543,14 @@ impl SteadyKernel {
         {
             let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
                 label: Some("steady"),
-                timestamp_writes: None,
+                timestamp_writes: self.timer.as_ref().map(|t| t.writes()),
             });
             pass.set_pipeline(&self.pipeline);
             pass.set_bind_group(0, &*bind, &[]);
             pass.dispatch_workgroups(gx, gy, 1);
+        }
+        if let Some(t) = &self.timer {
+            t.resolve(&mut enc);
         }
         let (_, _, so, _) = sizes(self.precision);
         let bytes = (n * so) as u64;
@@ -534,6 +568,8 @@ impl SteadyKernel {
                     adh_area: f64::from(o.adh_area),
                     lines: o.lines,
                     splits: o.splits,
+                    useful: o._pad0,
+                    capacity: o._pad1,
                 }));
                 read
             }
@@ -549,6 +585,8 @@ impl SteadyKernel {
                     adh_area: o.adh_area,
                     lines: o.lines,
                     splits: o.splits,
+                    useful: o._pad0,
+                    capacity: o._pad1,
                 }));
                 read
             }
@@ -556,6 +594,9 @@ impl SteadyKernel {
         self.timings.upload += (t1 - t0).as_secs_f64();
         self.timings.dispatch += t1.elapsed().as_secs_f64() - read;
         self.timings.readback += read;
+        if let Some(k) = self.timer.as_ref().and_then(|t| t.read(&self.ctx)) {
+            *self.timings.kernel.get_or_insert(0.0) += k;
+        }
         Ok(())
     }
 }
