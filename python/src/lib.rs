@@ -798,6 +798,31 @@ fn surface_parquet(
 // The field.
 // ---------------------------------------------------------------------------------------
 
+/// Field samples as columns: x, y (m), sliding (1 where the bristle slides), ex, ey (m),
+/// tx, ty (Pa) — the field CSV's, with the state as a number.
+fn field_dict<'py>(
+    py: Python<'py>,
+    points: &[bristle::steady::field::FieldPoint],
+) -> PyResult<Bound<'py, PyDict>> {
+    let names = ["x", "y", "sliding", "ex", "ey", "tx", "ty"];
+    let mut cols = vec![Vec::with_capacity(points.len()); names.len()];
+    for p in points {
+        let sliding = matches!(p.state, bristle::steady::field::ZoneState::Sliding);
+        for (c, v) in cols.iter_mut().zip([
+            p.x,
+            p.y,
+            f64::from(u8::from(sliding)),
+            p.e[0],
+            p.e[1],
+            p.t[0],
+            p.t[1],
+        ]) {
+            c.push(v + 0.0);
+        }
+    }
+    columns_dict(py, &names, cols)
+}
+
 /// `field(tire, sx, sy, phi, nx, ny, options)`: the stress field on an nx × ny display grid
 /// (the command line's `field`): columns x, y (m), sliding (1 where the bristle slides),
 /// ex, ey (m), tx, ty (Pa), row by row (y ascending, x ascending within a row); the
@@ -825,23 +850,7 @@ fn field<'py>(
         .detach(|| bristle::steady::field::field(&tire, &slip, &o.disc, nx, ny))
         .map_err(py_err)?;
     f.result.check_finite(&slip).map_err(py_err)?;
-    let names = ["x", "y", "sliding", "ex", "ey", "tx", "ty"];
-    let mut cols = vec![Vec::with_capacity(f.points.len()); names.len()];
-    for p in &f.points {
-        let sliding = matches!(p.state, bristle::steady::field::ZoneState::Sliding);
-        for (c, v) in cols.iter_mut().zip([
-            p.x,
-            p.y,
-            f64::from(u8::from(sliding)),
-            p.e[0],
-            p.e[1],
-            p.t[0],
-            p.t[1],
-        ]) {
-            c.push(v + 0.0);
-        }
-    }
-    let d = columns_dict(py, &names, cols)?;
+    let d = field_dict(py, &f.points)?;
     d.set_item("nx", f.nx)?;
     d.set_item("ny", f.ny)?;
     let (sy_, sx_): (Vec<f64>, Vec<f64>) = f.separation.iter().copied().unzip();
@@ -1109,23 +1118,7 @@ fn general_run<'py>(
     let d = columns_dict(py, &GENERAL_COLUMNS, cols)?;
     let snaps = pyo3::types::PyList::empty(py);
     for sn in &g.snapshots {
-        let names = ["x", "y", "sliding", "ex", "ey", "tx", "ty"];
-        let mut c = vec![Vec::with_capacity(sn.points.len()); names.len()];
-        for p in &sn.points {
-            let sliding = matches!(p.state, bristle::steady::field::ZoneState::Sliding);
-            for (col, v) in c.iter_mut().zip([
-                p.x,
-                p.y,
-                f64::from(u8::from(sliding)),
-                p.e[0],
-                p.e[1],
-                p.t[0],
-                p.t[1],
-            ]) {
-                col.push(v + 0.0);
-            }
-        }
-        let sd = columns_dict(py, &names, c)?;
+        let sd = field_dict(py, &sn.points)?;
         sd.set_item("s", sn.s)?;
         snaps.append(sd)?;
     }
