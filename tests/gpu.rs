@@ -567,3 +567,87 @@ fn gpu_without_the_estimate_gives_the_same_forces() {
         assert_eq!((x.fx, x.fy, x.mz_d), (y.fx, y.fy, y.mz_d));
     }
 }
+
+/// The counting build of the steady kernel answers as the engine's build does and reports a
+/// lane efficiency in (0, 1] for marched points (0/0 on the closed-form path of φ = 0); the
+/// zone-change search on all lanes keeps pure-spin points above half the lanes (measured
+/// 0.74 on the 61 × 61 workload of examples/gpu_workloads.rs). Where the adapter has
+/// timestamps, the kernel time is reported.
+#[test]
+fn counting_build_matches_and_reports_lane_work() {
+    use bristle::gpu::steady::{Precision, SteadyKernel};
+    use bristle::gpu::GpuContext;
+    let ctx = match GpuContext::open(true, false) {
+        Ok(c) => c,
+        Err(e) => {
+            if std::env::var("BRISTLE_REQUIRE_GPU").is_ok_and(|v| v == "1") {
+                panic!("BRISTLE_REQUIRE_GPU=1 but no GPU adapter: {e}");
+            }
+            eprintln!("SKIPPED: no GPU adapter ({e})");
+            return;
+        }
+    };
+    let tire = Tire {
+        shape: bristle::model::Shape::Ellipse,
+        ..Tire::default()
+    };
+    let disc = Discretization {
+        estimate: false,
+        ..Discretization::default()
+    };
+    // Pure spin (φ = 5 1/m, |σ| <= 0.03), then a few φ = 0 points (closed form).
+    let mut slips: Vec<Slip> = (0..7)
+        .flat_map(|i| {
+            (0..7).map(move |j| Slip::new(-0.03 + 0.01 * i as f64, -0.03 + 0.01 * j as f64, 5.0))
+        })
+        .collect();
+    slips.extend((0..4).map(|i| Slip::new(0.05 * i as f64, 0.02, 0.0)));
+    let mut plain = SteadyKernel::new(ctx.clone(), Precision::F32).unwrap();
+    let mut counting = SteadyKernel::counting(ctx.clone(), Precision::F32).unwrap();
+    let a = plain.solve(&tire, &disc, &slips).unwrap();
+    let b = counting.solve(&tire, &disc, &slips).unwrap();
+    let fz = tire.fz();
+    let (mut useful, mut capacity) = (0u64, 0u64);
+    for (k, (ra, rb)) in a.iter().zip(&b).enumerate() {
+        assert_eq!(ra.splits, rb.splits, "point {k}");
+        assert!(
+            (ra.fx - rb.fx).abs().max((ra.fy - rb.fy).abs()) <= 1e-6 * fz,
+            "point {k}"
+        );
+        assert_eq!(
+            (ra.useful, ra.capacity),
+            (0, 0),
+            "the engine's build counts nothing"
+        );
+        assert!(
+            rb.useful <= rb.capacity,
+            "point {k}: {} > {}",
+            rb.useful,
+            rb.capacity
+        );
+        if slips[k].phi == 0.0 {
+            assert_eq!((rb.useful, rb.capacity), (0, 0), "closed form, point {k}");
+        } else {
+            assert!(rb.useful > 0, "marched point {k}");
+            useful += u64::from(rb.useful);
+            capacity += u64::from(rb.capacity);
+        }
+    }
+    let eff = useful as f64 / capacity as f64;
+    println!(
+        "pure-spin lane efficiency {eff:.3} over {} points",
+        slips.len() - 4
+    );
+    assert!((0.5..=1.0).contains(&eff), "{eff}");
+    if ctx.has_timestamps() {
+        let k = plain
+            .timings
+            .kernel
+            .expect("timestamps, but no kernel time");
+        assert!(
+            k > 0.0 && k <= plain.timings.dispatch + 1e-3,
+            "{k} vs {:?}",
+            plain.timings
+        );
+    }
+}
