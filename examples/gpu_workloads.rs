@@ -85,12 +85,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let (useful, capacity) = c.iter().fold((0u64, 0u64), |(u, k), r| {
             (u + u64::from(r.useful), k + u64::from(r.capacity))
         });
-        let mut best = f64::NAN;
+        // No timed run (`--repeat 0`): no time.
+        let mut best = if repeat == 0 { f64::NAN } else { f64::INFINITY };
         let mut res = c.clone();
-        for k in 0..repeat {
-            if k == 0 {
-                best = f64::INFINITY;
-            }
+        for _ in 0..repeat {
             res = kernel.solve(&tire, &disc, &slips)?;
             let t = kernel.timings;
             best = best.min(t.kernel.unwrap_or(t.dispatch));

@@ -13,7 +13,7 @@ use bristle::slip::Slip;
 use bristle::steady::{Discretization, SlidingModel, SteadyResult};
 use bristle::surface::{Grid, Inputs, Range, XAxis, YAxis, ZAxis};
 use bristle::transient::{self as tr, Direction, Input, Model};
-use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1};
+use numpy::{IntoPyArray, PyReadonlyArray1};
 use pyo3::exceptions::{PyOSError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
@@ -123,13 +123,17 @@ impl Tire {
         let (origin, mut table) = match &params {
             Some(path) => {
                 // The file alone first: its errors read as the command line's.
-                RsTire::from_file(path).map_err(py_err)?;
-                let text = std::fs::read_to_string(path).map_err(|e| {
-                    PyOSError::new_err(format!("cannot read `{}`: {e}", path.display()))
+                let text = std::fs::read_to_string(path).map_err(|source| {
+                    py_err(bristle::Error::Io {
+                        path: path.clone(),
+                        source,
+                    })
                 })?;
+                let origin = path.display().to_string();
+                RsTire::from_toml_str(&text, &origin).map_err(py_err)?;
                 let t: toml::Table = toml::from_str(&text)
                     .map_err(|e| value_err(format!("parameter file `{}`: {e}", path.display())))?;
-                (path.display().to_string(), t)
+                (origin, t)
             }
             None => ("<keyword arguments>".to_string(), toml::Table::new()),
         };
@@ -426,6 +430,14 @@ fn with_engine<T>(
     o: &Options,
     f: impl FnOnce(&mut dyn Solver) -> bristle::Result<T>,
 ) -> bristle::Result<T> {
+    with_engine_noted(o, |s, _| f(s))
+}
+
+/// [`with_engine`], with the note the engine was opened with (`auto`'s choice).
+fn with_engine_noted<T>(
+    o: &Options,
+    f: impl FnOnce(&mut dyn Solver, Option<&str>) -> bristle::Result<T>,
+) -> bristle::Result<T> {
     let mut engines = ENGINES.lock().unwrap_or_else(|p| p.into_inner());
     let at = match engines
         .iter()
@@ -438,7 +450,8 @@ fn with_engine<T>(
             engines.len() - 1
         }
     };
-    f(engines[at].2.as_mut())
+    let (_, _, solver, note) = &mut engines[at];
+    f(solver.as_mut(), note.as_deref())
 }
 
 /// `engine_info(options)`: the engine the options open, and on which device.
@@ -447,13 +460,9 @@ fn engine_info<'py>(py: Python<'py>, options: &Bound<'py, PyDict>) -> PyResult<B
     let o = Options::parse(options)?;
     let (name, device, note) = py
         .detach(|| {
-            with_engine(&o, |s| Ok((s.name(), s.device())))?;
-            let engines = ENGINES.lock().unwrap_or_else(|p| p.into_inner());
-            let e = engines
-                .iter()
-                .find(|(c, p, _, _)| *c == o.engine && *p == o.precision)
-                .map(|e| (e.2.name(), e.2.device(), e.3.clone()));
-            Ok(e.unwrap_or(("cpu", String::new(), None)))
+            with_engine_noted(&o, |s, note| {
+                Ok((s.name(), s.device(), note.map(str::to_string)))
+            })
         })
         .map_err(py_err)?;
     let d = PyDict::new(py);
@@ -856,11 +865,12 @@ fn field<'py>(
     let (sy_, sx_): (Vec<f64>, Vec<f64>) = f.separation.iter().copied().unzip();
     d.set_item("separation_y", sy_.into_pyarray(py))?;
     d.set_item("separation_x", sx_.into_pyarray(py))?;
-    let totals = columns_dict(py, &STEADY_COLUMNS, steady_columns(&[slip], &[f.result]))?;
     let t = PyDict::new(py);
-    for (k, v) in totals.iter() {
-        let arr = v.cast_into::<PyArray1<f64>>()?;
-        t.set_item(k, arr.get_item(0)?)?;
+    for (k, v) in STEADY_COLUMNS
+        .iter()
+        .zip(steady_columns(&[slip], &[f.result]))
+    {
+        t.set_item(*k, v[0])?;
     }
     d.set_item("totals", t)?;
     Ok(d)
@@ -1000,8 +1010,8 @@ fn transient<'py>(
                     return Err(bristle::Error::Request("give the input: sx or sy".into()))
                 }
             };
-            let plan = tr::plan(tr::Request::One(m), &tire, false)?;
-            let _ = plan;
+            // The model's assumptions, checked with the command line's message.
+            tr::plan(tr::Request::One(m), &tire, false)?;
             let t = tr::run(m, &tire, &o.disc, dir, &input, distance, h, cells)?;
             let inputs = t
                 .s

@@ -361,12 +361,12 @@ def test_the_gil_is_released_while_solving():
 
 
 def test_gpu_engine_agrees_with_the_cpu():
-    info = bristle.engine_info("gpu") if NEEDS_GPU else None
-    if info is None:
-        try:
-            info = bristle.engine_info("gpu")
-        except ValueError as e:
-            pytest.skip(f"no GPU adapter: {e}")
+    try:
+        bristle.engine_info("gpu")
+    except ValueError as e:
+        if NEEDS_GPU:
+            raise
+        pytest.skip(f"no GPU adapter: {e}")
     rng = np.random.default_rng(7)
     sx = rng.uniform(-0.4, 0.4, 400)
     sy = rng.uniform(-0.4, 0.4, 400)
