@@ -73,11 +73,26 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     );
     let mut counting = SteadyKernel::counting(ctx.clone(), precision)?;
     let mut kernel = SteadyKernel::new(ctx, precision)?;
+    println!("workgroup layout: {:?}", kernel.layout());
     let disc = Discretization::default();
     println!(
-        "{:<28} {:>7} {:>10} {:>11} {:>9} {:>8} {:>12}",
-        "workload", "points", "lane eff.", "kernel ms", "lines/pt", "cpu pts", "points/s"
+        "{:<28} {:>7} {:>10} {:>11} {:>9} {:>8} {:>12} {:>11}",
+        "workload",
+        "points",
+        "lane eff.",
+        "kernel ms",
+        "lines/pt",
+        "cpu pts",
+        "points/s",
+        "1-core ms"
     );
+    // The CPU reference on one thread, the same discretization (no estimate, as the kernel
+    // here): the work each workload holds, whatever the adapter.
+    let cpu_disc = Discretization {
+        estimate: false,
+        ..disc
+    };
+    let mut first_cpu: Option<f64> = None;
     let mut first_ms = None;
     for (name, tire, phi, half) in workloads() {
         let slips = grid(phi, half);
@@ -99,18 +114,29 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             .count();
         let lines = res.iter().map(|r| f64::from(r.lines)).sum::<f64>() / res.len() as f64;
         let ms = best * 1e3;
+        let t = std::time::Instant::now();
+        for s in &slips {
+            std::hint::black_box(bristle::steady::patch::solve_unchecked(&tire, s, &cpu_disc));
+        }
+        let cpu_ms = t.elapsed().as_secs_f64() * 1e3;
         let rel = first_ms.map_or(String::new(), |f: f64| {
-            format!("  ({:.2}x the first)", ms / f)
+            format!(
+                "  ({:.2}x the first; CPU {:.2}x)",
+                ms / f,
+                cpu_ms / first_cpu.unwrap_or(cpu_ms)
+            )
         });
         first_ms.get_or_insert(ms);
+        first_cpu.get_or_insert(cpu_ms);
         println!(
-            "{name:<28} {:>7} {:>10.3} {:>11.2} {:>9.1} {:>8} {:>12.0}{rel}",
+            "{name:<28} {:>7} {:>10.3} {:>11.2} {:>9.1} {:>8} {:>12.0} {:>11.1}{rel}",
             slips.len(),
             useful as f64 / capacity.max(1) as f64,
             ms,
             lines,
             unfinished,
-            slips.len() as f64 / best
+            slips.len() as f64 / best,
+            cpu_ms
         );
     }
     if args.iter().any(|a| a == "--transient") {
@@ -162,11 +188,12 @@ fn transient_batches(precision: Precision) -> Result<(), Box<dyn std::error::Err
         cpu.full_patch_batch(&tire, Direction::X, &inputs, dist, cells)
     });
     println!(
-        "{:<40} {:>12.0} {:>12.0} {:>9.2}",
+        "{:<40} {:>12.0} {:>12.0} {:>9.2}   F(rho) evaluations per step: {:.2}",
         "full patch, 256 sines x 50 steps (f32)",
         work / g,
         work / c,
-        c / g
+        c / g,
+        gpu.evaluations_per_step
     );
     // The general transient: 1024 sine cases with spin, 10 steps from the steady state.
     let tire = Tire::default();

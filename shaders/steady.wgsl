@@ -1,4 +1,4 @@
-// bristle: the steady-state line marcher (real), one workgroup per slip point.
+// bristle: the steady-state line marcher (real), PTS slip points per workgroup.
 //
 // Mirrors src/steady/line.rs (the CPU reference, f64) and the line placement of
 // src/steady/patch.rs: the same state machine (closed-form adhesion (11.58), the exact
@@ -1072,6 +1072,14 @@ fn closed_line(sigma: real, x0: real) -> vec3<real> {
 
 // ---------------------------------------------------------------- workgroup phases
 
+// A workgroup solves PTS slip points (PTS and the pool size MAX_LINES come from the host,
+// chosen from the adapter's workgroup memory). Their lines share one pool: each pass lays
+// out the lines of as many points as the pool holds (a wave), orders them by an estimate of
+// their cost (the sliding length of the line's mean slip) so that lanes running in lock step
+// get lines of similar work, marches them, and then each point's own lane (lane q for the
+// point q) scans, merges and sums that point's lines in their y order, as one workgroup
+// per point did. The zone-change searches of all the points run together on all lanes.
+
 struct LineRec {
     v: real,
     w: real,
@@ -1083,37 +1091,70 @@ struct LineRec {
     lead: u32,
 }
 
-var<workgroup> sh_edges: array<real, MAX_EDGES>;
-var<workgroup> sh_nedges: u32;
-var<workgroup> sh_le: array<real, MAX_LE>;
-var<workgroup> sh_new: array<real, MAX_NEW>;
-var<workgroup> sh_nnew: atomic<u32>;
-var<workgroup> sh_lines: array<LineRec, MAX_LINES>;
-var<workgroup> sh_pair_lo: array<real, MAX_NEW>;
-var<workgroup> sh_pair_hi: array<real, MAX_NEW>;
-var<workgroup> sh_pair_sig: array<u32, MAX_NEW>;
-var<workgroup> sh_npairs: u32;
-// The search: bisection steps each pair has left (0: done), pairs still searching, each
-// lane's tree node result (0 same signature, 1 different, 2 not evaluated).
-var<workgroup> sh_pair_left: array<u32, MAX_NEW>;
-var<workgroup> sh_active: u32;
-var<workgroup> sh_tree: array<u32, WG>;
+const PTS: u32 = PTS_HOST;
+const MAX_PAIRS: u32 = PTS * MAX_NEW;
+const TREE: u32 = MAX_PAIRS + WG;
+const MODE_OFF: u32 = 0u;
+const MODE_CLOSED: u32 = 1u;
+const MODE_MARCH: u32 = 2u;
 
-var<workgroup> sh_red: array<vec4<real>, WG>;
-var<workgroup> sh_redc: array<vec4<real>, WG>;
-var<workgroup> sh_count: u32;
-var<workgroup> sh_used: atomic<u32>;
-// Set when a workgroup array was too small for this slip point: the host then solves the
-// point on the CPU instead (so that GPU and CPU always answer the same problem).
-var<workgroup> sh_overflow: atomic<u32>;
-// Lines marched to their end in the last solve_nodes (see solve_line's `done`).
-var<workgroup> sh_done: atomic<u32>;
+// Per point q: its edges at q * MAX_EDGES, its new edges at q * MAX_NEW, its pairs at
+// q * MAX_NEW.
+var<workgroup> sh_mode: array<u32, PTS>;
+var<workgroup> sh_edges: array<real, PTS * MAX_EDGES>;
+var<workgroup> sh_nedges: array<u32, PTS>;
+var<workgroup> sh_new: array<real, PTS * MAX_NEW>;
+var<workgroup> sh_nnew: array<atomic<u32>, PTS>;
+var<workgroup> sh_le: array<real, MAX_LE>;
+// The pool and the current wave: each point's first slot and line count (0: not in it).
+var<workgroup> sh_lines: array<LineRec, MAX_LINES>;
+// The order of the wave's marches: (cost key << 16) | (0xffff - slot), sorted descending
+// (a bitonic sort over KEYS, the power of two >= MAX_LINES; 0 pads).
+var<workgroup> sh_key: array<u32, KEYS_HOST>;
+var<workgroup> sh_off: array<u32, PTS>;
+var<workgroup> sh_cnt: array<u32, PTS>;
+var<workgroup> sh_total: u32;
+var<workgroup> sh_cursor: u32;
+var<workgroup> sh_wave_lo: u32;
+var<workgroup> sh_wave_hi: u32;
+// The slots laid out and the sort's compare-exchanges: fewer when a loop was cut short,
+// and then every point of the wave fails.
+var<workgroup> sh_laid: atomic<u32>;
+// Set when a loop with barriers inside ended early on some lanes (llvmpipe's cap on an
+// invocation's loop iterations ends the loop it falls in): the lanes no longer meet at the
+// same barriers, and every point of the workgroup goes to the CPU.
+var<workgroup> sh_desync: atomic<u32>;
+var<workgroup> sh_stages: u32;
+// The searches: each point's pairs, the list of all of them, bisection steps left per pair
+// (0: done), pairs still searching, each tree node's result (0 same signature, 1 different,
+// 2 not evaluated).
+var<workgroup> sh_pair_lo: array<real, MAX_PAIRS>;
+var<workgroup> sh_pair_hi: array<real, MAX_PAIRS>;
+var<workgroup> sh_pair_sig: array<u32, MAX_PAIRS>;
+var<workgroup> sh_pair_left: array<u32, MAX_PAIRS>;
+var<workgroup> sh_np: array<u32, PTS>;
+var<workgroup> sh_plist: array<u32, MAX_PAIRS>;
+var<workgroup> sh_npairs: u32;
+var<workgroup> sh_active: u32;
+var<workgroup> sh_tree: array<u32, TREE>;
+// Per point: splits, lines solved, search lines, the sums, whether they are final.
+var<workgroup> sh_splits: array<u32, PTS>;
+var<workgroup> sh_lused: array<u32, PTS>;
+var<workgroup> sh_used: array<atomic<u32>, PTS>;
+var<workgroup> sh_tot: array<vec4<real>, PTS>;
+var<workgroup> sh_summed: array<u32, PTS>;
+// Set when a workgroup array was too small for a slip point or one of its loops was cut
+// short: the host then solves the point on the CPU instead (so that GPU and CPU always answer
+// the same problem).
+var<workgroup> sh_ovf: array<atomic<u32>, PTS>;
+// Lines of the point marched to their end in the current wave (see solve_line's `done`).
+var<workgroup> sh_done: array<atomic<u32>, PTS>;
 var<workgroup> sh_work_sum: atomic<u32>;
 // The counting build: the busiest lane's units in each round of the current phase.
 const ROUNDS: u32 = 48u;
 var<workgroup> sh_round: array<atomic<u32>, ROUNDS>;
 
-// The counting build, after a lane's line solve in round `round` of a phase (a round: one
+// The counting build, after a lane's work in round `round` of a phase (a round: one
 // iteration of a loop the lanes run in lock step, reconverging after it).
 fn count_line(round: u32) {
     if (!COUNTING) { return; }
@@ -1148,19 +1189,36 @@ fn leading_margin(y: real, sx: real, sy: real, phi: real) -> real {
     return len_r(vec2<real>(kx * lx, ky * ly)) * x0 - 2.0 * P.mu0;
 }
 
-// Insert sh_new[0..n) into the sorted edges, drop near-duplicates (lid 0 only).
-fn merge_edges(n: u32) {
-    var ne = sh_nedges;
+// The ordering key of a line at v of a point: the sliding length, in u = x/x0 from the
+// leading edge, of a line with the mean |K lambda| of this one ((11.58)-(11.60) with a
+// parabolic pressure), quantized. Lines that slide longer take more sliding steps.
+fn cost_key(v: real, sx: real, sy: real, phi: real) -> u32 {
+    let y = map_y(v).x;
+    let x0 = x0_of(y);
+    let lx = sx + phi * y;
+    let ph = phi * x0;
+    let kx = P.kx * x0 / P.p0;
+    let ky = P.ky * x0 / P.p0;
+    let d = sqrt(kx * kx * lx * lx + ky * ky * (sy * sy + ph * ph / 3.0)) / P.mu0;
+    return u32(clamp(d, 0.0, 2.0) * 512.0);
+}
+
+// Insert the point q's new edges sh_new[q, 0..n) into its sorted edges, drop near-duplicates
+// (the point's lane only).
+fn merge_edges(q: u32, n: u32) {
+    let eb = q * MAX_EDGES;
+    let nb = q * MAX_NEW;
+    var ne = sh_nedges[q];
     // Every loop counted: a loop cut short (llvmpipe's work cap) fails the point.
     var ran = 0u;
     var want = n;
     for (var i = 0u; i < n; i++) {
         ran += 1u;
         if (ne < MAX_EDGES) {
-            sh_edges[ne] = sh_new[i];
+            sh_edges[eb + ne] = sh_new[nb + i];
             ne += 1u;
         } else {
-            atomicStore(&sh_overflow, 1u);
+            atomicStore(&sh_ovf[q], 1u);
         }
     }
     // Insertion sort; then each cluster closer than the tolerance becomes the midpoint of
@@ -1168,56 +1226,56 @@ fn merge_edges(n: u32) {
     if (ne > 1u) { want += ne - 1u; }
     for (var i = 1u; i < ne; i++) {
         ran += 1u;
-        let key = sh_edges[i];
+        let key = sh_edges[eb + i];
         var j = i;
         loop {
-            if (j == 0u || sh_edges[j - 1u] <= key) { break; }
-            sh_edges[j] = sh_edges[j - 1u];
+            if (j == 0u || sh_edges[eb + j - 1u] <= key) { break; }
+            sh_edges[eb + j] = sh_edges[eb + j - 1u];
             j -= 1u;
         }
-        sh_edges[j] = key;
+        sh_edges[eb + j] = key;
     }
     let lo = map_lo();
     let hi = map_hi();
     let tol = TOL_EDGE_R * (hi - lo);
     var m = 0u;
-    var first = sh_edges[0];
+    var first = sh_edges[eb];
     want += ne;
     for (var i = 1u; i <= ne; i++) {
         ran += 1u;
         // A cluster ends at i - 1 where the gap to the next edge exceeds the tolerance.
         var split = i == ne;
-        if (!split) { split = sh_edges[i] - sh_edges[i - 1u] > tol; }
+        if (!split) { split = sh_edges[eb + i] - sh_edges[eb + i - 1u] > tol; }
         if (split) {
-            let last = sh_edges[i - 1u];
+            let last = sh_edges[eb + i - 1u];
             var nxt = last;
-            if (i < ne) { nxt = sh_edges[i]; }
+            if (i < ne) { nxt = sh_edges[eb + i]; }
             var e = 0.5 * (first + last);
             if (first - lo <= tol) { e = lo; } else if (hi - last <= tol) { e = hi; }
             // m <= i - 1: the write never reaches an edge still to be read.
-            sh_edges[m] = e;
+            sh_edges[eb + m] = e;
             m += 1u;
             first = nxt;
         }
     }
-    sh_nedges = m;
+    sh_nedges[q] = m;
     // A merge cut short (llvmpipe's cap on an invocation's loop work) must not pass for a
     // result: the edges must run from lo to hi, strictly increasing.
-    var ok = m >= 2u && sh_edges[0] == lo && sh_edges[m - 1u] == hi;
+    var ok = m >= 2u && sh_edges[eb] == lo && sh_edges[eb + m - 1u] == hi;
     if (m > 1u) { want += m - 1u; }
-    for (var q = 1u; q < m; q++) {
+    for (var k = 1u; k < m; k++) {
         ran += 1u;
-        if (!(sh_edges[q] > sh_edges[q - 1u])) { ok = false; }
+        if (!(sh_edges[eb + k] > sh_edges[eb + k - 1u])) { ok = false; }
     }
     if (ran != want) { ok = false; }
-    if (!ok) { atomicStore(&sh_overflow, 1u); }
+    if (!ok) { atomicStore(&sh_ovf[q], 1u); }
 }
 
-fn line_at(v: real, w: real, sx: real, sy: real, phi: real) -> LineRec {
+fn line_at(q: u32, v: real, w: real, sx: real, sy: real, phi: real) -> LineRec {
     let yj = map_y(v);
     let lo = solve_line(yj.x, sx, sy, phi);
     if (lo.ok == 1u) {
-        atomicAdd(&sh_done, 1u);
+        atomicAdd(&sh_done[q], 1u);
     }
     let x0 = x0_of(yj.x);
     let s = P.p0 * x0;
@@ -1233,7 +1291,7 @@ fn line_at(v: real, w: real, sx: real, sy: real, phi: real) -> LineRec {
     return r;
 }
 
-// Whether this invocation's loops still run (see reduce_and_store): one iteration of a loop
+// Whether this invocation's loops still run (see store_point): one iteration of a loop
 // whose trip count, min(P.count, 1) = 1, is not a compile-time constant.
 fn canary_alive() -> bool {
     var ran = 0u;
@@ -1243,405 +1301,595 @@ fn canary_alive() -> bool {
     return ran == 1u;
 }
 
-// Kahan sum of (fx, fy, mz, adh) * w over this invocation's lines, then across the group.
-// Lines are taken in mirrored pairs (i, total - 1 - i): a mirrored problem gives the mirrored
-// sums bit for bit (as the CPU).
-fn reduce_and_store(idx: u32, lid: u32, total: u32, lines_used: u32, splits: u32) {
+// The point of the current wave that slot s belongs to (PTS if none: a loop cut short).
+fn point_of(s: u32, wlo: u32, whi: u32) -> u32 {
+    for (var q = wlo; q < whi; q++) {
+        if (sh_cnt[q] > 0u && s >= sh_off[q] && s < sh_off[q] + sh_cnt[q]) {
+            return q;
+        }
+    }
+    return PTS;
+}
+
+// Kahan sum of (fx, fy, mz, adh) * w over the point q's lines of the wave, taken in
+// mirrored pairs (i, n - 1 - i) from the outside in: a mirrored problem gives the mirrored
+// sums bit for bit (as the CPU). The point's lane only.
+fn reduce_point(q: u32) {
+    let base = sh_off[q];
+    let n = sh_cnt[q];
     var s = vec4<real>(0.0);
     var comp = vec4<real>(0.0);
     // Counted: a lane whose work llvmpipe has spent ends its loops silently; a sum cut short
     // must make the point unfinished, not wrong.
     var summed = 0u;
-    let half = (total + 1u) / 2u;
-    var want = 0u;
-    if (half > lid) { want = (half - lid + WG - 1u) / WG; }
-    for (var i = lid; 2u * i < total; i += WG) {
+    for (var i = 0u; 2u * i < n; i++) {
         summed += 1u;
-        let r = sh_lines[i];
+        let r = sh_lines[base + i];
         var pair = vec4<real>(r.fx, r.fy, r.mz, r.adh) * r.w;
-        let j = total - 1u - i;
+        let j = n - 1u - i;
         if (j != i) {
-            let q = sh_lines[j];
-            pair = pair + vec4<real>(q.fx, q.fy, q.mz, q.adh) * q.w;
+            let t = sh_lines[base + j];
+            pair = pair + vec4<real>(t.fx, t.fy, t.mz, t.adh) * t.w;
         }
         let term = pair - comp;
         let t = s + term;
         comp = (t - s) - term;
         s = t;
     }
-    sh_red[lid] = s;
-    sh_redc[lid] = comp;
-    if (summed != want) {
-        atomicStore(&sh_overflow, 1u);
-    }
-    // The canary: where llvmpipe's limiter of this invocation's loop iterations is spent,
-    // a loop the compiler cannot unroll (its bound comes from the parameters), run last,
-    // runs no iteration, and the point goes to the CPU.
-    if (!canary_alive()) {
-        atomicStore(&sh_overflow, 1u);
-    }
-    workgroupBarrier();
-    if (lid == 0u) {
-        var tot = vec4<real>(0.0);
-        var cc = vec4<real>(0.0);
-        var combined = 0u;
-        for (var i = 0u; i < WG; i++) {
-            combined += 1u;
-            let term = sh_red[i] - sh_redc[i] - cc;
-            let t = tot + term;
-            cc = (t - tot) - term;
-            tot = t;
-        }
-        var o: SlipOut;
-        o.fx = tot.x;
-        o.fy = tot.y;
-        o.mz_d = tot.z;
-        o.adh_area = tot.w;
-        o.lines = lines_used;
-        o.splits = splits;
-        if (atomicLoad(&sh_overflow) != 0u || combined != WG || !canary_alive()) {
-            o.splits = STATUS_UNFINISHED;
-        }
-        o._pad0 = g_useful;
-        o._pad1 = g_capacity;
-        outs[idx] = o;
+    sh_tot[q] = s;
+    if (summed == (n + 1u) / 2u) {
+        sh_summed[q] = 1u;
+    } else {
+        atomicStore(&sh_ovf[q], 1u);
     }
 }
 
-fn solve_nodes(lid: u32, total: u32, sx: real, sy: real, phi: real) {
-    let nodes = P.nodes;
-    for (var i = lid; i < total; i += WG) {
-        let pnl = i / nodes;
-        let k = i % nodes;
-        let a = sh_edges[pnl];
-        let b = sh_edges[pnl + 1u];
-        let g = gl[k];
-        sh_lines[i] = line_at(0.5 * (a + b) + 0.5 * (b - a) * g.x, 0.5 * (b - a) * g.y, sx, sy, phi);
-        count_line((i - lid) / WG);
+// The point q's zone-sequence changes between neighbouring lines of its first pass (its
+// lane only): the pairs to bisect, from the end with the smaller signature (as the CPU).
+fn scan_pairs(q: u32) {
+    let base = sh_off[q];
+    let total = sh_cnt[q];
+    let eb = q * MAX_EDGES;
+    let nedges = sh_nedges[q];
+    var np = 0u;
+    // Counted: a loop cut short by llvmpipe's work cap must not pass.
+    var scanned = 0u;
+    var inner = 0u;
+    var compared = 0u;
+    for (var i = 0u; i + 1u < total; i++) {
+        scanned += 1u;
+        let l = sh_lines[base + i];
+        let r = sh_lines[base + i + 1u];
+        if (l.sig == r.sig) { continue; }
+        compared += 1u;
+        var between = false;
+        for (var e = 0u; e < nedges; e++) {
+            inner += 1u;
+            if (sh_edges[eb + e] > l.v && sh_edges[eb + e] < r.v) { between = true; }
+        }
+        if (between && l.lead != r.lead) { continue; }
+        if (np < MAX_NEW) {
+            let k = q * MAX_NEW + np;
+            if (l.sig <= r.sig) {
+                sh_pair_lo[k] = l.v;
+                sh_pair_hi[k] = r.v;
+                sh_pair_sig[k] = l.sig;
+            } else {
+                sh_pair_lo[k] = r.v;
+                sh_pair_hi[k] = l.v;
+                sh_pair_sig[k] = r.sig;
+            }
+            sh_pair_left[k] = 40u;
+            np += 1u;
+        } else {
+            atomicStore(&sh_ovf[q], 1u);
+        }
     }
+    if (scanned + 1u < total || inner != compared * nedges) {
+        atomicStore(&sh_ovf[q], 1u);
+    }
+    sh_np[q] = np;
+}
+
+// One pass over the lines of the points that need it (pass 1: every marched point; pass 2:
+// the points whose search split a panel), in waves that fit the pool. In uniform control
+// flow.
+fn march_pass(lid: u32, first: u32, npts: u32, which: u32) {
+    if (lid == 0u) { sh_cursor = 0u; }
+    var finished = false;
+    loop {
+        // Lane 0 lays out the wave: the next points in order while their lines fit (one
+        // loop over every point, counted).
+        if (lid == 0u) {
+            let lo = sh_cursor;
+            var hi = lo;
+            var acc = 0u;
+            var full = false;
+            var seen = 0u;
+            for (var q = 0u; q < PTS; q++) {
+                seen += 1u;
+                sh_cnt[q] = 0u;
+                if (q < lo || q >= npts || full) { continue; }
+                var need = sh_mode[q] == MODE_MARCH && atomicLoad(&sh_ovf[q]) == 0u;
+                if (which == 2u && sh_np[q] == 0u) { need = false; }
+                if (need) {
+                    let n = (sh_nedges[q] - 1u) * P.nodes;
+                    if (n > MAX_LINES) {
+                        atomicStore(&sh_ovf[q], 1u);
+                    } else if (acc + n > MAX_LINES) {
+                        full = true;
+                        continue;
+                    } else {
+                        sh_off[q] = acc;
+                        sh_cnt[q] = n;
+                        acc += n;
+                    }
+                }
+                hi = q + 1u;
+            }
+            if (seen != PTS) {
+                atomicStore(&sh_desync, 1u);
+                hi = npts;
+                acc = 0u;
+            }
+            sh_total = acc;
+            sh_wave_lo = lo;
+            sh_wave_hi = hi;
+            sh_cursor = hi;
+            atomicStore(&sh_laid, 0u);
+        }
+        let wlo = workgroupUniformLoad(&sh_wave_lo);
+        if (wlo >= npts) {
+            finished = true;
+            break;
+        }
+        let whi = workgroupUniformLoad(&sh_wave_hi);
+        let total = workgroupUniformLoad(&sh_total);
+        // Each slot's line (v, w) and its cost key.
+        let nodes = P.nodes;
+        for (var s = lid; s < total; s += WG) {
+            let q = point_of(s, wlo, whi);
+            if (q >= PTS) { continue; }
+            let sl = slips[first + q];
+            let i = s - sh_off[q];
+            let eb = q * MAX_EDGES;
+            let a = sh_edges[eb + i / nodes];
+            let b = sh_edges[eb + i / nodes + 1u];
+            let g = gl[i % nodes];
+            let v = 0.5 * (a + b) + 0.5 * (b - a) * g.x;
+            sh_lines[s].v = v;
+            sh_lines[s].w = 0.5 * (b - a) * g.y;
+            sh_key[s] = (cost_key(v, sl.sx, sl.sy, sl.phi) << 16u) | (0xffffu - s);
+            atomicAdd(&sh_laid, 1u);
+        }
+        // The order: by key, costliest first, ties by slot (a bitonic sort, every
+        // compare-exchange counted).
+        // n2: the power of two >= total; its sort has s (s + 1) / 2 stages, s = log2(n2).
+        var n2 = 1u;
+        if (total > 1u) { n2 = 1u << (32u - countLeadingZeros(total - 1u)); }
+        let lg = 31u - countLeadingZeros(n2);
+        var stages = 0u;
+        for (var s = total + lid; s < n2; s += WG) { sh_key[s] = 0u; }
+        workgroupBarrier();
+        var swaps = 0u;
+        for (var k = 2u; k <= n2; k *= 2u) {
+            for (var j = k / 2u; j > 0u; j /= 2u) {
+                stages += 1u;
+                for (var i = lid; i < n2 / 2u; i += WG) {
+                    swaps += 1u;
+                    // The pair (a, a + j) of this stage: a has bit j clear.
+                    let a = (i / j) * 2u * j + i % j;
+                    let b = a + j;
+                    let ka = sh_key[a];
+                    let kb = sh_key[b];
+                    // Descending in blocks of k whose bit k is clear, ascending in the others.
+                    let desc = (a & k) == 0u;
+                    if ((ka < kb) == desc) {
+                        sh_key[a] = kb;
+                        sh_key[b] = ka;
+                    }
+                }
+                workgroupBarrier();
+            }
+        }
+        atomicAdd(&sh_laid, swaps);
+        if (stages != lg * (lg + 1u) / 2u) { atomicStore(&sh_desync, 1u); }
+        if (lid == 0u) { sh_stages = stages * (n2 / 2u); }
+        workgroupBarrier();
+        // The marches, in that order.
+        for (var r = lid; r < total; r += WG) {
+            let s = 0xffffu - (sh_key[r] & 0xffffu);
+            let q = point_of(s, wlo, whi);
+            if (q >= PTS) {
+                count_line((r - lid) / WG);
+                continue;
+            }
+            let sl = slips[first + q];
+            sh_lines[s] = line_at(q, sh_lines[s].v, sh_lines[s].w, sl.sx, sl.sy, sl.phi);
+            count_line((r - lid) / WG);
+        }
+        count_phase(lid);
+        workgroupBarrier();
+        // Each point of the wave on its lane: checked, scanned (pass 1), summed.
+        if (lid >= wlo && lid < whi && sh_cnt[lid] > 0u) {
+            let q = lid;
+            if (atomicLoad(&sh_done[q]) != sh_cnt[q]
+                || atomicLoad(&sh_laid) != total + sh_stages) {
+                atomicStore(&sh_ovf[q], 1u);
+            }
+            atomicStore(&sh_done[q], 0u);
+            sh_lused[q] += sh_cnt[q];
+            if (which == 1u) {
+                scan_pairs(q);
+                if (sh_np[q] == 0u) { reduce_point(q); }
+            } else {
+                reduce_point(q);
+            }
+        }
+        workgroupBarrier();
+    }
+    if (!finished) { atomicStore(&sh_desync, 1u); }
+}
+
+// The closed form per line of an isotropic phi = 0 point (no marching; the point's lane).
+fn closed_point(q: u32, sl: SlipIn) {
+    let sx = sl.sx;
+    let sy = sl.sy;
+    let sigma = len_r(vec2<real>(sx, sy));
+    var ux: real = 0.0;
+    var uy: real = 0.0;
+    if (sigma > 0.0) { ux = sx / sigma; uy = sy / sigma; }
+    if (P.shape == SHAPE_RECTANGLE) {
+        let t = closed_line(sigma, P.a);
+        let w = 2.0 * P.b;
+        sh_tot[q] = vec4<real>(-ux * t.x * w, -uy * t.x * w, -uy * t.y * w, t.z * w);
+        sh_lused[q] = 1u;
+        sh_splits[q] = 0u;
+        sh_summed[q] = 1u;
+        return;
+    }
+    // tau in [0, pi/2], doubled; split where lines start to slide at the leading edge.
+    var e1 = PI_2;
+    var np = 1u;
+    var splits = 0u;
+    if (sigma > 0.0) {
+        let x0c = 2.0 * P.mu0 * P.p0 / (P.kx * sigma);
+        if (x0c > 0.0 && x0c < P.a) {
+            let r = x0c / P.a;
+            var ys: real = 0.0;
+            if (P.shape == SHAPE_ELLIPSE) {
+                ys = P.b * sqrt((1.0 - r) * (1.0 + r));
+            } else {
+                ys = P.b * pow_r(1.0 - pow_r(r, P.n_exp), 1.0 / P.n_exp);
+            }
+            let v = asin_r(clamp(ys / P.b, -1.0, 1.0));
+            if (v > 0.0 && v < PI_2) { e1 = v; np = 2u; splits = 2u; }
+        }
+    }
+    let n = P.cf_nodes;
+    let total = np * n;
+    var s = vec4<real>(0.0);
+    var comp = vec4<real>(0.0);
+    var summed = 0u;
+    for (var i = 0u; i < total; i++) {
+        summed += 1u;
+        let pnl = i / n;
+        let k = i % n;
+        var lo: real = 0.0;
+        var hi = e1;
+        if (pnl == 1u) { lo = e1; hi = PI_2; }
+        let g = gl[P.nodes + k];
+        let half = 0.5 * (hi - lo);
+        let t = 0.5 * (lo + hi) + half * g.x;
+        let cl = closed_line(sigma, x0_of(P.b * sin_r(t)));
+        let w = 2.0 * half * g.y * P.b * cos_r(t);
+        let term = vec4<real>(-ux * cl.x, -uy * cl.x, -uy * cl.y, cl.z) * w - comp;
+        let tt = s + term;
+        comp = (tt - s) - term;
+        s = tt;
+    }
+    sh_tot[q] = s;
+    sh_lused[q] = total;
+    sh_splits[q] = splits;
+    if (summed == total) { sh_summed[q] = 1u; } else { atomicStore(&sh_ovf[q], 1u); }
 }
 
 @compute @workgroup_size(32)
 fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>,
         @builtin(local_invocation_index) lid: u32) {
-    let idx = wid.x + wid.y * nwg.x;
-    if (idx >= P.count) {
+    let first = (wid.x + wid.y * nwg.x) * PTS;
+    if (first >= P.count) {
         return;
     }
-    let sl = slips[idx];
-    let sx = sl.sx;
-    let sy = sl.sy;
-    let phi = sl.phi;
-
-    // ---- phi = 0, isotropic: the closed form per line (no marching).
-    if (phi == 0.0 && P.iso == 1u) {
-        let sigma = len_r(vec2<real>(sx, sy));
-        var ux: real = 0.0;
-        var uy: real = 0.0;
-        if (sigma > 0.0) { ux = sx / sigma; uy = sy / sigma; }
-        if (P.shape == SHAPE_RECTANGLE) {
-            if (lid == 0u) {
-                let t = closed_line(sigma, P.a);
-                let w = 2.0 * P.b;
-                var o: SlipOut;
-                o.fx = -ux * t.x * w;
-                o.fy = -uy * t.x * w;
-                o.mz_d = -uy * t.y * w;
-                o.adh_area = t.z * w;
-                o.lines = 1u;
-                o.splits = 0u;
-                o._pad0 = 0u;
-                o._pad1 = 0u;
-                outs[idx] = o;
-            }
-            return;
-        }
-        // tau in [0, pi/2], doubled; split where lines start to slide at the leading edge.
-        var e1 = PI_2;
-        var np = 1u;
-        var splits = 0u;
-        if (sigma > 0.0) {
-            let x0c = 2.0 * P.mu0 * P.p0 / (P.kx * sigma);
-            if (x0c > 0.0 && x0c < P.a) {
-                let r = x0c / P.a;
-                var ys: real = 0.0;
-                if (P.shape == SHAPE_ELLIPSE) {
-                    ys = P.b * sqrt((1.0 - r) * (1.0 + r));
-                } else {
-                    ys = P.b * pow_r(1.0 - pow_r(r, P.n_exp), 1.0 / P.n_exp);
-                }
-                let v = asin_r(clamp(ys / P.b, -1.0, 1.0));
-                if (v > 0.0 && v < PI_2) { e1 = v; np = 2u; splits = 2u; }
-            }
-        }
-        let n = P.cf_nodes;
-        let total = np * n;
-        for (var i = lid; i < total; i += WG) {
-            let pnl = i / n;
-            let k = i % n;
-            var lo: real = 0.0;
-            var hi = e1;
-            if (pnl == 1u) { lo = e1; hi = PI_2; }
-            let g = gl[P.nodes + k];
-            let half = 0.5 * (hi - lo);
-            let t = 0.5 * (lo + hi) + half * g.x;
-            let yy = P.b * sin_r(t);
-            let cl = closed_line(sigma, x0_of(yy));
-            var r: LineRec;
-            r.v = t;
-            r.w = 2.0 * half * g.y * P.b * cos_r(t);
-            r.fx = -ux * cl.x;
-            r.fy = -uy * cl.x;
-            r.mz = -uy * cl.y;
-            r.adh = cl.z;
-            r.sig = 0u;
-            r.lead = 0u;
-            sh_lines[i] = r;
-        }
-        workgroupBarrier();
-        reduce_and_store(idx, lid, total, total, splits);
-        return;
-    }
-
-    // ---- the marched path.
+    let npts = min(PTS, P.count - first);
     let lo = map_lo();
     let hi = map_hi();
     let panels = P.panels;
-    if (lid == 0u) {
-        for (var i = 0u; i <= panels; i++) {
-            sh_edges[i] = sym_point(i, panels);
-        }
-        sh_nedges = panels + 1u;
-        atomicStore(&sh_nnew, 0u);
-        atomicStore(&sh_overflow, 0u);
-        atomicStore(&sh_done, 0u);
+    if (COUNTING) {
+        g_useful = 0u;
+        g_capacity = 0u;
     }
-    // 1. Leading-edge switches: sign changes of the cheap margin.
-    let m = 16u * panels;
-    for (var j = lid; j <= m; j += WG) {
-        sh_le[j] = leading_margin(map_y(sym_point(j, m)).x, sx, sy, phi);
-    }
-    workgroupBarrier();
-    for (var j = lid + 1u; j <= m; j += WG) {
-        let pa = sh_le[j - 1u] > 0.0;
-        if (pa != (sh_le[j] > 0.0)) {
-            // a where the margin is > 0, b where it is not (mirror-invariant, as the CPU).
-            var a = sym_point(j - 1u, m);
-            var b = sym_point(j, m);
-            if (!pa) { a = sym_point(j, m); b = sym_point(j - 1u, m); }
-            for (var it = 0u; it < 200u; it++) {
-                let cc = 0.5 * (a + b);
-                if (cc == a || cc == b) { break; }
-                if (leading_margin(map_y(cc).x, sx, sy, phi) > 0.0) { a = cc; } else { b = cc; }
+    if (lid == 0u) { atomicStore(&sh_desync, 0u); }
+    // ---- each point on its lane: its state, its uniform edges, or its closed form.
+    if (lid < PTS) {
+        let q = lid;
+        sh_mode[q] = MODE_OFF;
+        atomicStore(&sh_ovf[q], 0u);
+        atomicStore(&sh_done[q], 0u);
+        atomicStore(&sh_used[q], 0u);
+        atomicStore(&sh_nnew[q], 0u);
+        sh_np[q] = 0u;
+        sh_lused[q] = 0u;
+        sh_splits[q] = 0u;
+        sh_summed[q] = 0u;
+        sh_cnt[q] = 0u;
+        sh_tot[q] = vec4<real>(0.0);
+        if (q < npts) {
+            // Unfinished until the end says otherwise: on llvmpipe, lanes whose loop work ran
+            // out (see sh_desync) may leave the workgroup waiting at a barrier it never
+            // completes, and its last stores never happen.
+            var o: SlipOut;
+            o.fx = 0.0;
+            o.fy = 0.0;
+            o.mz_d = 0.0;
+            o.adh_area = 0.0;
+            o.lines = 0u;
+            o.splits = STATUS_UNFINISHED;
+            o._pad0 = 0u;
+            o._pad1 = 0u;
+            outs[first + q] = o;
+            let sl = slips[first + q];
+            if (sl.phi == 0.0 && P.iso == 1u) {
+                sh_mode[q] = MODE_CLOSED;
+                closed_point(q, sl);
+            } else {
+                sh_mode[q] = MODE_MARCH;
+                for (var i = 0u; i <= panels; i++) {
+                    sh_edges[q * MAX_EDGES + i] = sym_point(i, panels);
+                }
+                sh_nedges[q] = panels + 1u;
             }
-            let k = atomicAdd(&sh_nnew, 1u);
-            if (k < MAX_NEW) { sh_new[k] = 0.5 * (a + b); } else { atomicStore(&sh_overflow, 1u); }
         }
     }
     workgroupBarrier();
-    if (lid == 0u) {
-        var n = min(atomicLoad(&sh_nnew), MAX_NEW);
-        // 2. The spin centre (as the CPU's `spin_centre`): the kink where lambda = 0.
-        if (phi != 0.0) {
-            let yc = -sx / phi;
-            let xc = sy / phi;
+
+    // 1. Leading-edge switches, point by point: sign changes of the cheap margin.
+    let m = 16u * panels;
+    var points_seen = 0u;
+    for (var q = 0u; q < npts; q++) {
+        points_seen += 1u;
+        let sl = slips[first + q];
+        if (sl.phi == 0.0 && P.iso == 1u) { continue; }
+        for (var j = lid; j <= m; j += WG) {
+            sh_le[j] = leading_margin(map_y(sym_point(j, m)).x, sl.sx, sl.sy, sl.phi);
+        }
+        workgroupBarrier();
+        for (var j = lid + 1u; j <= m; j += WG) {
+            let pa = sh_le[j - 1u] > 0.0;
+            if (pa != (sh_le[j] > 0.0)) {
+                // a where the margin is > 0, b where it is not (mirror-invariant, as the CPU).
+                var a = sym_point(j - 1u, m);
+                var b = sym_point(j, m);
+                if (!pa) { a = sym_point(j, m); b = sym_point(j - 1u, m); }
+                for (var it = 0u; it < 200u; it++) {
+                    let cc = 0.5 * (a + b);
+                    if (cc == a || cc == b) { break; }
+                    if (leading_margin(map_y(cc).x, sl.sx, sl.sy, sl.phi) > 0.0) { a = cc; } else { b = cc; }
+                }
+                let k = atomicAdd(&sh_nnew[q], 1u);
+                if (k < MAX_NEW) {
+                    sh_new[q * MAX_NEW + k] = 0.5 * (a + b);
+                } else {
+                    atomicStore(&sh_ovf[q], 1u);
+                }
+            }
+        }
+        workgroupBarrier();
+    }
+    if (points_seen != npts) { atomicStore(&sh_desync, 1u); }
+    // 2. The spin centre (as the CPU's `spin_centre`): the kink where lambda = 0.
+    if (lid < npts && sh_mode[lid] == MODE_MARCH) {
+        let q = lid;
+        let sl = slips[first + q];
+        var n = min(atomicLoad(&sh_nnew[q]), MAX_NEW);
+        if (sl.phi != 0.0) {
+            let yc = -sl.sx / sl.phi;
+            let xc = sl.sy / sl.phi;
             if (abs(yc) < P.b && abs(xc) < x0_of(yc)) {
                 var v = abs(yc);
                 if (P.shape != SHAPE_RECTANGLE) { v = asin_r(clamp(v / P.b, -1.0, 1.0)); }
                 if (v < hi) {
                     if (yc < 0.0) { v = -v; }
-                    if (n < MAX_NEW) { sh_new[n] = v; n += 1u; } else { atomicStore(&sh_overflow, 1u); }
+                    if (n < MAX_NEW) {
+                        sh_new[q * MAX_NEW + n] = v;
+                        n += 1u;
+                    } else {
+                        atomicStore(&sh_ovf[q], 1u);
+                    }
                 }
             }
         }
-        sh_count = n;
-        merge_edges(n);
+        sh_splits[q] = n;
+        merge_edges(q, n);
     }
     workgroupBarrier();
-    var nedges = workgroupUniformLoad(&sh_nedges);
-    var splits = workgroupUniformLoad(&sh_count);
-    if ((nedges - 1u) * P.nodes > MAX_LINES && lid == 0u) {
-        atomicStore(&sh_overflow, 1u);
-    }
-    var total = min((nedges - 1u) * P.nodes, MAX_LINES);
-    var used = total;
-    solve_nodes(lid, total, sx, sy, phi);
-    count_phase(lid);
-    workgroupBarrier();
-    if (lid == 0u && atomicLoad(&sh_done) != total) {
-        atomicStore(&sh_overflow, 1u);
-    }
 
-    // 3. Other zone-sequence changes between neighbouring lines: bisect on the signature.
+    // The first pass: every line of every marched point; the points without zone changes
+    // are summed.
+    march_pass(lid, first, npts, 1u);
+
+    // 3. Other zone-sequence changes between neighbouring lines: bisect on the signature,
+    // the pairs of every point at once.
     if (lid == 0u) {
         var np = 0u;
-        // Counted: a loop of lane 0 cut short by llvmpipe's work cap must not pass.
-        var scanned = 0u;
-        var inner = 0u;
-        var compared = 0u;
-        for (var i = 0u; i + 1u < total; i++) {
-            scanned += 1u;
-            let l = sh_lines[i];
-            let r = sh_lines[i + 1u];
-            if (l.sig == r.sig) { continue; }
-            compared += 1u;
-            var between = false;
-            for (var e = 0u; e < nedges; e++) {
-                inner += 1u;
-                if (sh_edges[e] > l.v && sh_edges[e] < r.v) { between = true; }
-            }
-            if (between && l.lead != r.lead) { continue; }
-            if (np < MAX_NEW) {
-                // Bisect from the end with the smaller signature (as the CPU).
-                if (l.sig <= r.sig) {
-                    sh_pair_lo[np] = l.v;
-                    sh_pair_hi[np] = r.v;
-                    sh_pair_sig[np] = l.sig;
-                } else {
-                    sh_pair_lo[np] = r.v;
-                    sh_pair_hi[np] = l.v;
-                    sh_pair_sig[np] = r.sig;
-                }
+        var listed = 0u;
+        var want = 0u;
+        for (var q = 0u; q < npts; q++) {
+            if (atomicLoad(&sh_ovf[q]) != 0u) { sh_np[q] = 0u; }
+            want += sh_np[q];
+            for (var i = 0u; i < sh_np[q]; i++) {
+                listed += 1u;
+                sh_plist[np] = q * MAX_NEW + i;
                 np += 1u;
-            } else {
-                atomicStore(&sh_overflow, 1u);
             }
         }
-        if (scanned + 1u < total || inner != compared * nedges) {
-            atomicStore(&sh_overflow, 1u);
+        if (listed != want) {
+            for (var q = 0u; q < npts; q++) { atomicStore(&sh_ovf[q], 1u); }
+            np = 0u;
         }
         sh_npairs = np;
-        var armed = 0u;
-        for (var p = 0u; p < np; p++) {
-            sh_pair_left[p] = 40u;
-            armed += 1u;
-        }
-        if (armed != np) {
-            atomicStore(&sh_overflow, 1u);
-        }
         sh_active = np;
-        atomicStore(&sh_nnew, 0u);
-        atomicStore(&sh_used, 0u);
     }
     let npairs = workgroupUniformLoad(&sh_npairs);
     if (npairs > 0u) {
-        // The bisections of every pair at once, all lanes but lane 0 (which walks the trees
-        // and merges; llvmpipe caps the loop work of an invocation): each round, the L lanes
-        // of a pair evaluate the midpoints of the first d levels of its bisection tree from the
-        // current bracket (2^d - 1 nodes, heap order), and the walk then takes d bisection
-        // steps with them. The same midpoints, the same decisions and the same brackets as
-        // one lane bisecting alone (the CPU's search), in 40/d rounds instead of 40.
+        // The bisections of every pair at once, all lanes but lane 0 (which walks the trees;
+        // llvmpipe caps the loop work of an invocation): each round, the lanes of a pair
+        // evaluate the midpoints of the first d levels of its bisection tree from the current
+        // bracket (2^d - 1 nodes, heap order), and the walk then takes d bisection steps with
+        // them. The same midpoints, the same decisions and the same brackets as one lane
+        // bisecting alone (the CPU's search), in 40/d rounds instead of 40. With more pairs
+        // than lanes, each lane takes several pairs a round (d = 1).
         let tol = TOL_SIG_R * (hi - lo);
-        let per = (WG - 1u) / npairs;
-        var depth = 1u;
-        while ((2u << depth) - 1u <= per) { depth += 1u; }
+        let per = max((WG - 1u) / npairs, 1u);
+        // depth: the most levels whose 2^d - 1 nodes fit the pair's lanes.
+        let depth = 31u - countLeadingZeros(per + 1u);
         let nodes_per = (1u << depth) - 1u;
+        let slots = npairs * per;
         var round = 0u;
+        var rounds_ended = false;
         loop {
             let searching = workgroupUniformLoad(&sh_active);
-            if (searching == 0u || round >= 40u) { break; }
+            if (searching == 0u || round >= 40u) {
+                rounds_ended = true;
+                break;
+            }
             if (lid >= 1u) {
-                let q = lid - 1u;
-                let p = q / per;
-                let k = q % per;
-                var res = 2u;
-                if (p < npairs && k < nodes_per && sh_pair_left[p] > 0u) {
-                    var a = sh_pair_lo[p];
-                    var b = sh_pair_hi[p];
-                    // The path from the root to node k: the bits of k + 1 after its leading 1
-                    // (0: the midpoint had the bracket's signature, a moves; 1: b moves).
-                    let n = k + 1u;
-                    let level = 31u - countLeadingZeros(n);
-                    var ok = true;
-                    for (var bit = level; bit > 0u; bit--) {
-                        if (abs(b - a) <= tol) { ok = false; break; }
-                        let cc = 0.5 * (a + b);
-                        if (((n >> (bit - 1u)) & 1u) == 0u) { a = cc; } else { b = cc; }
-                    }
-                    if (ok && level < sh_pair_left[p] && abs(b - a) > tol) {
-                        let cc = 0.5 * (a + b);
-                        let lf = solve_line(map_y(cc).x, sx, sy, phi);
-                        count_line(round);
-                        atomicAdd(&sh_used, 1u);
-                        if (lf.ok == 0u) {
-                            atomicStore(&sh_overflow, 1u);
+                for (var sl = lid - 1u; sl < slots; sl += WG - 1u) {
+                    let j = sl / per;
+                    let k = sl % per;
+                    let pr = sh_plist[j];
+                    let q = pr / MAX_NEW;
+                    var res = 2u;
+                    if (k < nodes_per && sh_pair_left[pr] > 0u) {
+                        var a = sh_pair_lo[pr];
+                        var b = sh_pair_hi[pr];
+                        // The path from the root to node k: the bits of k + 1 after its
+                        // leading 1 (0: the midpoint had the bracket's signature, a moves;
+                        // 1: b moves).
+                        let n = k + 1u;
+                        let level = 31u - countLeadingZeros(n);
+                        var ok = true;
+                        for (var bit = level; bit > 0u; bit--) {
+                            if (abs(b - a) <= tol) { ok = false; break; }
+                            let cc = 0.5 * (a + b);
+                            if (((n >> (bit - 1u)) & 1u) == 0u) { a = cc; } else { b = cc; }
                         }
-                        res = select(1u, 0u, lf.sig == sh_pair_sig[p]);
+                        if (ok && level < sh_pair_left[pr] && abs(b - a) > tol) {
+                            let cc = 0.5 * (a + b);
+                            let sp = slips[first + q];
+                            let lf = solve_line(map_y(cc).x, sp.sx, sp.sy, sp.phi);
+                            atomicAdd(&sh_used[q], 1u);
+                            if (lf.ok == 0u) {
+                                atomicStore(&sh_ovf[q], 1u);
+                            }
+                            res = select(1u, 0u, lf.sig == sh_pair_sig[pr]);
+                        }
                     }
+                    sh_tree[sl] = res;
                 }
-                sh_tree[q] = res;
+                count_line(round);
             }
             count_phase(lid);
             workgroupBarrier();
             if (lid == 0u) {
                 var left = 0u;
-                for (var p = 0u; p < npairs; p++) {
-                    var a = sh_pair_lo[p];
-                    var b = sh_pair_hi[p];
+                var walked = 0u;
+                for (var j = 0u; j < npairs; j++) {
+                    walked += 1u;
+                    let pr = sh_plist[j];
+                    var a = sh_pair_lo[pr];
+                    var b = sh_pair_hi[pr];
                     var k = 0u;
-                    var it = sh_pair_left[p];
+                    var it = sh_pair_left[pr];
                     for (var level = 0u; level < depth && it > 0u; level++) {
                         if (abs(b - a) <= tol) { it = 0u; break; }
-                        let r = sh_tree[p * per + k];
-                        if (r > 1u) { atomicStore(&sh_overflow, 1u); it = 0u; break; }
+                        let r = sh_tree[j * per + k];
+                        if (r > 1u) { atomicStore(&sh_ovf[pr / MAX_NEW], 1u); it = 0u; break; }
                         let cc = 0.5 * (a + b);
                         if (r == 0u) { a = cc; k = 2u * k + 1u; } else { b = cc; k = 2u * k + 2u; }
                         it -= 1u;
                     }
                     if (abs(b - a) <= tol) { it = 0u; }
-                    sh_pair_lo[p] = a;
-                    sh_pair_hi[p] = b;
-                    sh_pair_left[p] = it;
+                    sh_pair_lo[pr] = a;
+                    sh_pair_hi[pr] = b;
+                    sh_pair_left[pr] = it;
                     if (it > 0u) { left += 1u; }
                 }
                 // Every node back to "not evaluated": a lane whose loops llvmpipe ended (its
                 // work spent) leaves it so, and the next walk then fails the point instead
                 // of reading a stale result.
                 var cleared = 0u;
-                for (var q = 0u; q + 1u < WG; q++) {
-                    sh_tree[q] = 2u;
+                for (var s = 0u; s < slots; s++) {
+                    sh_tree[s] = 2u;
                     cleared += 1u;
                 }
-                if (cleared + 1u != WG) { atomicStore(&sh_overflow, 1u); }
+                if (cleared != slots || walked != npairs) {
+                    for (var q = 0u; q < npts; q++) { atomicStore(&sh_ovf[q], 1u); }
+                    left = 0u;
+                }
                 sh_active = left;
             }
             round += 1u;
         }
-        if (lid == 0u) {
+        if (!rounds_ended) { atomicStore(&sh_desync, 1u); }
+        // Each point's new edges on its lane.
+        if (lid < npts && sh_np[lid] > 0u) {
+            let q = lid;
+            let np = sh_np[q];
             var ended = 0u;
-            for (var p = 0u; p < npairs; p++) {
+            for (var i = 0u; i < np; i++) {
                 ended += 1u;
-                let a = sh_pair_lo[p];
-                let b = sh_pair_hi[p];
+                let a = sh_pair_lo[q * MAX_NEW + i];
+                let b = sh_pair_hi[q * MAX_NEW + i];
                 if (abs(b - a) > tol) {
-                    atomicStore(&sh_overflow, 1u);
+                    atomicStore(&sh_ovf[q], 1u);
                 }
-                sh_new[p] = 0.5 * (a + b);
+                sh_new[q * MAX_NEW + i] = 0.5 * (a + b);
             }
-            if (ended != npairs) { atomicStore(&sh_overflow, 1u); }
-            merge_edges(min(npairs, MAX_NEW));
+            if (ended != np) { atomicStore(&sh_ovf[q], 1u); }
+            merge_edges(q, np);
+            sh_splits[q] += np;
+            sh_lused[q] += atomicLoad(&sh_used[q]);
         }
         workgroupBarrier();
-        nedges = workgroupUniformLoad(&sh_nedges);
-        splits += npairs;
-        if ((nedges - 1u) * P.nodes > MAX_LINES && lid == 0u) {
-            atomicStore(&sh_overflow, 1u);
-        }
-        total = min((nedges - 1u) * P.nodes, MAX_LINES);
-        // Every panel is solved again on the new edges. (Reusing the lines of the panels the
-        // merge left whole, as the CPU does, gave a wrong f64 point on llvmpipe that no check
-        // caught: the first pass's lines are only trusted for their signatures.)
-        used += total + atomicLoad(&sh_used);
-        if (lid == 0u) {
-            atomicStore(&sh_done, 0u);
-        }
-        workgroupBarrier();
-        solve_nodes(lid, total, sx, sy, phi);
-        count_phase(lid);
-        workgroupBarrier();
-        if (lid == 0u && atomicLoad(&sh_done) != total) {
-            atomicStore(&sh_overflow, 1u);
-        }
+        // The second pass: every panel of the split points solved again on the new edges.
+        // (Reusing the lines of the panels the merge left whole, as the CPU does, gave a
+        // wrong f64 point on llvmpipe that no check caught: the first pass's lines are only
+        // trusted for their signatures.)
+        march_pass(lid, first, npts, 2u);
     }
-    reduce_and_store(idx, lid, total, used, splits);
+
+    // ---- the results, each point on its lane.
+    if (lid < npts) {
+        let q = lid;
+        let t = sh_tot[q];
+        var o: SlipOut;
+        o.fx = t.x;
+        o.fy = t.y;
+        o.mz_d = t.z;
+        o.adh_area = t.w;
+        o.lines = sh_lused[q];
+        o.splits = sh_splits[q];
+        if (atomicLoad(&sh_ovf[q]) != 0u || sh_summed[q] != 1u || !canary_alive()
+            || atomicLoad(&sh_desync) != 0u) {
+            o.splits = STATUS_UNFINISHED;
+        }
+        o._pad0 = 0u;
+        o._pad1 = 0u;
+        if (q == 0u) {
+            o._pad0 = g_useful;
+            o._pad1 = g_capacity;
+        }
+        outs[first + q] = o;
+    }
 }

@@ -625,8 +625,15 @@ fn counting_build_matches_and_reports_lane_work() {
             rb.useful,
             rb.capacity
         );
-        if slips[k].phi == 0.0 {
-            assert_eq!((rb.useful, rb.capacity), (0, 0), "closed form, point {k}");
+        // Each workgroup's lane work on its first point.
+        let pts = counting.layout().points as usize;
+        if k % pts != 0 {
+            assert_eq!((rb.useful, rb.capacity), (0, 0), "point {k}");
+        } else if slips[k..(k + pts).min(slips.len())]
+            .iter()
+            .all(|s| s.phi == 0.0)
+        {
+            assert_eq!((rb.useful, rb.capacity), (0, 0), "closed forms, point {k}");
         } else {
             assert!(rb.useful > 0, "marched point {k}");
             useful += u64::from(rb.useful);

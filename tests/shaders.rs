@@ -175,3 +175,31 @@ fn shaders_use_the_shared_codes() {
     }
     assert!(include_str!("../shaders/transient.wgsl").contains("MAX_CELLS_HOST"));
 }
+
+/// The steady shader's layouts (naga's layout of their workgroup variables): the counting
+/// build takes what the engine's does, the last fits the 16 KiB every adapter has, and an
+/// adapter gets the first that fits its limit.
+#[test]
+fn steady_layouts_fit_their_memory() {
+    use bristle::gpu::steady::{
+        layout_for, layouts, steady_source_layout, workgroup_bytes, Precision,
+    };
+    for p in [Precision::F32, Precision::F64] {
+        let mut bytes = Vec::new();
+        for &l in layouts(p) {
+            let b = workgroup_bytes(&steady_source_layout(p, false, l)).unwrap();
+            let c = workgroup_bytes(&steady_source_layout(p, true, l)).unwrap();
+            println!("{p:?} {l:?}: {b} bytes");
+            assert_eq!(b, c, "{p:?} {l:?}");
+            bytes.push(b);
+        }
+        let last = *bytes.last().unwrap();
+        assert!(last <= 16_384, "{p:?}: the last layout takes {last} bytes");
+        assert!(bytes[0] > 16_384, "{p:?}: the fullest layout fits 16 KiB");
+        assert_eq!(layout_for(p, 1 << 20, false), layouts(p)[0]);
+        assert!(layout_for(p, 1 << 20, true).points <= bristle::gpu::steady::SOFTWARE_POINTS);
+        let at16 = layout_for(p, 16_384, false);
+        let i = layouts(p).iter().position(|&l| l == at16).unwrap();
+        assert!(bytes[i] <= 16_384 && bytes[..i].iter().all(|&b| b > 16_384));
+    }
+}

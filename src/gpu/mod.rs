@@ -183,6 +183,20 @@ impl GpuContext {
     ) -> Result<(f64, f64)> {
         let t0 = std::time::Instant::now();
         let idx = self.queue.submit(Some(enc.finish()));
+        let (_, read) = self.read_submitted(idx, staging, bytes, out)?;
+        Ok((t0.elapsed().as_secs_f64() - read, read))
+    }
+
+    /// Waits for the submission `idx` (only: later ones run on), then copies `bytes` of
+    /// `staging` (which it wrote) into `out`. Returns (wait, read) seconds.
+    pub(crate) fn read_submitted<T: bytemuck::Pod>(
+        &self,
+        idx: wgpu::SubmissionIndex,
+        staging: &wgpu::Buffer,
+        bytes: u64,
+        out: &mut Vec<T>,
+    ) -> Result<(f64, f64)> {
+        let t0 = std::time::Instant::now();
         let slice = staging.slice(0..bytes);
         let (tx, rx) = std::sync::mpsc::channel();
         slice.map_async(wgpu::MapMode::Read, move |r| {
@@ -356,9 +370,10 @@ impl KernelTimer {
         );
     }
 
-    /// The pass's duration in seconds, once its submission completed (None if the mapping
-    /// failed or the counter ran backwards).
-    pub(crate) fn read(&self, ctx: &GpuContext) -> Option<f64> {
+    /// The pass's duration in seconds, once the submission `idx` that holds it completed
+    /// (waiting for it only; `None`: for everything submitted). None if the mapping failed
+    /// or the counter ran backwards.
+    pub(crate) fn read(&self, ctx: &GpuContext, idx: Option<wgpu::SubmissionIndex>) -> Option<f64> {
         let slice = self.staging.slice(..);
         let (tx, rx) = std::sync::mpsc::channel();
         slice.map_async(wgpu::MapMode::Read, move |r| {
@@ -366,7 +381,7 @@ impl KernelTimer {
         });
         ctx.device
             .poll(wgpu::PollType::Wait {
-                submission_index: None,
+                submission_index: idx,
                 timeout: None,
             })
             .ok()?;

@@ -1,8 +1,10 @@
 //! The steady-state line marcher on the GPU: host side of `shaders/steady.wgsl`.
 //!
-//! One workgroup per slip point; batches are split into chunks within the adapter's
-//! limits (storage binding size, workgroups per dimension), with one submit and one
-//! readback per chunk. Pipelines, layouts and buffers are created once and grown on demand.
+//! A workgroup solves [`SteadyLayout::points`] slip points (chosen from the adapter's
+//! workgroup memory); batches are split into chunks within the adapter's limits (storage
+//! binding size, workgroups per dimension) and a bound on each dispatch's estimated work,
+//! double-buffered (chunk k + 1 runs while chunk k is read back). Pipelines, layouts and
+//! buffers are created once and grown on demand.
 
 use super::{buffer_entry, GpuContext};
 use crate::error::{Error, Result};
@@ -21,24 +23,95 @@ pub const REAL_F64_WGSL: &str = include_str!("../../shaders/real_f64.wgsl");
 
 pub use crate::adapter::Precision;
 
-/// The complete shader for a precision: the prelude followed by the one source.
+/// How the steady shader lays out its workgroup: slip points per workgroup and the lines
+/// their pool holds (the arrays of every point, sized at compile time).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct SteadyLayout {
+    /// Slip points per workgroup (their lines share the lanes and the pool).
+    pub points: u32,
+    /// Line records in the workgroup's pool; a point needing more goes to the CPU.
+    pub pool: u32,
+}
+
+/// The layouts of a precision, the fullest first: a kernel takes the first whose workgroup
+/// memory fits the adapter's limit (the last fits the 16 KiB every adapter has).
+pub fn layouts(p: Precision) -> &'static [SteadyLayout] {
+    const fn l(points: u32, pool: u32) -> SteadyLayout {
+        SteadyLayout { points, pool }
+    }
+    const F32: [SteadyLayout; 3] = [l(8, 384), l(4, 256), l(1, 320)];
+    const F64: [SteadyLayout; 3] = [l(8, 320), l(2, 160), l(1, 192)];
+    match p {
+        Precision::F32 => &F32,
+        Precision::F64 => &F64,
+    }
+}
+
+/// The complete shader for a precision, in its fullest layout: the prelude followed by the
+/// one source.
 pub fn steady_source(p: Precision) -> String {
     steady_source_with(p, false)
 }
 
 /// [`steady_source`], or with `counting` its counting build: the constant `COUNTING` (false
-/// in the engine's build, where the compiler removes every use) makes each point also report
-/// its lane work (see [`GpuResult::useful`]).
+/// in the engine's build, where the compiler removes every use) makes each workgroup also
+/// report its lane work (see [`GpuResult::useful`]).
 pub fn steady_source_with(p: Precision, counting: bool) -> String {
-    let (prelude, lines) = match p {
-        Precision::F32 => (REAL_F32_WGSL, super::codes::MAX_LINES_F32),
-        Precision::F64 => (REAL_F64_WGSL, super::codes::MAX_LINES_F64),
+    steady_source_layout(p, counting, layouts(p)[0])
+}
+
+/// The shader for a precision, counting or not, in a layout.
+pub fn steady_source_layout(p: Precision, counting: bool, layout: SteadyLayout) -> String {
+    let prelude = match p {
+        Precision::F32 => REAL_F32_WGSL,
+        Precision::F64 => REAL_F64_WGSL,
     };
     format!(
-        "{}const COUNTING: bool = {counting};\n{prelude}\n{STEADY_WGSL}",
-        super::codes::wgsl_prelude(lines)
+        "{}const PTS_HOST: u32 = {}u;\nconst KEYS_HOST: u32 = {}u;\n\
+         const COUNTING: bool = {counting};\n{prelude}\n{STEADY_WGSL}",
+        super::codes::wgsl_prelude(layout.pool),
+        layout.points,
+        layout.pool.next_power_of_two()
     )
 }
+
+/// The workgroup memory a WGSL source declares, bytes (every `var<workgroup>`, each at its
+/// alignment), from naga's layout of the module; `None` if it does not parse.
+pub fn workgroup_bytes(src: &str) -> Option<u64> {
+    let module = naga::front::wgsl::parse_str(src).ok()?;
+    let mut layouter = naga::proc::Layouter::default();
+    layouter.update(module.to_ctx()).ok()?;
+    let mut total = 0u64;
+    for (_, var) in module.global_variables.iter() {
+        if var.space == naga::AddressSpace::WorkGroup {
+            let l = &layouter[var.ty];
+            let align = u64::from(l.alignment.round_up(1));
+            total = total.div_ceil(align) * align + u64::from(l.size);
+        }
+    }
+    Some(total)
+}
+
+/// The fullest layout of a precision whose workgroup memory fits `limit` bytes (the last
+/// layout if none does: pipeline creation then says why). On a software adapter
+/// (`software`), at most [`SOFTWARE_POINTS`] points a workgroup.
+pub fn layout_for(p: Precision, limit: u32, software: bool) -> SteadyLayout {
+    let all = layouts(p);
+    all.iter()
+        .copied()
+        .filter(|l| !software || l.points <= SOFTWARE_POINTS)
+        .find(|&l| {
+            workgroup_bytes(&steady_source_layout(p, true, l))
+                .is_some_and(|b| b <= u64::from(limit))
+        })
+        .unwrap_or(all[all.len() - 1])
+}
+
+/// Slip points per workgroup on a software adapter: llvmpipe ends an invocation's loops
+/// silently once it has run a fixed number of iterations in all (the kernel then hands the
+/// point to the CPU); more points a workgroup give each invocation more lines, and beyond 4
+/// the pure-spin points of the benchmark hit that cap.
+pub const SOFTWARE_POINTS: u32 = 4;
 
 /// Uniform parameters; kept in sync with `struct Params` in shaders/steady.wgsl.
 #[repr(C)]
@@ -228,8 +301,9 @@ pub struct GpuResult {
     /// Jump splits (u32::MAX: overflowed, solve on the CPU).
     pub splits: u32,
     /// The counting build's useful lane work: the work units (an adhesion zone or a sliding
-    /// step of a line march) of every invocation of the point's workgroup (0 in the engine's
-    /// build, and on the closed-form path of φ = 0).
+    /// step of a line march) of every invocation of the point's workgroup, reported on the
+    /// workgroup's first point (0 on the others, in the engine's build, and for a workgroup of
+    /// closed forms, φ = 0).
     pub useful: u32,
     /// The counting build's lane capacity: over the phases between barriers, the
     /// workgroup's lanes times its busiest lane's units. useful / capacity is the lane
@@ -261,12 +335,14 @@ pub struct SteadyKernel {
     pipeline: wgpu::ComputePipeline,
     layout: wgpu::BindGroupLayout,
     params: wgpu::Buffer,
-    bufs: Option<Bufs>,
+    /// Two sets of buffers: chunk k + 1 runs while chunk k is read back.
+    bufs: [Option<Bufs>; 2],
     gl_key: Option<(usize, usize)>,
     gl: Option<wgpu::Buffer>,
-    bind: Option<wgpu::BindGroup>,
+    bind: [Option<wgpu::BindGroup>; 2],
     precision: Precision,
-    timer: Option<super::KernelTimer>,
+    wg_layout: SteadyLayout,
+    timer: [Option<super::KernelTimer>; 2],
     /// Slip points per chunk (default: as many as the limits allow, up to 2^18).
     pub chunk: usize,
     /// Timings of the last call.
@@ -329,10 +405,15 @@ impl SteadyKernel {
             )));
         }
         let (sp, ss, so, sg) = sizes(precision);
+        let wg_layout = layout_for(
+            precision,
+            ctx.limits.max_compute_workgroup_storage_size,
+            ctx.adapter.software,
+        );
         use wgpu::BufferBindingType as T;
         let (pipeline, layout) = ctx.compute_pipeline(
             "steady",
-            &steady_source_with(precision, counting),
+            &steady_source_layout(precision, counting, wg_layout),
             &[
                 buffer_entry(0, T::Uniform, sp, false),
                 buffer_entry(1, T::Storage { read_only: true }, ss, false),
@@ -343,17 +424,18 @@ impl SteadyKernel {
         let params = ctx.uniform_buffer("steady params", sp);
         let max_by_binding = (ctx.limits.max_storage_buffer_binding_size as usize) / so;
         let chunk = max_by_binding.clamp(1, 1 << 18);
-        let timer = super::KernelTimer::new(&ctx);
+        let timer = [super::KernelTimer::new(&ctx), super::KernelTimer::new(&ctx)];
         Ok(SteadyKernel {
             ctx,
             pipeline,
             layout,
             params,
-            bufs: None,
+            bufs: [None, None],
             gl_key: None,
             gl: None,
-            bind: None,
+            bind: [None, None],
             precision,
+            wg_layout,
             timer,
             chunk,
             timings: GpuTimings::default(),
@@ -365,11 +447,16 @@ impl SteadyKernel {
         &self.ctx.adapter
     }
 
-    fn ensure_bufs(&mut self, n: usize) {
-        if self.bufs.as_ref().is_some_and(|b| b.cap >= n) {
+    /// The workgroup layout this kernel was built with (from the adapter's limit).
+    pub fn layout(&self) -> SteadyLayout {
+        self.wg_layout
+    }
+
+    fn ensure_bufs(&mut self, set: usize, n: usize) {
+        if self.bufs[set].as_ref().is_some_and(|b| b.cap >= n) {
             return;
         }
-        self.bind = None;
+        self.bind[set] = None;
         let cap = n.next_power_of_two().min(self.chunk.max(n));
         let dev = &self.ctx.device;
         let mk = |label, size: usize, usage| {
@@ -382,7 +469,7 @@ impl SteadyKernel {
         };
         use wgpu::BufferUsages as U;
         let (_, ss, so, _) = sizes(self.precision);
-        self.bufs = Some(Bufs {
+        self.bufs[set] = Some(Bufs {
             cap,
             input: mk("steady in", cap * ss, U::STORAGE | U::COPY_DST),
             output: mk("steady out", cap * so, U::STORAGE | U::COPY_SRC),
@@ -415,10 +502,15 @@ impl SteadyKernel {
         self.ctx.queue.write_buffer(&buf, 0, &bytes);
         self.gl = Some(buf);
         self.gl_key = Some((nodes, cf));
-        self.bind = None;
+        self.bind = [None, None];
     }
 
     /// Solves a batch of slip points; results in the order of `slips`.
+    ///
+    /// The batch runs in chunks of at most [`SteadyKernel::chunk`] points and about
+    /// [`MAX_DISPATCH_WORK`] line steps each (so that no dispatch runs long enough for a
+    /// driver's watchdog), double-buffered: chunk k + 1 is written and submitted before
+    /// chunk k is read back, so the GPU solves while the host converts.
     pub fn solve(
         &mut self,
         tire: &Tire,
@@ -430,26 +522,35 @@ impl SteadyKernel {
         self.timings = GpuTimings::default();
         let cf = disc.nodes.max(12);
         self.ensure_gl(disc.nodes, cf);
-        for chunk in slips.chunks(self.chunk.max(1)) {
-            self.solve_chunk(tire, disc, cf, chunk, &mut out)?;
+        let mut pending: Option<Submitted> = None;
+        for (k, range) in plan_chunks(tire, disc, slips, self.chunk)
+            .into_iter()
+            .enumerate()
+        {
+            let set = k % 2;
+            let next = self.submit_chunk(set, tire, disc, cf, &slips[range])?;
+            if let Some(p) = pending.replace(next) {
+                self.read_chunk(p, &mut out)?;
+            }
+        }
+        if let Some(p) = pending {
+            self.read_chunk(p, &mut out)?;
         }
         Ok(out)
     }
 
-    fn solve_chunk(
+    /// Writes and submits one chunk on buffer set `set`.
+    fn submit_chunk(
         &mut self,
+        set: usize,
         tire: &Tire,
         disc: &Discretization,
         cf: usize,
         slips: &[Slip],
-        out: &mut Vec<GpuResult>,
-    ) -> Result<()> {
+    ) -> Result<Submitted> {
         let n = slips.len();
-        if n == 0 {
-            return Ok(());
-        }
         let t0 = std::time::Instant::now();
-        self.ensure_bufs(n);
+        self.ensure_bufs(set, n);
         let p = GpuParams64 {
             shape: super::codes::shape_code(tire.shape),
             model: super::codes::model_code(disc.model),
@@ -504,14 +605,16 @@ impl SteadyKernel {
                 )
             }
         };
-        let (Some(bufs), Some(gl)) = (self.bufs.as_ref(), self.gl.as_ref()) else {
+        let (Some(bufs), Some(gl)) = (self.bufs[set].as_ref(), self.gl.as_ref()) else {
             return Err(Error::Gpu("buffers missing".into()));
         };
+        // The uniform is shared by the two sets: a write is ordered after the submissions
+        // before it, so the chunk in flight keeps its own parameters.
         let q = &self.ctx.queue;
         q.write_buffer(&self.params, 0, &param_bytes);
         q.write_buffer(&bufs.input, 0, &input_bytes);
         let dev = &self.ctx.device;
-        let bind = self.bind.get_or_insert_with(|| {
+        let bind = self.bind[set].get_or_insert_with(|| {
             dev.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some("steady"),
                 layout: &self.layout,
@@ -535,32 +638,45 @@ impl SteadyKernel {
                 ],
             })
         });
-        let t1 = std::time::Instant::now();
-        let (gx, gy) = self.ctx.workgroup_grid(n);
+        let (gx, gy) = self
+            .ctx
+            .workgroup_grid(n.div_ceil(self.wg_layout.points as usize));
         let mut enc = dev.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("steady"),
         });
+        let timer = self.timer[set].as_ref();
         {
             let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
                 label: Some("steady"),
-                timestamp_writes: self.timer.as_ref().map(|t| t.writes()),
+                timestamp_writes: timer.map(|t| t.writes()),
             });
             pass.set_pipeline(&self.pipeline);
             pass.set_bind_group(0, &*bind, &[]);
             pass.dispatch_workgroups(gx, gy, 1);
         }
-        if let Some(t) = &self.timer {
+        if let Some(t) = timer {
             t.resolve(&mut enc);
         }
         let (_, _, so, _) = sizes(self.precision);
         let bytes = (n * so) as u64;
         enc.copy_buffer_to_buffer(&bufs.output, 0, &bufs.staging, 0, bytes);
-        let read = match self.precision {
+        let idx = q.submit(Some(enc.finish()));
+        self.timings.upload += t0.elapsed().as_secs_f64();
+        Ok(Submitted { set, idx, bytes, n })
+    }
+
+    /// Waits for a submitted chunk and appends its results.
+    fn read_chunk(&mut self, s: Submitted, out: &mut Vec<GpuResult>) -> Result<()> {
+        let Some(bufs) = self.bufs[s.set].as_ref() else {
+            return Err(Error::Gpu("buffers missing".into()));
+        };
+        let t0 = std::time::Instant::now();
+        let (wait, read) = match self.precision {
             Precision::F32 => {
-                let mut raw: Vec<GpuOut> = Vec::with_capacity(n);
-                let (_, read) = self
-                    .ctx
-                    .submit_and_read(enc, &bufs.staging, bytes, &mut raw)?;
+                let mut raw: Vec<GpuOut> = Vec::with_capacity(s.n);
+                let (wait, _) =
+                    self.ctx
+                        .read_submitted(s.idx.clone(), &bufs.staging, s.bytes, &mut raw)?;
                 out.extend(raw.iter().map(|o| GpuResult {
                     fx: f64::from(o.fx),
                     fy: f64::from(o.fy),
@@ -571,13 +687,13 @@ impl SteadyKernel {
                     useful: o._pad0,
                     capacity: o._pad1,
                 }));
-                read
+                (wait, t0.elapsed().as_secs_f64() - wait)
             }
             Precision::F64 => {
-                let mut raw: Vec<GpuOut64> = Vec::with_capacity(n);
-                let (_, read) = self
-                    .ctx
-                    .submit_and_read(enc, &bufs.staging, bytes, &mut raw)?;
+                let mut raw: Vec<GpuOut64> = Vec::with_capacity(s.n);
+                let (wait, _) =
+                    self.ctx
+                        .read_submitted(s.idx.clone(), &bufs.staging, s.bytes, &mut raw)?;
                 out.extend(raw.iter().map(|o| GpuResult {
                     fx: o.fx,
                     fy: o.fy,
@@ -588,17 +704,72 @@ impl SteadyKernel {
                     useful: o._pad0,
                     capacity: o._pad1,
                 }));
-                read
+                (wait, t0.elapsed().as_secs_f64() - wait)
             }
         };
-        self.timings.upload += (t1 - t0).as_secs_f64();
-        self.timings.dispatch += t1.elapsed().as_secs_f64() - read;
+        self.timings.dispatch += wait;
         self.timings.readback += read;
-        if let Some(k) = self.timer.as_ref().and_then(|t| t.read(&self.ctx)) {
+        if let Some(k) = self.timer[s.set]
+            .as_ref()
+            .and_then(|t| t.read(&self.ctx, Some(s.idx)))
+        {
             *self.timings.kernel.get_or_insert(0.0) += k;
         }
         Ok(())
     }
+}
+
+/// A chunk in flight: its buffer set, submission, result bytes and points.
+struct Submitted {
+    set: usize,
+    idx: wgpu::SubmissionIndex,
+    bytes: u64,
+    n: usize,
+}
+
+/// Estimated line steps a dispatch may hold: 2³⁰, some 620 000 spinning points of the
+/// default discretization (24 lines × 24 steps × 3), 0.06 s at the goal of 10⁷ points/s of
+/// an H100 and under a second on a GPU ten times slower, where a desktop driver resets a GPU
+/// whose dispatch runs ~2 s. A finer discretization gets proportionally fewer points.
+pub const MAX_DISPATCH_WORK: f64 = (1u64 << 30) as f64;
+
+/// The chunks of a batch: at most `max_points` points and about [`MAX_DISPATCH_WORK`] line
+/// steps each, by an estimate of each point's work (its uniform lines times the sliding
+/// steps; a spinning point three times that for its zone-change searches; a closed-form
+/// point the lines of its closed form).
+pub fn plan_chunks(
+    tire: &Tire,
+    disc: &Discretization,
+    slips: &[Slip],
+    max_points: usize,
+) -> Vec<std::ops::Range<usize>> {
+    let lines = (disc.panels * disc.nodes) as f64;
+    let march = lines * disc.steps.max(1) as f64;
+    let closed = 2.0 * disc.nodes.max(12) as f64;
+    let work = |s: &Slip| {
+        if s.phi == 0.0 && tire.is_isotropic() {
+            closed
+        } else if s.phi == 0.0 {
+            march
+        } else {
+            3.0 * march
+        }
+    };
+    let mut out = Vec::new();
+    let (mut start, mut acc) = (0usize, 0.0f64);
+    for (i, s) in slips.iter().enumerate() {
+        let w = work(s);
+        if i > start && (i - start >= max_points.max(1) || acc + w > MAX_DISPATCH_WORK) {
+            out.push(start..i);
+            start = i;
+            acc = 0.0;
+        }
+        acc += w;
+    }
+    if start < slips.len() {
+        out.push(start..slips.len());
+    }
+    out
 }
 
 impl SteadyKernel {
@@ -625,4 +796,44 @@ pub fn check_supported(disc: &Discretization) -> Result<()> {
         });
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The chunks cover the batch in order, none above the point cap, and a finer
+    /// discretization's dispatches hold fewer points (the work bound), never none.
+    #[test]
+    fn chunks_cover_the_batch_within_both_bounds() {
+        let tire = Tire::default();
+        let slips: Vec<Slip> = (0..50_000)
+            .map(|i| Slip::new(1e-5 * i as f64, 0.01, if i % 3 == 0 { 0.0 } else { 1.0 }))
+            .collect();
+        let coarse = Discretization::default();
+        let fine = Discretization {
+            panels: 16,
+            nodes: 8,
+            steps: 4096,
+            ..Discretization::default()
+        };
+        for (disc, cap) in [(&coarse, 1 << 18), (&coarse, 7_000), (&fine, 1 << 18)] {
+            let chunks = plan_chunks(&tire, disc, &slips, cap);
+            let mut next = 0;
+            for c in &chunks {
+                assert_eq!(c.start, next);
+                assert!(!c.is_empty() && c.len() <= cap);
+                next = c.end;
+            }
+            assert_eq!(next, slips.len());
+            if std::ptr::eq(disc, &fine) {
+                // 128 lines × 4096 steps × 3 per spinning point: 682 of them in 2^30.
+                assert!(chunks.iter().all(|c| c.len() <= 1100), "{:?}", &chunks[..2]);
+                assert!(chunks.len() > 40);
+            } else {
+                assert_eq!(chunks.len(), slips.len().div_ceil(cap));
+            }
+        }
+        assert!(plan_chunks(&tire, &coarse, &[], 10).is_empty());
+    }
 }
