@@ -197,7 +197,7 @@ fn steady_layouts_fit_their_memory() {
         assert!(last <= 16_384, "{p:?}: the last layout takes {last} bytes");
         assert!(bytes[0] > 16_384, "{p:?}: the fullest layout fits 16 KiB");
         assert_eq!(layout_for(p, 1 << 20, false), layouts(p)[0]);
-        assert!(layout_for(p, 1 << 20, true).points <= bristle::gpu::steady::SOFTWARE_POINTS);
+        assert!(layout_for(p, 1 << 20, true).points <= bristle::gpu::steady::software_points(p));
         let at16 = layout_for(p, 16_384, false);
         let i = layouts(p).iter().position(|&l| l == at16).unwrap();
         assert!(bytes[i] <= 16_384 && bytes[..i].iter().all(|&b| b > 16_384));

@@ -40,7 +40,7 @@ pub fn layouts(p: Precision) -> &'static [SteadyLayout] {
         SteadyLayout { points, pool }
     }
     const F32: [SteadyLayout; 3] = [l(8, 384), l(4, 256), l(1, 320)];
-    const F64: [SteadyLayout; 3] = [l(8, 320), l(2, 160), l(1, 192)];
+    const F64: [SteadyLayout; 4] = [l(8, 320), l(4, 256), l(2, 160), l(1, 192)];
     match p {
         Precision::F32 => &F32,
         Precision::F64 => &F64,
@@ -94,12 +94,12 @@ pub fn workgroup_bytes(src: &str) -> Option<u64> {
 
 /// The fullest layout of a precision whose workgroup memory fits `limit` bytes (the last
 /// layout if none does: pipeline creation then says why). On a software adapter
-/// (`software`), at most [`SOFTWARE_POINTS`] points a workgroup.
+/// (`software`), at most [`software_points`] points a workgroup.
 pub fn layout_for(p: Precision, limit: u32, software: bool) -> SteadyLayout {
     let all = layouts(p);
     all.iter()
         .copied()
-        .filter(|l| !software || l.points <= SOFTWARE_POINTS)
+        .filter(|l| !software || l.points <= software_points(p))
         .find(|&l| {
             workgroup_bytes(&steady_source_layout(p, true, l))
                 .is_some_and(|b| b <= u64::from(limit))
@@ -109,9 +109,15 @@ pub fn layout_for(p: Precision, limit: u32, software: bool) -> SteadyLayout {
 
 /// Slip points per workgroup on a software adapter: llvmpipe ends an invocation's loops
 /// silently once it has run a fixed number of iterations in all (the kernel then hands the
-/// point to the CPU); more points a workgroup give each invocation more lines, and beyond 4
-/// the pure-spin points of the benchmark hit that cap.
-pub const SOFTWARE_POINTS: u32 = 4;
+/// point to the CPU); more points a workgroup give each invocation more lines. Measured on
+/// llvmpipe: beyond 4 points in f32 the pure-spin points of the benchmark hit that cap, beyond
+/// 2 in f64 most points of the fine discretizations `--tol 1e-6` asks for.
+pub fn software_points(p: Precision) -> u32 {
+    match p {
+        Precision::F32 => 4,
+        Precision::F64 => 2,
+    }
+}
 
 /// Uniform parameters; kept in sync with `struct Params` in shaders/steady.wgsl.
 #[repr(C)]
