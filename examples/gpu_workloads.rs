@@ -106,7 +106,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         for _ in 0..repeat {
             res = kernel.solve(&tire, &disc, &slips)?;
             let t = kernel.timings;
-            best = best.min(t.kernel.unwrap_or(t.dispatch));
+            best = best.min(t.kernel.unwrap_or(t.upload + t.dispatch + t.readback));
         }
         let unfinished = res
             .iter()

@@ -651,10 +651,12 @@ fn counting_build_matches_and_reports_lane_work() {
             .timings
             .kernel
             .expect("timestamps, but no kernel time");
+        // The chunks are submitted in `upload` and run while the host waits and reads: the
+        // kernel's time lies within the three.
+        let t = plain.timings;
         assert!(
-            k > 0.0 && k <= plain.timings.dispatch + 1e-3,
-            "{k} vs {:?}",
-            plain.timings
+            k > 0.0 && k <= t.upload + t.dispatch + t.readback + 1e-3,
+            "{k} vs {t:?}"
         );
     }
 }

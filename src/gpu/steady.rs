@@ -325,9 +325,10 @@ pub const MAX_NODES: usize = 8;
 /// Timings of the last batch, s (wall clock on the host).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct GpuTimings {
-    /// Writing inputs to the GPU.
+    /// Writing the inputs and submitting the chunks (a chunk may run meanwhile).
     pub upload: f64,
-    /// Submitting and waiting for the dispatch.
+    /// Waiting for the chunks' dispatches (double-buffered: a chunk runs while the host reads
+    /// the one before, so the kernel time may exceed this; never the sum of all three).
     pub dispatch: f64,
     /// Mapping and reading the results.
     pub readback: f64,
