@@ -18,6 +18,9 @@ pub struct AdapterSummary {
     pub f64: bool,
     /// Whether it has TIMESTAMP_QUERY (kernel-side timing of the GPU engine).
     pub timestamps: bool,
+    /// Workgroup memory of a compute shader, bytes (the steady kernel's slip points per
+    /// workgroup are chosen from it).
+    pub workgroup_memory: u32,
 }
 
 /// Arithmetic precision of the GPU engine.

@@ -12,7 +12,7 @@ pub(crate) fn run() -> Result<()> {
     }
     for a in &adapters {
         println!(
-            "{} [{} {}{}] {}; f64 {}, timestamps {}",
+            "{} [{} {}{}] {}; f64 {}, timestamps {}, workgroup memory {} KiB",
             a.name,
             a.backend,
             a.device_type,
@@ -23,7 +23,8 @@ pub(crate) fn run() -> Result<()> {
                 "yes (kernel time in the sidecars)"
             } else {
                 "no"
-            }
+            },
+            a.workgroup_memory / 1024
         );
     }
     let (solver, _) = engine::open(EngineChoice::Auto)?;

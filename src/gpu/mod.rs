@@ -30,8 +30,13 @@ pub(crate) fn buffer_entry(
 
 pub use crate::adapter::AdapterSummary;
 
-fn summarize(info: &wgpu::AdapterInfo, features: wgpu::Features) -> AdapterSummary {
+fn summarize(
+    info: &wgpu::AdapterInfo,
+    features: wgpu::Features,
+    limits: &wgpu::Limits,
+) -> AdapterSummary {
     AdapterSummary {
+        workgroup_memory: limits.max_compute_workgroup_storage_size,
         f64: features.contains(wgpu::Features::SHADER_F64),
         timestamps: features.contains(wgpu::Features::TIMESTAMP_QUERY),
         name: info.name.clone(),
@@ -53,7 +58,7 @@ pub fn list_adapters() -> Vec<AdapterSummary> {
     let inst = instance();
     pollster::block_on(inst.enumerate_adapters(wgpu::Backends::all()))
         .iter()
-        .map(|a| summarize(&a.get_info(), a.features()))
+        .map(|a| summarize(&a.get_info(), a.features(), &a.limits()))
         .collect()
 }
 
@@ -158,7 +163,7 @@ impl GpuContext {
         Ok(GpuContext {
             device,
             queue,
-            adapter: summarize(&info, adapter.features()),
+            adapter: summarize(&info, adapter.features(), &adapter.limits()),
             limits,
             f64,
             timestamps,
