@@ -10,28 +10,24 @@
 //! (`shaders/general.wgsl`) in f32 and, where the adapter has SHADER_F64, f64.
 #![allow(missing_docs, reason = "criterion macros generate undocumented items")]
 
-use bristle::model::Tire;
+#[path = "batches/mod.rs"]
+mod batches;
+
 use bristle::transient::full_patch::full_patch;
+use bristle::transient::Direction;
 use bristle::transient::Engine as _;
-use bristle::transient::{Direction, Input};
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use rayon::prelude::*;
 
 fn transient(c: &mut Criterion) {
-    let tire = Tire {
-        chi: 0.0,
-        ..Tire::default()
-    };
-    let cells = 200;
-    let steps = 50;
-    let dist = steps as f64 * 2.0 * tire.a / cells as f64;
-    let inputs: Vec<Input> = (0..256)
-        .map(|i| Input::Sine {
-            amplitude: 0.1,
-            wavelength: 0.1 + 1.9 * i as f64 / 255.0,
-            offset: 0.0,
-        })
-        .collect();
+    let batch = batches::full_patch_batch();
+    let (tire, inputs, cells, steps, dist) = (
+        batch.tire,
+        batch.inputs,
+        batch.cells,
+        batch.steps,
+        batch.dist,
+    );
     let mut g = c.benchmark_group("full_patch_256_sine_cases");
     g.sample_size(10);
     g.throughput(Throughput::Elements((inputs.len() * steps) as u64));
@@ -58,28 +54,10 @@ fn transient(c: &mut Criterion) {
 }
 
 fn general(c: &mut Criterion) {
-    use bristle::steady::Discretization;
-    use bristle::transient::general::{general, History, Start, DEFAULT_PANELS};
-    let tire = Tire::default();
-    let disc = Discretization {
-        panels: DEFAULT_PANELS,
-        ..Discretization::default()
-    };
-    let cells = 200;
-    let steps = 10;
-    let dist = steps as f64 * 2.0 * tire.a / cells as f64;
-    let n = 1024;
-    let cases: Vec<History> = (0..n)
-        .map(|i| History {
-            sx: Some(Input::Step { sigma: 0.03 }),
-            sy: Some(Input::Sine {
-                amplitude: 0.05,
-                wavelength: 0.1 + 1.9 * i as f64 / (n - 1) as f64,
-                offset: 0.0,
-            }),
-            phi: Some(Input::Step { sigma: 1.0 }),
-        })
-        .collect();
+    use bristle::transient::general::{general, History, Start};
+    let batch = batches::general_batch();
+    let (tire, disc, cases) = (batch.tire, batch.disc, batch.cases);
+    let (cells, steps, dist) = (batch.cells, batch.steps, batch.dist);
     // From the steady state at the first input: every step measured is a step of a
     // deformed, partly sliding patch (not the cheap first steps of an undeformed one).
     let start = Start::Steady;

@@ -3,16 +3,20 @@
 //! ellipse φ = 3.33 1/m and ellipse φ = 5 1/m with |σ| ≤ 0.03 (pure spin). For each: the lane
 //! efficiency of the counting build (useful lane work over lock-step lane capacity, marched
 //! points only), the kernel time (GPU timestamps where the adapter has them, else the
-//! dispatch's wall clock), the line solves per point, the points the CPU would take over, and
+//! solve's wall clock), the line solves per point, the points the CPU would take over, and
 //! points/s.
 //!
-//! With `--transient`, also the transient batches of `benches/transient.rs` on the GPU and
-//! the CPU engines: the full patch (256 sine cases, 50 steps, χ = 0) and the general
-//! transient (1024 sine cases with spin, 10 steps from the steady state), case-steps/s.
+//! With `--transient`, also the transient batches of `benches/transient.rs` (both from
+//! `benches/batches/`) on the GPU and the CPU engines: the full patch (256 sine cases, 50
+//! steps, χ = 0) and the general transient (1024 sine cases with spin, 10 steps from the
+//! steady state), case-steps/s, and the full-patch kernel's evaluations of F(ρ) per step.
 //!
 //! `cargo run --release --example gpu_workloads [-- --f64] [-- --repeat N] [-- --transient]`
 //! (N timed runs of the engine's build, best of; 0: the counting build alone, no time)
 //! (a software adapter counts: on lavapipe this measures the balance, not the hardware)
+
+#[path = "../benches/batches/mod.rs"]
+mod batches;
 
 use bristle::gpu::steady::{Precision, SteadyKernel};
 use bristle::gpu::GpuContext;
@@ -93,6 +97,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         ..disc
     };
     let mut first_cpu: Option<f64> = None;
+    // One untimed point first: a driver may compile the pipeline at its first dispatch
+    // (llvmpipe does, for some 15 s), which no timed run should hold.
+    kernel.solve(&Tire::default(), &disc, &[Slip::new(0.1, 0.1, 0.5)])?;
     let mut first_ms = None;
     for (name, tire, phi, half) in workloads() {
         let slips = grid(phi, half);
@@ -158,8 +165,8 @@ fn best_of<T>(n: usize, mut f: impl FnMut() -> T) -> f64 {
 }
 
 fn transient_batches(precision: Precision) -> Result<(), Box<dyn std::error::Error>> {
-    use bristle::transient::general::{History, Start, DEFAULT_PANELS};
-    use bristle::transient::{CpuEngine, Direction, Engine, Input};
+    use bristle::transient::general::Start;
+    use bristle::transient::{CpuEngine, Direction, Engine};
     let mut gpu = bristle::gpu::transient::open(true, precision)?;
     let mut cpu = CpuEngine;
     println!(
@@ -167,20 +174,15 @@ fn transient_batches(precision: Precision) -> Result<(), Box<dyn std::error::Err
         "transient batch", "GPU c-s/s", "CPU c-s/s", "GPU/CPU"
     );
     // The full patch: 256 sine cases in sigma_x, 50 steps.
-    let tire = Tire {
-        chi: 0.0,
-        ..Tire::default()
-    };
-    let cells = 200;
-    let dist = 50.0 * 2.0 * tire.a / cells as f64;
-    let inputs: Vec<Input> = (0..256)
-        .map(|i| Input::Sine {
-            amplitude: 0.1,
-            wavelength: 0.1 + 1.9 * i as f64 / 255.0,
-            offset: 0.0,
-        })
-        .collect();
-    let work = (inputs.len() * 50) as f64;
+    let batch = batches::full_patch_batch();
+    let (tire, inputs, cells, steps, dist) = (
+        batch.tire,
+        batch.inputs,
+        batch.cells,
+        batch.steps,
+        batch.dist,
+    );
+    let work = (inputs.len() * steps) as f64;
     let g = best_of(2, || {
         gpu.full_patch_batch(&tire, Direction::X, &inputs, dist, cells)
     });
@@ -196,25 +198,10 @@ fn transient_batches(precision: Precision) -> Result<(), Box<dyn std::error::Err
         gpu.evaluations_per_step
     );
     // The general transient: 1024 sine cases with spin, 10 steps from the steady state.
-    let tire = Tire::default();
-    let disc = Discretization {
-        panels: DEFAULT_PANELS,
-        ..Discretization::default()
-    };
-    let dist = 10.0 * 2.0 * tire.a / cells as f64;
-    let n = 1024;
-    let cases: Vec<History> = (0..n)
-        .map(|i| History {
-            sx: Some(Input::Step { sigma: 0.03 }),
-            sy: Some(Input::Sine {
-                amplitude: 0.05,
-                wavelength: 0.1 + 1.9 * i as f64 / (n - 1) as f64,
-                offset: 0.0,
-            }),
-            phi: Some(Input::Step { sigma: 1.0 }),
-        })
-        .collect();
-    let work = (n * 10) as f64;
+    let batch = batches::general_batch();
+    let (tire, disc, cases) = (batch.tire, batch.disc, batch.cases);
+    let (cells, steps, dist) = (batch.cells, batch.steps, batch.dist);
+    let work = (cases.len() * steps) as f64;
     let run =
         |e: &mut dyn Engine| e.general_batch(&tire, &disc, &cases, dist, cells, Start::Steady, &[]);
     let g = best_of(1, || run(&mut gpu));

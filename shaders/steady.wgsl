@@ -1114,8 +1114,8 @@ var<workgroup> sh_key: array<u32, KEYS_HOST>;
 var<workgroup> sh_off: array<u32, PTS>;
 var<workgroup> sh_cnt: array<u32, PTS>;
 var<workgroup> sh_total: u32;
-var<workgroup> sh_cursor: u32;
 var<workgroup> sh_wave_lo: u32;
+// The wave's points lo..hi (the next wave starts at hi).
 var<workgroup> sh_wave_hi: u32;
 // The slots laid out and the sort's compare-exchanges: fewer when a loop was cut short,
 // and then every point of the wave fails.
@@ -1301,6 +1301,12 @@ fn canary_alive() -> bool {
     return ran == 1u;
 }
 
+// A point's output record: (fx, fy, mz_d, adhesion area), lines solved, splits (or
+// STATUS_UNFINISHED); no lane work.
+fn slip_out(t: vec4<real>, lines: u32, splits: u32) -> SlipOut {
+    return SlipOut(t.x, t.y, t.z, t.w, lines, splits, 0u, 0u);
+}
+
 // The point of the current wave that slot s belongs to (PTS if none: a loop cut short).
 fn point_of(s: u32, wlo: u32, whi: u32) -> u32 {
     for (var q = wlo; q < whi; q++) {
@@ -1395,13 +1401,13 @@ fn scan_pairs(q: u32) {
 // the points whose search split a panel), in waves that fit the pool. In uniform control
 // flow.
 fn march_pass(lid: u32, first: u32, npts: u32, which: u32) {
-    if (lid == 0u) { sh_cursor = 0u; }
+    if (lid == 0u) { sh_wave_hi = 0u; }
     var finished = false;
     loop {
         // Lane 0 lays out the wave: the next points in order while their lines fit (one
         // loop over every point, counted).
         if (lid == 0u) {
-            let lo = sh_cursor;
+            let lo = sh_wave_hi;
             var hi = lo;
             var acc = 0u;
             var full = false;
@@ -1435,7 +1441,6 @@ fn march_pass(lid: u32, first: u32, npts: u32, which: u32) {
             sh_total = acc;
             sh_wave_lo = lo;
             sh_wave_hi = hi;
-            sh_cursor = hi;
             atomicStore(&sh_laid, 0u);
         }
         let wlo = workgroupUniformLoad(&sh_wave_lo);
@@ -1628,16 +1633,7 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
             // Unfinished until the end says otherwise: on llvmpipe, lanes whose loop work ran
             // out (see sh_desync) may leave the workgroup waiting at a barrier it never
             // completes, and its last stores never happen.
-            var o: SlipOut;
-            o.fx = 0.0;
-            o.fy = 0.0;
-            o.mz_d = 0.0;
-            o.adh_area = 0.0;
-            o.lines = 0u;
-            o.splits = STATUS_UNFINISHED;
-            o._pad0 = 0u;
-            o._pad1 = 0u;
-            outs[first + q] = o;
+            outs[first + q] = slip_out(vec4<real>(0.0), 0u, STATUS_UNFINISHED);
             let sl = slips[first + q];
             if (sl.phi == 0.0 && P.iso == 1u) {
                 sh_mode[q] = MODE_CLOSED;
@@ -1872,20 +1868,12 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
     // ---- the results, each point on its lane.
     if (lid < npts) {
         let q = lid;
-        let t = sh_tot[q];
-        var o: SlipOut;
-        o.fx = t.x;
-        o.fy = t.y;
-        o.mz_d = t.z;
-        o.adh_area = t.w;
-        o.lines = sh_lused[q];
-        o.splits = sh_splits[q];
+        var splits = sh_splits[q];
         if (atomicLoad(&sh_ovf[q]) != 0u || sh_summed[q] != 1u || !canary_alive()
             || atomicLoad(&sh_desync) != 0u) {
-            o.splits = STATUS_UNFINISHED;
+            splits = STATUS_UNFINISHED;
         }
-        o._pad0 = 0u;
-        o._pad1 = 0u;
+        var o = slip_out(sh_tot[q], sh_lused[q], splits);
         if (q == 0u) {
             o._pad0 = g_useful;
             o._pad1 = g_capacity;

@@ -17,18 +17,18 @@ fn validate(src: &str) {
 
 #[test]
 fn steady_shader_parses_and_validates_in_both_precisions() {
-    use bristle::gpu::steady::{steady_source, steady_source_with, Precision};
-    validate(&steady_source(Precision::F32));
-    validate_with(
-        &steady_source(Precision::F64),
-        naga::valid::Capabilities::FLOAT64,
-    );
-    // The counting build.
-    validate(&steady_source_with(Precision::F32, true));
-    validate_with(
-        &steady_source_with(Precision::F64, true),
-        naga::valid::Capabilities::FLOAT64,
-    );
+    use bristle::gpu::steady::{layouts, steady_source_layout, Precision};
+    // Every layout an adapter can get, the engine's build and the counting build.
+    for (p, caps) in [
+        (Precision::F32, naga::valid::Capabilities::default()),
+        (Precision::F64, naga::valid::Capabilities::FLOAT64),
+    ] {
+        for &l in layouts(p) {
+            for counting in [false, true] {
+                validate_with(&steady_source_layout(p, counting, l), caps);
+            }
+        }
+    }
 }
 
 #[test]

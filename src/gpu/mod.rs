@@ -163,7 +163,7 @@ impl GpuContext {
         Ok(GpuContext {
             device,
             queue,
-            adapter: summarize(&info, adapter.features(), &adapter.limits()),
+            adapter: summarize(&info, adapter.features(), &limits),
             limits,
             f64,
             timestamps,
@@ -376,28 +376,12 @@ impl KernelTimer {
     }
 
     /// The pass's duration in seconds, once the submission `idx` that holds it completed
-    /// (waiting for it only; `None`: for everything submitted). None if the mapping failed
-    /// or the counter ran backwards.
-    pub(crate) fn read(&self, ctx: &GpuContext, idx: Option<wgpu::SubmissionIndex>) -> Option<f64> {
-        let slice = self.staging.slice(..);
-        let (tx, rx) = std::sync::mpsc::channel();
-        slice.map_async(wgpu::MapMode::Read, move |r| {
-            let _ = tx.send(r);
-        });
-        ctx.device
-            .poll(wgpu::PollType::Wait {
-                submission_index: idx,
-                timeout: None,
-            })
+    /// (waiting for it only). None if the reading failed or the counter ran backwards.
+    pub(crate) fn read(&self, ctx: &GpuContext, idx: wgpu::SubmissionIndex) -> Option<f64> {
+        let mut t: Vec<u64> = Vec::with_capacity(2);
+        ctx.read_submitted(idx, &self.staging, 2 * u64::from(wgpu::QUERY_SIZE), &mut t)
             .ok()?;
-        rx.recv().ok()?.ok()?;
-        let ticks = {
-            let view = slice.get_mapped_range().ok()?;
-            let t: &[u64] = bytemuck::cast_slice(&view);
-            (t[0], t[1])
-        };
-        self.staging.unmap();
-        let (a, b) = ticks;
+        let (a, b) = (*t.first()?, *t.get(1)?);
         (b >= a).then(|| (b - a) as f64 * self.period_ns * 1e-9)
     }
 }

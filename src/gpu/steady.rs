@@ -50,17 +50,12 @@ pub fn layouts(p: Precision) -> &'static [SteadyLayout] {
 /// The complete shader for a precision, in its fullest layout: the prelude followed by the
 /// one source.
 pub fn steady_source(p: Precision) -> String {
-    steady_source_with(p, false)
+    steady_source_layout(p, false, layouts(p)[0])
 }
 
-/// [`steady_source`], or with `counting` its counting build: the constant `COUNTING` (false
-/// in the engine's build, where the compiler removes every use) makes each workgroup also
-/// report its lane work (see [`GpuResult::useful`]).
-pub fn steady_source_with(p: Precision, counting: bool) -> String {
-    steady_source_layout(p, counting, layouts(p)[0])
-}
-
-/// The shader for a precision, counting or not, in a layout.
+/// The shader for a precision in a layout, or with `counting` its counting build: the
+/// constant `COUNTING` (false in the engine's build, where the compiler removes every use)
+/// makes each workgroup also report its lane work (see [`GpuResult::useful`]).
 pub fn steady_source_layout(p: Precision, counting: bool, layout: SteadyLayout) -> String {
     let prelude = match p {
         Precision::F32 => REAL_F32_WGSL,
@@ -459,6 +454,11 @@ impl SteadyKernel {
         self.wg_layout
     }
 
+    /// The precision this kernel was built for.
+    pub fn precision(&self) -> Precision {
+        self.precision
+    }
+
     fn ensure_bufs(&mut self, set: usize, n: usize) {
         if self.bufs[set].as_ref().is_some_and(|b| b.cap >= n) {
             return;
@@ -718,7 +718,7 @@ impl SteadyKernel {
         self.timings.readback += read;
         if let Some(k) = self.timer[s.set]
             .as_ref()
-            .and_then(|t| t.read(&self.ctx, Some(s.idx)))
+            .and_then(|t| t.read(&self.ctx, s.idx))
         {
             *self.timings.kernel.get_or_insert(0.0) += k;
         }
@@ -740,32 +740,32 @@ struct Submitted {
 /// whose dispatch runs ~2 s. A finer discretization gets proportionally fewer points.
 pub const MAX_DISPATCH_WORK: f64 = (1u64 << 30) as f64;
 
-/// The chunks of a batch: at most `max_points` points and about [`MAX_DISPATCH_WORK`] line
-/// steps each, by an estimate of each point's work (its uniform lines times the sliding
-/// steps; a spinning point three times that for its zone-change searches; a closed-form
-/// point the lines of its closed form).
+/// A slip point's estimated work, line steps: its uniform lines times the sliding steps; a
+/// spinning point three times that for its zone-change searches; a closed-form point (φ = 0,
+/// isotropic) the lines of its closed form.
+pub fn point_work(tire: &Tire, disc: &Discretization, s: &Slip) -> f64 {
+    let march = (disc.panels * disc.nodes * disc.steps.max(1)) as f64;
+    if s.phi == 0.0 && tire.is_isotropic() {
+        2.0 * disc.nodes.max(12) as f64
+    } else if s.phi == 0.0 {
+        march
+    } else {
+        3.0 * march
+    }
+}
+
+/// The chunks of a batch, in order: at most `max_points` points each, and at most
+/// [`MAX_DISPATCH_WORK`] of [`point_work`] unless a single point holds more.
 pub fn plan_chunks(
     tire: &Tire,
     disc: &Discretization,
     slips: &[Slip],
     max_points: usize,
 ) -> Vec<std::ops::Range<usize>> {
-    let lines = (disc.panels * disc.nodes) as f64;
-    let march = lines * disc.steps.max(1) as f64;
-    let closed = 2.0 * disc.nodes.max(12) as f64;
-    let work = |s: &Slip| {
-        if s.phi == 0.0 && tire.is_isotropic() {
-            closed
-        } else if s.phi == 0.0 {
-            march
-        } else {
-            3.0 * march
-        }
-    };
     let mut out = Vec::new();
     let (mut start, mut acc) = (0usize, 0.0f64);
     for (i, s) in slips.iter().enumerate() {
-        let w = work(s);
+        let w = point_work(tire, disc, s);
         if i > start && (i - start >= max_points.max(1) || acc + w > MAX_DISPATCH_WORK) {
             out.push(start..i);
             start = i;
@@ -777,13 +777,6 @@ pub fn plan_chunks(
         out.push(start..slips.len());
     }
     out
-}
-
-impl SteadyKernel {
-    /// The precision this kernel was built for.
-    pub fn precision(&self) -> Precision {
-        self.precision
-    }
 }
 
 /// Checks that the shader's workgroup arrays hold this discretization.
@@ -826,17 +819,27 @@ mod tests {
         };
         for (disc, cap) in [(&coarse, 1 << 18), (&coarse, 7_000), (&fine, 1 << 18)] {
             let chunks = plan_chunks(&tire, disc, &slips, cap);
+            let work = |r: std::ops::Range<usize>| -> f64 {
+                slips[r].iter().map(|s| point_work(&tire, disc, s)).sum()
+            };
             let mut next = 0;
             for c in &chunks {
                 assert_eq!(c.start, next);
                 assert!(!c.is_empty() && c.len() <= cap);
+                assert!(work(c.clone()) <= MAX_DISPATCH_WORK || c.len() == 1);
+                // Full: the next point would break one of the bounds.
+                if c.end < slips.len() {
+                    assert!(
+                        c.len() == cap || work(c.start..c.end + 1) > MAX_DISPATCH_WORK,
+                        "{c:?}"
+                    );
+                }
                 next = c.end;
             }
             assert_eq!(next, slips.len());
             if std::ptr::eq(disc, &fine) {
-                // 128 lines × 4096 steps × 3 per spinning point: 682 of them in 2^30.
-                assert!(chunks.iter().all(|c| c.len() <= 1100), "{:?}", &chunks[..2]);
-                assert!(chunks.len() > 40);
+                // 128 lines × 4096 steps × 3 a spinning point: the work bound splits the batch.
+                assert!(chunks.len() > slips.len() / 1100, "{}", chunks.len());
             } else {
                 assert_eq!(chunks.len(), slips.len().div_ceil(cap));
             }
