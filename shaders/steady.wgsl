@@ -1142,6 +1142,10 @@ var<workgroup> sh_splits: array<u32, PTS>;
 var<workgroup> sh_lused: array<u32, PTS>;
 var<workgroup> sh_used: array<atomic<u32>, PTS>;
 var<workgroup> sh_tot: array<vec4<real>, PTS>;
+// Per point with zone changes: the pieces of its edges the second pass solves again (a bit
+// per piece, 64 pieces >= MAX_EDGES - 1), and the first pass's sum over the others.
+var<workgroup> sh_fmask: array<vec2<u32>, PTS>;
+var<workgroup> sh_kept: array<vec4<real>, PTS>;
 var<workgroup> sh_summed: array<u32, PTS>;
 // Set when a workgroup array was too small for a slip point or one of its loops was cut
 // short: the host then solves the point on the CPU instead (so that GPU and CPU always answer
@@ -1204,11 +1208,23 @@ fn cost_key(v: real, sx: real, sy: real, phi: real) -> u32 {
 }
 
 // Insert the point q's new edges sh_new[q, 0..n) into its sorted edges, drop near-duplicates
-// (the point's lane only).
-fn merge_edges(q: u32, n: u32) {
+// (the point's lane only). With `track` (the search's edges), sh_fmask[q] is carried from
+// the old pieces to the new: a new piece is solved again where the old piece that holds it
+// was marked, and every unmarked old piece must come through unchanged (its lines are in
+// sh_kept[q]), else the point fails.
+fn merge_edges(q: u32, n: u32, track: bool) {
     let eb = q * MAX_EDGES;
     let nb = q * MAX_NEW;
     var ne = sh_nedges[q];
+    var old: array<real, MAX_EDGES>;
+    let on = ne;
+    var copied = 0u;
+    if (track) {
+        for (var i = 0u; i < on; i++) {
+            old[i] = sh_edges[eb + i];
+            copied += 1u;
+        }
+    }
     // Every loop counted: a loop cut short (llvmpipe's work cap) fails the point.
     var ran = 0u;
     var want = n;
@@ -1268,6 +1284,35 @@ fn merge_edges(q: u32, n: u32) {
         if (!(sh_edges[eb + k] > sh_edges[eb + k - 1u])) { ok = false; }
     }
     if (ran != want) { ok = false; }
+    if (track && ok) {
+        let om = sh_fmask[q];
+        var nm = vec2<u32>(0u);
+        var o = 0u;
+        var kept = 0u;
+        var swept = 0u;
+        for (var j = 0u; j + 1u < m; j++) {
+            swept += 1u;
+            let a = sh_edges[eb + j];
+            let b = sh_edges[eb + j + 1u];
+            let mid = 0.5 * (a + b);
+            for (var it = 0u; it < MAX_EDGES && o + 2u < on && old[o + 1u] <= mid; it++) {
+                o += 1u;
+            }
+            // Checked, not trusted: a loop cut short leaves o behind.
+            if (!(old[o] <= mid && mid <= old[o + 1u])) { ok = false; }
+            if (mask_has(om, o)) {
+                nm = mask_set(nm, j);
+            } else {
+                kept += 1u;
+                if (a != old[o] || b != old[o + 1u]) { ok = false; }
+            }
+        }
+        if (copied != on || swept + 1u != m
+            || kept + countOneBits(om.x) + countOneBits(om.y) + 1u != on) {
+            ok = false;
+        }
+        sh_fmask[q] = nm;
+    }
     if (!ok) { atomicStore(&sh_ovf[q], 1u); }
 }
 
@@ -1317,12 +1362,38 @@ fn point_of(s: u32, wlo: u32, whi: u32) -> u32 {
     return PTS;
 }
 
+fn mask_has(m: vec2<u32>, p: u32) -> bool {
+    if (p < 32u) { return ((m.x >> p) & 1u) == 1u; }
+    return ((m.y >> (p - 32u)) & 1u) == 1u;
+}
+
+fn mask_set(m: vec2<u32>, p: u32) -> vec2<u32> {
+    if (p < 32u) { return vec2<u32>(m.x | (1u << p), m.y); }
+    return vec2<u32>(m.x, m.y | (1u << (p - 32u)));
+}
+
+// The piece of the k-th set bit of m (64 if none: a loop cut short, or k out of range).
+fn nth_piece(m: vec2<u32>, k: u32) -> u32 {
+    var seen = 0u;
+    for (var p = 0u; p < 64u; p++) {
+        if (mask_has(m, p)) {
+            if (seen == k) { return p; }
+            seen += 1u;
+        }
+    }
+    return 64u;
+}
+
 // Kahan sum of (fx, fy, mz, adh) * w over the point q's lines of the wave, taken in
 // mirrored pairs (i, n - 1 - i) from the outside in: a mirrored problem gives the mirrored
-// sums bit for bit (as the CPU). The point's lane only.
-fn reduce_point(q: u32) {
+// sums bit for bit (as the CPU). With `skip`, the lines of the pieces in sh_fmask[q] count
+// zero (the first pass's sum of the pieces the second pass leaves whole). The point's lane
+// only; a sum cut short makes the point unfinished.
+fn sum_lines(q: u32, skip: bool) -> vec4<real> {
     let base = sh_off[q];
     let n = sh_cnt[q];
+    let nodes = P.nodes;
+    let mask = sh_fmask[q];
     var s = vec4<real>(0.0);
     var comp = vec4<real>(0.0);
     // Counted: a lane whose work llvmpipe has spent ends its loops silently; a sum cut short
@@ -1331,9 +1402,12 @@ fn reduce_point(q: u32) {
     for (var i = 0u; 2u * i < n; i++) {
         summed += 1u;
         let r = sh_lines[base + i];
-        var pair = vec4<real>(r.fx, r.fy, r.mz, r.adh) * r.w;
+        var pair = vec4<real>(0.0);
+        if (!(skip && mask_has(mask, i / nodes))) {
+            pair = vec4<real>(r.fx, r.fy, r.mz, r.adh) * r.w;
+        }
         let j = n - 1u - i;
-        if (j != i) {
+        if (j != i && !(skip && mask_has(mask, j / nodes))) {
             let t = sh_lines[base + j];
             pair = pair + vec4<real>(t.fx, t.fy, t.mz, t.adh) * t.w;
         }
@@ -1342,12 +1416,19 @@ fn reduce_point(q: u32) {
         comp = (t - s) - term;
         s = t;
     }
-    sh_tot[q] = s;
-    if (summed == (n + 1u) / 2u) {
-        sh_summed[q] = 1u;
-    } else {
+    if (summed != (n + 1u) / 2u) {
         atomicStore(&sh_ovf[q], 1u);
     }
+    return s;
+}
+
+// The point q's result from the lines of the wave (and, in the second pass, the first
+// pass's sum of the pieces it kept).
+fn reduce_point(q: u32, which: u32) {
+    var s = sum_lines(q, false);
+    if (which == 2u) { s = sh_kept[q] + s; }
+    sh_tot[q] = s;
+    sh_summed[q] = 1u;
 }
 
 // The point q's zone-sequence changes between neighbouring lines of its first pass (its
@@ -1358,6 +1439,8 @@ fn scan_pairs(q: u32) {
     let eb = q * MAX_EDGES;
     let nedges = sh_nedges[q];
     var np = 0u;
+    let nodes = P.nodes;
+    var mask = vec2<u32>(0u);
     // Counted: a loop cut short by llvmpipe's work cap must not pass.
     var scanned = 0u;
     var inner = 0u;
@@ -1387,6 +1470,9 @@ fn scan_pairs(q: u32) {
             }
             sh_pair_left[k] = 40u;
             np += 1u;
+            // The change lies between the two lines: the pieces that hold them are solved
+            // again in the second pass (the others are kept, as the CPU keeps its panels).
+            mask = mask_set(mask_set(mask, i / nodes), (i + 1u) / nodes);
         } else {
             atomicStore(&sh_ovf[q], 1u);
         }
@@ -1395,6 +1481,8 @@ fn scan_pairs(q: u32) {
         atomicStore(&sh_ovf[q], 1u);
     }
     sh_np[q] = np;
+    sh_fmask[q] = mask;
+    if (np > 0u) { sh_kept[q] = sum_lines(q, true); }
 }
 
 // One pass over the lines of the points that need it (pass 1: every marched point; pass 2:
@@ -1419,7 +1507,11 @@ fn march_pass(lid: u32, first: u32, npts: u32, which: u32) {
                 var need = sh_mode[q] == MODE_MARCH && atomicLoad(&sh_ovf[q]) == 0u;
                 if (which == 2u && sh_np[q] == 0u) { need = false; }
                 if (need) {
-                    let n = (sh_nedges[q] - 1u) * P.nodes;
+                    var n = (sh_nedges[q] - 1u) * P.nodes;
+                    if (which == 2u) {
+                        let m = sh_fmask[q];
+                        n = (countOneBits(m.x) + countOneBits(m.y)) * P.nodes;
+                    }
                     if (n > MAX_LINES) {
                         atomicStore(&sh_ovf[q], 1u);
                     } else if (acc + n > MAX_LINES) {
@@ -1458,8 +1550,14 @@ fn march_pass(lid: u32, first: u32, npts: u32, which: u32) {
             let sl = slips[first + q];
             let i = s - sh_off[q];
             let eb = q * MAX_EDGES;
-            let a = sh_edges[eb + i / nodes];
-            let b = sh_edges[eb + i / nodes + 1u];
+            // The first pass: every piece; the second: the pieces of sh_fmask[q].
+            var piece = i / nodes;
+            if (which == 2u) {
+                piece = nth_piece(sh_fmask[q], i / nodes);
+                if (piece + 1u >= sh_nedges[q]) { continue; }
+            }
+            let a = sh_edges[eb + piece];
+            let b = sh_edges[eb + piece + 1u];
             let g = gl[i % nodes];
             let v = 0.5 * (a + b) + 0.5 * (b - a) * g.x;
             sh_lines[s].v = v;
@@ -1526,9 +1624,9 @@ fn march_pass(lid: u32, first: u32, npts: u32, which: u32) {
             sh_lused[q] += sh_cnt[q];
             if (which == 1u) {
                 scan_pairs(q);
-                if (sh_np[q] == 0u) { reduce_point(q); }
+                if (sh_np[q] == 0u) { reduce_point(q, 1u); }
             } else {
-                reduce_point(q);
+                reduce_point(q, 2u);
             }
         }
         workgroupBarrier();
@@ -1706,7 +1804,7 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
             }
         }
         sh_splits[q] = n;
-        merge_edges(q, n);
+        merge_edges(q, n, false);
     }
     workgroupBarrier();
 
@@ -1853,15 +1951,13 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
                 sh_new[q * MAX_NEW + i] = 0.5 * (a + b);
             }
             if (ended != np) { atomicStore(&sh_ovf[q], 1u); }
-            merge_edges(q, np);
+            merge_edges(q, np, true);
             sh_splits[q] += np;
             sh_lused[q] += atomicLoad(&sh_used[q]);
         }
         workgroupBarrier();
-        // The second pass: every panel of the split points solved again on the new edges.
-        // (Reusing the lines of the panels the merge left whole, as the CPU does, gave a
-        // wrong f64 point on llvmpipe that no check caught: the first pass's lines are only
-        // trusted for their signatures.)
+        // The second pass: the pieces that held a zone change solved again on the new
+        // edges; the others are the first pass's (sh_kept), as the CPU keeps its panels.
         march_pass(lid, first, npts, 2u);
     }
 

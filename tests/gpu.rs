@@ -334,6 +334,43 @@ fn gpu_f64_matches_cpu_to_1e_9() {
             worst_m = worst_m.max((ra.mz_d - rb.mz_d).abs() / (rb.fz * tire.a));
         }
     }
+    // Pure spin on the ellipse (the spin centre, leading-edge switches and re-adhesions
+    // born inside sliding lines: 5 splits a point, most found by the search): the second
+    // pass solves only the pieces that held a change and keeps the others; none of these
+    // points may leave the GPU.
+    let ell = Tire {
+        shape: bristle::model::Shape::Ellipse,
+        ..Tire::default()
+    };
+    let spin: Vec<Slip> = (0..64)
+        .map(|i| {
+            let t = f64::from(i) * 0.7;
+            let phi = if i % 2 == 0 { 5.0 } else { -3.33 };
+            Slip::new(0.03 * t.cos() * (i % 7) as f64 / 6.0, 0.03 * t.sin(), phi)
+        })
+        .collect();
+    let disc = Discretization::default();
+    let a = g.solve_batch(&ell, &disc, &spin).unwrap();
+    assert_eq!(g.fallbacks(), 0, "pure-spin points went to the CPU");
+    let b = c.solve_batch(&ell, &disc, &spin).unwrap();
+    let mut searched = 0;
+    for ((ra, rb), s) in a.iter().zip(&b).zip(&spin) {
+        n += 1;
+        let ef = (ra.fx - rb.fx).abs().max((ra.fy - rb.fy).abs()) / rb.fz;
+        if ef > 1e-9 {
+            eprintln!("MISMATCH {ef:e} pure spin {s:?}: gpu {ra:?} cpu {rb:?}");
+        }
+        // The CPU's lines beyond its first pass: a search and the pieces it split.
+        if rb.lines > 2 * (disc.panels * disc.nodes + 12) {
+            searched += 1;
+        }
+        worst_f = worst_f.max(ef);
+        worst_m = worst_m.max((ra.mz_d - rb.mz_d).abs() / (rb.fz * ell.a));
+    }
+    assert!(
+        searched >= 48,
+        "only {searched} of 64 pure-spin points searched"
+    );
     println!(
         "f64 GPU vs CPU on {n} points: worst |dF| = {worst_f:.3e} Fz, |dM| = {worst_m:.3e} Fz·a"
     );
