@@ -31,6 +31,8 @@ struct Params {
     mu1: real,
     kx: real,
     ky: real,
+    jump: real,     // the jump search's allowance (as the CPU's jump_allowance), N
+    jump_cap: real, // the bracket width below which it may stop early (jump_cap)
 }
 
 struct SlipIn {
@@ -1316,21 +1318,36 @@ fn merge_edges(q: u32, n: u32, track: bool) {
     if (!ok) { atomicStore(&sh_ovf[q], 1u); }
 }
 
+// A line's (F_x, F_y, M_z^D) per unit width in SI, N/m and N m/m (the CPU's LineForces).
+fn line_si(y: real, lo: LineOut) -> vec3<real> {
+    let x0 = x0_of(y);
+    let s = P.p0 * x0;
+    return vec3<real>(lo.fx * s, lo.fy * s, (x0 * lo.mu - y * lo.fx) * s);
+}
+
+// Whether a jump search may stop at the bracket of width w whose ends' lines (those of the
+// midpoints that last moved them) are ea and eb, sig 1 where evaluated (as the CPU's
+// jump_located).
+fn jump_located(ea: LineRec, eb: LineRec, w: real) -> bool {
+    if (ea.sig != 1u || eb.sig != 1u) { return false; }
+    let d = max(max(abs(ea.fx - eb.fx), abs(ea.fy - eb.fy)), abs(ea.mz - eb.mz) / P.a);
+    return w <= P.jump_cap && d * w <= P.jump;
+}
+
 fn line_at(q: u32, v: real, w: real, sx: real, sy: real, phi: real) -> LineRec {
     let yj = map_y(v);
     let lo = solve_line(yj.x, sx, sy, phi);
     if (lo.ok == 1u) {
         atomicAdd(&sh_done[q], 1u);
     }
-    let x0 = x0_of(yj.x);
-    let s = P.p0 * x0;
+    let f = line_si(yj.x, lo);
     var r: LineRec;
     r.v = v;
     r.w = w * yj.y;
-    r.fx = lo.fx * s;
-    r.fy = lo.fy * s;
-    r.mz = (x0 * lo.mu - yj.x * lo.fx) * s;
-    r.adh = lo.adh * x0;
+    r.fx = f.x;
+    r.fy = f.y;
+    r.mz = f.z;
+    r.adh = lo.adh * x0_of(yj.x);
     r.sig = lo.sig;
     r.lead = lo.lead;
     return r;
@@ -1842,13 +1859,25 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
         // bracket (2^d - 1 nodes, heap order), and the walk then takes d bisection steps with
         // them. The same midpoints, the same decisions and the same brackets as one lane
         // bisecting alone (the CPU's search), in 40/d rounds instead of 40. With more pairs
-        // than lanes, each lane takes several pairs a round (d = 1).
+        // than lanes, each lane takes several pairs a round (d = 1). A pair stops early, as
+        // the CPU's does, once its bracket is narrow and the forces of the lines at its ends
+        // show the jump located (jump_located): the pool, free between the passes, holds each
+        // tree node's line at its slot and each pair's two ends after the slots.
         let tol = TOL_SIG_R * (hi - lo);
         let per = max((WG - 1u) / npairs, 1u);
         // depth: the most levels whose 2^d - 1 nodes fit the pair's lanes.
         let depth = 31u - countLeadingZeros(per + 1u);
         let nodes_per = (1u << depth) - 1u;
         let slots = npairs * per;
+        let ends = slots;
+        if (ends + 2u * npairs > MAX_LINES) {
+            if (lid == 0u) {
+                for (var q = 0u; q < npts; q++) { atomicStore(&sh_ovf[q], 1u); }
+                sh_active = 0u;
+            }
+        } else {
+            for (var e = lid; e < 2u * npairs; e += WG) { sh_lines[ends + e].sig = 0u; }
+        }
         var round = 0u;
         var rounds_ended = false;
         loop {
@@ -1881,12 +1910,17 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
                         if (ok && level < sh_pair_left[pr] && abs(b - a) > tol) {
                             let cc = 0.5 * (a + b);
                             let sp = slips[first + q];
-                            let lf = solve_line(map_y(cc).x, sp.sx, sp.sy, sp.phi);
+                            let yc = map_y(cc).x;
+                            let lf = solve_line(yc, sp.sx, sp.sy, sp.phi);
                             atomicAdd(&sh_used[q], 1u);
                             if (lf.ok == 0u) {
                                 atomicStore(&sh_ovf[q], 1u);
                             }
                             res = select(1u, 0u, lf.sig == sh_pair_sig[pr]);
+                            let f = line_si(yc, lf);
+                            sh_lines[sl].fx = f.x;
+                            sh_lines[sl].fy = f.y;
+                            sh_lines[sl].mz = f.z;
                         }
                     }
                     sh_tree[sl] = res;
@@ -1905,15 +1939,37 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
                     var b = sh_pair_hi[pr];
                     var k = 0u;
                     var it = sh_pair_left[pr];
+                    let ea = ends + 2u * j;
                     for (var level = 0u; level < depth && it > 0u; level++) {
-                        if (abs(b - a) <= tol) { it = 0u; break; }
+                        if (abs(b - a) <= tol
+                            || jump_located(sh_lines[ea], sh_lines[ea + 1u], abs(b - a))) {
+                            it = 0u;
+                            break;
+                        }
                         let r = sh_tree[j * per + k];
                         if (r > 1u) { atomicStore(&sh_ovf[pr / MAX_NEW], 1u); it = 0u; break; }
                         let cc = 0.5 * (a + b);
-                        if (r == 0u) { a = cc; k = 2u * k + 1u; } else { b = cc; k = 2u * k + 2u; }
+                        // The node's line becomes the end it moved.
+                        var node = sh_lines[j * per + k];
+                        node.sig = 1u;
+                        if (r == 0u) {
+                            a = cc;
+                            sh_lines[ea] = node;
+                            k = 2u * k + 1u;
+                        } else {
+                            b = cc;
+                            sh_lines[ea + 1u] = node;
+                            k = 2u * k + 2u;
+                        }
                         it -= 1u;
                     }
-                    if (abs(b - a) <= tol) { it = 0u; }
+                    if (abs(b - a) <= tol
+                        || jump_located(sh_lines[ea], sh_lines[ea + 1u], abs(b - a))) {
+                        it = 0u;
+                    } else if (it == 0u) {
+                        // Its levels spent before it was located: not a result.
+                        atomicStore(&sh_ovf[pr / MAX_NEW], 1u);
+                    }
                     sh_pair_lo[pr] = a;
                     sh_pair_hi[pr] = b;
                     sh_pair_left[pr] = it;
@@ -1945,7 +2001,8 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
                 ended += 1u;
                 let a = sh_pair_lo[q * MAX_NEW + i];
                 let b = sh_pair_hi[q * MAX_NEW + i];
-                if (abs(b - a) > tol) {
+                // A pair still searching when the rounds ended is not located.
+                if (sh_pair_left[q * MAX_NEW + i] != 0u) {
                     atomicStore(&sh_ovf[q], 1u);
                 }
                 sh_new[q * MAX_NEW + i] = 0.5 * (a + b);

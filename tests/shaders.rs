@@ -89,7 +89,7 @@ fn host_structs_match_naga_layout() {
         GpuParams,
         [
             shape, model, steps, panels, nodes, count, iso, cf_nodes, a, b, n_exp, p0, mu0, mu1,
-            kx, ky
+            kx, ky, jump, jump_cap
         ]
     );
     check!(&m32, "SlipIn", GpuSlip, [sx, sy, phi, _pad]);
@@ -105,7 +105,7 @@ fn host_structs_match_naga_layout() {
         GpuParams64,
         [
             shape, model, steps, panels, nodes, count, iso, cf_nodes, a, b, n_exp, p0, mu0, mu1,
-            kx, ky
+            kx, ky, jump, jump_cap
         ]
     );
     check!(&m64, "SlipIn", GpuSlip64, [sx, sy, phi, _pad]);

@@ -150,6 +150,10 @@ pub struct GpuParams {
     pub kx: f32,
     /// ky, N/m³.
     pub ky: f32,
+    /// The jump search's allowance, N (see `patch::jump_allowance`).
+    pub jump: f32,
+    /// The bracket width (integration variable) below which the jump search may stop early.
+    pub jump_cap: f32,
 }
 
 impl From<&GpuParams64> for GpuParams {
@@ -172,6 +176,8 @@ impl From<&GpuParams64> for GpuParams {
             mu1: p.mu1 as f32,
             kx: p.kx as f32,
             ky: p.ky as f32,
+            jump: p.jump as f32,
+            jump_cap: p.jump_cap as f32,
         }
     }
 }
@@ -248,6 +254,10 @@ pub struct GpuParams64 {
     pub kx: f64,
     /// ky, N/m³.
     pub ky: f64,
+    /// As in [`GpuParams`].
+    pub jump: f64,
+    /// As in [`GpuParams`].
+    pub jump_cap: f64,
 }
 
 /// One slip point of the f64 build; kept in sync with `struct SlipIn`.
@@ -578,6 +588,8 @@ impl SteadyKernel {
             mu1: tire.mu1(),
             kx: tire.kx,
             ky: tire.ky,
+            jump: crate::steady::patch::jump_allowance(tire, disc),
+            jump_cap: crate::steady::patch::jump_cap(tire),
         };
         let (param_bytes, input_bytes): (Vec<u8>, Vec<u8>) = match self.precision {
             Precision::F64 => {

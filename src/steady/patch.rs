@@ -167,8 +167,59 @@ impl Discretization {
 }
 
 /// Relative width (of the integration range) to which a zone-sequence change between lines is
-/// located by bisection (the shader's f64 build uses the same).
+/// located by bisection at most (the shader's f64 build uses the same).
 pub(crate) const JUMP_TOL: f64 = 1e-7;
+
+/// Relative width below which the bisection of a zone-sequence change may stop early, once
+/// the jump it brackets is located well enough (see [`jump_allowance`]). Below it the smooth
+/// variation of the line force across the bracket is far below any jump that matters, so
+/// that the force difference across the bracket measures the jump.
+pub(crate) const JUMP_CAP: f64 = 1e-4;
+
+/// The error a located jump may leave in the forces, relative to F_z (and in M_z^D to
+/// F_z·a): 1e-7, or a hundredth of `--tol` where that is smaller.
+pub(crate) const JUMP_ERR: f64 = 1e-7;
+
+/// The allowance of the jump search: a bracket [a, b] (integration variable v) whose ends'
+/// line forces differ by D = max(|ΔF_x|, |ΔF_y|, |ΔM_z|/a) (N/m) locates its jump well enough
+/// when D·|b − a| ≤ this: the split at the midpoint then misplaces the jump by at most
+/// |b − a|/2, an error of at most D·(dy/dv)·|b − a|/2 ≤ ε F_z in the integral (dy/dv ≤ b on the
+/// rounded shapes, 1 on the rectangle; ε = [`JUMP_ERR`], or `--tol`/100).
+pub(crate) fn jump_allowance(tire: &Tire, disc: &Discretization) -> f64 {
+    let eps = disc.tol.map_or(JUMP_ERR, |t| JUMP_ERR.min(0.01 * t));
+    let jmax = if tire.shape.uses_sine_map() {
+        tire.b
+    } else {
+        1.0
+    };
+    2.0 * eps * tire.fz() / jmax
+}
+
+/// The bracket width (integration variable) below which a jump search may stop early:
+/// [`JUMP_CAP`] of the range.
+pub(crate) fn jump_cap(tire: &Tire) -> f64 {
+    let map = Map::new(tire);
+    JUMP_CAP * (map.hi - map.lo)
+}
+
+/// Whether a jump search may stop at a bracket of width `w` (integration variable) whose ends'
+/// line forces are `fa` and `fb` (fx, fy, mz; those of the midpoints that last moved each
+/// end): `w` within [`JUMP_CAP`] of the range and the jump located within `allow`
+/// ([`jump_allowance`]). Symmetric in the ends, so that a mirrored problem stops alike.
+pub(crate) fn jump_located(
+    fa: [f64; 3],
+    fb: [f64; 3],
+    w: f64,
+    cap: f64,
+    a: f64,
+    allow: f64,
+) -> bool {
+    let d = (fa[0] - fb[0])
+        .abs()
+        .max((fa[1] - fb[1]).abs())
+        .max((fa[2] - fb[2]).abs() / a);
+    w <= cap && d * w <= allow
+}
 
 /// The trail is reported where |F_y| ≥ this fraction of F_z.
 pub const TRAIL_MIN_FY: f64 = 1e-5;
@@ -710,6 +761,7 @@ fn marched_patch(tire: &Tire, slip: &Slip, disc: &Discretization) -> PatchSums {
     let mut samples = compute(&edges, &mut lines);
 
     // 3. Other zone-sequence changes between neighbouring lines: bisect on the signature.
+    let allow = jump_allowance(tire, disc);
     let mut new_edges = Vec::new();
     for pair in samples.windows(2) {
         let (l, r) = (&pair[0], &pair[1]);
@@ -728,14 +780,26 @@ fn marched_patch(tire: &Tire, slip: &Slip, disc: &Discretization) -> PatchSums {
         };
         // A change located to 1e-7 of the width moves the integral by at most ~1e-7 μ0 Fz
         // per jump, well inside the discretization error.
+        // Once the bracket is narrow, it stops as soon as the forces at its ends (those of
+        // the midpoints that moved them: none at an end not yet moved) show the jump located
+        // within the allowance.
         let tol = JUMP_TOL * (map.hi - map.lo);
+        let cap = jump_cap(tire);
+        let (mut fa, mut fb): (Option<[f64; 3]>, Option<[f64; 3]>) = (None, None);
         while (b - a).abs() > tol {
+            if let (Some(x), Some(y)) = (fa, fb) {
+                if jump_located(x, y, (b - a).abs(), cap, tire.a, allow) {
+                    break;
+                }
+            }
             let c = 0.5 * (a + b);
             let (_, _, f) = solve_at(c, &mut lines);
             if f.signature == sa {
                 a = c;
+                fa = Some([f.fx, f.fy, f.mz]);
             } else {
                 b = c;
+                fb = Some([f.fx, f.fy, f.mz]);
             }
         }
         new_edges.push(0.5 * (a + b));
@@ -883,4 +947,71 @@ fn mirrored_sum<T>(items: &[T], term: impl Fn(&T) -> [f64; 4]) -> [f64; 4] {
         }
     }
     acc
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The early stop of the jump search against the search run to its floor (a tolerance of
+    /// 1e-9 makes the allowance 1e-11·F_z, which no bracket above JUMP_TOL meets): each located
+    /// jump moves the forces by at most JUMP_ERR·F_z (M_z^D by JUMP_ERR·F_z·a), and the
+    /// search takes fewer lines.
+    #[test]
+    fn jump_search_stops_within_its_allowance() {
+        let tire = Tire {
+            shape: Shape::Ellipse,
+            ..Tire::default()
+        };
+        let disc = Discretization {
+            estimate: false,
+            ..Discretization::default()
+        };
+        let floor = Discretization {
+            tol: Some(1e-9),
+            ..disc
+        };
+        let fz = tire.fz();
+        let (mut lines, mut lines_floor, mut moved) = (0, 0, 0);
+        for (i, phi) in [5.0f64, 3.33, -5.0, 3.0, 1.0].into_iter().enumerate() {
+            for k in 0..8 {
+                let t = f64::from(k) * 0.8 + i as f64;
+                let s = if phi.abs() > 3.2 { 0.03 } else { 0.2 };
+                let slip = Slip::new(s * t.cos(), s * t.sin(), phi);
+                let a = marched_patch(&tire, &slip, &disc);
+                let b = marched_patch(&tire, &slip, &floor);
+                assert_eq!(a.splits, b.splits, "{slip:?}");
+                let bound = a.splits as f64 * JUMP_ERR * fz;
+                let df = (a.f[0] - b.f[0]).abs().max((a.f[1] - b.f[1]).abs());
+                let dm = (a.f[2] - b.f[2]).abs();
+                assert!(df <= bound, "{slip:?}: {df:e} N > {bound:e} N");
+                assert!(dm <= bound * tire.a, "{slip:?}: {dm:e} N m");
+                if df > 0.0 {
+                    moved += 1;
+                }
+                lines += a.lines;
+                lines_floor += b.lines;
+            }
+        }
+        // The early stops happened (a split moved) and saved at least a tenth of the lines.
+        assert!(moved >= 10, "only {moved} points moved");
+        assert!(
+            10 * lines <= 9 * lines_floor,
+            "{lines} lines against {lines_floor} without the early stop"
+        );
+    }
+
+    #[test]
+    fn jump_located_is_symmetric_and_needs_a_narrow_bracket() {
+        let fa = [100.0, -50.0, 2.0];
+        let fb = [90.0, -45.0, 1.0];
+        // D = max(10, 5, 1/0.1) = 10.
+        assert!(jump_located(fa, fb, 1e-3, 1e-2, 0.1, 1e-2));
+        assert!(jump_located(fb, fa, 1e-3, 1e-2, 0.1, 1e-2));
+        assert!(!jump_located(fa, fb, 2e-3, 1e-2, 0.1, 1e-2));
+        // Wider than the cap: never, however small the jump.
+        assert!(!jump_located(fa, fa, 2e-2, 1e-2, 0.1, 1e-2));
+        // M_z^D counts over the half-length a: 1/0.01 = 100 > 10.
+        assert!(!jump_located(fa, fb, 1e-3, 1e-2, 0.01, 1e-2));
+    }
 }
