@@ -1292,6 +1292,7 @@ fn merge_edges(q: u32, n: u32, track: bool) {
         var o = 0u;
         var kept = 0u;
         var swept = 0u;
+        var intact = true;
         for (var j = 0u; j + 1u < m; j++) {
             swept += 1u;
             let a = sh_edges[eb + j];
@@ -1301,17 +1302,25 @@ fn merge_edges(q: u32, n: u32, track: bool) {
                 o += 1u;
             }
             // Checked, not trusted: a loop cut short leaves o behind.
-            if (!(old[o] <= mid && mid <= old[o + 1u])) { ok = false; }
+            if (!(old[o] <= mid && mid <= old[o + 1u])) { intact = false; }
             if (mask_has(om, o)) {
                 nm = mask_set(nm, j);
             } else {
                 kept += 1u;
-                if (a != old[o] || b != old[o + 1u]) { ok = false; }
+                if (a != old[o] || b != old[o + 1u]) { intact = false; }
             }
         }
         if (copied != on || swept + 1u != m
             || kept + countOneBits(om.x) + countOneBits(om.y) + 1u != on) {
-            ok = false;
+            intact = false;
+        }
+        if (!intact) {
+            // A new edge merged with an old one and moved a kept piece (possible where a piece
+            // is narrower than the merge tolerance), or a loop was cut short: every piece is
+            // solved again, none kept.
+            nm = vec2<u32>(0u);
+            for (var j = 0u; j + 1u < m; j++) { nm = mask_set(nm, j); }
+            sh_kept[q] = vec4<real>(0.0);
         }
         sh_fmask[q] = nm;
     }
@@ -1389,16 +1398,25 @@ fn mask_set(m: vec2<u32>, p: u32) -> vec2<u32> {
     return vec2<u32>(m.x, m.y | (1u << (p - 32u)));
 }
 
-// The piece of the k-th set bit of m (64 if none: a loop cut short, or k out of range).
+// The piece of the k-th set bit of m (64 if none: k out of range, or a loop cut short).
 fn nth_piece(m: vec2<u32>, k: u32) -> u32 {
-    var seen = 0u;
-    for (var p = 0u; p < 64u; p++) {
-        if (mask_has(m, p)) {
-            if (seen == k) { return p; }
-            seen += 1u;
-        }
+    var w = m.x;
+    var base = 0u;
+    var kk = k;
+    let c0 = countOneBits(m.x);
+    if (kk >= c0) {
+        w = m.y;
+        base = 32u;
+        kk -= c0;
     }
-    return 64u;
+    // Clear the kk lowest set bits.
+    var cleared = 0u;
+    for (var i = 0u; i < kk && w != 0u; i++) {
+        w &= w - 1u;
+        cleared += 1u;
+    }
+    if (w == 0u || cleared != kk) { return 64u; }
+    return base + firstTrailingBit(w);
 }
 
 // Kahan sum of (fx, fy, mz, adh) * w over the point q's lines of the wave, taken in

@@ -697,3 +697,29 @@ fn counting_build_matches_and_reports_lane_work() {
         );
     }
 }
+
+/// Points where the f32 search's edge lands within the merge tolerance of an old edge (a
+/// piece narrower than the tolerance beside a leading-edge switch) and moves a piece the
+/// second pass would keep: the kernel then solves every piece again rather than give up (they
+/// went to the CPU, 4 of a 10⁶-point surface, before); the answers agree with the CPU.
+#[test]
+fn a_moved_kept_piece_is_solved_again_on_the_gpu() {
+    let Some(mut g) = gpu() else { return };
+    let mut c = CpuSolver;
+    let tire = Tire::default();
+    let slips = [
+        Slip::new(-0.266_366_366_366_366_35, 0.050_150_150_150_150_175, 0.5),
+        Slip::new(0.266_366_366_366_366_3, 0.050_150_150_150_150_175, 0.5),
+        Slip::new(-0.149_849_849_849_849_84, -0.199_699_699_699_699_7, 0.5),
+        Slip::new(0.149_849_849_849_849_84, -0.199_699_699_699_699_7, 0.5),
+    ];
+    let disc = Discretization::default();
+    let a = g.solve_batch(&tire, &disc, &slips).unwrap();
+    assert_eq!(g.fallbacks(), 0);
+    let b = c.solve_batch(&tire, &disc, &slips).unwrap();
+    for ((ra, rb), s) in a.iter().zip(&b).zip(&slips) {
+        let ef = (ra.fx - rb.fx).abs().max((ra.fy - rb.fy).abs()) / rb.fz;
+        let em = (ra.mz_d - rb.mz_d).abs() / (rb.fz * tire.a);
+        assert!(ef <= 2e-4 && em <= 2e-4, "{s:?}: {ef:e} {em:e}");
+    }
+}
