@@ -176,17 +176,31 @@ pub(crate) const JUMP_TOL: f64 = 1e-7;
 /// that the force difference across the bracket measures the jump.
 pub(crate) const JUMP_CAP: f64 = 1e-4;
 
-/// The error a located jump may leave in the forces, relative to F_z (and in M_z^D to
-/// F_z·a): 1e-7, or a hundredth of `--tol` where that is smaller.
+/// The error a located jump may leave in the forces at the default discretization, relative
+/// to F_z (and in M_z^D to F_z·a): 1e-7, half a percent of that discretization's error
+/// (≲ 2e-5·F_z). See [`jump_error`] for other discretizations.
 pub(crate) const JUMP_ERR: f64 = 1e-7;
+
+/// The error a located jump may leave, relative to F_z, for a discretization: [`JUMP_ERR`]
+/// scaled as the discretization error falls, (24/steps)³ (the march is third order) and
+/// (4/panels)² (the lines at least second order), at most 1e-7; and at most a hundredth of
+/// `--tol`. A refined solution (a reference) thus keeps its jumps placed to well within its
+/// own error, down to the search's floor ([`JUMP_TOL`] of the width).
+pub(crate) fn jump_error(disc: &Discretization) -> f64 {
+    let d = Discretization::default();
+    let steps = (d.steps as f64 / disc.steps as f64).min(1.0);
+    let panels = (d.panels as f64 / disc.panels as f64).min(1.0);
+    let eps = JUMP_ERR * steps.powi(3) * panels.powi(2);
+    disc.tol.map_or(eps, |t| eps.min(0.01 * t))
+}
 
 /// The allowance of the jump search: a bracket [a, b] (integration variable v) whose ends'
 /// line forces differ by D = max(|ΔF_x|, |ΔF_y|, |ΔM_z|/a) (N/m) locates its jump well enough
 /// when D·|b − a| ≤ this: the split at the midpoint then misplaces the jump by at most
 /// |b − a|/2, an error of at most D·(dy/dv)·|b − a|/2 ≤ ε F_z in the integral (dy/dv ≤ b on the
-/// rounded shapes, 1 on the rectangle; ε = [`JUMP_ERR`], or `--tol`/100).
+/// rounded shapes, 1 on the rectangle; ε = [`jump_error`]).
 pub(crate) fn jump_allowance(tire: &Tire, disc: &Discretization) -> f64 {
-    let eps = disc.tol.map_or(JUMP_ERR, |t| JUMP_ERR.min(0.01 * t));
+    let eps = jump_error(disc);
     let jmax = if tire.shape.uses_sine_map() {
         tire.b
     } else {
@@ -999,6 +1013,46 @@ mod tests {
             10 * lines <= 9 * lines_floor,
             "{lines} lines against {lines_floor} without the early stop"
         );
+    }
+
+    /// The allowance shrinks with the discretization's error: a reference keeps the search
+    /// to its floor (within 1e-9·F_z of it on pure spin), a tolerance below 1e-5 tightens it.
+    #[test]
+    fn jump_error_follows_the_discretization() {
+        let d = Discretization::default();
+        assert_eq!(jump_error(&d), JUMP_ERR);
+        let fine = d.refined(2);
+        assert!((jump_error(&fine) - JUMP_ERR / 32.0).abs() < 1e-20);
+        let coarse = Discretization {
+            steps: 8,
+            panels: 2,
+            ..d
+        };
+        assert_eq!(jump_error(&coarse), JUMP_ERR);
+        let tight = Discretization {
+            tol: Some(1e-6),
+            ..d
+        };
+        assert!((jump_error(&tight) - 1e-8).abs() < 1e-20);
+        let tire = Tire {
+            shape: Shape::Ellipse,
+            ..Tire::default()
+        };
+        let reference = Discretization {
+            estimate: false,
+            ..d.refined(8)
+        };
+        let floor = Discretization {
+            tol: Some(1e-9),
+            ..reference
+        };
+        for phi in [5.0, -3.33] {
+            let slip = Slip::new(0.01, 0.02, phi);
+            let a = marched_patch(&tire, &slip, &reference);
+            let b = marched_patch(&tire, &slip, &floor);
+            let df = (a.f[0] - b.f[0]).abs().max((a.f[1] - b.f[1]).abs());
+            assert!(df <= 1e-9 * tire.fz(), "{slip:?}: {df:e} N");
+        }
     }
 
     #[test]
