@@ -792,11 +792,10 @@ fn marched_patch(tire: &Tire, slip: &Slip, disc: &Discretization) -> PatchSums {
         } else {
             (r.v, l.v, r.f.signature)
         };
-        // A change located to 1e-7 of the width moves the integral by at most ~1e-7 μ0 Fz
-        // per jump, well inside the discretization error.
-        // Once the bracket is narrow, it stops as soon as the forces at its ends (those of
-        // the midpoints that moved them: none at an end not yet moved) show the jump located
-        // within the allowance.
+        // At most to JUMP_TOL of the width; once the bracket is narrower than JUMP_CAP, it
+        // stops as soon as the forces at its ends (those of the midpoints that moved them:
+        // none at an end not yet moved) show the jump located within the allowance
+        // (`jump_allowance`: at most `jump_error`·F_z in the integral).
         let tol = JUMP_TOL * (map.hi - map.lo);
         let cap = jump_cap(tire);
         let (mut fa, mut fb): (Option<[f64; 3]>, Option<[f64; 3]>) = (None, None);
