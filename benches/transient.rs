@@ -20,14 +20,13 @@ use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use rayon::prelude::*;
 
 fn transient(c: &mut Criterion) {
-    let batch = batches::full_patch_batch();
-    let (tire, inputs, cells, steps, dist) = (
-        batch.tire,
-        batch.inputs,
-        batch.cells,
-        batch.steps,
-        batch.dist,
-    );
+    let batches::FullPatchBatch {
+        tire,
+        inputs,
+        cells,
+        steps,
+        dist,
+    } = batches::full_patch_batch();
     let mut g = c.benchmark_group("full_patch_256_sine_cases");
     g.sample_size(10);
     g.throughput(Throughput::Elements((inputs.len() * steps) as u64));
@@ -55,9 +54,14 @@ fn transient(c: &mut Criterion) {
 
 fn general(c: &mut Criterion) {
     use bristle::transient::general::{general, History, Start};
-    let batch = batches::general_batch();
-    let (tire, disc, cases) = (batch.tire, batch.disc, batch.cases);
-    let (cells, steps, dist) = (batch.cells, batch.steps, batch.dist);
+    let batches::GeneralBatch {
+        tire,
+        disc,
+        cases,
+        cells,
+        steps,
+        dist,
+    } = batches::general_batch();
     // From the steady state at the first input: every step measured is a step of a
     // deformed, partly sliding patch (not the cheap first steps of an undeformed one).
     let start = Start::Steady;

@@ -174,14 +174,13 @@ fn transient_batches(precision: Precision) -> Result<(), Box<dyn std::error::Err
         "transient batch", "GPU c-s/s", "CPU c-s/s", "GPU/CPU"
     );
     // The full patch: 256 sine cases in sigma_x, 50 steps.
-    let batch = batches::full_patch_batch();
-    let (tire, inputs, cells, steps, dist) = (
-        batch.tire,
-        batch.inputs,
-        batch.cells,
-        batch.steps,
-        batch.dist,
-    );
+    let batches::FullPatchBatch {
+        tire,
+        inputs,
+        cells,
+        steps,
+        dist,
+    } = batches::full_patch_batch();
     let work = (inputs.len() * steps) as f64;
     let g = best_of(2, || {
         gpu.full_patch_batch(&tire, Direction::X, &inputs, dist, cells)
@@ -198,9 +197,14 @@ fn transient_batches(precision: Precision) -> Result<(), Box<dyn std::error::Err
         gpu.evaluations_per_step
     );
     // The general transient: 1024 sine cases with spin, 10 steps from the steady state.
-    let batch = batches::general_batch();
-    let (tire, disc, cases) = (batch.tire, batch.disc, batch.cases);
-    let (cells, steps, dist) = (batch.cells, batch.steps, batch.dist);
+    let batches::GeneralBatch {
+        tire,
+        disc,
+        cases,
+        cells,
+        steps,
+        dist,
+    } = batches::general_batch();
     let work = (cases.len() * steps) as f64;
     let run =
         |e: &mut dyn Engine| e.general_batch(&tire, &disc, &cases, dist, cells, Start::Steady, &[]);

@@ -1343,6 +1343,12 @@ fn jump_located(ea: LineRec, eb: LineRec, w: real) -> bool {
     return w <= P.jump_cap && d * w <= P.jump;
 }
 
+// Whether the search of the pair whose end lines sit at pool slots ea, ea + 1 is done at the
+// bracket [a, b]: at the floor tol, or the jump located (the CPU's loop condition).
+fn search_done(ea: u32, a: real, b: real, tol: real) -> bool {
+    return abs(b - a) <= tol || jump_located(sh_lines[ea], sh_lines[ea + 1u], abs(b - a));
+}
+
 fn line_at(q: u32, v: real, w: real, sx: real, sy: real, phi: real) -> LineRec {
     let yj = map_y(v);
     let lo = solve_line(yj.x, sx, sy, phi);
@@ -1959,8 +1965,7 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
                     var it = sh_pair_left[pr];
                     let ea = ends + 2u * j;
                     for (var level = 0u; level < depth && it > 0u; level++) {
-                        if (abs(b - a) <= tol
-                            || jump_located(sh_lines[ea], sh_lines[ea + 1u], abs(b - a))) {
+                        if (search_done(ea, a, b, tol)) {
                             it = 0u;
                             break;
                         }
@@ -1981,8 +1986,7 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
                         }
                         it -= 1u;
                     }
-                    if (abs(b - a) <= tol
-                        || jump_located(sh_lines[ea], sh_lines[ea + 1u], abs(b - a))) {
+                    if (search_done(ea, a, b, tol)) {
                         it = 0u;
                     } else if (it == 0u) {
                         // Its levels spent before it was located: not a result.

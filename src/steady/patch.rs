@@ -775,6 +775,12 @@ fn marched_patch(tire: &Tire, slip: &Slip, disc: &Discretization) -> PatchSums {
     let mut samples = compute(&edges, &mut lines);
 
     // 3. Other zone-sequence changes between neighbouring lines: bisect on the signature.
+    // At most to JUMP_TOL of the width; once the bracket is narrower than JUMP_CAP, each
+    // search stops as soon as the forces at its ends (those of the midpoints that moved them:
+    // none at an end not yet moved) show the jump located within the allowance
+    // (`jump_allowance`: at most `jump_error`·F_z in the integral).
+    let tol = JUMP_TOL * (map.hi - map.lo);
+    let cap = jump_cap(tire);
     let allow = jump_allowance(tire, disc);
     let mut new_edges = Vec::new();
     for pair in samples.windows(2) {
@@ -792,12 +798,6 @@ fn marched_patch(tire: &Tire, slip: &Slip, disc: &Discretization) -> PatchSums {
         } else {
             (r.v, l.v, r.f.signature)
         };
-        // At most to JUMP_TOL of the width; once the bracket is narrower than JUMP_CAP, it
-        // stops as soon as the forces at its ends (those of the midpoints that moved them:
-        // none at an end not yet moved) show the jump located within the allowance
-        // (`jump_allowance`: at most `jump_error`·F_z in the integral).
-        let tol = JUMP_TOL * (map.hi - map.lo);
-        let cap = jump_cap(tire);
         let (mut fa, mut fb): (Option<[f64; 3]>, Option<[f64; 3]>) = (None, None);
         while (b - a).abs() > tol {
             if let (Some(x), Some(y)) = (fa, fb) {
