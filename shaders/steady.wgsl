@@ -23,6 +23,11 @@ struct Params {
     count: u32,     // slip points in this dispatch
     iso: u32,       // 1 when kx == ky
     cf_nodes: u32,  // Gauss nodes per piece on the phi = 0 path
+    mode: u32,      // 0 the solution; 1 the march companion, 2 the lines companion (see main)
+    write_edges: u32, // mode 0: 1 with the estimate (each point's edges to `edges`, the closed
+                      // form's companion)
+    c_panels: u32,  // mode 2: the companion's uniform panels (half the panels; 2 where one)
+    c_pad: u32,
     a: real,
     b: real,
     n_exp: real,
@@ -51,18 +56,33 @@ struct SlipOut {
     splits: u32,
     _pad0: u32,
     _pad1: u32,
+    // The error estimate's companions (modes 1 and 2; the solution's forces until then):
+    // (F_x, F_y, M_z^D) of the same lines at the companion's steps, and of the half-panel
+    // pieces at the steps (the CPU's `companions`).
+    s_fx: real,
+    s_fy: real,
+    s_mz: real,
+    l_fx: real,
+    l_fy: real,
+    l_mz: real,
+    _pad2: real,
+    _pad3: real,
 }
 
 @group(0) @binding(0) var<uniform> P: Params;
 @group(0) @binding(1) var<storage, read> slips: array<SlipIn>;
 @group(0) @binding(2) var<storage, read_write> outs: array<SlipOut>;
-// Gauss-Legendre (node, weight) on [-1, 1]: first the `nodes` rule, then the `cf_nodes` rule.
+// Gauss-Legendre (node, weight) on [-1, 1]: first the `nodes` rule, then the `cf_nodes` rule,
+// then the rule of cf_nodes / 2 (the closed form's estimate).
 @group(0) @binding(3) var<storage, read> gl: array<vec2<real>>;
+// Each point's edges (MAX_EDGES a point, up to map_hi()): written by the solution (mode 0 with
+// P.write_edges), read by its companions (modes 1, 2).
+@group(0) @binding(4) var<storage, read_write> edges: array<real>;
 
 const WG: u32 = 32u;
 const PI_2: real = 1.5707963267948966;
 const MAX_ZONES: u32 = 64u;
-const MAX_EDGES: u32 = 48u;
+const MAX_EDGES: u32 = MAX_EDGES_HOST;
 const MAX_LINES: u32 = MAX_LINES_HOST;
 const MAX_LE: u32 = 257u;
 const MAX_NEW: u32 = 16u;
@@ -893,6 +913,8 @@ var<private> g_cut: bool;
 var<private> g_work: u32;
 var<private> g_useful: u32;
 var<private> g_capacity: u32;
+// A companion dispatch (P.mode 1, 2): the solution's record of the point on this lane.
+var<private> g_base: SlipOut;
 
 fn mix_sig(sig: u32, code: u32) -> u32 {
     return (sig ^ code) * 16777619u;
@@ -1381,7 +1403,7 @@ fn canary_alive() -> bool {
 // A point's output record: (fx, fy, mz_d, adhesion area), lines solved, splits (or
 // STATUS_UNFINISHED); no lane work.
 fn slip_out(t: vec4<real>, lines: u32, splits: u32) -> SlipOut {
-    return SlipOut(t.x, t.y, t.z, t.w, lines, splits, 0u, 0u);
+    return SlipOut(t.x, t.y, t.z, t.w, lines, splits, 0u, 0u, t.x, t.y, t.z, t.x, t.y, t.z, 0.0, 0.0);
 }
 
 // The point of the current wave that slot s belongs to (PTS if none: a loop cut short).
@@ -1526,9 +1548,49 @@ fn scan_pairs(q: u32) {
     if (np > 0u) { sh_kept[q] = sum_lines(q, true); }
 }
 
+// The lines companion's edges from the solution's (the point's lane; as the CPU's
+// `marched_patch` estimate): with even panels, the solution's edges without the uniform ones
+// of odd index; with odd panels, without any uniform edge, and the uniform edges of
+// P.c_panels added.
+fn companion_edges(q: u32) {
+    let eb = q * MAX_EDGES;
+    let n = sh_nedges[q];
+    let bp = P.panels;
+    let even = bp % 2u == 0u;
+    var m = 0u;
+    var ran = 0u;
+    var want = n;
+    for (var k = 0u; k < n; k++) {
+        ran += 1u;
+        let e = sh_edges[eb + k];
+        var drop = false;
+        want += bp + 1u;
+        for (var i = 0u; i <= bp; i++) {
+            ran += 1u;
+            if ((!even || i % 2u == 1u) && e == sym_point(i, bp)) { drop = true; }
+        }
+        if (!drop) {
+            sh_edges[eb + m] = e;
+            m += 1u;
+        }
+    }
+    sh_nedges[q] = m;
+    if (ran != want) { atomicStore(&sh_ovf[q], 1u); }
+    if (even) { return; }
+    let cp = P.c_panels;
+    if (cp + 1u > MAX_NEW) {
+        atomicStore(&sh_ovf[q], 1u);
+        return;
+    }
+    for (var j = 0u; j <= cp; j++) {
+        sh_new[q * MAX_NEW + j] = sym_point(j, cp);
+    }
+    merge_edges(q, cp + 1u, false);
+}
+
 // One pass over the lines of the points that need it (pass 1: every marched point; pass 2:
-// the points whose search split a panel), in waves that fit the pool. In uniform control
-// flow.
+// the points whose search split a panel; pass 3, a companion's: every piece of its edges),
+// in waves that fit the pool. In uniform control flow.
 fn march_pass(lid: u32, first: u32, npts: u32, which: u32) {
     if (lid == 0u) { sh_wave_hi = 0u; }
     var finished = false;
@@ -1591,7 +1653,7 @@ fn march_pass(lid: u32, first: u32, npts: u32, which: u32) {
             let sl = slips[first + q];
             let i = s - sh_off[q];
             let eb = q * MAX_EDGES;
-            // The first pass: every piece; the second: the pieces of sh_fmask[q].
+            // Passes 1 and 3: every piece; the second: the pieces of sh_fmask[q].
             var piece = i / nodes;
             if (which == 2u) {
                 piece = nth_piece(sh_fmask[q], i / nodes);
@@ -1666,8 +1728,11 @@ fn march_pass(lid: u32, first: u32, npts: u32, which: u32) {
             if (which == 1u) {
                 scan_pairs(q);
                 if (sh_np[q] == 0u) { reduce_point(q, 1u); }
-            } else {
+            } else if (which == 2u) {
                 reduce_point(q, 2u);
+            } else {
+                sh_tot[q] = sum_lines(q, false);
+                sh_summed[q] = 1u;
             }
         }
         workgroupBarrier();
@@ -1710,32 +1775,118 @@ fn closed_point(q: u32, sl: SlipIn) {
             if (v > 0.0 && v < PI_2) { e1 = v; np = 2u; splits = 2u; }
         }
     }
-    let n = P.cf_nodes;
-    let total = np * n;
-    var s = vec4<real>(0.0);
-    var comp = vec4<real>(0.0);
+    // The cf_nodes rule; with the estimate, also the rule of half as many nodes after it in
+    // gl (the CPU's companion of the closed form, to sh_kept).
+    var want = np * P.cf_nodes;
     var summed = 0u;
-    for (var i = 0u; i < total; i++) {
-        summed += 1u;
-        let pnl = i / n;
-        let k = i % n;
-        var lo: real = 0.0;
-        var hi = e1;
-        if (pnl == 1u) { lo = e1; hi = PI_2; }
-        let g = gl[P.nodes + k];
-        let half = 0.5 * (hi - lo);
-        let t = 0.5 * (lo + hi) + half * g.x;
-        let cl = closed_line(sigma, x0_of(P.b * sin_r(t)));
-        let w = 2.0 * half * g.y * P.b * cos_r(t);
-        let term = vec4<real>(-ux * cl.x, -uy * cl.x, -uy * cl.y, cl.z) * w - comp;
-        let tt = s + term;
-        comp = (tt - s) - term;
-        s = tt;
+    for (var rule = 0u; rule < 1u + P.write_edges; rule++) {
+        var n = P.cf_nodes;
+        var g0 = P.nodes;
+        if (rule == 1u) {
+            n = P.cf_nodes / 2u;
+            g0 = P.nodes + P.cf_nodes;
+            want += np * n;
+        }
+        let total = np * n;
+        var s = vec4<real>(0.0);
+        var comp = vec4<real>(0.0);
+        for (var i = 0u; i < total; i++) {
+            summed += 1u;
+            let pnl = i / n;
+            let k = i % n;
+            var lo: real = 0.0;
+            var hi = e1;
+            if (pnl == 1u) { lo = e1; hi = PI_2; }
+            let g = gl[g0 + k];
+            let half = 0.5 * (hi - lo);
+            let t = 0.5 * (lo + hi) + half * g.x;
+            let cl = closed_line(sigma, x0_of(P.b * sin_r(t)));
+            let w = 2.0 * half * g.y * P.b * cos_r(t);
+            let term = vec4<real>(-ux * cl.x, -uy * cl.x, -uy * cl.y, cl.z) * w - comp;
+            let tt = s + term;
+            comp = (tt - s) - term;
+            s = tt;
+        }
+        if (rule == 0u) { sh_tot[q] = s; } else { sh_kept[q] = s; }
     }
-    sh_tot[q] = s;
-    sh_lused[q] = total;
+    sh_lused[q] = want;
     sh_splits[q] = splits;
-    if (summed == total) { sh_summed[q] = 1u; } else { atomicStore(&sh_ovf[q], 1u); }
+    if (summed == want) { sh_summed[q] = 1u; } else { atomicStore(&sh_ovf[q], 1u); }
+}
+
+// The point q's workgroup state before a dispatch's work (its lane).
+fn reset_point(q: u32) {
+    sh_mode[q] = MODE_OFF;
+    atomicStore(&sh_ovf[q], 0u);
+    atomicStore(&sh_done[q], 0u);
+    atomicStore(&sh_used[q], 0u);
+    atomicStore(&sh_nnew[q], 0u);
+    sh_np[q] = 0u;
+    sh_lused[q] = 0u;
+    sh_splits[q] = 0u;
+    sh_summed[q] = 0u;
+    sh_cnt[q] = 0u;
+    sh_tot[q] = vec4<real>(0.0);
+}
+
+// A companion dispatch of the error estimate (P.mode 1: the solution's lines at P.steps, the
+// march companion's; 2: the lines companion's pieces, see companion_edges), on the edges the
+// solution wrote: no leading-edge switches, spin centre or search of its own (as the CPU's
+// companions). It adds its lines to the solution's record and its forces to s_* (mode 1) or
+// l_* (mode 2); a point it cannot finish becomes unfinished (to the CPU). Closed forms and
+// points the solution did not finish are left as they are. The start, each point on its lane:
+// its state and edges.
+fn companion_start(lid: u32, first: u32, npts: u32) {
+    let hi = map_hi();
+    if (lid < PTS) {
+        let q = lid;
+        if (q < npts) {
+            g_base = outs[first + q];
+            let sl = slips[first + q];
+            if (g_base.splits != STATUS_UNFINISHED && !(sl.phi == 0.0 && P.iso == 1u)) {
+                sh_mode[q] = MODE_MARCH;
+                var o = g_base;
+                o.splits = STATUS_UNFINISHED;
+                outs[first + q] = o;
+                // The edges run up to map_hi().
+                var n = 0u;
+                for (var k = 0u; k < MAX_EDGES; k++) {
+                    let e = edges[(first + q) * MAX_EDGES + k];
+                    sh_edges[q * MAX_EDGES + k] = e;
+                    if (e == hi) {
+                        n = k + 1u;
+                        break;
+                    }
+                }
+                sh_nedges[q] = n;
+                if (n < 2u) { atomicStore(&sh_ovf[q], 1u); }
+                if (P.mode == 2u && n >= 2u) { companion_edges(q); }
+            }
+        }
+    }
+}
+
+// The end of a companion dispatch, each point on its lane (after its pass over the pieces).
+fn companion_end(lid: u32, npts: u32, first: u32) {
+    if (lid < npts && sh_mode[lid] == MODE_MARCH) {
+        let q = lid;
+        if (atomicLoad(&sh_ovf[q]) == 0u && sh_summed[q] == 1u && canary_alive()
+            && atomicLoad(&sh_desync) == 0u) {
+            var o = g_base;
+            o.lines += sh_lused[q];
+            let t = sh_tot[q];
+            if (P.mode == 1u) {
+                o.s_fx = t.x;
+                o.s_fy = t.y;
+                o.s_mz = t.z;
+            } else {
+                o.l_fx = t.x;
+                o.l_fy = t.y;
+                o.l_mz = t.z;
+            }
+            outs[first + q] = o;
+        }
+    }
 }
 
 @compute @workgroup_size(32)
@@ -1754,20 +1905,14 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
         g_capacity = 0u;
     }
     if (lid == 0u) { atomicStore(&sh_desync, 0u); }
+    // The solution (P.mode 0) or a companion of its error estimate (1, 2: see companion_start).
+    let solution = P.mode == 0u;
     // ---- each point on its lane: its state, its uniform edges, or its closed form.
-    if (lid < PTS) {
+    if (lid < PTS) { reset_point(lid); }
+    if (!solution) {
+        companion_start(lid, first, npts);
+    } else if (lid < PTS) {
         let q = lid;
-        sh_mode[q] = MODE_OFF;
-        atomicStore(&sh_ovf[q], 0u);
-        atomicStore(&sh_done[q], 0u);
-        atomicStore(&sh_used[q], 0u);
-        atomicStore(&sh_nnew[q], 0u);
-        sh_np[q] = 0u;
-        sh_lused[q] = 0u;
-        sh_splits[q] = 0u;
-        sh_summed[q] = 0u;
-        sh_cnt[q] = 0u;
-        sh_tot[q] = vec4<real>(0.0);
         if (q < npts) {
             // Unfinished until the end says otherwise: on llvmpipe, lanes whose loop work ran
             // out (see sh_desync) may leave the workgroup waiting at a barrier it never
@@ -1788,260 +1933,266 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
     }
     workgroupBarrier();
 
-    // 1. Leading-edge switches, point by point: sign changes of the cheap margin.
-    let m = 16u * panels;
-    var points_seen = 0u;
-    for (var q = 0u; q < npts; q++) {
-        points_seen += 1u;
-        let sl = slips[first + q];
-        if (sl.phi == 0.0 && P.iso == 1u) { continue; }
-        for (var j = lid; j <= m; j += WG) {
-            sh_le[j] = leading_margin(map_y(sym_point(j, m)).x, sl.sx, sl.sy, sl.phi);
-        }
-        workgroupBarrier();
-        for (var j = lid + 1u; j <= m; j += WG) {
-            let pa = sh_le[j - 1u] > 0.0;
-            if (pa != (sh_le[j] > 0.0)) {
-                // a where the margin is > 0, b where it is not (mirror-invariant, as the CPU).
-                var a = sym_point(j - 1u, m);
-                var b = sym_point(j, m);
-                if (!pa) { a = sym_point(j, m); b = sym_point(j - 1u, m); }
-                for (var it = 0u; it < 200u; it++) {
-                    let cc = 0.5 * (a + b);
-                    if (cc == a || cc == b) { break; }
-                    if (leading_margin(map_y(cc).x, sl.sx, sl.sy, sl.phi) > 0.0) { a = cc; } else { b = cc; }
-                }
-                let k = atomicAdd(&sh_nnew[q], 1u);
-                if (k < MAX_NEW) {
-                    sh_new[q * MAX_NEW + k] = 0.5 * (a + b);
-                } else {
-                    atomicStore(&sh_ovf[q], 1u);
-                }
+    if (solution) {
+        // 1. Leading-edge switches, point by point: sign changes of the cheap margin.
+        let m = 16u * panels;
+        var points_seen = 0u;
+        for (var q = 0u; q < npts; q++) {
+            points_seen += 1u;
+            let sl = slips[first + q];
+            if (sl.phi == 0.0 && P.iso == 1u) { continue; }
+            for (var j = lid; j <= m; j += WG) {
+                sh_le[j] = leading_margin(map_y(sym_point(j, m)).x, sl.sx, sl.sy, sl.phi);
             }
-        }
-        workgroupBarrier();
-    }
-    if (points_seen != npts) { atomicStore(&sh_desync, 1u); }
-    // 2. The spin centre (as the CPU's `spin_centre`): the kink where lambda = 0.
-    if (lid < npts && sh_mode[lid] == MODE_MARCH) {
-        let q = lid;
-        let sl = slips[first + q];
-        var n = min(atomicLoad(&sh_nnew[q]), MAX_NEW);
-        if (sl.phi != 0.0) {
-            let yc = -sl.sx / sl.phi;
-            let xc = sl.sy / sl.phi;
-            if (abs(yc) < P.b && abs(xc) < x0_of(yc)) {
-                var v = abs(yc);
-                if (P.shape != SHAPE_RECTANGLE) { v = asin_r(clamp(v / P.b, -1.0, 1.0)); }
-                if (v < hi) {
-                    if (yc < 0.0) { v = -v; }
-                    if (n < MAX_NEW) {
-                        sh_new[q * MAX_NEW + n] = v;
-                        n += 1u;
+            workgroupBarrier();
+            for (var j = lid + 1u; j <= m; j += WG) {
+                let pa = sh_le[j - 1u] > 0.0;
+                if (pa != (sh_le[j] > 0.0)) {
+                    // a where the margin is > 0, b where it is not (mirror-invariant, as the CPU).
+                    var a = sym_point(j - 1u, m);
+                    var b = sym_point(j, m);
+                    if (!pa) { a = sym_point(j, m); b = sym_point(j - 1u, m); }
+                    for (var it = 0u; it < 200u; it++) {
+                        let cc = 0.5 * (a + b);
+                        if (cc == a || cc == b) { break; }
+                        if (leading_margin(map_y(cc).x, sl.sx, sl.sy, sl.phi) > 0.0) { a = cc; } else { b = cc; }
+                    }
+                    let k = atomicAdd(&sh_nnew[q], 1u);
+                    if (k < MAX_NEW) {
+                        sh_new[q * MAX_NEW + k] = 0.5 * (a + b);
                     } else {
                         atomicStore(&sh_ovf[q], 1u);
                     }
                 }
             }
+            workgroupBarrier();
         }
-        sh_splits[q] = n;
-        merge_edges(q, n, false);
+        if (points_seen != npts) { atomicStore(&sh_desync, 1u); }
+        // 2. The spin centre (as the CPU's `spin_centre`): the kink where lambda = 0.
+        if (lid < npts && sh_mode[lid] == MODE_MARCH) {
+            let q = lid;
+            let sl = slips[first + q];
+            var n = min(atomicLoad(&sh_nnew[q]), MAX_NEW);
+            if (sl.phi != 0.0) {
+                let yc = -sl.sx / sl.phi;
+                let xc = sl.sy / sl.phi;
+                if (abs(yc) < P.b && abs(xc) < x0_of(yc)) {
+                    var v = abs(yc);
+                    if (P.shape != SHAPE_RECTANGLE) { v = asin_r(clamp(v / P.b, -1.0, 1.0)); }
+                    if (v < hi) {
+                        if (yc < 0.0) { v = -v; }
+                        if (n < MAX_NEW) {
+                            sh_new[q * MAX_NEW + n] = v;
+                            n += 1u;
+                        } else {
+                            atomicStore(&sh_ovf[q], 1u);
+                        }
+                    }
+                }
+            }
+            sh_splits[q] = n;
+            merge_edges(q, n, false);
+        }
+        workgroupBarrier();
     }
-    workgroupBarrier();
 
     // The first pass: every line of every marched point; the points without zone changes
     // are summed.
-    march_pass(lid, first, npts, 1u);
+    march_pass(lid, first, npts, select(3u, 1u, solution));
 
-    // 3. Other zone-sequence changes between neighbouring lines: bisect on the signature,
-    // the pairs of every point at once.
-    if (lid == 0u) {
-        var np = 0u;
-        var listed = 0u;
-        var want = 0u;
-        for (var q = 0u; q < npts; q++) {
-            if (atomicLoad(&sh_ovf[q]) != 0u) { sh_np[q] = 0u; }
-            want += sh_np[q];
-            for (var i = 0u; i < sh_np[q]; i++) {
-                listed += 1u;
-                sh_plist[np] = q * MAX_NEW + i;
-                np += 1u;
+    if (solution) {
+        // 3. Other zone-sequence changes between neighbouring lines: bisect on the signature,
+        // the pairs of every point at once.
+        if (lid == 0u) {
+            var np = 0u;
+            var listed = 0u;
+            var want = 0u;
+            for (var q = 0u; q < npts; q++) {
+                if (atomicLoad(&sh_ovf[q]) != 0u) { sh_np[q] = 0u; }
+                want += sh_np[q];
+                for (var i = 0u; i < sh_np[q]; i++) {
+                    listed += 1u;
+                    sh_plist[np] = q * MAX_NEW + i;
+                    np += 1u;
+                }
             }
-        }
-        if (listed != want) {
-            for (var q = 0u; q < npts; q++) { atomicStore(&sh_ovf[q], 1u); }
-            np = 0u;
-        }
-        sh_npairs = np;
-        sh_active = np;
-    }
-    let npairs = workgroupUniformLoad(&sh_npairs);
-    if (npairs > 0u) {
-        // The bisections of every pair at once, all lanes but lane 0 (which walks the trees;
-        // llvmpipe caps the loop work of an invocation): each round, the lanes of a pair
-        // evaluate the midpoints of the first d levels of its bisection tree from the current
-        // bracket (2^d - 1 nodes, heap order), and the walk then takes d bisection steps with
-        // them. The same midpoints, the same decisions and the same brackets as one lane
-        // bisecting alone (the CPU's search), in 40/d rounds instead of 40. With more pairs
-        // than lanes, each lane takes several pairs a round (d = 1). A pair stops early, as
-        // the CPU's does, once its bracket is narrow and the forces of the lines at its ends
-        // show the jump located (jump_located): the pool, free between the passes, holds each
-        // tree node's line at its slot and each pair's two ends after the slots.
-        let tol = TOL_SIG_R * (hi - lo);
-        let per = max((WG - 1u) / npairs, 1u);
-        // depth: the most levels whose 2^d - 1 nodes fit the pair's lanes.
-        let depth = 31u - countLeadingZeros(per + 1u);
-        let nodes_per = (1u << depth) - 1u;
-        let slots = npairs * per;
-        let ends = slots;
-        if (ends + 2u * npairs > MAX_LINES) {
-            if (lid == 0u) {
+            if (listed != want) {
                 for (var q = 0u; q < npts; q++) { atomicStore(&sh_ovf[q], 1u); }
-                sh_active = 0u;
+                np = 0u;
             }
-        } else {
-            for (var e = lid; e < 2u * npairs; e += WG) { sh_lines[ends + e].sig = 0u; }
+            sh_npairs = np;
+            sh_active = np;
         }
-        var round = 0u;
-        var rounds_ended = false;
-        loop {
-            let searching = workgroupUniformLoad(&sh_active);
-            if (searching == 0u || round >= 40u) {
-                rounds_ended = true;
-                break;
+        let npairs = workgroupUniformLoad(&sh_npairs);
+        if (npairs > 0u) {
+            // The bisections of every pair at once, all lanes but lane 0 (which walks the trees;
+            // llvmpipe caps the loop work of an invocation): each round, the lanes of a pair
+            // evaluate the midpoints of the first d levels of its bisection tree from the current
+            // bracket (2^d - 1 nodes, heap order), and the walk then takes d bisection steps with
+            // them. The same midpoints, the same decisions and the same brackets as one lane
+            // bisecting alone (the CPU's search), in 40/d rounds instead of 40. With more pairs
+            // than lanes, each lane takes several pairs a round (d = 1). A pair stops early, as
+            // the CPU's does, once its bracket is narrow and the forces of the lines at its ends
+            // show the jump located (jump_located): the pool, free between the passes, holds each
+            // tree node's line at its slot and each pair's two ends after the slots.
+            let tol = TOL_SIG_R * (hi - lo);
+            let per = max((WG - 1u) / npairs, 1u);
+            // depth: the most levels whose 2^d - 1 nodes fit the pair's lanes.
+            let depth = 31u - countLeadingZeros(per + 1u);
+            let nodes_per = (1u << depth) - 1u;
+            let slots = npairs * per;
+            let ends = slots;
+            if (ends + 2u * npairs > MAX_LINES) {
+                if (lid == 0u) {
+                    for (var q = 0u; q < npts; q++) { atomicStore(&sh_ovf[q], 1u); }
+                    sh_active = 0u;
+                }
+            } else {
+                for (var e = lid; e < 2u * npairs; e += WG) { sh_lines[ends + e].sig = 0u; }
             }
-            if (lid >= 1u) {
-                for (var sl = lid - 1u; sl < slots; sl += WG - 1u) {
-                    let j = sl / per;
-                    let k = sl % per;
-                    let pr = sh_plist[j];
-                    let q = pr / MAX_NEW;
-                    var res = 2u;
-                    if (k < nodes_per && sh_pair_left[pr] > 0u) {
+            var round = 0u;
+            var rounds_ended = false;
+            loop {
+                let searching = workgroupUniformLoad(&sh_active);
+                if (searching == 0u || round >= 40u) {
+                    rounds_ended = true;
+                    break;
+                }
+                if (lid >= 1u) {
+                    for (var sl = lid - 1u; sl < slots; sl += WG - 1u) {
+                        let j = sl / per;
+                        let k = sl % per;
+                        let pr = sh_plist[j];
+                        let q = pr / MAX_NEW;
+                        var res = 2u;
+                        if (k < nodes_per && sh_pair_left[pr] > 0u) {
+                            var a = sh_pair_lo[pr];
+                            var b = sh_pair_hi[pr];
+                            // The path from the root to node k: the bits of k + 1 after its
+                            // leading 1 (0: the midpoint had the bracket's signature, a moves;
+                            // 1: b moves).
+                            let n = k + 1u;
+                            let level = 31u - countLeadingZeros(n);
+                            var ok = true;
+                            for (var bit = level; bit > 0u; bit--) {
+                                if (abs(b - a) <= tol) { ok = false; break; }
+                                let cc = 0.5 * (a + b);
+                                if (((n >> (bit - 1u)) & 1u) == 0u) { a = cc; } else { b = cc; }
+                            }
+                            if (ok && level < sh_pair_left[pr] && abs(b - a) > tol) {
+                                let cc = 0.5 * (a + b);
+                                let sp = slips[first + q];
+                                let yc = map_y(cc).x;
+                                let lf = solve_line(yc, sp.sx, sp.sy, sp.phi);
+                                atomicAdd(&sh_used[q], 1u);
+                                if (lf.ok == 0u) {
+                                    atomicStore(&sh_ovf[q], 1u);
+                                }
+                                res = select(1u, 0u, lf.sig == sh_pair_sig[pr]);
+                                let f = line_si(yc, lf);
+                                sh_lines[sl].fx = f.x;
+                                sh_lines[sl].fy = f.y;
+                                sh_lines[sl].mz = f.z;
+                            }
+                        }
+                        sh_tree[sl] = res;
+                    }
+                    count_line(round);
+                }
+                count_phase(lid);
+                workgroupBarrier();
+                if (lid == 0u) {
+                    var left = 0u;
+                    var walked = 0u;
+                    for (var j = 0u; j < npairs; j++) {
+                        walked += 1u;
+                        let pr = sh_plist[j];
                         var a = sh_pair_lo[pr];
                         var b = sh_pair_hi[pr];
-                        // The path from the root to node k: the bits of k + 1 after its
-                        // leading 1 (0: the midpoint had the bracket's signature, a moves;
-                        // 1: b moves).
-                        let n = k + 1u;
-                        let level = 31u - countLeadingZeros(n);
-                        var ok = true;
-                        for (var bit = level; bit > 0u; bit--) {
-                            if (abs(b - a) <= tol) { ok = false; break; }
-                            let cc = 0.5 * (a + b);
-                            if (((n >> (bit - 1u)) & 1u) == 0u) { a = cc; } else { b = cc; }
-                        }
-                        if (ok && level < sh_pair_left[pr] && abs(b - a) > tol) {
-                            let cc = 0.5 * (a + b);
-                            let sp = slips[first + q];
-                            let yc = map_y(cc).x;
-                            let lf = solve_line(yc, sp.sx, sp.sy, sp.phi);
-                            atomicAdd(&sh_used[q], 1u);
-                            if (lf.ok == 0u) {
-                                atomicStore(&sh_ovf[q], 1u);
+                        var k = 0u;
+                        var it = sh_pair_left[pr];
+                        let ea = ends + 2u * j;
+                        for (var level = 0u; level < depth && it > 0u; level++) {
+                            if (search_done(ea, a, b, tol)) {
+                                it = 0u;
+                                break;
                             }
-                            res = select(1u, 0u, lf.sig == sh_pair_sig[pr]);
-                            let f = line_si(yc, lf);
-                            sh_lines[sl].fx = f.x;
-                            sh_lines[sl].fy = f.y;
-                            sh_lines[sl].mz = f.z;
+                            let r = sh_tree[j * per + k];
+                            if (r > 1u) { atomicStore(&sh_ovf[pr / MAX_NEW], 1u); it = 0u; break; }
+                            let cc = 0.5 * (a + b);
+                            // The node's line becomes the end it moved.
+                            var node = sh_lines[j * per + k];
+                            node.sig = 1u;
+                            if (r == 0u) {
+                                a = cc;
+                                sh_lines[ea] = node;
+                                k = 2u * k + 1u;
+                            } else {
+                                b = cc;
+                                sh_lines[ea + 1u] = node;
+                                k = 2u * k + 2u;
+                            }
+                            it -= 1u;
                         }
-                    }
-                    sh_tree[sl] = res;
-                }
-                count_line(round);
-            }
-            count_phase(lid);
-            workgroupBarrier();
-            if (lid == 0u) {
-                var left = 0u;
-                var walked = 0u;
-                for (var j = 0u; j < npairs; j++) {
-                    walked += 1u;
-                    let pr = sh_plist[j];
-                    var a = sh_pair_lo[pr];
-                    var b = sh_pair_hi[pr];
-                    var k = 0u;
-                    var it = sh_pair_left[pr];
-                    let ea = ends + 2u * j;
-                    for (var level = 0u; level < depth && it > 0u; level++) {
                         if (search_done(ea, a, b, tol)) {
                             it = 0u;
-                            break;
+                        } else if (it == 0u) {
+                            // Its levels spent before it was located: not a result.
+                            atomicStore(&sh_ovf[pr / MAX_NEW], 1u);
                         }
-                        let r = sh_tree[j * per + k];
-                        if (r > 1u) { atomicStore(&sh_ovf[pr / MAX_NEW], 1u); it = 0u; break; }
-                        let cc = 0.5 * (a + b);
-                        // The node's line becomes the end it moved.
-                        var node = sh_lines[j * per + k];
-                        node.sig = 1u;
-                        if (r == 0u) {
-                            a = cc;
-                            sh_lines[ea] = node;
-                            k = 2u * k + 1u;
-                        } else {
-                            b = cc;
-                            sh_lines[ea + 1u] = node;
-                            k = 2u * k + 2u;
-                        }
-                        it -= 1u;
+                        sh_pair_lo[pr] = a;
+                        sh_pair_hi[pr] = b;
+                        sh_pair_left[pr] = it;
+                        if (it > 0u) { left += 1u; }
                     }
-                    if (search_done(ea, a, b, tol)) {
-                        it = 0u;
-                    } else if (it == 0u) {
-                        // Its levels spent before it was located: not a result.
-                        atomicStore(&sh_ovf[pr / MAX_NEW], 1u);
+                    // Every node back to "not evaluated": a lane whose loops llvmpipe ended (its
+                    // work spent) leaves it so, and the next walk then fails the point instead
+                    // of reading a stale result.
+                    var cleared = 0u;
+                    for (var s = 0u; s < slots; s++) {
+                        sh_tree[s] = 2u;
+                        cleared += 1u;
                     }
-                    sh_pair_lo[pr] = a;
-                    sh_pair_hi[pr] = b;
-                    sh_pair_left[pr] = it;
-                    if (it > 0u) { left += 1u; }
+                    if (cleared != slots || walked != npairs) {
+                        for (var q = 0u; q < npts; q++) { atomicStore(&sh_ovf[q], 1u); }
+                        left = 0u;
+                    }
+                    sh_active = left;
                 }
-                // Every node back to "not evaluated": a lane whose loops llvmpipe ended (its
-                // work spent) leaves it so, and the next walk then fails the point instead
-                // of reading a stale result.
-                var cleared = 0u;
-                for (var s = 0u; s < slots; s++) {
-                    sh_tree[s] = 2u;
-                    cleared += 1u;
-                }
-                if (cleared != slots || walked != npairs) {
-                    for (var q = 0u; q < npts; q++) { atomicStore(&sh_ovf[q], 1u); }
-                    left = 0u;
-                }
-                sh_active = left;
+                round += 1u;
             }
-            round += 1u;
-        }
-        if (!rounds_ended) { atomicStore(&sh_desync, 1u); }
-        // Each point's new edges on its lane.
-        if (lid < npts && sh_np[lid] > 0u) {
-            let q = lid;
-            let np = sh_np[q];
-            var ended = 0u;
-            for (var i = 0u; i < np; i++) {
-                ended += 1u;
-                let a = sh_pair_lo[q * MAX_NEW + i];
-                let b = sh_pair_hi[q * MAX_NEW + i];
-                // A pair still searching when the rounds ended is not located.
-                if (sh_pair_left[q * MAX_NEW + i] != 0u) {
-                    atomicStore(&sh_ovf[q], 1u);
+            if (!rounds_ended) { atomicStore(&sh_desync, 1u); }
+            // Each point's new edges on its lane.
+            if (lid < npts && sh_np[lid] > 0u) {
+                let q = lid;
+                let np = sh_np[q];
+                var ended = 0u;
+                for (var i = 0u; i < np; i++) {
+                    ended += 1u;
+                    let a = sh_pair_lo[q * MAX_NEW + i];
+                    let b = sh_pair_hi[q * MAX_NEW + i];
+                    // A pair still searching when the rounds ended is not located.
+                    if (sh_pair_left[q * MAX_NEW + i] != 0u) {
+                        atomicStore(&sh_ovf[q], 1u);
+                    }
+                    sh_new[q * MAX_NEW + i] = 0.5 * (a + b);
                 }
-                sh_new[q * MAX_NEW + i] = 0.5 * (a + b);
+                if (ended != np) { atomicStore(&sh_ovf[q], 1u); }
+                merge_edges(q, np, true);
+                sh_splits[q] += np;
+                sh_lused[q] += atomicLoad(&sh_used[q]);
             }
-            if (ended != np) { atomicStore(&sh_ovf[q], 1u); }
-            merge_edges(q, np, true);
-            sh_splits[q] += np;
-            sh_lused[q] += atomicLoad(&sh_used[q]);
+            workgroupBarrier();
+            // The second pass: the pieces that held a zone change solved again on the new
+            // edges; the others are the first pass's (sh_kept), as the CPU keeps its panels.
+            march_pass(lid, first, npts, 2u);
         }
-        workgroupBarrier();
-        // The second pass: the pieces that held a zone change solved again on the new
-        // edges; the others are the first pass's (sh_kept), as the CPU keeps its panels.
-        march_pass(lid, first, npts, 2u);
     }
 
     // ---- the results, each point on its lane.
-    if (lid < npts) {
+    if (!solution) {
+        companion_end(lid, npts, first);
+    } else if (lid < npts) {
         let q = lid;
         var splits = sh_splits[q];
         if (atomicLoad(&sh_ovf[q]) != 0u || sh_summed[q] != 1u || !canary_alive()
@@ -2049,6 +2200,20 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
             splits = STATUS_UNFINISHED;
         }
         var o = slip_out(sh_tot[q], sh_lused[q], splits);
+        if (P.write_edges == 1u && sh_mode[q] == MODE_CLOSED && P.shape != SHAPE_RECTANGLE) {
+            // The closed form's companion: half the Gauss nodes.
+            o.s_fx = sh_kept[q].x;
+            o.s_fy = sh_kept[q].y;
+            o.s_mz = sh_kept[q].z;
+        }
+        // The companions march on the point's edges (a closed form has none: its companions
+        // are its own forces).
+        if (P.write_edges == 1u && splits != STATUS_UNFINISHED && sh_mode[q] == MODE_MARCH) {
+            let n = sh_nedges[q];
+            for (var k = 0u; k < n; k++) {
+                edges[(first + q) * MAX_EDGES + k] = sh_edges[q * MAX_EDGES + k];
+            }
+        }
         if (q == 0u) {
             o._pad0 = g_useful;
             o._pad1 = g_capacity;

@@ -96,8 +96,9 @@ impl Solver for CpuSolver {
 /// or jump points overflow the shader's workgroup arrays is flagged by the shader and solved
 /// on the CPU instead, so that every answer is the same discretized problem.
 ///
-/// Error estimates come from two companion dispatches (half the steps; half the panels), as
-/// the CPU reference's companions, plus the rounding floor of the
+/// Error estimates come from the CPU reference's two companions (the same lines at half the
+/// steps; the solution's edges on half the uniform panels), solved in the same dispatch on
+/// each point's own edges, plus the rounding floor of the
 /// precision ([`GpuSolver::precision_floor`]). With a tolerance, the points that miss it are
 /// refined and dispatched again, grouped by discretization; a point whose tolerance is below
 /// six times the floor (its third below twice the floor: f32 below 1.8e-5, f64 below 6e-12),
@@ -197,23 +198,15 @@ impl GpuSolver {
         slips: &[Slip],
     ) -> Result<Vec<Option<SteadyResult>>> {
         let (same, lines) = crate::steady::patch::companions(disc);
+        // One dispatch: the companions are solved on each point's own edges in it.
         let base = self.dispatch(tire, disc, slips)?;
-        let companions = if disc.estimate {
-            Some((
-                self.dispatch(tire, &same.0, slips)?,
-                self.dispatch(tire, &lines.0, slips)?,
-            ))
-        } else {
-            None
-        };
         let floor = self.precision_floor() * tire.fz();
         let unfinished =
             |o: &crate::gpu::steady::GpuResult| o.splits == crate::gpu::codes::STATUS_UNFINISHED;
-        let three = |o: &crate::gpu::steady::GpuResult| [o.fx, o.fy, o.mz_d];
         Ok(base
             .iter()
-            .enumerate()
-            .map(|(i, o)| {
+            .zip(slips)
+            .map(|(o, slip)| {
                 if unfinished(o) {
                     return None;
                 }
@@ -223,18 +216,23 @@ impl GpuSolver {
                     splits: o.splits as usize,
                     ..PatchSums::default()
                 };
-                if let Some((cs, cl)) = &companions {
-                    let (s, l) = (&cs[i], &cl[i]);
-                    if unfinished(s) || unfinished(l) {
-                        return None;
+                if disc.estimate {
+                    let f = [o.fx, o.fy, o.mz_d];
+                    if slip.phi == 0.0 && tire.is_isotropic() {
+                        // The closed form's estimate, as the CPU's: none on the rectangle,
+                        // else from its companion with half the Gauss nodes.
+                        if tire.shape != crate::model::Shape::Rectangle {
+                            p.err_lines =
+                                crate::steady::patch::closed_form_errors(f, o.companions[0]);
+                        }
+                    } else {
+                        (p.err_steps, p.err_lines) = crate::steady::patch::companion_errors(
+                            f,
+                            o.companions[0],
+                            o.companions[1],
+                            (same.1, lines.1),
+                        );
                     }
-                    p.lines += (s.lines + l.lines) as usize;
-                    (p.err_steps, p.err_lines) = crate::steady::patch::companion_errors(
-                        three(o),
-                        three(s),
-                        three(l),
-                        (same.1, lines.1),
-                    );
                     p.err_round = floor;
                 }
                 Some(finish(tire, &p, disc))

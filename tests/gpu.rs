@@ -114,7 +114,8 @@ fn gpu_matches_cpu_on_random_inputs() {
         q(&est_ratio, 0.5),
         q(&est_ratio, 0.95)
     );
-    // The GPU's companions estimate what the CPU's do (measured: median 1.00, 95 % 1.5).
+    // The GPU's companions are the CPU's, on its own (f32) lines and splits (measured: 5 %
+    // 0.80, median 1.00, 95 % 2.8; in f64 they agree to 2e-12·F_z, gpu_f64_matches_cpu_to_1e_9).
     let median = q(&est_ratio, 0.5);
     assert!(
         (0.8..=1.25).contains(&median),
@@ -313,7 +314,7 @@ fn gpu_f64_matches_cpu_to_1e_9() {
     };
     let mut c = CpuSolver;
     let mut rng = Rng(0xf64_0007);
-    let (mut worst_f, mut worst_m, mut n) = (0.0f64, 0.0f64, 0);
+    let (mut worst_f, mut worst_m, mut worst_e, mut n) = (0.0f64, 0.0f64, 0.0f64, 0);
     for t in 0..24 {
         let tire = random_tire(&mut rng);
         let model = SlidingModel::ALL[t % 3];
@@ -332,6 +333,7 @@ fn gpu_f64_matches_cpu_to_1e_9() {
             }
             worst_f = worst_f.max(ef);
             worst_m = worst_m.max((ra.mz_d - rb.mz_d).abs() / (rb.fz * tire.a));
+            worst_e = worst_e.max(estimate_gap(ra, rb, tire.a));
         }
     }
     // Pure spin on the ellipse (the spin centre, leading-edge switches and re-adhesions
@@ -366,18 +368,42 @@ fn gpu_f64_matches_cpu_to_1e_9() {
         }
         worst_f = worst_f.max(ef);
         worst_m = worst_m.max((ra.mz_d - rb.mz_d).abs() / (rb.fz * ell.a));
+        worst_e = worst_e.max(estimate_gap(ra, rb, ell.a));
     }
     assert!(
         searched >= 48,
         "only {searched} of 64 pure-spin points searched"
     );
     println!(
-        "f64 GPU vs CPU on {n} points: worst |dF| = {worst_f:.3e} Fz, |dM| = {worst_m:.3e} Fz·a"
+        "f64 GPU vs CPU on {n} points: worst |dF| = {worst_f:.3e} Fz, |dM| = {worst_m:.3e} Fz·a, \
+         error estimates within {worst_e:.3e} Fz"
     );
     assert!(
         worst_f <= 1e-9 && worst_m <= 1e-9,
         "{worst_f:e} {worst_m:e}"
     );
+    // The GPU's companions are the CPU's (the same lines at half the steps, the solution's
+    // edges on half the panels; a closed form's half the Gauss nodes): its estimates are the
+    // CPU's plus the f64 rounding floor, 1e-12·F_z (a point solved on the CPU has no floor).
+    assert!(worst_e <= 2e-12, "error estimates differ by {worst_e:e} Fz");
+}
+
+/// The largest difference between an f64 GPU result's error estimates (less the rounding
+/// floor) and the CPU's, relative to F_z (M_z^D's over F_z·a).
+fn estimate_gap(
+    g: &bristle::steady::SteadyResult,
+    c: &bristle::steady::SteadyResult,
+    a: f64,
+) -> f64 {
+    let floor = bristle::engine::GPU_F64_FLOOR * c.fz;
+    [
+        (g.err_est - floor - c.err_est) / c.fz,
+        (g.err_est_mz - floor * a - c.err_est_mz) / (c.fz * a),
+        (g.err_steps - c.err_steps) / c.fz,
+        (g.err_lines - c.err_lines) / c.fz,
+    ]
+    .into_iter()
+    .fold(0.0, |m, d| m.max(d.abs()))
 }
 
 /// A fine discretization (200 steps) with much stick-slip (χ ≈ 0.03, anisotropic, the

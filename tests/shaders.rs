@@ -83,38 +83,52 @@ fn host_structs_match_naga_layout() {
     }
     let m32 = naga::front::wgsl::parse_str(&steady_source(Precision::F32)).unwrap();
     let m64 = naga::front::wgsl::parse_str(&steady_source(Precision::F64)).unwrap();
-    check!(
-        &m32,
-        "Params",
-        GpuParams,
-        [
-            shape, model, steps, panels, nodes, count, iso, cf_nodes, a, b, n_exp, p0, mu0, mu1,
-            kx, ky, jump, jump_cap
-        ]
-    );
-    check!(&m32, "SlipIn", GpuSlip, [sx, sy, phi, _pad]);
-    check!(
-        &m32,
-        "SlipOut",
-        GpuOut,
-        [fx, fy, mz_d, adh_area, lines, splits, _pad0, _pad1]
-    );
-    check!(
-        &m64,
-        "Params",
-        GpuParams64,
-        [
-            shape, model, steps, panels, nodes, count, iso, cf_nodes, a, b, n_exp, p0, mu0, mu1,
-            kx, ky, jump, jump_cap
-        ]
-    );
-    check!(&m64, "SlipIn", GpuSlip64, [sx, sy, phi, _pad]);
-    check!(
-        &m64,
-        "SlipOut",
-        GpuOut64,
-        [fx, fy, mz_d, adh_area, lines, splits, _pad0, _pad1]
-    );
+    // The steady shader's structs, the same fields in both precisions.
+    macro_rules! check_steady {
+        ($module:expr, $params:ty, $slip:ty, $out:ty) => {{
+            check!(
+                $module,
+                "Params",
+                $params,
+                [
+                    shape,
+                    model,
+                    steps,
+                    panels,
+                    nodes,
+                    count,
+                    iso,
+                    cf_nodes,
+                    mode,
+                    write_edges,
+                    c_panels,
+                    c_pad,
+                    a,
+                    b,
+                    n_exp,
+                    p0,
+                    mu0,
+                    mu1,
+                    kx,
+                    ky,
+                    jump,
+                    jump_cap
+                ]
+            );
+            check!($module, "SlipIn", $slip, [sx, sy, phi, _pad]);
+            check!(
+                $module,
+                "SlipOut",
+                $out,
+                [
+                    fx, fy, mz_d, adh_area, lines, splits, _pad0, _pad1, s_fx, s_fy, s_mz, l_fx,
+                    l_fy, l_mz, _pad2, _pad3
+                ]
+            );
+        }};
+    }
+    check_steady!(&m32, GpuParams, GpuSlip, GpuOut);
+    check_steady!(&m64, GpuParams64, GpuSlip64, GpuOut64);
     let mt = naga::front::wgsl::parse_str(&bristle::gpu::transient::transient_source()).unwrap();
     check!(
         &mt,

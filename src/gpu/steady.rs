@@ -63,6 +63,7 @@ pub fn steady_source_layout(p: Precision, counting: bool, layout: SteadyLayout) 
     };
     format!(
         "{}const PTS_HOST: u32 = {}u;\nconst KEYS_HOST: u32 = {}u;\n\
+         const MAX_EDGES_HOST: u32 = {MAX_EDGES_WGSL}u;\n\
          const COUNTING: bool = {counting};\n{prelude}\n{STEADY_WGSL}",
         super::codes::wgsl_prelude(layout.pool),
         layout.points,
@@ -134,6 +135,16 @@ pub struct GpuParams {
     pub iso: u32,
     /// Gauss nodes per piece on the φ = 0 path.
     pub cf_nodes: u32,
+    /// 0 the solution; 1 the march companion of the error estimate, 2 the lines companion
+    /// (`patch::companions`), each on the edges the solution wrote.
+    pub mode: u32,
+    /// Mode 0: 1 with the error estimate (the solution writes each point's edges for the
+    /// companions that follow; a closed form adds its companion with half the Gauss nodes).
+    pub write_edges: u32,
+    /// Mode 2: the lines companion's uniform panels.
+    pub c_panels: u32,
+    /// Padding.
+    pub c_pad: u32,
     /// a, m.
     pub a: f32,
     /// b, m.
@@ -168,6 +179,10 @@ impl From<&GpuParams64> for GpuParams {
             count: p.count,
             iso: p.iso,
             cf_nodes: p.cf_nodes,
+            mode: p.mode,
+            write_edges: p.write_edges,
+            c_panels: p.c_panels,
+            c_pad: 0,
             a: p.a as f32,
             b: p.b as f32,
             n_exp: p.n_exp as f32,
@@ -216,6 +231,23 @@ pub struct GpuOut {
     pub _pad0: u32,
     /// Padding.
     pub _pad1: u32,
+    /// The march companion's F_x, N (modes 1, 2 of `GpuParams`; a closed form's companion
+    /// with half the Gauss nodes; else F_x).
+    pub s_fx: f32,
+    /// The march companion's F_y, N.
+    pub s_fy: f32,
+    /// The march companion's M_z^D, N·m.
+    pub s_mz: f32,
+    /// The lines companion's F_x, N.
+    pub l_fx: f32,
+    /// The lines companion's F_y, N.
+    pub l_fy: f32,
+    /// The lines companion's M_z^D, N·m.
+    pub l_mz: f32,
+    /// Padding.
+    pub _pad2: f32,
+    /// Padding.
+    pub _pad3: f32,
 }
 
 /// Uniform parameters of the f64 build; kept in sync with `struct Params` with real = f64.
@@ -238,6 +270,14 @@ pub struct GpuParams64 {
     pub iso: u32,
     /// As in [`GpuParams`].
     pub cf_nodes: u32,
+    /// As in [`GpuParams`].
+    pub mode: u32,
+    /// As in [`GpuParams`].
+    pub write_edges: u32,
+    /// As in [`GpuParams`].
+    pub c_panels: u32,
+    /// Padding.
+    pub c_pad: u32,
     /// a, m.
     pub a: f64,
     /// b, m.
@@ -294,6 +334,22 @@ pub struct GpuOut64 {
     pub _pad0: u32,
     /// Padding.
     pub _pad1: u32,
+    /// As in [`GpuOut`].
+    pub s_fx: f64,
+    /// As in [`GpuOut`].
+    pub s_fy: f64,
+    /// As in [`GpuOut`].
+    pub s_mz: f64,
+    /// As in [`GpuOut`].
+    pub l_fx: f64,
+    /// As in [`GpuOut`].
+    pub l_fy: f64,
+    /// As in [`GpuOut`].
+    pub l_mz: f64,
+    /// Padding.
+    pub _pad2: f64,
+    /// Padding.
+    pub _pad3: f64,
 }
 
 /// A result of either build, widened to f64.
@@ -311,6 +367,12 @@ pub struct GpuResult {
     pub lines: u32,
     /// Jump splits (u32::MAX: overflowed, solve on the CPU).
     pub splits: u32,
+    /// The error estimate's companions (`patch::companions`), each (F_x, F_y, M_z^D) in
+    /// N, N, N·m: the same lines at the march companion's steps, and the lines companion's
+    /// pieces (the solution's edges on half the uniform panels) at the same steps. A closed
+    /// form (φ = 0, isotropic; not the rectangle) has its companion with half the Gauss nodes
+    /// first. Without the estimate, both are the solution's forces.
+    pub companions: [[f64; 3]; 2],
     /// The counting build's useful lane work: the work units (an adhesion zone or a sliding
     /// step of a line march) of every invocation of the point's workgroup, reported on the
     /// workgroup's first point (0 on the others, in the engine's build, and for a workgroup of
@@ -321,6 +383,10 @@ pub struct GpuResult {
     /// efficiency, the fraction of the lock-step lane-iterations doing useful work.
     pub capacity: u32,
 }
+
+/// Most edges (piece ends) of a slip point in the shader: its uniform panel edges and every
+/// split (`MAX_EDGES` there).
+pub const MAX_EDGES_WGSL: usize = 48;
 
 /// Largest discretization the shader's workgroup arrays hold.
 pub const MAX_PANELS: usize = 16;
@@ -346,12 +412,15 @@ pub struct SteadyKernel {
     ctx: GpuContext,
     pipeline: wgpu::ComputePipeline,
     layout: wgpu::BindGroupLayout,
-    params: wgpu::Buffer,
+    /// The parameters of each dispatch of a chunk: the solution and the estimate's two
+    /// companions (`Params.mode` 0, 1, 2).
+    params: [wgpu::Buffer; 3],
     /// Two sets of buffers: chunk k + 1 runs while chunk k is read back.
     bufs: [Option<Bufs>; 2],
     gl_key: Option<(usize, usize)>,
     gl: Option<wgpu::Buffer>,
-    bind: [Option<wgpu::BindGroup>; 2],
+    /// Per set, per mode.
+    bind: [[Option<wgpu::BindGroup>; 3]; 2],
     precision: Precision,
     wg_layout: SteadyLayout,
     timer: [Option<super::KernelTimer>; 2],
@@ -365,6 +434,8 @@ struct Bufs {
     cap: usize,
     input: wgpu::Buffer,
     output: wgpu::Buffer,
+    /// Each point's edges, `MAX_EDGES_WGSL` reals: from the solution to its companions.
+    edges: wgpu::Buffer,
     staging: wgpu::Buffer,
 }
 
@@ -431,10 +502,13 @@ impl SteadyKernel {
                 buffer_entry(1, T::Storage { read_only: true }, ss, false),
                 buffer_entry(2, T::Storage { read_only: false }, so, false),
                 buffer_entry(3, T::Storage { read_only: true }, sg, false),
+                buffer_entry(4, T::Storage { read_only: false }, sg / 2, false),
             ],
         )?;
-        let params = ctx.uniform_buffer("steady params", sp);
-        let max_by_binding = (ctx.limits.max_storage_buffer_binding_size as usize) / so;
+        let params = [0, 1, 2].map(|_| ctx.uniform_buffer("steady params", sp));
+        // The largest per-point array bounds the chunk: the edges (MAX_EDGES_WGSL reals).
+        let max_by_binding =
+            (ctx.limits.max_storage_buffer_binding_size as usize) / so.max(MAX_EDGES_WGSL * sg / 2);
         let chunk = max_by_binding.clamp(1, 1 << 18);
         let timer = [super::KernelTimer::new(&ctx), super::KernelTimer::new(&ctx)];
         Ok(SteadyKernel {
@@ -445,7 +519,7 @@ impl SteadyKernel {
             bufs: [None, None],
             gl_key: None,
             gl: None,
-            bind: [None, None],
+            bind: Default::default(),
             precision,
             wg_layout,
             timer,
@@ -473,7 +547,7 @@ impl SteadyKernel {
         if self.bufs[set].as_ref().is_some_and(|b| b.cap >= n) {
             return;
         }
-        self.bind[set] = None;
+        self.bind[set] = Default::default();
         let cap = n.next_power_of_two().min(self.chunk.max(n));
         let dev = &self.ctx.device;
         let mk = |label, size: usize, usage| {
@@ -485,11 +559,12 @@ impl SteadyKernel {
             })
         };
         use wgpu::BufferUsages as U;
-        let (_, ss, so, _) = sizes(self.precision);
+        let (_, ss, so, sg) = sizes(self.precision);
         self.bufs[set] = Some(Bufs {
             cap,
             input: mk("steady in", cap * ss, U::STORAGE | U::COPY_DST),
             output: mk("steady out", cap * so, U::STORAGE | U::COPY_SRC),
+            edges: mk("steady edges", cap * MAX_EDGES_WGSL * sg / 2, U::STORAGE),
             staging: mk("steady staging", cap * so, U::MAP_READ | U::COPY_DST),
         });
     }
@@ -498,8 +573,8 @@ impl SteadyKernel {
         if self.gl_key == Some((nodes, cf)) {
             return;
         }
-        let mut data: Vec<[f64; 2]> = Vec::with_capacity(nodes + cf);
-        for n in [nodes, cf] {
+        let mut data: Vec<[f64; 2]> = Vec::with_capacity(nodes + cf + cf / 2);
+        for n in [nodes, cf, cf / 2] {
             let r = gauss_legendre_cached(n);
             data.extend(r.0.iter().zip(&r.1).map(|(&x, &w)| [x, w]));
         }
@@ -519,7 +594,7 @@ impl SteadyKernel {
         self.ctx.queue.write_buffer(&buf, 0, &bytes);
         self.gl = Some(buf);
         self.gl_key = Some((nodes, cf));
-        self.bind = [None, None];
+        self.bind = Default::default();
     }
 
     /// Solves a batch of slip points; results in the order of `slips`.
@@ -568,6 +643,7 @@ impl SteadyKernel {
         let n = slips.len();
         let t0 = std::time::Instant::now();
         self.ensure_bufs(set, n);
+        let companions = crate::steady::patch::companions(disc);
         let p = GpuParams64 {
             shape: super::codes::shape_code(tire.shape),
             model: super::codes::model_code(disc.model),
@@ -577,6 +653,10 @@ impl SteadyKernel {
             count: n as u32,
             iso: u32::from(tire.is_isotropic()),
             cf_nodes: cf as u32,
+            mode: 0,
+            write_edges: u32::from(disc.estimate),
+            c_panels: companions.1 .0.panels as u32,
+            c_pad: 0,
             a: tire.a,
             b: tire.b,
             n_exp: match tire.shape {
@@ -591,7 +671,34 @@ impl SteadyKernel {
             jump: crate::steady::patch::jump_allowance(tire, disc),
             jump_cap: crate::steady::patch::jump_cap(tire),
         };
-        let (param_bytes, input_bytes): (Vec<u8>, Vec<u8>) = match self.precision {
+        // The solution, then (with the estimate) its companions on its edges: the same lines
+        // at the companion's steps, and the half-panel pieces.
+        let modes: Vec<GpuParams64> = if disc.estimate {
+            vec![
+                p,
+                GpuParams64 {
+                    mode: 1,
+                    write_edges: 0,
+                    steps: companions.0 .0.steps as u32,
+                    ..p
+                },
+                GpuParams64 {
+                    mode: 2,
+                    write_edges: 0,
+                    ..p
+                },
+            ]
+        } else {
+            vec![p]
+        };
+        let param_bytes: Vec<Vec<u8>> = modes
+            .iter()
+            .map(|m| match self.precision {
+                Precision::F64 => bytemuck::bytes_of(m).to_vec(),
+                Precision::F32 => bytemuck::bytes_of(&GpuParams::from(m)).to_vec(),
+            })
+            .collect();
+        let input_bytes: Vec<u8> = match self.precision {
             Precision::F64 => {
                 let input: Vec<GpuSlip64> = slips
                     .iter()
@@ -602,13 +709,9 @@ impl SteadyKernel {
                         _pad: 0.0,
                     })
                     .collect();
-                (
-                    bytemuck::bytes_of(&p).to_vec(),
-                    bytemuck::cast_slice(&input).to_vec(),
-                )
+                bytemuck::cast_slice(&input).to_vec()
             }
             Precision::F32 => {
-                let p32 = GpuParams::from(&p);
                 let input: Vec<GpuSlip> = slips
                     .iter()
                     .map(|s| GpuSlip {
@@ -618,45 +721,44 @@ impl SteadyKernel {
                         _pad: 0.0,
                     })
                     .collect();
-                (
-                    bytemuck::bytes_of(&p32).to_vec(),
-                    bytemuck::cast_slice(&input).to_vec(),
-                )
+                bytemuck::cast_slice(&input).to_vec()
             }
         };
         let (Some(bufs), Some(gl)) = (self.bufs[set].as_ref(), self.gl.as_ref()) else {
             return Err(Error::Gpu("buffers missing".into()));
         };
-        // The uniform is shared by the two sets: a write is ordered after the submissions
+        // The uniforms are shared by the two sets: a write is ordered after the submissions
         // before it, so the chunk in flight keeps its own parameters.
         let q = &self.ctx.queue;
-        q.write_buffer(&self.params, 0, &param_bytes);
+        for (buf, bytes) in self.params.iter().zip(&param_bytes) {
+            q.write_buffer(buf, 0, bytes);
+        }
         q.write_buffer(&bufs.input, 0, &input_bytes);
         let dev = &self.ctx.device;
-        let bind = self.bind[set].get_or_insert_with(|| {
-            dev.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("steady"),
-                layout: &self.layout,
-                entries: &[
-                    wgpu::BindGroupEntry {
-                        binding: 0,
-                        resource: self.params.as_entire_binding(),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 1,
-                        resource: bufs.input.as_entire_binding(),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 2,
-                        resource: bufs.output.as_entire_binding(),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 3,
-                        resource: gl.as_entire_binding(),
-                    },
-                ],
-            })
-        });
+        for (mode, slot) in self.bind[set].iter_mut().enumerate() {
+            slot.get_or_insert_with(|| {
+                let res = [
+                    self.params[mode].as_entire_binding(),
+                    bufs.input.as_entire_binding(),
+                    bufs.output.as_entire_binding(),
+                    gl.as_entire_binding(),
+                    bufs.edges.as_entire_binding(),
+                ];
+                let entries: Vec<wgpu::BindGroupEntry> = res
+                    .into_iter()
+                    .enumerate()
+                    .map(|(i, resource)| wgpu::BindGroupEntry {
+                        binding: i as u32,
+                        resource,
+                    })
+                    .collect();
+                dev.create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: Some("steady"),
+                    layout: &self.layout,
+                    entries: &entries,
+                })
+            });
+        }
         let (gx, gy) = self
             .ctx
             .workgroup_grid(n.div_ceil(self.wg_layout.points as usize));
@@ -670,8 +772,12 @@ impl SteadyKernel {
                 timestamp_writes: timer.map(|t| t.writes()),
             });
             pass.set_pipeline(&self.pipeline);
-            pass.set_bind_group(0, &*bind, &[]);
-            pass.dispatch_workgroups(gx, gy, 1);
+            // Separate dispatches (not one): a software adapter caps each invocation's loop
+            // work, and the companions would take their share of the solution's.
+            for bind in self.bind[set].iter().take(modes.len()).flatten() {
+                pass.set_bind_group(0, bind, &[]);
+                pass.dispatch_workgroups(gx, gy, 1);
+            }
         }
         if let Some(t) = timer {
             t.resolve(&mut enc);
@@ -703,6 +809,10 @@ impl SteadyKernel {
                     adh_area: f64::from(o.adh_area),
                     lines: o.lines,
                     splits: o.splits,
+                    companions: [
+                        [o.s_fx, o.s_fy, o.s_mz].map(f64::from),
+                        [o.l_fx, o.l_fy, o.l_mz].map(f64::from),
+                    ],
                     useful: o._pad0,
                     capacity: o._pad1,
                 }));
@@ -720,6 +830,7 @@ impl SteadyKernel {
                     adh_area: o.adh_area,
                     lines: o.lines,
                     splits: o.splits,
+                    companions: [[o.s_fx, o.s_fy, o.s_mz], [o.l_fx, o.l_fy, o.l_mz]],
                     useful: o._pad0,
                     capacity: o._pad1,
                 }));
@@ -754,9 +865,12 @@ pub const MAX_DISPATCH_WORK: f64 = (1u64 << 30) as f64;
 
 /// A slip point's estimated work, line steps: its uniform lines times the sliding steps; a
 /// spinning point three times that for its zone-change searches; a closed-form point (φ = 0,
-/// isotropic) the lines of its closed form.
+/// isotropic) the lines of its closed form. With the error estimate, a marched point twice
+/// that (its companions: the same lines at half the steps, the half-panel pieces at the
+/// steps).
 pub fn point_work(tire: &Tire, disc: &Discretization, s: &Slip) -> f64 {
-    let march = (disc.panels * disc.nodes * disc.steps.max(1)) as f64;
+    let companions = if disc.estimate { 2.0 } else { 1.0 };
+    let march = companions * (disc.panels * disc.nodes * disc.steps.max(1)) as f64;
     if s.phi == 0.0 && tire.is_isotropic() {
         2.0 * disc.nodes.max(12) as f64
     } else if s.phi == 0.0 {

@@ -625,15 +625,12 @@ fn closed_form_patch(tire: &Tire, slip: &Slip, disc: &Discretization) -> PatchSu
             ..PatchSums::default()
         };
     }
-    // Error estimate: the integrand is analytic on each piece, so Gauss–Legendre converges
-    // geometrically and doubling the nodes squares the relative error: from the companion
-    // with half the nodes, |ΔF|²/|F| (with a floor at the rounding of the sum).
+    // Error estimate: from the companion with half the nodes (`closed_form_errors`).
     let half_nodes = quadrature(n / 2);
-    let err_lines = [0, 1, 2].map(|k| {
-        let d = (f[k] - half_nodes[k]).abs();
-        let squared = d * (d / f[k].abs().max(f64::MIN_POSITIVE)).min(1.0);
-        squared.max(16.0 * f64::EPSILON * f[k].abs())
-    });
+    let err_lines = closed_form_errors(
+        [f[0], f[1], f[2]],
+        [half_nodes[0], half_nodes[1], half_nodes[2]],
+    );
     PatchSums {
         f,
         lines: (edges.len() - 1) * (n + n / 2),
@@ -641,6 +638,18 @@ fn closed_form_patch(tire: &Tire, slip: &Slip, disc: &Discretization) -> PatchSu
         err_lines,
         ..PatchSums::default()
     }
+}
+
+/// The closed form's error estimate of (F_x, F_y, M_z^D) from its forces `f` and those of its
+/// companion with half the Gauss nodes, `half` (N, N, N·m): the integrand is analytic on
+/// each piece, so that Gauss–Legendre converges geometrically and doubling the nodes squares
+/// the relative error: |ΔF|²/|F|, with a floor at the rounding of the sum.
+pub(crate) fn closed_form_errors(f: [f64; 3], half: [f64; 3]) -> [f64; 3] {
+    [0, 1, 2].map(|k| {
+        let d = (f[k] - half[k]).abs();
+        let squared = d * (d / f[k].abs().max(f64::MIN_POSITIVE)).min(1.0);
+        squared.max(16.0 * f64::EPSILON * f[k].abs())
+    })
 }
 
 /// Gauss nodes per piece on the φ = 0 path (the integrand is analytic in τ on each piece).
