@@ -11,8 +11,10 @@
 //! steps, χ = 0) and the general transient (1024 sine cases with spin, 10 steps from the
 //! steady state), case-steps/s, and the full-patch kernel's evaluations of F(ρ) per step.
 //!
-//! `cargo run --release --example gpu_workloads [-- --f64] [-- --repeat N] [-- --transient]`
-//! (N timed runs of the engine's build, best of; 0: the counting build alone, no time)
+//! `cargo run --release --example gpu_workloads [-- --f64] [-- --repeat N] [-- --transient]
+//! [-- --estimate]` (N timed runs of the engine's build, best of; 0: the counting build alone,
+//! no time; `--estimate`: with the error estimate's two companion dispatches, as the engine's
+//! default)
 //! (a software adapter counts: on lavapipe this measures the balance, not the hardware)
 
 #[path = "../benches/batches/mod.rs"]
@@ -78,7 +80,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut counting = SteadyKernel::counting(ctx.clone(), precision)?;
     let mut kernel = SteadyKernel::new(ctx, precision)?;
     println!("workgroup layout: {:?}", kernel.layout());
-    let disc = Discretization::default();
+    // The kernel alone (the workloads), or with `--estimate` also the error estimate's
+    // two companion dispatches (the default of the engine and the command line).
+    let disc = Discretization {
+        estimate: args.iter().any(|a| a == "--estimate"),
+        ..Discretization::default()
+    };
     println!(
         "{:<28} {:>7} {:>10} {:>11} {:>9} {:>8} {:>12} {:>11}",
         "workload",
@@ -90,12 +97,6 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         "points/s",
         "1-core ms"
     );
-    // The CPU reference on one thread, the same discretization (no estimate, as the kernel
-    // here): the work each workload holds, whatever the adapter.
-    let cpu_disc = Discretization {
-        estimate: false,
-        ..disc
-    };
     let mut first_cpu: Option<f64> = None;
     // One untimed point first: a driver may compile the pipeline at its first dispatch
     // (llvmpipe does, for some 15 s), which no timed run should hold.
@@ -121,9 +122,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             .count();
         let lines = res.iter().map(|r| f64::from(r.lines)).sum::<f64>() / res.len() as f64;
         let ms = best * 1e3;
+        // The CPU reference on one thread, the same discretization: the work each workload
+        // holds, whatever the adapter.
         let t = std::time::Instant::now();
         for s in &slips {
-            std::hint::black_box(bristle::steady::patch::solve_unchecked(&tire, s, &cpu_disc));
+            std::hint::black_box(bristle::steady::patch::solve_unchecked(&tire, s, &disc));
         }
         let cpu_ms = t.elapsed().as_secs_f64() * 1e3;
         let rel = first_ms.map_or(String::new(), |f: f64| {

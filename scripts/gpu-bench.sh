@@ -12,7 +12,7 @@
 # `run` unpacks the loaders, lists the adapters, runs the GPU-vs-CPU tests on the hardware
 # adapter (BRISTLE_REQUIRE_GPU=1), times the steady kernel on the four workloads of
 # examples/gpu_workloads.rs (lane efficiency, kernel time from timestamps, points/s; f32,
-# then f64 where the adapter has it) and the transient batches (full patch, general; GPU and
+# f32 with the error estimate, then f64 where the adapter has it) and the transient batches (full patch, general; GPU and
 # CPU case-steps/s), and prints one table (also written to $OUT/gpu-bench.txt when $OUT is
 # set). Meant to finish in under five minutes on an H100.
 set -euo pipefail
@@ -69,6 +69,8 @@ run)
     BRISTLE_REQUIRE_GPU=1 timeout 90 .gpubench/test-general_gpu 2>&1 | grep -E '^test |test result' || echo "tests/general_gpu.rs: FAILED or timed out"
     echo "== steady kernel, f32, and the transient batches"
     timeout 90 .gpubench/gpu_workloads --repeat 5 --transient
+    echo "== steady kernel, f32, with the error estimate's companion dispatches (the default)"
+    timeout 60 .gpubench/gpu_workloads --repeat 3 --estimate
     echo "== steady kernel, f64"
     timeout 60 .gpubench/gpu_workloads --f64 --repeat 3 || echo "(no f64 on this adapter)"
   } 2>&1 | grep -v 'XDG_RUNTIME_DIR' | tee "$out"
