@@ -83,9 +83,11 @@ fn gpu_matches_cpu_on_random_inputs() {
             diffs.push(ef);
             // The GPU's estimate: its own companions plus the f32 rounding floor.
             assert!(ra.err_est >= bristle::engine::GPU_F32_FLOOR * rb.fz);
-            est_ratio.push(
-                (ra.err_est - bristle::engine::GPU_F32_FLOOR * rb.fz) / rb.err_est.max(1e-300),
-            );
+            // The estimates compared where the CPU's is above the f32 rounding of the sums
+            // (below, both are noise under the floor that the GPU adds).
+            if rb.err_est >= 1e-6 * rb.fz {
+                est_ratio.push((ra.err_est - bristle::engine::GPU_F32_FLOOR * rb.fz) / rb.err_est);
+            }
             let what =
                 format!("seed {seed:#x} tire {t} {tire:?} {model:?} {s:?}: gpu {ra:?} cpu {rb:?}");
             if ef > worst_f.0 {
@@ -109,17 +111,26 @@ fn gpu_matches_cpu_on_random_inputs() {
     );
     est_ratio.sort_by(f64::total_cmp);
     println!(
-        "GPU err_est (less the floor) / CPU err_est quantiles: 5 % {:.2}, 50 % {:.2}, 95 % {:.2}",
+        "GPU err_est (less the floor) / CPU err_est quantiles ({} points): 5 % {:.2}, 50 % {:.2}, 95 % {:.2}",
+        est_ratio.len(),
         q(&est_ratio, 0.05),
         q(&est_ratio, 0.5),
         q(&est_ratio, 0.95)
     );
-    // The GPU's companions are the CPU's, on its own (f32) lines and splits (measured: 5 %
-    // 0.80, median 1.00, 95 % 2.8; in f64 they agree to 2e-12·F_z, gpu_f64_matches_cpu_to_1e_9).
-    let median = q(&est_ratio, 0.5);
+    // The GPU's companions are the CPU's, on its own (f32) lines and splits (measured on the
+    // points whose CPU estimate is at least 1e-6·F_z: 5 % 0.98, median 1.00, 95 % 1.02; the
+    // companions solved from scratch before, each with its own search, gave 0.98, 1.00, 1.03:
+    // in f32 the two agree alike). In f64 they agree to 2e-12·F_z
+    // (gpu_f64_matches_cpu_to_1e_9).
     assert!(
-        (0.8..=1.25).contains(&median),
-        "median estimate ratio {median}"
+        est_ratio.len() >= 1000,
+        "{} estimates compared",
+        est_ratio.len()
+    );
+    let (lo, hi) = (q(&est_ratio, 0.05), q(&est_ratio, 0.95));
+    assert!(
+        lo >= 0.9 && hi <= 1.1,
+        "estimate ratio quantiles 5 % {lo}, 95 % {hi}"
     );
     println!("worst |dF| = {:.3e} Fz at {}", worst_f.0, worst_f.1);
     println!("worst |dM| = {:.3e} Fz·a at {}", worst_m.0, worst_m.1);
