@@ -97,8 +97,9 @@ impl Solver for CpuSolver {
 /// on the CPU instead, so that every answer is the same discretized problem.
 ///
 /// Error estimates come from the CPU reference's two companions (the same lines at half the
-/// steps; the solution's edges on half the uniform panels), solved in the same dispatch on
-/// each point's own edges, plus the rounding floor of the
+/// steps; the solution's edges on half the uniform panels; a closed form's half the Gauss
+/// nodes), solved by the kernel on each point's own edges (two more dispatches of each
+/// chunk, no search of their own), plus the rounding floor of the
 /// precision ([`GpuSolver::precision_floor`]). With a tolerance, the points that miss it are
 /// refined and dispatched again, grouped by discretization; a point whose tolerance is below
 /// six times the floor (its third below twice the floor: f32 below 1.8e-5, f64 below 6e-12),
@@ -198,7 +199,8 @@ impl GpuSolver {
         slips: &[Slip],
     ) -> Result<Vec<Option<SteadyResult>>> {
         let (same, lines) = crate::steady::patch::companions(disc);
-        // One dispatch: the companions are solved on each point's own edges in it.
+        // The kernel solves the companions too where the discretization asks for the
+        // estimate (`GpuResult::companions`).
         let base = self.dispatch(tire, disc, slips)?;
         let floor = self.precision_floor() * tire.fz();
         let unfinished =
