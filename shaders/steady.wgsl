@@ -1867,7 +1867,7 @@ fn companion_start(lid: u32, first: u32, npts: u32) {
 }
 
 // The end of a companion dispatch, each point on its lane (after its pass over the pieces).
-fn companion_end(lid: u32, npts: u32, first: u32) {
+fn companion_end(lid: u32, first: u32, npts: u32) {
     if (lid < npts && sh_mode[lid] == MODE_MARCH) {
         let q = lid;
         if (atomicLoad(&sh_ovf[q]) == 0u && sh_summed[q] == 1u && canary_alive()
@@ -2191,7 +2191,7 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(num_workgroups) nwg: vec
 
     // ---- the results, each point on its lane.
     if (!solution) {
-        companion_end(lid, npts, first);
+        companion_end(lid, first, npts);
     } else if (lid < npts) {
         let q = lid;
         var splits = sh_splits[q];

@@ -198,7 +198,6 @@ impl GpuSolver {
         disc: &Discretization,
         slips: &[Slip],
     ) -> Result<Vec<Option<SteadyResult>>> {
-        let (same, lines) = crate::steady::patch::companions(disc);
         // The kernel solves the companions too where the discretization asks for the
         // estimate (`GpuResult::companions`).
         let base = self.dispatch(tire, disc, slips)?;
@@ -219,22 +218,13 @@ impl GpuSolver {
                     ..PatchSums::default()
                 };
                 if disc.estimate {
-                    let f = [o.fx, o.fy, o.mz_d];
-                    if slip.phi == 0.0 && tire.is_isotropic() {
-                        // The closed form's estimate, as the CPU's: none on the rectangle,
-                        // else from its companion with half the Gauss nodes.
-                        if tire.shape != crate::model::Shape::Rectangle {
-                            p.err_lines =
-                                crate::steady::patch::closed_form_errors(f, o.companions[0]);
-                        }
-                    } else {
-                        (p.err_steps, p.err_lines) = crate::steady::patch::companion_errors(
-                            f,
-                            o.companions[0],
-                            o.companions[1],
-                            (same.1, lines.1),
-                        );
-                    }
+                    (p.err_steps, p.err_lines) = crate::steady::patch::estimate_parts(
+                        tire,
+                        slip,
+                        disc,
+                        [o.fx, o.fy, o.mz_d],
+                        o.companions,
+                    );
                     p.err_round = floor;
                 }
                 Some(finish(tire, &p, disc))

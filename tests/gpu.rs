@@ -120,7 +120,7 @@ fn gpu_matches_cpu_on_random_inputs() {
     // The GPU's companions are the CPU's, on its own (f32) lines and splits (measured on the
     // points whose CPU estimate is at least 1e-6·F_z: 5 % 0.98, median 1.00, 95 % 1.02; the
     // companions solved from scratch before, each with its own search, gave 0.98, 1.00, 1.03:
-    // in f32 the two agree alike). In f64 they agree to 2e-12·F_z
+    // in f32 the two agree alike). In f64 they agree to round-off
     // (gpu_f64_matches_cpu_to_1e_9).
     assert!(
         est_ratio.len() >= 1000,
@@ -395,26 +395,29 @@ fn gpu_f64_matches_cpu_to_1e_9() {
     );
     // The GPU's companions are the CPU's (the same lines at half the steps, the solution's
     // edges on half the panels; a closed form's half the Gauss nodes): its estimates are the
-    // CPU's plus the f64 rounding floor, 1e-12·F_z (a point solved on the CPU has no floor).
-    assert!(worst_e <= 2e-12, "error estimates differ by {worst_e:e} Fz");
+    // CPU's plus the f64 rounding floor, to round-off (measured 6.1e-16·F_z).
+    assert!(worst_e <= 1e-13, "error estimates differ by {worst_e:e} Fz");
 }
 
 /// The largest difference between an f64 GPU result's error estimates (less the rounding
-/// floor) and the CPU's, relative to F_z (M_z^D's over F_z·a).
+/// floor, which a point the shader handed to the CPU does not carry) and the CPU's, relative
+/// to F_z (M_z^D's over F_z·a).
 fn estimate_gap(
     g: &bristle::steady::SteadyResult,
     c: &bristle::steady::SteadyResult,
     a: f64,
 ) -> f64 {
-    let floor = bristle::engine::GPU_F64_FLOOR * c.fz;
-    [
-        (g.err_est - floor - c.err_est) / c.fz,
-        (g.err_est_mz - floor * a - c.err_est_mz) / (c.fz * a),
-        (g.err_steps - c.err_steps) / c.fz,
-        (g.err_lines - c.err_lines) / c.fz,
-    ]
-    .into_iter()
-    .fold(0.0, |m, d| m.max(d.abs()))
+    let gap = |floor: f64| {
+        [
+            (g.err_est - floor - c.err_est) / c.fz,
+            (g.err_est_mz - floor * a - c.err_est_mz) / (c.fz * a),
+            (g.err_steps - c.err_steps) / c.fz,
+            (g.err_lines - c.err_lines) / c.fz,
+        ]
+        .into_iter()
+        .fold(0.0f64, |m, d| m.max(d.abs()))
+    };
+    gap(bristle::engine::GPU_F64_FLOOR * c.fz).min(gap(0.0))
 }
 
 /// A fine discretization (200 steps) with much stick-slip (χ ≈ 0.03, anisotropic, the

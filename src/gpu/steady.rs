@@ -448,6 +448,12 @@ impl std::fmt::Debug for SteadyKernel {
     }
 }
 
+/// A point's edges in the edge buffer, bytes: `MAX_EDGES_WGSL` reals.
+fn edge_bytes(p: Precision) -> usize {
+    let (_, _, _, gauss_pair) = sizes(p);
+    MAX_EDGES_WGSL * gauss_pair / 2
+}
+
 /// (params, slip, out, Gauss pair) sizes in bytes for a precision.
 fn sizes(p: Precision) -> (usize, usize, usize, usize) {
     use std::mem::size_of;
@@ -506,9 +512,9 @@ impl SteadyKernel {
             ],
         )?;
         let params = [0, 1, 2].map(|_| ctx.uniform_buffer("steady params", sp));
-        // The largest per-point array bounds the chunk: the edges (MAX_EDGES_WGSL reals).
+        // The largest per-point array bounds the chunk: the edges.
         let max_by_binding =
-            (ctx.limits.max_storage_buffer_binding_size as usize) / so.max(MAX_EDGES_WGSL * sg / 2);
+            (ctx.limits.max_storage_buffer_binding_size as usize) / so.max(edge_bytes(precision));
         let chunk = max_by_binding.clamp(1, 1 << 18);
         let timer = [super::KernelTimer::new(&ctx), super::KernelTimer::new(&ctx)];
         Ok(SteadyKernel {
@@ -559,12 +565,12 @@ impl SteadyKernel {
             })
         };
         use wgpu::BufferUsages as U;
-        let (_, ss, so, sg) = sizes(self.precision);
+        let (_, ss, so, _) = sizes(self.precision);
         self.bufs[set] = Some(Bufs {
             cap,
             input: mk("steady in", cap * ss, U::STORAGE | U::COPY_DST),
             output: mk("steady out", cap * so, U::STORAGE | U::COPY_SRC),
-            edges: mk("steady edges", cap * MAX_EDGES_WGSL * sg / 2, U::STORAGE),
+            edges: mk("steady edges", cap * edge_bytes(self.precision), U::STORAGE),
             staging: mk("steady staging", cap * so, U::MAP_READ | U::COPY_DST),
         });
     }
@@ -871,7 +877,7 @@ pub const MAX_DISPATCH_WORK: f64 = (1u64 << 30) as f64;
 pub fn point_work(tire: &Tire, disc: &Discretization, s: &Slip) -> f64 {
     let companions = if disc.estimate { 2.0 } else { 1.0 };
     let march = companions * (disc.panels * disc.nodes * disc.steps.max(1)) as f64;
-    if s.phi == 0.0 && tire.is_isotropic() {
+    if crate::steady::patch::has_closed_form(tire, s) {
         2.0 * disc.nodes.max(12) as f64
     } else if s.phi == 0.0 {
         march

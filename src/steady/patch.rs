@@ -331,7 +331,7 @@ pub fn solve_unchecked(tire: &Tire, slip: &Slip, disc: &Discretization) -> Stead
 
 /// One solve at exactly this discretization (its tolerance ignored).
 fn solve_fixed(tire: &Tire, slip: &Slip, disc: &Discretization) -> SteadyResult {
-    let sums = if slip.phi == 0.0 && tire.is_isotropic() {
+    let sums = if has_closed_form(tire, slip) {
         closed_form_patch(tire, slip, disc)
     } else {
         marched_patch(tire, slip, disc)
@@ -355,6 +355,37 @@ pub(crate) struct PatchSums {
     /// Rounding floor of the arithmetic, N (the GPU's f32; 0 on the CPU, where it is far
     /// below the discretization error).
     pub(crate) err_round: f64,
+}
+
+/// Whether a slip point has the closed form: φ = 0 on an isotropic tire, every line
+/// (11.92)–(11.96), no marching.
+pub(crate) fn has_closed_form(tire: &Tire, slip: &Slip) -> bool {
+    slip.phi == 0.0 && tire.is_isotropic()
+}
+
+/// The error estimate's (march part, lines part) of (F_x, F_y, M_z^D) from a solution `f` and
+/// its companions' forces `comp` (N, N, N·m), as the CPU makes them: with the closed form,
+/// `comp[0]` is its companion with half the Gauss nodes ([`closed_form_errors`]; none on the
+/// rectangle, whose lines are all one closed form); else the companions of [`companions`],
+/// the same lines at half the steps and the half-panel pieces ([`companion_errors`]). For an
+/// engine that solves the companions apart from the solution (the GPU's).
+#[cfg(feature = "gpu")]
+pub(crate) fn estimate_parts(
+    tire: &Tire,
+    slip: &Slip,
+    disc: &Discretization,
+    f: [f64; 3],
+    comp: [[f64; 3]; 2],
+) -> ([f64; 3], [f64; 3]) {
+    if !has_closed_form(tire, slip) {
+        let ((_, step_scale), (_, line_scale)) = companions(disc);
+        return companion_errors(f, comp[0], comp[1], (step_scale, line_scale));
+    }
+    if tire.shape == Shape::Rectangle {
+        ([0.0; 3], [0.0; 3])
+    } else {
+        ([0.0; 3], closed_form_errors(f, comp[0]))
+    }
 }
 
 /// The two companions of the error estimate, each with the factor its difference is scaled
