@@ -104,8 +104,7 @@ fn output(c: &mut Criterion) {
             sink.len()
         })
     });
-    let header = g.header();
-    let columns: Vec<&str> = header.split(',').collect();
+    let columns = g.columns();
     group.bench_function("parquet", |b| {
         b.iter(|| {
             let mut sink: Vec<u8> = Vec::with_capacity(pts.len() * 60);

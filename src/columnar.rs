@@ -5,9 +5,10 @@
 //! default Cargo feature `parquet`.
 
 use crate::error::{Error, Result};
+use crate::schema::Column;
 use crate::slip::Slip;
 use crate::steady::SteadyResult;
-use crate::surface::Inputs;
+use crate::surface::{row_values, Inputs};
 use parquet::basic::Compression;
 use parquet::data_type::DoubleType;
 use parquet::file::metadata::KeyValue;
@@ -16,34 +17,8 @@ use parquet::file::writer::SerializedFileWriter;
 use std::io::Write;
 use std::sync::Arc;
 
-/// The columns that may be empty (null): the pneumatic trail where there is no force, the
-/// error estimates where none was made.
-const OPTIONAL: [&str; 3] = ["trail", "err_est", "err_est_mz"];
-
 fn perr(e: parquet::errors::ParquetError) -> Error {
     Error::Output(format!("writing Parquet: {e}"))
-}
-
-/// The values of one surface row, in the CSV's column order (`None`: an empty cell).
-pub fn row_values(s: &Slip, inp: &Inputs, r: &SteadyResult) -> Vec<Option<f64>> {
-    let mut v: Vec<Option<f64>> = [
-        s.sx, s.sy, s.phi, r.fx, r.fy, r.mz_d, r.mz, r.fz, r.fx_n, r.fy_n,
-    ]
-    .into_iter()
-    .map(Some)
-    .collect();
-    v.push(r.trail);
-    v.push(Some(r.adhesion_fraction));
-    for e in [r.err_est, r.err_est_mz] {
-        v.push(r.estimated.then_some(e));
-    }
-    v.extend(
-        [inp.kappa, inp.alpha_deg, inp.gamma_deg]
-            .into_iter()
-            .flatten()
-            .map(Some),
-    );
-    v
 }
 
 /// A Parquet file of surface rows, written a row group at a time.
@@ -53,13 +28,14 @@ pub struct SurfaceParquet<W: Write + Send> {
 }
 
 impl<W: Write + Send> SurfaceParquet<W> {
-    /// Starts the file with the columns `columns` (the CSV header's names).
-    pub fn new(out: W, columns: &[&str]) -> Result<SurfaceParquet<W>> {
-        let optional: Vec<bool> = columns.iter().map(|c| OPTIONAL.contains(c)).collect();
+    /// Starts the file with the columns `columns` ([`crate::surface::Grid::columns`]):
+    /// OPTIONAL where a row may leave the column empty, else REQUIRED.
+    pub fn new(out: W, columns: &[Column]) -> Result<SurfaceParquet<W>> {
+        let optional: Vec<bool> = columns.iter().map(|c| c.nullable).collect();
         let mut schema = String::from("message bristle_surface {\n");
-        for (c, &opt) in columns.iter().zip(&optional) {
-            let rep = if opt { "OPTIONAL" } else { "REQUIRED" };
-            schema.push_str(&format!("  {rep} DOUBLE {c};\n"));
+        for c in columns {
+            let rep = if c.nullable { "OPTIONAL" } else { "REQUIRED" };
+            schema.push_str(&format!("  {rep} DOUBLE {};\n", c.name));
         }
         schema.push('}');
         let schema = Arc::new(parquet::schema::parser::parse_message_type(&schema).map_err(perr)?);

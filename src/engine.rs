@@ -349,9 +349,10 @@ impl Solver for GpuSolver {
 }
 
 /// Engine choice (the `--engine` option: a contract).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum EngineChoice {
     /// A hardware GPU if present, else the CPU.
+    #[default]
     Auto,
     /// The CPU engine; never touches wgpu.
     Cpu,

@@ -64,14 +64,25 @@ pub enum Error {
         /// The allowed range, in words.
         allowed: &'static str,
     },
-    /// `--tol` was asked for without the error estimate.
-    #[error("`--tol` needs the error estimate: drop `--no-estimate`")]
+    /// A tolerance was asked for without the error estimate.
+    #[error("a tolerance needs the error estimate: turn the estimate on")]
     TolWithoutEstimate,
-    /// The `--tol` tolerance is out of range.
-    #[error("`--tol` = {} is out of range: allowed 1e-9 to 0.1 (relative to Fz)", num(*value))]
+    /// The tolerance is out of range.
+    #[error("tolerance {} is out of range: allowed 1e-9 to 0.1 (relative to Fz)", num(*value))]
     InvalidTolerance {
         /// The value that was given.
         value: f64,
+    },
+    /// A name that is none of an option's choices (an engine, a precision, a sliding
+    /// model).
+    #[error("unknown {} `{value}`: allowed {allowed}", option.noun())]
+    UnknownName {
+        /// The option.
+        option: crate::options::SolveOption,
+        /// What was given.
+        value: String,
+        /// The names allowed, comma separated.
+        allowed: String,
     },
     /// A discretization option is out of range.
     #[error("discretization `{name}` = {value} is out of range: allowed {allowed}")]
@@ -149,6 +160,26 @@ pub enum Error {
         /// What the GPU engine supports.
         allowed: &'static str,
     },
+}
+
+impl Error {
+    /// The solve option this error concerns, if it concerns one: the front doors add their
+    /// spelling of it (the command line's flag, Python's keyword).
+    pub fn option(&self) -> Option<crate::options::SolveOption> {
+        use crate::options::SolveOption as O;
+        match self {
+            Error::InvalidTolerance { .. } => Some(O::Tol),
+            Error::TolWithoutEstimate => Some(O::Estimate),
+            Error::UnknownName { option, .. } => Some(*option),
+            Error::InvalidDiscretization { name, .. } => match *name {
+                "panels" => Some(O::Panels),
+                "nodes" => Some(O::Nodes),
+                "steps" => Some(O::Steps),
+                _ => None,
+            },
+            _ => None,
+        }
+    }
 }
 
 fn line_of(line: usize) -> String {

@@ -23,8 +23,9 @@ use crate::engine::Solver;
 use crate::error::{Error, Result};
 use crate::model::Tire;
 use crate::output::num;
+use crate::schema::Column;
 use crate::slip::Slip;
-use crate::steady::{Discretization, SteadyResult};
+use crate::steady::{Discretization, SteadyResult, STEADY_COLUMNS};
 use std::io::Write;
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -355,21 +356,25 @@ impl Grid {
         (Slip::new(sx, sy, phi), inp)
     }
 
-    /// The CSV header.
-    pub fn header(&self) -> String {
-        let mut h = String::from(
-            "sx,sy,phi,fx,fy,mz_d,mz,fz,fx_n,fy_n,trail,adhesion_fraction,err_est,err_est_mz",
-        );
+    /// The columns of the grid's rows: the steady row's ([`STEADY_COLUMNS`]), then the
+    /// user's variables where the grid is in them (kappa, alpha_deg, gamma_deg).
+    pub fn columns(&self) -> Vec<Column> {
+        let mut c = STEADY_COLUMNS.to_vec();
         if matches!(self.x, XAxis::Kappa(_)) {
-            h.push_str(",kappa");
+            c.push(INPUT_COLUMNS[0]);
         }
         if matches!(self.y, YAxis::AlphaDeg(_)) {
-            h.push_str(",alpha_deg");
+            c.push(INPUT_COLUMNS[1]);
         }
         if matches!(self.z, ZAxis::GammaDeg(_)) {
-            h.push_str(",gamma_deg");
+            c.push(INPUT_COLUMNS[2]);
         }
-        h
+        c
+    }
+
+    /// The CSV header (the names of [`Grid::columns`]).
+    pub fn header(&self) -> String {
+        crate::schema::header(&self.columns())
     }
 
     /// The grid as JSON (for the sidecar).
@@ -388,44 +393,35 @@ impl Grid {
     }
 }
 
-/// Writes one CSV row.
+/// The columns of the user's variables of a grid in practical slip, slip angle or camber
+/// (after [`STEADY_COLUMNS`], those of the grid's axes: [`Grid::columns`]).
+pub const INPUT_COLUMNS: [Column; 3] = [
+    Column::new("kappa", "1", "practical longitudinal slip κ (11.24)"),
+    Column::new("alpha_deg", "deg", "slip angle α (11.25)"),
+    Column::new("gamma_deg", "deg", "camber angle γ (sect. 11.1.9)"),
+];
+
+/// The values of one surface row, in the order of [`Grid::columns`]: the steady row
+/// ([`SteadyResult::row`]), then the user's variables the grid is in (`None`: an empty cell).
+pub fn row_values(s: &Slip, inp: &Inputs, r: &SteadyResult) -> Vec<Option<f64>> {
+    let mut v = r.row(s).to_vec();
+    v.extend(
+        [inp.kappa, inp.alpha_deg, inp.gamma_deg]
+            .into_iter()
+            .flatten()
+            .map(Some),
+    );
+    v
+}
+
+/// Writes one CSV row (the values of [`row_values`]).
 pub fn write_row(
     w: &mut dyn Write,
     s: &Slip,
     inp: &Inputs,
     r: &SteadyResult,
 ) -> std::io::Result<()> {
-    use crate::output::write_num;
-    for (k, v) in [
-        s.sx, s.sy, s.phi, r.fx, r.fy, r.mz_d, r.mz, r.fz, r.fx_n, r.fy_n,
-    ]
-    .into_iter()
-    .enumerate()
-    {
-        if k > 0 {
-            w.write_all(b",")?;
-        }
-        write_num(w, v)?;
-    }
-    w.write_all(b",")?;
-    if let Some(t) = r.trail {
-        write_num(w, t)?;
-    }
-    w.write_all(b",")?;
-    write_num(w, r.adhesion_fraction)?;
-    for v in [r.err_est, r.err_est_mz] {
-        w.write_all(b",")?;
-        if r.estimated {
-            write_num(w, v)?;
-        }
-    }
-    for v in [inp.kappa, inp.alpha_deg, inp.gamma_deg]
-        .into_iter()
-        .flatten()
-    {
-        w.write_all(b",")?;
-        write_num(w, v)?;
-    }
+    crate::schema::write_cells(w, row_values(s, inp, r), true)?;
     writeln!(w)
 }
 

@@ -114,15 +114,8 @@ fn gpu_engine_with_adapter() {
     let o = bristle(&[
         "solve", "--sx", "0", "--sy", "-0.185", "--phi", "0.21", "--engine", "gpu",
     ]);
-    if !o.status.success() {
-        assert!(
-            std::env::var("BRISTLE_REQUIRE_GPU").map_or(true, |v| v != "1"),
-            "BRISTLE_REQUIRE_GPU=1 but --engine gpu failed: {}",
-            stderr(&o)
-        );
-        eprintln!("SKIPPED: no GPU adapter");
-        return;
-    }
+    let ran = o.status.success().then_some(()).ok_or_else(|| stderr(&o));
+    require_gpu!(common::Need::Adapter, ran);
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(v["engine"], "gpu");
     assert!(v["device"].as_str().is_some_and(|d| !d.is_empty()));

@@ -12,20 +12,15 @@ use bristle::steady::Discretization;
 use bristle::transient::engine::cpu_general_batch;
 use bristle::transient::general::{GeneralTrace, History, Start};
 use bristle::transient::Input;
-use common::{random_tire, Rng};
+use common::{random_tire, Need, Rng};
 
 fn kernel(precision: Precision) -> Option<GeneralKernel> {
-    let ctx = match GpuContext::open(true, precision == Precision::F64) {
-        Ok(c) => c,
-        Err(e) => {
-            let f64_missing = precision == Precision::F64 && GpuContext::new(true).is_ok();
-            if std::env::var("BRISTLE_REQUIRE_GPU").is_ok_and(|v| v == "1") && !f64_missing {
-                panic!("BRISTLE_REQUIRE_GPU=1 but no GPU adapter: {e}");
-            }
-            eprintln!("SKIPPED: no adapter for {precision:?} ({e})");
-            return None;
-        }
+    let need = match precision {
+        Precision::F32 => Need::Adapter,
+        Precision::F64 => Need::F64,
     };
+    let got = GpuContext::open(true, precision == Precision::F64);
+    let ctx = common::gpu_or_skip(need, &format!("the general kernel in {precision:?}"), got)?;
     let k = GeneralKernel::new(ctx, precision).expect("the general pipeline builds");
     eprintln!("general kernel on {}", k.device());
     Some(k)

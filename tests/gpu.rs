@@ -8,22 +8,15 @@ use bristle::model::Tire;
 use bristle::slip::Slip;
 use bristle::steady::{Discretization, SlidingModel};
 use bristle::transient::Engine as _;
-use common::{random_tire, Rng};
+use common::{random_tire, Need, Rng};
 
-fn gpu() -> Option<GpuSolver> {
-    match GpuSolver::new(true) {
-        Ok(g) => {
-            eprintln!("GPU engine on {}", g.device());
-            Some(g)
-        }
-        Err(e) => {
-            if std::env::var("BRISTLE_REQUIRE_GPU").is_ok_and(|v| v == "1") {
-                panic!("BRISTLE_REQUIRE_GPU=1 but no GPU adapter: {e}");
-            }
-            eprintln!("SKIPPED: no GPU adapter ({e})");
-            None
-        }
-    }
+/// The GPU engine on any adapter, or a return from the test ([`common::gpu_or_skip`]).
+macro_rules! gpu {
+    () => {{
+        let g = require_gpu!(Need::Adapter, GpuSolver::new(true));
+        eprintln!("GPU engine on {}", g.device());
+        g
+    }};
 }
 
 /// |σ| up to 1 (denser near 0), any direction, |φ| up to 5 (every fifth point φ = 0).
@@ -44,7 +37,7 @@ fn random_slips(rng: &mut Rng, n: usize) -> Vec<Slip> {
 
 #[test]
 fn gpu_matches_cpu_on_random_inputs() {
-    let Some(mut g) = gpu() else { return };
+    let mut g = gpu!();
     let mut c = CpuSolver;
     let seed = 0x6e11_0003;
     let mut rng = Rng(seed);
@@ -158,7 +151,7 @@ fn box_slips(rng: &mut Rng, n: usize, s: f64, spin: f64) -> Vec<Slip> {
 
 #[test]
 fn results_do_not_depend_on_the_chunk_size() {
-    let Some(mut g) = gpu() else { return };
+    let mut g = gpu!();
     let tire = common::ellipse();
     let disc = Discretization::default();
     let mut rng = Rng(7);
@@ -175,7 +168,7 @@ fn results_do_not_depend_on_the_chunk_size() {
 
 #[test]
 fn chapter_cases_on_the_gpu() {
-    let Some(mut g) = gpu() else { return };
+    let mut g = gpu!();
     let ell = common::ellipse();
     let d = Discretization::default();
     for (tire, s, fy_n) in [
@@ -192,7 +185,7 @@ fn chapter_cases_on_the_gpu() {
 
 #[test]
 fn unsupported_discretization_is_an_error() {
-    let Some(mut g) = gpu() else { return };
+    let mut g = gpu!();
     let d = Discretization {
         panels: 64,
         ..Discretization::default()
@@ -207,15 +200,10 @@ fn unsupported_discretization_is_an_error() {
 fn gpu_full_patch_matches_cpu() {
     use bristle::transient::full_patch::full_patch;
     use bristle::transient::{single::steady_force, Direction, Input};
-    let Ok(mut k) = bristle::gpu::transient::open(true, bristle::gpu::steady::Precision::F32)
-    else {
-        assert!(
-            std::env::var("BRISTLE_REQUIRE_GPU").map_or(true, |v| v != "1"),
-            "BRISTLE_REQUIRE_GPU=1 but no adapter"
-        );
-        eprintln!("SKIPPED: no GPU adapter");
-        return;
-    };
+    let mut k = require_gpu!(
+        Need::Adapter,
+        bristle::gpu::transient::open(true, bristle::gpu::steady::Precision::F32)
+    );
     let mut rng = Rng(0x7a11_0005);
     let mut worst = (0.0f64, String::new());
     let mut n = 0;
@@ -310,19 +298,7 @@ fn gpu_full_patch_matches_cpu() {
 #[test]
 fn gpu_f64_matches_cpu_to_1e_9() {
     use bristle::gpu::steady::Precision;
-    let mut g = match GpuSolver::with_precision(true, Precision::F64) {
-        Ok(g) => g,
-        Err(e) => {
-            // An adapter without SHADER_F64 is allowed; no adapter at all is not in CI.
-            if std::env::var("BRISTLE_REQUIRE_GPU").is_ok_and(|v| v == "1")
-                && bristle::gpu::list_adapters().is_empty()
-            {
-                panic!("BRISTLE_REQUIRE_GPU=1 but no GPU adapter: {e}");
-            }
-            eprintln!("SKIPPED: no adapter with SHADER_F64 ({e})");
-            return;
-        }
-    };
+    let mut g = require_gpu!(Need::F64, GpuSolver::with_precision(true, Precision::F64));
     let mut c = CpuSolver;
     let mut rng = Rng(0xf64_0007);
     let (mut worst_f, mut worst_m, mut worst_e, mut n) = (0.0f64, 0.0f64, 0.0f64, 0);
@@ -426,7 +402,7 @@ fn estimate_gap(
 /// way the answers agree with the CPU.
 #[test]
 fn unfinished_points_fall_back_to_the_cpu() {
-    let Some(mut g) = gpu() else { return };
+    let mut g = gpu!();
     let tire = Tire {
         shape: bristle::model::Shape::Ellipse,
         a: 0.076_145_510_195_241_02,
@@ -471,17 +447,13 @@ fn unfinished_points_fall_back_to_the_cpu() {
 fn gpu_mirrored_points_agree() {
     use bristle::gpu::steady::Precision;
     for precision in [Precision::F32, Precision::F64] {
-        let mut g = match GpuSolver::with_precision(true, precision) {
-            Ok(g) => g,
-            Err(e) => {
-                if std::env::var("BRISTLE_REQUIRE_GPU").is_ok_and(|v| v == "1")
-                    && (precision == Precision::F32 || bristle::gpu::list_adapters().is_empty())
-                {
-                    panic!("BRISTLE_REQUIRE_GPU=1 but no GPU adapter: {e}");
-                }
-                eprintln!("SKIPPED {precision:?}: {e}");
-                continue;
-            }
+        let need = match precision {
+            Precision::F32 => Need::Adapter,
+            Precision::F64 => Need::F64,
+        };
+        let got = GpuSolver::with_precision(true, precision);
+        let Some(mut g) = common::gpu_or_skip(need, &format!("{precision:?}"), got) else {
+            continue;
         };
         let mut rng = Rng(0x6d69_7272_6f72_0003);
         let (mut worst, mut n, mut fell_back) = (0.0f64, 0, 0);
@@ -534,7 +506,7 @@ fn gpu_mirrored_points_agree() {
 /// (counted; the answers are the CPU's), and in f64 on the GPU again.
 #[test]
 fn gpu_tol_refines_on_the_gpu_or_hands_to_the_cpu() {
-    let Some(mut g) = gpu() else { return };
+    let mut g = gpu!();
     let mut rng = Rng(0x7010_0001);
     let tire = Tire {
         shape: bristle::model::Shape::Ellipse,
@@ -597,10 +569,10 @@ fn gpu_tol_refines_on_the_gpu_or_hands_to_the_cpu() {
     }
 
     // f64, tol 1e-6: on the GPU again, where the adapter has f64.
-    let Ok(mut g64) = GpuSolver::with_precision(true, bristle::engine::Precision::F64) else {
-        eprintln!("SKIPPED (f64 part): no SHADER_F64 adapter");
-        return;
-    };
+    let mut g64 = require_gpu!(
+        Need::F64,
+        GpuSolver::with_precision(true, bristle::engine::Precision::F64)
+    );
     let a = g64.solve_batch(&tire, &d, &slips).unwrap();
     println!(
         "f64, tol 1e-6: {} of {} points to the CPU ({} for the tolerance); {:?}",
@@ -628,7 +600,7 @@ fn gpu_tol_refines_on_the_gpu_or_hands_to_the_cpu() {
 /// Without the estimate the GPU engine dispatches the solution only: the same forces.
 #[test]
 fn gpu_without_the_estimate_gives_the_same_forces() {
-    let Some(mut g) = gpu() else { return };
+    let mut g = gpu!();
     let mut rng = Rng(0x7010_0002);
     let tire = random_tire(&mut rng);
     let slips = random_slips(&mut rng, 40);
@@ -654,16 +626,7 @@ fn gpu_without_the_estimate_gives_the_same_forces() {
 fn counting_build_matches_and_reports_lane_work() {
     use bristle::gpu::steady::{Precision, SteadyKernel};
     use bristle::gpu::GpuContext;
-    let ctx = match GpuContext::open(true, false) {
-        Ok(c) => c,
-        Err(e) => {
-            if std::env::var("BRISTLE_REQUIRE_GPU").is_ok_and(|v| v == "1") {
-                panic!("BRISTLE_REQUIRE_GPU=1 but no GPU adapter: {e}");
-            }
-            eprintln!("SKIPPED: no GPU adapter ({e})");
-            return;
-        }
-    };
+    let ctx = require_gpu!(Need::Adapter, GpuContext::open(true, false));
     let tire = Tire {
         shape: bristle::model::Shape::Ellipse,
         ..Tire::default()
@@ -744,7 +707,7 @@ fn counting_build_matches_and_reports_lane_work() {
 /// went to the CPU, 4 of a 10⁶-point surface, before); the answers agree with the CPU.
 #[test]
 fn a_moved_kept_piece_is_solved_again_on_the_gpu() {
-    let Some(mut g) = gpu() else { return };
+    let mut g = gpu!();
     let mut c = CpuSolver;
     let tire = Tire::default();
     let slips = [

@@ -543,10 +543,6 @@ fn keys_required_together_say_so() {
     let _ = std::fs::remove_dir_all(&d);
 }
 
-fn gpu_required() -> bool {
-    std::env::var_os("BRISTLE_REQUIRE_GPU").is_some()
-}
-
 #[test]
 fn gpu_fallbacks_are_reported() {
     // llvmpipe caps the work of one invocation: this point (the spin case of the GPU tests'
@@ -580,11 +576,8 @@ fn gpu_fallbacks_are_reported() {
         "algebraic",
     ];
     let o = run_in(&d, &args);
-    if !o.status.success() {
-        assert!(!gpu_required(), "{}", err(&o));
-        eprintln!("skipped: no GPU adapter");
-        return;
-    }
+    let ran = o.status.success().then_some(()).ok_or_else(|| err(&o));
+    require_gpu!(common::Need::Adapter, ran);
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     let fb = v["cpu_fallback_points"].as_u64().unwrap();
     if v["device"].as_str().unwrap().contains("llvmpipe") {

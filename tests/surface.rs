@@ -214,15 +214,8 @@ fn gpu_and_cpu_surfaces_agree() {
     };
     std::fs::write(d.join("e.toml"), "[patch]\nshape = \"ellipse\"\n").unwrap();
     let g = bristle_in(&d, &args("g.csv", "gpu"), &[]);
-    if !g.status.success() {
-        assert!(
-            std::env::var("BRISTLE_REQUIRE_GPU").map_or(true, |v| v != "1"),
-            "{}",
-            stderr(&g)
-        );
-        eprintln!("SKIPPED: no GPU adapter");
-        return;
-    }
+    let ran = g.status.success().then_some(()).ok_or_else(|| stderr(&g));
+    require_gpu!(common::Need::Adapter, ran);
     let c = bristle_in(&d, &args("c.csv", "cpu"), &[]);
     assert!(c.status.success());
     let (_, rg) = rows(&d.join("g.csv"));

@@ -9,9 +9,10 @@
 
 use bristle::engine::{self, EngineChoice, Precision, Solver};
 use bristle::model::{Shape, Tire as RsTire};
+use bristle::options::SolveOptions;
 use bristle::slip::Slip;
-use bristle::steady::{Discretization, SlidingModel, SteadyResult};
-use bristle::surface::{Grid, Inputs, Range, XAxis, YAxis, ZAxis};
+use bristle::steady::{Discretization, SteadyResult, STEADY_COLUMNS};
+use bristle::surface::{row_values, Grid, Range, XAxis, YAxis, ZAxis};
 use bristle::transient::{self as tr, Direction, Input, Model};
 use numpy::{IntoPyArray, PyReadonlyArray1};
 use pyo3::exceptions::{PyOSError, PyValueError};
@@ -22,7 +23,10 @@ use std::sync::Mutex;
 
 /// The library's error as a Python exception: its message and the chain of its causes.
 fn py_err(e: bristle::Error) -> PyErr {
-    let mut msg = e.to_string();
+    let mut msg = match e.option() {
+        Some(o) => format!("`{}`: {e}", o.keyword()),
+        None => e.to_string(),
+    };
     let mut src = std::error::Error::source(&e);
     while let Some(s) = src {
         msg.push_str(": ");
@@ -301,13 +305,13 @@ impl Tire {
 // Options: the engine and the discretization (the command line's common options).
 // ---------------------------------------------------------------------------------------
 
-/// The options every solving call takes (the keywords of the Python functions).
+/// The options every solving call takes (the keywords of the Python functions): the
+/// library's [`SolveOptions`] and the steady discretization they give.
 struct Options {
     engine: EngineChoice,
     precision: Precision,
     disc: Discretization,
-    /// Whether `panels` was given (the general transient's default differs).
-    panels_given: bool,
+    solve: SolveOptions,
 }
 
 fn opt<'py>(d: &Bound<'py, PyDict>, key: &str) -> PyResult<Option<Bound<'py, PyAny>>> {
@@ -370,52 +374,30 @@ impl Options {
                 )));
             }
         }
-        let engine = match opt_str(d, "engine")?.as_deref().unwrap_or("auto") {
-            "auto" => EngineChoice::Auto,
-            "cpu" => EngineChoice::Cpu,
-            "gpu" => EngineChoice::Gpu,
-            other => {
-                return Err(value_err(format!(
-                    "unknown engine `{other}`: allowed \"auto\", \"cpu\", \"gpu\""
-                )))
-            }
+        let named = |key: &str, default: &str| -> PyResult<String> {
+            Ok(opt_str(d, key)?.unwrap_or_else(|| default.into()))
         };
-        let precision = match opt_str(d, "gpu_precision")?.as_deref().unwrap_or("f32") {
-            "f32" => Precision::F32,
-            "f64" => Precision::F64,
-            other => {
-                return Err(value_err(format!(
-                    "unknown gpu_precision `{other}`: allowed \"f32\", \"f64\""
-                )))
-            }
-        };
-        let def = Discretization::default();
-        let model = opt_str(d, "sliding_model")?.unwrap_or_else(|| "exact".into());
-        let model = SlidingModel::parse(&model).ok_or_else(|| {
-            value_err(format!(
-                "unknown sliding_model `{model}`: allowed \"exact\", \"fictitious-linear\", \"algebraic\""
-            ))
-        })?;
         let estimate = match opt(d, "estimate")? {
             None => true,
             Some(v) => v
                 .extract::<bool>()
                 .map_err(|_| value_err("`estimate` must be True or False"))?,
         };
-        let disc = Discretization {
-            panels: opt_usize(d, "panels")?.unwrap_or(def.panels),
-            nodes: opt_usize(d, "nodes")?.unwrap_or(def.nodes),
-            steps: opt_usize(d, "steps")?.unwrap_or(def.steps),
-            model,
+        let solve = SolveOptions {
+            engine: named("engine", "auto")?.parse().map_err(py_err)?,
+            precision: named("gpu_precision", "f32")?.parse().map_err(py_err)?,
+            panels: opt_usize(d, "panels")?,
+            nodes: opt_usize(d, "nodes")?,
+            steps: opt_usize(d, "steps")?,
             tol: opt_f64(d, "tol")?,
             estimate,
+            sliding_model: named("sliding_model", "exact")?.parse().map_err(py_err)?,
         };
-        disc.validate().map_err(py_err)?;
         Ok(Options {
-            engine,
-            precision,
-            disc,
-            panels_given: opt(d, "panels")?.is_some(),
+            engine: solve.engine,
+            precision: solve.precision,
+            disc: solve.discretization().map_err(py_err)?,
+            solve,
         })
     }
 }
@@ -476,48 +458,30 @@ fn engine_info<'py>(py: Python<'py>, options: &Bound<'py, PyDict>) -> PyResult<B
 // Steady state.
 // ---------------------------------------------------------------------------------------
 
-/// The columns of a steady result (the surface CSV's, in its order).
-const STEADY_COLUMNS: [&str; 14] = [
-    "sx",
-    "sy",
-    "phi",
-    "fx",
-    "fy",
-    "mz_d",
-    "mz",
-    "fz",
-    "fx_n",
-    "fy_n",
-    "trail",
-    "adhesion_fraction",
-    "err_est",
-    "err_est_mz",
-];
+/// The names of the steady row's columns ([`STEADY_COLUMNS`]).
+fn steady_names() -> Vec<&'static str> {
+    STEADY_COLUMNS.iter().map(|c| c.name).collect()
+}
 
-/// The results as columns (NaN where the CSV leaves a field empty: `trail` where
-/// |F_y| < 1e-5 F_z, the estimates without `estimate`).
+/// The results as the steady row's columns (NaN where the CSV leaves a field empty: `trail`
+/// where |F_y| < 1e-5 F_z, the estimates without `estimate`).
 fn steady_columns(slips: &[Slip], res: &[SteadyResult]) -> Vec<Vec<f64>> {
-    let mut cols = vec![Vec::with_capacity(res.len()); STEADY_COLUMNS.len()];
-    for (s, r) in slips.iter().zip(res) {
-        let est = |v: f64| if r.estimated { v } else { f64::NAN };
-        for (c, v) in cols.iter_mut().zip([
-            s.sx,
-            s.sy,
-            s.phi,
-            r.fx,
-            r.fy,
-            r.mz_d,
-            r.mz,
-            r.fz,
-            r.fx_n,
-            r.fy_n,
-            r.trail.unwrap_or(f64::NAN),
-            r.adhesion_fraction,
-            est(r.err_est),
-            est(r.err_est_mz),
-        ]) {
-            // No negative zero (the CSV writes "0").
-            c.push(v + 0.0);
+    rows_to_columns(
+        STEADY_COLUMNS.len(),
+        slips.iter().zip(res).map(|(s, r)| r.row(s)),
+    )
+}
+
+/// Rows of optional values as columns, NaN for an empty cell and no negative zero (the CSV
+/// writes "0").
+fn rows_to_columns<R: AsRef<[Option<f64>]>>(
+    n: usize,
+    rows: impl Iterator<Item = R>,
+) -> Vec<Vec<f64>> {
+    let mut cols: Vec<Vec<f64>> = vec![Vec::new(); n];
+    for r in rows {
+        for (c, v) in cols.iter_mut().zip(r.as_ref()) {
+            c.push(v.unwrap_or(f64::NAN) + 0.0);
         }
     }
     cols
@@ -581,7 +545,7 @@ fn solve<'py>(
             })
         })
         .map_err(py_err)?;
-    columns_dict(py, &STEADY_COLUMNS, cols)
+    columns_dict(py, &steady_names(), cols)
 }
 
 /// The error of point `i` of an array, with its index.
@@ -664,9 +628,9 @@ fn surface_len(axes: &Bound<'_, PyTuple>) -> PyResult<usize> {
 #[pyfunction]
 fn surface_header(axes: &Bound<'_, PyTuple>) -> PyResult<Vec<String>> {
     Ok(grid_of(axes)?
-        .header()
-        .split(',')
-        .map(str::to_string)
+        .columns()
+        .iter()
+        .map(|c| c.name.to_string())
         .collect())
 }
 
@@ -705,8 +669,7 @@ fn surface<'py>(
     let grid = grid_of(axes)?;
     let rows = rows_of(&grid, start, end)?;
     let tire = tire.inner.clone();
-    let header = grid.header();
-    let names: Vec<&str> = header.split(',').collect();
+    let names: Vec<&str> = grid.columns().iter().map(|c| c.name).collect();
     let cols = py
         .detach(|| {
             with_engine(&o, |solver| {
@@ -721,19 +684,9 @@ fn surface<'py>(
                     SURFACE_CHUNK,
                     &cancel,
                     |_, pts, res, _, _| {
-                        let slips: Vec<Slip> = pts.iter().map(|p| p.0).collect();
-                        let steady = steady_columns(&slips, res);
-                        for (c, v) in cols.iter_mut().zip(steady) {
+                        let rows = pts.iter().zip(res).map(|(p, r)| row_values(&p.0, &p.1, r));
+                        for (c, v) in cols.iter_mut().zip(rows_to_columns(names.len(), rows)) {
                             c.extend(v);
-                        }
-                        // The user's variables, where the grid is in them (the CSV's last columns).
-                        for (c, name) in cols.iter_mut().zip(&names).skip(STEADY_COLUMNS.len()) {
-                            let pick = |i: &Inputs| match *name {
-                                "kappa" => i.kappa,
-                                "alpha_deg" => i.alpha_deg,
-                                _ => i.gamma_deg,
-                            };
-                            c.extend(pts.iter().map(|p| pick(&p.1).unwrap_or(f64::NAN) + 0.0));
                         }
                         Ok(())
                     },
@@ -768,8 +721,7 @@ fn surface_parquet(
     py.detach(|| {
         let mut set = bristle::output::OutputSet::new(&[]);
         let file = set.file(&path)?;
-        let header = grid.header();
-        let names: Vec<&str> = header.split(',').collect();
+        let columns = grid.columns();
         let meta = serde_json::json!({
             "grid": grid.to_json(),
             "rows": {"first_row": rows.start, "end_row": rows.end, "grid_rows": grid.len()},
@@ -781,7 +733,7 @@ fn surface_parquet(
         let n = rows.len();
         with_engine(&o, |solver| {
             set.write_send(&file, |w| {
-                let mut pq = bristle::columnar::SurfaceParquet::new(w, &names)?;
+                let mut pq = bristle::columnar::SurfaceParquet::new(w, &columns)?;
                 let cancel = AtomicBool::new(false);
                 bristle::surface::run_rows(
                     &tire,
@@ -870,7 +822,7 @@ fn field<'py>(
         .iter()
         .zip(steady_columns(&[slip], &[f.result]))
     {
-        t.set_item(*k, v[0])?;
+        t.set_item(k.name, v[0])?;
     }
     d.set_item("totals", t)?;
     Ok(d)
@@ -930,11 +882,6 @@ fn input_of(name: &str, spec: &Bound<'_, PyAny>) -> PyResult<Input> {
         .map_err(|e| value_err(format!("`{name}`: {}", e)))?;
     Ok(input)
 }
-
-/// The columns of a transient run (the command line's CSV).
-const TRANSIENT_COLUMNS: [&str; 9] = [
-    "s", "sigma_x", "sigma_y", "rho_x", "rho_y", "fx", "fy", "qx", "qy",
-];
 
 /// `transient(tire, model, sx, sy, phi, distance, cells, options)`: one transient model
 /// (sect. 11.8) over the rolling distance (m), sampled every 2a/cells; sx, sy, phi are None
@@ -1025,40 +972,22 @@ fn transient<'py>(
         })
         .map_err(py_err)?;
     let (t, inputs) = trace;
-    let mut cols = vec![Vec::with_capacity(t.s.len()); TRANSIENT_COLUMNS.len()];
-    for (k, &s) in t.s.iter().enumerate() {
-        for (c, v) in cols.iter_mut().zip([
-            s,
-            inputs[k][0],
-            inputs[k][1],
-            t.rho[k][0],
-            t.rho[k][1],
-            t.f[k][0],
-            t.f[k][1],
-            t.q[k][0],
-            t.q[k][1],
-        ]) {
-            c.push(v + 0.0);
-        }
-    }
-    columns_dict(py, &TRANSIENT_COLUMNS, cols)
+    // The command line's columns: the distance and the input, then the trace's row.
+    let names: Vec<&str> = tr::INPUT_COLUMNS
+        .iter()
+        .chain(&tr::TRACE_COLUMNS)
+        .map(|c| c.name)
+        .collect();
+    let rows = t.s.iter().enumerate().map(|(k, &s)| {
+        [s, inputs[k][0], inputs[k][1]]
+            .into_iter()
+            .chain(t.row(k))
+            .map(Some)
+            .collect::<Vec<_>>()
+    });
+    let cols = rows_to_columns(names.len(), rows);
+    columns_dict(py, &names, cols)
 }
-
-/// The columns of a general transient run (the command line's CSV of `--model general`).
-const GENERAL_COLUMNS: [&str; 12] = [
-    "s",
-    "sigma_x",
-    "sigma_y",
-    "phi",
-    "rho_x",
-    "rho_y",
-    "fx",
-    "fy",
-    "mz_d",
-    "mz",
-    "adhesion_fraction",
-    "newton_iterations",
-];
 
 /// The general transient (11.49)–(11.51), as `bristle transient --model general` runs it
 /// (the CPU engine, [`tr::general::DEFAULT_PANELS`] panels unless given).
@@ -1079,10 +1008,10 @@ fn general_run<'py>(
     if hist.sx.is_none() && hist.sy.is_none() && hist.phi.is_none() {
         return Err(value_err("give the input: any of sx, sy, phi"));
     }
-    let mut disc = o.disc;
-    if !o.panels_given {
-        disc.panels = tr::general::DEFAULT_PANELS;
-    }
+    let disc = o
+        .solve
+        .discretization_with(tr::general::DEFAULT_PANELS)
+        .map_err(py_err)?;
     let start = if from_steady {
         tr::general::Start::Steady
     } else {
@@ -1105,27 +1034,18 @@ fn general_run<'py>(
             Ok(v.remove(0))
         })
         .map_err(py_err)?;
-    let mut cols = vec![Vec::with_capacity(g.s.len()); GENERAL_COLUMNS.len()];
-    for k in 0..g.s.len() {
-        let [a, b, c] = g.input[k];
-        for (col, v) in cols.iter_mut().zip([
-            g.s[k],
-            a,
-            b,
-            c,
-            g.rho[k][0],
-            g.rho[k][1],
-            g.f[k][0],
-            g.f[k][1],
-            g.mz_d[k],
-            g.mz[k],
-            g.adhesion_fraction[k],
-            f64::from(g.iterations[k]),
-        ]) {
-            col.push(v + 0.0);
-        }
-    }
-    let d = columns_dict(py, &GENERAL_COLUMNS, cols)?;
+    // The command line's columns: s, then the general row.
+    let names: Vec<&str> = std::iter::once("s")
+        .chain(tr::general::GENERAL_COLUMNS.iter().map(|c| c.name))
+        .collect();
+    let rows = (0..g.s.len()).map(|k| {
+        std::iter::once(g.s[k])
+            .chain(g.row(k))
+            .map(Some)
+            .collect::<Vec<_>>()
+    });
+    let cols = rows_to_columns(names.len(), rows);
+    let d = columns_dict(py, &names, cols)?;
     let snaps = pyo3::types::PyList::empty(py);
     for sn in &g.snapshots {
         let sd = field_dict(py, &sn.points)?;
@@ -1150,10 +1070,10 @@ fn characteristics<'py>(
     options: &Bound<'py, PyDict>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let o = Options::parse(options)?;
-    let mut disc = o.disc;
-    if !o.panels_given {
-        disc.panels = bristle::characterize::DEFAULT_PANELS;
-    }
+    let disc = o
+        .solve
+        .discretization_with(bristle::characterize::DEFAULT_PANELS)
+        .map_err(py_err)?;
     let tire = tire.inner.clone();
     let c = py
         .detach(|| bristle::characterize::characterize(&tire, &disc))

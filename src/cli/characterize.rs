@@ -1,7 +1,7 @@
 //! `bristle characterize`: the tire's characteristic numbers and the four-condition Magic
 //! Formula fit of F_t(σ) (sect. 11.5.1), from the field solver.
 
-use super::{discretization, load_tire, Common, Engine, Format};
+use super::{load_tire, Common, Engine, Format};
 use anyhow::Result;
 use bristle::characterize::{c_sigma_tilde, characterize_with};
 use bristle::steady::Discretization;
@@ -64,7 +64,11 @@ impl MfVersion {
 
 pub(crate) fn run(a: &CharacterizeArgs) -> Result<()> {
     let tire = load_tire(&a.common)?;
-    let disc = discretization(&a.common)?;
+    let disc = a
+        .common
+        .options()
+        .discretization_with(bristle::characterize::DEFAULT_PANELS)
+        .map_err(super::flagged)?;
     if a.common.engine == Engine::Gpu {
         eprintln!("bristle: the characterization runs on the CPU reference engine");
     }
@@ -73,10 +77,6 @@ pub(crate) fn run(a: &CharacterizeArgs) -> Result<()> {
     // 2e-5 relative; a characterization is a one-off).
     let disc = Discretization {
         estimate: disc.tol.is_some(),
-        panels: a
-            .common
-            .panels
-            .unwrap_or(bristle::characterize::DEFAULT_PANELS),
         ..disc
     };
     if !(a.mf_asymptote > 0.0 && a.mf_asymptote <= 1.0) {

@@ -3,16 +3,12 @@
 //! σx(s), σy(s), φ(s): the CSV, the field at chosen distances, pictures and the report.
 
 use super::transient::{make_input, time_map, TransientArgs};
-use super::{beside, discretization, load_tire, plural, Picture};
+use super::{beside, load_tire, plural, Picture};
 use anyhow::{bail, Context, Result};
 use bristle::output::{io_err, num, OutputSet};
 use bristle::transient::general::{self, GeneralTrace, History, Snapshot, Start};
 use bristle::transient::{Input, TimeMap};
 use std::path::Path;
-
-/// The CSV columns (after `s` and, with a speed, `t`).
-pub(crate) const COLUMNS: &str =
-    "sigma_x,sigma_y,phi,rho_x,rho_y,fx,fy,mz_d,mz,adhesion_fraction,newton_iterations";
 
 /// A `--history` table: `s` (or t) and any of sx, sy, phi, named by the header.
 fn read_history(path: &Path, time: Option<&TimeMap>) -> Result<History> {
@@ -217,10 +213,11 @@ pub(crate) fn run(a: &TransientArgs) -> Result<()> {
     let csv = set.file(&a.out)?;
     let report = a.report.as_deref().map(|p| set.file(p)).transpose()?;
     let tire = load_tire(&a.common)?;
-    let mut disc = discretization(&a.common)?;
-    if a.common.panels.is_none() {
-        disc.panels = general::DEFAULT_PANELS;
-    }
+    let disc = a
+        .common
+        .options()
+        .discretization_with(general::DEFAULT_PANELS)
+        .map_err(super::flagged)?;
     let wl = a
         .wavelength
         .as_deref()
@@ -325,10 +322,11 @@ pub(crate) fn run(a: &TransientArgs) -> Result<()> {
     let mut head: Vec<String> = Vec::new();
     set.write(&csv, |w| {
         let err = io_err(&a.out);
+        let columns = bristle::schema::header(&general::GENERAL_COLUMNS);
         let header = if time.is_some() {
-            format!("s,t,{COLUMNS}")
+            format!("s,t,{columns}")
         } else {
-            format!("s,{COLUMNS}")
+            format!("s,{columns}")
         };
         writeln!(w, "{header}").map_err(&err)?;
         head.push(header);
@@ -338,23 +336,10 @@ pub(crate) fn run(a: &TransientArgs) -> Result<()> {
                 line.push(',');
                 line.push_str(&num(m.t_of_s(tr.s[k])));
             }
-            let [sx, sy, phi] = tr.input[k];
-            for v in [
-                sx,
-                sy,
-                phi,
-                tr.rho[k][0],
-                tr.rho[k][1],
-                tr.f[k][0],
-                tr.f[k][1],
-                tr.mz_d[k],
-                tr.mz[k],
-                tr.adhesion_fraction[k],
-            ] {
+            for v in tr.row(k) {
                 line.push(',');
                 line.push_str(&num(v));
             }
-            line.push_str(&format!(",{}", tr.iterations[k]));
             writeln!(w, "{line}").map_err(&err)?;
             if head.len() <= super::report::CSV_ROWS {
                 head.push(line);

@@ -14,8 +14,9 @@ pub(crate) mod surface;
 pub(crate) mod transient;
 
 use anyhow::{Context, Result};
-use bristle::engine::{self, EngineChoice, Solver};
+use bristle::engine::{self, EngineChoice, Precision, Solver};
 use bristle::model::Tire;
+use bristle::options::SolveOptions;
 use bristle::slip::Slip;
 use bristle::steady::{Discretization, SlidingModel};
 use clap::{Args, ValueEnum};
@@ -32,9 +33,9 @@ pub(crate) enum Engine {
     Gpu,
 }
 
-impl Engine {
-    pub(crate) fn choice(self) -> EngineChoice {
-        match self {
+impl From<Engine> for EngineChoice {
+    fn from(e: Engine) -> EngineChoice {
+        match e {
             Engine::Auto => EngineChoice::Auto,
             Engine::Cpu => EngineChoice::Cpu,
             Engine::Gpu => EngineChoice::Gpu,
@@ -49,6 +50,15 @@ pub(crate) enum GpuPrecision {
     F32,
     /// Adapters with SHADER_F64.
     F64,
+}
+
+impl From<GpuPrecision> for Precision {
+    fn from(p: GpuPrecision) -> Precision {
+        match p {
+            GpuPrecision::F32 => Precision::F32,
+            GpuPrecision::F64 => Precision::F64,
+        }
+    }
 }
 
 /// Output format of `solve`.
@@ -96,7 +106,32 @@ pub(crate) struct Common {
     /// Sliding model of the steady state: exact (11.62), fictitious-linear (11.69),
     /// algebraic (11.70).
     #[arg(long = "sliding-model", default_value = "exact")]
-    pub(crate) sliding_model: String,
+    pub(crate) sliding_model: SlidingModel,
+}
+
+impl Common {
+    /// The library's options of a solve.
+    pub(crate) fn options(&self) -> SolveOptions {
+        SolveOptions {
+            engine: self.engine.into(),
+            precision: self.gpu_precision.into(),
+            panels: self.panels,
+            nodes: self.nodes,
+            steps: self.steps,
+            tol: self.tol,
+            estimate: !self.no_estimate,
+            sliding_model: self.sliding_model,
+        }
+    }
+}
+
+/// The library's error with the flag of the option it concerns, if any (`--tol: tolerance 2
+/// is out of range …`).
+pub(crate) fn flagged(e: bristle::Error) -> anyhow::Error {
+    match e.option() {
+        Some(o) => anyhow::Error::new(e).context(o.flag()),
+        None => e.into(),
+    }
 }
 
 /// One slip point.
@@ -134,31 +169,9 @@ pub(crate) fn load_tire(c: &Common) -> Result<Tire> {
     })
 }
 
+/// The steady discretization of the options, checked.
 pub(crate) fn discretization(c: &Common) -> Result<Discretization> {
-    let d = Discretization::default();
-    let model = SlidingModel::parse(&c.sliding_model).with_context(|| {
-        format!(
-            "unknown --sliding-model `{}`: allowed exact, fictitious-linear, algebraic",
-            c.sliding_model
-        )
-    })?;
-    let d = Discretization {
-        panels: c.panels.unwrap_or(d.panels),
-        nodes: c.nodes.unwrap_or(d.nodes),
-        steps: c.steps.unwrap_or(d.steps),
-        model,
-        tol: c.tol,
-        estimate: !c.no_estimate,
-    };
-    d.validate()?;
-    Ok(d)
-}
-
-fn precision(c: &Common) -> engine::Precision {
-    match c.gpu_precision {
-        GpuPrecision::F32 => engine::Precision::F32,
-        GpuPrecision::F64 => engine::Precision::F64,
-    }
+    c.options().discretization().map_err(flagged)
 }
 
 /// Opens the steady engine; `auto` says on stderr which one runs.
@@ -167,7 +180,7 @@ pub(crate) fn open_engine(c: &Common) -> Result<Box<dyn Solver>> {
         quiet_driver_probe();
     }
     let (solver, note) =
-        engine::open_with(c.engine.choice(), precision(c)).context("--engine gpu")?;
+        engine::open_with(c.engine.into(), c.gpu_precision.into()).context("--engine gpu")?;
     // (Only `gpu` can fail: `auto` falls back to the CPU engine and `cpu` never fails.)
     if let Some(n) = note {
         eprintln!("bristle: {n}");
@@ -181,7 +194,7 @@ pub(crate) fn open_transient_engine(c: &Common) -> Result<Box<dyn bristle::trans
         quiet_driver_probe();
     }
     let (e, note) =
-        engine::open_transient(c.engine.choice(), precision(c)).context("--engine gpu")?;
+        engine::open_transient(c.engine.into(), c.gpu_precision.into()).context("--engine gpu")?;
     if let Some(n) = note {
         eprintln!("bristle: {n}");
     }

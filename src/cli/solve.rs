@@ -3,6 +3,7 @@
 use super::{discretization, load_tire, open_engine, Common, Format, SlipArgs};
 use anyhow::{Context, Result};
 use bristle::output::num;
+use bristle::steady::STEADY_COLUMNS;
 use clap::Args;
 use std::io::Write;
 
@@ -49,14 +50,12 @@ pub(crate) fn run(a: &SolveArgs) -> Result<()> {
     let mut out = std::io::stdout().lock();
     match a.format {
         Format::Json => {
-            let v = serde_json::json!({
-                "sx": z(slip.sx), "sy": z(slip.sy), "phi": z(slip.phi),
-                "fx": z(r.fx), "fy": z(r.fy), "mz_d": z(r.mz_d), "mz": z(r.mz), "fz": r.fz,
-                "fx_n": z(r.fx_n), "fy_n": z(r.fy_n),
-                "trail": r.trail.map(z),
-                "adhesion_fraction": z(r.adhesion_fraction),
-                "err_est": r.estimated.then_some(r.err_est),
-                "err_est_mz": r.estimated.then_some(r.err_est_mz),
+            // The steady row (null for an empty cell), then what the run adds.
+            let mut v = serde_json::Map::new();
+            for (c, x) in STEADY_COLUMNS.iter().zip(r.row(&slip)) {
+                v.insert(c.name.into(), x.map(z).into());
+            }
+            let run = serde_json::json!({
                 "err_est_parts": r.estimated.then(|| serde_json::json!({"steps": r.err_steps, "lines": r.err_lines})),
                 "engine": engine,
                 "device": device,
@@ -65,6 +64,9 @@ pub(crate) fn run(a: &SolveArgs) -> Result<()> {
                 "discretization": {"panels": r.panels, "nodes": disc.nodes, "steps": r.steps, "tol": disc.tol},
                 "lines": r.lines,
             });
+            if let serde_json::Value::Object(run) = run {
+                v.extend(run);
+            }
             writeln!(out, "{}", serde_json::to_string_pretty(&v)?)?;
         }
         Format::Table => {

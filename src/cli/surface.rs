@@ -249,14 +249,14 @@ pub(crate) fn run(a: &SurfaceArgs) -> Result<()> {
     } else {
         (None, serde_json::Value::Null)
     };
-    let columns_of = grid.header();
+    let columns_of: Vec<&str> = grid.columns().iter().map(|c| c.name).collect();
     let meta_of = |elapsed: f64| {
         let (fallbacks, accuracy) = &*tally.borrow();
         serde_json::json!({
             "bristle_version": env!("CARGO_PKG_VERSION"),
             (if parquet { "parquet" } else { "csv" }): a.out.file_name().map(|n| n.to_string_lossy().into_owned()),
             "rows": total,
-            "columns": columns_of.split(',').collect::<Vec<_>>(),
+            "columns": columns_of,
             "grid": grid.to_json(),
             "params": tire_json(&tire),
             "engine": solver_name,
@@ -448,8 +448,7 @@ fn write_parquet(
 ) -> Result<f64> {
     #[cfg(feature = "parquet")]
     {
-        let header = grid.header();
-        let columns: Vec<&str> = header.split(',').collect();
+        let columns = grid.columns();
         let mut elapsed = 0.0;
         let kernel0 = solver.gpu_kernel_seconds();
         set.write_send(out, |w| {

@@ -376,8 +376,8 @@ pub(crate) fn run(a: &TransientArgs) -> Result<()> {
             } else {
                 format!("_{}", t.model.name())
             };
-            for c in ["rho_x", "rho_y", "fx", "fy", "qx", "qy"] {
-                head.push_str(&format!(",{c}{sfx}"));
+            for c in &tr::TRACE_COLUMNS {
+                head.push_str(&format!(",{}{sfx}", c.name));
             }
         }
         writeln!(w, "{head}").map_err(&err)?;
@@ -395,8 +395,7 @@ pub(crate) fn run(a: &TransientArgs) -> Result<()> {
                 None => format!("{},{},{}", num(s), num(sgx), num(sgy)),
             };
             for t in &traces {
-                let (r, f, q) = (t.rho[k], t.f[k], t.q[k]);
-                for v in [r[0], r[1], f[0], f[1], q[0], q[1]] {
+                for v in t.row(k) {
                     line.push(',');
                     line.push_str(&num(v));
                 }
@@ -616,11 +615,9 @@ fn run_step_batch(
         let err = io_err(&a.out);
         // With the spin held (--phi, the general transient only) it is a column.
         let phi_col = if a.phi.is_some() { ",phi" } else { "" };
-        writeln!(
-            w,
-            "value,model,s,sigma_x,sigma_y,rho_x,rho_y,fx,fy,qx,qy{phi_col}"
-        )
-        .map_err(&err)?;
+        let columns =
+            bristle::schema::header(&[&tr::INPUT_COLUMNS[..], &tr::TRACE_COLUMNS].concat());
+        writeln!(w, "value,model,{columns}{phi_col}").map_err(&err)?;
         for (v, t) in &traces {
             for k in 0..t.s.len() {
                 let (sx, sy) = if dir == tr::Direction::X {
@@ -628,9 +625,8 @@ fn run_step_batch(
                 } else {
                     (0.0, *v)
                 };
-                let (r, f, q) = (t.rho[k], t.f[k], t.q[k]);
                 let mut line = format!("{},{},{}", num(*v), t.model.name(), num(t.s[k]));
-                for x in [sx, sy, r[0], r[1], f[0], f[1], q[0], q[1]] {
+                for x in [sx, sy].into_iter().chain(t.row(k)) {
                     line.push(',');
                     line.push_str(&num(x));
                 }

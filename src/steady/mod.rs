@@ -4,6 +4,8 @@ pub mod field;
 pub mod line;
 pub mod patch;
 pub(crate) mod poly;
+pub mod result;
 
 pub use line::{solve_line, Line, LineForces, LineObserver, NoObserver, SlidingModel};
-pub use patch::{make_line, solve, solve_unchecked, Discretization, SteadyResult};
+pub use patch::{make_line, solve, solve_unchecked, Discretization};
+pub use result::{SteadyResult, STEADY_COLUMNS};

@@ -235,76 +235,7 @@ pub(crate) fn jump_located(
     w <= cap && d * w <= allow
 }
 
-/// The trail is reported where |F_y| ≥ this fraction of F_z.
-pub const TRAIL_MIN_FY: f64 = 1e-5;
-
-/// The steady-state answer for one slip point.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct SteadyResult {
-    /// Longitudinal force F_x (11.72), N.
-    pub fx: f64,
-    /// Lateral force F_y (11.72), N.
-    pub fy: f64,
-    /// Vertical moment about the patch centre M_z^D (11.74), N·m.
-    pub mz_d: f64,
-    /// Vertical moment about O, M_z (11.75), N·m.
-    pub mz: f64,
-    /// Vertical load F_z, N.
-    pub fz: f64,
-    /// F_x / F_z (11.73).
-    pub fx_n: f64,
-    /// F_y / F_z (11.73).
-    pub fy_n: f64,
-    /// Pneumatic trail t_c = −M_z^D / F_y (11.103), m; `None` where |F_y| < 1e−5 F_z, where
-    /// F_y is at the level of the discretization error and the ratio means nothing.
-    pub trail: Option<f64>,
-    /// Fraction of the patch area in adhesion, in [0, 1].
-    pub adhesion_fraction: f64,
-    /// Whether the error estimate was made ([`Discretization::estimate`]); where not, the
-    /// four `err_*` fields are 0 and the outputs leave them empty.
-    pub estimated: bool,
-    /// Estimated discretization error of the forces, N: an estimate of
-    /// max(|ΔF_x|, |ΔF_y|) against the converged solution of the same model, the sum of
-    /// [`err_steps`](Self::err_steps) and [`err_lines`](Self::err_lines) (per component).
-    pub err_est: f64,
-    /// Estimated discretization error of M_z^D (and so of M_z), N·m.
-    pub err_est_mz: f64,
-    /// The sliding march's part of the force error estimate, N: the same lines marched with
-    /// half the steps; the difference over 3 (the march is third order, ≥ 2 near edges).
-    pub err_steps: f64,
-    /// The quadrature's part across the lines, N: the same steps on half the uniform panels
-    /// (the splits kept); the difference over 3.
-    pub err_lines: f64,
-    /// Uniform panels across the width used for this point (after `--tol` refinement).
-    pub panels: usize,
-    /// Sliding steps per line length used for this point (after `--tol` refinement).
-    pub steps: usize,
-    /// Number of line solves used (including those of the jump search).
-    pub lines: usize,
-    /// Number of jump points at which the y-integral was split.
-    pub splits: usize,
-}
-
-impl SteadyResult {
-    /// An error naming the slip point if any force, moment or fraction is not finite (a bug:
-    /// inputs are range-checked so that this cannot happen).
-    pub fn check_finite(&self, slip: &crate::slip::Slip) -> crate::error::Result<()> {
-        let ok = [self.fx, self.fy, self.mz_d, self.mz, self.adhesion_fraction]
-            .iter()
-            .all(|v| v.is_finite())
-            && self.trail.is_none_or(f64::is_finite);
-        if ok {
-            Ok(())
-        } else {
-            Err(crate::error::Error::NonFinite(format!(
-                "(sx, sy, phi) = ({}, {}, {})",
-                crate::output::num(slip.sx),
-                crate::output::num(slip.sy),
-                crate::output::num(slip.phi)
-            )))
-        }
-    }
-}
+pub use super::result::{SteadyResult, TRAIL_MIN_FY};
 
 /// Solves one slip point on the CPU (f64). Validates the tire, the slip and the
 /// discretization first.

@@ -47,6 +47,7 @@ use crate::analytic::mz_from_mzd;
 use crate::error::{Error, Result};
 use crate::model::Tire;
 use crate::quad::{GL3_W, GL3_X};
+use crate::schema::Column;
 use crate::steady::field::{FieldPoint, ZoneState};
 use crate::steady::Discretization;
 
@@ -143,6 +144,64 @@ pub struct GeneralTrace {
     pub snapped_steps: usize,
     /// The field at the requested distances (each at the nearest step).
     pub snapshots: Vec<Snapshot>,
+}
+
+/// The columns of a general-transient row after the distance `s` (and, with a rolling
+/// speed, the time `t`): the input, the transient slip, the forces and moments, the adhesion
+/// fraction and the step's Newton iterations (the CSV of `transient --model general`, the
+/// Python dict); [`GeneralTrace::row`] gives their values.
+pub const GENERAL_COLUMNS: [Column; 11] = [
+    Column::new(
+        "sigma_x",
+        "1",
+        "longitudinal theoretical slip σx (11.23), the input",
+    ),
+    Column::new(
+        "sigma_y",
+        "1",
+        "lateral theoretical slip σy (11.23), the input",
+    ),
+    Column::new("phi", "1/m", "spin slip φ (11.23), the input"),
+    Column::new("rho_x", "1", "transient longitudinal slip ρx (11.33)"),
+    Column::new("rho_y", "1", "transient lateral slip ρy (11.33)"),
+    Column::new("fx", "N", "longitudinal force F_x = (W q)_x (11.13)"),
+    Column::new("fy", "N", "lateral force F_y = (W q)_y (11.13)"),
+    Column::new(
+        "mz_d",
+        "N·m",
+        "vertical moment about the patch centre M_z^D (11.74)",
+    ),
+    Column::new("mz", "N·m", "vertical moment about O, M_z (11.75)"),
+    Column::new(
+        "adhesion_fraction",
+        "1",
+        "fraction of the patch area in adhesion",
+    ),
+    Column::new(
+        "newton_iterations",
+        "1",
+        "Newton iterations of the carcass balance",
+    ),
+];
+
+impl GeneralTrace {
+    /// The values of row `k` in the order of [`GENERAL_COLUMNS`].
+    pub fn row(&self, k: usize) -> [f64; 11] {
+        let [sx, sy, phi] = self.input[k];
+        [
+            sx,
+            sy,
+            phi,
+            self.rho[k][0],
+            self.rho[k][1],
+            self.f[k][0],
+            self.f[k][1],
+            self.mz_d[k],
+            self.mz[k],
+            self.adhesion_fraction[k],
+            f64::from(self.iterations[k]),
+        ]
+    }
 }
 
 /// The bristle field at one distance.

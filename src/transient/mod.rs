@@ -20,6 +20,7 @@ pub mod single;
 pub mod sweep;
 
 use crate::error::{Error, Result};
+use crate::schema::Column;
 pub use engine::{plan, CpuEngine, Engine, Plan, Request};
 
 /// Which component of the slip the input drives.
@@ -210,6 +211,46 @@ pub struct Trace {
     pub f: Vec<[f64; 2]>,
     /// Carcass deflection q = W⁻¹F (11.14), m.
     pub q: Vec<[f64; 2]>,
+}
+
+/// The columns of a trace's row after the distance and the input (`s`, `sigma_x`,
+/// `sigma_y`: [`INPUT_COLUMNS`]): the transient slip, the force and the carcass deflection
+/// (the CSV of `bristle transient`, suffixed with the model's name where several run; the
+/// Python dict); [`Trace::row`] gives their values.
+pub const TRACE_COLUMNS: [Column; 6] = [
+    Column::new("rho_x", "1", "transient longitudinal slip ρx (11.33)"),
+    Column::new("rho_y", "1", "transient lateral slip ρy (11.33)"),
+    Column::new("fx", "N", "longitudinal force F_x"),
+    Column::new("fy", "N", "lateral force F_y"),
+    Column::new(
+        "qx",
+        "m",
+        "longitudinal carcass deflection q_x = F_x / w_x (11.14)",
+    ),
+    Column::new(
+        "qy",
+        "m",
+        "lateral carcass deflection q_y = F_y / w_y (11.14)",
+    ),
+];
+
+/// The columns before [`TRACE_COLUMNS`]: the distance and the input.
+pub const INPUT_COLUMNS: [Column; 3] = [
+    Column::new("s", "m", "rolling distance s (11.23)"),
+    Column::new(
+        "sigma_x",
+        "1",
+        "longitudinal theoretical slip σx, the input",
+    ),
+    Column::new("sigma_y", "1", "lateral theoretical slip σy, the input"),
+];
+
+impl Trace {
+    /// The values of row `k` in the order of [`TRACE_COLUMNS`].
+    pub fn row(&self, k: usize) -> [f64; 6] {
+        let (r, f, q) = (self.rho[k], self.f[k], self.q[k]);
+        [r[0], r[1], f[0], f[1], q[0], q[1]]
+    }
 }
 
 /// Runs one model; `h` is the output step of the single-point models, `cells` the

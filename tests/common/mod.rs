@@ -72,3 +72,51 @@ pub(crate) fn random_tire(rng: &mut Rng) -> Tire {
         ..Tire::default()
     }
 }
+
+/// What a GPU test needs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Need {
+    /// Any adapter (software ones included).
+    Adapter,
+    /// An adapter with SHADER_F64.
+    F64,
+}
+
+/// Whether this run requires the GPU tests to run (`BRISTLE_REQUIRE_GPU=1`, as CI sets it).
+pub(crate) fn gpu_required() -> bool {
+    std::env::var("BRISTLE_REQUIRE_GPU").is_ok_and(|v| v == "1")
+}
+
+/// The GPU requirement of a test, declared once: the resource `got` gave, or `None` after
+/// saying on stderr that the test (or its part `what`) is skipped. Where `gpu_required()`, a
+/// missing adapter fails the test instead — but [`Need::F64`] on adapters that all lack
+/// SHADER_F64 is still a skip (the adapter is there; f64 is an optional capability).
+pub(crate) fn gpu_or_skip<T, E: std::fmt::Display>(
+    need: Need,
+    what: &str,
+    got: Result<T, E>,
+) -> Option<T> {
+    match got {
+        Ok(v) => Some(v),
+        Err(e) => {
+            let adapter_there = need == Need::F64 && !bristle::engine::list_adapters().is_empty();
+            if gpu_required() && !adapter_there {
+                panic!("BRISTLE_REQUIRE_GPU=1 but no GPU adapter for {what}: {e}");
+            }
+            eprintln!("SKIPPED {what}: no {need:?} ({e})");
+            None
+        }
+    }
+}
+
+/// `require_gpu!(need, expr)`: the value of `expr` (a `Result`), or a return from the test
+/// where [`gpu_or_skip`] skips it.
+#[macro_export]
+macro_rules! require_gpu {
+    ($need:expr, $e:expr) => {
+        match $crate::common::gpu_or_skip($need, stringify!($e), $e) {
+            Some(v) => v,
+            None => return,
+        }
+    };
+}
