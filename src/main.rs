@@ -60,7 +60,6 @@ fn main() -> std::process::ExitCode {
         Command::Field(a) => cli::field::run(a),
         Command::Surface(a) => cli::surface::run(a),
         Command::Merge(a) => cli::merge::run(a),
-        Command::Transient(a) if a.model == "general" => cli::general::run(a),
         Command::Transient(a) => cli::transient::run(a),
         Command::Characterize(a) => cli::characterize::run(a),
         Command::MfEval(a) => cli::mf_eval::run(a),

@@ -560,7 +560,7 @@ fn transient_bad_input_refused() {
                 "--out",
                 "x.csv",
             ],
-            "unknown --model",
+            "unknown transient model `magic`",
         ),
         (
             vec![

@@ -286,8 +286,9 @@ def transient(tire: Tire, model: str = "nonlinear", *, sx: Optional[Input] = Non
     (11.127)–(11.129), "full-patch" (11.146), (11.153)–(11.154) (needs χ = 0 and an isotropic
     rectangle, the chapter's assumptions), or "general" (the whole patch with spin and
     combined slip, (11.49)–(11.51)). Inputs: ``sx`` or ``sy`` — a number (a step at s = 0),
-    :class:`Sine` or :class:`Table`; the general model takes any of ``sx``, ``sy`` and the
-    spin ``phi`` (1/m) together. From the undeformed tire (the general model: or the steady
+    :class:`Sine` or :class:`Table` — or both (combined slip; not the full patch, which
+    assumes one direction); the general model takes any of ``sx``, ``sy`` and the spin
+    ``phi`` (1/m) together. From the undeformed tire (the general model: or the steady
     state at the first input, ``from_steady``) over ``distance`` m, sampled every
     2a/``cells`` m.
 

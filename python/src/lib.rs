@@ -13,7 +13,7 @@ use bristle::options::SolveOptions;
 use bristle::slip::Slip;
 use bristle::steady::{Discretization, SteadyResult, STEADY_COLUMNS};
 use bristle::surface::{row_values, Grid, Range, XAxis, YAxis, ZAxis};
-use bristle::transient::{self as tr, Direction, Input, Model};
+use bristle::transient::{self as tr, Input, Model};
 use numpy::{IntoPyArray, PyReadonlyArray1};
 use pyo3::exceptions::{PyOSError, PyValueError};
 use pyo3::prelude::*;
@@ -883,9 +883,10 @@ fn input_of(name: &str, spec: &Bound<'_, PyAny>) -> PyResult<Input> {
     Ok(input)
 }
 
-/// `transient(tire, model, sx, sy, phi, distance, cells, options)`: one transient model
-/// (sect. 11.8) over the rolling distance (m), sampled every 2a/cells; sx, sy, phi are None
-/// or inputs. GIL released while solving.
+/// `transient(tire, model, sx, sy, phi, distance, cells, from_steady, snapshots, options)`:
+/// one transient model (sect. 11.8) over the rolling distance (m), sampled every 2a/cells;
+/// sx, sy, phi are None or inputs (the command line's request: [`tr::Request`]). GIL
+/// released while solving.
 #[pyfunction]
 #[pyo3(signature = (tire, model, sx, sy, phi, distance, cells, from_steady, snapshots, options))]
 #[allow(
@@ -911,130 +912,65 @@ fn transient<'py>(
             "unknown model `{model}`: allowed linear, semi-nonlinear, nonlinear, full-patch, general"
         ))
     })?;
-    if !(8..=100_000).contains(&cells) {
-        return Err(value_err(format!("cells = {cells}: allowed 8 to 100000")));
-    }
     let tire = tire.inner.clone();
-    let sx = sx.map(|v| input_of("sx", v)).transpose()?;
-    let sy = sy.map(|v| input_of("sy", v)).transpose()?;
-    let phi = phi.map(|v| input_of("phi", v)).transpose()?;
-    if m == Model::General {
-        return general_run(
-            py,
-            &tire,
-            &o,
-            sx,
-            sy,
-            phi,
-            distance,
-            cells,
-            from_steady,
-            snapshots,
-        );
-    }
-    if from_steady || !snapshots.is_empty() {
-        return Err(value_err(
-            "from_steady and snapshots belong to model \"general\"",
-        ));
-    }
-    let h = 2.0 * tire.a / cells as f64;
-    let trace = py
-        .detach(|| -> bristle::Result<(tr::Trace, Vec<[f64; 3]>)> {
-            if phi.is_some() {
-                return Err(bristle::Error::Request(
-                    "phi belongs to model \"general\" (the whole patch with spin); the other models take sx or sy".into(),
-                ));
-            }
-            let (dir, input) = match (sx, sy) {
-                (Some(i), None) => (Direction::X, i),
-                (None, Some(i)) => (Direction::Y, i),
-                (Some(_), Some(_)) => {
-                    return Err(bristle::Error::Request(
-                        "combined sx and sy belong to model \"general\"; the other models take one direction".into(),
-                    ))
-                }
-                (None, None) => {
-                    return Err(bristle::Error::Request("give the input: sx or sy".into()))
-                }
-            };
-            // The model's assumptions, checked with the command line's message.
-            tr::plan(tr::Request::One(m), &tire, false)?;
-            let t = tr::run(m, &tire, &o.disc, dir, &input, distance, h, cells)?;
-            let inputs = t
-                .s
-                .iter()
-                .map(|&s| match dir {
-                    Direction::X => [input.at(s), 0.0, 0.0],
-                    Direction::Y => [0.0, input.at(s), 0.0],
-                })
-                .collect();
-            Ok((t, inputs))
-        })
-        .map_err(py_err)?;
-    let (t, inputs) = trace;
-    // The command line's columns: the distance and the input, then the trace's row.
-    let names: Vec<&str> = tr::INPUT_COLUMNS
-        .iter()
-        .chain(&tr::TRACE_COLUMNS)
-        .map(|c| c.name)
-        .collect();
-    let rows = t.s.iter().enumerate().map(|(k, &s)| {
-        [s, inputs[k][0], inputs[k][1]]
-            .into_iter()
-            .chain(t.row(k))
-            .map(Some)
-            .collect::<Vec<_>>()
-    });
-    let cols = rows_to_columns(names.len(), rows);
-    columns_dict(py, &names, cols)
-}
-
-/// The general transient (11.49)–(11.51), as `bristle transient --model general` runs it
-/// (the CPU engine, [`tr::general::DEFAULT_PANELS`] panels unless given).
-#[allow(clippy::too_many_arguments, reason = "the run's inputs and grids")]
-fn general_run<'py>(
-    py: Python<'py>,
-    tire: &RsTire,
-    o: &Options,
-    sx: Option<Input>,
-    sy: Option<Input>,
-    phi: Option<Input>,
-    distance: f64,
-    cells: usize,
-    from_steady: bool,
-    snapshots: Vec<f64>,
-) -> PyResult<Bound<'py, PyDict>> {
-    let hist = tr::general::History { sx, sy, phi };
-    if hist.sx.is_none() && hist.sy.is_none() && hist.phi.is_none() {
-        return Err(value_err("give the input: any of sx, sy, phi"));
-    }
-    let disc = o
-        .solve
-        .discretization_with(tr::general::DEFAULT_PANELS)
-        .map_err(py_err)?;
+    let history = tr::general::History {
+        sx: sx.map(|v| input_of("sx", v)).transpose()?,
+        sy: sy.map(|v| input_of("sy", v)).transpose()?,
+        phi: phi.map(|v| input_of("phi", v)).transpose()?,
+    };
     let start = if from_steady {
         tr::general::Start::Steady
     } else {
         tr::general::Start::Undeformed
     };
-    let g = py
+    let req = tr::Request {
+        models: tr::Models::One(m),
+        drive: tr::Drive::History {
+            history: history.clone(),
+            start,
+            snapshots,
+        },
+        distance,
+        cells,
+        options: o.solve,
+    };
+    // The command line's request, run on the CPU engine.
+    let out = py
         .detach(|| {
-            hist.validate()?;
-            let mut e = tr::CpuEngine;
-            let mut v = tr::Engine::general_batch(
-                &mut e,
-                tire,
-                &disc,
-                std::slice::from_ref(&hist),
-                distance,
-                cells,
-                start,
-                &snapshots,
-            )?;
-            Ok(v.remove(0))
+            let plan = req.plan(&tire)?;
+            req.run(&tire, &plan, None, &mut |_| {})
         })
         .map_err(py_err)?;
-    // The command line's columns: s, then the general row.
+    match out {
+        tr::Outcome::General(g) => general_dict(py, &g),
+        tr::Outcome::Compare { traces, .. } => {
+            let t = &traces[0];
+            // The command line's columns: the distance and the input, then the trace's row.
+            let names: Vec<&str> = tr::INPUT_COLUMNS
+                .iter()
+                .chain(&tr::TRACE_COLUMNS)
+                .map(|c| c.name)
+                .collect();
+            let rows = t.s.iter().enumerate().map(|(k, &s)| {
+                let [x, y, _] = history.at(s);
+                [s, x, y]
+                    .into_iter()
+                    .chain(t.row(k))
+                    .map(Some)
+                    .collect::<Vec<_>>()
+            });
+            columns_dict(py, &names, rows_to_columns(names.len(), rows))
+        }
+        _ => Err(value_err("internal error: one history gave no trace")),
+    }
+}
+
+/// The general transient's trace as the command line's columns (`s`, then the general
+/// row), its snapshots and its snapped steps.
+fn general_dict<'py>(
+    py: Python<'py>,
+    g: &tr::general::GeneralTrace,
+) -> PyResult<Bound<'py, PyDict>> {
     let names: Vec<&str> = std::iter::once("s")
         .chain(tr::general::GENERAL_COLUMNS.iter().map(|c| c.name))
         .collect();
@@ -1044,8 +980,7 @@ fn general_run<'py>(
             .map(Some)
             .collect::<Vec<_>>()
     });
-    let cols = rows_to_columns(names.len(), rows);
-    let d = columns_dict(py, &names, cols)?;
+    let d = columns_dict(py, &names, rows_to_columns(names.len(), rows))?;
     let snaps = pyo3::types::PyList::empty(py);
     for sn in &g.snapshots {
         let sd = field_dict(py, &sn.points)?;

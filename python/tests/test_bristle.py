@@ -149,6 +149,19 @@ def test_transient_equals_the_cli(cli, tmp_path, model, direction, value):
         assert [float(v) for v in got[k]] == want[k], k
 
 
+@pytest.mark.parametrize("model", ["linear", "semi-nonlinear", "nonlinear"])
+def test_combined_slip_transient_equals_the_cli(cli, tmp_path, model):
+    # One request for both front doors: σx and σy together drive the single-point models.
+    out = tmp_path / "c.csv"
+    cli("transient", "--engine", "cpu", "--model", model, "--sx", 0.03, "--sy", -0.05,
+        "--distance", 0.05, "--out", out)
+    want = read_csv(out)
+    got = bristle.transient(bristle.Tire(), model, sx=0.03, sy=-0.05, distance=0.05)
+    assert list(got) == list(want)
+    for k in want:
+        assert [float(v) for v in got[k]] == want[k], k
+
+
 def test_general_transient_with_spin_equals_the_cli(cli, tmp_path):
     out = tmp_path / "g.csv"
     cli("transient", "--engine", "cpu", "--model", "general", "--sy", 0.05, "--input", "sine",
@@ -257,8 +270,10 @@ def test_trail_and_estimates_are_empty_where_the_cli_leaves_them():
     (lambda: bristle.field(bristle.Tire(), 0.1, 0.0, ny=5000), "ny"),
     (lambda: bristle.transient(bristle.Tire(), "quantum", sx=0.1), "unknown model `quantum`"),
     (lambda: bristle.transient(bristle.Tire(), "nonlinear"), "give the input"),
-    (lambda: bristle.transient(bristle.Tire(), "linear", sx=0.1, phi=1.0), "phi belongs"),
-    (lambda: bristle.transient(bristle.Tire(), "linear", sx=0.1, sy=0.1), "combined"),
+    (lambda: bristle.transient(bristle.Tire(), "linear", sx=0.1, phi=1.0),
+     "belong to the general model"),
+    (lambda: bristle.transient(bristle.Tire(chi=0.0), "full-patch", sx=0.1, sy=0.1),
+     "one direction at a time"),
     (lambda: bristle.transient(bristle.Tire(), "linear", sx=bristle.Sine(0.1, -1.0)),
      "wavelength"),
     (lambda: bristle.transient(bristle.Tire(), "linear", sx=bristle.Table([0, 0], [0, 1])),

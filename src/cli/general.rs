@@ -2,16 +2,18 @@
 //! and combined slip ((11.49)–(11.51), `bristle::transient::general`) for one history of
 //! σx(s), σy(s), φ(s): the CSV, the field at chosen distances, pictures and the report.
 
-use super::transient::{make_input, time_map, TransientArgs};
-use super::{beside, load_tire, plural, Picture};
+use super::transient::{Parsed, TransientArgs};
+use super::{beside, plural, Picture};
 use anyhow::{bail, Context, Result};
-use bristle::output::{io_err, num, OutputSet};
-use bristle::transient::general::{self, GeneralTrace, History, Snapshot, Start};
-use bristle::transient::{Input, TimeMap};
+use bristle::model::Tire;
+use bristle::output::{io_err, num, OutputFile, OutputSet};
+use bristle::steady::Discretization;
+use bristle::transient::general::{self, GeneralTrace, History, Snapshot};
+use bristle::transient::{Drive, Input, Outcome, Plan, TimeMap};
 use std::path::Path;
 
 /// A `--history` table: `s` (or t) and any of sx, sy, phi, named by the header.
-fn read_history(path: &Path, time: Option<&TimeMap>) -> Result<History> {
+pub(crate) fn read_history(path: &Path, time: Option<&TimeMap>) -> Result<History> {
     let text = std::fs::read_to_string(path)
         .with_context(|| format!("cannot read the history `{}`", path.display()))?;
     let mut lines = text
@@ -95,7 +97,7 @@ fn read_history(path: &Path, time: Option<&TimeMap>) -> Result<History> {
 }
 
 /// The distances of `--snapshots`.
-fn snapshot_distances(list: &str) -> Result<Vec<f64>> {
+pub(crate) fn snapshot_distances(list: &str) -> Result<Vec<f64>> {
     list.split(',')
         .map(|v| {
             v.trim()
@@ -202,78 +204,24 @@ fn snapshot_svg(tire: &bristle::model::Tire, tr: &GeneralTrace, snap: &Snapshot)
     )
 }
 
-/// `bristle transient --model general` (the dispatch is in `main.rs`).
-pub(crate) fn run(a: &TransientArgs) -> Result<()> {
-    // Outputs are claimed (and checked against the inputs) before anything is solved.
-    let mut ins = super::inputs(&a.common);
-    ins.extend(a.table.as_deref());
-    ins.extend(a.speed_table.as_deref());
-    ins.extend(a.history.as_deref());
-    let mut set = OutputSet::new(&ins);
-    let csv = set.file(&a.out)?;
+/// `bristle transient --model general` on one history (the request parsed and planned by
+/// [`super::transient::run`], the CSV claimed): the field file, the pictures, the run, the
+/// CSV, the report.
+pub(crate) fn run(
+    a: &TransientArgs,
+    parsed: &Parsed,
+    tire: &Tire,
+    plan: &Plan,
+    mut set: OutputSet,
+    csv: OutputFile,
+) -> Result<()> {
+    let req = &parsed.request;
     let report = a.report.as_deref().map(|p| set.file(p)).transpose()?;
-    let tire = load_tire(&a.common)?;
-    let disc = a
-        .common
-        .options()
-        .discretization_with(general::DEFAULT_PANELS)
-        .map_err(super::flagged)?;
-    let wl = a
-        .wavelength
-        .as_deref()
-        .map(|w| bristle::surface::Range::parse("wavelength", w))
-        .transpose()?;
-    if a.values.is_some() || (a.input == "sine" && wl.is_some_and(|w| w.n > 1)) {
-        // A batch (step heights, or a sine sweep) in one direction, with the spin --phi
-        // held: the batch paths of every model.
-        if a.history.is_some() || a.snapshots.is_some() || a.from_steady {
-            bail!(
-                "--history, --snapshots and --from-steady belong to one run of --model general: \
-                 batches (--values, a sine sweep over --wavelength A:B:N) take --sx or --sy and \
-                 the spin --phi"
-            );
-        }
-        return super::transient::run(a);
-    }
-    let time = time_map(a)?;
-    if a.table_time && time.is_none() {
-        bail!("--table-time needs the rolling speed: --speed V or --speed-table FILE");
-    }
-    let table_time = if a.table_time { time.as_ref() } else { None };
-    let hist = match &a.history {
-        Some(p) => {
-            if a.sx.is_some() || a.sy.is_some() || a.phi.is_some() {
-                bail!("--history gives the whole input: leave out --sx, --sy and --phi");
-            }
-            read_history(p, table_time)?
-        }
-        None => {
-            let make = |v: Option<f64>, name: &str| -> Result<Option<Input>> {
-                match v {
-                    Some(v) if !v.is_finite() => {
-                        bail!("input `{name}` = {v} is invalid: allowed a finite number")
-                    }
-                    Some(v) => Ok(Some(make_input(a, v, wl, table_time)?)),
-                    None => Ok(None),
-                }
-            };
-            History {
-                sx: make(a.sx, "sx")?,
-                sy: make(a.sy, "sy")?,
-                phi: make(a.phi, "phi")?,
-            }
-        }
+    let snaps = match &req.drive {
+        Drive::History { snapshots, .. } => snapshots.len(),
+        _ => 0,
     };
-    if hist.sx.is_none() && hist.sy.is_none() && hist.phi.is_none() {
-        bail!("give the input: any of --sx, --sy, --phi, or --history FILE");
-    }
-    let snaps = a
-        .snapshots
-        .as_deref()
-        .map(snapshot_distances)
-        .transpose()?
-        .unwrap_or_default();
-    let field_file = match (&a.field_out, snaps.is_empty()) {
+    let field_file = match (&a.field_out, snaps == 0) {
         (Some(_), true) => bail!("--field-out writes the field of --snapshots: give them"),
         (Some(p), false) => Some((p.clone(), set.file(p)?)),
         (None, false) if csv.is_regular() => {
@@ -286,67 +234,21 @@ pub(crate) fn run(a: &TransientArgs) -> Result<()> {
     let pictures = match &a.svg {
         Some(svg) => {
             let main = Picture::claim(&mut set, svg, a.png)?;
-            let fields = (0..snaps.len())
+            let fields = (0..snaps)
                 .map(|i| {
-                    Picture::claim(
-                        &mut set,
-                        &beside(svg, "transient", &format!("_field_{}.svg", i + 1)),
-                        a.png,
-                    )
+                    let p = beside(svg, "transient", &format!("_field_{}.svg", i + 1));
+                    Picture::claim(&mut set, &p, a.png)
                 })
                 .collect::<Result<Vec<_>>>()?;
             Some((main, fields))
         }
         None => None,
     };
-    let start = if a.from_steady {
-        Start::Steady
-    } else {
-        Start::Undeformed
+    let (out, elapsed, engine) = super::transient::solve(a, req, tire, plan)?;
+    let Outcome::General(tr) = out else {
+        bail!("internal error: the general transient gave no trace")
     };
-    let mut engine = super::open_transient_engine(&a.common)?;
-    let t0 = std::time::Instant::now();
-    let tr = engine
-        .general_batch(
-            &tire,
-            &disc,
-            std::slice::from_ref(&hist),
-            a.distance,
-            a.cells,
-            start,
-            &snaps,
-        )?
-        .remove(0);
-    let elapsed = t0.elapsed().as_secs_f64();
-    super::transient::report_fallbacks(engine.as_ref());
-    let mut head: Vec<String> = Vec::new();
-    set.write(&csv, |w| {
-        let err = io_err(&a.out);
-        let columns = bristle::schema::header(&general::GENERAL_COLUMNS);
-        let header = if time.is_some() {
-            format!("s,t,{columns}")
-        } else {
-            format!("s,{columns}")
-        };
-        writeln!(w, "{header}").map_err(&err)?;
-        head.push(header);
-        for k in 0..tr.s.len() {
-            let mut line = num(tr.s[k]);
-            if let Some(m) = &time {
-                line.push(',');
-                line.push_str(&num(m.t_of_s(tr.s[k])));
-            }
-            for v in tr.row(k) {
-                line.push(',');
-                line.push_str(&num(v));
-            }
-            writeln!(w, "{line}").map_err(&err)?;
-            if head.len() <= super::report::CSV_ROWS {
-                head.push(line);
-            }
-        }
-        Ok(())
-    })?;
+    let head = write_csv(a, &mut set, &csv, parsed.time.as_ref(), &tr)?;
     if let Some((path, f)) = &field_file {
         set.write(f, |w| {
             let err = io_err(path);
@@ -364,7 +266,7 @@ pub(crate) fn run(a: &TransientArgs) -> Result<()> {
         if a.history.is_some() {
             "history"
         } else {
-            a.input.as_str()
+            a.input_name()
         },
         tire.shape
     );
@@ -372,14 +274,12 @@ pub(crate) fn run(a: &TransientArgs) -> Result<()> {
     if pictures.is_some() || report.is_some() {
         figures.push(("forces and moment".into(), forces_svg(&tr, &title)));
         for (i, sn) in tr.snapshots.iter().enumerate() {
-            figures.push((
-                format!(
-                    "the field at s = {} cm (snapshot {})",
-                    num(100.0 * sn.s),
-                    i + 1
-                ),
-                snapshot_svg(&tire, &tr, sn),
-            ));
+            let what = format!(
+                "the field at s = {} cm (snapshot {})",
+                num(100.0 * sn.s),
+                i + 1
+            );
+            figures.push((what, snapshot_svg(tire, &tr, sn)));
         }
     }
     if let Some((main, fields)) = &pictures {
@@ -388,70 +288,19 @@ pub(crate) fn run(a: &TransientArgs) -> Result<()> {
             p.write(&mut set, svg)?;
         }
     }
+    let disc = req.discretization()?;
     if let Some(r) = &report {
-        use super::report::{self as rp, sig};
-        let n = tr.s.len();
-        let its: u32 = tr.iterations.iter().sum();
-        let run = vec![
-            (
-                "bristle".to_string(),
-                env!("CARGO_PKG_VERSION").to_string(),
-                String::new(),
-            ),
-            (
-                "model".into(),
-                "general (11.49)–(11.51)".into(),
-                String::new(),
-            ),
-            (
-                "start".into(),
-                if a.from_steady {
-                    "steady state".into()
-                } else {
-                    "undeformed".into()
-                },
-                String::new(),
-            ),
-            ("rolling distance".into(), sig(a.distance, 6), "m".into()),
-            (
-                "lines across the width".into(),
-                (disc.panels * disc.nodes).to_string(),
-                String::new(),
-            ),
-            ("cells along 2a".into(), a.cells.to_string(), String::new()),
-            ("steps".into(), (n - 1).to_string(), String::new()),
-            (
-                "Newton iterations a step".into(),
-                sig(its as f64 / (n - 1).max(1) as f64, 3),
-                String::new(),
-            ),
-            (
-                "steps where the patch snapped".into(),
-                tr.snapped_steps.to_string(),
-                String::new(),
-            ),
-            ("run time".into(), sig(elapsed, 4), "s".into()),
-            ("engine".into(), engine.name().into(), String::new()),
-            ("device".into(), engine.device(), String::new()),
-        ];
-        let mut sections = vec![
-            rp::run_section(run),
-            rp::tire_section(&tire),
-            rp::characteristics_section(&tire, &disc)?.0,
-            rp::pictures_section(&figures, "general transient"),
-        ];
-        sections.push(rp::csv_section(&head, n, &a.out.display().to_string()));
-        let html = bristle::report::Report {
-            title: "bristle: general transient".into(),
-            summary: format!(
-                "The whole patch over {} m of rolling, {} patch, Fz = {} N.",
-                sig(a.distance, 6),
-                tire.shape,
-                sig(tire.fz(), 6)
-            ),
-            sections,
-        }
-        .to_html();
+        let (name, device) = engine.unwrap_or_default();
+        let html = report_html(
+            a,
+            tire,
+            &disc,
+            &tr,
+            &figures,
+            &head,
+            elapsed,
+            (&name, &device),
+        )?;
         set.write_bytes(r, html.as_bytes())?;
     }
     set.commit(&[])?;
@@ -462,7 +311,7 @@ pub(crate) fn run(a: &TransientArgs) -> Result<()> {
         a.distance,
         disc.panels * disc.nodes,
         a.cells,
-        super::report::sig(tr.iterations.iter().sum::<u32>() as f64 / (n - 1).max(1) as f64, 3),
+        super::report::sig(iterations_a_step(&tr), 3),
         if tr.snapped_steps > 0 {
             format!(", {} snapped", plural(tr.snapped_steps, "step"))
         } else {
@@ -474,4 +323,114 @@ pub(crate) fn run(a: &TransientArgs) -> Result<()> {
             .map_or(String::new(), |(p, _)| format!(", field {}", p.display()))
     );
     Ok(())
+}
+
+/// Newton iterations a step, on average.
+fn iterations_a_step(tr: &GeneralTrace) -> f64 {
+    let n = tr.s.len();
+    tr.iterations.iter().sum::<u32>() as f64 / (n - 1).max(1) as f64
+}
+
+/// The CSV: `s` (and `t`), then the general row; returns its first lines.
+fn write_csv(
+    a: &TransientArgs,
+    set: &mut OutputSet,
+    csv: &OutputFile,
+    time: Option<&TimeMap>,
+    tr: &GeneralTrace,
+) -> Result<Vec<String>> {
+    let mut head: Vec<String> = Vec::new();
+    set.write(csv, |w| {
+        let err = io_err(&a.out);
+        let columns = bristle::schema::header(&general::GENERAL_COLUMNS);
+        let header = if time.is_some() {
+            format!("s,t,{columns}")
+        } else {
+            format!("s,{columns}")
+        };
+        writeln!(w, "{header}").map_err(&err)?;
+        head.push(header);
+        for k in 0..tr.s.len() {
+            let mut line = num(tr.s[k]);
+            if let Some(m) = time {
+                line.push(',');
+                line.push_str(&num(m.t_of_s(tr.s[k])));
+            }
+            for v in tr.row(k) {
+                line.push(',');
+                line.push_str(&num(v));
+            }
+            writeln!(w, "{line}").map_err(&err)?;
+            if head.len() <= super::report::CSV_ROWS {
+                head.push(line);
+            }
+        }
+        Ok(())
+    })?;
+    Ok(head)
+}
+
+/// The HTML report of the run.
+#[allow(clippy::too_many_arguments, reason = "the run and what it gave")]
+fn report_html(
+    a: &TransientArgs,
+    tire: &Tire,
+    disc: &Discretization,
+    tr: &GeneralTrace,
+    figures: &[(String, String)],
+    head: &[String],
+    elapsed: f64,
+    (engine, device): (&str, &str),
+) -> Result<String> {
+    use super::report::{sig, value_row, version_row, RunReport};
+    let n = tr.s.len();
+    let start = if a.from_steady {
+        "steady state"
+    } else {
+        "undeformed"
+    };
+    let run = vec![
+        version_row(),
+        value_row("model", "general (11.49)–(11.51)".into(), ""),
+        value_row("start", start.into(), ""),
+        value_row("rolling distance", sig(a.distance, 6), "m"),
+        value_row(
+            "lines across the width",
+            (disc.panels * disc.nodes).to_string(),
+            "",
+        ),
+        value_row("cells along 2a", a.cells.to_string(), ""),
+        value_row("steps", (n - 1).to_string(), ""),
+        value_row(
+            "Newton iterations a step",
+            sig(iterations_a_step(tr), 3),
+            "",
+        ),
+        value_row(
+            "steps where the patch snapped",
+            tr.snapped_steps.to_string(),
+            "",
+        ),
+        value_row("run time", sig(elapsed, 4), "s"),
+        value_row("engine", engine.into(), ""),
+        value_row("device", device.into(), ""),
+    ];
+    RunReport {
+        title: "bristle: general transient".into(),
+        summary: format!(
+            "The whole patch over {} m of rolling, {} patch, Fz = {} N.",
+            sig(a.distance, 6),
+            tire.shape,
+            sig(tire.fz(), 6)
+        ),
+        run,
+        tire,
+        disc,
+        pictures: figures,
+        what: "general transient",
+        head,
+        rows: n,
+        file: a.out.display().to_string(),
+    }
+    .html()
 }

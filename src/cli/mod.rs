@@ -128,8 +128,12 @@ impl Common {
 /// The library's error with the flag of the option it concerns, if any (`--tol: tolerance 2
 /// is out of range …`).
 pub(crate) fn flagged(e: bristle::Error) -> anyhow::Error {
-    match e.option() {
-        Some(o) => anyhow::Error::new(e).context(o.flag()),
+    let flag = match &e {
+        bristle::Error::InvalidDiscretization { name: "cells", .. } => Some("--cells"),
+        _ => e.option().map(|o| o.flag()),
+    };
+    match flag {
+        Some(f) => anyhow::Error::new(e).context(f),
         None => e.into(),
     }
 }

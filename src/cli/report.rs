@@ -192,6 +192,53 @@ pub(crate) fn pictures_section(pictures: &[(String, String)], what: &str) -> Sec
     }
 }
 
+/// A report of one run: its title and summary, the run's rows, the tire and its
+/// characteristic numbers on `disc`, the pictures (where there are some) and the CSV's first
+/// lines (`head`, of `rows` rows in `file`).
+pub(crate) struct RunReport<'a> {
+    pub(crate) title: String,
+    pub(crate) summary: String,
+    pub(crate) run: Vec<(String, String, String)>,
+    pub(crate) tire: &'a Tire,
+    pub(crate) disc: &'a Discretization,
+    pub(crate) pictures: &'a [(String, String)],
+    pub(crate) what: &'a str,
+    pub(crate) head: &'a [String],
+    pub(crate) rows: usize,
+    pub(crate) file: String,
+}
+
+impl RunReport<'_> {
+    /// The self-contained HTML.
+    pub(crate) fn html(self) -> Result<String> {
+        let mut sections = vec![
+            run_section(self.run),
+            tire_section(self.tire),
+            characteristics_section(self.tire, self.disc)?.0,
+        ];
+        if !self.pictures.is_empty() {
+            sections.push(pictures_section(self.pictures, self.what));
+        }
+        sections.push(csv_section(self.head, self.rows, &self.file));
+        Ok(bristle::report::Report {
+            title: self.title,
+            summary: self.summary,
+            sections,
+        }
+        .to_html())
+    }
+}
+
+/// The first rows of a run's report: the version, then `rows` as (name, value, unit).
+pub(crate) fn version_row() -> (String, String, String) {
+    row("bristle", env!("CARGO_PKG_VERSION").to_string(), "")
+}
+
+/// A (name, value, unit) row of a report.
+pub(crate) fn value_row(name: &str, value: String, unit: &str) -> (String, String, String) {
+    row(name, value, unit)
+}
+
 #[cfg(test)]
 mod tests {
     use super::sig;

@@ -1,14 +1,49 @@
 //! `bristle transient`: the transient models of sect. 11.8 for step, sine or tabulated
 //! inputs; batches of step heights and sine sweeps, the full patch through the transient
-//! engine (CPU or GPU).
+//! engine (CPU or GPU). The arguments become one [`Request`] (checked whole before any
+//! output is claimed), the library runs it, and this module writes what it gives.
 
-use super::{discretization, inputs, load_tire, open_transient_engine, plural, Common};
+use super::{inputs, load_tire, open_transient_engine, plural, Common, Picture};
 use anyhow::{bail, Context, Result};
 use bristle::model::Tire;
 use bristle::output::{io_err, num, OutputFile, OutputSet};
-use bristle::steady::Discretization;
-use clap::Args;
+use bristle::surface::Range;
+use bristle::transient::general::{History, Start};
+use bristle::transient::request::PatternSnapshot;
+use bristle::transient::sweep::Harmonic;
+use bristle::transient::{
+    self as tr, Direction, Drive, Input, Model, Models, Outcome, Plan, Request, TimeMap, Trace,
+};
+use clap::{Args, ValueEnum};
 use std::path::PathBuf;
+
+/// The kind of input of every driven direction (`--input`).
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub(crate) enum InputKind {
+    /// A step at s = 0 (the chapter's tests).
+    Step,
+    /// A sine of wavelength --wavelength (and mean --offset).
+    Sine,
+    /// The table --table, scaled.
+    Table,
+}
+
+impl TransientArgs {
+    /// The name of `--input`.
+    pub(crate) fn input_name(&self) -> &'static str {
+        self.input.name()
+    }
+}
+
+impl InputKind {
+    fn name(self) -> &'static str {
+        match self {
+            InputKind::Step => "step",
+            InputKind::Sine => "sine",
+            InputKind::Table => "table",
+        }
+    }
+}
 
 /// Arguments of `bristle transient`.
 #[derive(Args)]
@@ -16,7 +51,7 @@ pub(crate) struct TransientArgs {
     /// linear | semi-nonlinear | nonlinear | full-patch | general (the whole patch with spin
     /// and combined slip, (11.49)–(11.51)) | all (the five side by side).
     #[arg(long, default_value = "all")]
-    pub(crate) model: String,
+    pub(crate) model: Models,
     /// Longitudinal input: step height, sine amplitude, or scale of the table (with --sy
     /// too: combined slip, single-point models only).
     #[arg(long, allow_hyphen_values = true)]
@@ -46,7 +81,7 @@ pub(crate) struct TransientArgs {
     pub(crate) field_out: Option<PathBuf>,
     /// step | sine | table.
     #[arg(long, default_value = "step")]
-    pub(crate) input: String,
+    pub(crate) input: InputKind,
     /// Sine wavelength L in m, or a sweep `A:B:N` (gain and phase of the first harmonic).
     #[arg(long, allow_hyphen_values = true)]
     pub(crate) wavelength: Option<String>,
@@ -125,17 +160,13 @@ fn read_pairs(path: &std::path::Path) -> Result<(Vec<f64>, Vec<f64>)> {
     Ok((a, b))
 }
 
-fn read_table(
-    path: &std::path::Path,
-    scale: f64,
-    time: Option<&bristle::transient::TimeMap>,
-) -> Result<bristle::transient::Input> {
+fn read_table(path: &std::path::Path, scale: f64, time: Option<&TimeMap>) -> Result<Input> {
     let (x, sigma) = read_pairs(path)?;
     let s = match time {
         Some(m) => x.iter().map(|&t| m.s_of_t(t)).collect(),
         None => x,
     };
-    let input = bristle::transient::Input::Table {
+    let input = Input::Table {
         s,
         sigma: sigma.iter().map(|v| v * scale).collect(),
     };
@@ -143,42 +174,8 @@ fn read_table(
     Ok(input)
 }
 
-/// The input of one direction from `--input` (step height, sine amplitude or table scale
-/// `v`).
-pub(crate) fn make_input(
-    a: &TransientArgs,
-    v: f64,
-    wl: Option<bristle::surface::Range>,
-    table_time: Option<&bristle::transient::TimeMap>,
-) -> Result<bristle::transient::Input> {
-    use bristle::transient::Input;
-    Ok(match a.input.as_str() {
-        "step" => Input::Step { sigma: v },
-        "sine" => {
-            let w = wl.context("--input sine needs --wavelength L (m) or A:B:N")?;
-            if w.from <= 0.0 {
-                bail!("--wavelength {}: allowed > 0 m", w.from);
-            }
-            Input::Sine {
-                amplitude: v,
-                wavelength: w.from,
-                offset: a.offset,
-            }
-        }
-        "table" => read_table(
-            a.table
-                .as_deref()
-                .context("--input table needs --table FILE")?,
-            v,
-            table_time,
-        )?,
-        other => bail!("unknown --input `{other}`: allowed step, sine, table"),
-    })
-}
-
 /// The map between time and distance of `--speed` / `--speed-table`, if given.
-pub(crate) fn time_map(a: &TransientArgs) -> Result<Option<bristle::transient::TimeMap>> {
-    use bristle::transient::TimeMap;
+fn time_map(a: &TransientArgs) -> Result<Option<TimeMap>> {
     Ok(match (a.speed, &a.speed_table) {
         (Some(v), _) => Some(TimeMap::constant(v)?),
         (None, Some(p)) => {
@@ -189,57 +186,65 @@ pub(crate) fn time_map(a: &TransientArgs) -> Result<Option<bristle::transient::T
     })
 }
 
-pub(crate) fn run(a: &TransientArgs) -> Result<()> {
-    use bristle::surface::Range;
-    use bristle::transient::{self as tr, full_patch, plots, Direction, Model};
-    // Outputs are claimed (and checked against the inputs) before anything is solved.
-    let mut ins = inputs(&a.common);
-    ins.extend(a.table.as_deref());
-    ins.extend(a.speed_table.as_deref());
-    let mut set = OutputSet::new(&ins);
-    let csv = set.file(&a.out)?;
-    let report = a.report.as_deref().map(|p| set.file(p)).transpose()?;
-    let general_only = a.model == "general";
-    if (a.phi.is_some() && !general_only)
-        || a.history.is_some()
-        || a.snapshots.is_some()
-        || a.from_steady
-    {
+/// What the arguments give beside the request: the time map of `--speed`, the wavelength
+/// axis of `--wavelength`.
+pub(crate) struct Parsed {
+    pub(crate) request: Request,
+    pub(crate) time: Option<TimeMap>,
+    pub(crate) wavelength: Option<Range>,
+}
+
+/// The input of one direction from `--input` (step height, sine amplitude or table scale
+/// `v`).
+fn make_input(
+    a: &TransientArgs,
+    v: f64,
+    wl: Option<Range>,
+    table_time: Option<&TimeMap>,
+) -> Result<Input> {
+    Ok(match a.input {
+        InputKind::Step => Input::Step { sigma: v },
+        InputKind::Sine => {
+            let w = wl.context("--input sine needs --wavelength L (m) or A:B:N")?;
+            if w.from <= 0.0 {
+                bail!("--wavelength {}: allowed > 0 m", w.from);
+            }
+            Input::Sine {
+                amplitude: v,
+                wavelength: w.from,
+                offset: a.offset,
+            }
+        }
+        InputKind::Table => read_table(
+            a.table
+                .as_deref()
+                .context("--input table needs --table FILE")?,
+            v,
+            table_time,
+        )?,
+    })
+}
+
+/// The flags that belong to one history of the general transient.
+fn general_only_flags(a: &TransientArgs) -> bool {
+    a.history.is_some() || a.snapshots.is_some() || a.from_steady
+}
+
+/// The arguments as one request (the tables read, every flag combination checked).
+pub(crate) fn parse(a: &TransientArgs) -> Result<Parsed> {
+    let general = a.model == Models::One(Model::General);
+    if !general && (a.phi.is_some() || general_only_flags(a)) {
         bail!(
             "--phi, --history, --snapshots and --from-steady belong to --model general (the \
              whole patch with spin); the other models take --sx/--sy"
         );
     }
-    if let Some(phi) = a.phi {
-        if !phi.is_finite() {
-            bail!("input `phi` = {phi} is invalid: allowed a finite number");
+    for (name, v) in [("sx", a.sx), ("sy", a.sy), ("phi", a.phi)] {
+        if let Some(v) = v.filter(|v| !v.is_finite()) {
+            bail!("input `{name}` = {v} is invalid: allowed a finite number");
         }
     }
-    for (name, v) in [("sx", a.sx), ("sy", a.sy)] {
-        if let Some(v) = v {
-            if !v.is_finite() {
-                bail!("input `{name}` = {v} is invalid: allowed a finite number");
-            }
-        }
-    }
-    let combined = a.sx.is_some() && a.sy.is_some();
-    let (dir, v) = match (a.sx, a.sy) {
-        (Some(v), _) => (Direction::X, v),
-        (None, Some(v)) => (Direction::Y, v),
-        (None, None) => bail!("give the input direction and value: --sx V or --sy V"),
-    };
-    let tire = load_tire(&a.common)?;
-    let disc = discretization(&a.common)?;
-    let plan = tr::plan(tr::Request::parse(&a.model)?, &tire, combined)?;
-    for n in &plan.notes {
-        eprintln!("bristle: {n}");
-    }
-    let models = plan.models;
-    if !(8..=100_000).contains(&a.cells) {
-        bail!("--cells {}: allowed 8 to 100000", a.cells);
-    }
-    let h = 2.0 * tire.a / a.cells as f64;
-    let wl = a
+    let wavelength = a
         .wavelength
         .as_deref()
         .map(|w| Range::parse("wavelength", w))
@@ -248,286 +253,260 @@ pub(crate) fn run(a: &TransientArgs) -> Result<()> {
     if a.table_time && time.is_none() {
         bail!("--table-time needs the rolling speed: --speed V or --speed-table FILE");
     }
-    let table_time = if a.table_time { time.as_ref() } else { None };
-    let make = |v: f64| make_input(a, v, wl, table_time);
-    let input = make(v)?;
     let values: Option<Vec<f64>> = a
         .values
         .as_deref()
         .map(|r| Range::parse("values", r).map(|r| r.values()))
         .transpose()?;
-    if values.is_some() && combined {
-        bail!("--values drives one direction: give --sx or --sy, not both");
+    let sweep = a.input == InputKind::Sine && wavelength.is_some_and(|w| w.n > 1);
+    let drive = if values.is_some() || sweep {
+        batch_drive(a, values, wavelength)?
+    } else {
+        history_drive(
+            a,
+            wavelength,
+            if a.table_time { time.as_ref() } else { None },
+        )?
+    };
+    let request = Request {
+        models: a.model,
+        drive,
+        distance: a.distance,
+        cells: a.cells,
+        options: a.common.options(),
+    };
+    Ok(Parsed {
+        request,
+        time,
+        wavelength,
+    })
+}
+
+/// A batch: step heights (`--values`) or a sine sweep (`--wavelength A:B:N`, amplitudes
+/// `--values` or the one of --sx/--sy), in one direction.
+fn batch_drive(a: &TransientArgs, values: Option<Vec<f64>>, wl: Option<Range>) -> Result<Drive> {
+    if general_only_flags(a) {
+        bail!(
+            "--history, --snapshots and --from-steady belong to one run of --model general: \
+             batches (--values, a sine sweep over --wavelength A:B:N) take --sx or --sy and \
+             the spin --phi"
+        );
     }
-    let batch = values.is_some() || (a.input == "sine" && wl.is_some_and(|w| w.n > 1));
-    let sweep = a.input == "sine" && wl.is_some() && batch;
-    if batch && (a.report.is_some() || (a.svg.is_some() && !sweep)) {
+    let (dir, v) = match (a.sx, a.sy) {
+        (Some(_), Some(_)) if values.is_some() => {
+            bail!("--values drives one direction: give --sx or --sy, not both")
+        }
+        (Some(_), Some(_)) => {
+            bail!("a sine sweep drives one direction: give --sx or --sy, not both")
+        }
+        (Some(v), None) => (Direction::X, v),
+        (None, Some(v)) => (Direction::Y, v),
+        (None, None) => bail!("give the input direction and value: --sx V or --sy V"),
+    };
+    if (a.svg.is_some() && a.input != InputKind::Sine) || a.report.is_some() {
         bail!(
             "--svg and --report show one run; batches (--values of steps) write their CSV only \
              (a sine sweep's --svg draws its gain and phase): leave them out, or run one value"
         );
     }
-    if let (true, Some(w)) = (a.input == "sine", wl) {
-        if w.n > 1 || values.is_some() {
-            if combined {
-                bail!("a sine sweep drives one direction: give --sx or --sy, not both");
+    match (a.input, wl) {
+        (InputKind::Sine, Some(w)) => {
+            if w.from <= 0.0 {
+                bail!("--wavelength {}: allowed > 0 m", w.from);
             }
-            let amps = values.clone().unwrap_or_else(|| vec![v]);
-            return run_sweep(a, set, &csv, &tire, &disc, &models, dir, &amps, w);
-        }
-    }
-    if let Some(vals) = &values {
-        if a.input != "step" {
-            bail!("--values batches step heights (--input step) or sine amplitudes (--input sine)");
-        }
-        return run_step_batch(a, set, &csv, &tire, &disc, &models, dir, vals, h);
-    }
-    let yinput = match (combined, a.sy) {
-        (true, Some(vy)) => Some(make(vy)?),
-        _ => None,
-    };
-    input.validate()?;
-    if let Some(y) = &yinput {
-        y.validate()?;
-    }
-    bristle::transient::single::check(&input, a.distance, h)?;
-    let svgs = match &a.svg {
-        Some(svg) => {
-            let main = super::Picture::claim(&mut set, svg, a.png)?;
-            let fy = match &yinput {
-                Some(_) => Some(super::Picture::claim(
-                    &mut set,
-                    &super::beside(svg, "transient", "_fy.svg"),
-                    a.png,
-                )?),
-                None => None,
-            };
-            let pattern = match models.contains(&Model::FullPatch) {
-                true => Some(super::Picture::claim(
-                    &mut set,
-                    &super::beside(svg, "transient", "_pattern.svg"),
-                    a.png,
-                )?),
-                false => None,
-            };
-            Some((main, fy, pattern))
-        }
-        None => None,
-    };
-    let mut snaps: Vec<(f64, Vec<f64>, Vec<f64>)> = Vec::new();
-    let mut traces = Vec::new();
-    let mut csv_head: Vec<String> = Vec::new();
-    let t0 = std::time::Instant::now();
-    for &m in &models {
-        let t = if m == Model::FullPatch {
-            // Snapshots of e(x) for the stress pattern: 9 distances over 1.2 patch lengths.
-            let every = ((1.2 * 2.0 * tire.a / h) / 8.0).round().max(1.0) as usize;
-            let mut step = 0usize;
-            full_patch::full_patch_observed(
-                &tire,
+            Ok(Drive::Sweep {
                 dir,
-                &input,
-                a.distance,
-                a.cells,
-                &mut |s, x, e| {
-                    if step.is_multiple_of(every) && snaps.len() < 9 {
-                        snaps.push((s, x.to_vec(), e.to_vec()));
-                    }
-                    step += 1;
-                },
-            )?
-        } else if let Some(yin) = &yinput {
-            let sig = tr::single::Slips {
-                x: Some(&input),
-                y: Some(yin),
-            };
-            match m {
-                Model::Linear => tr::single::linear_combined(&tire, sig, a.distance, h),
-                Model::SemiNonlinear => {
-                    tr::single::semi_nonlinear_combined(&tire, &disc, sig, a.distance, h)
-                }
-                Model::General => {
-                    let hist = tr::general::History {
-                        sx: Some(input.clone()),
-                        sy: Some(yin.clone()),
-                        phi: None,
-                    };
-                    tr::general::trace(&tire, &disc, &hist, a.distance, a.cells)?
-                }
-                _ => tr::single::nonlinear_combined(&tire, &disc, sig, a.distance, h),
-            }
-        } else {
-            tr::run(m, &tire, &disc, dir, &input, a.distance, h, a.cells)?
-        };
-        traces.push(t);
+                amplitudes: values.unwrap_or_else(|| vec![v]),
+                wavelengths: w.values(),
+                offset: a.offset,
+                phi: a.phi,
+            })
+        }
+        (InputKind::Step, _) => Ok(Drive::Steps {
+            dir,
+            heights: values.unwrap_or_default(),
+            phi: a.phi,
+        }),
+        (InputKind::Sine, None) => bail!("--input sine needs --wavelength L (m) or A:B:N"),
+        (InputKind::Table, _) => {
+            bail!("--values batches step heights (--input step) or sine amplitudes (--input sine)")
+        }
     }
-    let elapsed = t0.elapsed().as_secs_f64();
-    let n = traces[0].s.len();
-    set.write(&csv, |w| {
-        let err = io_err(&a.out);
-        let mut head = String::from(if time.is_some() {
-            "s,t,sigma_x,sigma_y"
+}
+
+/// One history: --sx, --sy (and --phi) through --input, or the --history table.
+fn history_drive(
+    a: &TransientArgs,
+    wl: Option<Range>,
+    table_time: Option<&TimeMap>,
+) -> Result<Drive> {
+    let general = a.model == Models::One(Model::General);
+    let history = match &a.history {
+        Some(p) => {
+            if a.sx.is_some() || a.sy.is_some() || a.phi.is_some() {
+                bail!("--history gives the whole input: leave out --sx, --sy and --phi");
+            }
+            super::general::read_history(p, table_time)?
+        }
+        None => {
+            let make = |v: Option<f64>| v.map(|v| make_input(a, v, wl, table_time)).transpose();
+            History {
+                sx: make(a.sx)?,
+                sy: make(a.sy)?,
+                phi: make(a.phi)?,
+            }
+        }
+    };
+    if history.sx.is_none() && history.sy.is_none() && history.phi.is_none() {
+        if general {
+            bail!("give the input: any of --sx, --sy, --phi, or --history FILE");
+        }
+        bail!("give the input direction and value: --sx V or --sy V");
+    }
+    let snapshots = a
+        .snapshots
+        .as_deref()
+        .map(super::general::snapshot_distances)
+        .transpose()?
+        .unwrap_or_default();
+    Ok(Drive::History {
+        history,
+        start: if a.from_steady {
+            Start::Steady
         } else {
-            "s,sigma_x,sigma_y"
-        });
-        for t in &traces {
-            let sfx = if traces.len() == 1 {
-                String::new()
-            } else {
-                format!("_{}", t.model.name())
+            Start::Undeformed
+        },
+        snapshots,
+    })
+}
+
+/// `bristle transient`: parse, plan, claim the outputs, run, write.
+pub(crate) fn run(a: &TransientArgs) -> Result<()> {
+    let tire = load_tire(&a.common)?;
+    let parsed = parse(a)?;
+    let req = &parsed.request;
+    let plan = req.plan(&tire).map_err(super::flagged)?;
+    for n in &plan.notes {
+        eprintln!("bristle: {n}");
+    }
+    let mut ins = inputs(&a.common);
+    ins.extend(a.table.as_deref());
+    ins.extend(a.speed_table.as_deref());
+    ins.extend(a.history.as_deref());
+    let mut set = OutputSet::new(&ins);
+    let csv = set.file(&a.out)?;
+    if req.general_history() {
+        return super::general::run(a, &parsed, &tire, &plan, set, csv);
+    }
+    match &req.drive {
+        Drive::History { .. } => run_compare(a, &parsed, &tire, &plan, set, csv),
+        Drive::Steps { .. } => {
+            let out = solve(a, req, &tire, &plan)?.0;
+            let Outcome::Steps(traces) = out else {
+                bail!("internal error: a step batch gave no traces")
             };
-            for c in &tr::TRACE_COLUMNS {
-                head.push_str(&format!(",{}{sfx}", c.name));
-            }
+            write_steps(a, set, &csv, req, &plan, &traces)
         }
-        writeln!(w, "{head}").map_err(&err)?;
-        csv_head.push(head);
-        for k in 0..n {
-            let s = traces[0].s[k];
-            let sig = input.at(s);
-            let (sgx, sgy) = match &yinput {
-                Some(y) => (sig, y.at(s)),
-                None if dir == Direction::X => (sig, 0.0),
-                None => (0.0, sig),
-            };
-            let mut line = match &time {
-                Some(m) => format!("{},{},{},{}", num(s), num(m.t_of_s(s)), num(sgx), num(sgy)),
-                None => format!("{},{},{}", num(s), num(sgx), num(sgy)),
-            };
-            for t in &traces {
-                for v in t.row(k) {
-                    line.push(',');
-                    line.push_str(&num(v));
-                }
-            }
-            writeln!(w, "{line}").map_err(&err)?;
-            if csv_head.len() <= super::report::CSV_ROWS {
-                csv_head.push(line);
-            }
-        }
-        Ok(())
-    })?;
-    let head = csv_head;
+        Drive::Sweep { .. } => run_sweep(a, &parsed, &tire, &plan, set, csv),
+    }
+}
+
+/// What a run gave: the outcome, the seconds it took, and the batch engine's name and
+/// device where one ran.
+pub(crate) type Solved = (Outcome, f64, Option<(String, String)>);
+
+/// Runs the request (on the transient engine of --engine where it needs one).
+pub(crate) fn solve(a: &TransientArgs, req: &Request, tire: &Tire, plan: &Plan) -> Result<Solved> {
+    let mut engine = req
+        .needs_engine(plan)
+        .then(|| open_transient_engine(&a.common))
+        .transpose()?;
+    let t0 = std::time::Instant::now();
+    let e = engine.as_mut().map(|e| e.as_mut() as &mut dyn tr::Engine);
+    let out = req.run(tire, plan, e, &mut |m| eprintln!("bristle: {m}"))?;
+    let about = engine.map(|e| (e.name().to_string(), e.device()));
+    Ok((out, t0.elapsed().as_secs_f64(), about))
+}
+
+/// The pictures of one history through the models: the comparison, the lateral force
+/// where both directions are driven, the full patch's stress pattern.
+struct ComparePictures {
+    main: Picture,
+    fy: Option<Picture>,
+    pattern: Option<Picture>,
+}
+
+impl ComparePictures {
+    fn claim(
+        a: &TransientArgs,
+        set: &mut OutputSet,
+        combined: bool,
+        plan: &Plan,
+    ) -> Result<Option<Self>> {
+        let Some(svg) = &a.svg else { return Ok(None) };
+        let main = Picture::claim(set, svg, a.png)?;
+        let mut beside = |want: bool, suffix: &str| {
+            want.then(|| Picture::claim(set, &super::beside(svg, "transient", suffix), a.png))
+                .transpose()
+        };
+        let fy = beside(combined, "_fy.svg")?;
+        let pattern = beside(plan.models.contains(&Model::FullPatch), "_pattern.svg")?;
+        Ok(Some(ComparePictures { main, fy, pattern }))
+    }
+}
+
+/// One history through every planned model: the CSV, the pictures, the report.
+fn run_compare(
+    a: &TransientArgs,
+    parsed: &Parsed,
+    tire: &Tire,
+    plan: &Plan,
+    mut set: OutputSet,
+    csv: OutputFile,
+) -> Result<()> {
+    let req = &parsed.request;
+    let Drive::History { history, .. } = &req.drive else {
+        bail!("internal error: not one history")
+    };
+    let report = a.report.as_deref().map(|p| set.file(p)).transpose()?;
+    let combined = history.sx.is_some() && history.sy.is_some();
+    let dir = if history.sx.is_some() {
+        Direction::X
+    } else {
+        Direction::Y
+    };
+    let svgs = ComparePictures::claim(a, &mut set, combined, plan)?;
+    let (out, elapsed, _) = solve(a, req, tire, plan)?;
+    let Outcome::Compare { traces, pattern } = out else {
+        bail!("internal error: one history gave no traces")
+    };
+    let head = write_compare_csv(a, &mut set, &csv, parsed.time.as_ref(), history, &traces)?;
     let mut pictures: Vec<(String, String)> = Vec::new();
     if svgs.is_some() || report.is_some() {
-        let comp = match (&yinput, dir) {
-            (Some(_), _) => format!("σx = {}, σy = {}", num(v), num(a.sy.unwrap_or(0.0))),
-            (None, Direction::X) => format!("σx = {}", num(v)),
-            (None, Direction::Y) => format!("σy = {}", num(v)),
-        };
-        let title = format!(
-            "{} input {comp}: {} (Figs. 11.56/11.58)",
-            a.input, tire.shape
-        );
-        pictures.push((
-            "the models compared".into(),
-            plots::comparison(&traces, dir, &title),
-        ));
-        if yinput.is_some() {
-            pictures.push((
-                "the lateral force".into(),
-                plots::comparison(&traces, Direction::Y, &format!("{title}, lateral")),
-            ));
-        }
-        if models.contains(&Model::FullPatch) {
-            let k = if dir == Direction::X {
-                tire.kx
-            } else {
-                tire.ky
-            };
-            pictures.push((
-                "the stress pattern of the full patch".into(),
-                plots::pattern(
-                    &snaps,
-                    k,
-                    dir,
-                    &format!("full patch: stress along the patch, {comp} (Figs. 11.57/11.59)"),
-                ),
-            ));
-        }
+        pictures = compare_pictures(a, tire, dir, combined, &traces, &pattern);
     }
-    if let Some((main, fy, pattern)) = &svgs {
+    if let Some(p) = &svgs {
         let mut pics = pictures.iter().map(|p| &p.1);
         let mut next = || pics.next().expect("one picture per claimed file");
-        main.write(&mut set, next())?;
-        if let Some(fy) = fy {
-            fy.write(&mut set, next())?;
-        }
-        if let Some(p) = pattern {
-            p.write(&mut set, next())?;
+        p.main.write(&mut set, next())?;
+        for pic in [&p.fy, &p.pattern].into_iter().flatten() {
+            pic.write(&mut set, next())?;
         }
     }
+    let n = traces[0].s.len();
     if let Some(r) = &report {
-        use super::report::{self as rp, sig};
-        use bristle::report::Report;
-        let names: Vec<&str> = traces.iter().map(|t| t.model.name()).collect();
-        let mut run = vec![
-            (
-                "bristle".to_string(),
-                env!("CARGO_PKG_VERSION").to_string(),
-                String::new(),
-            ),
-            ("models".into(), names.join(", "), String::new()),
-            ("input".into(), a.input.clone(), String::new()),
-            (
-                "direction".into(),
-                if combined {
-                    "combined".into()
-                } else if dir == Direction::X {
-                    "longitudinal".into()
-                } else {
-                    "lateral".into()
-                },
-                String::new(),
-            ),
-            (
-                "σx".into(),
-                a.sx.map_or("—".into(), |v| sig(v, 6)),
-                "–".into(),
-            ),
-            (
-                "σy".into(),
-                a.sy.map_or("—".into(), |v| sig(v, 6)),
-                "–".into(),
-            ),
-            ("rolling distance".into(), sig(a.distance, 6), "m".into()),
-            (
-                "cells along the patch".into(),
-                a.cells.to_string(),
-                String::new(),
-            ),
-            ("step Δs = 2a/cells".into(), sig(h, 6), "m".into()),
-            ("samples".into(), n.to_string(), String::new()),
-            ("run time".into(), sig(elapsed, 4), "s".into()),
-        ];
-        if let Some(w) = wl {
-            run.push(("wavelength".into(), sig(w.from, 6), "m".into()));
-        }
-        if let Some(v) = a.speed {
-            run.push(("rolling speed".into(), sig(v, 6), "m/s".into()));
-        }
-        let mut sections = vec![
-            rp::run_section(run),
-            rp::tire_section(&tire),
-            rp::characteristics_section(&tire, &disc)?.0,
-        ];
-        if !pictures.is_empty() {
-            sections.push(rp::pictures_section(&pictures, "transient"));
-        }
-        sections.push(rp::csv_section(&head, n, &a.out.display().to_string()));
-        let html = Report {
-            title: "bristle: transient models".into(),
-            summary: format!(
-                "{} over {} m of rolling, {} input, {} patch, Fz = {} N.",
-                plural(traces.len(), "model"),
-                sig(a.distance, 6),
-                a.input,
-                tire.shape,
-                sig(tire.fz(), 6)
-            ),
-            sections,
-        }
-        .to_html();
+        let disc = req.discretization()?;
+        let html = compare_report(
+            a,
+            parsed,
+            tire,
+            &disc,
+            (combined, dir),
+            &traces,
+            &pictures,
+            &head,
+            elapsed,
+        )?;
         set.write_bytes(r, html.as_bytes())?;
     }
     set.commit(&[])?;
@@ -544,95 +523,206 @@ pub(crate) fn run(a: &TransientArgs) -> Result<()> {
     Ok(())
 }
 
-/// A batch of step inputs: one trace per (step height, model), long format; the full patch
-/// as one GPU batch when the engine is a GPU.
-#[allow(clippy::too_many_arguments, reason = "the batch's inputs")]
-fn run_step_batch(
+/// The CSV of one history through the models: `s` (and `t`), the input, then each model's
+/// trace row (suffixed with its name where several run). Returns its first lines.
+fn write_compare_csv(
+    a: &TransientArgs,
+    set: &mut OutputSet,
+    csv: &OutputFile,
+    time: Option<&TimeMap>,
+    history: &History,
+    traces: &[Trace],
+) -> Result<Vec<String>> {
+    let mut head: Vec<String> = Vec::new();
+    set.write(csv, |w| {
+        let err = io_err(&a.out);
+        let mut header = String::from(if time.is_some() {
+            "s,t,sigma_x,sigma_y"
+        } else {
+            "s,sigma_x,sigma_y"
+        });
+        for t in traces {
+            let sfx = if traces.len() == 1 {
+                String::new()
+            } else {
+                format!("_{}", t.model.name())
+            };
+            for c in &tr::TRACE_COLUMNS {
+                header.push_str(&format!(",{}{sfx}", c.name));
+            }
+        }
+        writeln!(w, "{header}").map_err(&err)?;
+        head.push(header);
+        for k in 0..traces[0].s.len() {
+            let s = traces[0].s[k];
+            let [sgx, sgy, _] = history.at(s);
+            let mut line = match time {
+                Some(m) => format!("{},{},{},{}", num(s), num(m.t_of_s(s)), num(sgx), num(sgy)),
+                None => format!("{},{},{}", num(s), num(sgx), num(sgy)),
+            };
+            for t in traces {
+                for v in t.row(k) {
+                    line.push(',');
+                    line.push_str(&num(v));
+                }
+            }
+            writeln!(w, "{line}").map_err(&err)?;
+            if head.len() <= super::report::CSV_ROWS {
+                head.push(line);
+            }
+        }
+        Ok(())
+    })?;
+    Ok(head)
+}
+
+/// "σx = 0.05", "σx = 0.03, σy = -0.05".
+fn components(a: &TransientArgs, combined: bool, dir: Direction) -> String {
+    let v = |x: Option<f64>| num(x.unwrap_or(0.0));
+    match (combined, dir) {
+        (true, _) => format!("σx = {}, σy = {}", v(a.sx), v(a.sy)),
+        (false, Direction::X) => format!("σx = {}", v(a.sx)),
+        (false, Direction::Y) => format!("σy = {}", v(a.sy)),
+    }
+}
+
+/// The pictures of one history: (what, SVG) each.
+fn compare_pictures(
+    a: &TransientArgs,
+    tire: &Tire,
+    dir: Direction,
+    combined: bool,
+    traces: &[Trace],
+    pattern: &[PatternSnapshot],
+) -> Vec<(String, String)> {
+    use bristle::transient::plots;
+    let comp = components(a, combined, dir);
+    let title = format!(
+        "{} input {comp}: {} (Figs. 11.56/11.58)",
+        a.input.name(),
+        tire.shape
+    );
+    let mut pictures = vec![(
+        "the models compared".to_string(),
+        plots::comparison(traces, dir, &title),
+    )];
+    if combined {
+        pictures.push((
+            "the lateral force".into(),
+            plots::comparison(traces, Direction::Y, &format!("{title}, lateral")),
+        ));
+    }
+    if traces.iter().any(|t| t.model == Model::FullPatch) {
+        let k = if dir == Direction::X {
+            tire.kx
+        } else {
+            tire.ky
+        };
+        pictures.push((
+            "the stress pattern of the full patch".into(),
+            plots::pattern(
+                pattern,
+                k,
+                dir,
+                &format!("full patch: stress along the patch, {comp} (Figs. 11.57/11.59)"),
+            ),
+        ));
+    }
+    pictures
+}
+
+/// The HTML report of one history through the models.
+#[allow(clippy::too_many_arguments, reason = "the run and what it gave")]
+fn compare_report(
+    a: &TransientArgs,
+    parsed: &Parsed,
+    tire: &Tire,
+    disc: &bristle::steady::Discretization,
+    (combined, dir): (bool, Direction),
+    traces: &[Trace],
+    pictures: &[(String, String)],
+    head: &[String],
+    elapsed: f64,
+) -> Result<String> {
+    use super::report::{sig, value_row, version_row, RunReport};
+    let n = traces[0].s.len();
+    let names: Vec<&str> = traces.iter().map(|t| t.model.name()).collect();
+    let direction = match (combined, dir) {
+        (true, _) => "combined",
+        (false, Direction::X) => "longitudinal",
+        (false, Direction::Y) => "lateral",
+    };
+    let h = parsed.request.step(tire);
+    let mut run = vec![
+        version_row(),
+        value_row("models", names.join(", "), ""),
+        value_row("input", a.input.name().into(), ""),
+        value_row("direction", direction.into(), ""),
+        value_row("σx", a.sx.map_or("—".into(), |v| sig(v, 6)), "–"),
+        value_row("σy", a.sy.map_or("—".into(), |v| sig(v, 6)), "–"),
+        value_row("rolling distance", sig(a.distance, 6), "m"),
+        value_row("cells along the patch", a.cells.to_string(), ""),
+        value_row("step Δs = 2a/cells", sig(h, 6), "m"),
+        value_row("samples", n.to_string(), ""),
+        value_row("run time", sig(elapsed, 4), "s"),
+    ];
+    if let Some(w) = parsed.wavelength {
+        run.push(value_row("wavelength", sig(w.from, 6), "m"));
+    }
+    if let Some(v) = a.speed {
+        run.push(value_row("rolling speed", sig(v, 6), "m/s"));
+    }
+    RunReport {
+        title: "bristle: transient models".into(),
+        summary: format!(
+            "{} over {} m of rolling, {} input, {} patch, Fz = {} N.",
+            plural(traces.len(), "model"),
+            sig(a.distance, 6),
+            a.input.name(),
+            tire.shape,
+            sig(tire.fz(), 6)
+        ),
+        run,
+        tire,
+        disc,
+        pictures,
+        what: "transient",
+        head,
+        rows: n,
+        file: a.out.display().to_string(),
+    }
+    .html()
+}
+
+/// A batch of step inputs: one trace per (step height, model), long format.
+fn write_steps(
     a: &TransientArgs,
     mut set: OutputSet,
     csv: &OutputFile,
-    tire: &Tire,
-    disc: &Discretization,
-    models: &[bristle::transient::Model],
-    dir: bristle::transient::Direction,
-    values: &[f64],
-    h: f64,
+    req: &Request,
+    plan: &Plan,
+    traces: &[(f64, Trace)],
 ) -> Result<()> {
-    use bristle::transient::{self as tr, Input, Model};
-    let inputs: Vec<Input> = values.iter().map(|&v| Input::Step { sigma: v }).collect();
-    for i in &inputs {
-        tr::single::check(i, a.distance, h)?;
-    }
-    // The full patch and the general transient run as one batch of the engine (the GPU
-    // where `--engine` gives one), the other models case by case on the CPU.
-    let mut engine = models
-        .iter()
-        .any(|m| matches!(m, Model::FullPatch | Model::General))
-        .then(|| open_transient_engine(&a.common))
-        .transpose()?;
-    let mut traces: Vec<(f64, tr::Trace)> = Vec::new();
-    for &m in models {
-        if let (Some(e), Model::FullPatch) = (&mut engine, m) {
-            eprintln!("bristle: full-patch batch on the {} engine", e.name());
-            let ts = e.full_patch_batch(tire, dir, &inputs, a.distance, a.cells)?;
-            report_fallbacks(e.as_ref());
-            traces.extend(values.iter().copied().zip(ts));
-        } else if let (Some(e), Model::General) = (&mut engine, m) {
-            eprintln!(
-                "bristle: general transient batch on the {} engine",
-                e.name()
-            );
-            let hists: Vec<tr::general::History> = inputs
-                .iter()
-                .map(|i| tr::general::History::along(dir, i.clone(), a.phi))
-                .collect();
-            let ts = e.general_batch(
-                tire,
-                &tr::general::lines_for(disc),
-                &hists,
-                a.distance,
-                a.cells,
-                tr::general::Start::Undeformed,
-                &[],
-            )?;
-            report_fallbacks(e.as_ref());
-            traces.extend(
-                values
-                    .iter()
-                    .copied()
-                    .zip(ts.into_iter().map(|g| tr::general::to_trace(tire, g))),
-            );
-        } else {
-            for (v, inp) in values.iter().zip(&inputs) {
-                traces.push((
-                    *v,
-                    tr::run(m, tire, disc, dir, inp, a.distance, h, a.cells)?,
-                ));
-            }
-        }
-    }
+    let Drive::Steps { dir, heights, phi } = &req.drive else {
+        bail!("internal error: not a step batch")
+    };
     set.write(csv, |w| {
         let err = io_err(&a.out);
         // With the spin held (--phi, the general transient only) it is a column.
-        let phi_col = if a.phi.is_some() { ",phi" } else { "" };
+        let phi_col = if phi.is_some() { ",phi" } else { "" };
         let columns =
             bristle::schema::header(&[&tr::INPUT_COLUMNS[..], &tr::TRACE_COLUMNS].concat());
         writeln!(w, "value,model,{columns}{phi_col}").map_err(&err)?;
-        for (v, t) in &traces {
+        for (v, t) in traces {
+            let (sx, sy) = match dir {
+                Direction::X => (*v, 0.0),
+                Direction::Y => (0.0, *v),
+            };
             for k in 0..t.s.len() {
-                let (sx, sy) = if dir == tr::Direction::X {
-                    (*v, 0.0)
-                } else {
-                    (0.0, *v)
-                };
                 let mut line = format!("{},{},{}", num(*v), t.model.name(), num(t.s[k]));
-                for x in [sx, sy].into_iter().chain(t.row(k)) {
+                for x in [sx, sy].into_iter().chain(t.row(k)).chain(*phi) {
                     line.push(',');
                     line.push_str(&num(x));
-                }
-                if let Some(phi) = a.phi {
-                    line.push(',');
-                    line.push_str(&num(phi));
                 }
                 writeln!(w, "{line}").map_err(&err)?;
             }
@@ -642,92 +732,96 @@ fn run_step_batch(
     set.commit(&[])?;
     eprintln!(
         "bristle: {} x {} -> {}",
-        plural(values.len(), "step height"),
-        plural(models.len(), "model"),
+        plural(heights.len(), "step height"),
+        plural(plan.models.len(), "model"),
         a.out.display()
     );
     Ok(())
 }
 
-#[allow(clippy::too_many_arguments, reason = "the sweep's inputs")]
+/// A sine sweep: the first harmonic per (amplitude, wavelength, model); its gain and phase
+/// pictures.
 fn run_sweep(
     a: &TransientArgs,
-    mut set: OutputSet,
-    csv: &OutputFile,
+    parsed: &Parsed,
     tire: &Tire,
-    disc: &Discretization,
-    models: &[bristle::transient::Model],
-    dir: bristle::transient::Direction,
-    amps: &[f64],
-    wl: bristle::surface::Range,
+    plan: &Plan,
+    mut set: OutputSet,
+    csv: OutputFile,
 ) -> Result<()> {
-    use bristle::transient::sweep;
-    if amps.contains(&0.0) {
-        bail!("a sine sweep needs non-zero amplitudes (--sx, --sy or --values)");
-    }
+    let req = &parsed.request;
+    let Drive::Sweep {
+        dir,
+        wavelengths,
+        offset,
+        phi,
+        ..
+    } = &req.drive
+    else {
+        bail!("internal error: not a sweep")
+    };
     // The pictures (gain, and phase in <stem>_phase.svg) are claimed before solving.
     let pictures = match &a.svg {
         Some(p) => {
             let phase = super::beside(p, "sweep", "_phase.svg");
             Some((
-                super::Picture::claim(&mut set, p, a.png)?,
-                super::Picture::claim(&mut set, &phase, a.png)?,
+                Picture::claim(&mut set, p, a.png)?,
+                Picture::claim(&mut set, &phase, a.png)?,
             ))
         }
         None => None,
     };
-    let wls = wl.values();
-    // The full patch runs as one GPU batch when the engine is a GPU (`gpu`, or `auto` with a
-    // hardware adapter); everything else on the CPU, wavelengths in parallel.
-    use bristle::transient::Model;
-    let mut engine = models
-        .iter()
-        .any(|m| matches!(m, Model::FullPatch | Model::General))
-        .then(|| open_transient_engine(&a.common))
-        .transpose()?;
-    let mut rows = Vec::new();
-    for &amp in amps {
-        for &m in models {
-            let h = match (&mut engine, m) {
-                (Some(e), Model::FullPatch | Model::General) => {
-                    eprintln!("bristle: {} sweep on the {} engine", m.name(), e.name());
-                    let h = sweep::sweep_batch(
-                        e.as_mut(),
-                        tire,
-                        disc,
-                        m,
-                        dir,
-                        amp,
-                        a.offset,
-                        a.phi,
-                        &wls,
-                        a.cells,
-                    )?;
-                    report_fallbacks(e.as_ref());
-                    h
-                }
-                _ => sweep::sweep_cpu(tire, disc, m, dir, amp, a.offset, &wls, a.cells)?,
-            };
-            rows.push((amp, m, h));
-        }
+    let Outcome::Sweep(rows) = solve(a, req, tire, plan)?.0 else {
+        bail!("internal error: a sweep gave no harmonics")
+    };
+    write_sweep_csv(a, &mut set, &csv, &rows, *offset, *phi)?;
+    if let Some((gain, phase)) = &pictures {
+        let what = match dir {
+            Direction::X => "Fx to σx",
+            Direction::Y => "Fy to σy",
+        };
+        let title = format!(
+            "sine inputs: first harmonic of {what}, {} patch",
+            tire.shape
+        );
+        let plot = |ph: bool, t: &str| tr::plots::sweep(&rows, ph, &format!("{title}: {t}"));
+        gain.write(&mut set, &plot(false, "gain"))?;
+        phase.write(&mut set, &plot(true, "phase lag"))?;
     }
+    set.commit(&[])?;
+    eprintln!(
+        "bristle: sine sweep over {} -> {}",
+        plural(wavelengths.len(), "wavelength"),
+        a.out.display()
+    );
+    Ok(())
+}
+
+fn write_sweep_csv(
+    a: &TransientArgs,
+    set: &mut OutputSet,
+    csv: &OutputFile,
+    rows: &[(f64, Model, Vec<Harmonic>)],
+    offset: f64,
+    phi: Option<f64>,
+) -> Result<()> {
     set.write(csv, |w| {
         let err = io_err(&a.out);
         writeln!(
             w,
             "wavelength,amplitude,offset,model,gain,phase_deg,gain_linear_11_138,phase_linear_11_138_deg{}",
-            if a.phi.is_some() { ",phi" } else { "" }
+            if phi.is_some() { ",phi" } else { "" }
         )
         .map_err(&err)?;
-        let phi = a.phi.map_or(String::new(), |v| format!(",{}", num(v)));
-        for (amp, m, hs) in &rows {
+        let phi = phi.map_or(String::new(), |v| format!(",{}", num(v)));
+        for (amp, m, hs) in rows {
             for h in hs {
                 writeln!(
                     w,
                     "{},{},{},{},{},{},{},{}{phi}",
                     num(h.wavelength),
                     num(*amp),
-                    num(a.offset),
+                    num(offset),
                     m.name(),
                     num(h.gain),
                     num(h.phase.to_degrees()),
@@ -739,39 +833,5 @@ fn run_sweep(
         }
         Ok(())
     })?;
-    if let Some((gain, phase)) = &pictures {
-        let what = if dir == bristle::transient::Direction::X {
-            "Fx to σx"
-        } else {
-            "Fy to σy"
-        };
-        let title = format!(
-            "sine inputs: first harmonic of {what}, {} patch",
-            tire.shape
-        );
-        gain.write(
-            &mut set,
-            &bristle::transient::plots::sweep(&rows, false, &format!("{title}: gain")),
-        )?;
-        phase.write(
-            &mut set,
-            &bristle::transient::plots::sweep(&rows, true, &format!("{title}: phase lag")),
-        )?;
-    }
-    set.commit(&[])?;
-    eprintln!(
-        "bristle: sine sweep over {} -> {}",
-        plural(wls.len(), "wavelength"),
-        a.out.display()
-    );
     Ok(())
-}
-
-pub(crate) fn report_fallbacks(e: &dyn bristle::transient::Engine) {
-    if e.fallbacks() > 0 {
-        eprintln!(
-            "bristle: {} the GPU could not finish ran on the CPU engine",
-            plural(e.fallbacks(), "case")
-        );
-    }
 }

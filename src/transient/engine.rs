@@ -103,9 +103,9 @@ impl Engine for CpuEngine {
     }
 }
 
-/// What a request asks for: one model, or all four.
+/// Which models a request runs: one, or all of them.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Request {
+pub enum Models {
     /// One model; an error if the tire or the input violates its assumptions.
     One(Model),
     /// Every model (the chapter's four and the general transient); those whose assumptions
@@ -113,15 +113,17 @@ pub enum Request {
     All,
 }
 
-impl Request {
-    /// Parses `linear`, `semi-nonlinear`, `nonlinear`, `full-patch`, `general` or `all`.
-    pub fn parse(s: &str) -> Result<Request> {
+impl std::str::FromStr for Models {
+    type Err = Error;
+    /// `linear`, `semi-nonlinear`, `nonlinear`, `full-patch`, `general` or `all`.
+    fn from_str(s: &str) -> Result<Models> {
         if s == "all" {
-            return Ok(Request::All);
+            return Ok(Models::All);
         }
-        Model::parse(s).map(Request::One).ok_or_else(|| {
+        Model::parse(s).map(Models::One).ok_or_else(|| {
             Error::Request(format!(
-                "unknown --model `{s}`: allowed linear, semi-nonlinear, nonlinear, full-patch, general, all"
+                "unknown transient model `{s}`: allowed linear, semi-nonlinear, nonlinear, \
+                 full-patch, general, all"
             ))
         })
     }
@@ -138,10 +140,10 @@ pub struct Plan {
 
 /// The full-patch model assumes one direction at a time (sect. 11.8.2, assumption 3).
 pub const ONE_DIRECTION: &str = "the full-patch model assumes one direction at a time \
-     (sect. 11.8.2, assumption 3): give --sx or --sy, not both";
+     (sect. 11.8.2, assumption 3): drive σx or σy, not both";
 
-/// Plans a request for `tire`; `combined` when both σx and σy are driven.
-pub fn plan(request: Request, tire: &Tire, combined: bool) -> Result<Plan> {
+/// Plans the models `models` for `tire`; `combined` when both σx and σy are driven.
+pub fn plan_models(models: Models, tire: &Tire, combined: bool) -> Result<Plan> {
     let why_not_full = || -> Option<String> {
         if combined {
             Some(ONE_DIRECTION.to_string())
@@ -151,8 +153,8 @@ pub fn plan(request: Request, tire: &Tire, combined: bool) -> Result<Plan> {
                 .map(|e| e.to_string())
         }
     };
-    match request {
-        Request::One(Model::FullPatch) => {
+    match models {
+        Models::One(Model::FullPatch) => {
             if combined {
                 return Err(Error::Request(ONE_DIRECTION.into()));
             }
@@ -162,11 +164,11 @@ pub fn plan(request: Request, tire: &Tire, combined: bool) -> Result<Plan> {
                 notes: vec![],
             })
         }
-        Request::One(m) => Ok(Plan {
+        Models::One(m) => Ok(Plan {
             models: vec![m],
             notes: vec![],
         }),
-        Request::All => {
+        Models::All => {
             let mut models = Model::ALL.to_vec();
             let mut notes = Vec::new();
             if let Some(why) = why_not_full() {

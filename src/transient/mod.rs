@@ -16,12 +16,14 @@ pub mod engine;
 pub mod full_patch;
 pub mod general;
 pub mod plots;
+pub mod request;
 pub mod single;
 pub mod sweep;
 
 use crate::error::{Error, Result};
 use crate::schema::Column;
-pub use engine::{plan, CpuEngine, Engine, Plan, Request};
+pub use engine::{plan_models, CpuEngine, Engine, Models, Plan};
+pub use request::{Drive, Outcome, Request};
 
 /// Which component of the slip the input drives.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -22,6 +22,20 @@ pub struct Harmonic {
     pub phase_linear: f64,
 }
 
+/// The sine input of a sweep: σ = offset + amplitude·sin(2π s/L) in one direction, with
+/// the spin `phi` (1/m) held (the general transient only).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sine {
+    /// The direction.
+    pub dir: Direction,
+    /// The amplitude σ0.
+    pub amplitude: f64,
+    /// The mean value.
+    pub offset: f64,
+    /// The spin of the general transient, 1/m.
+    pub phi: Option<f64>,
+}
+
 /// Least-squares fit F ≈ a sin θ + b cos θ + c over the samples with s ≥ `from`;
 /// returns (gain, phase) as in [`Harmonic`].
 pub fn first_harmonic(
@@ -92,21 +106,21 @@ pub fn sweep_distance(tire: &Tire, wavelength: f64, periods: usize) -> (f64, f64
 }
 
 /// Runs `model` for each wavelength (in parallel on the CPU) and returns the harmonics.
-#[allow(
-    clippy::too_many_arguments,
-    reason = "a sweep is defined by all of these"
-)]
 pub fn sweep_cpu(
     tire: &Tire,
     disc: &Discretization,
     model: Model,
-    dir: Direction,
-    amplitude: f64,
-    offset: f64,
+    sine: Sine,
     wavelengths: &[f64],
     cells: usize,
 ) -> Result<Vec<Harmonic>> {
     use rayon::prelude::*;
+    let Sine {
+        dir,
+        amplitude,
+        offset,
+        ..
+    } = sine;
     let h = 2.0 * tire.a / cells as f64;
     wavelengths
         .par_iter()
@@ -153,22 +167,21 @@ pub fn harmonic_row(
 /// held) as one batch of a transient [`Engine`] (on the GPU, one workgroup per wavelength),
 /// every case run to the longest wavelength's distance; the fit window of each case is its
 /// own. The general transient runs on [`general::lines_for`] `disc`.
-#[allow(
-    clippy::too_many_arguments,
-    reason = "a sweep is defined by all of these"
-)]
 pub fn sweep_batch(
     engine: &mut dyn Engine,
     tire: &Tire,
     disc: &Discretization,
     model: Model,
-    dir: Direction,
-    amplitude: f64,
-    offset: f64,
-    phi: Option<f64>,
+    sine: Sine,
     wavelengths: &[f64],
     cells: usize,
 ) -> Result<Vec<Harmonic>> {
+    let Sine {
+        dir,
+        amplitude,
+        offset,
+        phi,
+    } = sine;
     let dist = wavelengths
         .iter()
         .map(|&wl| sweep_distance(tire, wl, 4).0)

@@ -1,0 +1,503 @@
+//! A transient run as one typed value ([`Request`]: which models, what drives them, the
+//! rolling distance, the grid, the solve options), checked once ([`Request::plan`]) before
+//! any output is claimed, and run by one function ([`Request::run`]) for every front door:
+//! the command line (`bristle transient`) and Python (`bristle.transient`) build a request
+//! and call the same code.
+
+use super::engine::{plan_models, Engine, Models, Plan};
+use super::general::{self, GeneralTrace, History, Start};
+use super::sweep::{self, Harmonic};
+use super::{full_patch, single, Direction, Input, Model, Trace};
+use crate::error::{Error, Result};
+use crate::model::Tire;
+use crate::options::SolveOptions;
+use crate::steady::Discretization;
+
+/// Most cells along the patch (Δs = 2a/cells).
+pub const MAX_CELLS: usize = 100_000;
+/// Fewest cells along the patch.
+pub const MIN_CELLS: usize = 8;
+
+/// What drives a transient run.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Drive {
+    /// One slip history: σx(s), σy(s) (both: combined slip, the single-point models and the
+    /// general transient) and, for the general transient only, φ(s), its start and the
+    /// distances of its field snapshots (m).
+    History {
+        /// The inputs.
+        history: History,
+        /// The general transient's initial state.
+        start: Start,
+        /// Distances (m) at which the general transient writes its field.
+        snapshots: Vec<f64>,
+    },
+    /// A batch of step heights in one direction (one trace per height and model); the spin
+    /// `phi` (1/m) held for the general transient.
+    Steps {
+        /// The direction.
+        dir: Direction,
+        /// The step heights.
+        heights: Vec<f64>,
+        /// The spin of the general transient, 1/m.
+        phi: Option<f64>,
+    },
+    /// Sine inputs σ = offset + σ0 sin(2π s/L) in one direction for every amplitude σ0 and
+    /// wavelength L (m): the first harmonic of the force per pair; the spin `phi` (1/m) held
+    /// for the general transient.
+    Sweep {
+        /// The direction.
+        dir: Direction,
+        /// The amplitudes σ0 (non-zero).
+        amplitudes: Vec<f64>,
+        /// The wavelengths L, m.
+        wavelengths: Vec<f64>,
+        /// The mean value of the input.
+        offset: f64,
+        /// The spin of the general transient, 1/m.
+        phi: Option<f64>,
+    },
+}
+
+/// A transient run: the models, their drive, the rolling distance (m), the cells along the
+/// patch (Δs = 2a/cells) and the solve options (the single-point models' steady solves, the
+/// general transient's lines, the engine of the batches).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Request {
+    /// Which models run.
+    pub models: Models,
+    /// What drives them.
+    pub drive: Drive,
+    /// Rolling distance, m (a sweep runs each wavelength over its own distance).
+    pub distance: f64,
+    /// Cells along the patch length 2a.
+    pub cells: usize,
+    /// The options of the solves.
+    pub options: SolveOptions,
+}
+
+/// The full patch's stress pattern: e(x) of the patch at a rolling distance (s, x, e), m.
+pub type PatternSnapshot = (f64, Vec<f64>, Vec<f64>);
+
+/// What a run gives.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Outcome {
+    /// The general transient alone on one history: its whole trace (moments, adhesion,
+    /// iterations, snapshots).
+    General(GeneralTrace),
+    /// One history through every planned model, in the plan's order, and the full patch's
+    /// stress pattern (9 distances over 1.2 patch lengths) where it ran.
+    Compare {
+        /// One trace per model.
+        traces: Vec<Trace>,
+        /// The full patch's e(x) snapshots.
+        pattern: Vec<PatternSnapshot>,
+    },
+    /// A step batch: (height, trace) for every model in the plan's order, heights inner.
+    Steps(Vec<(f64, Trace)>),
+    /// A sweep: (amplitude, model, the harmonics over the wavelengths), models inner.
+    Sweep(Vec<(f64, Model, Vec<Harmonic>)>),
+}
+
+fn request_err(msg: &str) -> Error {
+    Error::Request(msg.into())
+}
+
+impl Request {
+    /// Whether this is the general transient alone on one history (its own output: moments,
+    /// adhesion, snapshots; its own default lines, [`general::DEFAULT_PANELS`] panels).
+    pub fn general_history(&self) -> bool {
+        self.models == Models::One(Model::General) && matches!(self.drive, Drive::History { .. })
+    }
+
+    /// The discretization the run solves with: the general transient's lines for
+    /// [`Request::general_history`], else the steady one (the general transient beside the
+    /// other models takes at least [`general::DEFAULT_PANELS`] panels, [`general::lines_for`]).
+    pub fn discretization(&self) -> Result<Discretization> {
+        if self.general_history() {
+            self.options.discretization_with(general::DEFAULT_PANELS)
+        } else {
+            self.options.discretization()
+        }
+    }
+
+    /// The output step Δs = 2a/cells, m.
+    pub fn step(&self, tire: &Tire) -> f64 {
+        2.0 * tire.a / self.cells as f64
+    }
+
+    /// Checks the whole request for `tire` (options, grid, inputs and their resolution by the
+    /// grid, each model's assumptions) and plans its models; nothing is solved.
+    pub fn plan(&self, tire: &Tire) -> Result<Plan> {
+        tire.validate()?;
+        self.discretization()?;
+        if !(MIN_CELLS..=MAX_CELLS).contains(&self.cells) {
+            return Err(Error::InvalidDiscretization {
+                name: "cells",
+                value: self.cells,
+                allowed: "8 to 100000",
+            });
+        }
+        let h = self.step(tire);
+        let general_only = self.models == Models::One(Model::General);
+        match &self.drive {
+            Drive::History {
+                history,
+                start,
+                snapshots,
+            } => {
+                let given = [&history.sx, &history.sy, &history.phi];
+                if given.iter().all(|i| i.is_none()) {
+                    return Err(request_err(if general_only {
+                        "give the input: any of σx, σy, φ, or a whole history"
+                    } else {
+                        "give the input direction and value: σx or σy"
+                    }));
+                }
+                if !general_only
+                    && (history.phi.is_some()
+                        || *start != Start::Undeformed
+                        || !snapshots.is_empty())
+                {
+                    return Err(request_err(
+                        "the spin φ, a history, snapshots and the steady start belong to the \
+                         general model (the whole patch with spin); the other models take σx and σy",
+                    ));
+                }
+                if !general_only && history.sx.is_none() && history.sy.is_none() {
+                    return Err(request_err("give the input direction and value: σx or σy"));
+                }
+                if self.general_history() {
+                    let disc = self.discretization()?;
+                    general::prepare(tire, &disc, history, self.distance, self.cells, snapshots)?;
+                }
+                history.validate()?;
+                for i in [&history.sx, &history.sy, &history.phi]
+                    .into_iter()
+                    .flatten()
+                {
+                    single::check(i, self.distance, h)?;
+                }
+                let combined = history.sx.is_some() && history.sy.is_some();
+                plan_models(self.models, tire, combined)
+            }
+            Drive::Steps { dir, heights, phi } => {
+                if heights.is_empty() {
+                    return Err(request_err("a step batch needs at least one step height"));
+                }
+                self.check_phi()?;
+                let plan = plan_models(self.models, tire, false)?;
+                for &v in heights {
+                    let step = Input::Step { sigma: v };
+                    single::check(&step, self.distance, h)?;
+                    self.prepare_general(tire, &plan, History::along(*dir, step, *phi))?;
+                }
+                Ok(plan)
+            }
+            Drive::Sweep {
+                dir,
+                amplitudes,
+                wavelengths,
+                offset,
+                phi,
+            } => {
+                if amplitudes.contains(&0.0) {
+                    return Err(request_err("a sine sweep needs non-zero amplitudes"));
+                }
+                self.check_phi()?;
+                let plan = plan_models(self.models, tire, false)?;
+                for &amplitude in amplitudes {
+                    for &wavelength in wavelengths {
+                        let i = Input::Sine {
+                            amplitude,
+                            wavelength,
+                            offset: *offset,
+                        };
+                        i.validate()?;
+                        let (distance, _) = sweep::sweep_distance(tire, wavelength, 4);
+                        single::check(&i, distance, h)?;
+                        let hist = History::along(*dir, i, *phi);
+                        self.prepare_general_over(tire, &plan, hist, distance)?;
+                    }
+                }
+                Ok(plan)
+            }
+        }
+    }
+
+    /// The general transient's own checks of one case of a batch, where it runs.
+    fn prepare_general(&self, tire: &Tire, plan: &Plan, hist: History) -> Result<()> {
+        self.prepare_general_over(tire, plan, hist, self.distance)
+    }
+
+    /// [`Request::prepare_general`] over `distance` (a sweep's case runs its own).
+    fn prepare_general_over(
+        &self,
+        tire: &Tire,
+        plan: &Plan,
+        hist: History,
+        distance: f64,
+    ) -> Result<()> {
+        if plan.models.contains(&Model::General) {
+            let disc = general::lines_for(&self.options.discretization()?);
+            general::prepare(tire, &disc, &hist, distance, self.cells, &[])?;
+        }
+        Ok(())
+    }
+
+    /// A held spin belongs to the general transient.
+    fn check_phi(&self) -> Result<()> {
+        let phi = match &self.drive {
+            Drive::Steps { phi, .. } | Drive::Sweep { phi, .. } => *phi,
+            Drive::History { .. } => None,
+        };
+        match phi {
+            Some(v) if !v.is_finite() => Err(Error::InvalidInput {
+                name: "phi".into(),
+                value: v,
+                allowed: "a finite number",
+            }),
+            Some(_) if self.models != Models::One(Model::General) => Err(request_err(
+                "the spin φ belongs to the general model (the whole patch with spin); the other \
+                 models take σx and σy",
+            )),
+            _ => Ok(()),
+        }
+    }
+
+    /// Whether the run needs a transient batch [`Engine`]: the general transient alone on a
+    /// history, and every batch or sweep of the full patch or the general transient (the
+    /// other models run case by case on the CPU).
+    pub fn needs_engine(&self, plan: &Plan) -> bool {
+        self.general_history()
+            || (!matches!(self.drive, Drive::History { .. })
+                && plan
+                    .models
+                    .iter()
+                    .any(|m| matches!(m, Model::FullPatch | Model::General)))
+    }
+
+    /// Runs the planned request ([`Request::plan`]) for `tire`. `engine`: the batch engine
+    /// where [`Request::needs_engine`] (the CPU reference where `None`); `say` receives
+    /// what the run tells on the way (which engine runs a batch, the cases it handed to the
+    /// CPU).
+    pub fn run(
+        &self,
+        tire: &Tire,
+        plan: &Plan,
+        mut engine: Option<&mut dyn Engine>,
+        say: &mut dyn FnMut(String),
+    ) -> Result<Outcome> {
+        let disc = self.discretization()?;
+        let mut cpu = super::CpuEngine;
+        let engine: &mut dyn Engine = match engine.take() {
+            Some(e) => e,
+            None => &mut cpu,
+        };
+        match &self.drive {
+            Drive::History {
+                history,
+                start,
+                snapshots,
+            } if self.general_history() => {
+                let mut v = engine.general_batch(
+                    tire,
+                    &disc,
+                    std::slice::from_ref(history),
+                    self.distance,
+                    self.cells,
+                    *start,
+                    snapshots,
+                )?;
+                say_fallbacks(engine, say);
+                Ok(Outcome::General(v.remove(0)))
+            }
+            Drive::History { history, .. } => self.compare(tire, &disc, plan, history),
+            Drive::Steps { dir, heights, phi } => {
+                self.steps(tire, &disc, plan, engine, say, (*dir, heights, *phi))
+            }
+            Drive::Sweep {
+                dir,
+                amplitudes,
+                wavelengths,
+                offset,
+                phi,
+            } => {
+                let mut rows = Vec::new();
+                for &amp in amplitudes {
+                    for &m in &plan.models {
+                        let h = if matches!(m, Model::FullPatch | Model::General) {
+                            say(format!(
+                                "{} sweep on the {} engine",
+                                m.name(),
+                                engine.name()
+                            ));
+                            let sw = sweep::Sine {
+                                dir: *dir,
+                                amplitude: amp,
+                                offset: *offset,
+                                phi: *phi,
+                            };
+                            let h = sweep::sweep_batch(
+                                engine,
+                                tire,
+                                &disc,
+                                m,
+                                sw,
+                                wavelengths,
+                                self.cells,
+                            )?;
+                            say_fallbacks(engine, say);
+                            h
+                        } else {
+                            let sw = sweep::Sine {
+                                dir: *dir,
+                                amplitude: amp,
+                                offset: *offset,
+                                phi: None,
+                            };
+                            sweep::sweep_cpu(tire, &disc, m, sw, wavelengths, self.cells)?
+                        };
+                        rows.push((amp, m, h));
+                    }
+                }
+                Ok(Outcome::Sweep(rows))
+            }
+        }
+    }
+
+    /// One history through every planned model.
+    fn compare(
+        &self,
+        tire: &Tire,
+        disc: &Discretization,
+        plan: &Plan,
+        history: &History,
+    ) -> Result<Outcome> {
+        let h = self.step(tire);
+        let mut pattern = Vec::new();
+        let mut traces = Vec::new();
+        let combined = history.sx.is_some() && history.sy.is_some();
+        let (dir, input) = match (&history.sx, &history.sy) {
+            (Some(i), _) => (Direction::X, i),
+            (None, Some(i)) => (Direction::Y, i),
+            (None, None) => {
+                return Err(request_err("give the input direction and value: σx or σy"))
+            }
+        };
+        for &m in &plan.models {
+            let t = if m == Model::FullPatch {
+                // Snapshots of e(x) for the stress pattern: 9 distances over 1.2 patch lengths.
+                let every = ((1.2 * 2.0 * tire.a / h) / 8.0).round().max(1.0) as usize;
+                let mut step = 0usize;
+                full_patch::full_patch_observed(
+                    tire,
+                    dir,
+                    input,
+                    self.distance,
+                    self.cells,
+                    &mut |s, x, e| {
+                        if step.is_multiple_of(every) && pattern.len() < 9 {
+                            pattern.push((s, x.to_vec(), e.to_vec()));
+                        }
+                        step += 1;
+                    },
+                )?
+            } else if combined {
+                let sig = single::Slips {
+                    x: history.sx.as_ref(),
+                    y: history.sy.as_ref(),
+                };
+                match m {
+                    Model::Linear => single::linear_combined(tire, sig, self.distance, h),
+                    Model::SemiNonlinear => {
+                        single::semi_nonlinear_combined(tire, disc, sig, self.distance, h)
+                    }
+                    Model::General => {
+                        general::trace(tire, disc, history, self.distance, self.cells)?
+                    }
+                    _ => single::nonlinear_combined(tire, disc, sig, self.distance, h),
+                }
+            } else {
+                super::run(m, tire, disc, dir, input, self.distance, h, self.cells)?
+            };
+            traces.push(t);
+        }
+        Ok(Outcome::Compare { traces, pattern })
+    }
+
+    /// A batch of step heights through every planned model: the full patch and the general
+    /// transient as one batch of `engine`, the other models case by case on the CPU.
+    fn steps(
+        &self,
+        tire: &Tire,
+        disc: &Discretization,
+        plan: &Plan,
+        engine: &mut dyn Engine,
+        say: &mut dyn FnMut(String),
+        (dir, heights, phi): (Direction, &[f64], Option<f64>),
+    ) -> Result<Outcome> {
+        let h = self.step(tire);
+        let inputs: Vec<Input> = heights.iter().map(|&v| Input::Step { sigma: v }).collect();
+        let mut traces: Vec<(f64, Trace)> = Vec::new();
+        for &m in &plan.models {
+            match m {
+                Model::FullPatch => {
+                    say(format!("full-patch batch on the {} engine", engine.name()));
+                    let ts =
+                        engine.full_patch_batch(tire, dir, &inputs, self.distance, self.cells)?;
+                    say_fallbacks(engine, say);
+                    traces.extend(heights.iter().copied().zip(ts));
+                }
+                Model::General => {
+                    say(format!(
+                        "general transient batch on the {} engine",
+                        engine.name()
+                    ));
+                    let hists: Vec<History> = inputs
+                        .iter()
+                        .map(|i| History::along(dir, i.clone(), phi))
+                        .collect();
+                    let ts = engine.general_batch(
+                        tire,
+                        &general::lines_for(disc),
+                        &hists,
+                        self.distance,
+                        self.cells,
+                        Start::Undeformed,
+                        &[],
+                    )?;
+                    say_fallbacks(engine, say);
+                    traces.extend(
+                        heights
+                            .iter()
+                            .copied()
+                            .zip(ts.into_iter().map(|g| general::to_trace(tire, g))),
+                    );
+                }
+                _ => {
+                    for (v, inp) in heights.iter().zip(&inputs) {
+                        let t = super::run(m, tire, disc, dir, inp, self.distance, h, self.cells)?;
+                        traces.push((*v, t));
+                    }
+                }
+            }
+        }
+        Ok(Outcome::Steps(traces))
+    }
+}
+
+/// Tells the cases of the last batch that the engine handed to the CPU reference.
+fn say_fallbacks(e: &dyn Engine, say: &mut dyn FnMut(String)) {
+    let n = e.fallbacks();
+    if n > 0 {
+        let cases = if n == 1 {
+            "1 case".to_string()
+        } else {
+            format!("{n} cases")
+        };
+        say(format!(
+            "{cases} the GPU could not finish ran on the CPU engine"
+        ));
+    }
+}
