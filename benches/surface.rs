@@ -108,7 +108,7 @@ fn output(c: &mut Criterion) {
     group.bench_function("parquet", |b| {
         b.iter(|| {
             let mut sink: Vec<u8> = Vec::with_capacity(pts.len() * 60);
-            let mut pq = bristle::columnar::SurfaceParquet::new(&mut sink, &columns).unwrap();
+            let mut pq = bristle::io::columnar::SurfaceParquet::new(&mut sink, &columns).unwrap();
             pq.write_chunk(&pts, &res).unwrap();
             pq.finish(&[]).unwrap();
             sink.len()

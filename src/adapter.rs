@@ -1,4 +1,4 @@
-//! What the GPU engine runs on and in what arithmetic: plain data, defined whether or not
+//! Which engine solves, what the GPU engine runs on and in what arithmetic: plain data, defined whether or not
 //! the `gpu` feature (wgpu) is built, so that the engine API is the same in both builds.
 
 /// What kind of adapter wgpu found.
@@ -31,4 +31,16 @@ pub enum Precision {
     F32,
     /// f64: adapters with `SHADER_F64` (lavapipe, most desktop and datacenter Vulkan drivers).
     F64,
+}
+
+/// Engine choice (the `--engine` option: a contract).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum EngineChoice {
+    /// A hardware GPU if present, else the CPU.
+    #[default]
+    Auto,
+    /// The CPU engine; never touches wgpu.
+    Cpu,
+    /// The GPU engine on any adapter (software ones included); an error if none.
+    Gpu,
 }

@@ -2,8 +2,8 @@
 //! and its fast path. Every function cites the equation it implements. Forces in N,
 //! moments in N·m, slips dimensionless, φ in 1/m, lengths in m.
 
+use crate::math::quad::gauss_legendre_cached;
 use crate::model::{Shape, Tire};
-use crate::quad::gauss_legendre_cached;
 
 /// ∫_{−b}^{b} f(x0(y), y) dy for the tire's shape, to near machine precision
 /// (exact for the rectangle; y = b sin τ and a 96-point rule otherwise).

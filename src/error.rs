@@ -78,7 +78,7 @@ pub enum Error {
     #[error("unknown {} `{value}`: allowed {allowed}", option.noun())]
     UnknownName {
         /// The option.
-        option: crate::options::SolveOption,
+        option: SolveOption,
         /// What was given.
         value: String,
         /// The names allowed, comma separated.
@@ -162,11 +162,77 @@ pub enum Error {
     },
 }
 
+/// One option of a solve, as the library names it (the front doors spell it their way:
+/// [`SolveOption::flag`], [`SolveOption::keyword`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SolveOption {
+    /// The engine ([`EngineChoice`]).
+    Engine,
+    /// The GPU engine's arithmetic ([`Precision`]).
+    Precision,
+    /// Uniform panels across the patch width.
+    Panels,
+    /// Gauss–Legendre lines per panel.
+    Nodes,
+    /// Sliding steps per line length.
+    Steps,
+    /// The error tolerance relative to F_z.
+    Tol,
+    /// Whether the error estimate is made.
+    Estimate,
+    /// The sliding model of the steady state.
+    SlidingModel,
+}
+
+impl SolveOption {
+    /// The command line's flag (`--tol`; the estimate's is `--no-estimate`).
+    pub fn flag(self) -> &'static str {
+        match self {
+            SolveOption::Engine => "--engine",
+            SolveOption::Precision => "--gpu-precision",
+            SolveOption::Panels => "--panels",
+            SolveOption::Nodes => "--nodes",
+            SolveOption::Steps => "--steps",
+            SolveOption::Tol => "--tol",
+            SolveOption::Estimate => "--no-estimate",
+            SolveOption::SlidingModel => "--sliding-model",
+        }
+    }
+
+    /// The option in words, as the library's messages name it.
+    pub fn noun(self) -> &'static str {
+        match self {
+            SolveOption::Engine => "engine",
+            SolveOption::Precision => "precision",
+            SolveOption::Panels => "panels",
+            SolveOption::Nodes => "nodes",
+            SolveOption::Steps => "steps",
+            SolveOption::Tol => "tolerance",
+            SolveOption::Estimate => "error estimate",
+            SolveOption::SlidingModel => "sliding model",
+        }
+    }
+
+    /// The Python keyword (`tol`, `estimate`, `sliding_model`).
+    pub fn keyword(self) -> &'static str {
+        match self {
+            SolveOption::Engine => "engine",
+            SolveOption::Precision => "gpu_precision",
+            SolveOption::Panels => "panels",
+            SolveOption::Nodes => "nodes",
+            SolveOption::Steps => "steps",
+            SolveOption::Tol => "tol",
+            SolveOption::Estimate => "estimate",
+            SolveOption::SlidingModel => "sliding_model",
+        }
+    }
+}
+
 impl Error {
     /// The solve option this error concerns, if it concerns one: the front doors add their
     /// spelling of it (the command line's flag, Python's keyword).
-    pub fn option(&self) -> Option<crate::options::SolveOption> {
-        use crate::options::SolveOption as O;
+    pub fn option(&self) -> Option<SolveOption> {
+        use SolveOption as O;
         match self {
             Error::InvalidTolerance { .. } => Some(O::Tol),
             Error::TolWithoutEstimate => Some(O::Estimate),

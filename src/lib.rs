@@ -12,8 +12,10 @@
 //! * [`transient`]: the transient models of sect. 11.8;
 //! * [`characterize`]: characteristic numbers and Magic Formula fits (sect. 11.5.1);
 //! * [`mf`]: the Magic Formula 5.2 / 6.1 evaluator and `.tir` property files;
-//! * [`tydex`]: TYDEX measurement files;
-//! * [`output`]: output files that never destroy anything.
+//! * [`io`]: output files that never destroy anything, Parquet, TYDEX measurement files;
+//! * [`render`]: SVG plots and fields, the surface's pictures, PNG, the HTML report;
+//! * [`math`]: Gauss–Legendre quadrature, bracketed roots, polynomial roots;
+//! * [`schema`]: the columns of each result kind.
 //!
 //! Cargo features (both default): `gpu` (the wgpu engines) and `cli` (the command line).
 //! `cargo build --lib --no-default-features` gives the CPU library alone.
@@ -31,30 +33,21 @@
 pub mod adapter;
 pub mod analytic;
 pub mod characterize;
-#[cfg(feature = "parquet")]
-pub mod columnar;
 pub mod engine;
 pub mod error;
 #[cfg(feature = "gpu")]
 pub mod gpu;
+pub mod io;
+pub mod math;
 pub mod mf;
 pub mod model;
 pub mod number;
 pub mod options;
-pub mod output;
-pub mod plot;
-pub mod quad;
-#[cfg(feature = "png")]
-pub mod raster;
-pub mod report;
-pub(crate) mod roots;
+pub mod render;
 pub mod schema;
 pub mod slip;
 pub mod steady;
 pub mod surface;
-pub mod surface_plots;
-pub mod svg;
 pub mod transient;
-pub mod tydex;
 
 pub use error::{Error, Result};

@@ -46,7 +46,7 @@ enum Command {
 fn install_signal_handler() {
     let _ = ctrlc::set_handler(|| {
         CANCEL.store(true, Ordering::SeqCst);
-        bristle::output::abort_staged();
+        bristle::io::output::abort_staged();
         eprintln!("\nbristle: interrupted: no output written");
         std::process::exit(130);
     });
@@ -60,7 +60,12 @@ fn main() -> std::process::ExitCode {
         Command::Field(a) => cli::field::run(a),
         Command::Surface(a) => cli::surface::run(a),
         Command::Merge(a) => cli::merge::run(a),
-        Command::Transient(a) => cli::transient::run(a),
+        Command::Transient(a) => {
+            cli::transient::prepare(a).and_then(|p| match p.parsed.request.general_history() {
+                true => cli::general::run(a, p),
+                false => cli::transient::run(a, p),
+            })
+        }
         Command::Characterize(a) => cli::characterize::run(a),
         Command::MfEval(a) => cli::mf_eval::run(a),
         Command::Params => {

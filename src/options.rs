@@ -8,77 +8,11 @@
 //! which option an error concerns, so that each front door can add its own spelling (the
 //! command line `--tol`, Python `tol`).
 
-use crate::adapter::Precision;
-use crate::engine::EngineChoice;
+pub use crate::adapter::{EngineChoice, Precision};
+pub use crate::error::SolveOption;
 use crate::error::{Error, Result};
 use crate::steady::{Discretization, SlidingModel};
 use std::str::FromStr;
-
-/// One option of a solve, as the library names it (the front doors spell it their way:
-/// [`SolveOption::flag`], [`SolveOption::keyword`]).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum SolveOption {
-    /// The engine ([`EngineChoice`]).
-    Engine,
-    /// The GPU engine's arithmetic ([`Precision`]).
-    Precision,
-    /// Uniform panels across the patch width.
-    Panels,
-    /// Gauss–Legendre lines per panel.
-    Nodes,
-    /// Sliding steps per line length.
-    Steps,
-    /// The error tolerance relative to F_z.
-    Tol,
-    /// Whether the error estimate is made.
-    Estimate,
-    /// The sliding model of the steady state.
-    SlidingModel,
-}
-
-impl SolveOption {
-    /// The command line's flag (`--tol`; the estimate's is `--no-estimate`).
-    pub fn flag(self) -> &'static str {
-        match self {
-            SolveOption::Engine => "--engine",
-            SolveOption::Precision => "--gpu-precision",
-            SolveOption::Panels => "--panels",
-            SolveOption::Nodes => "--nodes",
-            SolveOption::Steps => "--steps",
-            SolveOption::Tol => "--tol",
-            SolveOption::Estimate => "--no-estimate",
-            SolveOption::SlidingModel => "--sliding-model",
-        }
-    }
-
-    /// The option in words, as the library's messages name it.
-    pub fn noun(self) -> &'static str {
-        match self {
-            SolveOption::Engine => "engine",
-            SolveOption::Precision => "precision",
-            SolveOption::Panels => "panels",
-            SolveOption::Nodes => "nodes",
-            SolveOption::Steps => "steps",
-            SolveOption::Tol => "tolerance",
-            SolveOption::Estimate => "error estimate",
-            SolveOption::SlidingModel => "sliding model",
-        }
-    }
-
-    /// The Python keyword (`tol`, `estimate`, `sliding_model`).
-    pub fn keyword(self) -> &'static str {
-        match self {
-            SolveOption::Engine => "engine",
-            SolveOption::Precision => "gpu_precision",
-            SolveOption::Panels => "panels",
-            SolveOption::Nodes => "nodes",
-            SolveOption::Steps => "steps",
-            SolveOption::Tol => "tol",
-            SolveOption::Estimate => "estimate",
-            SolveOption::SlidingModel => "sliding_model",
-        }
-    }
-}
 
 /// The options of a solve. `Default`: the `auto` engine in f32, the default discretization
 /// ([`Discretization::default`]), no tolerance, the estimate on, the exact sliding model.

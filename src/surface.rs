@@ -19,12 +19,12 @@
 //! are written in their shortest round-trip form (exponent form below 1e-5 and from 1e16);
 //! `trail` is empty where |F_y| < 1e-5 F_z.
 
-use crate::engine::Solver;
 use crate::error::{Error, Result};
 use crate::model::Tire;
-use crate::output::num;
+use crate::number::num;
 use crate::schema::Column;
 use crate::slip::Slip;
+use crate::steady::engine::Solver;
 use crate::steady::{Discretization, SteadyResult, STEADY_COLUMNS};
 use std::io::Write;
 use std::sync::atomic::{AtomicBool, Ordering};

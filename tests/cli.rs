@@ -1059,7 +1059,7 @@ fn surface_tydex_round_trip() {
     );
     assert!(o.status.success(), "{}", stderr(&o));
     let text = std::fs::read_to_string(d.join("s.tdx")).unwrap();
-    let t = bristle::tydex::Tydex::parse(&text, "s.tdx").unwrap();
+    let t = bristle::io::tydex::Tydex::parse(&text, "s.tdx").unwrap();
     assert_eq!(
         t.write(),
         text,

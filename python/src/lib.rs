@@ -719,7 +719,7 @@ fn surface_parquet(
     let rows = rows_of(&grid, start, end)?;
     let tire = tire.inner.clone();
     py.detach(|| {
-        let mut set = bristle::output::OutputSet::new(&[]);
+        let mut set = bristle::io::output::OutputSet::new(&[]);
         let file = set.file(&path)?;
         let columns = grid.columns();
         let meta = serde_json::json!({
@@ -733,7 +733,7 @@ fn surface_parquet(
         let n = rows.len();
         with_engine(&o, |solver| {
             set.write_send(&file, |w| {
-                let mut pq = bristle::columnar::SurfaceParquet::new(w, &columns)?;
+                let mut pq = bristle::io::columnar::SurfaceParquet::new(w, &columns)?;
                 let cancel = AtomicBool::new(false);
                 bristle::surface::run_rows(
                     &tire,

@@ -218,7 +218,7 @@ impl Characteristics {
     /// The picture of Figs. 11.25–11.26: the brush curve F_t(σ) (solid), the four-condition
     /// Magic Formula fit (dashed) and the least-squares fit (dashed, another colour), SVG.
     pub fn fit_svg(&self, title: &str) -> String {
-        use crate::plot::{LinePlot, Series, PALETTE};
+        use crate::render::plot::{LinePlot, Series, PALETTE};
         let xs: Vec<f64> = std::iter::once(0.0)
             .chain(self.curve.iter().map(|p| p.0))
             .collect();

@@ -82,11 +82,11 @@ pub(crate) fn run(a: &CharacterizeArgs) -> Result<()> {
     if !(a.mf_asymptote > 0.0 && a.mf_asymptote <= 1.0) {
         anyhow::bail!(
             "--mf-asymptote {}: allowed a fraction in (0, 1] of the asymptote μ1·Fz",
-            bristle::output::num(a.mf_asymptote)
+            bristle::io::output::num(a.mf_asymptote)
         );
     }
     // The picture's file is claimed (checked against the inputs) before anything is solved.
-    let mut set = bristle::output::OutputSet::new(&super::inputs(&a.common));
+    let mut set = bristle::io::output::OutputSet::new(&super::inputs(&a.common));
     let svg = a
         .svg
         .as_deref()
@@ -132,67 +132,77 @@ pub(crate) fn run(a: &CharacterizeArgs) -> Result<()> {
             v["mf_fit"] = fit_json(&fit);
             writeln!(out, "{}", serde_json::to_string_pretty(&v)?)?;
         }
-        Format::Table => {
-            for (name, _, v, unit) in numbers(&c) {
-                writeln!(out, "{name:<20}{v:>16.6} {unit}")?;
-            }
-            for (sx, v) in &tilde {
-                writeln!(
-                    out,
-                    "C~sigma({sx:.4})   {v:>16.6} N ({:.4} of C_sigma_y, (11.115))",
-                    v / c.c_sigma_y
-                )?;
-            }
-            match c.sigma_p {
-                Some(s) => writeln!(out, "{:<20}{s:>16.6}", "sigma_p (11.112)")?,
-                None => writeln!(out, "{:<20}{:>16}", "sigma_p (11.112)", "no peak")?,
-            }
-            match &c.magic_formula {
-                Ok(m) => writeln!(
-                    out,
-                    "Magic Formula       B = {:.4}, C = {:.4}, D = {:.2} N, E = {:.4} (four conditions)",
-                    m.b, m.c, m.d, m.e
-                )?,
-                Err(e) => writeln!(out, "Magic Formula       none: {e}")?,
-            }
-            if let Some(r) = c.magic_formula_residual {
-                writeln!(
-                    out,
-                    "  residual          rms {:.2} N, max {:.2} N",
-                    r.rms, r.max
-                )?;
-            }
-            writeln!(
-                out,
-                "MF {} fit (FNOMIN = {} N), residual MF - brush on the check grids:",
-                fit.coefficients.version.name(),
-                tire.fz()
-            )?;
-            for ch in &fit.channels {
-                writeln!(
-                    out,
-                    "  {:<14}rms {:>10.3} {u:<4} max {:>10.3} {u:<4} ({} points; fitted {})",
-                    ch.name,
-                    ch.residual.rms,
-                    ch.residual.max,
-                    ch.points.len(),
-                    ch.fitted
-                        .iter()
-                        .map(|k| k.def().name)
-                        .collect::<Vec<_>>()
-                        .join(" "),
-                    u = ch.output.unit()
-                )?;
-            }
-            match &c.magic_formula_lsq {
-                Some((m, r)) => writeln!(
-                    out,
-                    "Magic Formula LSQ   B = {:.4}, C = {:.4}, D = {:.2} N, E = {:.4}; residual rms {:.2} N, max {:.2} N",
-                    m.b, m.c, m.d, m.e, r.rms, r.max
-                )?,
-                None => writeln!(out, "Magic Formula LSQ   did not converge")?,
-            }
-        }
+        Format::Table => print_table(&mut out, &tire, &c, &tilde, &fit)?,
+    }
+    Ok(())
+}
+
+/// The characteristic numbers and the fits as an aligned table.
+fn print_table(
+    out: &mut dyn Write,
+    tire: &bristle::model::Tire,
+    c: &bristle::characterize::Characteristics,
+    tilde: &[(f64, f64)],
+    fit: &bristle::characterize::mf_fit::MfFit,
+) -> Result<()> {
+    for (name, _, v, unit) in numbers(c) {
+        writeln!(out, "{name:<20}{v:>16.6} {unit}")?;
+    }
+    for (sx, v) in tilde {
+        writeln!(
+            out,
+            "C~sigma({sx:.4})   {v:>16.6} N ({:.4} of C_sigma_y, (11.115))",
+            v / c.c_sigma_y
+        )?;
+    }
+    match c.sigma_p {
+        Some(s) => writeln!(out, "{:<20}{s:>16.6}", "sigma_p (11.112)")?,
+        None => writeln!(out, "{:<20}{:>16}", "sigma_p (11.112)", "no peak")?,
+    }
+    match &c.magic_formula {
+        Ok(m) => writeln!(
+            out,
+            "Magic Formula       B = {:.4}, C = {:.4}, D = {:.2} N, E = {:.4} (four conditions)",
+            m.b, m.c, m.d, m.e
+        )?,
+        Err(e) => writeln!(out, "Magic Formula       none: {e}")?,
+    }
+    if let Some(r) = c.magic_formula_residual {
+        writeln!(
+            out,
+            "  residual          rms {:.2} N, max {:.2} N",
+            r.rms, r.max
+        )?;
+    }
+    writeln!(
+        out,
+        "MF {} fit (FNOMIN = {} N), residual MF - brush on the check grids:",
+        fit.coefficients.version.name(),
+        tire.fz()
+    )?;
+    for ch in &fit.channels {
+        writeln!(
+            out,
+            "  {:<14}rms {:>10.3} {u:<4} max {:>10.3} {u:<4} ({} points; fitted {})",
+            ch.name,
+            ch.residual.rms,
+            ch.residual.max,
+            ch.points.len(),
+            ch.fitted
+                .iter()
+                .map(|k| k.def().name)
+                .collect::<Vec<_>>()
+                .join(" "),
+            u = ch.output.unit()
+        )?;
+    }
+    match &c.magic_formula_lsq {
+        Some((m, r)) => writeln!(
+            out,
+            "Magic Formula LSQ   B = {:.4}, C = {:.4}, D = {:.2} N, E = {:.4}; residual rms {:.2} N, max {:.2} N",
+            m.b, m.c, m.d, m.e, r.rms, r.max
+        )?,
+        None => writeln!(out, "Magic Formula LSQ   did not converge")?,
     }
     Ok(())
 }

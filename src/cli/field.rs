@@ -2,7 +2,7 @@
 
 use super::{discretization, inputs, load_tire, Common, Engine, SlipArgs};
 use anyhow::{bail, Result};
-use bristle::output::{io_err, num, OutputSet};
+use bristle::io::output::{io_err, num, OutputSet};
 use bristle::steady::field::field;
 use clap::Args;
 use std::path::PathBuf;
@@ -78,7 +78,7 @@ pub(crate) fn run(a: &FieldArgs) -> Result<()> {
         Ok(())
     })?;
     if let Some(svg) = &svg {
-        svg.write(&mut set, &bristle::svg::field_svg(&tire, &slip, &f))?;
+        svg.write(&mut set, &bristle::render::svg::field_svg(&tire, &slip, &f))?;
     }
     set.commit(&[])?;
     eprintln!(

@@ -2,116 +2,19 @@
 //! and combined slip ((11.49)–(11.51), `bristle::transient::general`) for one history of
 //! σx(s), σy(s), φ(s): the CSV, the field at chosen distances, pictures and the report.
 
-use super::transient::{Parsed, TransientArgs};
+use super::transient::{Prepared, TransientArgs};
 use super::{beside, plural, Picture};
-use anyhow::{bail, Context, Result};
+use anyhow::{bail, Result};
+use bristle::io::output::{io_err, num, OutputFile, OutputSet};
 use bristle::model::Tire;
-use bristle::output::{io_err, num, OutputFile, OutputSet};
 use bristle::steady::Discretization;
-use bristle::transient::general::{self, GeneralTrace, History, Snapshot};
-use bristle::transient::{Drive, Input, Outcome, Plan, TimeMap};
-use std::path::Path;
-
-/// A `--history` table: `s` (or t) and any of sx, sy, phi, named by the header.
-pub(crate) fn read_history(path: &Path, time: Option<&TimeMap>) -> Result<History> {
-    let text = std::fs::read_to_string(path)
-        .with_context(|| format!("cannot read the history `{}`", path.display()))?;
-    let mut lines = text
-        .lines()
-        .enumerate()
-        .filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
-    let Some((_, head)) = lines.next() else {
-        bail!("history `{}`: empty", path.display());
-    };
-    let names: Vec<String> = head.split(',').map(|c| c.trim().to_string()).collect();
-    let first = if time.is_some() { "t" } else { "s" };
-    if names.first().map(String::as_str) != Some(first) {
-        bail!(
-            "history `{}`: the first column must be `{first}` (the header names the columns: \
-             {first} and any of sx, sy, phi), got `{head}`",
-            path.display()
-        );
-    }
-    for n in &names[1..] {
-        if !["sx", "sy", "phi"].contains(&n.as_str()) {
-            bail!(
-                "history `{}`: unknown column `{n}`: allowed sx, sy, phi",
-                path.display()
-            );
-        }
-    }
-    if names.len() < 2 {
-        bail!(
-            "history `{}`: no input column (sx, sy, phi)",
-            path.display()
-        );
-    }
-    let mut cols: Vec<Vec<f64>> = vec![Vec::new(); names.len()];
-    for (n, line) in lines {
-        let cells: Vec<&str> = line.split(',').map(str::trim).collect();
-        if cells.len() != names.len() {
-            bail!(
-                "history `{}` line {}: {} values, the header has {}",
-                path.display(),
-                n + 1,
-                cells.len(),
-                names.len()
-            );
-        }
-        for (c, v) in cells.iter().enumerate() {
-            let x: f64 = v
-                .parse()
-                .ok()
-                .filter(|x: &f64| x.is_finite())
-                .with_context(|| {
-                    format!(
-                        "history `{}` line {}: `{v}` in column `{}` is not a finite number",
-                        path.display(),
-                        n + 1,
-                        names[c]
-                    )
-                })?;
-            cols[c].push(x);
-        }
-    }
-    let s: Vec<f64> = match time {
-        Some(m) => cols[0].iter().map(|&t| m.s_of_t(t)).collect(),
-        None => cols[0].clone(),
-    };
-    let mut h = History::default();
-    for (c, name) in names.iter().enumerate().skip(1) {
-        let input = Input::Table {
-            s: s.clone(),
-            sigma: cols[c].clone(),
-        };
-        input
-            .validate()
-            .with_context(|| format!("history `{}`, column `{name}`", path.display()))?;
-        match name.as_str() {
-            "sx" => h.sx = Some(input),
-            "sy" => h.sy = Some(input),
-            _ => h.phi = Some(input),
-        }
-    }
-    Ok(h)
-}
-
-/// The distances of `--snapshots`.
-pub(crate) fn snapshot_distances(list: &str) -> Result<Vec<f64>> {
-    list.split(',')
-        .map(|v| {
-            v.trim()
-                .parse::<f64>()
-                .ok()
-                .filter(|x| x.is_finite())
-                .with_context(|| format!("--snapshots: `{v}` is not a distance in m"))
-        })
-        .collect()
-}
+use bristle::transient::general::{self, GeneralTrace, Snapshot};
+use bristle::transient::{Drive, Outcome, Request, TimeMap};
+use std::path::PathBuf;
 
 /// F_x, F_y (kN) and M_z (N·m) against s.
 fn forces_svg(tr: &GeneralTrace, title: &str) -> String {
-    use bristle::plot::{LinePlot, Series, PALETTE};
+    use bristle::render::plot::{LinePlot, Series, PALETTE};
     let s: Vec<f64> = tr.s.iter().map(|s| 100.0 * s).collect();
     let curves: [(&str, Vec<f64>, bool); 3] = [
         ("Fx (kN)", tr.f.iter().map(|f| f[0] / 1e3).collect(), false),
@@ -192,7 +95,7 @@ fn snapshot_svg(tire: &bristle::model::Tire, tr: &GeneralTrace, snap: &Snapshot)
         result,
     };
     let slip = bristle::slip::Slip::new(input[0], input[1], input[2]);
-    let svg = bristle::svg::field_svg(tire, &slip, &field);
+    let svg = bristle::render::svg::field_svg(tire, &slip, &field);
     // Say which distance this is.
     svg.replacen(
         "(σx, σy, φ) = (",
@@ -204,47 +107,76 @@ fn snapshot_svg(tire: &bristle::model::Tire, tr: &GeneralTrace, snap: &Snapshot)
     )
 }
 
+/// The outputs beside the CSV: the report, the field of the snapshots, the pictures (the
+/// forces, one field a snapshot).
+struct Claims {
+    report: Option<OutputFile>,
+    field_file: Option<(PathBuf, OutputFile)>,
+    pictures: Option<(Picture, Vec<Picture>)>,
+}
+
+impl Claims {
+    fn of(
+        a: &TransientArgs,
+        req: &Request,
+        set: &mut OutputSet,
+        csv: &OutputFile,
+    ) -> Result<Claims> {
+        let report = a.report.as_deref().map(|p| set.file(p)).transpose()?;
+        let snaps = match &req.drive {
+            Drive::History { snapshots, .. } => snapshots.len(),
+            _ => 0,
+        };
+        let field_file = match (&a.field_out, snaps == 0) {
+            (Some(_), true) => bail!("--field-out writes the field of --snapshots: give them"),
+            (Some(p), false) => Some((p.clone(), set.file(p)?)),
+            (None, false) if csv.is_regular() => {
+                let p = beside(&a.out, "transient", "_field.csv");
+                Some((p.clone(), set.file(&p)?))
+            }
+            (None, false) => bail!("--snapshots with --out -: give --field-out FILE"),
+            (None, true) => None,
+        };
+        let pictures = match &a.svg {
+            Some(svg) => {
+                let main = Picture::claim(set, svg, a.png)?;
+                let fields = (0..snaps)
+                    .map(|i| {
+                        let p = beside(svg, "transient", &format!("_field_{}.svg", i + 1));
+                        Picture::claim(set, &p, a.png)
+                    })
+                    .collect::<Result<Vec<_>>>()?;
+                Some((main, fields))
+            }
+            None => None,
+        };
+        Ok(Claims {
+            report,
+            field_file,
+            pictures,
+        })
+    }
+}
+
 /// `bristle transient --model general` on one history (the request parsed and planned by
-/// [`super::transient::run`], the CSV claimed): the field file, the pictures, the run, the
+/// [`super::transient::prepare`], the CSV claimed): the field file, the pictures, the run, the
 /// CSV, the report.
-pub(crate) fn run(
-    a: &TransientArgs,
-    parsed: &Parsed,
-    tire: &Tire,
-    plan: &Plan,
-    mut set: OutputSet,
-    csv: OutputFile,
-) -> Result<()> {
+pub(crate) fn run(a: &TransientArgs, p: Prepared) -> Result<()> {
+    let Prepared {
+        parsed,
+        tire,
+        plan,
+        mut set,
+        csv,
+    } = p;
+    let (tire, plan) = (&tire, &plan);
     let req = &parsed.request;
-    let report = a.report.as_deref().map(|p| set.file(p)).transpose()?;
-    let snaps = match &req.drive {
-        Drive::History { snapshots, .. } => snapshots.len(),
-        _ => 0,
-    };
-    let field_file = match (&a.field_out, snaps == 0) {
-        (Some(_), true) => bail!("--field-out writes the field of --snapshots: give them"),
-        (Some(p), false) => Some((p.clone(), set.file(p)?)),
-        (None, false) if csv.is_regular() => {
-            let p = beside(&a.out, "transient", "_field.csv");
-            Some((p.clone(), set.file(&p)?))
-        }
-        (None, false) => bail!("--snapshots with --out -: give --field-out FILE"),
-        (None, true) => None,
-    };
-    let pictures = match &a.svg {
-        Some(svg) => {
-            let main = Picture::claim(&mut set, svg, a.png)?;
-            let fields = (0..snaps)
-                .map(|i| {
-                    let p = beside(svg, "transient", &format!("_field_{}.svg", i + 1));
-                    Picture::claim(&mut set, &p, a.png)
-                })
-                .collect::<Result<Vec<_>>>()?;
-            Some((main, fields))
-        }
-        None => None,
-    };
-    let (out, elapsed, engine) = super::transient::solve(a, req, tire, plan)?;
+    let Claims {
+        report,
+        field_file,
+        pictures,
+    } = Claims::of(a, req, &mut set, &csv)?;
+    let (out, elapsed, engine) = super::run_transient(&a.common, req, tire, plan)?;
     let Outcome::General(tr) = out else {
         bail!("internal error: the general transient gave no trace")
     };

@@ -5,7 +5,7 @@
 
 use super::surface::sidecar_path;
 use anyhow::{bail, Context, Result};
-use bristle::output::{io_err, OutputSet};
+use bristle::io::output::{io_err, OutputSet};
 use clap::Args;
 use std::io::BufRead;
 use std::path::{Path, PathBuf};
@@ -114,60 +114,19 @@ fn read_shard(csv: &Path) -> Result<Shard> {
     })
 }
 
+/// `bristle merge`: reads and checks the shards (one surface, one split, every shard once
+/// and whole), then writes the merged CSV and its sidecar.
 pub(crate) fn run(a: &MergeArgs) -> Result<()> {
     let mut shards = a
         .shards
         .iter()
         .map(|p| read_shard(p))
         .collect::<Result<Vec<_>>>()?;
-    // Every shard is held to the first one given.
-    let (first_meta, first_csv) = (shards[0].meta.clone(), shards[0].csv.clone());
-    let (count, grid_rows) = (shards[0].count, shards[0].grid_rows);
-    for s in &shards[1..] {
-        for key in SAME {
-            if s.meta[key] != first_meta[key] {
-                bail!(
-                    "shard {} is not a part of the same surface as {}: its {key} differs",
-                    s.csv.display(),
-                    first_csv.display()
-                );
-            }
-        }
-        if (s.count, s.grid_rows) != (count, grid_rows) {
-            bail!(
-                "shard {} is {}/{} of {} rows, {} is one of {count} of {grid_rows}: not the same \
-                 split",
-                s.csv.display(),
-                s.index,
-                s.count,
-                s.grid_rows,
-                first_csv.display()
-            );
-        }
-    }
+    same_surface(&shards)?;
+    // The merged sidecar starts from the first shard given.
+    let first_meta = shards[0].meta.clone();
     shards.sort_by_key(|s| s.index);
-    for w in shards.windows(2) {
-        if w[0].index == w[1].index {
-            bail!(
-                "shard {}/{count} given twice: {} and {} (overlapping rows {}..{})",
-                w[0].index,
-                w[0].csv.display(),
-                w[1].csv.display(),
-                w[0].rows.start,
-                w[0].rows.end
-            );
-        }
-    }
-    let missing: Vec<String> = (1..=count)
-        .filter(|k| !shards.iter().any(|s| s.index == *k))
-        .map(|k| {
-            let r = bristle::surface::shard_rows(grid_rows, k, count);
-            format!("{k}/{count} (rows {}..{})", r.start, r.end)
-        })
-        .collect();
-    if !missing.is_empty() {
-        bail!("shards missing: {}", missing.join(", "));
-    }
+    complete_split(&shards)?;
     // Every shard whole: the header, then exactly its rows.
     let header = first_meta["columns"]
         .as_array()
@@ -216,12 +175,100 @@ pub(crate) fn run(a: &MergeArgs) -> Result<()> {
         }
         Ok(())
     })?;
-    let mut meta = first_meta;
+    let meta = merged_meta(a, first_meta, &shards);
+    set.write_bytes(&side_out, serde_json::to_string_pretty(&meta)?.as_bytes())?;
+    set.commit(&[])?;
+    eprintln!(
+        "bristle: {} of {} rows -> {}, {}",
+        super::plural(shards.len(), "shard"),
+        shards[0].grid_rows,
+        a.out.display(),
+        sidecar_path(&a.out).display()
+    );
+    Ok(())
+}
+
+/// Every shard is held to the first one given: the same surface, the same split.
+fn same_surface(shards: &[Shard]) -> Result<()> {
+    let (first_meta, first_csv) = (&shards[0].meta, &shards[0].csv);
+    let (count, grid_rows) = (shards[0].count, shards[0].grid_rows);
+    for s in &shards[1..] {
+        for key in SAME {
+            if s.meta[key] != first_meta[key] {
+                bail!(
+                    "shard {} is not a part of the same surface as {}: its {key} differs",
+                    s.csv.display(),
+                    first_csv.display()
+                );
+            }
+        }
+        if (s.count, s.grid_rows) != (count, grid_rows) {
+            bail!(
+                "shard {} is {}/{} of {} rows, {} is one of {count} of {grid_rows}: not the same \
+                 split",
+                s.csv.display(),
+                s.index,
+                s.count,
+                s.grid_rows,
+                first_csv.display()
+            );
+        }
+    }
+    Ok(())
+}
+
+/// The shards (sorted by index) are each shard of the split once.
+fn complete_split(shards: &[Shard]) -> Result<()> {
+    let (count, grid_rows) = (shards[0].count, shards[0].grid_rows);
+    for w in shards.windows(2) {
+        if w[0].index == w[1].index {
+            bail!(
+                "shard {}/{count} given twice: {} and {} (overlapping rows {}..{})",
+                w[0].index,
+                w[0].csv.display(),
+                w[1].csv.display(),
+                w[0].rows.start,
+                w[0].rows.end
+            );
+        }
+    }
+    let missing: Vec<String> = (1..=count)
+        .filter(|k| !shards.iter().any(|s| s.index == *k))
+        .map(|k| {
+            let r = bristle::surface::shard_rows(grid_rows, k, count);
+            format!("{k}/{count} (rows {}..{})", r.start, r.end)
+        })
+        .collect();
+    if !missing.is_empty() {
+        bail!("shards missing: {}", missing.join(", "));
+    }
+    Ok(())
+}
+
+/// The merged sidecar: the first shard's given (`meta`), with the whole surface's rows,
+/// engines, fallbacks and run time, and where each shard came from (`shards`, in order).
+fn merged_meta(a: &MergeArgs, mut meta: serde_json::Value, shards: &[Shard]) -> serde_json::Value {
     let engines: std::collections::BTreeSet<String> = shards
         .iter()
         .filter_map(|s| s.meta["engine"].as_str().map(String::from))
         .collect();
     let sum = |k: &str| -> f64 { shards.iter().filter_map(|s| s.meta[k].as_f64()).sum() };
+    let from: Vec<serde_json::Value> = shards
+        .iter()
+        .map(|s| {
+            serde_json::json!({
+                "csv": s.csv.display().to_string(),
+                "index": s.index,
+                "count": s.count,
+                "first_row": s.rows.start,
+                "end_row": s.rows.end,
+                "engine": s.meta["engine"],
+                "device": s.meta["device"],
+                "run_time_s": s.meta["run_time_s"],
+                "accuracy": s.meta["accuracy"],
+            })
+        })
+        .collect();
     if let Some(m) = meta.as_object_mut() {
         m.remove("shard");
         m.remove("points_per_second");
@@ -229,49 +276,19 @@ pub(crate) fn run(a: &MergeArgs) -> Result<()> {
             "csv".into(),
             serde_json::json!(a.out.file_name().map(|n| n.to_string_lossy().into_owned())),
         );
-        m.insert("rows".into(), serde_json::json!(grid_rows));
-        m.insert(
-            "engine".into(),
-            serde_json::json!(if engines.len() == 1 {
-                engines.iter().next().cloned().unwrap_or_default()
-            } else {
-                "mixed".to_string()
-            }),
-        );
+        m.insert("rows".into(), serde_json::json!(shards[0].grid_rows));
+        let engine = if engines.len() == 1 {
+            engines.iter().next().cloned().unwrap_or_default()
+        } else {
+            "mixed".to_string()
+        };
+        m.insert("engine".into(), serde_json::json!(engine));
         m.insert(
             "cpu_fallback_points".into(),
             serde_json::json!(sum("cpu_fallback_points") as u64),
         );
         m.insert("run_time_s".into(), serde_json::json!(sum("run_time_s")));
-        m.insert(
-            "merged_from".into(),
-            serde_json::Value::Array(
-                shards
-                    .iter()
-                    .map(|s| {
-                        serde_json::json!({
-                            "csv": s.csv.display().to_string(),
-                            "index": s.index,
-                            "count": s.count,
-                            "first_row": s.rows.start,
-                            "end_row": s.rows.end,
-                            "engine": s.meta["engine"],
-                            "device": s.meta["device"],
-                            "run_time_s": s.meta["run_time_s"],
-                            "accuracy": s.meta["accuracy"],
-                        })
-                    })
-                    .collect(),
-            ),
-        );
+        m.insert("merged_from".into(), serde_json::Value::Array(from));
     }
-    set.write_bytes(&side_out, serde_json::to_string_pretty(&meta)?.as_bytes())?;
-    set.commit(&[])?;
-    eprintln!(
-        "bristle: {} of {grid_rows} rows -> {}, {}",
-        super::plural(shards.len(), "shard"),
-        a.out.display(),
-        sidecar_path(&a.out).display()
-    );
-    Ok(())
+    meta
 }

@@ -205,6 +205,30 @@ pub(crate) fn open_transient_engine(c: &Common) -> Result<Box<dyn bristle::trans
     Ok(e)
 }
 
+/// What a run gave: the outcome, the seconds it took, and the batch engine's name and
+/// device where one ran.
+pub(crate) type Solved = (bristle::transient::Outcome, f64, Option<(String, String)>);
+
+/// Runs the request (on the transient engine of --engine where it needs one).
+pub(crate) fn run_transient(
+    c: &Common,
+    req: &bristle::transient::Request,
+    tire: &Tire,
+    plan: &bristle::transient::Plan,
+) -> Result<Solved> {
+    let mut engine = req
+        .needs_engine(plan)
+        .then(|| open_transient_engine(c))
+        .transpose()?;
+    let t0 = std::time::Instant::now();
+    let e = engine
+        .as_mut()
+        .map(|e| e.as_mut() as &mut dyn bristle::transient::Engine);
+    let out = req.run(tire, plan, e, &mut |m| eprintln!("bristle: {m}"))?;
+    let about = engine.map(|e| (e.name().to_string(), e.device()));
+    Ok((out, t0.elapsed().as_secs_f64(), about))
+}
+
 /// Mesa's Wayland probe prints "XDG_RUNTIME_DIR is invalid or not set" on every adapter
 /// enumeration when that variable is missing (a headless machine, a batch job). It means
 /// nothing for a compute program: give the driver stack a private, empty runtime directory.
@@ -284,7 +308,7 @@ pub(crate) fn png_of(svg: &str) -> Result<Vec<u8>> {
     #[cfg(feature = "png")]
     {
         static WARNED: std::sync::Once = std::sync::Once::new();
-        if !bristle::raster::fonts_found() {
+        if !bristle::render::raster::fonts_found() {
             WARNED.call_once(|| {
                 eprintln!(
                     "bristle: warning: no font found on this system: the PNG pictures have no \
@@ -292,7 +316,7 @@ pub(crate) fn png_of(svg: &str) -> Result<Vec<u8>> {
                 )
             });
         }
-        Ok(bristle::raster::svg_to_png(svg, PNG_SCALE)?)
+        Ok(bristle::render::raster::svg_to_png(svg, PNG_SCALE)?)
     }
     #[cfg(not(feature = "png"))]
     {
@@ -306,14 +330,14 @@ pub(crate) fn png_of(svg: &str) -> Result<Vec<u8>> {
 /// An SVG picture claimed in an output set, with its PNG twin (same name, `.png`) where
 /// `--png` asks for one.
 pub(crate) struct Picture {
-    svg: bristle::output::OutputFile,
-    png: Option<bristle::output::OutputFile>,
+    svg: bristle::io::output::OutputFile,
+    png: Option<bristle::io::output::OutputFile>,
 }
 
 impl Picture {
     /// Claims `path` (and its `.png` twin when `png`) in `set`.
     pub(crate) fn claim(
-        set: &mut bristle::output::OutputSet,
+        set: &mut bristle::io::output::OutputSet,
         path: &std::path::Path,
         png: bool,
     ) -> Result<Picture> {
@@ -330,7 +354,7 @@ impl Picture {
     }
 
     /// Writes the picture (and its PNG).
-    pub(crate) fn write(&self, set: &mut bristle::output::OutputSet, svg: &str) -> Result<()> {
+    pub(crate) fn write(&self, set: &mut bristle::io::output::OutputSet, svg: &str) -> Result<()> {
         set.write_bytes(&self.svg, svg.as_bytes())?;
         if let Some(p) = &self.png {
             set.write_bytes(p, &png_of(svg)?)?;

@@ -1,10 +1,10 @@
 //! `--report FILE.html` of `bristle surface` and `bristle transient`: the parts of the
-//! self-contained report ([`bristle::report`]) that every run has.
+//! self-contained report ([`bristle::render::report`]) that every run has.
 
 use anyhow::Result;
 use bristle::characterize::Characteristics;
 use bristle::model::Tire;
-use bristle::report::{Block, Section};
+use bristle::render::report::{Block, Section};
 use bristle::steady::Discretization;
 
 /// Rows of the CSV the report shows.
@@ -220,7 +220,7 @@ impl RunReport<'_> {
             sections.push(pictures_section(self.pictures, self.what));
         }
         sections.push(csv_section(self.head, self.rows, &self.file));
-        Ok(bristle::report::Report {
+        Ok(bristle::render::report::Report {
             title: self.title,
             summary: self.summary,
             sections,

@@ -2,7 +2,7 @@
 
 use super::{discretization, load_tire, open_engine, Common, Format, SlipArgs};
 use anyhow::{Context, Result};
-use bristle::output::num;
+use bristle::io::output::num;
 use bristle::steady::STEADY_COLUMNS;
 use clap::Args;
 use std::io::Write;
@@ -69,59 +69,69 @@ pub(crate) fn run(a: &SolveArgs) -> Result<()> {
             }
             writeln!(out, "{}", serde_json::to_string_pretty(&v)?)?;
         }
-        Format::Table => {
-            // Six decimals, and no "-0.000000" for a tiny negative number.
-            let fixed = |v: f64| {
-                let s = format!("{v:.6}");
-                if s == "-0.000000" {
-                    "0.000000".to_string()
-                } else {
-                    s
-                }
-            };
-            let trail = r.trail.map_or("-".to_string(), fixed);
-            writeln!(
-                out,
-                "slip        (σx, σy, φ) = ({}, {}, {} 1/m)",
-                num(slip.sx),
-                num(slip.sy),
-                num(slip.phi)
-            )?;
-            writeln!(
-                out,
-                "engine      {engine} on {device} (model {})",
-                disc.model.name()
-            )?;
-            for (name, v, unit) in [
-                ("fx", r.fx, " N"),
-                ("fy", r.fy, " N"),
-                ("mz_d", r.mz_d, " N·m"),
-                ("mz", r.mz, " N·m"),
-                ("fz", r.fz, " N"),
-                ("fx_n", r.fx_n, ""),
-                ("fy_n", r.fy_n, ""),
-            ] {
-                writeln!(out, "{name:<12}{:>14}{unit}", fixed(v))?;
-            }
-            writeln!(out, "trail       {trail:>14} m")?;
-            writeln!(
-                out,
-                "adhesion    {:>14} of the area",
-                fixed(r.adhesion_fraction)
-            )?;
-            if r.estimated {
-                writeln!(
-                out,
-                "err_est     {:>14.3e} N ({:.1e} Fz; M_z^D {:.3e} N·m), {} panels × {} lines, {} steps",
-                r.err_est,
-                r.err_est / r.fz,
-                r.err_est_mz,
-                r.panels,
-                disc.nodes,
-                r.steps
-            )?;
-            }
+        Format::Table => print_table(&mut out, &slip, &r, (engine, &device), &disc)?,
+    }
+    Ok(())
+}
+
+/// The result as an aligned table.
+fn print_table(
+    out: &mut dyn Write,
+    slip: &bristle::slip::Slip,
+    r: &bristle::steady::SteadyResult,
+    (engine, device): (&str, &str),
+    disc: &bristle::steady::Discretization,
+) -> Result<()> {
+    // Six decimals, and no "-0.000000" for a tiny negative number.
+    let fixed = |v: f64| {
+        let s = format!("{v:.6}");
+        if s == "-0.000000" {
+            "0.000000".to_string()
+        } else {
+            s
         }
+    };
+    let trail = r.trail.map_or("-".to_string(), fixed);
+    writeln!(
+        out,
+        "slip        (σx, σy, φ) = ({}, {}, {} 1/m)",
+        num(slip.sx),
+        num(slip.sy),
+        num(slip.phi)
+    )?;
+    writeln!(
+        out,
+        "engine      {engine} on {device} (model {})",
+        disc.model.name()
+    )?;
+    for (name, v, unit) in [
+        ("fx", r.fx, " N"),
+        ("fy", r.fy, " N"),
+        ("mz_d", r.mz_d, " N·m"),
+        ("mz", r.mz, " N·m"),
+        ("fz", r.fz, " N"),
+        ("fx_n", r.fx_n, ""),
+        ("fy_n", r.fy_n, ""),
+    ] {
+        writeln!(out, "{name:<12}{:>14}{unit}", fixed(v))?;
+    }
+    writeln!(out, "trail       {trail:>14} m")?;
+    writeln!(
+        out,
+        "adhesion    {:>14} of the area",
+        fixed(r.adhesion_fraction)
+    )?;
+    if r.estimated {
+        writeln!(
+            out,
+            "err_est     {:>14.3e} N ({:.1e} Fz; M_z^D {:.3e} N·m), {} panels × {} lines, {} steps",
+            r.err_est,
+            r.err_est / r.fz,
+            r.err_est_mz,
+            r.panels,
+            disc.nodes,
+            r.steps
+        )?;
     }
     Ok(())
 }

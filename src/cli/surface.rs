@@ -3,8 +3,11 @@
 
 use super::{discretization, inputs, load_tire, open_engine, plural, Common};
 use anyhow::{bail, Context, Result};
+use bristle::io::output::{io_err, OutputFile, OutputSet};
 use bristle::model::Tire;
-use bristle::output::{io_err, OutputSet};
+use bristle::slip::Slip;
+use bristle::steady::{Discretization, SteadyResult};
+use bristle::surface::Inputs;
 use bristle::surface::{self as sf, Grid, Range, XAxis, YAxis, ZAxis};
 use clap::Args;
 use std::path::{Path, PathBuf};
@@ -160,126 +163,134 @@ pub(crate) fn parse_shard(s: &str, total: usize) -> Result<(usize, usize)> {
     Ok((k, n))
 }
 
-pub(crate) fn run(a: &SurfaceArgs) -> Result<()> {
-    let grid = grid(a)?;
-    let shard = a
-        .shard
-        .as_deref()
-        .map(|s| parse_shard(s, grid.len()))
-        .transpose()?;
-    if shard.is_some() && (a.plots.is_some() || a.png || a.report.is_some() || a.tydex.is_some()) {
-        bail!(
-            "--shard solves part of the grid: its plots, --report and --tydex come from the \
-             whole surface (merge the shards with `bristle merge`, then run the whole grid for \
-             pictures); leave --plots, --png, --report and --tydex out"
-        );
-    }
-    let rows = match shard {
-        Some((k, n)) => sf::shard_rows(grid.len(), k, n),
-        None => 0..grid.len(),
-    };
-    let parquet = match a.format.as_deref() {
-        Some(f) => f == "parquet",
-        None => a
-            .out
-            .extension()
-            .is_some_and(|e| e.eq_ignore_ascii_case("parquet") || e.eq_ignore_ascii_case("pq")),
-    };
-    if parquet && shard.is_some() {
-        bail!(
-            "--shard writes CSV shards (`bristle merge` joins them byte for byte): give --out \
-             FILE.csv"
-        );
-    }
-    if !(1..=sf::MAX_CHUNK).contains(&a.chunk) {
-        bail!("--chunk {}: allowed 1 to {}", a.chunk, sf::MAX_CHUNK);
-    }
-    let tire = load_tire(&a.common)?;
-    grid.validate_for(&tire)?;
-    let disc = discretization(&a.common)?;
+/// The rows a run solves and how it writes them (`--shard`, `--format`, `--chunk`), checked
+/// before anything else.
+struct Job {
+    grid: Grid,
+    shard: Option<(usize, usize)>,
+    rows: std::ops::Range<usize>,
+    parquet: bool,
+}
 
-    // Every output is claimed (and checked against the inputs and each other) first.
-    let mut set = OutputSet::new(&inputs(&a.common));
-    let csv = set.file(&a.out)?;
-    if shard.is_some() && !csv.is_regular() {
-        bail!("--shard writes a file with its sidecar for `bristle merge`: give --out FILE, not -");
-    }
-    let side = if csv.is_regular() {
-        Some((sidecar_path(&a.out), set.file(&sidecar_path(&a.out))?))
-    } else {
-        None
-    };
-    let plots_path = match (&a.plots, a.no_plots || shard.is_some()) {
-        (_, true) => None,
-        (Some(p), false) => Some(p.clone()),
-        (None, false) if csv.is_regular() => {
-            Some(super::beside(&a.out, "action_surface", "_plots"))
+impl Job {
+    fn parse(a: &SurfaceArgs) -> Result<Job> {
+        let grid = grid(a)?;
+        let shard = a
+            .shard
+            .as_deref()
+            .map(|s| parse_shard(s, grid.len()))
+            .transpose()?;
+        if shard.is_some()
+            && (a.plots.is_some() || a.png || a.report.is_some() || a.tydex.is_some())
+        {
+            bail!(
+                "--shard solves part of the grid: its plots, --report and --tydex come from the \
+                 whole surface (merge the shards with `bristle merge`, then run the whole grid for \
+                 pictures); leave --plots, --png, --report and --tydex out"
+            );
         }
-        (None, false) => None,
-    };
-    let tydex = a.tydex.as_deref().map(|p| set.file(p)).transpose()?;
-    let report = a.report.as_deref().map(|p| set.file(p)).transpose()?;
-    if tydex.is_some() {
-        tydex_check(&tire, &grid)?;
-    }
-    let mut tydex_rows: Vec<Vec<f64>> = Vec::new();
-    let mut solver = open_engine(&a.common)?;
-    let plots = plots_path.as_deref().map(|p| set.plot_dir(p)).transpose()?;
-
-    let total = rows.len();
-    use std::io::IsTerminal;
-    let bar = (!a.quiet && std::io::stderr().is_terminal()).then(|| {
-        let b = indicatif::ProgressBar::new(total as u64);
-        if let Ok(st) = indicatif::ProgressStyle::with_template(
-            "{bar:40} {pos}/{len} points, {per_sec}, eta {eta}",
-        ) {
-            b.set_style(st);
+        let rows = match shard {
+            Some((k, n)) => sf::shard_rows(grid.len(), k, n),
+            None => 0..grid.len(),
+        };
+        let parquet = match a.format.as_deref() {
+            Some(f) => f == "parquet",
+            None => a
+                .out
+                .extension()
+                .is_some_and(|e| e.eq_ignore_ascii_case("parquet") || e.eq_ignore_ascii_case("pq")),
+        };
+        if parquet && shard.is_some() {
+            bail!(
+                "--shard writes CSV shards (`bristle merge` joins them byte for byte): give --out \
+                 FILE.csv"
+            );
         }
-        b
-    });
-    let mut collector = bristle::surface_plots::PlotCollector::new(&grid);
-    // The CPU fallbacks and the accuracy, tallied by every chunk, read by the metadata.
-    let tally = std::cell::RefCell::new((0usize, Accuracy::default()));
-    let (solver_name, solver_device) = (solver.name(), solver.device());
-    let mut head: Vec<String> = vec![grid.header()];
-    // The characteristic numbers (sidecar, report, Parquet metadata), before the run.
-    let (chars_section, chars_json) = if side.is_some() || report.is_some() || parquet {
-        let (s, j) = super::report::characteristics_section(&tire, &disc)?;
-        (Some(s), j)
-    } else {
-        (None, serde_json::Value::Null)
-    };
-    let columns_of: Vec<&str> = grid.columns().iter().map(|c| c.name).collect();
-    let meta_of = |elapsed: f64| {
-        let (fallbacks, accuracy) = &*tally.borrow();
-        serde_json::json!({
-            "bristle_version": env!("CARGO_PKG_VERSION"),
-            (if parquet { "parquet" } else { "csv" }): a.out.file_name().map(|n| n.to_string_lossy().into_owned()),
-            "rows": total,
-            "columns": columns_of,
-            "grid": grid.to_json(),
-            "params": tire_json(&tire),
-            "engine": solver_name,
-            "device": solver_device,
-            "cpu_fallback_points": fallbacks,
-            "discretization": {"panels": disc.panels, "nodes": disc.nodes, "steps": disc.steps, "model": disc.model.name(), "tol": disc.tol},
-            "accuracy": accuracy.to_json(),
-            "run_time_s": elapsed,
-            "points_per_second": total as f64 / elapsed.max(1e-12),
-            "characteristics": chars_json,
+        if !(1..=sf::MAX_CHUNK).contains(&a.chunk) {
+            bail!("--chunk {}: allowed 1 to {}", a.chunk, sf::MAX_CHUNK);
+        }
+        Ok(Job {
+            grid,
+            shard,
+            rows,
+            parquet,
         })
-    };
-    let kernel0 = solver.gpu_kernel_seconds();
-    let t0 = std::time::Instant::now();
-    // What every chunk feeds besides the output itself.
-    let mut take = |start: usize,
-                    pts: &[(bristle::slip::Slip, bristle::surface::Inputs)],
-                    res: &[bristle::steady::SteadyResult],
-                    rows_text: Option<&[u8]>,
-                    fb: usize,
-                    tol_fb: usize|
-     -> Result<(), bristle::error::Error> {
-        if report.is_some() && head.len() <= super::report::CSV_ROWS {
+    }
+}
+
+/// The outputs of a run, claimed (and checked against the inputs and each other) before
+/// anything is solved.
+struct Outputs {
+    csv: OutputFile,
+    side: Option<(PathBuf, OutputFile)>,
+    plots_path: Option<PathBuf>,
+    tydex: Option<OutputFile>,
+    report: Option<OutputFile>,
+}
+
+impl Outputs {
+    fn claim(a: &SurfaceArgs, job: &Job, set: &mut OutputSet, tire: &Tire) -> Result<Outputs> {
+        let csv = set.file(&a.out)?;
+        if job.shard.is_some() && !csv.is_regular() {
+            bail!(
+                "--shard writes a file with its sidecar for `bristle merge`: give --out FILE, not -"
+            );
+        }
+        let side = if csv.is_regular() {
+            Some((sidecar_path(&a.out), set.file(&sidecar_path(&a.out))?))
+        } else {
+            None
+        };
+        let plots_path = match (&a.plots, a.no_plots || job.shard.is_some()) {
+            (_, true) => None,
+            (Some(p), false) => Some(p.clone()),
+            (None, false) if csv.is_regular() => {
+                Some(super::beside(&a.out, "action_surface", "_plots"))
+            }
+            (None, false) => None,
+        };
+        let tydex = a.tydex.as_deref().map(|p| set.file(p)).transpose()?;
+        let report = a.report.as_deref().map(|p| set.file(p)).transpose()?;
+        if tydex.is_some() {
+            tydex_check(tire, &job.grid)?;
+        }
+        Ok(Outputs {
+            csv,
+            side,
+            plots_path,
+            tydex,
+            report,
+        })
+    }
+}
+
+/// What every chunk of a run feeds besides its output: the CSV's first lines for the
+/// report, the TYDEX rows, the plots' samples, the CPU fallbacks and the accuracy.
+struct Sink<'a> {
+    tire: &'a Tire,
+    disc: &'a Discretization,
+    head: Option<Vec<String>>,
+    tydex_rows: Option<Vec<Vec<f64>>>,
+    collector: bristle::render::surface_plots::PlotCollector,
+    fallbacks: usize,
+    accuracy: Accuracy,
+}
+
+impl Sink<'_> {
+    /// Takes one chunk: its first row, points and results, the CSV text of its rows where
+    /// it was formatted, its CPU fallbacks and those for --tol.
+    fn take(
+        &mut self,
+        start: usize,
+        pts: &[(Slip, Inputs)],
+        res: &[SteadyResult],
+        (rows_text, fb, tol_fb): (Option<&[u8]>, usize, usize),
+    ) -> Result<(), bristle::error::Error> {
+        if let Some(head) = self
+            .head
+            .as_mut()
+            .filter(|h| h.len() <= super::report::CSV_ROWS)
+        {
             let more = super::report::CSV_ROWS + 1 - head.len();
             let n = more.min(pts.len());
             let own;
@@ -292,90 +303,122 @@ pub(crate) fn run(a: &SurfaceArgs) -> Result<()> {
             };
             head.extend(text.lines().take(more).map(String::from));
         }
-        if tydex.is_some() {
+        if let Some(rows) = self.tydex_rows.as_mut() {
             for ((slip, inp), r) in pts.iter().zip(res) {
-                tydex_rows.push(bristle::tydex::surface_row(&tire, slip, inp, r)?);
+                rows.push(bristle::io::tydex::surface_row(self.tire, slip, inp, r)?);
             }
         }
-        collector.take(start, pts, res);
-        let mut t = tally.borrow_mut();
-        t.0 += fb;
-        t.1.take(&tire, &disc, res, tol_fb);
+        self.collector.take(start, pts, res);
+        self.fallbacks += fb;
+        self.accuracy.take(self.tire, self.disc, res, tol_fb);
         Ok(())
-    };
-    let progress = |done: usize| {
-        if let Some(b) = &bar {
-            b.set_position(done as u64);
-        }
-    };
-    // The run time: for Parquet the one its footer's metadata holds.
-    let elapsed = if parquet {
-        write_parquet(
-            &mut set,
-            &csv,
-            a,
-            &grid,
-            rows.clone(),
-            &tire,
-            &disc,
-            &mut *solver,
-            &mut take,
-            progress,
-            t0,
-            &meta_of,
-        )?
-    } else {
-        set.write(&csv, |w| {
-            let err = io_err(&a.out);
-            writeln!(w, "{}", grid.header()).map_err(&err)?;
-            sf::run_rows(
-                &tire,
-                &disc,
-                &grid,
-                rows.clone(),
-                &mut *solver,
-                a.chunk,
-                &crate::CANCEL,
-                |start, pts, res, fb, tol_fb| {
-                    let text = sf::format_rows(pts, res);
-                    w.write_all(&text).map_err(&err)?;
-                    take(start, pts, res, Some(&text), fb, tol_fb)
-                },
-                progress,
-            )
-        })?;
-        t0.elapsed().as_secs_f64()
-    };
-    if let Some(b) = &bar {
-        b.finish_and_clear();
     }
+}
+
+/// What the sidecar says of a run, beside what its chunks tallied.
+struct Meta<'a> {
+    a: &'a SurfaceArgs,
+    job: &'a Job,
+    tire: &'a Tire,
+    disc: &'a Discretization,
+    engine: (&'static str, String),
+    characteristics: serde_json::Value,
+}
+
+impl Meta<'_> {
+    /// The sidecar's JSON after `elapsed` seconds.
+    fn json(&self, sink: &Sink<'_>, elapsed: f64) -> serde_json::Value {
+        let (a, disc) = (self.a, self.disc);
+        let total = self.job.rows.len();
+        let columns: Vec<&str> = self.job.grid.columns().iter().map(|c| c.name).collect();
+        serde_json::json!({
+            "bristle_version": env!("CARGO_PKG_VERSION"),
+            (if self.job.parquet { "parquet" } else { "csv" }): a.out.file_name().map(|n| n.to_string_lossy().into_owned()),
+            "rows": total,
+            "columns": columns,
+            "grid": self.job.grid.to_json(),
+            "params": tire_json(self.tire),
+            "engine": self.engine.0,
+            "device": self.engine.1,
+            "cpu_fallback_points": sink.fallbacks,
+            "discretization": {"panels": disc.panels, "nodes": disc.nodes, "steps": disc.steps, "model": disc.model.name(), "tol": disc.tol},
+            "accuracy": sink.accuracy.to_json(),
+            "run_time_s": elapsed,
+            "points_per_second": total as f64 / elapsed.max(1e-12),
+            "characteristics": self.characteristics,
+        })
+    }
+}
+
+/// `bristle surface`: parse, claim the outputs, solve the rows chunk by chunk into the CSV
+/// or Parquet file, then the sidecar, TYDEX, plots and report.
+pub(crate) fn run(a: &SurfaceArgs) -> Result<()> {
+    let job = Job::parse(a)?;
+    let tire = load_tire(&a.common)?;
+    job.grid.validate_for(&tire)?;
+    let disc = discretization(&a.common)?;
+    let mut set = OutputSet::new(&inputs(&a.common));
+    let outs = Outputs::claim(a, &job, &mut set, &tire)?;
+    let mut solver = open_engine(&a.common)?;
+    let plots = outs
+        .plots_path
+        .as_deref()
+        .map(|p| set.plot_dir(p))
+        .transpose()?;
+    // The characteristic numbers (sidecar, report, Parquet metadata), before the run.
+    let (chars_section, characteristics) =
+        if outs.side.is_some() || outs.report.is_some() || job.parquet {
+            let (s, j) = super::report::characteristics_section(&tire, &disc)?;
+            (Some(s), j)
+        } else {
+            (None, serde_json::Value::Null)
+        };
+    let meta = Meta {
+        a,
+        job: &job,
+        tire: &tire,
+        disc: &disc,
+        engine: (solver.name(), solver.device()),
+        characteristics,
+    };
+    let mut sink = Sink {
+        tire: &tire,
+        disc: &disc,
+        head: outs.report.is_some().then(|| vec![job.grid.header()]),
+        tydex_rows: outs.tydex.is_some().then(Vec::new),
+        collector: bristle::render::surface_plots::PlotCollector::new(&job.grid),
+        fallbacks: 0,
+        accuracy: Accuracy::default(),
+    };
+    let kernel0 = solver.gpu_kernel_seconds();
+    let elapsed = solve_rows(a, &job, &mut set, &outs.csv, &mut *solver, &mut sink, &meta)?;
     // The sidecar (for Parquet: what its footer holds).
-    let mut meta = meta_of(elapsed);
-    meta["gpu_kernel_s"] = kernel_since(&*solver, kernel0);
-    let (fallbacks, accuracy) = tally.into_inner();
-    if let Some((k, n)) = shard {
-        meta["shard"] = serde_json::json!({
+    let mut json = meta.json(&sink, elapsed);
+    json["gpu_kernel_s"] = kernel_since(&*solver, kernel0);
+    if let Some((k, n)) = job.shard {
+        json["shard"] = serde_json::json!({
             "index": k,
             "count": n,
-            "first_row": rows.start,
-            "end_row": rows.end,
-            "grid_rows": grid.len(),
+            "first_row": job.rows.start,
+            "end_row": job.rows.end,
+            "grid_rows": job.grid.len(),
         });
     }
-    if let Some((_, side)) = &side {
-        set.write_bytes(side, serde_json::to_string_pretty(&meta)?.as_bytes())?;
+    if let Some((_, side)) = &outs.side {
+        set.write_bytes(side, serde_json::to_string_pretty(&json)?.as_bytes())?;
     }
-    if let Some(t) = &tydex {
-        let file = bristle::tydex::surface_file(&tire, std::mem::take(&mut tydex_rows));
+    if let (Some(t), Some(rows)) = (&outs.tydex, sink.tydex_rows.take()) {
+        let file = bristle::io::tydex::surface_file(&tire, rows);
         set.write_bytes(t, file.write().as_bytes())?;
     }
-    let pictures = if plots.is_some() || report.is_some() {
-        collector.render(&tire, &disc, &mut *solver)?
+    let pictures = if plots.is_some() || outs.report.is_some() {
+        sink.collector.render(&tire, &disc, &mut *solver)?
     } else {
         vec![]
     };
-    if let Some(r) = &report {
-        let html = surface_report(&tire, &meta, chars_section, &pictures, &head, a)?;
+    if let Some(r) = &outs.report {
+        let head = sink.head.take().unwrap_or_default();
+        let html = surface_report(&tire, &json, chars_section, &pictures, &head, a)?;
         set.write_bytes(r, html.as_bytes())?;
     }
     if let Some(pd) = plots {
@@ -388,7 +431,81 @@ pub(crate) fn run(a: &SurfaceArgs) -> Result<()> {
         }
     }
     let n_plots = plots.map_or(0, |pd| set.plots_written(pd).len());
-    set.commit(bristle::surface_plots::PLOT_NAMES)?;
+    set.commit(bristle::render::surface_plots::PLOT_NAMES)?;
+    tell(a, &job, &outs, &sink, solver.name(), elapsed, n_plots);
+    Ok(())
+}
+
+/// Solves the job's rows into the CSV (or Parquet) file, chunk by chunk, with a progress
+/// bar on a terminal; returns the run time (for Parquet the one its footer holds).
+fn solve_rows(
+    a: &SurfaceArgs,
+    job: &Job,
+    set: &mut OutputSet,
+    csv: &OutputFile,
+    solver: &mut dyn bristle::engine::Solver,
+    sink: &mut Sink<'_>,
+    meta: &Meta<'_>,
+) -> Result<f64> {
+    use std::io::IsTerminal;
+    let bar = (!a.quiet && std::io::stderr().is_terminal()).then(|| {
+        let b = indicatif::ProgressBar::new(job.rows.len() as u64);
+        if let Ok(st) = indicatif::ProgressStyle::with_template(
+            "{bar:40} {pos}/{len} points, {per_sec}, eta {eta}",
+        ) {
+            b.set_style(st);
+        }
+        b
+    });
+    let progress = |done: usize| {
+        if let Some(b) = &bar {
+            b.set_position(done as u64);
+        }
+    };
+    let t0 = std::time::Instant::now();
+    let (tire, disc, grid) = (meta.tire, meta.disc, &job.grid);
+    let elapsed = if job.parquet {
+        write_parquet(set, csv, a, job, solver, sink, progress, t0, meta)?
+    } else {
+        set.write(csv, |w| {
+            let err = io_err(&a.out);
+            writeln!(w, "{}", grid.header()).map_err(&err)?;
+            sf::run_rows(
+                tire,
+                disc,
+                grid,
+                job.rows.clone(),
+                solver,
+                a.chunk,
+                &crate::CANCEL,
+                |start, pts, res, fb, tol_fb| {
+                    let text = sf::format_rows(pts, res);
+                    w.write_all(&text).map_err(&err)?;
+                    sink.take(start, pts, res, (Some(&text), fb, tol_fb))
+                },
+                progress,
+            )
+        })?;
+        t0.elapsed().as_secs_f64()
+    };
+    if let Some(b) = &bar {
+        b.finish_and_clear();
+    }
+    Ok(elapsed)
+}
+
+/// The run's closing lines on stderr: the CPU fallbacks, a missed tolerance, what was
+/// written where.
+fn tell(
+    a: &SurfaceArgs,
+    job: &Job,
+    outs: &Outputs,
+    sink: &Sink<'_>,
+    engine: &str,
+    elapsed: f64,
+    n_plots: usize,
+) {
+    let (fallbacks, accuracy) = (sink.fallbacks, &sink.accuracy);
     if fallbacks > 0 {
         let tol = accuracy.tol_fallbacks;
         eprintln!(
@@ -398,16 +515,18 @@ pub(crate) fn run(a: &SurfaceArgs) -> Result<()> {
             fallbacks - tol
         );
     }
-    accuracy.warn(&disc);
+    accuracy.warn(sink.disc);
+    let total = job.rows.len();
     eprintln!(
         "bristle: {} on {} in {elapsed:.3} s ({:.0} points/s) -> {}{}{}{}",
         plural(total, "point"),
-        solver.name(),
+        engine,
         total as f64 / elapsed.max(1e-12),
         a.out.display(),
-        side.as_ref()
+        outs.side
+            .as_ref()
             .map_or(String::new(), |(p, _)| format!(", {}", p.display())),
-        plots_path.map_or(String::new(), |d| format!(
+        outs.plots_path.as_ref().map_or(String::new(), |d| format!(
             ", {} in {}",
             plural(n_plots, "plot"),
             d.display()
@@ -416,7 +535,6 @@ pub(crate) fn run(a: &SurfaceArgs) -> Result<()> {
             .as_ref()
             .map_or(String::new(), |r| format!(", report {}", r.display()))
     );
-    Ok(())
 }
 
 /// The GPU kernels' seconds since `before` (timestamp queries), or null where the engine
@@ -428,47 +546,44 @@ fn kernel_since(solver: &dyn bristle::engine::Solver, before: Option<f64>) -> se
     }
 }
 
-/// The surface as Parquet (`bristle::columnar`): one row group per chunk as it finishes; the
-/// footer's key-value metadata `bristle` is the sidecar's JSON (from `meta`, called with the
-/// run time since `t0` once the last chunk is written); returns that run time.
+/// The surface as Parquet (`bristle::io::columnar`): one row group per chunk as it finishes; the
+/// footer's key-value metadata `bristle` is the sidecar's JSON (from `meta`, with the run
+/// time since `t0` once the last chunk is written); returns that run time.
 #[allow(clippy::too_many_arguments, reason = "the run's parts")]
 fn write_parquet(
     set: &mut OutputSet,
-    out: &bristle::output::OutputFile,
+    out: &OutputFile,
     a: &SurfaceArgs,
-    grid: &Grid,
-    rows: std::ops::Range<usize>,
-    tire: &Tire,
-    disc: &bristle::steady::Discretization,
+    job: &Job,
     solver: &mut dyn bristle::engine::Solver,
-    take: &mut TakeFn<'_>,
+    sink: &mut Sink<'_>,
     progress: impl FnMut(usize),
     t0: std::time::Instant,
-    meta: &dyn Fn(f64) -> serde_json::Value,
+    meta: &Meta<'_>,
 ) -> Result<f64> {
     #[cfg(feature = "parquet")]
     {
-        let columns = grid.columns();
+        let columns = job.grid.columns();
         let mut elapsed = 0.0;
         let kernel0 = solver.gpu_kernel_seconds();
         set.write_send(out, |w| {
-            let mut pq = bristle::columnar::SurfaceParquet::new(w, &columns)?;
+            let mut pq = bristle::io::columnar::SurfaceParquet::new(w, &columns)?;
             sf::run_rows(
-                tire,
-                disc,
-                grid,
-                rows,
+                meta.tire,
+                meta.disc,
+                &job.grid,
+                job.rows.clone(),
                 solver,
                 a.chunk,
                 &crate::CANCEL,
                 |start, pts, res, fb, tol_fb| {
                     pq.write_chunk(pts, res)?;
-                    take(start, pts, res, None, fb, tol_fb)
+                    sink.take(start, pts, res, (None, fb, tol_fb))
                 },
                 progress,
             )?;
             elapsed = t0.elapsed().as_secs_f64();
-            let mut m = meta(elapsed);
+            let mut m = meta.json(sink, elapsed);
             m["gpu_kernel_s"] = kernel_since(solver, kernel0);
             pq.finish(&[("bristle", m.to_string())])
         })?;
@@ -476,35 +591,21 @@ fn write_parquet(
     }
     #[cfg(not(feature = "parquet"))]
     {
-        let _ = (
-            set, out, a, grid, rows, tire, disc, solver, take, progress, meta,
-        );
+        let _ = (set, out, a, job, solver, sink, progress, t0, meta);
         bail!("this bristle was built without the `parquet` feature: write CSV (--out FILE.csv)")
     }
 }
 
-/// What every chunk of a surface run feeds besides its output: (first row, points, results,
-/// the CSV text of the rows where it was formatted, CPU fallbacks, fallbacks for --tol).
-type TakeFn<'a> = dyn FnMut(
-        usize,
-        &[(bristle::slip::Slip, bristle::surface::Inputs)],
-        &[bristle::steady::SteadyResult],
-        Option<&[u8]>,
-        usize,
-        usize,
-    ) -> Result<(), bristle::error::Error>
-    + 'a;
-
 fn surface_report(
     tire: &Tire,
     meta: &serde_json::Value,
-    characteristics: Option<bristle::report::Section>,
+    characteristics: Option<bristle::render::report::Section>,
     pictures: &[(String, String)],
     head: &[String],
     a: &SurfaceArgs,
 ) -> Result<String> {
     use super::report::{self as rp, sig};
-    use bristle::report::{json_rows, Block, Report, Section};
+    use bristle::render::report::{json_rows, Block, Report, Section};
     let s = |k: &str| meta[k].as_str().unwrap_or("").to_string();
     let f = |k: &str| meta[k].as_f64().unwrap_or(f64::NAN);
     let rows = meta["rows"].as_u64().unwrap_or(0) as usize;
@@ -617,7 +718,7 @@ impl Accuracy {
                 "bristle: warning: {} did not reach --tol {} within the refinement limits \
                  (largest err_est {:.2e} Fz)",
                 plural(self.missed_tol, "point"),
-                bristle::output::num(t),
+                bristle::io::output::num(t),
                 self.max_err_rel
             );
         }

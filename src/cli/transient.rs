@@ -3,10 +3,10 @@
 //! engine (CPU or GPU). The arguments become one [`Request`] (checked whole before any
 //! output is claimed), the library runs it, and this module writes what it gives.
 
-use super::{inputs, load_tire, open_transient_engine, plural, Common, Picture};
+use super::{inputs, load_tire, plural, Common, Picture};
 use anyhow::{bail, Context, Result};
+use bristle::io::output::{io_err, num, OutputFile, OutputSet};
 use bristle::model::Tire;
-use bristle::output::{io_err, num, OutputFile, OutputSet};
 use bristle::surface::Range;
 use bristle::transient::general::{History, Start};
 use bristle::transient::request::PatternSnapshot;
@@ -15,7 +15,7 @@ use bristle::transient::{
     self as tr, Direction, Drive, Input, Model, Models, Outcome, Plan, Request, TimeMap, Trace,
 };
 use clap::{Args, ValueEnum};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// The kind of input of every driven direction (`--input`).
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -172,6 +172,103 @@ fn read_table(path: &std::path::Path, scale: f64, time: Option<&TimeMap>) -> Res
     };
     input.validate()?;
     Ok(input)
+}
+
+/// A `--history` table: `s` (or t) and any of sx, sy, phi, named by the header.
+fn read_history(path: &Path, time: Option<&TimeMap>) -> Result<History> {
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("cannot read the history `{}`", path.display()))?;
+    let mut lines = text
+        .lines()
+        .enumerate()
+        .filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
+    let Some((_, head)) = lines.next() else {
+        bail!("history `{}`: empty", path.display());
+    };
+    let names: Vec<String> = head.split(',').map(|c| c.trim().to_string()).collect();
+    let first = if time.is_some() { "t" } else { "s" };
+    if names.first().map(String::as_str) != Some(first) {
+        bail!(
+            "history `{}`: the first column must be `{first}` (the header names the columns: \
+             {first} and any of sx, sy, phi), got `{head}`",
+            path.display()
+        );
+    }
+    for n in &names[1..] {
+        if !["sx", "sy", "phi"].contains(&n.as_str()) {
+            bail!(
+                "history `{}`: unknown column `{n}`: allowed sx, sy, phi",
+                path.display()
+            );
+        }
+    }
+    if names.len() < 2 {
+        bail!(
+            "history `{}`: no input column (sx, sy, phi)",
+            path.display()
+        );
+    }
+    let mut cols: Vec<Vec<f64>> = vec![Vec::new(); names.len()];
+    for (n, line) in lines {
+        let cells: Vec<&str> = line.split(',').map(str::trim).collect();
+        if cells.len() != names.len() {
+            bail!(
+                "history `{}` line {}: {} values, the header has {}",
+                path.display(),
+                n + 1,
+                cells.len(),
+                names.len()
+            );
+        }
+        for (c, v) in cells.iter().enumerate() {
+            let x: f64 = v
+                .parse()
+                .ok()
+                .filter(|x: &f64| x.is_finite())
+                .with_context(|| {
+                    format!(
+                        "history `{}` line {}: `{v}` in column `{}` is not a finite number",
+                        path.display(),
+                        n + 1,
+                        names[c]
+                    )
+                })?;
+            cols[c].push(x);
+        }
+    }
+    let s: Vec<f64> = match time {
+        Some(m) => cols[0].iter().map(|&t| m.s_of_t(t)).collect(),
+        None => cols[0].clone(),
+    };
+    let mut h = History::default();
+    for (c, name) in names.iter().enumerate().skip(1) {
+        let input = Input::Table {
+            s: s.clone(),
+            sigma: cols[c].clone(),
+        };
+        input
+            .validate()
+            .with_context(|| format!("history `{}`, column `{name}`", path.display()))?;
+        match name.as_str() {
+            "sx" => h.sx = Some(input),
+            "sy" => h.sy = Some(input),
+            _ => h.phi = Some(input),
+        }
+    }
+    Ok(h)
+}
+
+/// The distances of `--snapshots`.
+fn snapshot_distances(list: &str) -> Result<Vec<f64>> {
+    list.split(',')
+        .map(|v| {
+            v.trim()
+                .parse::<f64>()
+                .ok()
+                .filter(|x| x.is_finite())
+                .with_context(|| format!("--snapshots: `{v}` is not a distance in m"))
+        })
+        .collect()
 }
 
 /// The map between time and distance of `--speed` / `--speed-table`, if given.
@@ -346,7 +443,7 @@ fn history_drive(
             if a.sx.is_some() || a.sy.is_some() || a.phi.is_some() {
                 bail!("--history gives the whole input: leave out --sx, --sy and --phi");
             }
-            super::general::read_history(p, table_time)?
+            read_history(p, table_time)?
         }
         None => {
             let make = |v: Option<f64>| v.map(|v| make_input(a, v, wl, table_time)).transpose();
@@ -366,7 +463,7 @@ fn history_drive(
     let snapshots = a
         .snapshots
         .as_deref()
-        .map(super::general::snapshot_distances)
+        .map(snapshot_distances)
         .transpose()?
         .unwrap_or_default();
     Ok(Drive::History {
@@ -380,12 +477,23 @@ fn history_drive(
     })
 }
 
-/// `bristle transient`: parse, plan, claim the outputs, run, write.
-pub(crate) fn run(a: &TransientArgs) -> Result<()> {
+/// A request parsed and planned, the CSV claimed: what both writers (the models here, the
+/// general transient in `cli/general.rs`) start from.
+pub(crate) struct Prepared {
+    pub(crate) parsed: Parsed,
+    pub(crate) tire: Tire,
+    pub(crate) plan: Plan,
+    pub(crate) set: OutputSet,
+    pub(crate) csv: OutputFile,
+}
+
+/// `bristle transient`, first half: parse the flags into the request, plan it whole, claim
+/// the CSV (main.rs then hands the general transient on one history to `cli/general.rs`,
+/// everything else to [`run`]).
+pub(crate) fn prepare(a: &TransientArgs) -> Result<Prepared> {
     let tire = load_tire(&a.common)?;
     let parsed = parse(a)?;
-    let req = &parsed.request;
-    let plan = req.plan(&tire).map_err(super::flagged)?;
+    let plan = parsed.request.plan(&tire).map_err(super::flagged)?;
     for n in &plan.notes {
         eprintln!("bristle: {n}");
     }
@@ -395,13 +503,29 @@ pub(crate) fn run(a: &TransientArgs) -> Result<()> {
     ins.extend(a.history.as_deref());
     let mut set = OutputSet::new(&ins);
     let csv = set.file(&a.out)?;
-    if req.general_history() {
-        return super::general::run(a, &parsed, &tire, &plan, set, csv);
-    }
+    Ok(Prepared {
+        parsed,
+        tire,
+        plan,
+        set,
+        csv,
+    })
+}
+
+/// `bristle transient` for the models compared, a step batch or a sweep: run, write.
+pub(crate) fn run(a: &TransientArgs, p: Prepared) -> Result<()> {
+    let Prepared {
+        parsed,
+        tire,
+        plan,
+        set,
+        csv,
+    } = p;
+    let req = &parsed.request;
     match &req.drive {
         Drive::History { .. } => run_compare(a, &parsed, &tire, &plan, set, csv),
         Drive::Steps { .. } => {
-            let out = solve(a, req, &tire, &plan)?.0;
+            let out = super::run_transient(&a.common, req, &tire, &plan)?.0;
             let Outcome::Steps(traces) = out else {
                 bail!("internal error: a step batch gave no traces")
             };
@@ -409,23 +533,6 @@ pub(crate) fn run(a: &TransientArgs) -> Result<()> {
         }
         Drive::Sweep { .. } => run_sweep(a, &parsed, &tire, &plan, set, csv),
     }
-}
-
-/// What a run gave: the outcome, the seconds it took, and the batch engine's name and
-/// device where one ran.
-pub(crate) type Solved = (Outcome, f64, Option<(String, String)>);
-
-/// Runs the request (on the transient engine of --engine where it needs one).
-pub(crate) fn solve(a: &TransientArgs, req: &Request, tire: &Tire, plan: &Plan) -> Result<Solved> {
-    let mut engine = req
-        .needs_engine(plan)
-        .then(|| open_transient_engine(&a.common))
-        .transpose()?;
-    let t0 = std::time::Instant::now();
-    let e = engine.as_mut().map(|e| e.as_mut() as &mut dyn tr::Engine);
-    let out = req.run(tire, plan, e, &mut |m| eprintln!("bristle: {m}"))?;
-    let about = engine.map(|e| (e.name().to_string(), e.device()));
-    Ok((out, t0.elapsed().as_secs_f64(), about))
 }
 
 /// The pictures of one history through the models: the comparison, the lateral force
@@ -476,7 +583,7 @@ fn run_compare(
         Direction::Y
     };
     let svgs = ComparePictures::claim(a, &mut set, combined, plan)?;
-    let (out, elapsed, _) = solve(a, req, tire, plan)?;
+    let (out, elapsed, _) = super::run_transient(&a.common, req, tire, plan)?;
     let Outcome::Compare { traces, pattern } = out else {
         bail!("internal error: one history gave no traces")
     };
@@ -771,7 +878,7 @@ fn run_sweep(
         }
         None => None,
     };
-    let Outcome::Sweep(rows) = solve(a, req, tire, plan)?.0 else {
+    let Outcome::Sweep(rows) = super::run_transient(&a.common, req, tire, plan)?.0 else {
         bail!("internal error: a sweep gave no harmonics")
     };
     write_sweep_csv(a, &mut set, &csv, &rows, *offset, *phi)?;

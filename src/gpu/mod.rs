@@ -3,6 +3,7 @@
 
 pub mod codes;
 pub mod general;
+pub mod solver;
 pub mod steady;
 pub mod transient;
 

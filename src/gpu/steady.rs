@@ -8,8 +8,8 @@
 
 use super::{buffer_entry, GpuContext};
 use crate::error::{Error, Result};
+use crate::math::quad::gauss_legendre_cached;
 use crate::model::{Shape, Tire};
-use crate::quad::gauss_legendre_cached;
 use crate::slip::Slip;
 use crate::steady::Discretization;
 use bytemuck::{Pod, Zeroable};

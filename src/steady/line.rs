@@ -36,9 +36,9 @@
 //! polynomial) and with the exact pressure weight times a linearly interpolated direction
 //! on sliding steps.
 
-use super::poly::{roots_in, Poly};
-use crate::quad::{GL3_W, GL3_X};
-use crate::roots::{illinois, Bracket};
+use crate::math::poly::{roots_in, Poly};
+use crate::math::quad::{GL3_W, GL3_X};
+use crate::math::roots::{illinois, Bracket};
 use nalgebra::{Matrix2, Vector2};
 
 type V2 = Vector2<f64>;

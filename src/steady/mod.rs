@@ -1,9 +1,9 @@
 //! Steady state (sect. 11.3): the line marcher, patch integration and the field.
 
+pub mod engine;
 pub mod field;
 pub mod line;
 pub mod patch;
-pub(crate) mod poly;
 pub mod result;
 
 pub use line::{solve_line, Line, LineForces, LineObserver, NoObserver, SlidingModel};

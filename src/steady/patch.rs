@@ -14,8 +14,8 @@
 use super::line::{solve_line, Line, LineForces, NoObserver, SlidingModel};
 use crate::analytic::mz_from_mzd;
 use crate::error::{Error, Result};
+use crate::math::quad::gauss_legendre_cached;
 use crate::model::{Shape, Tire};
-use crate::quad::gauss_legendre_cached;
 use crate::slip::Slip;
 use std::f64::consts::FRAC_PI_2;
 

@@ -9,7 +9,7 @@ use crate::error::{Error, Result};
 use crate::model::Tire;
 use crate::steady::Discretization;
 
-/// A transient batch engine. `Send`, as [`crate::engine::Solver`].
+/// A transient batch engine. `Send`, as [`crate::steady::engine::Solver`].
 pub trait Engine: Send {
     /// "cpu" or "gpu".
     fn name(&self) -> &'static str;

@@ -17,8 +17,8 @@
 
 use super::{Direction, Input, Model, Trace};
 use crate::error::{Error, Result};
+use crate::math::roots::{illinois, Bracket};
 use crate::model::{Shape, Tire};
-use crate::roots::{illinois, Bracket};
 
 /// Receives (s, node positions x_j, deflections e_j) after every step.
 pub type Observer<'a> = &'a mut dyn FnMut(f64, &[f64], &[f64]);

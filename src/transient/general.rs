@@ -45,8 +45,8 @@
 use super::Input;
 use crate::analytic::mz_from_mzd;
 use crate::error::{Error, Result};
+use crate::math::quad::{GL3_W, GL3_X};
 use crate::model::Tire;
-use crate::quad::{GL3_W, GL3_X};
 use crate::schema::Column;
 use crate::steady::field::{FieldPoint, ZoneState};
 use crate::steady::Discretization;

@@ -3,7 +3,7 @@
 //! Figs. 11.57/11.59.
 
 use super::{Direction, Model, Trace};
-use crate::plot::{family_colour, LinePlot, Series, PALETTE};
+use crate::render::plot::{family_colour, LinePlot, Series, PALETTE};
 
 fn colour(m: Model) -> &'static str {
     match m {
@@ -101,7 +101,7 @@ pub fn sweep(
         .iter()
         .enumerate()
         .map(|(i, (amp, m, hs))| Series {
-            label: format!("{}, σ0 = {}", m.name(), crate::output::num(*amp)),
+            label: format!("{}, σ0 = {}", m.name(), crate::number::num(*amp)),
             points: hs.iter().map(|h| (h.wavelength, value(h, false))).collect(),
             dashed: false,
             colour: family_colour(i, n),

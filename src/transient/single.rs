@@ -277,7 +277,7 @@ pub fn check(input: &Input, distance: f64, h: f64) -> Result<()> {
     }
     if distance < h * (1.0 - 1e-9) {
         return Err(crate::error::Error::InvalidInput {
-            name: format!("distance (m; ds = 2a/cells = {} m)", crate::output::num(h)),
+            name: format!("distance (m; ds = 2a/cells = {} m)", crate::number::num(h)),
             value: distance,
             allowed: "at least one step ds",
         });
@@ -289,7 +289,7 @@ pub fn check(input: &Input, distance: f64, h: f64) -> Result<()> {
             return Err(crate::error::Error::InvalidInput {
                 name: format!(
                     "wavelength (m; the grid needs >= 2 ds = {} m)",
-                    crate::output::num(2.0 * h)
+                    crate::number::num(2.0 * h)
                 ),
                 value: *wavelength,
                 allowed: "at least two steps ds = 2a/cells per period (use more --cells or a longer wavelength)",

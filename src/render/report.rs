@@ -4,7 +4,7 @@
 //! inline SVG; readable on a phone (the tables scroll, the pictures scale) and printable
 //! (a picture never split across pages).
 
-use crate::plot::esc;
+use crate::render::plot::esc;
 use std::fmt::Write;
 
 /// One part of a section.

@@ -1,11 +1,11 @@
 //! The pictures of `bristle surface`: Figs. 11.28–11.30 and 11.35–11.38 of the chapter,
 //! drawn from lines of the grid kept while the rows stream past (memory ∝ Nx + Ny).
 
-use crate::engine::Solver;
 use crate::error::Result;
 use crate::model::Tire;
-use crate::plot::{family_colour, surface_view, LinePlot, Mesh3, Series};
+use crate::render::plot::{family_colour, surface_view, LinePlot, Mesh3, Series};
 use crate::slip::Slip;
+use crate::steady::engine::Solver;
 use crate::steady::{Discretization, SteadyResult};
 use crate::surface::{Grid, Inputs, XAxis, YAxis, ZAxis};
 

@@ -1,0 +1,8 @@
+//! What bristle writes and reads besides its parameter files: output files that never
+//! destroy anything ([`output`]), the action surface as Parquet ([`columnar`], behind the
+//! `parquet` feature), TYDEX measurement files ([`tydex`]).
+
+#[cfg(feature = "parquet")]
+pub mod columnar;
+pub mod output;
+pub mod tydex;
