@@ -97,7 +97,17 @@ fn general(c: &mut Criterion) {
         g.bench_function(&name, |b| {
             b.iter(|| {
                 let out = k
-                    .run(&tire, &disc, &cases, dist, cells, start, &[])
+                    .run(
+                        &tire,
+                        &disc,
+                        &cases,
+                        bristle::transient::general::Span {
+                            distance: dist,
+                            cells,
+                            start,
+                            snapshots: &[],
+                        },
+                    )
                     .unwrap();
                 assert_eq!(k.fallbacks, 0);
                 out

@@ -209,8 +209,15 @@ fn transient_batches(precision: Precision) -> Result<(), Box<dyn std::error::Err
         dist,
     } = batches::general_batch();
     let work = (cases.len() * steps) as f64;
-    let run =
-        |e: &mut dyn Engine| e.general_batch(&tire, &disc, &cases, dist, cells, Start::Steady, &[]);
+    let run = |e: &mut dyn Engine| {
+        let span = bristle::transient::general::Span {
+            distance: dist,
+            cells,
+            start: Start::Steady,
+            snapshots: &[],
+        };
+        e.general_batch(&tire, &disc, &cases, span)
+    };
     let g = best_of(1, || run(&mut gpu));
     let c = best_of(1, || run(&mut cpu));
     println!(

@@ -10,9 +10,18 @@ use bristle::gpu::GpuContext;
 use bristle::model::Tire;
 use bristle::steady::Discretization;
 use bristle::transient::engine::cpu_general_batch;
-use bristle::transient::general::{GeneralTrace, History, Start};
+use bristle::transient::general::{GeneralTrace, History, Span, Start};
 use bristle::transient::Input;
 use common::{random_tire, Need, Rng};
+
+fn span(distance: f64, cells: usize, start: Start, snapshots: &[f64]) -> Span<'_> {
+    Span {
+        distance,
+        cells,
+        start,
+        snapshots,
+    }
+}
 
 fn kernel(precision: Precision) -> Option<GeneralKernel> {
     let need = match precision {
@@ -111,10 +120,11 @@ fn compare(g: &mut GeneralKernel, tol: f64, tires: usize, skip_snapped: bool) ->
             Start::Undeformed
         };
         let gpu = g
-            .run(&tire, &disc, &hists, distance, cells, start, &snaps)
+            .run(&tire, &disc, &hists, span(distance, cells, start, &snaps))
             .expect("the GPU batch runs");
         assert_eq!(g.fallbacks, 0, "cases ran on the CPU");
-        let cpu = cpu_general_batch(&tire, &disc, &hists, distance, cells, start, &snaps).unwrap();
+        let cpu =
+            cpu_general_batch(&tire, &disc, &hists, span(distance, cells, start, &snaps)).unwrap();
         let fz = tire.fz();
         for ((h, tg), tc) in hists.iter().zip(&gpu).zip(&cpu) {
             if skip_snapped && (tg.snapped_steps > 0 || tc.snapped_steps > 0) {

@@ -162,7 +162,10 @@ fn host_structs_match_naga_layout() {
 /// shape, sliding model or point status is left in the sources.
 #[test]
 fn shaders_use_the_shared_codes() {
-    let src = include_str!("../shaders/steady.wgsl");
+    let src: String = bristle::gpu::compose::STEADY_STAGES
+        .iter()
+        .map(|s| s.text)
+        .collect();
     for bare in [
         "P.shape == 0u",
         "P.shape == 1u",
@@ -172,7 +175,7 @@ fn shaders_use_the_shared_codes() {
         "P.model == 2u",
         "0xffffffffu",
     ] {
-        assert!(!src.contains(bare), "shaders/steady.wgsl uses `{bare}`");
+        assert!(!src.contains(bare), "shaders/steady/ uses `{bare}`");
     }
     for name in [
         "SHAPE_RECTANGLE",
@@ -182,10 +185,7 @@ fn shaders_use_the_shared_codes() {
         "STATUS_UNFINISHED",
         "MAX_LINES_HOST",
     ] {
-        assert!(
-            src.contains(name),
-            "shaders/steady.wgsl does not use {name}"
-        );
+        assert!(src.contains(name), "shaders/steady/ does not use {name}");
     }
     assert!(include_str!("../shaders/transient.wgsl").contains("MAX_CELLS_HOST"));
 }

@@ -4,7 +4,7 @@
 //! readback; a case the shader could not finish (a march or a pass cut short, a non-finite
 //! row) runs on the CPU reference instead.
 
-use super::steady::{Precision, REAL_F32_WGSL, REAL_F64_WGSL};
+use super::steady::Precision;
 use super::{buffer_entry, GpuContext};
 use crate::error::{Error, Result};
 use crate::model::Tire;
@@ -12,16 +12,11 @@ use crate::steady::Discretization;
 use crate::transient::general::{self, GeneralTrace, History, Row, Start};
 use bytemuck::{Pod, Zeroable};
 
-/// The WGSL source, embedded; written in `real`, see [`general_source`].
-pub const GENERAL_WGSL: &str = include_str!("../../shaders/general.wgsl");
-
-/// The complete shader for a precision: the precision prelude followed by the source.
+/// The complete shader for a precision: the precision prelude followed by
+/// shaders/general.wgsl (written in `real`).
 pub fn general_source(p: Precision) -> String {
-    let prelude = match p {
-        Precision::F32 => REAL_F32_WGSL,
-        Precision::F64 => REAL_F64_WGSL,
-    };
-    format!("{prelude}\n{GENERAL_WGSL}")
+    use super::compose::{compose, real, GENERAL};
+    compose("", &[real(p), GENERAL])
 }
 
 /// Uniform parameters; kept in sync with `struct Params` in shaders/general.wgsl.
@@ -206,24 +201,22 @@ impl GeneralKernel {
         format!("{} ({}, {}, {p})", a.name, a.backend, a.device_type)
     }
 
-    /// Every history of `hists` over `distance` (m) from `start`, on the lines of `disc`
-    /// and `cells` cells (the CPU's grid and checks: [`general::general`]), with the field
-    /// of every case at the distances `snapshots` (m, each at the nearest step); traces in
-    /// the order of `hists`.
-    #[allow(
-        clippy::too_many_arguments,
-        reason = "a batch is defined by all of these"
-    )]
+    /// Every history of `hists` on the lines of `disc`, each run as `span` says (the CPU's
+    /// grid and checks: [`general::general`]; the field of every case at the snapshot
+    /// distances, each at the nearest step); traces in the order of `hists`.
     pub fn run(
         &mut self,
         tire: &Tire,
         disc: &Discretization,
         hists: &[History],
-        distance: f64,
-        cells: usize,
-        start: Start,
-        snapshots: &[f64],
+        span: general::Span<'_>,
     ) -> Result<Vec<GeneralTrace>> {
+        let general::Span {
+            distance,
+            cells,
+            start,
+            snapshots,
+        } = span;
         for hist in hists {
             general::prepare(tire, disc, hist, distance, cells, snapshots)?;
         }

@@ -2,6 +2,7 @@
 //! chunking. The kernels (`shaders/*.wgsl`) and the CPU reference never import wgpu.
 
 pub mod codes;
+pub mod compose;
 pub mod general;
 pub mod solver;
 pub mod steady;

@@ -1,5 +1,5 @@
 //! The GPU steady engine: [`GpuSolver`] implements [`Solver`] over the steady kernel
-//! ([`super::steady::SteadyKernel`], shaders/steady.wgsl) with the error estimate's
+//! ([`super::steady::SteadyKernel`], shaders/steady/) with the error estimate's
 //! floor, the tolerance loop (refine and dispatch again) and the fallbacks to the CPU
 //! reference.
 
@@ -14,7 +14,7 @@ use crate::steady::patch::{finish, PatchSums};
 use crate::steady::{solve_unchecked, Discretization, SteadyResult};
 use rayon::prelude::*;
 
-/// The GPU engine (f32 or f64 line marcher, shaders/steady.wgsl). A slip point whose lines
+/// The GPU engine (f32 or f64 line marcher, shaders/steady/). A slip point whose lines
 /// or jump points overflow the shader's workgroup arrays is flagged by the shader and solved
 /// on the CPU instead, so that every answer is the same discretized problem.
 ///

@@ -1,4 +1,4 @@
-//! The steady-state line marcher on the GPU: host side of `shaders/steady.wgsl`.
+//! The steady-state line marcher on the GPU: host side of `shaders/steady/` (composed by `super::compose`).
 //!
 //! A workgroup solves [`SteadyLayout::points`] slip points (chosen from the adapter's
 //! workgroup memory); batches are split into chunks within the adapter's limits (storage
@@ -13,13 +13,6 @@ use crate::model::{Shape, Tire};
 use crate::slip::Slip;
 use crate::steady::Discretization;
 use bytemuck::{Pod, Zeroable};
-
-/// The WGSL source, embedded; written in `real`, see [`steady_source`].
-pub const STEADY_WGSL: &str = include_str!("../../shaders/steady.wgsl");
-/// The f32 precision prelude.
-pub const REAL_F32_WGSL: &str = include_str!("../../shaders/real_f32.wgsl");
-/// The f64 precision prelude (own transcendental functions; needs SHADER_F64).
-pub const REAL_F64_WGSL: &str = include_str!("../../shaders/real_f64.wgsl");
 
 pub use crate::adapter::Precision;
 
@@ -57,18 +50,15 @@ pub fn steady_source(p: Precision) -> String {
 /// constant `COUNTING` (false in the engine's build, where the compiler removes every use)
 /// makes each workgroup also report its lane work (see [`GpuResult::useful`]).
 pub fn steady_source_layout(p: Precision, counting: bool, layout: SteadyLayout) -> String {
-    let prelude = match p {
-        Precision::F32 => REAL_F32_WGSL,
-        Precision::F64 => REAL_F64_WGSL,
-    };
-    format!(
+    let host = format!(
         "{}const PTS_HOST: u32 = {}u;\nconst KEYS_HOST: u32 = {}u;\n\
          const MAX_EDGES_HOST: u32 = {MAX_EDGES_WGSL}u;\n\
-         const COUNTING: bool = {counting};\n{prelude}\n{STEADY_WGSL}",
+         const COUNTING: bool = {counting};\n",
         super::codes::wgsl_prelude(layout.pool),
         layout.points,
         layout.pool.next_power_of_two()
-    )
+    );
+    super::compose::compose(&host, &super::compose::steady_stages(p))
 }
 
 /// The workgroup memory a WGSL source declares, bytes (every `var<workgroup>`, each at its
@@ -115,241 +105,154 @@ pub fn software_points(p: Precision) -> u32 {
     }
 }
 
-/// Uniform parameters; kept in sync with `struct Params` in shaders/steady.wgsl.
-#[repr(C)]
-#[derive(Debug, Clone, Copy, Pod, Zeroable, PartialEq)]
-pub struct GpuParams {
-    /// 0 rectangle, 1 ellipse, 2 superellipse.
-    pub shape: u32,
-    /// 0 exact, 1 fictitious linear, 2 algebraic.
-    pub model: u32,
-    /// Sliding steps per line length.
-    pub steps: u32,
-    /// Uniform panels.
-    pub panels: u32,
-    /// Lines per panel.
-    pub nodes: u32,
-    /// Slip points in the dispatch.
-    pub count: u32,
-    /// 1 when kx == ky.
-    pub iso: u32,
-    /// Gauss nodes per piece on the φ = 0 path.
-    pub cf_nodes: u32,
-    /// 0 the solution; 1 the march companion of the error estimate, 2 the lines companion
-    /// (`patch::companions`), each on the edges the solution wrote.
-    pub mode: u32,
-    /// Mode 0: 1 with the error estimate (the solution writes each point's edges for the
-    /// companions that follow; a closed form adds its companion with half the Gauss nodes).
-    pub write_edges: u32,
-    /// Mode 2: the lines companion's uniform panels.
-    pub c_panels: u32,
-    /// Padding.
-    pub c_pad: u32,
-    /// a, m.
-    pub a: f32,
-    /// b, m.
-    pub b: f32,
-    /// Superellipse exponent.
-    pub n_exp: f32,
-    /// p0, Pa.
-    pub p0: f32,
-    /// μ0.
-    pub mu0: f32,
-    /// μ1.
-    pub mu1: f32,
-    /// kx, N/m³.
-    pub kx: f32,
-    /// ky, N/m³.
-    pub ky: f32,
-    /// The jump search's allowance, N (see `patch::jump_allowance`).
-    pub jump: f32,
-    /// The bracket width (integration variable) below which the jump search may stop early.
-    pub jump_cap: f32,
+/// The host records of the shader in both precisions from one definition: each field is
+/// `u32` or `real` (f32 in the first struct, f64 in the second, as WGSL's `alias real`), and
+/// `From<&Twin64> for Twin` rounds the reals to f32. Kept in sync with the structs of
+/// shaders/steady/bindings.wgsl; tests/shaders.rs checks both layouts against naga's
+/// reflection of the composed shader.
+macro_rules! real_twins {
+    (
+        $(#[$m:meta])*
+        pub struct $n32:ident / $n64:ident {
+            $( $(#[$fm:meta])* $f:ident : $t:tt ),* $(,)?
+        }
+    ) => {
+        $(#[$m])*
+        #[repr(C)]
+        #[derive(Debug, Clone, Copy, Pod, Zeroable, PartialEq, Default)]
+        pub struct $n32 {
+            $( $(#[$fm])* pub $f: real_twins!(@f32 $t), )*
+        }
+
+        $(#[$m])*
+        ///
+        /// The f64 build's (`real` = f64).
+        #[repr(C)]
+        #[derive(Debug, Clone, Copy, Pod, Zeroable, PartialEq, Default)]
+        pub struct $n64 {
+            $( $(#[$fm])* pub $f: real_twins!(@f64 $t), )*
+        }
+
+        impl From<&$n64> for $n32 {
+            /// The same record with its reals rounded to f32.
+            fn from(p: &$n64) -> $n32 {
+                $n32 { $( $f: real_twins!(@round $t, p.$f), )* }
+            }
+        }
+    };
+    (@f32 u32) => { u32 };
+    (@f32 real) => { f32 };
+    (@f64 u32) => { u32 };
+    (@f64 real) => { f64 };
+    (@round u32, $e:expr) => { $e };
+    (@round real, $e:expr) => { $e as f32 };
 }
 
-impl From<&GpuParams64> for GpuParams {
-    /// The same parameters rounded to f32.
-    fn from(p: &GpuParams64) -> GpuParams {
-        GpuParams {
-            shape: p.shape,
-            model: p.model,
-            steps: p.steps,
-            panels: p.panels,
-            nodes: p.nodes,
-            count: p.count,
-            iso: p.iso,
-            cf_nodes: p.cf_nodes,
-            mode: p.mode,
-            write_edges: p.write_edges,
-            c_panels: p.c_panels,
-            c_pad: 0,
-            a: p.a as f32,
-            b: p.b as f32,
-            n_exp: p.n_exp as f32,
-            p0: p.p0 as f32,
-            mu0: p.mu0 as f32,
-            mu1: p.mu1 as f32,
-            kx: p.kx as f32,
-            ky: p.ky as f32,
-            jump: p.jump as f32,
-            jump_cap: p.jump_cap as f32,
-        }
+real_twins! {
+    /// Uniform parameters; `struct Params` of the shader.
+    pub struct GpuParams / GpuParams64 {
+        /// 0 rectangle, 1 ellipse, 2 superellipse.
+        shape: u32,
+        /// 0 exact, 1 fictitious linear, 2 algebraic.
+        model: u32,
+        /// Sliding steps per line length.
+        steps: u32,
+        /// Uniform panels.
+        panels: u32,
+        /// Lines per panel.
+        nodes: u32,
+        /// Slip points in the dispatch.
+        count: u32,
+        /// 1 when kx == ky.
+        iso: u32,
+        /// Gauss nodes per piece on the φ = 0 path.
+        cf_nodes: u32,
+        /// 0 the solution; 1 the march companion of the error estimate, 2 the lines
+        /// companion (`patch::companions`), each on the edges the solution wrote.
+        mode: u32,
+        /// Mode 0: 1 with the error estimate (the solution writes each point's edges for the
+        /// companions that follow; a closed form adds its companion with half the Gauss
+        /// nodes).
+        write_edges: u32,
+        /// Mode 2: the lines companion's uniform panels.
+        c_panels: u32,
+        /// Padding.
+        c_pad: u32,
+        /// a, m.
+        a: real,
+        /// b, m.
+        b: real,
+        /// Superellipse exponent.
+        n_exp: real,
+        /// p0, Pa.
+        p0: real,
+        /// μ0.
+        mu0: real,
+        /// μ1.
+        mu1: real,
+        /// kx, N/m³.
+        kx: real,
+        /// ky, N/m³.
+        ky: real,
+        /// The jump search's allowance, N (see `patch::jump_allowance`).
+        jump: real,
+        /// The bracket width (integration variable) below which the jump search may stop
+        /// early.
+        jump_cap: real,
     }
 }
 
-/// One slip point; kept in sync with `struct SlipIn`.
-#[repr(C)]
-#[derive(Debug, Clone, Copy, Pod, Zeroable, PartialEq)]
-pub struct GpuSlip {
-    /// σx.
-    pub sx: f32,
-    /// σy.
-    pub sy: f32,
-    /// φ, 1/m.
-    pub phi: f32,
-    /// Padding to 16 bytes.
-    pub _pad: f32,
+real_twins! {
+    /// One slip point; `struct SlipIn` of the shader.
+    pub struct GpuSlip / GpuSlip64 {
+        /// σx.
+        sx: real,
+        /// σy.
+        sy: real,
+        /// φ, 1/m.
+        phi: real,
+        /// Padding to four reals.
+        _pad: real,
+    }
 }
 
-/// One result; kept in sync with `struct SlipOut`.
-#[repr(C)]
-#[derive(Debug, Clone, Copy, Pod, Zeroable, PartialEq, Default)]
-pub struct GpuOut {
-    /// Fx, N.
-    pub fx: f32,
-    /// Fy, N.
-    pub fy: f32,
-    /// M_z^D, N·m.
-    pub mz_d: f32,
-    /// Adhesion area, m².
-    pub adh_area: f32,
-    /// Line solves used.
-    pub lines: u32,
-    /// Jump splits.
-    pub splits: u32,
-    /// Padding.
-    pub _pad0: u32,
-    /// Padding.
-    pub _pad1: u32,
-    /// The march companion's F_x, N (modes 1, 2 of `GpuParams`; a closed form's companion
-    /// with half the Gauss nodes; else F_x).
-    pub s_fx: f32,
-    /// The march companion's F_y, N.
-    pub s_fy: f32,
-    /// The march companion's M_z^D, N·m.
-    pub s_mz: f32,
-    /// The lines companion's F_x, N.
-    pub l_fx: f32,
-    /// The lines companion's F_y, N.
-    pub l_fy: f32,
-    /// The lines companion's M_z^D, N·m.
-    pub l_mz: f32,
-    /// Padding.
-    pub _pad2: f32,
-    /// Padding.
-    pub _pad3: f32,
-}
-
-/// Uniform parameters of the f64 build; kept in sync with `struct Params` with real = f64.
-#[repr(C)]
-#[derive(Debug, Clone, Copy, Pod, Zeroable, PartialEq)]
-pub struct GpuParams64 {
-    /// As in [`GpuParams`].
-    pub shape: u32,
-    /// As in [`GpuParams`].
-    pub model: u32,
-    /// As in [`GpuParams`].
-    pub steps: u32,
-    /// As in [`GpuParams`].
-    pub panels: u32,
-    /// As in [`GpuParams`].
-    pub nodes: u32,
-    /// As in [`GpuParams`].
-    pub count: u32,
-    /// As in [`GpuParams`].
-    pub iso: u32,
-    /// As in [`GpuParams`].
-    pub cf_nodes: u32,
-    /// As in [`GpuParams`].
-    pub mode: u32,
-    /// As in [`GpuParams`].
-    pub write_edges: u32,
-    /// As in [`GpuParams`].
-    pub c_panels: u32,
-    /// Padding.
-    pub c_pad: u32,
-    /// a, m.
-    pub a: f64,
-    /// b, m.
-    pub b: f64,
-    /// Superellipse exponent.
-    pub n_exp: f64,
-    /// p0, Pa.
-    pub p0: f64,
-    /// μ0.
-    pub mu0: f64,
-    /// μ1.
-    pub mu1: f64,
-    /// kx, N/m³.
-    pub kx: f64,
-    /// ky, N/m³.
-    pub ky: f64,
-    /// As in [`GpuParams`].
-    pub jump: f64,
-    /// As in [`GpuParams`].
-    pub jump_cap: f64,
-}
-
-/// One slip point of the f64 build; kept in sync with `struct SlipIn`.
-#[repr(C)]
-#[derive(Debug, Clone, Copy, Pod, Zeroable, PartialEq)]
-pub struct GpuSlip64 {
-    /// σx.
-    pub sx: f64,
-    /// σy.
-    pub sy: f64,
-    /// φ, 1/m.
-    pub phi: f64,
-    /// Padding.
-    pub _pad: f64,
-}
-
-/// One result of the f64 build; kept in sync with `struct SlipOut`.
-#[repr(C)]
-#[derive(Debug, Clone, Copy, Pod, Zeroable, PartialEq, Default)]
-pub struct GpuOut64 {
-    /// Fx, N.
-    pub fx: f64,
-    /// Fy, N.
-    pub fy: f64,
-    /// M_z^D, N·m.
-    pub mz_d: f64,
-    /// Adhesion area, m².
-    pub adh_area: f64,
-    /// Line solves used.
-    pub lines: u32,
-    /// Jump splits (u32::MAX: the point overflowed the shader's arrays).
-    pub splits: u32,
-    /// Padding.
-    pub _pad0: u32,
-    /// Padding.
-    pub _pad1: u32,
-    /// As in [`GpuOut`].
-    pub s_fx: f64,
-    /// As in [`GpuOut`].
-    pub s_fy: f64,
-    /// As in [`GpuOut`].
-    pub s_mz: f64,
-    /// As in [`GpuOut`].
-    pub l_fx: f64,
-    /// As in [`GpuOut`].
-    pub l_fy: f64,
-    /// As in [`GpuOut`].
-    pub l_mz: f64,
-    /// Padding.
-    pub _pad2: f64,
-    /// Padding.
-    pub _pad3: f64,
+real_twins! {
+    /// One result; `struct SlipOut` of the shader.
+    pub struct GpuOut / GpuOut64 {
+        /// Fx, N.
+        fx: real,
+        /// Fy, N.
+        fy: real,
+        /// M_z^D, N·m.
+        mz_d: real,
+        /// Adhesion area, m².
+        adh_area: real,
+        /// Line solves used.
+        lines: u32,
+        /// Jump splits (u32::MAX: the point overflowed the shader's arrays).
+        splits: u32,
+        /// Padding.
+        _pad0: u32,
+        /// Padding.
+        _pad1: u32,
+        /// The march companion's F_x, N (modes 1, 2 of `GpuParams`; a closed form's
+        /// companion with half the Gauss nodes; else F_x).
+        s_fx: real,
+        /// The march companion's F_y, N.
+        s_fy: real,
+        /// The march companion's M_z^D, N·m.
+        s_mz: real,
+        /// The lines companion's F_x, N.
+        l_fx: real,
+        /// The lines companion's F_y, N.
+        l_fy: real,
+        /// The lines companion's M_z^D, N·m.
+        l_mz: real,
+        /// Padding.
+        _pad2: real,
+        /// Padding.
+        _pad3: real,
+    }
 }
 
 /// A result of either build, widened to f64.

@@ -9,15 +9,13 @@ use crate::transient::full_patch::check_assumptions;
 use crate::transient::{Direction, Input, Model, Trace};
 use bytemuck::{Pod, Zeroable};
 
-/// The WGSL source, embedded.
-pub const TRANSIENT_WGSL: &str = include_str!("../../shaders/transient.wgsl");
-
 /// Most cells the shader's workgroup arrays hold.
 pub const MAX_CELLS: usize = super::codes::MAX_CELLS as usize;
 
-/// The complete transient shader: the shared codes followed by the source.
+/// The complete transient shader: the shared codes followed by shaders/transient.wgsl.
 pub fn transient_source() -> String {
-    format!("{}\n{TRANSIENT_WGSL}", super::codes::wgsl_prelude(0))
+    use super::compose::{compose, TRANSIENT};
+    compose(&super::codes::wgsl_prelude(0), &[TRANSIENT])
 }
 
 /// Uniform parameters; kept in sync with `struct Params` in shaders/transient.wgsl.
@@ -431,10 +429,7 @@ impl crate::transient::Engine for TransientKernel {
         tire: &Tire,
         disc: &crate::steady::Discretization,
         hists: &[crate::transient::general::History],
-        distance: f64,
-        cells: usize,
-        start: crate::transient::general::Start,
-        snapshots: &[f64],
+        span: crate::transient::general::Span<'_>,
     ) -> Result<Vec<crate::transient::general::GeneralTrace>> {
         let kernel = match &mut self.general {
             Some(k) => k,
@@ -443,7 +438,7 @@ impl crate::transient::Engine for TransientKernel {
                 self.precision,
             )?),
         };
-        let out = kernel.run(tire, disc, hists, distance, cells, start, snapshots)?;
+        let out = kernel.run(tire, disc, hists, span)?;
         self.dispatch_seconds = kernel.dispatch_seconds;
         self.fallbacks = kernel.fallbacks;
         Ok(out)

@@ -25,26 +25,17 @@ pub trait Engine: Send {
         distance: f64,
         cells: usize,
     ) -> Result<Vec<Trace>>;
-    /// The general transient (11.49)–(11.51) for every history of `hists`, each over
-    /// `distance` (m) from `start` on the lines of `disc` and `cells` cells along 2a (the
-    /// grid and checks of [`general::general`]), with every case's field at the distances
-    /// `snapshots` (m); traces in the order of `hists`. The CPU reference runs the cases in
-    /// parallel (rayon).
-    #[allow(
-        clippy::too_many_arguments,
-        reason = "a batch is defined by all of these"
-    )]
+    /// The general transient (11.49)–(11.51) for every history of `hists` on the lines of
+    /// `disc`, each run as `span` says (the grid and checks of [`general::general`]);
+    /// traces in the order of `hists`. The CPU reference runs the cases in parallel (rayon).
     fn general_batch(
         &mut self,
         tire: &Tire,
         disc: &Discretization,
         hists: &[general::History],
-        distance: f64,
-        cells: usize,
-        start: general::Start,
-        snapshots: &[f64],
+        span: general::Span<'_>,
     ) -> Result<Vec<general::GeneralTrace>> {
-        cpu_general_batch(tire, disc, hists, distance, cells, start, snapshots)
+        cpu_general_batch(tire, disc, hists, span)
     }
     /// Cases of the last batch that the engine handed to the CPU reference (0 for the CPU).
     fn fallbacks(&self) -> usize {
@@ -54,20 +45,19 @@ pub trait Engine: Send {
 
 /// [`Engine::general_batch`] on the CPU: the cases in parallel, each independent (the
 /// result does not depend on the thread count).
-#[allow(
-    clippy::too_many_arguments,
-    reason = "a batch is defined by all of these"
-)]
 pub fn cpu_general_batch(
     tire: &Tire,
     disc: &Discretization,
     hists: &[general::History],
-    distance: f64,
-    cells: usize,
-    start: general::Start,
-    snapshots: &[f64],
+    span: general::Span<'_>,
 ) -> Result<Vec<general::GeneralTrace>> {
     use rayon::prelude::*;
+    let general::Span {
+        distance,
+        cells,
+        start,
+        snapshots,
+    } = span;
     hists
         .par_iter()
         .map(|h| general::general(tire, disc, h, distance, cells, start, snapshots))

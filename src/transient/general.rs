@@ -108,6 +108,21 @@ impl History {
     }
 }
 
+/// How a batch of general-transient cases runs along s: over `distance` (m) on `cells`
+/// cells along 2a, from `start`, with every case's field at the distances `snapshots` (m,
+/// each at the nearest step).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Span<'a> {
+    /// Rolling distance, m.
+    pub distance: f64,
+    /// Cells along the patch length 2a.
+    pub cells: usize,
+    /// The initial state.
+    pub start: Start,
+    /// Distances of the field snapshots, m.
+    pub snapshots: &'a [f64],
+}
+
 /// The initial state.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Start {

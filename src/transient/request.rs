@@ -300,15 +300,14 @@ impl Request {
                 start,
                 snapshots,
             } if self.general_history() => {
-                let mut v = engine.general_batch(
-                    tire,
-                    &disc,
-                    std::slice::from_ref(history),
-                    self.distance,
-                    self.cells,
-                    *start,
+                let span = general::Span {
+                    distance: self.distance,
+                    cells: self.cells,
+                    start: *start,
                     snapshots,
-                )?;
+                };
+                let mut v =
+                    engine.general_batch(tire, &disc, std::slice::from_ref(history), span)?;
                 say_fallbacks(engine, say);
                 Ok(Outcome::General(v.remove(0)))
             }
@@ -458,15 +457,13 @@ impl Request {
                         .iter()
                         .map(|i| History::along(dir, i.clone(), phi))
                         .collect();
-                    let ts = engine.general_batch(
-                        tire,
-                        &general::lines_for(disc),
-                        &hists,
-                        self.distance,
-                        self.cells,
-                        Start::Undeformed,
-                        &[],
-                    )?;
+                    let span = general::Span {
+                        distance: self.distance,
+                        cells: self.cells,
+                        start: Start::Undeformed,
+                        snapshots: &[],
+                    };
+                    let ts = engine.general_batch(tire, &general::lines_for(disc), &hists, span)?;
                     say_fallbacks(engine, say);
                     traces.extend(
                         heights

@@ -206,10 +206,12 @@ pub fn sweep_batch(
                     tire,
                     &general::lines_for(disc),
                     &hists,
-                    dist,
-                    cells,
-                    general::Start::Undeformed,
-                    &[],
+                    general::Span {
+                        distance: dist,
+                        cells,
+                        start: general::Start::Undeformed,
+                        snapshots: &[],
+                    },
                 )?
                 .into_iter()
                 .map(|g| general::to_trace(tire, g))

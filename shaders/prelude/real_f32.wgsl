@@ -1,4 +1,5 @@
-// Precision prelude for shaders/steady.wgsl: f32 (portable; the default).
+// Precision prelude of the steady and general shaders (shaders/steady/, shaders/general.wgsl):
+// f32 (portable; the default). Composed first by src/gpu/compose.rs.
 alias real = f32;
 
 const EPS_R: real = 1.1920929e-7;   // machine epsilon

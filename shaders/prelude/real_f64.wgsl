@@ -1,4 +1,5 @@
-// Precision prelude for shaders/steady.wgsl: f64 (needs the SHADER_F64 feature).
+// Precision prelude of the steady and general shaders (shaders/steady/, shaders/general.wgsl):
+// f64 (needs the SHADER_F64 feature). Composed first by src/gpu/compose.rs.
 //
 // SPIR-V's GLSL.std.450 trigonometric and exponential instructions are 32-bit only, so the
 // few transcendental functions the marcher needs are written here in f64: Cody–Waite range
