@@ -582,37 +582,33 @@ type NamedAxis<'py> = (String, Bound<'py, PyAny>);
 /// phi|gamma_deg.
 fn grid_of(axes: &Bound<'_, PyTuple>) -> PyResult<Grid> {
     let (x, y, z): (NamedAxis<'_>, NamedAxis<'_>, NamedAxis<'_>) = axes.extract()?;
-    let gx = match x.0.as_str() {
-        "sx" => XAxis::Sigma(axis("sx", &x.1)?),
-        "kappa" => XAxis::Kappa(axis("kappa", &x.1)?),
-        other => {
-            return Err(value_err(format!(
-                "unknown x axis `{other}`: allowed sx, kappa"
-            )))
-        }
-    };
-    let gy = match y.0.as_str() {
-        "sy" => YAxis::Sigma(axis("sy", &y.1)?),
-        "alpha_deg" => YAxis::AlphaDeg(axis("alpha_deg", &y.1)?),
-        other => {
-            return Err(value_err(format!(
-                "unknown y axis `{other}`: allowed sy, alpha_deg"
-            )))
-        }
-    };
-    let gz = match z.0.as_str() {
-        "phi" => ZAxis::Phi(axis("phi", &z.1)?),
-        "gamma_deg" => ZAxis::GammaDeg(axis("gamma_deg", &z.1)?),
-        other => {
-            return Err(value_err(format!(
-                "unknown third axis `{other}`: allowed phi, gamma_deg"
-            )))
-        }
+    // Each axis in its first variable (false) or its second (true).
+    let pick = |(name, spec): &NamedAxis<'_>, which: &str, names: [&str; 2]| {
+        let second = match name.as_str() {
+            n if n == names[0] => false,
+            n if n == names[1] => true,
+            other => {
+                return Err(value_err(format!(
+                    "unknown {which} axis `{other}`: allowed {}, {}",
+                    names[0], names[1]
+                )))
+            }
+        };
+        Ok((second, axis(name, spec)?))
     };
     let g = Grid {
-        x: gx,
-        y: gy,
-        z: gz,
+        x: match pick(&x, "x", ["sx", "kappa"])? {
+            (false, r) => XAxis::Sigma(r),
+            (true, r) => XAxis::Kappa(r),
+        },
+        y: match pick(&y, "y", ["sy", "alpha_deg"])? {
+            (false, r) => YAxis::Sigma(r),
+            (true, r) => YAxis::AlphaDeg(r),
+        },
+        z: match pick(&z, "third", ["phi", "gamma_deg"])? {
+            (false, r) => ZAxis::Phi(r),
+            (true, r) => ZAxis::GammaDeg(r),
+        },
     };
     g.validate().map_err(py_err)?;
     Ok(g)

@@ -3,7 +3,7 @@
 //! σx(s), σy(s), φ(s): the CSV, the field at chosen distances, pictures and the report.
 
 use super::transient::{Prepared, TransientArgs};
-use super::{beside, plural, Picture};
+use super::{beside, plural, push_nums, Picture};
 use anyhow::{bail, Result};
 use bristle::io::output::{io_err, num, OutputFile, OutputSet};
 use bristle::model::Tire;
@@ -284,18 +284,10 @@ fn write_csv(
         head.push(header);
         for k in 0..tr.s.len() {
             let mut line = num(tr.s[k]);
-            if let Some(m) = time {
-                line.push(',');
-                line.push_str(&num(m.t_of_s(tr.s[k])));
-            }
-            for v in tr.row(k) {
-                line.push(',');
-                line.push_str(&num(v));
-            }
+            let t = time.map(|m| m.t_of_s(tr.s[k]));
+            push_nums(&mut line, t.into_iter().chain(tr.row(k)));
             writeln!(w, "{line}").map_err(&err)?;
-            if head.len() <= super::report::CSV_ROWS {
-                head.push(line);
-            }
+            super::report::keep_head(&mut head, line);
         }
         Ok(())
     })?;

@@ -281,6 +281,14 @@ fn user_tag() -> String {
     std::env::var("USER").unwrap_or_else(|_| "user".into())
 }
 
+/// Appends `,v` for every value, in bristle's number format.
+pub(crate) fn push_nums(line: &mut String, values: impl IntoIterator<Item = f64>) {
+    for v in values {
+        line.push(',');
+        line.push_str(&bristle::number::num(v));
+    }
+}
+
 /// "1 point", "2 points".
 pub(crate) fn plural(n: usize, word: &str) -> String {
     if n == 1 {

@@ -10,6 +10,14 @@ use bristle::steady::Discretization;
 /// Rows of the CSV the report shows.
 pub(crate) const CSV_ROWS: usize = 20;
 
+/// Keeps `line` among a report's first CSV lines (`head`: the header, then up to
+/// [`CSV_ROWS`] rows).
+pub(crate) fn keep_head(head: &mut Vec<String>, line: String) {
+    if head.len() <= CSV_ROWS {
+        head.push(line);
+    }
+}
+
 /// `v` with `sig` significant digits, without trailing zeros ("37800", "0.2667", "1.2e-7").
 pub(crate) fn sig(v: f64, sig: usize) -> String {
     if !v.is_finite() {

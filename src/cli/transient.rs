@@ -3,7 +3,7 @@
 //! engine (CPU or GPU). The arguments become one [`Request`] (checked whole before any
 //! output is claimed), the library runs it, and this module writes what it gives.
 
-use super::{inputs, load_tire, plural, Common, Picture};
+use super::{inputs, load_tire, plural, push_nums, Common, Picture};
 use anyhow::{bail, Context, Result};
 use bristle::io::output::{io_err, num, OutputFile, OutputSet};
 use bristle::model::Tire;
@@ -668,15 +668,10 @@ fn write_compare_csv(
                 None => format!("{},{},{}", num(s), num(sgx), num(sgy)),
             };
             for t in traces {
-                for v in t.row(k) {
-                    line.push(',');
-                    line.push_str(&num(v));
-                }
+                push_nums(&mut line, t.row(k));
             }
             writeln!(w, "{line}").map_err(&err)?;
-            if head.len() <= super::report::CSV_ROWS {
-                head.push(line);
-            }
+            super::report::keep_head(&mut head, line);
         }
         Ok(())
     })?;
@@ -827,10 +822,7 @@ fn write_steps(
             };
             for k in 0..t.s.len() {
                 let mut line = format!("{},{},{}", num(*v), t.model.name(), num(t.s[k]));
-                for x in [sx, sy].into_iter().chain(t.row(k)).chain(*phi) {
-                    line.push(',');
-                    line.push_str(&num(x));
-                }
+                push_nums(&mut line, [sx, sy].into_iter().chain(t.row(k)).chain(*phi));
                 writeln!(w, "{line}").map_err(&err)?;
             }
         }

@@ -5,10 +5,13 @@
 //! it is in). WGSL declarations at module scope may come in any order, so a stage file is a
 //! plain slice of the shader: no import syntax, no preprocessing, nothing to build.
 //!
-//! (naga_oil, the composer of the Bevy engine, was weighed against this: it resolves
-//! `#import` directives between modules with name mangling and conditional compilation, at
-//! the cost of a dependency tree and a composition step per shader; bristle's shaders have
-//! one order of stages and no conditional code, which a join gives for nothing.)
+//! naga_oil (0.23, on naga 30), the `#import` composer of the Bevy engine, was weighed
+//! against this join: it resolves imports between modules with name mangling and
+//! conditional compilation, but adds 16 crates to bristle's build (regex, tracing,
+//! data-encoding, pp-rs, a second codespan-reporting, …: 152 CPU-seconds of compile units)
+//! and its composition of the steady shader took 162 ms against naga's 26 ms parse of the
+//! joined text (the join itself: 6 µs); bristle's stages have one fixed order and no
+//! conditional code, which the join gives for nothing.
 
 use super::steady::Precision;
 
