@@ -13,7 +13,7 @@
 //! joined text (the join itself: 6 µs); bristle's stages have one fixed order and no
 //! conditional code, which the join gives for nothing.
 
-use super::steady::Precision;
+use crate::adapter::Precision;
 
 /// A part of a shader: its file under `shaders/` and its text.
 #[derive(Debug, Clone, Copy)]

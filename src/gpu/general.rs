@@ -4,8 +4,8 @@
 //! readback; a case the shader could not finish (a march or a pass cut short, a non-finite
 //! row) runs on the CPU reference instead.
 
-use super::steady::Precision;
 use super::{buffer_entry, GpuContext};
+use crate::adapter::Precision;
 use crate::error::{Error, Result};
 use crate::model::Tire;
 use crate::steady::Discretization;

@@ -498,3 +498,131 @@ fn say_fallbacks(e: &dyn Engine, say: &mut dyn FnMut(String)) {
         ));
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn request(models: Models, history: History) -> Request {
+        Request {
+            models,
+            drive: Drive::History {
+                history,
+                start: Start::Undeformed,
+                snapshots: vec![],
+            },
+            distance: 0.05,
+            cells: 40,
+            options: SolveOptions::new(),
+        }
+    }
+
+    fn step(v: f64) -> Option<Input> {
+        Some(Input::Step { sigma: v })
+    }
+
+    #[test]
+    fn the_plan_refuses_what_a_model_cannot_take() {
+        let tire = Tire::default();
+        let spin = History {
+            sx: step(0.05),
+            sy: None,
+            phi: step(1.0),
+        };
+        let e = request(Models::One(Model::Linear), spin.clone())
+            .plan(&tire)
+            .unwrap_err();
+        assert!(e.to_string().contains("belong to the general model"), "{e}");
+        assert!(request(Models::One(Model::General), spin)
+            .plan(&tire)
+            .is_ok());
+        let none = request(Models::One(Model::Nonlinear), History::default());
+        assert!(none
+            .plan(&tire)
+            .unwrap_err()
+            .to_string()
+            .contains("σx or σy"));
+        let chi0 = Tire {
+            chi: 0.0,
+            ..Tire::default()
+        };
+        let both = History {
+            sx: step(0.05),
+            sy: step(-0.05),
+            phi: None,
+        };
+        let e = request(Models::One(Model::FullPatch), both.clone())
+            .plan(&chi0)
+            .unwrap_err();
+        assert!(e.to_string().contains("one direction at a time"), "{e}");
+        // `all` leaves the full patch out with a note instead.
+        let plan = request(Models::All, both).plan(&chi0).unwrap();
+        assert!(!plan.models.contains(&Model::FullPatch) && plan.notes.len() == 1);
+    }
+
+    #[test]
+    fn the_grid_and_the_options_are_checked_before_anything_runs() {
+        let tire = Tire::default();
+        let mut r = request(
+            Models::One(Model::Linear),
+            History {
+                sx: step(0.05),
+                ..History::default()
+            },
+        );
+        r.cells = 3;
+        let e = r.plan(&tire).unwrap_err();
+        assert!(matches!(
+            e,
+            Error::InvalidDiscretization { name: "cells", .. }
+        ));
+        r.cells = 40;
+        r.options.tol = Some(2.0);
+        assert_eq!(
+            r.plan(&tire).unwrap_err().option(),
+            Some(crate::options::SolveOption::Tol)
+        );
+        let sweep = Request {
+            drive: Drive::Sweep {
+                dir: Direction::Y,
+                amplitudes: vec![0.0],
+                wavelengths: vec![0.5],
+                offset: 0.0,
+                phi: None,
+            },
+            ..request(Models::One(Model::Nonlinear), History::default())
+        };
+        assert!(sweep
+            .plan(&tire)
+            .unwrap_err()
+            .to_string()
+            .contains("non-zero"));
+    }
+
+    #[test]
+    fn the_general_transient_alone_takes_its_own_lines() {
+        let r = request(
+            Models::One(Model::General),
+            History {
+                sy: step(-0.1),
+                ..History::default()
+            },
+        );
+        assert!(r.general_history());
+        assert_eq!(r.discretization().unwrap().panels, general::DEFAULT_PANELS);
+        let all = request(
+            Models::All,
+            History {
+                sy: step(-0.1),
+                ..History::default()
+            },
+        );
+        assert!(!all.general_history());
+        assert_eq!(all.discretization().unwrap(), Discretization::default());
+        let plan = all.plan(&Tire::default()).unwrap();
+        assert!(
+            !all.needs_engine(&plan),
+            "one history of the models runs on the CPU"
+        );
+    }
+}
