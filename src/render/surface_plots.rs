@@ -78,6 +78,24 @@ pub struct PlotCollector {
     mesh: Vec<[f64; 3]>,
 }
 
+/// A line plot as (file name, SVG): its title, (x label, y label), series, equal axes.
+fn picture(
+    name: &str,
+    title: String,
+    (xlabel, ylabel): (&str, &str),
+    series: Vec<Series>,
+    equal_aspect: bool,
+) -> (String, String) {
+    let plot = LinePlot {
+        title,
+        xlabel: xlabel.into(),
+        ylabel: ylabel.into(),
+        series,
+        equal_aspect,
+    };
+    (name.to_string(), plot.to_svg())
+}
+
 /// "σy = 0.1", "α = 2°".
 fn value_text(name: &str, v: f64) -> String {
     if name == "α" {
@@ -206,153 +224,12 @@ impl PlotCollector {
     ) -> Result<Vec<(String, String)>> {
         let (nx, ny, _) = self.grid.shape();
         let (xl, yl, zt) = self.labels();
-        let yunit = if yl == "α" { "α (deg)" } else { "σy (-)" };
         let mut out = Vec::new();
         if ny >= 2 {
-            // Fig. 11.28: Fy and Fx versus σy at constant σx.
-            let mut series = Vec::new();
-            for (a, line) in self.along_y.iter().enumerate() {
-                let xv = line.first().map_or(0.0, |p| p.x);
-                series.push(Series {
-                    label: format!("Fy, {xl} = {}", fmt(xv)),
-                    points: line.iter().map(|p| (p.y, p.r.fy)).collect(),
-                    dashed: false,
-                    colour: family_colour(a, self.along_y.len()),
-                    end_label: None,
-                });
-                series.push(Series {
-                    label: format!("Fx, {xl} = {}", fmt(xv)),
-                    points: line.iter().map(|p| (p.y, p.r.fx)).collect(),
-                    dashed: true,
-                    colour: family_colour(a, self.along_y.len()),
-                    end_label: None,
-                });
-            }
-            out.push((
-                "fy_vs_sy.svg".to_string(),
-                LinePlot {
-                    title: format!("Fig. 11.28: Fy (solid) and Fx (dashed) vs {yl}; {zt}"),
-                    xlabel: yunit.into(),
-                    ylabel: "force (N)".into(),
-                    series,
-                    equal_aspect: false,
-                }
-                .to_svg(),
-            ));
-            // Fig. 11.35: Mz versus σy at constant σx.
-            let series = self
-                .along_y
-                .iter()
-                .enumerate()
-                .map(|(a, line)| Series {
-                    label: value_text(xl, line.first().map_or(0.0, |p| p.x)),
-                    points: line.iter().map(|p| (p.y, p.r.mz)).collect(),
-                    dashed: false,
-                    colour: family_colour(a, self.along_y.len()),
-                    end_label: None,
-                })
-                .collect();
-            out.push((
-                "mz_vs_sy.svg".to_string(),
-                LinePlot {
-                    title: format!("Fig. 11.35: Mz vs {yl} at constant {xl}; {zt}"),
-                    xlabel: yunit.into(),
-                    ylabel: "Mz (N·m)".into(),
-                    series,
-                    equal_aspect: false,
-                }
-                .to_svg(),
-            ));
-            // Fig. 11.37: Gough plot, Fy versus −Mz.
-            let mut series: Vec<Series> = self
-                .along_y
-                .iter()
-                .enumerate()
-                .map(|(a, line)| Series {
-                    label: value_text(xl, line.first().map_or(0.0, |p| p.x)),
-                    points: line.iter().map(|p| (-p.r.mz, p.r.fy)).collect(),
-                    dashed: false,
-                    colour: family_colour(a, self.along_y.len()),
-                    end_label: None,
-                })
-                .collect();
-            if nx >= 2 {
-                series.extend(self.secondary(&self.along_x, true, |p| (-p.r.mz, p.r.fy)));
-            }
-            out.push((
-                "gough.svg".to_string(),
-                LinePlot {
-                    title: if nx >= 2 {
-                        format!(
-                            "Fig. 11.37 Gough plot: Fy vs −Mz; solid {xl}, dashed {yl} const.; {zt}"
-                        )
-                    } else {
-                        format!("Fig. 11.37 Gough plot: Fy vs −Mz at constant {xl}; {zt}")
-                    },
-                    xlabel: "−Mz (N·m)".into(),
-                    ylabel: "Fy (N)".into(),
-                    series,
-                    equal_aspect: false,
-                }
-                .to_svg(),
-            ));
+            out.extend(self.along_y_pictures(nx >= 2));
         }
         if nx >= 2 {
-            // Fig. 11.29: friction circle with lines of constant σy.
-            let series = self
-                .along_x
-                .iter()
-                .enumerate()
-                .map(|(b, line)| Series {
-                    label: value_text(yl, line.first().map_or(0.0, |p| p.y)),
-                    points: line.iter().map(|p| (p.r.fx, p.r.fy)).collect(),
-                    dashed: false,
-                    colour: family_colour(b, self.along_x.len()),
-                    end_label: None,
-                })
-                .collect();
-            out.push((
-                "friction_circle_sy.svg".to_string(),
-                LinePlot {
-                    title: format!("Fig. 11.29: friction circle, lines of constant {yl}; {zt}"),
-                    xlabel: "Fx (N)".into(),
-                    ylabel: "Fy (N)".into(),
-                    series,
-                    equal_aspect: true,
-                }
-                .to_svg(),
-            ));
-            // Fig. 11.36: Mz versus Fx.
-            let mut series: Vec<Series> = self
-                .along_x
-                .iter()
-                .enumerate()
-                .map(|(b, line)| Series {
-                    label: value_text(yl, line.first().map_or(0.0, |p| p.y)),
-                    points: line.iter().map(|p| (p.r.fx, p.r.mz)).collect(),
-                    dashed: false,
-                    colour: family_colour(b, self.along_x.len()),
-                    end_label: None,
-                })
-                .collect();
-            if ny >= 2 {
-                series.extend(self.secondary(&self.along_y, false, |p| (p.r.fx, p.r.mz)));
-            }
-            out.push((
-                "mz_vs_fx.svg".to_string(),
-                LinePlot {
-                    title: if ny >= 2 {
-                        format!("Fig. 11.36: Mz vs Fx; solid {yl}, dashed {xl} const.; {zt}")
-                    } else {
-                        format!("Fig. 11.36: Mz vs Fx at constant {yl}; {zt}")
-                    },
-                    xlabel: "Fx (N)".into(),
-                    ylabel: "Mz (N·m)".into(),
-                    series,
-                    equal_aspect: false,
-                }
-                .to_svg(),
-            ));
+            out.extend(self.along_x_pictures(ny >= 2));
             out.push((
                 "friction_circle_alpha.svg".to_string(),
                 self.alpha_lines(tire, disc, solver)?.to_svg(),
@@ -379,6 +256,104 @@ impl PlotCollector {
             ));
         }
         Ok(out)
+    }
+
+    /// One series a line of `lines`, coloured by its place in the family, labelled by
+    /// `label` of its first point, through the points `xy`.
+    fn family(
+        lines: &[Vec<Pt>],
+        label: impl Fn(&Pt) -> String,
+        xy: impl Fn(&Pt) -> (f64, f64),
+        dashed: bool,
+    ) -> Vec<Series> {
+        lines
+            .iter()
+            .enumerate()
+            .map(|(a, line)| Series {
+                label: line.first().map_or_else(String::new, &label),
+                points: line.iter().map(&xy).collect(),
+                dashed,
+                colour: family_colour(a, lines.len()),
+                end_label: None,
+            })
+            .collect()
+    }
+
+    /// The pictures along σy (or α) at constant σx (or κ): Figs. 11.28, 11.35, 11.37 (with
+    /// the lines along σx dashed in the Gough plot where `cross`).
+    fn along_y_pictures(&self, cross: bool) -> Vec<(String, String)> {
+        let (xl, yl, zt) = self.labels();
+        let yunit = if yl == "α" { "α (deg)" } else { "σy (-)" };
+        let lines = &self.along_y;
+        let at_x = |what: &'static str| move |p: &Pt| format!("{what}, {xl} = {}", fmt(p.x));
+        // Fig. 11.28: Fy and Fx versus σy at constant σx (the two of a line side by side).
+        let fy = Self::family(lines, at_x("Fy"), |p| (p.y, p.r.fy), false);
+        let fx = Self::family(lines, at_x("Fx"), |p| (p.y, p.r.fx), true);
+        let forces = fy.into_iter().zip(fx).flat_map(|(a, b)| [a, b]).collect();
+        let value = |p: &Pt| value_text(xl, p.x);
+        // Fig. 11.37: Gough plot, Fy versus −Mz.
+        let mut gough = Self::family(lines, value, |p| (-p.r.mz, p.r.fy), false);
+        if cross {
+            gough.extend(self.secondary(&self.along_x, true, |p| (-p.r.mz, p.r.fy)));
+        }
+        let gough_title = if cross {
+            format!("Fig. 11.37 Gough plot: Fy vs −Mz; solid {xl}, dashed {yl} const.; {zt}")
+        } else {
+            format!("Fig. 11.37 Gough plot: Fy vs −Mz at constant {xl}; {zt}")
+        };
+        vec![
+            picture(
+                "fy_vs_sy.svg",
+                format!("Fig. 11.28: Fy (solid) and Fx (dashed) vs {yl}; {zt}"),
+                (yunit, "force (N)"),
+                forces,
+                false,
+            ),
+            // Fig. 11.35: Mz versus σy at constant σx.
+            picture(
+                "mz_vs_sy.svg",
+                format!("Fig. 11.35: Mz vs {yl} at constant {xl}; {zt}"),
+                (yunit, "Mz (N·m)"),
+                Self::family(lines, value, |p| (p.y, p.r.mz), false),
+                false,
+            ),
+            picture(
+                "gough.svg",
+                gough_title,
+                ("−Mz (N·m)", "Fy (N)"),
+                gough,
+                false,
+            ),
+        ]
+    }
+
+    /// The pictures along σx (or κ) at constant σy (or α): Figs. 11.29 and 11.36 (with the
+    /// lines along σy dashed where `cross`).
+    fn along_x_pictures(&self, cross: bool) -> Vec<(String, String)> {
+        let (xl, yl, zt) = self.labels();
+        let lines = &self.along_x;
+        let value = |p: &Pt| value_text(yl, p.y);
+        // Fig. 11.36: Mz versus Fx.
+        let mut mz = Self::family(lines, value, |p| (p.r.fx, p.r.mz), false);
+        if cross {
+            mz.extend(self.secondary(&self.along_y, false, |p| (p.r.fx, p.r.mz)));
+        }
+        let mz_title = if cross {
+            format!("Fig. 11.36: Mz vs Fx; solid {yl}, dashed {xl} const.; {zt}")
+        } else {
+            format!("Fig. 11.36: Mz vs Fx at constant {yl}; {zt}")
+        };
+        vec![
+            // Fig. 11.29: friction circle with lines of constant σy.
+            picture(
+                "friction_circle_sy.svg",
+                format!("Fig. 11.29: friction circle, lines of constant {yl}; {zt}"),
+                ("Fx (N)", "Fy (N)"),
+                Self::family(lines, value, |p| (p.r.fx, p.r.fy), false),
+                true,
+            ),
+            picture("mz_vs_fx.svg", mz_title, ("Fx (N)", "Mz (N·m)"), mz, false),
+        ]
     }
 
     /// Fig. 11.30: the friction circle with lines of constant slip angle α.
