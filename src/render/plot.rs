@@ -296,6 +296,39 @@ fn bounds(series: &[Series], pad: bool) -> (f64, f64, f64, f64) {
     (x0, x1, y0, y1)
 }
 
+/// The plot area of a [`LinePlot`] and its data ranges: pixels of the page and of the
+/// margins, and the map from data to pixels.
+#[derive(Debug, Clone, Copy)]
+struct Frame {
+    h: f64,
+    ml: f64,
+    mt: f64,
+    pw: f64,
+    ph: f64,
+    x0: f64,
+    x1: f64,
+    y0: f64,
+    y1: f64,
+}
+
+impl Frame {
+    fn px(&self, x: f64) -> f64 {
+        self.ml + (x - self.x0) / (self.x1 - self.x0) * self.pw
+    }
+    fn py(&self, y: f64) -> f64 {
+        self.mt + self.ph - (y - self.y0) / (self.y1 - self.y0) * self.ph
+    }
+}
+
+/// ` stroke-dasharray="6 4"` for a dashed series.
+fn dash(ser: &Series) -> &'static str {
+    if ser.dashed {
+        r#" stroke-dasharray="6 4""#
+    } else {
+        ""
+    }
+}
+
 impl LinePlot {
     /// Renders the plot as a standalone SVG document.
     pub fn to_svg(&self) -> String {
@@ -321,8 +354,17 @@ impl LinePlot {
             y0 = cy - 0.5 * s * ph;
             y1 = cy + 0.5 * s * ph;
         }
-        let px = |x: f64| ml + (x - x0) / (x1 - x0) * pw;
-        let py = |y: f64| mt + ph - (y - y0) / (y1 - y0) * ph;
+        let f = Frame {
+            h,
+            ml,
+            mt,
+            pw,
+            ph,
+            x0,
+            x1,
+            y0,
+            y1,
+        };
         let mut s = String::new();
         let _ = writeln!(
             s,
@@ -335,70 +377,72 @@ impl LinePlot {
             w / 2.0,
             esc(&self.title)
         );
-        // Grid and ticks.
         let (xt, yt) = nice.unwrap_or_else(|| (ticks(x0, x1, 7), ticks(y0, y1, 6)));
+        self.axes(&mut s, &f, &xt, &yt);
+        let groups = coincident_groups(&self.series, (x1 - x0, y1 - y0));
+        self.curves(&mut s, &f, &groups);
+        self.end_labels(&mut s, &f, &groups);
+        self.legend(&mut s, &f, &groups);
+        s.push_str("</svg>\n");
+        s
+    }
+
+    /// The grid, the zero lines, the frame, the ticks and the axis labels.
+    fn axes(&self, s: &mut String, f: &Frame, xt: &[f64], yt: &[f64]) {
+        let (ml, mt, pw, ph) = (f.ml, f.mt, f.pw, f.ph);
         let xstep = if xt.len() > 1 { xt[1] - xt[0] } else { 1.0 };
         let ystep = if yt.len() > 1 { yt[1] - yt[0] } else { 1.0 };
-        let _ = writeln!(s, r##"<g stroke="#e4e4e4" stroke-width="1">"##);
-        for &t in &xt {
+        let vline = |s: &mut String, x: f64| {
             let _ = writeln!(
                 s,
                 r#"<line x1="{0:.2}" y1="{1:.2}" x2="{0:.2}" y2="{2:.2}"/>"#,
-                px(t),
+                f.px(x),
                 mt,
                 mt + ph
             );
-        }
-        for &t in &yt {
+        };
+        let hline = |s: &mut String, y: f64| {
             let _ = writeln!(
                 s,
                 r#"<line x1="{1:.2}" y1="{0:.2}" x2="{2:.2}" y2="{0:.2}"/>"#,
-                py(t),
+                f.py(y),
                 ml,
                 ml + pw
             );
-        }
+        };
+        // Grid and ticks.
+        let _ = writeln!(s, r##"<g stroke="#e4e4e4" stroke-width="1">"##);
+        xt.iter().for_each(|&t| vline(s, t));
+        yt.iter().for_each(|&t| hline(s, t));
         let _ = writeln!(s, "</g>");
         // Zero lines.
         let _ = writeln!(s, r##"<g stroke="#999" stroke-width="1">"##);
-        if x0 < 0.0 && x1 > 0.0 {
-            let _ = writeln!(
-                s,
-                r#"<line x1="{0:.2}" y1="{1:.2}" x2="{0:.2}" y2="{2:.2}"/>"#,
-                px(0.0),
-                mt,
-                mt + ph
-            );
+        if f.x0 < 0.0 && f.x1 > 0.0 {
+            vline(s, 0.0);
         }
-        if y0 < 0.0 && y1 > 0.0 {
-            let _ = writeln!(
-                s,
-                r#"<line x1="{1:.2}" y1="{0:.2}" x2="{2:.2}" y2="{0:.2}"/>"#,
-                py(0.0),
-                ml,
-                ml + pw
-            );
+        if f.y0 < 0.0 && f.y1 > 0.0 {
+            hline(s, 0.0);
         }
         let _ = writeln!(s, "</g>");
         let _ = writeln!(
             s,
             r#"<rect x="{ml}" y="{mt}" width="{pw}" height="{ph}" fill="none" stroke="black"/>"#
         );
-        for &t in &xt {
+        for &t in xt {
             let _ = writeln!(
                 s,
                 r#"<text class="xtick" x="{:.2}" y="{:.2}" text-anchor="middle">{}</text>"#,
-                px(t),
+                f.px(t),
                 mt + ph + 18.0,
                 fmt_tick(t, xstep)
             );
         }
-        for &t in &yt {
+        for &t in yt {
             let _ = writeln!(
                 s,
                 r#"<text class="ytick" x="{:.2}" y="{:.2}" text-anchor="end">{}</text>"#,
                 ml - 6.0,
-                py(t) + 4.0,
+                f.py(t) + 4.0,
                 fmt_tick(t, ystep)
             );
         }
@@ -406,7 +450,7 @@ impl LinePlot {
             s,
             r#"<text class="xlabel" x="{:.1}" y="{:.1}" text-anchor="middle" font-size="14">{}</text>"#,
             ml + pw / 2.0,
-            h - 22.0,
+            f.h - 22.0,
             esc(&self.xlabel)
         );
         let _ = writeln!(
@@ -416,7 +460,11 @@ impl LinePlot {
             mt + ph / 2.0,
             esc(&self.ylabel)
         );
-        // Lines, clipped to the plot area.
+    }
+
+    /// The curves (one a group of coincident series), clipped to the plot area.
+    fn curves(&self, s: &mut String, f: &Frame, groups: &[Group]) {
+        let (ml, mt, pw, ph) = (f.ml, f.mt, f.pw, f.ph);
         let _ = writeln!(
             s,
             r#"<defs><clipPath id="area"><rect x="{ml}" y="{mt}" width="{pw}" height="{ph}"/></clipPath></defs>"#
@@ -425,19 +473,11 @@ impl LinePlot {
             s,
             r#"<g clip-path="url(#area)" fill="none" stroke-width="1.6">"#
         );
-        let groups = coincident_groups(&self.series, (x1 - x0, y1 - y0));
-        let dash = |ser: &Series| {
-            if ser.dashed {
-                r#" stroke-dasharray="6 4""#
-            } else {
-                ""
-            }
-        };
         for ser in groups.iter().map(|g| &self.series[g.first]) {
             let d = path_data(
                 ser.points
                     .iter()
-                    .map(|&(x, y)| (x.is_finite() && y.is_finite()).then(|| (px(x), py(y)))),
+                    .map(|&(x, y)| (x.is_finite() && y.is_finite()).then(|| (f.px(x), f.py(y)))),
                 2,
             );
             let _ = writeln!(
@@ -449,7 +489,11 @@ impl LinePlot {
             );
         }
         let _ = writeln!(s, "</g>");
-        // Labels of secondary curves at their last points, moved off each other.
+    }
+
+    /// The labels of secondary curves at their last points, moved off each other.
+    fn end_labels(&self, s: &mut String, f: &Frame, groups: &[Group]) {
+        let (ml, mt, pw, ph) = (f.ml, f.mt, f.pw, f.ph);
         let mut placed: Vec<(f64, f64, f64)> = Vec::new();
         for g in groups.iter().filter(|g| !g.end_labels.is_empty()) {
             let ser = &self.series[g.first];
@@ -463,7 +507,7 @@ impl LinePlot {
             };
             let text = merged_label(&g.end_labels, "");
             let tw = 6.3 * text.chars().count() as f64;
-            let (sx, sy) = (px(x), py(y));
+            let (sx, sy) = (f.px(x), f.py(y));
             let right = sx + 5.0 + tw <= ml + pw - 2.0;
             let (l, r) = if right {
                 (sx + 5.0, sx + 5.0 + tw)
@@ -492,8 +536,12 @@ impl LinePlot {
                 esc(&text)
             );
         }
-        // Legend.
-        let mut ly = mt + 8.0;
+    }
+
+    /// The legend: a key and the (wrapped) labels of each group.
+    fn legend(&self, s: &mut String, f: &Frame, groups: &[Group]) {
+        let (ml, pw) = (f.ml, f.pw);
+        let mut ly = f.mt + 8.0;
         for g in groups.iter().filter(|g| !g.labels.is_empty()) {
             let ser = &self.series[g.first];
             let lines = wrap(&merged_label(&g.labels, " (coincide)"), LEGEND_WIDTH);
@@ -517,8 +565,6 @@ impl LinePlot {
             }
             ly += 3.0;
         }
-        s.push_str("</svg>\n");
-        s
     }
 }
 
