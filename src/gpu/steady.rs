@@ -552,54 +552,7 @@ impl SteadyKernel {
         let n = slips.len();
         let t0 = std::time::Instant::now();
         self.ensure_bufs(set, n);
-        let companions = crate::steady::patch::companions(disc);
-        let p = GpuParams64 {
-            shape: super::codes::shape_code(tire.shape),
-            model: super::codes::model_code(disc.model),
-            steps: disc.steps as u32,
-            panels: disc.panels as u32,
-            nodes: disc.nodes as u32,
-            count: n as u32,
-            iso: u32::from(tire.is_isotropic()),
-            cf_nodes: cf as u32,
-            mode: 0,
-            write_edges: u32::from(disc.estimate),
-            c_panels: companions.1 .0.panels as u32,
-            c_pad: 0,
-            a: tire.a,
-            b: tire.b,
-            n_exp: match tire.shape {
-                Shape::Superellipse { n } => n,
-                _ => 2.0,
-            },
-            p0: tire.p0,
-            mu0: tire.mu0,
-            mu1: tire.mu1(),
-            kx: tire.kx,
-            ky: tire.ky,
-            jump: crate::steady::patch::jump_allowance(tire, disc),
-            jump_cap: crate::steady::patch::jump_cap(tire),
-        };
-        // The solution, then (with the estimate) its companions on its edges: the same lines
-        // at the companion's steps, and the half-panel pieces.
-        let modes: Vec<GpuParams64> = if disc.estimate {
-            vec![
-                p,
-                GpuParams64 {
-                    mode: 1,
-                    write_edges: 0,
-                    steps: companions.0 .0.steps as u32,
-                    ..p
-                },
-                GpuParams64 {
-                    mode: 2,
-                    write_edges: 0,
-                    ..p
-                },
-            ]
-        } else {
-            vec![p]
-        };
+        let modes = dispatch_params(tire, disc, cf, n);
         let param_bytes: Vec<Vec<u8>> = modes
             .iter()
             .map(|m| match self.precision {
@@ -607,32 +560,7 @@ impl SteadyKernel {
                 Precision::F32 => bytemuck::bytes_of(&GpuParams::from(m)).to_vec(),
             })
             .collect();
-        let input_bytes: Vec<u8> = match self.precision {
-            Precision::F64 => {
-                let input: Vec<GpuSlip64> = slips
-                    .iter()
-                    .map(|s| GpuSlip64 {
-                        sx: s.sx,
-                        sy: s.sy,
-                        phi: s.phi,
-                        _pad: 0.0,
-                    })
-                    .collect();
-                bytemuck::cast_slice(&input).to_vec()
-            }
-            Precision::F32 => {
-                let input: Vec<GpuSlip> = slips
-                    .iter()
-                    .map(|s| GpuSlip {
-                        sx: s.sx as f32,
-                        sy: s.sy as f32,
-                        phi: s.phi as f32,
-                        _pad: 0.0,
-                    })
-                    .collect();
-                bytemuck::cast_slice(&input).to_vec()
-            }
-        };
+        let input_bytes = slip_bytes(self.precision, slips);
         let (Some(bufs), Some(gl)) = (self.bufs[set].as_ref(), self.gl.as_ref()) else {
             return Err(Error::Gpu("buffers missing".into()));
         };
@@ -831,6 +759,77 @@ pub fn check_supported(disc: &Discretization) -> Result<()> {
         });
     }
     Ok(())
+}
+
+/// The uniforms of a chunk's dispatches: the solution, then (with the estimate) its
+/// companions on its edges: the same lines at the companion's steps (mode 1), and the
+/// half-panel pieces (mode 2).
+fn dispatch_params(tire: &Tire, disc: &Discretization, cf: usize, n: usize) -> Vec<GpuParams64> {
+    let companions = crate::steady::patch::companions(disc);
+    let p = GpuParams64 {
+        shape: super::codes::shape_code(tire.shape),
+        model: super::codes::model_code(disc.model),
+        steps: disc.steps as u32,
+        panels: disc.panels as u32,
+        nodes: disc.nodes as u32,
+        count: n as u32,
+        iso: u32::from(tire.is_isotropic()),
+        cf_nodes: cf as u32,
+        mode: 0,
+        write_edges: u32::from(disc.estimate),
+        c_panels: companions.1 .0.panels as u32,
+        c_pad: 0,
+        a: tire.a,
+        b: tire.b,
+        n_exp: match tire.shape {
+            Shape::Superellipse { n } => n,
+            _ => 2.0,
+        },
+        p0: tire.p0,
+        mu0: tire.mu0,
+        mu1: tire.mu1(),
+        kx: tire.kx,
+        ky: tire.ky,
+        jump: crate::steady::patch::jump_allowance(tire, disc),
+        jump_cap: crate::steady::patch::jump_cap(tire),
+    };
+    if !disc.estimate {
+        return vec![p];
+    }
+    vec![
+        p,
+        GpuParams64 {
+            mode: 1,
+            write_edges: 0,
+            steps: companions.0 .0.steps as u32,
+            ..p
+        },
+        GpuParams64 {
+            mode: 2,
+            write_edges: 0,
+            ..p
+        },
+    ]
+}
+
+/// The slip points as the shader's input records in `precision`.
+fn slip_bytes(precision: Precision, slips: &[Slip]) -> Vec<u8> {
+    let input: Vec<GpuSlip64> = slips
+        .iter()
+        .map(|s| GpuSlip64 {
+            sx: s.sx,
+            sy: s.sy,
+            phi: s.phi,
+            _pad: 0.0,
+        })
+        .collect();
+    match precision {
+        Precision::F64 => bytemuck::cast_slice(&input).to_vec(),
+        Precision::F32 => {
+            let input: Vec<GpuSlip> = input.iter().map(GpuSlip::from).collect();
+            bytemuck::cast_slice(&input).to_vec()
+        }
+    }
 }
 
 #[cfg(test)]
