@@ -16,7 +16,7 @@ use std::str::FromStr;
 
 /// The options of a solve. `Default`: the `auto` engine in f32, the default discretization
 /// ([`Discretization::default`]), no tolerance, the estimate on, the exact sliding model.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SolveOptions {
     /// Which engine solves.
     pub engine: EngineChoice,
@@ -37,15 +37,22 @@ pub struct SolveOptions {
     pub sliding_model: SlidingModel,
 }
 
-impl SolveOptions {
-    /// The defaults: see the type's documentation.
-    pub fn new() -> SolveOptions {
+impl Default for SolveOptions {
+    fn default() -> SolveOptions {
         SolveOptions {
+            engine: EngineChoice::default(),
+            precision: Precision::default(),
+            panels: None,
+            nodes: None,
+            steps: None,
+            tol: None,
             estimate: true,
-            ..Default::default()
+            sliding_model: SlidingModel::default(),
         }
     }
+}
 
+impl SolveOptions {
     /// The steady discretization these options ask for, checked
     /// ([`Discretization::validate`]).
     pub fn discretization(&self) -> Result<Discretization> {
@@ -139,14 +146,14 @@ mod tests {
     fn discretization_errors_name_their_option() {
         let o = SolveOptions {
             tol: Some(2.0),
-            ..SolveOptions::new()
+            ..SolveOptions::default()
         };
         let e = o.discretization().unwrap_err();
         assert_eq!(e.option(), Some(SolveOption::Tol));
         assert!(!e.to_string().contains("--"), "{e}");
         let o = SolveOptions {
             steps: Some(0),
-            ..SolveOptions::new()
+            ..SolveOptions::default()
         };
         assert_eq!(
             o.discretization().unwrap_err().option(),
@@ -154,7 +161,7 @@ mod tests {
         );
         let o = SolveOptions {
             panels: None,
-            ..SolveOptions::new()
+            ..SolveOptions::default()
         };
         assert_eq!(o.discretization_with(12).unwrap().panels, 12);
         assert_eq!(o.discretization().unwrap(), Discretization::default());

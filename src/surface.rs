@@ -404,14 +404,15 @@ pub const INPUT_COLUMNS: [Column; 3] = [
 /// The values of one surface row, in the order of [`Grid::columns`]: the steady row
 /// ([`SteadyResult::row`]), then the user's variables the grid is in (`None`: an empty cell).
 pub fn row_values(s: &Slip, inp: &Inputs, r: &SteadyResult) -> Vec<Option<f64>> {
-    let mut v = r.row(s).to_vec();
-    v.extend(
-        [inp.kappa, inp.alpha_deg, inp.gamma_deg]
-            .into_iter()
-            .flatten()
-            .map(Some),
-    );
-    v
+    row_cells(s, inp, r).collect()
+}
+
+/// The cells of [`row_values`], without collecting them (the CSV writer's, per row).
+fn row_cells(s: &Slip, inp: &Inputs, r: &SteadyResult) -> impl Iterator<Item = Option<f64>> {
+    let inputs = [inp.kappa, inp.alpha_deg, inp.gamma_deg];
+    r.row(s)
+        .into_iter()
+        .chain(inputs.into_iter().flatten().map(Some))
 }
 
 /// Writes one CSV row (the values of [`row_values`]).
@@ -421,7 +422,7 @@ pub fn write_row(
     inp: &Inputs,
     r: &SteadyResult,
 ) -> std::io::Result<()> {
-    crate::schema::write_cells(w, row_values(s, inp, r), true)?;
+    crate::schema::write_cells(w, row_cells(s, inp, r), true)?;
     writeln!(w)
 }
 

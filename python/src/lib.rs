@@ -308,8 +308,6 @@ impl Tire {
 /// The options every solving call takes (the keywords of the Python functions): the
 /// library's [`SolveOptions`] and the steady discretization they give.
 struct Options {
-    engine: EngineChoice,
-    precision: Precision,
     disc: Discretization,
     solve: SolveOptions,
 }
@@ -394,8 +392,6 @@ impl Options {
             sliding_model: named("sliding_model", "exact")?.parse().map_err(py_err)?,
         };
         Ok(Options {
-            engine: solve.engine,
-            precision: solve.precision,
             disc: solve.discretization().map_err(py_err)?,
             solve,
         })
@@ -423,12 +419,12 @@ fn with_engine_noted<T>(
     let mut engines = ENGINES.lock().unwrap_or_else(|p| p.into_inner());
     let at = match engines
         .iter()
-        .position(|(c, p, _, _)| *c == o.engine && *p == o.precision)
+        .position(|(c, p, _, _)| *c == o.solve.engine && *p == o.solve.precision)
     {
         Some(i) => i,
         None => {
-            let (s, note) = engine::open_with(o.engine, o.precision)?;
-            engines.push((o.engine, o.precision, s, note));
+            let (s, note) = engine::open_with(o.solve.engine, o.solve.precision)?;
+            engines.push((o.solve.engine, o.solve.precision, s, note));
             engines.len() - 1
         }
     };

@@ -514,24 +514,17 @@ pub(crate) fn prepare(a: &TransientArgs) -> Result<Prepared> {
 
 /// `bristle transient` for the models compared, a step batch or a sweep: run, write.
 pub(crate) fn run(a: &TransientArgs, p: Prepared) -> Result<()> {
-    let Prepared {
-        parsed,
-        tire,
-        plan,
-        set,
-        csv,
-    } = p;
-    let req = &parsed.request;
-    match &req.drive {
-        Drive::History { .. } => run_compare(a, &parsed, &tire, &plan, set, csv),
+    match &p.parsed.request.drive {
+        Drive::History { .. } => run_compare(a, p),
         Drive::Steps { .. } => {
-            let out = super::run_transient(&a.common, req, &tire, &plan)?.0;
+            let req = &p.parsed.request;
+            let out = super::run_transient(&a.common, req, &p.tire, &p.plan)?.0;
             let Outcome::Steps(traces) = out else {
                 bail!("internal error: a step batch gave no traces")
             };
-            write_steps(a, set, &csv, req, &plan, &traces)
+            write_steps(a, p.set, &p.csv, req, &p.plan, &traces)
         }
-        Drive::Sweep { .. } => run_sweep(a, &parsed, &tire, &plan, set, csv),
+        Drive::Sweep { .. } => run_sweep(a, p),
     }
 }
 
@@ -563,14 +556,15 @@ impl ComparePictures {
 }
 
 /// One history through every planned model: the CSV, the pictures, the report.
-fn run_compare(
-    a: &TransientArgs,
-    parsed: &Parsed,
-    tire: &Tire,
-    plan: &Plan,
-    mut set: OutputSet,
-    csv: OutputFile,
-) -> Result<()> {
+fn run_compare(a: &TransientArgs, p: Prepared) -> Result<()> {
+    let Prepared {
+        parsed,
+        tire,
+        plan,
+        mut set,
+        csv,
+    } = p;
+    let (parsed, tire, plan) = (&parsed, &tire, &plan);
     let req = &parsed.request;
     let Drive::History { history, .. } = &req.drive else {
         bail!("internal error: not one history")
@@ -840,14 +834,15 @@ fn write_steps(
 
 /// A sine sweep: the first harmonic per (amplitude, wavelength, model); its gain and phase
 /// pictures.
-fn run_sweep(
-    a: &TransientArgs,
-    parsed: &Parsed,
-    tire: &Tire,
-    plan: &Plan,
-    mut set: OutputSet,
-    csv: OutputFile,
-) -> Result<()> {
+fn run_sweep(a: &TransientArgs, p: Prepared) -> Result<()> {
+    let Prepared {
+        parsed,
+        tire,
+        plan,
+        mut set,
+        csv,
+    } = p;
+    let (tire, plan) = (&tire, &plan);
     let req = &parsed.request;
     let Drive::Sweep {
         dir,

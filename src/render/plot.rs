@@ -320,6 +320,23 @@ impl Frame {
     }
 }
 
+/// The start of a picture `w` × `h` px: the `<svg>` element, a white page, the title.
+fn svg_open(w: f64, h: f64, title: &str) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" viewBox="0 0 {w} {h}" font-family="sans-serif" font-size="13">"#
+    );
+    let _ = writeln!(s, r#"<rect width="100%" height="100%" fill="white"/>"#);
+    let _ = writeln!(
+        s,
+        r#"<text x="{:.1}" y="28" text-anchor="middle" font-size="14">{}</text>"#,
+        w / 2.0,
+        esc(title)
+    );
+    s
+}
+
 /// ` stroke-dasharray="6 4"` for a dashed series.
 fn dash(ser: &Series) -> &'static str {
     if ser.dashed {
@@ -365,18 +382,7 @@ impl LinePlot {
             y0,
             y1,
         };
-        let mut s = String::new();
-        let _ = writeln!(
-            s,
-            r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" viewBox="0 0 {w} {h}" font-family="sans-serif" font-size="13">"#
-        );
-        let _ = writeln!(s, r#"<rect width="100%" height="100%" fill="white"/>"#);
-        let _ = writeln!(
-            s,
-            r#"<text x="{:.1}" y="28" text-anchor="middle" font-size="14">{}</text>"#,
-            w / 2.0,
-            esc(&self.title)
-        );
+        let mut s = svg_open(w, h, &self.title);
         let (xt, yt) = nice.unwrap_or_else(|| (ticks(x0, x1, 7), ticks(y0, y1, 6)));
         self.axes(&mut s, &f, &xt, &yt);
         let groups = coincident_groups(&self.series, (x1 - x0, y1 - y0));
@@ -651,18 +657,7 @@ pub fn surface_view(title: &str, labels: [&str; 3], mesh: &Mesh3) -> String {
     let nt = |a: usize, t: f64| half[a] * (2.0 * (t - lo[a]) / (hi[a] - lo[a]) - 1.0);
     let zcol = |z: f64| viridis((z - lo[2]) / (hi[2] - lo[2]));
 
-    let mut s = String::new();
-    let _ = writeln!(
-        s,
-        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" viewBox="0 0 {w} {h}" font-family="sans-serif" font-size="13">"#
-    );
-    let _ = writeln!(s, r#"<rect width="100%" height="100%" fill="white"/>"#);
-    let _ = writeln!(
-        s,
-        r#"<text x="{:.1}" y="28" text-anchor="middle" font-size="14">{}</text>"#,
-        w / 2.0,
-        esc(title)
-    );
+    let mut s = svg_open(w, h, title);
     // The three back panes (each at the far side of its axis) with grid lines at the ticks.
     let far = [0, 1, 2].map(|a| -view[a].signum() * half[a]);
     let near = [0, 1, 2].map(|a| view[a].signum() * half[a]);

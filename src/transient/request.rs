@@ -130,7 +130,7 @@ impl Request {
     /// grid, each model's assumptions) and plans its models; nothing is solved.
     pub fn plan(&self, tire: &Tire) -> Result<Plan> {
         tire.validate()?;
-        self.discretization()?;
+        let disc = self.discretization()?;
         if !(MIN_CELLS..=MAX_CELLS).contains(&self.cells) {
             return Err(Error::InvalidDiscretization {
                 name: "cells",
@@ -168,15 +168,17 @@ impl Request {
                     return Err(request_err("give the input direction and value: σx or σy"));
                 }
                 if self.general_history() {
-                    let disc = self.discretization()?;
+                    // The general transient's own checks (the inputs and their resolution
+                    // by the grid among them).
                     general::prepare(tire, &disc, history, self.distance, self.cells, snapshots)?;
-                }
-                history.validate()?;
-                for i in [&history.sx, &history.sy, &history.phi]
-                    .into_iter()
-                    .flatten()
-                {
-                    single::check(i, self.distance, h)?;
+                } else {
+                    history.validate()?;
+                    for i in [&history.sx, &history.sy, &history.phi]
+                        .into_iter()
+                        .flatten()
+                    {
+                        single::check(i, self.distance, h)?;
+                    }
                 }
                 let combined = history.sx.is_some() && history.sy.is_some();
                 plan_models(self.models, tire, combined)
@@ -187,10 +189,12 @@ impl Request {
                 }
                 self.check_phi()?;
                 let plan = plan_models(self.models, tire, false)?;
+                let lines = batch_lines(&plan, &disc);
                 for &v in heights {
                     let step = Input::Step { sigma: v };
                     single::check(&step, self.distance, h)?;
-                    self.prepare_general(tire, &plan, History::along(*dir, step, *phi))?;
+                    let hist = History::along(*dir, step, *phi);
+                    self.prepare_case(tire, lines.as_ref(), &hist, self.distance)?;
                 }
                 Ok(plan)
             }
@@ -206,6 +210,7 @@ impl Request {
                 }
                 self.check_phi()?;
                 let plan = plan_models(self.models, tire, false)?;
+                let lines = batch_lines(&plan, &disc);
                 for &amplitude in amplitudes {
                     for &wavelength in wavelengths {
                         let i = Input::Sine {
@@ -217,7 +222,7 @@ impl Request {
                         let (distance, _) = sweep::sweep_distance(tire, wavelength, 4);
                         single::check(&i, distance, h)?;
                         let hist = History::along(*dir, i, *phi);
-                        self.prepare_general_over(tire, &plan, hist, distance)?;
+                        self.prepare_case(tire, lines.as_ref(), &hist, distance)?;
                     }
                 }
                 Ok(plan)
@@ -225,24 +230,19 @@ impl Request {
         }
     }
 
-    /// The general transient's own checks of one case of a batch, where it runs.
-    fn prepare_general(&self, tire: &Tire, plan: &Plan, hist: History) -> Result<()> {
-        self.prepare_general_over(tire, plan, hist, self.distance)
-    }
-
-    /// [`Request::prepare_general`] over `distance` (a sweep's case runs its own).
-    fn prepare_general_over(
+    /// The general transient's own checks of one case of a batch over `distance` (a
+    /// sweep's case runs its own), on its `lines` where it runs ([`batch_lines`]).
+    fn prepare_case(
         &self,
         tire: &Tire,
-        plan: &Plan,
-        hist: History,
+        lines: Option<&Discretization>,
+        hist: &History,
         distance: f64,
     ) -> Result<()> {
-        if plan.models.contains(&Model::General) {
-            let disc = general::lines_for(&self.options.discretization()?);
-            general::prepare(tire, &disc, &hist, distance, self.cells, &[])?;
+        match lines {
+            Some(d) => general::prepare(tire, d, hist, distance, self.cells, &[]),
+            None => Ok(()),
         }
-        Ok(())
     }
 
     /// A held spin belongs to the general transient.
@@ -484,6 +484,13 @@ impl Request {
     }
 }
 
+/// The lines the general transient of a batch runs on, where the plan has it.
+fn batch_lines(plan: &Plan, disc: &Discretization) -> Option<Discretization> {
+    plan.models
+        .contains(&Model::General)
+        .then(|| general::lines_for(disc))
+}
+
 /// Tells the cases of the last batch that the engine handed to the CPU reference.
 fn say_fallbacks(e: &dyn Engine, say: &mut dyn FnMut(String)) {
     let n = e.fallbacks();
@@ -513,7 +520,7 @@ mod tests {
             },
             distance: 0.05,
             cells: 40,
-            options: SolveOptions::new(),
+            options: SolveOptions::default(),
         }
     }
 
