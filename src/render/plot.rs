@@ -852,7 +852,20 @@ pub fn surface_view(title: &str, labels: [&str; 3], mesh: &Mesh3) -> String {
         .min_by(|a, b| scr(*a).0.total_cmp(&scr(*b).0))
         .expect("four edges");
     axis_edge(&mut s, 2, z_edge, (-1.0, 0.0));
-    // Colour bar.
+    colour_bar(&mut s, (w, h), (lo[2], hi[2]), &tk[2], labels[2]);
+    s.push_str("</svg>\n");
+    s
+}
+
+/// The colour bar of the surface view: the viridis map of z over `z` = (lo, hi) with the
+/// ticks `ticks` and the label, at the right of a `page` = (w, h) picture.
+fn colour_bar(
+    s: &mut String,
+    (w, h): (f64, f64),
+    (zlo, zhi): (f64, f64),
+    ticks: &[f64],
+    label: &str,
+) {
     let (cbx, cb0, cb1) = (w - 110.0, 110.0, h - 130.0);
     // Viridis is linear between its five anchors: a five-stop gradient is the map exactly.
     let stops: String = (0..5)
@@ -875,13 +888,13 @@ pub fn surface_view(title: &str, labels: [&str; 3], mesh: &Mesh3) -> String {
         r##"<rect x="{cbx:.1}" y="{cb0:.1}" width="18" height="{:.1}" fill="url(#zmap)" stroke="#444"/>"##,
         cb1 - cb0
     );
-    let zstep = if tk[2].len() > 1 {
-        tk[2][1] - tk[2][0]
+    let zstep = if ticks.len() > 1 {
+        ticks[1] - ticks[0]
     } else {
         1.0
     };
-    for &t in &tk[2] {
-        let y = cb1 - (t - lo[2]) / (hi[2] - lo[2]) * (cb1 - cb0);
+    for &t in ticks {
+        let y = cb1 - (t - zlo) / (zhi - zlo) * (cb1 - cb0);
         let _ = writeln!(
             s,
             r##"<line x1="{:.1}" y1="{y:.1}" x2="{:.1}" y2="{y:.1}" stroke="#444"/><text x="{:.1}" y="{:.1}" font-size="11">{}</text>"##,
@@ -897,11 +910,9 @@ pub fn surface_view(title: &str, labels: [&str; 3], mesh: &Mesh3) -> String {
         r#"<text x="{:.1}" y="{:.1}" text-anchor="middle" font-size="13">{}</text>"#,
         cbx + 9.0,
         cb0 - 14.0,
-        esc(labels[2])
+        esc(label)
     );
     let _ = writeln!(s, "</g>");
-    s.push_str("</svg>\n");
-    s
 }
 
 #[cfg(test)]
