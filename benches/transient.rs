@@ -53,31 +53,21 @@ fn transient(c: &mut Criterion) {
 }
 
 fn general(c: &mut Criterion) {
-    use bristle::transient::general::{general, History, Start};
-    let batches::GeneralBatch {
-        tire,
-        disc,
-        cases,
-        cells,
-        steps,
-        dist,
-    } = batches::general_batch();
-    // From the steady state at the first input: every step measured is a step of a
-    // deformed, partly sliding patch (not the cheap first steps of an undeformed one).
-    let start = Start::Steady;
-    let run = |h: &History| general(&tire, &disc, h, dist, cells, start, &[]).unwrap();
+    use bristle::transient::general::{general, History};
+    let b = batches::general_batch();
+    let run = |h: &History| general(&b.tire, &b.disc, h, b.span).unwrap();
     let mut g = c.benchmark_group("general_1024_sine_cases_with_spin");
     g.sample_size(10);
-    g.throughput(Throughput::Elements((cases.len() * steps) as u64));
+    g.throughput(Throughput::Elements((b.cases.len() * b.steps) as u64));
     let one = rayon::ThreadPoolBuilder::new()
         .num_threads(1)
         .build()
         .unwrap();
-    g.bench_function("cpu_one_thread", |b| {
-        b.iter(|| one.install(|| cases.par_iter().map(run).collect::<Vec<_>>()))
+    g.bench_function("cpu_one_thread", |bn| {
+        bn.iter(|| one.install(|| b.cases.par_iter().map(run).collect::<Vec<_>>()))
     });
-    g.bench_function("cpu_all_threads", |b| {
-        b.iter(|| cases.par_iter().map(run).collect::<Vec<_>>())
+    g.bench_function("cpu_all_threads", |bn| {
+        bn.iter(|| b.cases.par_iter().map(run).collect::<Vec<_>>())
     });
     for p in [
         bristle::gpu::steady::Precision::F32,
@@ -94,21 +84,9 @@ fn general(c: &mut Criterion) {
         let mut k = bristle::gpu::general::GeneralKernel::new(ctx, p).unwrap();
         eprintln!("general kernel on {}", k.device());
         let name = format!("gpu_{p:?}").to_lowercase();
-        g.bench_function(&name, |b| {
-            b.iter(|| {
-                let out = k
-                    .run(
-                        &tire,
-                        &disc,
-                        &cases,
-                        bristle::transient::general::Span {
-                            distance: dist,
-                            cells,
-                            start,
-                            snapshots: &[],
-                        },
-                    )
-                    .unwrap();
+        g.bench_function(&name, |bn| {
+            bn.iter(|| {
+                let out = k.run(&b.tire, &b.disc, &b.cases, b.span).unwrap();
                 assert_eq!(k.fallbacks, 0);
                 out
             })

@@ -168,7 +168,6 @@ fn best_of<T>(n: usize, mut f: impl FnMut() -> T) -> f64 {
 }
 
 fn transient_batches(precision: Precision) -> Result<(), Box<dyn std::error::Error>> {
-    use bristle::transient::general::Start;
     use bristle::transient::{CpuEngine, Direction, Engine};
     let mut gpu = bristle::gpu::transient::open(true, precision)?;
     let mut cpu = CpuEngine;
@@ -200,24 +199,9 @@ fn transient_batches(precision: Precision) -> Result<(), Box<dyn std::error::Err
         gpu.evaluations_per_step
     );
     // The general transient: 1024 sine cases with spin, 10 steps from the steady state.
-    let batches::GeneralBatch {
-        tire,
-        disc,
-        cases,
-        cells,
-        steps,
-        dist,
-    } = batches::general_batch();
-    let work = (cases.len() * steps) as f64;
-    let run = |e: &mut dyn Engine| {
-        let span = bristle::transient::general::Span {
-            distance: dist,
-            cells,
-            start: Start::Steady,
-            snapshots: &[],
-        };
-        e.general_batch(&tire, &disc, &cases, span)
-    };
+    let b = batches::general_batch();
+    let work = (b.cases.len() * b.steps) as f64;
+    let run = |e: &mut dyn Engine| e.general_batch(&b.tire, &b.disc, &b.cases, b.span);
     let g = best_of(1, || run(&mut gpu));
     let c = best_of(1, || run(&mut cpu));
     println!(

@@ -21,7 +21,8 @@
 // is done. A march cut short is flagged, and the host runs that case on the CPU, as it
 // does a case with a non-finite row.
 //
-// Host layout: src/gpu/general.rs (GpuGeneralParams, the offsets into RO, the row layout).
+// Host layout: src/gpu/general.rs (GpuGeneralParams, GpuTire, the offsets into RO, the row
+// layout).
 
 struct Params {
     lines: u32,      // L
@@ -38,8 +39,25 @@ struct Params {
     stop: u32,       // the last step to march in this pass (a snapshot's, or steps)
 }
 
+// The tire and the run's tolerances (GpuTire on the host).
+struct Tire {
+    h: real,         // node spacing, m
+    kx: real,
+    ky: real,
+    mu0: real,
+    mu1: real,
+    p0: real,
+    wx: real,        // W of (11.147)
+    wy: real,
+    area: real,      // the patch area of the lines
+    fz: real,
+    tol: real,       // the Newton tolerance on the force balance, N
+    step_tol: real,  // a few ulps
+}
+
 @group(0) @binding(0) var<uniform> P: Params;
-// The tire (RO[0..16): h, kx, ky, mu0, mu1, p0, wx, wy, area, fz, tol, step_tol), the lines
+@group(0) @binding(5) var<uniform> T: Tire;
+// The lines
 // (8 each: y, x0, wy, M, r), dtau[l·stride + m], and the inputs of each case
 // ((steps + 1) × 3: (σx, σy, φ) at s = 0, then at the midpoint of each step).
 @group(0) @binding(1) var<storage, read> RO: array<real>;
@@ -563,8 +581,8 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_index) 
         @builtin(num_workgroups) nwg: vec3<u32>) {
     let c = wid.x + wid.y * nwg.x;
     if (c >= P.count) { return; }
-    h = RO[0]; kx = RO[1]; ky = RO[2]; mu0 = RO[3]; mu1 = RO[4]; p0 = RO[5];
-    wc = vec2<real>(RO[6], RO[7]); area = RO[8]; fz = RO[9]; tol = RO[10]; step_tol = RO[11];
+    h = T.h; kx = T.kx; ky = T.ky; mu0 = T.mu0; mu1 = T.mu1; p0 = T.p0;
+    wc = vec2<real>(T.wx, T.wy); area = T.area; fz = T.fz; tol = T.tol; step_tol = T.step_tol;
     let su = P.state_at + 4u * c;
     // The case's state, read by invocation 0 and shared (storage loads are not uniform).
     var q = vec2<real>(0.0, 0.0);

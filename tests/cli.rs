@@ -2,12 +2,19 @@
 
 mod common;
 
-use common::cli::{run_in as in_dir, stderr};
+use common::cli::{run_in as in_dir, stderr, words};
 use std::path::{Path, PathBuf};
 use std::process::Output;
 
 fn bristle(args: &[&str]) -> Output {
     common::cli::bin().args(args).output().expect("run bristle")
+}
+
+/// Runs the command line `line` (its words) in `dir` and checks that it succeeded.
+fn ok_in(dir: &Path, line: &str) -> Output {
+    let o = in_dir(dir, &words(line));
+    assert!(o.status.success(), "{line}: {}", stderr(&o));
+    o
 }
 
 fn tmpdir(name: &str) -> PathBuf {
@@ -25,17 +32,7 @@ fn solve_json_contract() {
     let o = bristle(&["solve", "--sx", "0.05", "--sy", "-0.05", "--engine", "cpu"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-    for k in [
-        "fx",
-        "fy",
-        "mz_d",
-        "mz",
-        "fz",
-        "fx_n",
-        "fy_n",
-        "adhesion_fraction",
-        "engine",
-    ] {
+    for k in words("fx fy mz_d mz fz fx_n fy_n adhesion_fraction engine") {
         assert!(v.get(k).is_some(), "missing {k}");
     }
     assert_eq!(v["engine"], "cpu");
@@ -183,15 +180,7 @@ fn bad_parameters_are_refused_naming_the_cause() {
 #[test]
 fn missing_or_unreadable_file_refused() {
     let d = tmpdir("missing");
-    let o = bristle(&[
-        "solve",
-        "--sx",
-        "0",
-        "--sy",
-        "0",
-        "--params",
-        "/nonexistent/p.toml",
-    ]);
+    let o = bristle(&words("solve --sx 0 --sy 0 --params /nonexistent/p.toml"));
     assert!(!o.status.success());
     assert!(stderr(&o).contains("/nonexistent/p.toml"), "{}", stderr(&o));
     // A directory is not a readable file.
@@ -323,27 +312,7 @@ fn field_csv_and_svg() {
 fn transient_single_model_contract() {
     let d = tmpdir("transient");
     write(&d, "chi0.toml", "[friction]\nchi = 0.0\n");
-    let o = in_dir(
-        &d,
-        &[
-            "transient",
-            "--model",
-            "full-patch",
-            "--sx",
-            "-0.21",
-            "--input",
-            "step",
-            "--distance",
-            "0.3",
-            "--out",
-            "fp.csv",
-            "--params",
-            "chi0.toml",
-            "--svg",
-            "fp.svg",
-        ],
-    );
-    assert!(o.status.success(), "{}", stderr(&o));
+    ok_in(&d, "transient --model full-patch --sx -0.21 --input step --distance 0.3 --out fp.csv --params chi0.toml --svg fp.svg");
     let text = std::fs::read_to_string(d.join("fp.csv")).unwrap();
     let head = text.lines().next().unwrap();
     assert_eq!(head, "s,sigma_x,sigma_y,rho_x,rho_y,fx,fy,qx,qy");
@@ -360,22 +329,10 @@ fn transient_single_model_contract() {
         roxmltree::Document::parse(&s).unwrap();
     }
     // All four side by side.
-    let o = in_dir(
+    ok_in(
         &d,
-        &[
-            "transient",
-            "--model",
-            "all",
-            "--sy=-0.07",
-            "--distance",
-            "0.2",
-            "--out",
-            "all.csv",
-            "--params",
-            "chi0.toml",
-        ],
+        "transient --model all --sy=-0.07 --distance 0.2 --out all.csv --params chi0.toml",
     );
-    assert!(o.status.success(), "{}", stderr(&o));
     let text = std::fs::read_to_string(d.join("all.csv")).unwrap();
     let head = text.lines().next().unwrap();
     for m in ["linear", "semi-nonlinear", "nonlinear", "full-patch"] {
@@ -384,67 +341,18 @@ fn transient_single_model_contract() {
         }
     }
     // Sine and table inputs.
-    let o = in_dir(
-        &d,
-        &[
-            "transient",
-            "--model",
-            "nonlinear",
-            "--sy",
-            "0.05",
-            "--input",
-            "sine",
-            "--wavelength",
-            "0.5",
-            "--distance",
-            "1",
-            "--out",
-            "sine.csv",
-        ],
-    );
-    assert!(o.status.success(), "{}", stderr(&o));
+    ok_in(&d, "transient --model nonlinear --sy 0.05 --input sine --wavelength 0.5 --distance 1 --out sine.csv");
     write(&d, "tab.csv", "s,sigma\n0,0\n0.1,-0.1\n0.2,-0.1\n0.3,0\n");
-    let o = in_dir(
-        &d,
-        &[
-            "transient",
-            "--model",
-            "semi-nonlinear",
-            "--sx",
-            "1",
-            "--input",
-            "table",
-            "--table",
-            "tab.csv",
-            "--distance",
-            "0.4",
-            "--out",
-            "tab_out.csv",
-        ],
-    );
-    assert!(o.status.success(), "{}", stderr(&o));
+    ok_in(&d, "transient --model semi-nonlinear --sx 1 --input table --table tab.csv --distance 0.4 --out tab_out.csv");
 }
 
 #[test]
 fn transient_sine_sweep() {
     let d = tmpdir("sweep");
-    let o = in_dir(
+    ok_in(
         &d,
-        &[
-            "transient",
-            "--model",
-            "linear",
-            "--sy",
-            "0.01",
-            "--input",
-            "sine",
-            "--wavelength",
-            "0.5:2:3",
-            "--out",
-            "sw.csv",
-        ],
+        "transient --model linear --sy 0.01 --input sine --wavelength 0.5:2:3 --out sw.csv",
     );
-    assert!(o.status.success(), "{}", stderr(&o));
     let text = std::fs::read_to_string(d.join("sw.csv")).unwrap();
     let rows: Vec<Vec<String>> = text
         .lines()
@@ -608,28 +516,7 @@ fn transient_time_domain_convenience() {
         "sig_t.csv",
         "t,sigma\n0,0\n0.1,0\n0.10001,-0.1\n10,-0.1\n",
     );
-    let o = in_dir(
-        &d,
-        &[
-            "transient",
-            "--model",
-            "linear",
-            "--sx",
-            "1",
-            "--input",
-            "table",
-            "--table",
-            "sig_t.csv",
-            "--table-time",
-            "--speed",
-            "20",
-            "--distance",
-            "3",
-            "--out",
-            "t.csv",
-        ],
-    );
-    assert!(o.status.success(), "{}", stderr(&o));
+    ok_in(&d, "transient --model linear --sx 1 --input table --table sig_t.csv --table-time --speed 20 --distance 3 --out t.csv");
     let text = std::fs::read_to_string(d.join("t.csv")).unwrap();
     assert!(text.starts_with("s,t,sigma_x,sigma_y,rho_x"));
     for line in text.lines().skip(1) {
@@ -644,20 +531,7 @@ fn transient_time_domain_convenience() {
     }
     let o = in_dir(
         &d,
-        &[
-            "transient",
-            "--model",
-            "linear",
-            "--sx",
-            "1",
-            "--input",
-            "table",
-            "--table",
-            "sig_t.csv",
-            "--table-time",
-            "--out",
-            "x.csv",
-        ],
+        &words("transient --model linear --sx 1 --input table --table sig_t.csv --table-time --out x.csv"),
     );
     assert!(!o.status.success());
     assert!(stderr(&o).contains("--speed"), "{}", stderr(&o));
@@ -668,26 +542,7 @@ fn transient_time_domain_convenience() {
 fn transient_batches_of_step_heights_and_amplitudes() {
     let d = tmpdir("batch");
     write(&d, "chi0.toml", "[friction]\nchi = 0.0\n");
-    let o = in_dir(
-        &d,
-        &[
-            "transient",
-            "--model",
-            "all",
-            "--sx",
-            "1",
-            "--values=-0.21:-0.07:3",
-            "--distance",
-            "0.1",
-            "--params",
-            "chi0.toml",
-            "--out",
-            "steps.csv",
-            "--engine",
-            "cpu",
-        ],
-    );
-    assert!(o.status.success(), "{}", stderr(&o));
+    ok_in(&d, "transient --model all --sx 1 --values=-0.21:-0.07:3 --distance 0.1 --params chi0.toml --out steps.csv --engine cpu");
     let text = std::fs::read_to_string(d.join("steps.csv")).unwrap();
     let mut lines = text.lines();
     assert_eq!(
@@ -707,27 +562,7 @@ fn transient_batches_of_step_heights_and_amplitudes() {
     }
     assert_eq!(seen.len(), 15);
     // Amplitudes × wavelengths.
-    let o = in_dir(
-        &d,
-        &[
-            "transient",
-            "--model",
-            "linear",
-            "--sy",
-            "1",
-            "--input",
-            "sine",
-            "--values",
-            "0.01:0.03:3",
-            "--wavelength",
-            "0.5:1:2",
-            "--out",
-            "amps.csv",
-            "--svg",
-            "amps.svg",
-        ],
-    );
-    assert!(o.status.success(), "{}", stderr(&o));
+    ok_in(&d, "transient --model linear --sy 1 --input sine --values 0.01:0.03:3 --wavelength 0.5:1:2 --out amps.csv --svg amps.svg");
     let text = std::fs::read_to_string(d.join("amps.csv")).unwrap();
     assert_eq!(text.lines().count(), 1 + 3 * 2);
     // A sweep's pictures: gain and phase against the wavelength, with (11.138).
@@ -750,21 +585,7 @@ fn transient_batches_of_step_heights_and_amplitudes() {
     write(&d, "tab.csv", "0,0\n1,0.1\n");
     let o = in_dir(
         &d,
-        &[
-            "transient",
-            "--model",
-            "linear",
-            "--sx",
-            "1",
-            "--input",
-            "table",
-            "--table",
-            "tab.csv",
-            "--values",
-            "0:1:2",
-            "--out",
-            "x.csv",
-        ],
+        &words("transient --model linear --sx 1 --input table --table tab.csv --values 0:1:2 --out x.csv"),
     );
     assert!(!o.status.success());
     assert!(stderr(&o).contains("--values"));
@@ -827,19 +648,7 @@ fn characterize_json_contract() {
     let o = bristle(&["characterize"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-    for k in [
-        "c_sigma",
-        "c_phi",
-        "c_gamma",
-        "c_m_sigma",
-        "c_m_phi",
-        "sigma_s",
-        "sigma_p",
-        "mu_p",
-        "relaxation_length_x",
-        "relaxation_length_y",
-        "magic_formula",
-    ] {
+    for k in words("c_sigma c_phi c_gamma c_m_sigma c_m_phi sigma_s sigma_p mu_p relaxation_length_x relaxation_length_y magic_formula") {
         assert!(v.get(k).is_some(), "missing {k}");
     }
     // Sect. 11.5.1 on the book tire: C_σ = 37.8 kN, σ_p = 0.2, μ_p F_z = 2.835 kN,
@@ -1039,25 +848,7 @@ fn tir_export_and_mf_eval() {
 fn surface_tydex_round_trip() {
     // `surface --tydex`: the TYDEX file reads back with the surface's numbers, ISO signs.
     let d = tmpdir("tydex");
-    let o = in_dir(
-        &d,
-        &[
-            "surface",
-            "--kappa",
-            "-0.2:0.2:5",
-            "--alpha-deg",
-            "-4:4:3",
-            "--gamma-deg",
-            "0:2:2",
-            "--tydex",
-            "s.tdx",
-            "--no-plots",
-            "--quiet",
-            "--engine",
-            "cpu",
-        ],
-    );
-    assert!(o.status.success(), "{}", stderr(&o));
+    ok_in(&d, "surface --kappa -0.2:0.2:5 --alpha-deg -4:4:3 --gamma-deg 0:2:2 --tydex s.tdx --no-plots --quiet --engine cpu");
     let text = std::fs::read_to_string(d.join("s.tdx")).unwrap();
     let t = bristle::io::tydex::Tydex::parse(&text, "s.tdx").unwrap();
     assert_eq!(
@@ -1065,14 +856,7 @@ fn surface_tydex_round_trip() {
         text,
         "written, read back, written again: the same file"
     );
-    for block in [
-        "**HEADER",
-        "**COMMENTS",
-        "**CONSTANTS",
-        "**MEASURCHANNELS",
-        "**MEASURDATA",
-        "**END",
-    ] {
+    for block in words("**HEADER **COMMENTS **CONSTANTS **MEASURCHANNELS **MEASURDATA **END") {
         assert!(text.contains(block), "{block}");
     }
     let csv = std::fs::read_to_string(d.join("action_surface.csv")).unwrap();

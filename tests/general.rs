@@ -2,10 +2,11 @@
 //! solver, the full-patch model as its special case, the mirror symmetry, convergence.
 
 mod common;
+use common::cli::words;
 
 use bristle::model::Tire;
 use bristle::steady::{solve, Discretization};
-use bristle::transient::general::{self, general, History, Start};
+use bristle::transient::general::{self, general, History, Span, Start};
 use bristle::transient::{full_patch, Direction, Input};
 use common::Rng;
 
@@ -101,7 +102,7 @@ fn steady_limit_on_seeded_cases() {
         .map(|(tire, sx, sy, phi)| {
             let hist = steps(*sx, *sy, *phi);
             let dist = 10.0 * relaxation(tire);
-            let g = general(tire, &disc, &hist, dist, 200, Start::Undeformed, &[]).unwrap();
+            let g = general(tire, &disc, &hist, Span::new(dist, 200)).unwrap();
             let st = solve(tire, &bristle::slip::Slip::new(*sx, *sy, *phi), &fine).unwrap();
             let n = g.s.len() - 1;
             let fz = tire.fz();
@@ -152,16 +153,7 @@ fn measure_the_oscillating_case() {
             panels,
             ..Discretization::default()
         };
-        let g = general(
-            &tire,
-            &d,
-            &steps(sx, sy, phi),
-            dist,
-            cells,
-            Start::Undeformed,
-            &[],
-        )
-        .unwrap();
+        let g = general(&tire, &d, &steps(sx, sy, phi), Span::new(dist, cells)).unwrap();
         let n = g.s.len();
         let tail = &g.f[n - n / 10..];
         let (lo, hi) = tail
@@ -214,10 +206,7 @@ fn steady_state_converges_under_refinement() {
                 &tire,
                 &disc,
                 &steps(sx, sy, phi),
-                h,
-                cells,
-                Start::Steady,
-                &[],
+                Span::new(h, cells).from(Start::Steady),
             )
             .unwrap();
             [g.f[0][0] / fz, g.f[0][1] / fz, g.mz_d[0] / (fz * tire.a)]
@@ -254,10 +243,7 @@ fn steady_start_is_stationary() {
             &tire,
             &Discretization::default(),
             &steps(sx, sy, phi),
-            0.05,
-            200,
-            Start::Steady,
-            &[],
+            Span::new(0.05, 200).from(Start::Steady),
         )
         .unwrap();
         let fz = tire.fz();
@@ -294,8 +280,8 @@ fn mirrored_inputs_mirror_the_response() {
             ..hist.clone()
         };
         let disc = Discretization::default();
-        let a = general(&tire, &disc, &hist, 0.3, 120, Start::Undeformed, &[]).unwrap();
-        let b = general(&tire, &disc, &mirror, 0.3, 120, Start::Undeformed, &[]).unwrap();
+        let a = general(&tire, &disc, &hist, Span::new(0.3, 120)).unwrap();
+        let b = general(&tire, &disc, &mirror, Span::new(0.3, 120)).unwrap();
         let fz = tire.fz();
         let worst = (0..a.s.len())
             .map(|k| {
@@ -319,25 +305,31 @@ fn bad_runs_are_refused() {
     let d = Discretization::default();
     let h = steps(0.1, 0.0, 0.0);
     let err = |r: bristle::error::Result<_>| r.err().map(|e| e.to_string()).unwrap_or_default();
-    assert!(err(general(&t, &d, &h, 0.1, 200, Start::Undeformed, &[0.2])).contains("snapshot"));
-    assert!(err(general(&t, &d, &h, 0.1, 4, Start::Undeformed, &[])).contains("cells"));
+    assert!(err(general(
+        &t,
+        &d,
+        &h,
+        Span::new(0.1, 200).with_snapshots(&[0.2])
+    ))
+    .contains("snapshot"));
+    assert!(err(general(&t, &d, &h, Span::new(0.1, 4))).contains("cells"));
     let huge = Discretization {
         panels: 4096,
         nodes: 64,
         ..d
     };
-    assert!(err(general(&t, &huge, &h, 0.1, 100_000, Start::Undeformed, &[])).contains("memory"));
+    assert!(err(general(&t, &huge, &h, Span::new(0.1, 100_000))).contains("memory"));
     let nan = History {
         sy: Some(Input::Step { sigma: f64::NAN }),
         ..h.clone()
     };
-    assert!(!err(general(&t, &d, &nan, 0.1, 200, Start::Undeformed, &[])).is_empty());
-    assert!(!err(general(&t, &d, &h, f64::NAN, 200, Start::Undeformed, &[])).is_empty());
+    assert!(!err(general(&t, &d, &nan, Span::new(0.1, 200))).is_empty());
+    assert!(!err(general(&t, &d, &h, Span::new(f64::NAN, 200))).is_empty());
     let spin = History {
         phi: Some(Input::Step { sigma: 1e6 }),
         ..h.clone()
     };
-    assert!(err(general(&t, &d, &spin, 0.1, 200, Start::Undeformed, &[])).contains("phi"));
+    assert!(err(general(&t, &d, &spin, Span::new(0.1, 200))).contains("phi"));
     let short = History {
         sy: Some(Input::Sine {
             amplitude: 0.1,
@@ -346,7 +338,7 @@ fn bad_runs_are_refused() {
         }),
         ..h.clone()
     };
-    assert!(err(general(&t, &d, &short, 0.1, 200, Start::Undeformed, &[])).contains("wavelength"));
+    assert!(err(general(&t, &d, &short, Span::new(0.1, 200))).contains("wavelength"));
 }
 
 #[test]
@@ -386,7 +378,7 @@ fn one_direction_case_is_the_full_patch_model() {
                 ..History::default()
             },
         };
-        let g = general(&tire, &disc, &hist, 0.4, 200, Start::Undeformed, &[]).unwrap();
+        let g = general(&tire, &disc, &hist, Span::new(0.4, 200)).unwrap();
         assert_eq!(g.s.len(), fp.s.len());
         let i = dir.index();
         let scale = fp.f.iter().map(|f| f[i].abs()).fold(0.0, f64::max);
@@ -434,10 +426,7 @@ fn measure_lines_and_cells() {
                 &tire,
                 &d,
                 &steps(sx, sy, phi),
-                2.0 * tire.a,
-                cells,
-                Start::Steady,
-                &[],
+                Span::new(2.0 * tire.a, cells).from(Start::Steady),
             )
             .unwrap();
             let e = ((g.f[0][0] - st.fx).abs().max((g.f[0][1] - st.fy).abs()) / fz)
@@ -473,14 +462,7 @@ fn general_command_line() {
     ];
     let args = [
         &base[..],
-        &[
-            "--out",
-            "g.csv",
-            "--snapshots",
-            "0.01,0.04",
-            "--svg",
-            "g.svg",
-        ],
+        &words("--out g.csv --snapshots 0.01,0.04 --svg g.svg"),
     ]
     .concat();
     let (ok, err) = run(&args);
@@ -524,21 +506,7 @@ fn general_command_line() {
         "s,phi,sx\n0,0,0\n0.02,3,0.05\n0.05,-3,0.05\n",
     )
     .unwrap();
-    let (ok, err) = run(&[
-        "transient",
-        "--model",
-        "general",
-        "--history",
-        "h.csv",
-        "--distance",
-        "0.05",
-        "--cells",
-        "100",
-        "--panels",
-        "2",
-        "--out",
-        "h_out.csv",
-    ]);
+    let (ok, err) = run(&words("transient --model general --history h.csv --distance 0.05 --cells 100 --panels 2 --out h_out.csv"));
     assert!(ok, "{err}");
     let h = std::fs::read_to_string(d.join("h_out.csv")).unwrap();
     for row in h.lines().skip(1) {
@@ -562,17 +530,9 @@ fn general_command_line() {
         ("no s", "sx,sy\n0,0\n", "first column"),
     ] {
         std::fs::write(d.join("bad.csv"), table).unwrap();
-        let (ok, err) = run(&[
-            "transient",
-            "--model",
-            "general",
-            "--history",
-            "bad.csv",
-            "--distance",
-            "0.05",
-            "--out",
-            "bad_out.csv",
-        ]);
+        let (ok, err) = run(&words(
+            "transient --model general --history bad.csv --distance 0.05 --out bad_out.csv",
+        ));
         assert!(!ok, "{name}");
         assert!(
             err.contains("bad.csv") && err.contains(extra),
@@ -583,14 +543,6 @@ fn general_command_line() {
     let (ok, err) = run(&[&base[..], &["--out", "late.csv", "--snapshots", "0.5"]].concat());
     assert!(!ok && err.contains("snapshot"), "{err}");
     assert!(!d.join("late.csv").exists() && !d.join("late_field.csv").exists());
-    let (ok, err) = run(&[
-        "transient",
-        "--model",
-        "nonlinear",
-        "--sx",
-        "0.1",
-        "--phi",
-        "1",
-    ]);
+    let (ok, err) = run(&words("transient --model nonlinear --sx 0.1 --phi 1"));
     assert!(!ok && err.contains("--model general"), "{err}");
 }

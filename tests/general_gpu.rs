@@ -3,6 +3,7 @@
 //! reported as skipped when there is none, unless BRISTLE_REQUIRE_GPU=1.
 
 mod common;
+use common::cli::words;
 
 use bristle::gpu::general::GeneralKernel;
 use bristle::gpu::steady::Precision;
@@ -220,53 +221,16 @@ fn general_command_line_on_the_gpu() {
     let d = common::cli::tmpdir("general_gpu", "cli");
     let fz = Tire::default().fz();
     let runs: [&[&str]; 3] = [
-        &[
-            "--sx",
-            "0.05",
-            "--sy",
-            "-0.03",
-            "--phi",
-            "1.5",
-            "--distance",
-            "0.06",
-            "--snapshots",
-            "0.01,0.05",
-        ],
-        &[
-            "--sy",
-            "0.05",
-            "--values",
-            "0.02:0.1:3",
-            "--phi",
-            "1",
-            "--distance",
-            "0.04",
-        ],
-        &[
-            "--input",
-            "sine",
-            "--sy",
-            "0.03",
-            "--wavelength",
-            "0.1:0.3:2",
-            "--phi",
-            "1",
-        ],
+        &words("--sx 0.05 --sy -0.03 --phi 1.5 --distance 0.06 --snapshots 0.01,0.05"),
+        &words("--sy 0.05 --values 0.02:0.1:3 --phi 1 --distance 0.04"),
+        &words("--input sine --sy 0.03 --wavelength 0.1:0.3:2 --phi 1"),
     ];
     for (i, extra) in runs.iter().enumerate() {
         let mut out = Vec::new();
         for engine in ["gpu", "cpu"] {
             let name = format!("r{i}_{engine}.csv");
             let args = [
-                &[
-                    "transient",
-                    "--model",
-                    "general",
-                    "--cells",
-                    "100",
-                    "--panels",
-                    "4",
-                ][..],
+                &words("transient --model general --cells 100 --panels 4")[..],
                 extra,
                 &["--engine", engine, "--out", &name],
             ]

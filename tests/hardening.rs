@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::cli::{bin, run_in, stderr as err};
+use common::cli::{bin, run_in, stderr as err, words};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 
@@ -114,15 +114,7 @@ fn a_fifo_is_written_through_not_replaced() {
     let file = std::fs::File::create(d.join("redirected.csv")).unwrap();
     let o = bin()
         .current_dir(&d)
-        .args([
-            "surface",
-            "--sx",
-            "0:0.1:3",
-            "--sy",
-            "-0.1:0.1:3",
-            "--engine",
-            "cpu",
-        ])
+        .args(words("surface --sx 0:0.1:3 --sy -0.1:0.1:3 --engine cpu"))
         .args(["--out", "/dev/stdout"])
         .stdout(file)
         .output()
@@ -275,21 +267,7 @@ fn sigterm_and_sighup_leave_no_file() {
         let d = tmpdir(&format!("sig-{sig}"));
         let mut child = bin()
             .current_dir(&d)
-            .args([
-                "surface",
-                "--sx",
-                "-0.3:0.3:400",
-                "--sy",
-                "-0.3:0.3:400",
-                "--phi",
-                "0.5",
-                "--engine",
-                "cpu",
-                "--chunk",
-                "256",
-                "--out",
-                "big.csv",
-            ])
+            .args(words("surface --sx -0.3:0.3:400 --sy -0.3:0.3:400 --phi 0.5 --engine cpu --chunk 256 --out big.csv"))
             .stderr(Stdio::piped())
             .spawn()
             .unwrap();
@@ -475,19 +453,7 @@ fn aliased_sine_inputs_are_refused() {
     // A batch draws no picture: --svg is refused, not silently ignored.
     let o = run_in(
         &d,
-        &[
-            "transient",
-            "--model",
-            "linear",
-            "--sx",
-            "0.05",
-            "--values",
-            "0.01:0.05:3",
-            "--svg",
-            "b.svg",
-            "--out",
-            "b.csv",
-        ],
+        &words("transient --model linear --sx 0.05 --values 0.01:0.05:3 --svg b.svg --out b.csv"),
     );
     assert_eq!(o.status.code(), Some(1));
     assert!(
@@ -498,23 +464,7 @@ fn aliased_sine_inputs_are_refused() {
     // Two steps per period is the limit: 2 ds = 1.5 mm passes.
     let o = run_in(
         &d,
-        &[
-            "transient",
-            "--model",
-            "linear",
-            "--sy",
-            "0.05",
-            "--input",
-            "sine",
-            "--wavelength",
-            "0.0015",
-            "--distance",
-            "0.01",
-            "--engine",
-            "cpu",
-            "--out",
-            "s.csv",
-        ],
+        &words("transient --model linear --sy 0.05 --input sine --wavelength 0.0015 --distance 0.01 --engine cpu --out s.csv"),
     );
     assert!(o.status.success(), "{}", err(&o));
     let _ = std::fs::remove_dir_all(&d);
@@ -602,18 +552,7 @@ fn numbers_and_words_are_clean() {
     let d = tmpdir("format");
     let o = run_in(
         &d,
-        &[
-            "surface",
-            "--sx",
-            "1e-300",
-            "--sy",
-            "-0.3:0.3:61",
-            "--engine",
-            "cpu",
-            "--out",
-            "a.csv",
-            "--no-plots",
-        ],
+        &words("surface --sx 1e-300 --sy -0.3:0.3:61 --engine cpu --out a.csv --no-plots"),
     );
     assert!(o.status.success(), "{}", err(&o));
     let text = std::fs::read_to_string(d.join("a.csv")).unwrap();
@@ -633,37 +572,13 @@ fn numbers_and_words_are_clean() {
     assert_eq!(sy[30], "0");
     let o = run_in(
         &d,
-        &[
-            "surface",
-            "--sx",
-            "0.1",
-            "--sy",
-            "0",
-            "--engine",
-            "cpu",
-            "--out",
-            "b.csv",
-            "--no-plots",
-        ],
+        &words("surface --sx 0.1 --sy 0 --engine cpu --out b.csv --no-plots"),
     );
     assert!(err(&o).contains("1 point on"), "{}", err(&o));
     assert!(!err(&o).contains("bristle: 1 points"));
     let o = run_in(
         &d,
-        &[
-            "surface",
-            "--sx",
-            "0:0.1:2",
-            "--alpha-deg",
-            "0:2:2",
-            "--gamma-deg",
-            "0:5:2",
-            "--engine",
-            "cpu",
-            "--out",
-            "c.csv",
-            "--no-plots",
-        ],
+        &words("surface --sx 0:0.1:2 --alpha-deg 0:2:2 --gamma-deg 0:5:2 --engine cpu --out c.csv --no-plots"),
     );
     assert!(o.status.success(), "{}", err(&o));
     let meta: serde_json::Value =
@@ -694,17 +609,7 @@ fn numbers_and_words_are_clean() {
     // A transient's last sample does not pass --distance.
     let o = run_in(
         &d,
-        &[
-            "transient",
-            "--model",
-            "linear",
-            "--sx",
-            "0.1",
-            "--distance",
-            "0.5",
-            "--out",
-            "t.csv",
-        ],
+        &words("transient --model linear --sx 0.1 --distance 0.5 --out t.csv"),
     );
     assert!(o.status.success(), "{}", err(&o));
     let t = std::fs::read_to_string(d.join("t.csv")).unwrap();

@@ -6,7 +6,7 @@
 
 mod common;
 
-use common::cli::{outcome, tmpdir};
+use common::cli::{outcome, tmpdir, words};
 use parquet::file::reader::{FileReader, SerializedFileReader};
 use parquet::record::Field;
 
@@ -108,16 +108,7 @@ fn parquet_refusals() {
     let d = tmpdir("parquet", "refuse");
     let (ok, err) = outcome(
         &d,
-        &[
-            "surface",
-            "--sx",
-            "0:0.1:3",
-            "--shard",
-            "1/2",
-            "--out",
-            "x.parquet",
-            "--quiet",
-        ],
+        &words("surface --sx 0:0.1:3 --shard 1/2 --out x.parquet --quiet"),
     );
     assert!(!ok && err.contains("--shard writes CSV shards"), "{err}");
     let (ok, err) = outcome(

@@ -5,6 +5,7 @@
 //! to `target/tmp/report/`.
 
 mod common;
+use common::cli::words;
 
 use std::path::{Path, PathBuf};
 
@@ -123,23 +124,7 @@ fn surface_report_is_whole_self_contained_and_opens_in_a_browser() {
     let d = tmpdir("surface");
     ok(
         &d,
-        &[
-            "surface",
-            "--sx",
-            "-0.3:0.3:13",
-            "--sy",
-            "-0.2:0.2:9",
-            "--phi",
-            "0.5",
-            "--out",
-            "s.csv",
-            "--report",
-            "r.html",
-            "--no-plots",
-            "--engine",
-            "cpu",
-            "--quiet",
-        ],
+        &words("surface --sx -0.3:0.3:13 --sy -0.2:0.2:9 --phi 0.5 --out s.csv --report r.html --no-plots --engine cpu --quiet"),
     );
     let html = std::fs::read_to_string(d.join("r.html")).unwrap();
     assert_self_contained(&html);
@@ -185,19 +170,7 @@ fn transient_report_has_every_model_picture_and_the_csv() {
     std::fs::write(&params, text).unwrap();
     ok(
         &d,
-        &[
-            "transient",
-            "--sx",
-            "0.1",
-            "--model",
-            "all",
-            "--params",
-            "p.toml",
-            "--out",
-            "t.csv",
-            "--report",
-            "t.html",
-        ],
+        &words("transient --sx 0.1 --model all --params p.toml --out t.csv --report t.html"),
     );
     let html = std::fs::read_to_string(d.join("t.html")).unwrap();
     assert_self_contained(&html);
@@ -214,34 +187,14 @@ fn bad_input_leaves_no_report() {
     let d = tmpdir("bad");
     let o = common::cli::run_in(
         &d,
-        &[
-            "surface",
-            "--sx",
-            "-0.3:0.3:3",
-            "--sy",
-            "nan",
-            "--out",
-            "s.csv",
-            "--report",
-            "r.html",
-        ],
+        &words("surface --sx -0.3:0.3:3 --sy nan --out s.csv --report r.html"),
     );
     assert!(!o.status.success());
     assert!(!d.join("r.html").exists() && !d.join("s.csv").exists());
     // A batch has no single run to report.
     let o = common::cli::run_in(
         &d,
-        &[
-            "transient",
-            "--sx",
-            "0.1",
-            "--values",
-            "0.05:0.1:2",
-            "--out",
-            "t.csv",
-            "--report",
-            "t.html",
-        ],
+        &words("transient --sx 0.1 --values 0.05:0.1:2 --out t.csv --report t.html"),
     );
     assert!(!o.status.success());
     assert!(

@@ -48,7 +48,7 @@ fn transient_shader_parses_and_validates() {
 }
 
 /// Size and field offsets of every host struct shared with WGSL, against naga's layout, in
-/// both precisions of the steady shader and for the transient shader.
+/// both precisions of the steady and general shaders, and for the transient shader.
 #[test]
 fn host_structs_match_naga_layout() {
     use bristle::gpu::steady::{
@@ -143,7 +143,21 @@ fn host_structs_match_naga_layout() {
         [kind, _pad0, _pad1, _pad2, value, wavelength, offset, _pad3]
     );
     check!(&mt, "Chunk", GpuChunk, [step0, nsteps, _pad0, _pad1]);
-    use bristle::gpu::general::{general_source, GpuGeneralParams};
+    use bristle::gpu::general::{general_source, GpuGeneralParams, GpuTire, GpuTire64};
+    macro_rules! check_tire {
+        ($module:expr, $tire:ty) => {
+            check!(
+                $module,
+                "Tire",
+                $tire,
+                [h, kx, ky, mu0, mu1, p0, wx, wy, area, fz, tol, step_tol]
+            )
+        };
+    }
+    let g32 = naga::front::wgsl::parse_str(&general_source(Precision::F32)).unwrap();
+    let g64 = naga::front::wgsl::parse_str(&general_source(Precision::F64)).unwrap();
+    check_tire!(&g32, GpuTire);
+    check_tire!(&g64, GpuTire64);
     for p in [Precision::F32, Precision::F64] {
         let mg = naga::front::wgsl::parse_str(&general_source(p)).unwrap();
         check!(

@@ -5,7 +5,7 @@
 
 mod common;
 
-use common::cli::{outcome, tmpdir};
+use common::cli::{outcome, tmpdir, words};
 
 /// The grid of the issue: 101 σx × 99 σy with a spin (marched lines, not the closed form).
 const GRID: [&str; 8] = [
@@ -78,17 +78,7 @@ fn bad_shards_are_refused() {
     }
     // A shard of another tire, and one of another split.
     std::fs::write(d.join("mu.toml"), "[friction]\nmu0 = 0.9\n").unwrap();
-    surface(
-        &d,
-        &[
-            "--shard",
-            "2/3",
-            "--out",
-            "other.csv",
-            "--params",
-            "mu.toml",
-        ],
-    );
+    surface(&d, &words("--shard 2/3 --out other.csv --params mu.toml"));
     surface(&d, &["--shard", "2/4", "--out", "four.csv"]);
     // A shard cut short (its last row gone), with its sidecar.
     let t = std::fs::read_to_string(d.join("a3.csv")).unwrap();

@@ -2,7 +2,7 @@
 
 mod common;
 
-use common::cli::stderr;
+use common::cli::{stderr, words};
 use std::path::{Path, PathBuf};
 use std::process::Output;
 
@@ -38,19 +38,7 @@ fn csv_contract_order_and_sidecar() {
     let d = tmpdir("contract");
     let o = bristle_in(
         &d,
-        &[
-            "surface",
-            "--sx",
-            "-0.2:0.2:5",
-            "--sy=-0.1:0.3:9",
-            "--phi",
-            "-1:1:3",
-            "--out",
-            "s.csv",
-            "--no-plots",
-            "--engine",
-            "cpu",
-        ],
+        &words("surface --sx -0.2:0.2:5 --sy=-0.1:0.3:9 --phi -1:1:3 --out s.csv --no-plots --engine cpu"),
         &[],
     );
     assert!(o.status.success(), "{}", stderr(&o));
@@ -126,20 +114,7 @@ fn practical_slip_angle_and_camber_inputs() {
     let d = tmpdir("inputs");
     let o = bristle_in(
         &d,
-        &[
-            "surface",
-            "--kappa",
-            "-0.1:0.1:3",
-            "--alpha-deg",
-            "-4:4:5",
-            "--gamma-deg",
-            "0:30:2",
-            "--out",
-            "k.csv",
-            "--no-plots",
-            "--engine",
-            "cpu",
-        ],
+        &words("surface --kappa -0.1:0.1:3 --alpha-deg -4:4:5 --gamma-deg 0:30:2 --out k.csv --no-plots --engine cpu"),
         &[],
     );
     assert!(o.status.success(), "{}", stderr(&o));
@@ -349,15 +324,7 @@ fn bad_grids_refused_and_no_file_written() {
     // Too many points in total.
     let o = bristle_in(
         &d,
-        &[
-            "surface",
-            "--sx",
-            "0:1:100000",
-            "--sy",
-            "0:1:100000",
-            "--out",
-            "x.csv",
-        ],
+        &words("surface --sx 0:1:100000 --sy 0:1:100000 --out x.csv"),
         &[],
     );
     assert!(!o.status.success());
@@ -395,21 +362,7 @@ fn plots_are_valid_svg_with_labelled_axes() {
     let d = tmpdir("plots");
     let o = bristle_in(
         &d,
-        &[
-            "surface",
-            "--sx",
-            "-0.3:0.3:13",
-            "--sy",
-            "-0.3:0.3:13",
-            "--phi",
-            "0.21",
-            "--out",
-            "p.csv",
-            "--plots",
-            "pics",
-            "--engine",
-            "cpu",
-        ],
+        &words("surface --sx -0.3:0.3:13 --sy -0.3:0.3:13 --phi 0.21 --out p.csv --plots pics --engine cpu"),
         &[],
     );
     assert!(o.status.success(), "{}", stderr(&o));

@@ -8,6 +8,7 @@ use bristle::model::{Shape, Tire};
 use bristle::slip::Slip;
 use bristle::steady::{solve, Discretization};
 use bristle::transient::full_patch::{full_patch, DEFAULT_CELLS};
+use bristle::transient::single::Slips;
 use bristle::transient::{single, Direction, Input, Trace};
 
 fn tire0() -> Tire {
@@ -33,7 +34,12 @@ fn linear_step_is_11_137_and_the_63_percent_point_is_the_relaxation_length() {
         .zip([(c.c_sigma_x, sx), (c.c_sigma_y, sy)])
     {
         let sig = -0.07;
-        let tr = single::linear(&t, dir, &Input::Step { sigma: sig }, 8.0 * si, 1e-5);
+        let tr = single::linear(
+            &t,
+            Slips::one(dir, &Input::Step { sigma: sig }),
+            8.0 * si,
+            1e-5,
+        );
         let mut worst = 0.0f64;
         for (s, f) in tr.s.iter().zip(&tr.f) {
             let want = transient_step(cs, si, sig, *s);
@@ -89,7 +95,7 @@ fn linear_sine_is_11_138() {
                 wavelength: wl,
                 offset: 0.0,
             };
-            let tr = single::linear(&t, dir, &inp, dist, h);
+            let tr = single::linear(&t, Slips::one(dir, &inp), dist, h);
             let (g, ph) = first_harmonic(&tr, i, wl, amp, periods);
             let (ga, pa) = transient_sine_gain(cs, si, amp, wl);
             assert!(
@@ -128,8 +134,8 @@ fn every_model_converges_to_the_steady_force() {
                 let fz = t.fz();
                 let want = steady(&t, i, sig);
                 let mut traces = vec![
-                    single::semi_nonlinear(&t, &d, dir, &inp, dist, h),
-                    single::nonlinear(&t, &d, dir, &inp, dist, h),
+                    single::semi_nonlinear(&t, &d, Slips::one(dir, &inp), dist, h),
+                    single::nonlinear(&t, &d, Slips::one(dir, &inp), dist, h),
                 ];
                 if shape == Shape::Rectangle {
                     traces.push(full_patch(&t, dir, &inp, dist, DEFAULT_CELLS).unwrap());
@@ -145,7 +151,12 @@ fn every_model_converges_to_the_steady_force() {
             }
             // The linear model is the steady force only in the linear range.
             let sig = 1e-3;
-            let lin = single::linear(&t, dir, &Input::Step { sigma: sig }, 3.0, 7.5e-4);
+            let lin = single::linear(
+                &t,
+                Slips::one(dir, &Input::Step { sigma: sig }),
+                3.0,
+                7.5e-4,
+            );
             let want = steady(&t, i, sig);
             assert!((lin.f.last().unwrap()[i] - want).abs() <= 1e-4 * t.fz());
         }
@@ -182,9 +193,9 @@ fn full_patch_rho0_is_11_147_and_signs_follow_the_steady_state() {
     let d = Discretization::default();
     let inp = Input::Step { sigma: -0.21 };
     for tr in [
-        single::linear(&t, Direction::X, &inp, 0.3, 7.5e-4),
-        single::semi_nonlinear(&t, &d, Direction::X, &inp, 0.3, 7.5e-4),
-        single::nonlinear(&t, &d, Direction::X, &inp, 0.3, 7.5e-4),
+        single::linear(&t, Slips::one(Direction::X, &inp), 0.3, 7.5e-4),
+        single::semi_nonlinear(&t, &d, Slips::one(Direction::X, &inp), 0.3, 7.5e-4),
+        single::nonlinear(&t, &d, Slips::one(Direction::X, &inp), 0.3, 7.5e-4),
         full_patch(&t, Direction::X, &inp, 0.3, DEFAULT_CELLS).unwrap(),
     ] {
         assert!(tr.f[10..].iter().all(|f| f[0] > 0.0), "{:?}", tr.model);
@@ -279,8 +290,8 @@ fn shapes_of_figs_11_56_and_11_58() {
     for (dir, i) in dirs() {
         for sig in [-0.07, -0.21] {
             let inp = Input::Step { sigma: sig };
-            let semi = single::semi_nonlinear(&t, &d, dir, &inp, 1.0, h);
-            let non = single::nonlinear(&t, &d, dir, &inp, 1.0, h);
+            let semi = single::semi_nonlinear(&t, &d, Slips::one(dir, &inp), 1.0, h);
+            let non = single::nonlinear(&t, &d, Slips::one(dir, &inp), 1.0, h);
             let full = full_patch(&t, dir, &inp, 1.0, DEFAULT_CELLS).unwrap();
             let k = (0.01 / h).round() as usize; // s = 1 cm
             assert!(
@@ -308,8 +319,8 @@ fn shapes_of_figs_11_56_and_11_58() {
             wy: 2.0 * t.wy,
             ..t.clone()
         };
-        let a = single::semi_nonlinear(&t, &d, dir, &inp, 0.6, h);
-        let b = single::semi_nonlinear(&stiff, &d, dir, &inp, 0.3, h / 2.0);
+        let a = single::semi_nonlinear(&t, &d, Slips::one(dir, &inp), 0.6, h);
+        let b = single::semi_nonlinear(&stiff, &d, Slips::one(dir, &inp), 0.3, h / 2.0);
         for k in 0..b.s.len() {
             assert!((a.f[k][i] - b.f[k][i]).abs() < 1e-6 * a.f[k][i].abs().max(1.0));
         }
@@ -327,9 +338,7 @@ fn shapes_of_figs_11_56_and_11_58() {
 
 #[test]
 fn combined_slip_single_point_models() {
-    use bristle::transient::single::{
-        linear_combined, nonlinear_combined, semi_nonlinear_combined, Slips,
-    };
+    use bristle::transient::single::{linear, nonlinear, semi_nonlinear};
     let t = tire0();
     let d = Discretization::default();
     let (ix, iy) = (Input::Step { sigma: 0.1 }, Input::Step { sigma: -0.08 });
@@ -339,8 +348,8 @@ fn combined_slip_single_point_models() {
     };
     let r = solve(&t, &Slip::new(0.1, -0.08, 0.0), &d).unwrap();
     for tr in [
-        semi_nonlinear_combined(&t, &d, both, 3.0, 7.5e-4),
-        nonlinear_combined(&t, &d, both, 3.0, 7.5e-4),
+        semi_nonlinear(&t, &d, both, 3.0, 7.5e-4),
+        nonlinear(&t, &d, both, 3.0, 7.5e-4),
     ] {
         let f = tr.f.last().unwrap();
         assert!((f[0] - r.fx).abs() <= 1e-4 * r.fz && (f[1] - r.fy).abs() <= 1e-4 * r.fz);
@@ -357,12 +366,12 @@ fn combined_slip_single_point_models() {
         x: Some(&ix),
         y: None,
     };
-    let a = nonlinear_combined(&t, &d, only_x, 0.3, 7.5e-4);
-    let b = single::nonlinear(&t, &d, Direction::X, &ix, 0.3, 7.5e-4);
+    let a = nonlinear(&t, &d, only_x, 0.3, 7.5e-4);
+    let b = single::nonlinear(&t, &d, Slips::one(Direction::X, &ix), 0.3, 7.5e-4);
     assert_eq!(a.f, b.f);
     // The linear model is uncoupled.
-    let l = linear_combined(&t, both, 0.3, 7.5e-4);
-    let lx = single::linear(&t, Direction::X, &ix, 0.3, 7.5e-4);
+    let l = linear(&t, both, 0.3, 7.5e-4);
+    let lx = single::linear(&t, Slips::one(Direction::X, &ix), 0.3, 7.5e-4);
     for (p, q) in l.f.iter().zip(&lx.f) {
         assert_eq!(p[0], q[0]);
     }

@@ -3,7 +3,7 @@
 
 use bristle::model::Tire;
 use bristle::steady::Discretization;
-use bristle::transient::general::{History, DEFAULT_PANELS};
+use bristle::transient::general::{History, Span, Start, DEFAULT_PANELS};
 use bristle::transient::Input;
 
 /// The full-patch batch: 256 sine inputs of σx (amplitude 0.1, wavelengths 0.1–2 m), data
@@ -42,15 +42,16 @@ pub(crate) fn full_patch_batch() -> FullPatchBatch {
 
 /// The general-transient batch: 1024 cases, σx = 0.03 a step, σy a sine (amplitude 0.05,
 /// wavelengths 0.1–2 m), φ = 1 1/m a step, data set (11.52), the default grid of the general
-/// model (`DEFAULT_PANELS` panels × 6 lines × 200 cells), 10 steps each.
+/// model (`DEFAULT_PANELS` panels × 6 lines × 200 cells), 10 steps each, from the steady
+/// state at the first input (every step measured is a step of a deformed, partly sliding
+/// patch, not the cheap first steps of an undeformed one).
 pub(crate) struct GeneralBatch {
     pub(crate) tire: Tire,
     pub(crate) disc: Discretization,
     pub(crate) cases: Vec<History>,
-    pub(crate) cells: usize,
     pub(crate) steps: usize,
-    /// The distance rolled, m: `steps` cells.
-    pub(crate) dist: f64,
+    /// The distance rolled (m: `steps` cells), the cells, the start.
+    pub(crate) span: Span<'static>,
 }
 
 pub(crate) fn general_batch() -> GeneralBatch {
@@ -76,8 +77,7 @@ pub(crate) fn general_batch() -> GeneralBatch {
         tire,
         disc,
         cases,
-        cells,
         steps,
-        dist,
+        span: Span::new(dist, cells).from(Start::Steady),
     }
 }

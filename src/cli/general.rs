@@ -162,15 +162,8 @@ impl Claims {
 /// [`super::transient::prepare`], the CSV claimed): the field file, the pictures, the run, the
 /// CSV, the report.
 pub(crate) fn run(a: &TransientArgs, p: Prepared) -> Result<()> {
-    let Prepared {
-        parsed,
-        tire,
-        plan,
-        mut set,
-        csv,
-    } = p;
-    let (tire, plan) = (&tire, &plan);
-    let req = &parsed.request;
+    let (tire, plan, req) = (&p.tire, &p.plan, &p.parsed.request);
+    let (mut set, csv) = (p.set, p.csv);
     let Claims {
         report,
         field_file,
@@ -180,7 +173,7 @@ pub(crate) fn run(a: &TransientArgs, p: Prepared) -> Result<()> {
     let Outcome::General(tr) = out else {
         bail!("internal error: the general transient gave no trace")
     };
-    let head = write_csv(a, &mut set, &csv, parsed.time.as_ref(), &tr)?;
+    let head = write_csv(a, &mut set, &csv, p.parsed.time.as_ref(), &tr)?;
     if let Some((path, f)) = &field_file {
         set.write(f, |w| {
             let err = io_err(path);

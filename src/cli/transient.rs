@@ -557,15 +557,9 @@ impl ComparePictures {
 
 /// One history through every planned model: the CSV, the pictures, the report.
 fn run_compare(a: &TransientArgs, p: Prepared) -> Result<()> {
-    let Prepared {
-        parsed,
-        tire,
-        plan,
-        mut set,
-        csv,
-    } = p;
-    let (parsed, tire, plan) = (&parsed, &tire, &plan);
-    let req = &parsed.request;
+    let parsed = &p.parsed;
+    let (tire, plan, req) = (&p.tire, &p.plan, &p.parsed.request);
+    let (mut set, csv) = (p.set, p.csv);
     let Drive::History { history, .. } = &req.drive else {
         bail!("internal error: not one history")
     };
@@ -835,15 +829,8 @@ fn write_steps(
 /// A sine sweep: the first harmonic per (amplitude, wavelength, model); its gain and phase
 /// pictures.
 fn run_sweep(a: &TransientArgs, p: Prepared) -> Result<()> {
-    let Prepared {
-        parsed,
-        tire,
-        plan,
-        mut set,
-        csv,
-    } = p;
-    let (tire, plan) = (&tire, &plan);
-    let req = &parsed.request;
+    let (tire, plan, req) = (&p.tire, &p.plan, &p.parsed.request);
+    let (mut set, csv) = (p.set, p.csv);
     let Drive::Sweep {
         dir,
         wavelengths,

@@ -49,10 +49,39 @@ pub struct GpuGeneralParams {
     pub stop: u32,
 }
 
+real_twins! {
+    /// The tire and the run's tolerances, read once per invocation; `struct Tire` of the
+    /// shader (a uniform).
+    pub struct GpuTire / GpuTire64 {
+        /// Node spacing h, m.
+        h: real,
+        /// kx, N/m³.
+        kx: real,
+        /// ky, N/m³.
+        ky: real,
+        /// μ0.
+        mu0: real,
+        /// μ1.
+        mu1: real,
+        /// p0, Pa.
+        p0: real,
+        /// W_x of (11.147), N.
+        wx: real,
+        /// W_y, N.
+        wy: real,
+        /// The patch area A of the lines, m².
+        area: real,
+        /// F_z, N.
+        fz: real,
+        /// The Newton tolerance on the force balance, N.
+        tol: real,
+        /// The step tolerance (a few ulps of the precision).
+        step_tol: real,
+    }
+}
+
 /// Reals per output row (ρx, ρy, Fx, Fy, M_z^D, adhesion area, iterations, best residual).
 const ROW: usize = 8;
-/// Reals of the tire constants at the start of the read-only buffer.
-const TIRE: usize = 16;
 /// Invocations per workgroup (`WG` in the shader).
 const WG: usize = 64;
 /// Loop iterations one invocation may do in a pass: llvmpipe counts the iterations of every
@@ -78,7 +107,7 @@ pub struct CaseBytes {
     pub flags: u64,
     /// Rows and 4 reals of state.
     pub out: u64,
-    /// The tire, the lines and τ (once per dispatch).
+    /// The lines and τ (once per dispatch).
     pub shared: u64,
 }
 
@@ -93,7 +122,7 @@ impl CaseBytes {
             field: 2 * nodes * 2 * r,
             flags: 2 * nodes * 4 + 16,
             out: (4 + rows * ROW as u64) * r,
-            shared: (TIRE as u64 + 8 * lines as u64 + nodes) * r,
+            shared: (8 * lines as u64 + nodes) * r,
         }
     }
 
@@ -122,6 +151,7 @@ pub struct GeneralKernel {
     pipeline: wgpu::ComputePipeline,
     layout: wgpu::BindGroupLayout,
     params: wgpu::Buffer,
+    tire: wgpu::Buffer,
     /// Time of the last batch's dispatches (submit and wait), s.
     pub dispatch_seconds: f64,
     /// Cases of the last batch that ran on the CPU instead.
@@ -168,6 +198,10 @@ impl GeneralKernel {
             ));
         }
         let r = real_bytes(precision);
+        let tire_bytes = match precision {
+            Precision::F32 => size_of::<GpuTire>(),
+            Precision::F64 => size_of::<GpuTire64>(),
+        };
         let (pipeline, layout) = ctx.compute_pipeline(
             "general",
             &general_source(precision),
@@ -177,15 +211,18 @@ impl GeneralKernel {
                 buffer_entry(2, T::Storage { read_only: false }, 2 * r, false),
                 buffer_entry(3, T::Storage { read_only: false }, 4, false),
                 buffer_entry(4, T::Storage { read_only: false }, r, false),
+                buffer_entry(5, T::Uniform, tire_bytes, false),
             ],
         )?;
         let params = ctx.uniform_buffer("general params", size_of::<GpuGeneralParams>());
+        let tire = ctx.uniform_buffer("general tire", tire_bytes);
         Ok(GeneralKernel {
             ctx,
             precision,
             pipeline,
             layout,
             params,
+            tire,
             dispatch_seconds: 0.0,
             fallbacks: 0,
         })
@@ -211,15 +248,15 @@ impl GeneralKernel {
         hists: &[History],
         span: general::Span<'_>,
     ) -> Result<Vec<GeneralTrace>> {
+        for hist in hists {
+            general::prepare(tire, disc, hist, span)?;
+        }
         let general::Span {
             distance,
             cells,
             start,
             snapshots,
         } = span;
-        for hist in hists {
-            general::prepare(tire, disc, hist, distance, cells, snapshots)?;
-        }
         let lay = general::layout(tire, disc, cells);
         let h = lay.h;
         let steps = crate::transient::single::grid(distance, h).len() - 1;
@@ -234,27 +271,32 @@ impl GeneralKernel {
                           (fewer --cells or panels, a shorter --distance, or --engine cpu)",
             });
         }
-        // The shared part of the read-only buffer: the tire, the lines, τ.
+        // The tire in its uniform; the shared part of the read-only buffer: the lines, τ.
         let fz = tire.fz();
         let eps = match self.precision {
             Precision::F32 => f64::from(f32::EPSILON),
             Precision::F64 => f64::EPSILON,
         };
-        let mut shared = vec![0.0; TIRE];
-        shared[..12].copy_from_slice(&[
+        let gpu_tire = GpuTire64 {
             h,
-            tire.kx,
-            tire.ky,
-            tire.mu0,
-            tire.mu1(),
-            tire.p0,
-            tire.wx,
-            tire.wy,
-            lay.area,
+            kx: tire.kx,
+            ky: tire.ky,
+            mu0: tire.mu0,
+            mu1: tire.mu1(),
+            p0: tire.p0,
+            wx: tire.wx,
+            wy: tire.wy,
+            area: lay.area,
             fz,
-            1e-11 * fz,
-            (4.0 * eps).max(1e-15),
-        ]);
+            tol: 1e-11 * fz,
+            step_tol: (4.0 * eps).max(1e-15),
+        };
+        let tire_bytes = match self.precision {
+            Precision::F32 => bytemuck::bytes_of(&GpuTire::from(&gpu_tire)).to_vec(),
+            Precision::F64 => bytemuck::bytes_of(&gpu_tire).to_vec(),
+        };
+        self.ctx.queue.write_buffer(&self.tire, 0, &tire_bytes);
+        let mut shared = Vec::with_capacity(8 * lay.lines.len() + lay.dtau.len());
         for l in &lay.lines {
             shared.extend_from_slice(&[l[0], l[1], l[2], l[3], l[4], 0.0, 0.0, 0.0]);
         }
@@ -274,8 +316,8 @@ impl GeneralKernel {
                 count: part.len() as u32,
                 start: u32::from(start == Start::Steady),
                 aniso: u32::from(tire.kx != tire.ky),
-                lines_at: TIRE as u32,
-                dtau_at: (TIRE + 8 * nl) as u32,
+                lines_at: 0,
+                dtau_at: (8 * nl) as u32,
                 drive_at: shared.len() as u32,
                 state_at: (part.len() * 2 * nl * stride) as u32,
                 // An evaluation: a node loop per line of the invocation, the reduction.
@@ -291,9 +333,7 @@ impl GeneralKernel {
                 let finished = st[1] as usize == steps && st[3] == 1;
                 if !finished || r.iter().any(|v| !v.is_finite()) {
                     self.fallbacks += 1;
-                    out.push(general::general(
-                        tire, disc, &hists[k0], distance, cells, start, snapshots,
-                    )?);
+                    out.push(general::general(tire, disc, &hists[k0], span)?);
                     continue;
                 }
                 let rows: Vec<Row> = r
@@ -401,6 +441,7 @@ impl GeneralKernel {
                 entry(2, &field),
                 entry(3, &flags),
                 entry(4, &out),
+                entry(5, &self.tire),
             ],
         });
         let (gx, gy) = self.ctx.workgroup_grid(drives.len());

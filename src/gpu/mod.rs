@@ -1,6 +1,9 @@
 //! Everything that imports wgpu: the adapter and device, the pipelines, buffers and
 //! chunking. The kernels (`shaders/*.wgsl`) and the CPU reference never import wgpu.
 
+#[macro_use]
+mod twins;
+
 pub mod codes;
 pub mod compose;
 pub mod general;

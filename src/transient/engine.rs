@@ -52,15 +52,9 @@ pub fn cpu_general_batch(
     span: general::Span<'_>,
 ) -> Result<Vec<general::GeneralTrace>> {
     use rayon::prelude::*;
-    let general::Span {
-        distance,
-        cells,
-        start,
-        snapshots,
-    } = span;
     hists
         .par_iter()
-        .map(|h| general::general(tire, disc, h, distance, cells, start, snapshots))
+        .map(|h| general::general(tire, disc, h, span))
         .collect()
 }
 

@@ -123,6 +123,35 @@ pub struct Span<'a> {
     pub snapshots: &'a [f64],
 }
 
+impl Span<'static> {
+    /// `distance` (m) on `cells` cells along 2a, from the undeformed tire, no snapshots.
+    pub fn new(distance: f64, cells: usize) -> Span<'static> {
+        Span {
+            distance,
+            cells,
+            start: Start::Undeformed,
+            snapshots: &[],
+        }
+    }
+}
+
+impl Span<'_> {
+    /// The same span from `start`.
+    pub fn from(self, start: Start) -> Self {
+        Span { start, ..self }
+    }
+
+    /// The same span keeping the field at `snapshots` (m, each at the nearest step).
+    pub fn with_snapshots(self, snapshots: &[f64]) -> Span<'_> {
+        Span {
+            distance: self.distance,
+            cells: self.cells,
+            start: self.start,
+            snapshots,
+        }
+    }
+}
+
 /// The initial state.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Start {
@@ -796,10 +825,14 @@ pub(crate) fn prepare(
     tire: &Tire,
     disc: &Discretization,
     hist: &History,
-    distance: f64,
-    cells: usize,
-    snapshots: &[f64],
+    span: Span<'_>,
 ) -> Result<()> {
+    let Span {
+        distance,
+        cells,
+        snapshots,
+        ..
+    } = span;
     check(tire, disc, cells, distance)?;
     hist.validate()?;
     let h = 2.0 * tire.a / cells as f64;
@@ -960,19 +993,22 @@ pub fn snapshot(tire: &Tire, lay: &Layout, s: f64, e: &[[f64; 2]], sliding: &[bo
     Snapshot { s, points }
 }
 
-/// Runs the general transient on the CPU: the history `hist` over `distance` (m) from
-/// `start`, on the lines of `disc` (panels × nodes) and `cells` cells along 2a; the field
-/// is kept at the distances `snapshots` (m, each ≤ `distance`).
+/// Runs the general transient on the CPU: the history `hist` on the lines of `disc`
+/// (panels × nodes), as `span` says: over its distance (m) on its cells along 2a, from its
+/// start, the field kept at its snapshot distances (m, each ≤ the distance).
 pub fn general(
     tire: &Tire,
     disc: &Discretization,
     hist: &History,
-    distance: f64,
-    cells: usize,
-    start: Start,
-    snapshots: &[f64],
+    span: Span<'_>,
 ) -> Result<GeneralTrace> {
-    prepare(tire, disc, hist, distance, cells, snapshots)?;
+    prepare(tire, disc, hist, span)?;
+    let Span {
+        distance,
+        cells,
+        start,
+        snapshots,
+    } = span;
     let h = 2.0 * tire.a / cells as f64;
     let patch = Patch::new(tire, disc, cells);
     let s_grid = super::single::grid(distance, h);
@@ -1138,14 +1174,6 @@ pub fn trace(
     distance: f64,
     cells: usize,
 ) -> Result<super::Trace> {
-    let g = general(
-        tire,
-        &lines_for(disc),
-        hist,
-        distance,
-        cells,
-        Start::Undeformed,
-        &[],
-    )?;
+    let g = general(tire, &lines_for(disc), hist, Span::new(distance, cells))?;
     Ok(to_trace(tire, g))
 }

@@ -24,6 +24,7 @@ use crate::error::{Error, Result};
 use crate::schema::Column;
 pub use engine::{plan_models, CpuEngine, Engine, Models, Plan};
 pub use request::{Drive, Outcome, Request};
+use single::Slips;
 
 /// Which component of the slip the input drives.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -274,9 +275,11 @@ pub fn run(
     single::check(input, distance, h)?;
     tire.validate()?;
     Ok(match model {
-        Model::Linear => single::linear(tire, dir, input, distance, h),
-        Model::SemiNonlinear => single::semi_nonlinear(tire, disc, dir, input, distance, h),
-        Model::Nonlinear => single::nonlinear(tire, disc, dir, input, distance, h),
+        Model::Linear => single::linear(tire, Slips::one(dir, input), distance, h),
+        Model::SemiNonlinear => {
+            single::semi_nonlinear(tire, disc, Slips::one(dir, input), distance, h)
+        }
+        Model::Nonlinear => single::nonlinear(tire, disc, Slips::one(dir, input), distance, h),
         Model::FullPatch => full_patch::full_patch(tire, dir, input, distance, cells)?,
         Model::General => {
             let hist = general::History::along(dir, input.clone(), None);

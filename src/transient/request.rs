@@ -5,7 +5,7 @@
 //! and call the same code.
 
 use super::engine::{plan_models, Engine, Models, Plan};
-use super::general::{self, GeneralTrace, History, Start};
+use super::general::{self, GeneralTrace, History, Span, Start};
 use super::sweep::{self, Harmonic};
 use super::{full_patch, single, Direction, Input, Model, Trace};
 use crate::error::{Error, Result};
@@ -170,7 +170,8 @@ impl Request {
                 if self.general_history() {
                     // The general transient's own checks (the inputs and their resolution
                     // by the grid among them).
-                    general::prepare(tire, &disc, history, self.distance, self.cells, snapshots)?;
+                    let span = Span::new(self.distance, self.cells).with_snapshots(snapshots);
+                    general::prepare(tire, &disc, history, span)?;
                 } else {
                     history.validate()?;
                     for i in [&history.sx, &history.sy, &history.phi]
@@ -240,7 +241,7 @@ impl Request {
         distance: f64,
     ) -> Result<()> {
         match lines {
-            Some(d) => general::prepare(tire, d, hist, distance, self.cells, &[]),
+            Some(d) => general::prepare(tire, d, hist, Span::new(distance, self.cells)),
             None => Ok(()),
         }
     }
@@ -300,12 +301,9 @@ impl Request {
                 start,
                 snapshots,
             } if self.general_history() => {
-                let span = general::Span {
-                    distance: self.distance,
-                    cells: self.cells,
-                    start: *start,
-                    snapshots,
-                };
+                let span = Span::new(self.distance, self.cells)
+                    .from(*start)
+                    .with_snapshots(snapshots);
                 let mut v =
                     engine.general_batch(tire, &disc, std::slice::from_ref(history), span)?;
                 say_fallbacks(engine, say);
@@ -323,41 +321,33 @@ impl Request {
                 phi,
             } => {
                 let mut rows = Vec::new();
-                for &amp in amplitudes {
+                for &amplitude in amplitudes {
                     for &m in &plan.models {
-                        let h = if matches!(m, Model::FullPatch | Model::General) {
+                        let batch = matches!(m, Model::FullPatch | Model::General);
+                        let sine = sweep::Sine {
+                            dir: *dir,
+                            amplitude,
+                            offset: *offset,
+                            phi: if batch { *phi } else { None },
+                        };
+                        let sw = sweep::Sweep {
+                            sine,
+                            wavelengths,
+                            cells: self.cells,
+                        };
+                        let h = if batch {
                             say(format!(
                                 "{} sweep on the {} engine",
                                 m.name(),
                                 engine.name()
                             ));
-                            let sw = sweep::Sine {
-                                dir: *dir,
-                                amplitude: amp,
-                                offset: *offset,
-                                phi: *phi,
-                            };
-                            let h = sweep::sweep_batch(
-                                engine,
-                                tire,
-                                &disc,
-                                m,
-                                sw,
-                                wavelengths,
-                                self.cells,
-                            )?;
+                            let h = sweep::sweep_batch(engine, tire, &disc, m, sw)?;
                             say_fallbacks(engine, say);
                             h
                         } else {
-                            let sw = sweep::Sine {
-                                dir: *dir,
-                                amplitude: amp,
-                                offset: *offset,
-                                phi: None,
-                            };
-                            sweep::sweep_cpu(tire, &disc, m, sw, wavelengths, self.cells)?
+                            sweep::sweep_cpu(tire, &disc, m, sw)?
                         };
-                        rows.push((amp, m, h));
+                        rows.push((amplitude, m, h));
                     }
                 }
                 Ok(Outcome::Sweep(rows))
@@ -408,14 +398,14 @@ impl Request {
                     y: history.sy.as_ref(),
                 };
                 match m {
-                    Model::Linear => single::linear_combined(tire, sig, self.distance, h),
+                    Model::Linear => single::linear(tire, sig, self.distance, h),
                     Model::SemiNonlinear => {
-                        single::semi_nonlinear_combined(tire, disc, sig, self.distance, h)
+                        single::semi_nonlinear(tire, disc, sig, self.distance, h)
                     }
                     Model::General => {
                         general::trace(tire, disc, history, self.distance, self.cells)?
                     }
-                    _ => single::nonlinear_combined(tire, disc, sig, self.distance, h),
+                    _ => single::nonlinear(tire, disc, sig, self.distance, h),
                 }
             } else {
                 super::run(m, tire, disc, dir, input, self.distance, h, self.cells)?
@@ -457,12 +447,7 @@ impl Request {
                         .iter()
                         .map(|i| History::along(dir, i.clone(), phi))
                         .collect();
-                    let span = general::Span {
-                        distance: self.distance,
-                        cells: self.cells,
-                        start: Start::Undeformed,
-                        snapshots: &[],
-                    };
+                    let span = Span::new(self.distance, self.cells);
                     let ts = engine.general_batch(tire, &general::lines_for(disc), &hists, span)?;
                     say_fallbacks(engine, say);
                     traces.extend(

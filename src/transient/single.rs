@@ -144,13 +144,9 @@ impl<'a> Slips<'a> {
 }
 
 /// Linear single point (11.132): s_i ρ_i' + ρ_i = σ_i, s_i = C_σ/w_i (11.133), ρ(0) = 0,
-/// and F_i = −C_σ ρ_i, i.e. (11.134).
-pub fn linear(tire: &Tire, dir: Direction, input: &Input, distance: f64, h: f64) -> Trace {
-    linear_combined(tire, Slips::one(dir, input), distance, h)
-}
-
-/// [`linear`] with both components of σ(s) (the two equations are uncoupled).
-pub fn linear_combined(tire: &Tire, sig: Slips<'_>, distance: f64, h: f64) -> Trace {
+/// and F_i = −C_σ ρ_i, i.e. (11.134); both components of σ(s) (`sig`; the two equations are
+/// uncoupled).
+pub fn linear(tire: &Tire, sig: Slips<'_>, distance: f64, h: f64) -> Trace {
     let c = linear_stiffness(tire);
     let (cx, cy) = (c.c_sigma_x, c.c_sigma_y);
     let (sx, sy) = (cx / tire.wx, cy / tire.wy);
@@ -169,27 +165,16 @@ pub fn linear_combined(tire: &Tire, sig: Slips<'_>, distance: f64, h: f64) -> Tr
 }
 
 /// Semi-nonlinear single point (11.149): ρ from the linear model, F = F(ρ) nonlinear
-/// ((11.150), i.e. (11.125) with χ; the field solver for other shapes).
+/// ((11.150), i.e. (11.125) with χ; the field solver for other shapes); under combined slip
+/// F = −(ρ/|ρ|) F_t(|ρ|) (11.126).
 pub fn semi_nonlinear(
-    tire: &Tire,
-    disc: &Discretization,
-    dir: Direction,
-    input: &Input,
-    distance: f64,
-    h: f64,
-) -> Trace {
-    semi_nonlinear_combined(tire, disc, Slips::one(dir, input), distance, h)
-}
-
-/// [`semi_nonlinear`] under combined slip: F = −(ρ/|ρ|) F_t(|ρ|) (11.126).
-pub fn semi_nonlinear_combined(
     tire: &Tire,
     disc: &Discretization,
     sig: Slips<'_>,
     distance: f64,
     h: f64,
 ) -> Trace {
-    let lin = linear_combined(tire, sig, distance, h);
+    let lin = linear(tire, sig, distance, h);
     let f = lin
         .rho
         .iter()
@@ -202,20 +187,9 @@ pub fn semi_nonlinear_combined(
 /// relaxation lengths s_ij = −(∂F_i/∂ρ_j)/w_i (11.128). Where S is singular or not positive
 /// (full sliding, or past the force peak when χ > 0) the model has no finite relaxation
 /// length and ρ follows σ at once.
+/// Under combined slip the full 2 × 2 system (11.129), coupled through s_xy and s_yx (from
+/// (11.101) on the rectangle).
 pub fn nonlinear(
-    tire: &Tire,
-    disc: &Discretization,
-    dir: Direction,
-    input: &Input,
-    distance: f64,
-    h: f64,
-) -> Trace {
-    nonlinear_combined(tire, disc, Slips::one(dir, input), distance, h)
-}
-
-/// [`nonlinear`] under combined slip: the full 2 × 2 system (11.129), coupled through
-/// s_xy and s_yx (from (11.101) on the rectangle).
-pub fn nonlinear_combined(
     tire: &Tire,
     disc: &Discretization,
     sig: Slips<'_>,

@@ -36,6 +36,28 @@ pub struct Sine {
     pub phi: Option<f64>,
 }
 
+impl Sine {
+    /// The input of this sine at the wavelength `wavelength` (m).
+    pub fn at(&self, wavelength: f64) -> Input {
+        Input::Sine {
+            amplitude: self.amplitude,
+            wavelength,
+            offset: self.offset,
+        }
+    }
+}
+
+/// A sweep: the sine at each of the wavelengths (m), on `cells` cells along 2a.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sweep<'a> {
+    /// The sine of every case.
+    pub sine: Sine,
+    /// The wavelengths L, m.
+    pub wavelengths: &'a [f64],
+    /// Cells along 2a.
+    pub cells: usize,
+}
+
 /// Least-squares fit F ≈ a sin θ + b cos θ + c over the samples with s ≥ `from`;
 /// returns (gain, phase) as in [`Harmonic`].
 pub fn first_harmonic(
@@ -105,34 +127,24 @@ pub fn sweep_distance(tire: &Tire, wavelength: f64, periods: usize) -> (f64, f64
     (from + periods as f64 * wavelength, from)
 }
 
-/// Runs `model` for each wavelength (in parallel on the CPU) and returns the harmonics.
+/// Runs `model` for each wavelength of `sweep` (in parallel on the CPU) and returns the
+/// harmonics.
 pub fn sweep_cpu(
     tire: &Tire,
     disc: &Discretization,
     model: Model,
-    sine: Sine,
-    wavelengths: &[f64],
-    cells: usize,
+    sweep: Sweep<'_>,
 ) -> Result<Vec<Harmonic>> {
     use rayon::prelude::*;
-    let Sine {
-        dir,
-        amplitude,
-        offset,
-        ..
-    } = sine;
+    let Sweep { sine, cells, .. } = sweep;
     let h = 2.0 * tire.a / cells as f64;
-    wavelengths
+    sweep
+        .wavelengths
         .par_iter()
         .map(|&wl| {
-            let input = Input::Sine {
-                amplitude,
-                wavelength: wl,
-                offset,
-            };
             let (dist, from) = sweep_distance(tire, wl, 4);
-            let tr = super::run(model, tire, disc, dir, &input, dist, h, cells)?;
-            Ok(harmonic_row(tire, dir, &tr, wl, amplitude, from))
+            let tr = super::run(model, tire, disc, sine.dir, &sine.at(wl), dist, h, cells)?;
+            Ok(harmonic_row(tire, sine.dir, &tr, wl, sine.amplitude, from))
         })
         .collect()
 }
@@ -172,28 +184,19 @@ pub fn sweep_batch(
     tire: &Tire,
     disc: &Discretization,
     model: Model,
-    sine: Sine,
-    wavelengths: &[f64],
-    cells: usize,
+    sweep: Sweep<'_>,
 ) -> Result<Vec<Harmonic>> {
-    let Sine {
-        dir,
-        amplitude,
-        offset,
-        phi,
-    } = sine;
+    let Sweep {
+        sine,
+        wavelengths,
+        cells,
+    } = sweep;
+    let (dir, phi) = (sine.dir, sine.phi);
     let dist = wavelengths
         .iter()
         .map(|&wl| sweep_distance(tire, wl, 4).0)
         .fold(0.0, f64::max);
-    let inputs: Vec<Input> = wavelengths
-        .iter()
-        .map(|&wl| Input::Sine {
-            amplitude,
-            wavelength: wl,
-            offset,
-        })
-        .collect();
+    let inputs: Vec<Input> = wavelengths.iter().map(|&wl| sine.at(wl)).collect();
     let traces = match model {
         Model::FullPatch if phi.is_none() => engine.full_patch_batch(tire, dir, &inputs, dist, cells)?,
         Model::General => {
@@ -206,12 +209,7 @@ pub fn sweep_batch(
                     tire,
                     &general::lines_for(disc),
                     &hists,
-                    general::Span {
-                        distance: dist,
-                        cells,
-                        start: general::Start::Undeformed,
-                        snapshots: &[],
-                    },
+                    general::Span::new(dist, cells),
                 )?
                 .into_iter()
                 .map(|g| general::to_trace(tire, g))
@@ -229,7 +227,7 @@ pub fn sweep_batch(
         .zip(&traces)
         .map(|(&wl, tr)| {
             let (_, from) = sweep_distance(tire, wl, 4);
-            harmonic_row(tire, dir, tr, wl, amplitude, from)
+            harmonic_row(tire, dir, tr, wl, sine.amplitude, from)
         })
         .collect())
 }

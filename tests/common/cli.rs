@@ -71,3 +71,9 @@ pub(crate) fn interrupted_surface(dir: &Path, out: &str, signal: &str) -> Option
         .status();
     child.wait().expect("wait for bristle").code()
 }
+
+/// A command line's words: `words("surface --sx 0:0.1:3")` (no quoting; a word with a
+/// space or an empty word is written out instead).
+pub(crate) fn words(line: &str) -> Vec<&str> {
+    line.split_whitespace().collect()
+}
