@@ -7,7 +7,7 @@
 use bristle::engine::{CpuSolver, GpuSolver, Solver};
 use bristle::model::Tire;
 use bristle::steady::Discretization;
-use bristle::surface::{format_rows, run, Grid, Range, XAxis, YAxis, ZAxis};
+use bristle::surface::{format_rows, Grid, Range, Request, XAxis, YAxis, ZAxis};
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use std::io::Write;
 
@@ -28,20 +28,18 @@ fn drive(solver: &mut dyn Solver, g: &Grid) {
     let tire = Tire::default();
     let disc = Discretization::default();
     let mut sink = std::io::sink();
-    run(
-        &tire,
-        &disc,
-        g,
-        solver,
-        65536,
-        &std::sync::atomic::AtomicBool::new(false),
-        |_, pts, res, _, _| {
-            sink.write_all(&format_rows(pts, res)).unwrap();
-            Ok(())
-        },
-        |_| {},
-    )
-    .unwrap();
+    Request::new(*g, disc, 65536)
+        .run(
+            &tire,
+            solver,
+            &std::sync::atomic::AtomicBool::new(false),
+            |_, pts, res, _, _| {
+                sink.write_all(&format_rows(pts, res)).unwrap();
+                Ok(())
+            },
+            |_| {},
+        )
+        .unwrap();
 }
 
 fn surface(c: &mut Criterion) {
@@ -79,21 +77,19 @@ fn output(c: &mut Criterion) {
     let disc = Discretization::default();
     let mut pts = Vec::new();
     let mut res = Vec::new();
-    run(
-        &tire,
-        &disc,
-        &g,
-        &mut CpuSolver,
-        65536,
-        &std::sync::atomic::AtomicBool::new(false),
-        |_, p, r, _, _| {
-            pts.extend_from_slice(p);
-            res.extend_from_slice(r);
-            Ok(())
-        },
-        |_| {},
-    )
-    .unwrap();
+    Request::new(g, disc, 65536)
+        .run(
+            &tire,
+            &mut CpuSolver,
+            &std::sync::atomic::AtomicBool::new(false),
+            |_, p, r, _, _| {
+                pts.extend_from_slice(p);
+                res.extend_from_slice(r);
+                Ok(())
+            },
+            |_| {},
+        )
+        .unwrap();
     let mut group = c.benchmark_group("surface_output_256x256_phi0");
     group.sample_size(10);
     group.throughput(Throughput::Elements(pts.len() as u64));

@@ -20,13 +20,8 @@ use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use rayon::prelude::*;
 
 fn transient(c: &mut Criterion) {
-    let batches::FullPatchBatch {
-        tire,
-        inputs,
-        cells,
-        steps,
-        dist,
-    } = batches::full_patch_batch();
+    let fp = batches::full_patch_batch();
+    let (tire, inputs, cells, steps, dist) = (&fp.tire, &fp.inputs, fp.cells, fp.steps, fp.dist);
     let mut g = c.benchmark_group("full_patch_256_sine_cases");
     g.sample_size(10);
     g.throughput(Throughput::Elements((inputs.len() * steps) as u64));
@@ -34,7 +29,7 @@ fn transient(c: &mut Criterion) {
         b.iter(|| {
             inputs
                 .par_iter()
-                .map(|i| full_patch(&tire, Direction::X, i, dist, cells).unwrap())
+                .map(|i| full_patch(tire, Direction::X, i, dist, cells).unwrap())
                 .collect::<Vec<_>>()
         })
     });
@@ -42,7 +37,7 @@ fn transient(c: &mut Criterion) {
         Ok(mut k) => {
             g.bench_function("gpu", |b| {
                 b.iter(|| {
-                    k.full_patch_batch(&tire, Direction::X, &inputs, dist, cells)
+                    k.full_patch_batch(tire, Direction::X, inputs, dist, cells)
                         .unwrap()
                 })
             });

@@ -176,19 +176,14 @@ fn transient_batches(precision: Precision) -> Result<(), Box<dyn std::error::Err
         "transient batch", "GPU c-s/s", "CPU c-s/s", "GPU/CPU"
     );
     // The full patch: 256 sine cases in sigma_x, 50 steps.
-    let batches::FullPatchBatch {
-        tire,
-        inputs,
-        cells,
-        steps,
-        dist,
-    } = batches::full_patch_batch();
+    let fp = batches::full_patch_batch();
+    let (tire, inputs, cells, steps, dist) = (&fp.tire, &fp.inputs, fp.cells, fp.steps, fp.dist);
     let work = (inputs.len() * steps) as f64;
     let g = best_of(2, || {
-        gpu.full_patch_batch(&tire, Direction::X, &inputs, dist, cells)
+        gpu.full_patch_batch(tire, Direction::X, inputs, dist, cells)
     });
     let c = best_of(2, || {
-        cpu.full_patch_batch(&tire, Direction::X, &inputs, dist, cells)
+        cpu.full_patch_batch(tire, Direction::X, inputs, dist, cells)
     });
     println!(
         "{:<40} {:>12.0} {:>12.0} {:>9.2}   F(rho) evaluations per step: {:.2}",

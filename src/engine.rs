@@ -52,20 +52,31 @@ fn choose<T: ?Sized>(
     }
 }
 
+/// `$open` (an engine of `crate::gpu`) where the GPU engines are built in; else the error
+/// that says they are not (`$unused`: the arguments `$open` would have taken).
+macro_rules! with_gpu {
+    ($unused:expr, $open:expr) => {{
+        #[cfg(feature = "gpu")]
+        {
+            $open
+        }
+        #[cfg(not(feature = "gpu"))]
+        {
+            let _ = $unused;
+            Err(no_gpu())
+        }
+    }};
+}
+
 /// The GPU steady engine on the best adapter (software ones if `allow_software`).
 fn gpu_solver(allow_software: bool, precision: Precision) -> Result<Box<dyn Solver>> {
-    #[cfg(feature = "gpu")]
-    {
+    with_gpu!(
+        (allow_software, precision),
         Ok(Box::new(GpuSolver::with_precision(
             allow_software,
-            precision,
+            precision
         )?))
-    }
-    #[cfg(not(feature = "gpu"))]
-    {
-        let _ = (allow_software, precision);
-        Err(no_gpu())
-    }
+    )
 }
 
 /// The GPU transient engine on the best adapter (software ones if `allow_software`).
@@ -73,18 +84,13 @@ fn gpu_transient(
     allow_software: bool,
     precision: Precision,
 ) -> Result<Box<dyn crate::transient::Engine>> {
-    #[cfg(feature = "gpu")]
-    {
+    with_gpu!(
+        (allow_software, precision),
         Ok(Box::new(crate::gpu::transient::open(
             allow_software,
-            precision,
+            precision
         )?))
-    }
-    #[cfg(not(feature = "gpu"))]
-    {
-        let _ = (allow_software, precision);
-        Err(no_gpu())
-    }
+    )
 }
 
 /// [`open`] with the GPU engine's precision (f64 needs SHADER_F64).

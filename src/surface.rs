@@ -453,42 +453,59 @@ pub fn shard_rows(total: usize, k: usize, n: usize) -> std::ops::Range<usize> {
     at(k.saturating_sub(1))..at(k)
 }
 
-/// Runs the grid in chunks of `chunk` points; `sink` receives each chunk's first row, points
-/// and results in row order, the number of its points the engine handed to the CPU
-/// reference and how many of those for the tolerance; `progress` the number of points done so far. Memory is bounded by the chunk,
-/// not the grid. `cancel` is checked between chunks: once set, the run stops with
-/// [`Error::Interrupted`].
-#[allow(clippy::too_many_arguments, reason = "the run and its two callbacks")]
-pub fn run<S, P>(
-    tire: &Tire,
-    disc: &Discretization,
-    grid: &Grid,
-    solver: &mut dyn Solver,
-    chunk: usize,
-    cancel: &AtomicBool,
-    sink: S,
-    progress: P,
-) -> Result<()>
-where
-    S: FnMut(usize, &[(Slip, Inputs)], &[SteadyResult], usize, usize) -> Result<()>,
-    P: FnMut(usize),
-{
-    let rows = 0..grid.len();
-    run_rows(
-        tire, disc, grid, rows, solver, chunk, cancel, sink, progress,
-    )
+/// A surface run as the command line and Python ask for it: the grid, the rows of its row
+/// order to solve (all of them, a shard: [`shard_rows`], or a slice), the discretization, and
+/// the points per chunk handed to the engine.
+#[derive(Debug, Clone)]
+pub struct Request {
+    /// The axes.
+    pub grid: Grid,
+    /// The rows of the grid's row order to solve.
+    pub rows: std::ops::Range<usize>,
+    /// The discretization of every point.
+    pub disc: Discretization,
+    /// Points per chunk (1 ..= [`MAX_CHUNK`]); memory is bounded by the chunk, not the grid.
+    pub chunk: usize,
 }
 
-/// [`run`] over the rows `rows` of the grid's row order only (a shard: [`shard_rows`]); the
-/// sink receives global row indices, `progress` the rows done since `rows.start`.
-#[allow(clippy::too_many_arguments, reason = "the run and its two callbacks")]
-pub fn run_rows<S, P>(
+impl Request {
+    /// Every row of `grid` on `disc`, in chunks of `chunk` points.
+    pub fn new(grid: Grid, disc: Discretization, chunk: usize) -> Request {
+        let rows = 0..grid.len();
+        Request {
+            grid,
+            rows,
+            disc,
+            chunk,
+        }
+    }
+
+    /// Runs the rows in chunks: `sink` receives each chunk's first row (a global row index),
+    /// its points and results in row order, the number of its points the engine handed to
+    /// the CPU reference and how many of those for the tolerance; `progress` the number of
+    /// rows done since `rows.start`. Every input is checked first (the grid, the grid for
+    /// this tire, the tire, the discretization). `cancel` is checked between chunks: once
+    /// set, the run stops with [`Error::Interrupted`].
+    pub fn run<S, P>(
+        &self,
+        tire: &Tire,
+        solver: &mut dyn Solver,
+        cancel: &AtomicBool,
+        sink: S,
+        progress: P,
+    ) -> Result<()>
+    where
+        S: FnMut(usize, &[(Slip, Inputs)], &[SteadyResult], usize, usize) -> Result<()>,
+        P: FnMut(usize),
+    {
+        run_rows(self, tire, solver, cancel, sink, progress)
+    }
+}
+
+fn run_rows<S, P>(
+    req: &Request,
     tire: &Tire,
-    disc: &Discretization,
-    grid: &Grid,
-    rows: std::ops::Range<usize>,
     solver: &mut dyn Solver,
-    chunk: usize,
     cancel: &AtomicBool,
     mut sink: S,
     mut progress: P,
@@ -497,6 +514,13 @@ where
     S: FnMut(usize, &[(Slip, Inputs)], &[SteadyResult], usize, usize) -> Result<()>,
     P: FnMut(usize),
 {
+    let Request {
+        grid,
+        rows,
+        disc,
+        chunk,
+    } = req;
+    let (rows, chunk) = (rows.clone(), *chunk);
     grid.validate()?;
     grid.validate_for(tire)?;
     tire.validate()?;

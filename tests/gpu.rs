@@ -6,7 +6,7 @@ mod common;
 use bristle::engine::{CpuSolver, GpuSolver, Solver};
 use bristle::model::Tire;
 use bristle::slip::Slip;
-use bristle::steady::{Discretization, SlidingModel};
+use bristle::steady::{Discretization, SlidingModel, SteadyResult};
 use bristle::transient::Engine as _;
 use common::{random_tire, Need, Rng};
 
@@ -35,10 +35,32 @@ fn random_slips(rng: &mut Rng, n: usize) -> Vec<Slip> {
         .collect()
 }
 
+/// 50 random slip points on `tire` with the sliding model `model`, solved by the GPU engine
+/// `g` and by the CPU reference: (the discretization, the points, GPU results, CPU results).
+fn both_engines(
+    g: &mut GpuSolver,
+    tire: &Tire,
+    model: SlidingModel,
+    rng: &mut Rng,
+) -> (
+    Discretization,
+    Vec<Slip>,
+    Vec<SteadyResult>,
+    Vec<SteadyResult>,
+) {
+    let disc = Discretization {
+        model,
+        ..Discretization::default()
+    };
+    let slips = random_slips(rng, 50);
+    let a = g.solve_batch(tire, &disc, &slips).unwrap();
+    let b = CpuSolver.solve_batch(tire, &disc, &slips).unwrap();
+    (disc, slips, a, b)
+}
+
 #[test]
 fn gpu_matches_cpu_on_random_inputs() {
     let mut g = gpu!();
-    let mut c = CpuSolver;
     let seed = 0x6e11_0003;
     let mut rng = Rng(seed);
     let mut worst_f = (0.0f64, String::new());
@@ -56,13 +78,7 @@ fn gpu_matches_cpu_on_random_inputs() {
         } else {
             SlidingModel::Exact
         };
-        let disc = Discretization {
-            model,
-            ..Discretization::default()
-        };
-        let slips = random_slips(&mut rng, 50);
-        let a = g.solve_batch(&tire, &disc, &slips).unwrap();
-        let b = c.solve_batch(&tire, &disc, &slips).unwrap();
+        let (disc, slips, a, b) = both_engines(&mut g, &tire, model, &mut rng);
         for ((s, ra), rb) in slips.iter().zip(&a).zip(&b) {
             total += 1;
             if rb.adhesion_fraction == 0.0 {
@@ -305,13 +321,7 @@ fn gpu_f64_matches_cpu_to_1e_9() {
     for t in 0..24 {
         let tire = random_tire(&mut rng);
         let model = SlidingModel::ALL[t % 3];
-        let disc = Discretization {
-            model,
-            ..Discretization::default()
-        };
-        let slips = random_slips(&mut rng, 50);
-        let a = g.solve_batch(&tire, &disc, &slips).unwrap();
-        let b = c.solve_batch(&tire, &disc, &slips).unwrap();
+        let (_, slips, a, b) = both_engines(&mut g, &tire, model, &mut rng);
         for ((ra, rb), s) in a.iter().zip(&b).zip(&slips) {
             n += 1;
             let ef = (ra.fx - rb.fx).abs().max((ra.fy - rb.fy).abs()) / rb.fz;

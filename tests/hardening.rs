@@ -169,29 +169,11 @@ fn an_output_equal_to_an_input_is_refused_and_the_input_kept() {
             "p.toml",
         ),
         (
-            vec![
-                "transient",
-                "--params",
-                "p.toml",
-                "--sx",
-                "0.1",
-                "--out",
-                "p.toml",
-            ],
+            words("transient --params p.toml --sx 0.1 --out p.toml"),
             "p.toml",
         ),
         (
-            vec![
-                "transient",
-                "--sx",
-                "1",
-                "--input",
-                "table",
-                "--table",
-                "t.csv",
-                "--out",
-                "t.csv",
-            ],
+            words("transient --sx 1 --input table --table t.csv --out t.csv"),
             "t.csv",
         ),
         // The sidecar of `p.csv` is `p.json`: that too is an output.
@@ -365,15 +347,7 @@ fn inputs_that_would_overflow_are_refused_with_their_range() {
             "carcass.wx",
         ),
         (
-            vec![
-                "surface",
-                "--kappa",
-                "0:0.99999999:3",
-                "--sy",
-                "0",
-                "--out",
-                "k.csv",
-            ],
+            words("surface --kappa 0:0.99999999:3 --sy 0 --out k.csv"),
             "`sx`",
         ),
         (vec!["transient", "--sx", "1e300", "--out", "t.csv"], "step"),
@@ -401,44 +375,10 @@ fn aliased_sine_inputs_are_refused() {
     let d = tmpdir("alias");
     std::fs::write(d.join("chi0.toml"), "[friction]\nchi = 0.0\n").unwrap();
     for args in [
-        vec![
-            "transient",
-            "--model",
-            "nonlinear",
-            "--sy",
-            "0.05",
-            "--input",
-            "sine",
-            "--wavelength",
-            "1e-9",
-            "--distance",
-            "1",
-        ],
+        words("transient --model nonlinear --sy 0.05 --input sine --wavelength 1e-9 --distance 1"),
         // ds = 2a/cells = 0.75 mm: the sweep's shortest wavelength is below two steps.
-        vec![
-            "transient",
-            "--model",
-            "linear",
-            "--sy",
-            "0.05",
-            "--input",
-            "sine",
-            "--wavelength",
-            "0.001:1:5",
-        ],
-        vec![
-            "transient",
-            "--model",
-            "full-patch",
-            "--params",
-            "chi0.toml",
-            "--sy",
-            "0.05",
-            "--input",
-            "sine",
-            "--wavelength",
-            "0.001:1:3",
-        ],
+        words("transient --model linear --sy 0.05 --input sine --wavelength 0.001:1:5"),
+        words("transient --model full-patch --params chi0.toml --sy 0.05 --input sine --wavelength 0.001:1:3"),
     ] {
         let mut a = args.clone();
         a.extend(["--engine", "cpu", "--out", "s.csv"]);

@@ -644,6 +644,24 @@ fn rows_of(
     Ok(s..e)
 }
 
+/// The surface request of the rows start..end of the grid `axes` (None: its ends), with
+/// the options.
+fn request_of(
+    axes: &Bound<'_, PyTuple>,
+    start: Option<usize>,
+    end: Option<usize>,
+    options: &Bound<'_, PyDict>,
+) -> PyResult<(Options, bristle::surface::Request)> {
+    let o = Options::parse(options)?;
+    let grid = grid_of(axes)?;
+    let rows = rows_of(&grid, start, end)?;
+    let req = bristle::surface::Request {
+        rows,
+        ..bristle::surface::Request::new(grid, o.disc, SURFACE_CHUNK)
+    };
+    Ok((o, req))
+}
+
 /// `surface(tire, axes, start, end, options)`: the rows start..end of the grid's row order
 /// (φ outermost, then σx, then σy: row = (k·Nx + i)·Ny + j) as the CSV's columns. GIL
 /// released while solving.
@@ -657,23 +675,17 @@ fn surface<'py>(
     end: Option<usize>,
     options: &Bound<'py, PyDict>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let o = Options::parse(options)?;
-    let grid = grid_of(axes)?;
-    let rows = rows_of(&grid, start, end)?;
-    let tire = tire.inner.clone();
-    let names: Vec<&str> = grid.columns().iter().map(|c| c.name).collect();
+    let (o, req) = request_of(axes, start, end, options)?;
+    let (tire, rows) = (tire.inner.clone(), req.rows.clone());
+    let names: Vec<&str> = req.grid.columns().iter().map(|c| c.name).collect();
     let cols = py
         .detach(|| {
             with_engine(&o, |solver| {
                 let mut cols: Vec<Vec<f64>> = vec![Vec::with_capacity(rows.len()); names.len()];
                 let cancel = AtomicBool::new(false);
-                bristle::surface::run_rows(
+                req.run(
                     &tire,
-                    &o.disc,
-                    &grid,
-                    rows.clone(),
                     solver,
-                    SURFACE_CHUNK,
                     &cancel,
                     |_, pts, res, _, _| {
                         let rows = pts.iter().zip(res).map(|(p, r)| row_values(&p.0, &p.1, r));
@@ -706,10 +718,8 @@ fn surface_parquet(
     path: std::path::PathBuf,
     options: &Bound<'_, PyDict>,
 ) -> PyResult<usize> {
-    let o = Options::parse(options)?;
-    let grid = grid_of(axes)?;
-    let rows = rows_of(&grid, start, end)?;
-    let tire = tire.inner.clone();
+    let (o, req) = request_of(axes, start, end, options)?;
+    let (tire, grid, rows) = (tire.inner.clone(), &req.grid, req.rows.clone());
     py.detach(|| {
         let mut set = bristle::io::output::OutputSet::new(&[]);
         let file = set.file(&path)?;
@@ -727,17 +737,7 @@ fn surface_parquet(
             set.write_send(&file, |w| {
                 let mut pq = bristle::io::columnar::SurfaceParquet::new(w, &columns)?;
                 let cancel = AtomicBool::new(false);
-                bristle::surface::run_rows(
-                    &tire,
-                    &o.disc,
-                    &grid,
-                    rows.clone(),
-                    solver,
-                    SURFACE_CHUNK,
-                    &cancel,
-                    |_, pts, res, _, _| pq.write_chunk(pts, res),
-                    |_| {},
-                )?;
+                req.run(&tire, solver, &cancel, |_, pts, res, _, _| pq.write_chunk(pts, res), |_| {})?;
                 pq.finish(&[("bristle", meta.clone())])
             })
         })?;

@@ -116,6 +116,14 @@ fn transition(c: Ctx, ua: real, e0: vec2<real>, leading: bool) -> vec2<real> {
     return vec2<real>(-1.0, -1.0);
 }
 
+// K^-1's quadratic forms at the unit vector s and its normal sp: (s.K^-1 s, sp.K^-1 s,
+// sp.K^-1 sp) (as the CPU's `Ctx::forms`).
+fn forms(c: Ctx, s: vec2<real>, sp: vec2<real>) -> vec3<real> {
+    let ks = kinv(c, s);
+    let ksp = kinv(c, sp);
+    return vec3<real>(dot(s, ks), dot(sp, ks), dot(sp, ksp));
+}
+
 // Sliding speed (lambda - e').s (11.67); sliding lasts while > 0 (11.68).
 fn speed(c: Ctx, u: real, s: vec2<real>) -> real {
     let l = lam(c, u);
@@ -124,11 +132,10 @@ fn speed(c: Ctx, u: real, s: vec2<real>) -> real {
         return dot(l, s) + mdp / c.kx;
     }
     let sp = vec2<real>(-s.y, s.x);
-    let ks = kinv(c, s);
-    let ksp = kinv(c, sp);
-    let aa = dot(s, ks);
-    let bb = dot(sp, ks);
-    let dd = dot(sp, ksp);
+    let q = forms(c, s, sp);
+    let aa = q.x;
+    let bb = q.y;
+    let dd = q.z;
     if (P.model == MODEL_ALGEBRAIC) {
         let n2 = dot(l, l);
         var thx: real = 0.0;
@@ -158,11 +165,10 @@ fn f_aniso_x(c: Ctx, s0: vec2<real>, th: real, um: real) -> vec3<real> {
     let mdp = mu1 * dph_(um);
     let s = rotate(s0, th);
     let sp = vec2<real>(-s.y, s.x);
-    let ks = kinv(c, s);
-    let ksp = kinv(c, sp);
-    let aa = dot(s, ks);
-    let bb = dot(sp, ks);
-    let dd = dot(sp, ksp);
+    let q = forms(c, s, sp);
+    let aa = q.x;
+    let bb = q.y;
+    let dd = q.z;
     let n = dot(l, sp) + mdp * bb;
     let dn = -dot(l, s) + mdp * (dd - aa);
     let fu = (-c.ph * sp.y - 2.0 * mu1 * bb) / (mu1 * dd);

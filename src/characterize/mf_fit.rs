@@ -226,17 +226,34 @@ fn fit_stage(
     }
 }
 
-/// Fits the Magic Formula `version` to the brush tire: see the module docs. `c` gives the
-/// starting values (stiffnesses, peak, trail) and the relaxation lengths.
-pub fn fit_mf(
+/// The grids, fitted (n points an axis) and checked (2n − 1, the points between the samples
+/// included): pure SL, pure α, combined (SL, α), camber (α, γ); indexed by the `grid` of a
+/// [`ChannelPlan`].
+const PURE_SL: usize = 0;
+const PURE_ALPHA: usize = 1;
+const COMBINED: usize = 2;
+const CAMBER: usize = 3;
+
+/// One channel's fit: the channel's name, its output, the coefficients it fits, its grid,
+/// and the pair of coefficients a coarse scan starts (the combined weighting functions).
+struct ChannelPlan {
+    name: &'static str,
+    output: Output,
+    keys: Vec<K>,
+    grid: usize,
+    scan: Option<(K, K)>,
+}
+
+/// The coefficients `version` takes from the brush tire as they are (the load, the radius,
+/// the width, the fitted ranges, the relaxation lengths, the carcass stiffnesses), each with
+/// where it comes from.
+fn from_brush(
     tire: &Tire,
-    disc: &Discretization,
     c: &Characteristics,
     version: Version,
-) -> Result<MfFit> {
-    let fz = tire.fz();
-    let r0 = tire.rr;
-    let alpha_max = (super::FIT_RANGE * c.sigma_s).atan();
+    alpha_max: f64,
+) -> (Coefficients, Vec<(K, String)>) {
+    let (fz, r0) = (tire.fz(), tire.rr);
     let mut m = Coefficients::neutral(version);
     let mut from_brush = Vec::new();
     let mut brush_set = |m: &mut Coefficients, k: K, v: f64, why: String| {
@@ -284,6 +301,12 @@ pub fn fit_mf(
         );
         brush_set(&mut m, K::LATERAL_STIFFNESS, tire.wy, "carcass w_y".into());
     }
+    (m, from_brush)
+}
+
+/// The fit's grids (`fine`: the check grids, 2n − 1 points an axis) up to the slip ratio
+/// FIT_SL, the slip angle `alpha_max` (rad) and the camber FIT_GAMMA (rad).
+fn grids(alpha_max: f64, fine: bool) -> [Vec<MfPoint>; 4] {
     let axis = |sls: &[f64], als: &[f64], gs: &[f64]| -> Vec<MfPoint> {
         let mut v = Vec::new();
         for &gamma in gs {
@@ -301,40 +324,28 @@ pub fn fit_mf(
             .filter(|g| g.abs() > 1e-12)
             .collect()
     };
-    // The grids, fitted (n points an axis) and checked (2n − 1, the points between the
-    // samples included), each solved once: pure SL, pure α, combined (SL, α), camber (α, γ).
-    const PURE_SL: usize = 0;
-    const PURE_ALPHA: usize = 1;
-    const COMBINED: usize = 2;
-    const CAMBER: usize = 3;
     let (n_pure, n_comb, n_cam, n_gamma) = (41, 11, 21, 5);
-    let points = |fine: bool| -> [Vec<MfPoint>; 4] {
-        let f = |n: usize| if fine { 2 * n - 1 } else { n };
-        [
-            axis(&linspace(FIT_SL, f(n_pure)), &[0.0], &[0.0]),
-            axis(&[0.0], &linspace(alpha_max, f(n_pure)), &[0.0]),
-            axis(
-                &linspace(FIT_SL, f(n_comb)),
-                &linspace(alpha_max, f(n_comb)),
-                &[0.0],
-            ),
-            axis(
-                &[0.0],
-                &linspace(alpha_max, f(n_cam)),
-                &cam_gammas(f(n_gamma)),
-            ),
-        ]
-    };
-    let (fit_pts, check_pts) = (points(false), points(true));
-    let solve_all = |grids: &[Vec<MfPoint>; 4]| -> Result<Vec<Vec<MfForces>>> {
-        grids
-            .iter()
-            .map(|pts| pts.iter().map(|p| brush_at(tire, disc, p)).collect())
-            .collect()
-    };
-    let (fit_brush, check_brush) = (solve_all(&fit_pts)?, solve_all(&check_pts)?);
+    let f = |n: usize| if fine { 2 * n - 1 } else { n };
+    [
+        axis(&linspace(FIT_SL, f(n_pure)), &[0.0], &[0.0]),
+        axis(&[0.0], &linspace(alpha_max, f(n_pure)), &[0.0]),
+        axis(
+            &linspace(FIT_SL, f(n_comb)),
+            &linspace(alpha_max, f(n_comb)),
+            &[0.0],
+        ),
+        axis(
+            &[0.0],
+            &linspace(alpha_max, f(n_cam)),
+            &cam_gammas(f(n_gamma)),
+        ),
+    ]
+}
 
-    // Starting values from the characteristic numbers.
+/// Starting values from the characteristic numbers; returns the camber shift coefficient
+/// of `version` (PHY3 in 5.2, PKY6 in 6.1).
+fn start_values(m: &mut Coefficients, tire: &Tire, c: &Characteristics, version: Version) -> K {
+    let (fz, r0) = (tire.fz(), tire.rr);
     m.set(K::PDX1, c.mu_p);
     m.set(K::PKX1, c.c_sigma / fz);
     m.set(K::PCX1, 1.4);
@@ -353,99 +364,128 @@ pub fn fit_mf(
         Version::V61 => (K::PKY6, c.c_gamma / fz),
     };
     m.set(shift.0, shift.1);
+    shift.0
+}
 
-    struct Plan {
-        name: &'static str,
-        output: Output,
-        keys: Vec<K>,
-        grid: usize,
-        scan: Option<(K, K)>,
-    }
-    let plans = vec![
-        Plan {
+/// The fit's stages in order (`shift`: the camber shift coefficient of the version).
+fn stages(shift: K) -> Vec<ChannelPlan> {
+    vec![
+        ChannelPlan {
             name: "fx_pure",
             output: Output::Fx,
             keys: vec![K::PCX1, K::PDX1, K::PEX1, K::PEX4, K::PKX1],
             grid: PURE_SL,
             scan: None,
         },
-        Plan {
+        ChannelPlan {
             name: "fy_pure",
             output: Output::Fy,
             keys: vec![K::PCY1, K::PDY1, K::PEY1, K::PKY1],
             grid: PURE_ALPHA,
             scan: None,
         },
-        Plan {
+        ChannelPlan {
             name: "mz_pure",
             output: Output::Mz,
             keys: vec![K::QBZ1, K::QCZ1, K::QDZ1, K::QEZ1],
             grid: PURE_ALPHA,
             scan: None,
         },
-        Plan {
+        ChannelPlan {
             name: "fx_combined",
             output: Output::Fx,
             keys: vec![K::RBX1, K::RBX2, K::RCX1, K::REX1],
             grid: COMBINED,
             scan: Some((K::RBX1, K::RBX2)),
         },
-        Plan {
+        ChannelPlan {
             name: "fy_combined",
             output: Output::Fy,
             keys: vec![K::RBY1, K::RBY2, K::RCY1, K::REY1],
             grid: COMBINED,
             scan: Some((K::RBY1, K::RBY2)),
         },
-        Plan {
+        ChannelPlan {
             name: "mz_combined",
             output: Output::Mz,
             keys: vec![K::SSZ1, K::SSZ2],
             grid: COMBINED,
             scan: None,
         },
-        Plan {
+        ChannelPlan {
             name: "fy_camber",
             output: Output::Fy,
-            keys: vec![shift.0, K::PVY3, K::PKY3, K::PDY3, K::PEY4],
+            keys: vec![shift, K::PVY3, K::PKY3, K::PDY3, K::PEY4],
             grid: CAMBER,
             scan: None,
         },
-        Plan {
+        ChannelPlan {
             name: "mz_camber",
             output: Output::Mz,
             keys: vec![K::QHZ3, K::QDZ8, K::QDZ3, K::QEZ5, K::QBZ5],
             grid: CAMBER,
             scan: None,
         },
-    ];
+    ]
+}
+
+/// The weighting functions' slope and its variation (`k`, `k2`) from a coarse scan, for a
+/// start in the right basin (at RBX2 = 0 the fit cannot move RBX2: cos(atan(RBX2 κ)) is
+/// even in it).
+fn scan(
+    m: &mut Coefficients,
+    (k, k2): (K, K),
+    pts: &[MfPoint],
+    target: &[f64],
+    out: Output,
+    fz: f64,
+) {
+    let mut best = (f64::INFINITY, m.get(k), m.get(k2));
+    for b in [1.0, 2.0, 4.0, 8.0, 16.0, 32.0, 64.0] {
+        for b2 in [1.0, 3.0, 10.0, 30.0] {
+            let mut trial = m.clone();
+            trial.set(k, b);
+            trial.set(k2, b2);
+            let r: f64 = residuals(&trial, pts, target, out, fz).map(|r| r * r).sum();
+            if r < best.0 {
+                best = (r, b, b2);
+            }
+        }
+    }
+    m.set(k, best.1);
+    m.set(k2, best.2);
+}
+
+/// Fits the Magic Formula `version` to the brush tire: see the module docs. `c` gives the
+/// starting values (stiffnesses, peak, trail) and the relaxation lengths.
+pub fn fit_mf(
+    tire: &Tire,
+    disc: &Discretization,
+    c: &Characteristics,
+    version: Version,
+) -> Result<MfFit> {
+    let fz = tire.fz();
+    let alpha_max = (super::FIT_RANGE * c.sigma_s).atan();
+    let (mut m, from_brush) = from_brush(tire, c, version, alpha_max);
+    // Each grid solved once.
+    let (fit_pts, check_pts) = (grids(alpha_max, false), grids(alpha_max, true));
+    let solve_all = |grids: &[Vec<MfPoint>; 4]| -> Result<Vec<Vec<MfForces>>> {
+        grids
+            .iter()
+            .map(|pts| pts.iter().map(|p| brush_at(tire, disc, p)).collect())
+            .collect()
+    };
+    let (fit_brush, check_brush) = (solve_all(&fit_pts)?, solve_all(&check_pts)?);
+    let shift = start_values(&mut m, tire, c, version);
     let mut channels = Vec::new();
-    for plan in plans {
+    for plan in stages(shift) {
         let (pts, check) = (&fit_pts[plan.grid], &check_pts[plan.grid]);
         let target: Vec<f64> = fit_brush[plan.grid]
             .iter()
             .map(|f| plan.output.of(f))
             .collect();
-        if let Some((k, k2)) = plan.scan {
-            // The weighting functions' slope and its variation: a coarse scan for a start in
-            // the right basin (at RBX2 = 0 the fit cannot move RBX2: cos(atan(RBX2 κ)) is
-            // even in it).
-            let mut best = (f64::INFINITY, m.get(k), m.get(k2));
-            for b in [1.0, 2.0, 4.0, 8.0, 16.0, 32.0, 64.0] {
-                for b2 in [1.0, 3.0, 10.0, 30.0] {
-                    let mut trial = m.clone();
-                    trial.set(k, b);
-                    trial.set(k2, b2);
-                    let r: f64 = residuals(&trial, pts, &target, plan.output, fz)
-                        .map(|r| r * r)
-                        .sum();
-                    if r < best.0 {
-                        best = (r, b, b2);
-                    }
-                }
-            }
-            m.set(k, best.1);
-            m.set(k2, best.2);
+        if let Some(pair) = plan.scan {
+            scan(&mut m, pair, pts, &target, plan.output, fz);
         }
         m = fit_stage(&m, &plan.keys, pts, &target, plan.output, fz);
         let brush: Vec<f64> = check_brush[plan.grid]

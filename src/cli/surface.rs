@@ -166,9 +166,8 @@ pub(crate) fn parse_shard(s: &str, total: usize) -> Result<(usize, usize)> {
 /// The rows a run solves and how it writes them (`--shard`, `--format`, `--chunk`), checked
 /// before anything else.
 struct Job {
-    grid: Grid,
+    req: sf::Request,
     shard: Option<(usize, usize)>,
-    rows: std::ops::Range<usize>,
     parquet: bool,
 }
 
@@ -209,10 +208,14 @@ impl Job {
         if !(1..=sf::MAX_CHUNK).contains(&a.chunk) {
             bail!("--chunk {}: allowed 1 to {}", a.chunk, sf::MAX_CHUNK);
         }
-        Ok(Job {
-            grid,
-            shard,
+        let disc = discretization(&a.common)?;
+        let req = sf::Request {
             rows,
+            ..sf::Request::new(grid, disc, a.chunk)
+        };
+        Ok(Job {
+            req,
+            shard,
             parquet,
         })
     }
@@ -252,7 +255,7 @@ impl Outputs {
         let tydex = a.tydex.as_deref().map(|p| set.file(p)).transpose()?;
         let report = a.report.as_deref().map(|p| set.file(p)).transpose()?;
         if tydex.is_some() {
-            tydex_check(tire, &job.grid)?;
+            tydex_check(tire, &job.req.grid)?;
         }
         Ok(Outputs {
             csv,
@@ -329,14 +332,14 @@ impl Meta<'_> {
     /// The sidecar's JSON after `elapsed` seconds.
     fn json(&self, sink: &Sink<'_>, elapsed: f64) -> serde_json::Value {
         let (a, disc) = (self.a, self.disc);
-        let total = self.job.rows.len();
-        let columns: Vec<&str> = self.job.grid.columns().iter().map(|c| c.name).collect();
+        let total = self.job.req.rows.len();
+        let columns: Vec<&str> = self.job.req.grid.columns().iter().map(|c| c.name).collect();
         serde_json::json!({
             "bristle_version": env!("CARGO_PKG_VERSION"),
             (if self.job.parquet { "parquet" } else { "csv" }): a.out.file_name().map(|n| n.to_string_lossy().into_owned()),
             "rows": total,
             "columns": columns,
-            "grid": self.job.grid.to_json(),
+            "grid": self.job.req.grid.to_json(),
             "params": tire_json(self.tire),
             "engine": self.engine.0,
             "device": self.engine.1,
@@ -355,8 +358,8 @@ impl Meta<'_> {
 pub(crate) fn run(a: &SurfaceArgs) -> Result<()> {
     let job = Job::parse(a)?;
     let tire = load_tire(&a.common)?;
-    job.grid.validate_for(&tire)?;
-    let disc = discretization(&a.common)?;
+    job.req.grid.validate_for(&tire)?;
+    let disc = job.req.disc;
     let mut set = OutputSet::new(&inputs(&a.common));
     let outs = Outputs::claim(a, &job, &mut set, &tire)?;
     let mut solver = open_engine(&a.common)?;
@@ -384,9 +387,9 @@ pub(crate) fn run(a: &SurfaceArgs) -> Result<()> {
     let mut sink = Sink {
         tire: &tire,
         disc: &disc,
-        head: outs.report.is_some().then(|| vec![job.grid.header()]),
+        head: outs.report.is_some().then(|| vec![job.req.grid.header()]),
         tydex_rows: outs.tydex.is_some().then(Vec::new),
-        collector: bristle::render::surface_plots::PlotCollector::new(&job.grid),
+        collector: bristle::render::surface_plots::PlotCollector::new(&job.req.grid),
         fallbacks: 0,
         accuracy: Accuracy::default(),
     };
@@ -399,9 +402,9 @@ pub(crate) fn run(a: &SurfaceArgs) -> Result<()> {
         json["shard"] = serde_json::json!({
             "index": k,
             "count": n,
-            "first_row": job.rows.start,
-            "end_row": job.rows.end,
-            "grid_rows": job.grid.len(),
+            "first_row": job.req.rows.start,
+            "end_row": job.req.rows.end,
+            "grid_rows": job.req.grid.len(),
         });
     }
     if let Some((_, side)) = &outs.side {
@@ -449,7 +452,7 @@ fn solve_rows(
 ) -> Result<f64> {
     use std::io::IsTerminal;
     let bar = (!a.quiet && std::io::stderr().is_terminal()).then(|| {
-        let b = indicatif::ProgressBar::new(job.rows.len() as u64);
+        let b = indicatif::ProgressBar::new(job.req.rows.len() as u64);
         if let Ok(st) = indicatif::ProgressStyle::with_template(
             "{bar:40} {pos}/{len} points, {per_sec}, eta {eta}",
         ) {
@@ -463,20 +466,16 @@ fn solve_rows(
         }
     };
     let t0 = std::time::Instant::now();
-    let (tire, disc, grid) = (meta.tire, meta.disc, &job.grid);
+    let (tire, grid) = (meta.tire, &job.req.grid);
     let elapsed = if job.parquet {
-        write_parquet(set, csv, a, job, solver, sink, progress, t0, meta)?
+        write_parquet(set, csv, solver, sink, progress, t0, meta)?
     } else {
         set.write(csv, |w| {
             let err = io_err(&a.out);
             writeln!(w, "{}", grid.header()).map_err(&err)?;
-            sf::run_rows(
+            job.req.run(
                 tire,
-                disc,
-                grid,
-                job.rows.clone(),
                 solver,
-                a.chunk,
                 &crate::CANCEL,
                 |start, pts, res, fb, tol_fb| {
                     let text = sf::format_rows(pts, res);
@@ -516,7 +515,7 @@ fn tell(
         );
     }
     accuracy.warn(sink.disc);
-    let total = job.rows.len();
+    let total = job.req.rows.len();
     eprintln!(
         "bristle: {} on {} in {elapsed:.3} s ({:.0} points/s) -> {}{}{}{}",
         plural(total, "point"),
@@ -549,12 +548,9 @@ fn kernel_since(solver: &dyn bristle::engine::Solver, before: Option<f64>) -> se
 /// The surface as Parquet (`bristle::io::columnar`): one row group per chunk as it finishes; the
 /// footer's key-value metadata `bristle` is the sidecar's JSON (from `meta`, with the run
 /// time since `t0` once the last chunk is written); returns that run time.
-#[allow(clippy::too_many_arguments, reason = "the run's parts")]
 fn write_parquet(
     set: &mut OutputSet,
     out: &OutputFile,
-    a: &SurfaceArgs,
-    job: &Job,
     solver: &mut dyn bristle::engine::Solver,
     sink: &mut Sink<'_>,
     progress: impl FnMut(usize),
@@ -563,18 +559,15 @@ fn write_parquet(
 ) -> Result<f64> {
     #[cfg(feature = "parquet")]
     {
-        let columns = job.grid.columns();
+        let job = meta.job;
+        let columns = job.req.grid.columns();
         let mut elapsed = 0.0;
         let kernel0 = solver.gpu_kernel_seconds();
         set.write_send(out, |w| {
             let mut pq = bristle::io::columnar::SurfaceParquet::new(w, &columns)?;
-            sf::run_rows(
+            job.req.run(
                 meta.tire,
-                meta.disc,
-                &job.grid,
-                job.rows.clone(),
                 solver,
-                a.chunk,
                 &crate::CANCEL,
                 |start, pts, res, fb, tol_fb| {
                     pq.write_chunk(pts, res)?;
@@ -591,7 +584,7 @@ fn write_parquet(
     }
     #[cfg(not(feature = "parquet"))]
     {
-        let _ = (set, out, a, job, solver, sink, progress, t0, meta);
+        let _ = (set, out, solver, sink, progress, t0, meta);
         bail!("this bristle was built without the `parquet` feature: write CSV (--out FILE.csv)")
     }
 }

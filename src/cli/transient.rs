@@ -12,7 +12,8 @@ use bristle::transient::general::{History, Start};
 use bristle::transient::request::PatternSnapshot;
 use bristle::transient::sweep::Harmonic;
 use bristle::transient::{
-    self as tr, Direction, Drive, Input, Model, Models, Outcome, Plan, Request, TimeMap, Trace,
+    self as tr, Direction, Drive, Input, Model, Models, Outcome, Plan, Request, SineSweep, TimeMap,
+    Trace,
 };
 use clap::{Args, ValueEnum};
 use std::path::{Path, PathBuf};
@@ -411,13 +412,13 @@ fn batch_drive(a: &TransientArgs, values: Option<Vec<f64>>, wl: Option<Range>) -
             if w.from <= 0.0 {
                 bail!("--wavelength {}: allowed > 0 m", w.from);
             }
-            Ok(Drive::Sweep {
+            Ok(Drive::Sweep(SineSweep {
                 dir,
                 amplitudes: values.unwrap_or_else(|| vec![v]),
                 wavelengths: w.values(),
                 offset: a.offset,
                 phi: a.phi,
-            })
+            }))
         }
         (InputKind::Step, _) => Ok(Drive::Steps {
             dir,
@@ -831,16 +832,10 @@ fn write_steps(
 fn run_sweep(a: &TransientArgs, p: Prepared) -> Result<()> {
     let (tire, plan, req) = (&p.tire, &p.plan, &p.parsed.request);
     let (mut set, csv) = (p.set, p.csv);
-    let Drive::Sweep {
-        dir,
-        wavelengths,
-        offset,
-        phi,
-        ..
-    } = &req.drive
-    else {
+    let Drive::Sweep(sw) = &req.drive else {
         bail!("internal error: not a sweep")
     };
+    let (dir, wavelengths, offset, phi) = (&sw.dir, &sw.wavelengths, &sw.offset, &sw.phi);
     // The pictures (gain, and phase in <stem>_phase.svg) are claimed before solving.
     let pictures = match &a.svg {
         Some(p) => {

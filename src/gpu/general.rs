@@ -562,11 +562,7 @@ mod tests {
     /// MAX_CHUNK_BYTES; a case that cannot fit at all gives 0.
     #[test]
     fn chunks_fit_every_buffer() {
-        let limits = wgpu::Limits {
-            max_storage_buffer_binding_size: 128 << 20,
-            max_buffer_size: 256 << 20,
-            ..wgpu::Limits::downlevel_defaults()
-        };
+        let limits = crate::gpu::test_limits();
         // The default grid: 48 lines of 201 slots, 2000 steps, f32.
         let b = CaseBytes::new(48, 201, 2000, 4);
         let n = b.chunk(&limits) as u64;

@@ -406,3 +406,13 @@ pub(crate) fn error_chain(e: &dyn std::error::Error) -> String {
     }
     s
 }
+
+/// The limits of the chunking tests: a 128 MiB storage binding, 256 MiB buffers.
+#[cfg(test)]
+pub(crate) fn test_limits() -> wgpu::Limits {
+    wgpu::Limits {
+        max_storage_buffer_binding_size: 128 << 20,
+        max_buffer_size: 256 << 20,
+        ..wgpu::Limits::downlevel_defaults()
+    }
+}

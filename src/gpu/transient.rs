@@ -468,11 +468,7 @@ mod tests {
     /// counted.
     #[test]
     fn chunks_fit_every_buffer() {
-        let limits = wgpu::Limits {
-            max_storage_buffer_binding_size: 128 << 20,
-            max_buffer_size: 256 << 20,
-            ..wgpu::Limits::downlevel_defaults()
-        };
+        let limits = crate::gpu::test_limits();
         let cells = 1024;
         let steps = 100; // a short run: 101 rows of 8 bytes per case
         let (out, state) = ((steps + 1) * 8, (cells + 3) * 4);

@@ -398,24 +398,14 @@ impl LinePlot {
         let (ml, mt, pw, ph) = (f.ml, f.mt, f.pw, f.ph);
         let xstep = if xt.len() > 1 { xt[1] - xt[0] } else { 1.0 };
         let ystep = if yt.len() > 1 { yt[1] - yt[0] } else { 1.0 };
-        let vline = |s: &mut String, x: f64| {
+        let segment = |s: &mut String, (x1, y1): (f64, f64), (x2, y2): (f64, f64)| {
             let _ = writeln!(
                 s,
-                r#"<line x1="{0:.2}" y1="{1:.2}" x2="{0:.2}" y2="{2:.2}"/>"#,
-                f.px(x),
-                mt,
-                mt + ph
+                r#"<line x1="{x1:.2}" y1="{y1:.2}" x2="{x2:.2}" y2="{y2:.2}"/>"#
             );
         };
-        let hline = |s: &mut String, y: f64| {
-            let _ = writeln!(
-                s,
-                r#"<line x1="{1:.2}" y1="{0:.2}" x2="{2:.2}" y2="{0:.2}"/>"#,
-                f.py(y),
-                ml,
-                ml + pw
-            );
-        };
+        let vline = |s: &mut String, x: f64| segment(s, (f.px(x), mt), (f.px(x), mt + ph));
+        let hline = |s: &mut String, y: f64| segment(s, (ml, f.py(y)), (ml + pw, f.py(y)));
         // Grid and ticks.
         let _ = writeln!(s, r##"<g stroke="#e4e4e4" stroke-width="1">"##);
         xt.iter().for_each(|&t| vline(s, t));
@@ -600,107 +590,207 @@ const BOX_HEIGHT: f64 = 0.8;
 /// coloured by height with its shadow on the floor.
 pub fn surface_view(title: &str, labels: [&str; 3], mesh: &Mesh3) -> String {
     let (w, h) = (780.0, 620.0);
-    let mut lo = [f64::INFINITY; 3];
-    let mut hi = [f64::NEG_INFINITY; 3];
-    for p in mesh
-        .points
-        .iter()
-        .filter(|p| p.iter().all(|v| v.is_finite()))
-    {
+    let v = View::fit(mesh, (w, h));
+    let mut s = svg_open(w, h, title);
+    v.panes(&mut s);
+    let (rows, cols) = (mesh.rows, mesh.cols);
+    if rows >= 2 && cols >= 2 && mesh.points.len() == rows * cols {
+        v.faces(&mut s, mesh);
+    } else {
+        v.curve(&mut s, mesh);
+    }
+    // Ticks and labels: x and y on the floor's front edges, z on the leftmost vertical edge.
+    let floor_centre = v.scr([0.0, 0.0, v.far[2]]);
+    let outward_from = |u: [f64; 3]| {
+        let (x, y) = v.scr(u);
+        let (dx, dy) = (x - floor_centre.0, y - floor_centre.1);
+        let n = (dx * dx + dy * dy).sqrt().max(1e-9);
+        (dx / n, dy / n)
+    };
+    let x_edge = [0.0, v.near[1], v.far[2]];
+    v.axis_edge(&mut s, 0, x_edge, outward_from(x_edge), labels[0]);
+    let y_edge = [v.near[0], 0.0, v.far[2]];
+    v.axis_edge(&mut s, 1, y_edge, outward_from(y_edge), labels[1]);
+    let z_edge = [(-1.0, -1.0), (-1.0, 1.0), (1.0, -1.0), (1.0, 1.0)]
+        .into_iter()
+        .map(|(sx, sy)| [sx, sy, 0.0])
+        .min_by(|a, b| v.scr(*a).0.total_cmp(&v.scr(*b).0))
+        .expect("four edges");
+    v.axis_edge(&mut s, 2, z_edge, (-1.0, 0.0), labels[2]);
+    colour_bar(&mut s, (w, h), (v.lo[2], v.hi[2]), &v.tk[2], labels[2]);
+    s.push_str("</svg>\n");
+    s
+}
+
+/// The box of [`surface_view`] and its projection: each axis's nice limits and ticks, the
+/// box's half-sizes, the viewer's frame (view, right, up), the screen scale and origin, and
+/// the back and front sides of the box on each axis.
+struct View {
+    lo: [f64; 3],
+    hi: [f64; 3],
+    tk: Vec<Vec<f64>>,
+    half: [f64; 3],
+    view: [f64; 3],
+    right: [f64; 3],
+    up: [f64; 3],
+    k: f64,
+    origin: (f64, f64),
+    far: [f64; 3],
+    near: [f64; 3],
+}
+
+fn dot3(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+fn finite3(p: &[f64; 3]) -> bool {
+    p.iter().all(|v| v.is_finite())
+}
+
+impl View {
+    /// The limits of the finite points of `mesh`, the box fitted into the drawing area of a
+    /// `page` = (w, h) picture left of the colour bar.
+    fn fit(mesh: &Mesh3, (w, h): (f64, f64)) -> View {
+        let mut lo = [f64::INFINITY; 3];
+        let mut hi = [f64::NEG_INFINITY; 3];
+        for p in mesh.points.iter().filter(|p| finite3(p)) {
+            for a in 0..3 {
+                lo[a] = lo[a].min(p[a]);
+                hi[a] = hi[a].max(p[a]);
+            }
+        }
+        let mut tk: Vec<Vec<f64>> = Vec::with_capacity(3);
         for a in 0..3 {
-            lo[a] = lo[a].min(p[a]);
-            hi[a] = hi[a].max(p[a]);
+            let (l0, l1, t) = nice_axis(lo[a], hi[a]);
+            (lo[a], hi[a]) = (l0, l1);
+            tk.push(t);
+        }
+        let half = [1.0, 1.0, BOX_HEIGHT];
+        let (sa, ca) = VIEW_AZIMUTH.sin_cos();
+        let (se, ce) = VIEW_ELEVATION.sin_cos();
+        let view = [ce * ca, ce * sa, se];
+        let right = [-sa, ca, 0.0];
+        let up = [-se * ca, -se * sa, ce];
+        // Fit the box's corners into the drawing area left of the colour bar.
+        let corners: Vec<[f64; 3]> = (0..8)
+            .map(|c| [0, 1, 2].map(|a| if c >> a & 1 == 1 { half[a] } else { -half[a] }))
+            .collect();
+        let (mut bx0, mut bx1, mut by0, mut by1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+        for &c in &corners {
+            let (x, y) = (dot3(c, right), dot3(c, up));
+            (bx0, bx1, by0, by1) = (bx0.min(x), bx1.max(x), by0.min(y), by1.max(y));
+        }
+        let (ax0, ax1, ay0, ay1) = (110.0, w - 200.0, 70.0, h - 80.0);
+        let k = ((ax1 - ax0) / (bx1 - bx0)).min((ay1 - ay0) / (by1 - by0));
+        let origin = (
+            0.5 * (ax0 + ax1) - k * 0.5 * (bx0 + bx1),
+            0.5 * (ay0 + ay1) + k * 0.5 * (by0 + by1),
+        );
+        let far = [0, 1, 2].map(|a| -view[a].signum() * half[a]);
+        let near = [0, 1, 2].map(|a| view[a].signum() * half[a]);
+        View {
+            lo,
+            hi,
+            tk,
+            half,
+            view,
+            right,
+            up,
+            k,
+            origin,
+            far,
+            near,
         }
     }
-    let mut tk: Vec<Vec<f64>> = Vec::with_capacity(3);
-    for a in 0..3 {
-        let (l0, l1, t) = nice_axis(lo[a], hi[a]);
-        (lo[a], hi[a]) = (l0, l1);
-        tk.push(t);
-    }
-    let half = [1.0, 1.0, BOX_HEIGHT];
-    let norm = |p: [f64; 3]| -> [f64; 3] {
+
+    /// A point in the box's units ([−1, 1]², [−BOX_HEIGHT, BOX_HEIGHT]).
+    fn norm(&self, p: [f64; 3]) -> [f64; 3] {
+        let (lo, hi, half) = (self.lo, self.hi, self.half);
         [0, 1, 2].map(|a| half[a] * (2.0 * (p[a] - lo[a]) / (hi[a] - lo[a]) - 1.0))
-    };
-    let (sa, ca) = VIEW_AZIMUTH.sin_cos();
-    let (se, ce) = VIEW_ELEVATION.sin_cos();
-    let view = [ce * ca, ce * sa, se];
-    let right = [-sa, ca, 0.0];
-    let up = [-se * ca, -se * sa, ce];
-    let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-    // Fit the box's corners into the drawing area left of the colour bar.
-    let corners: Vec<[f64; 3]> = (0..8)
-        .map(|c| [0, 1, 2].map(|a| if c >> a & 1 == 1 { half[a] } else { -half[a] }))
-        .collect();
-    let (mut bx0, mut bx1, mut by0, mut by1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
-    for &c in &corners {
-        let (x, y) = (dot(c, right), dot(c, up));
-        (bx0, bx1, by0, by1) = (bx0.min(x), bx1.max(x), by0.min(y), by1.max(y));
     }
-    let (ax0, ax1, ay0, ay1) = (110.0, w - 200.0, 70.0, h - 80.0);
-    let k = ((ax1 - ax0) / (bx1 - bx0)).min((ay1 - ay0) / (by1 - by0));
-    let (ox, oy) = (
-        0.5 * (ax0 + ax1) - k * 0.5 * (bx0 + bx1),
-        0.5 * (ay0 + ay1) + k * 0.5 * (by0 + by1),
-    );
-    let scr = |u: [f64; 3]| (ox + k * dot(u, right), oy - k * dot(u, up));
-    let proj = |p: [f64; 3]| scr(norm(p));
-    let pts = |us: &[[f64; 3]]| -> String {
+
+    /// A point of the box on the screen.
+    fn scr(&self, u: [f64; 3]) -> (f64, f64) {
+        (
+            self.origin.0 + self.k * dot3(u, self.right),
+            self.origin.1 - self.k * dot3(u, self.up),
+        )
+    }
+
+    /// Points of the box as an SVG points list.
+    fn pts(&self, us: &[[f64; 3]]) -> String {
         us.iter()
             .map(|&u| {
-                let (x, y) = scr(u);
+                let (x, y) = self.scr(u);
                 format!("{x:.1},{y:.1}")
             })
             .collect::<Vec<_>>()
             .join(" ")
-    };
-    let nt = |a: usize, t: f64| half[a] * (2.0 * (t - lo[a]) / (hi[a] - lo[a]) - 1.0);
-    let zcol = |z: f64| viridis((z - lo[2]) / (hi[2] - lo[2]));
+    }
 
-    let mut s = svg_open(w, h, title);
-    // The three back panes (each at the far side of its axis) with grid lines at the ticks.
-    let far = [0, 1, 2].map(|a| -view[a].signum() * half[a]);
-    let near = [0, 1, 2].map(|a| view[a].signum() * half[a]);
-    let _ = writeln!(
-        s,
-        r##"<g class="panes" stroke="#c8c8c8" stroke-width="0.8">"##
-    );
-    for a in 0..3 {
-        let (b, c) = ((a + 1) % 3, (a + 2) % 3);
-        let corner = |sb: f64, sc: f64| {
-            let mut u = [0.0; 3];
-            u[a] = far[a];
-            u[b] = sb * half[b];
-            u[c] = sc * half[c];
-            u
-        };
-        let quad = [
-            corner(-1.0, -1.0),
-            corner(1.0, -1.0),
-            corner(1.0, 1.0),
-            corner(-1.0, 1.0),
-        ];
-        let _ = writeln!(s, r##"<polygon points="{}" fill="#f3f3f3"/>"##, pts(&quad));
-        for (d, e) in [(b, c), (c, b)] {
-            for &t in &tk[d] {
-                let mut u0 = [0.0; 3];
-                u0[a] = far[a];
-                u0[d] = nt(d, t);
-                u0[e] = -half[e];
-                let mut u1 = u0;
-                u1[e] = half[e];
-                let _ = writeln!(s, r#"<polyline points="{}" fill="none"/>"#, pts(&[u0, u1]));
+    /// The tick `t` of axis `a` in the box's units.
+    fn nt(&self, a: usize, t: f64) -> f64 {
+        self.half[a] * (2.0 * (t - self.lo[a]) / (self.hi[a] - self.lo[a]) - 1.0)
+    }
+
+    /// The colour of the height z.
+    fn zcol(&self, z: f64) -> [f64; 3] {
+        viridis((z - self.lo[2]) / (self.hi[2] - self.lo[2]))
+    }
+
+    /// The three back panes (each at the far side of its axis) with grid lines at the ticks.
+    fn panes(&self, s: &mut String) {
+        let (far, half) = (self.far, self.half);
+        let _ = writeln!(
+            s,
+            r##"<g class="panes" stroke="#c8c8c8" stroke-width="0.8">"##
+        );
+        for a in 0..3 {
+            let (b, c) = ((a + 1) % 3, (a + 2) % 3);
+            let corner = |sb: f64, sc: f64| {
+                let mut u = [0.0; 3];
+                u[a] = far[a];
+                u[b] = sb * half[b];
+                u[c] = sc * half[c];
+                u
+            };
+            let quad = [
+                corner(-1.0, -1.0),
+                corner(1.0, -1.0),
+                corner(1.0, 1.0),
+                corner(-1.0, 1.0),
+            ];
+            let _ = writeln!(
+                s,
+                r##"<polygon points="{}" fill="#f3f3f3"/>"##,
+                self.pts(&quad)
+            );
+            for (d, e) in [(b, c), (c, b)] {
+                for &t in &self.tk[d] {
+                    let mut u0 = [0.0; 3];
+                    u0[a] = far[a];
+                    u0[d] = self.nt(d, t);
+                    u0[e] = -half[e];
+                    let mut u1 = u0;
+                    u1[e] = half[e];
+                    let _ = writeln!(
+                        s,
+                        r#"<polyline points="{}" fill="none"/>"#,
+                        self.pts(&[u0, u1])
+                    );
+                }
             }
         }
+        let _ = writeln!(s, "</g>");
     }
-    let _ = writeln!(s, "</g>");
-    // The surface.
-    let finite = |p: &[f64; 3]| p.iter().all(|v| v.is_finite());
-    let (rows, cols) = (mesh.rows, mesh.cols);
-    if rows >= 2 && cols >= 2 && mesh.points.len() == rows * cols {
+
+    /// The surface: its faces lit and coloured by height, back to front.
+    fn faces(&self, s: &mut String, mesh: &Mesh3) {
+        let (rows, cols) = (mesh.rows, mesh.cols);
+        let (view, up, right) = (self.view, self.up, self.right);
         let light = {
             let l = [0, 1, 2].map(|a| view[a] + 0.8 * up[a] - 0.4 * right[a]);
-            let n = dot(l, l).sqrt();
+            let n = dot3(l, l).sqrt();
             l.map(|v| v / n)
         };
         let mut faces: Vec<(f64, String)> = Vec::with_capacity((rows - 1) * (cols - 1));
@@ -712,11 +802,11 @@ pub fn surface_view(title: &str, labels: [&str; 3], mesh: &Mesh3) -> String {
                     mesh.points[(r + 1) * cols + c + 1],
                     mesh.points[(r + 1) * cols + c],
                 ];
-                if !q.iter().all(finite) {
+                if !q.iter().all(finite3) {
                     continue;
                 }
-                let u = q.map(norm);
-                let depth = u.iter().map(|&v| dot(v, view)).sum::<f64>() / 4.0;
+                let u = q.map(|p| self.norm(p));
+                let depth = u.iter().map(|&v| dot3(v, view)).sum::<f64>() / 4.0;
                 let d1 = [0, 1, 2].map(|a| u[2][a] - u[0][a]);
                 let d2 = [0, 1, 2].map(|a| u[3][a] - u[1][a]);
                 let n = [
@@ -724,19 +814,19 @@ pub fn surface_view(title: &str, labels: [&str; 3], mesh: &Mesh3) -> String {
                     d1[2] * d2[0] - d1[0] * d2[2],
                     d1[0] * d2[1] - d1[1] * d2[0],
                 ];
-                let nn = dot(n, n).sqrt();
+                let nn = dot3(n, n).sqrt();
                 let shade = if nn > 0.0 {
-                    0.72 + 0.28 * (dot(n, light) / nn).abs()
+                    0.72 + 0.28 * (dot3(n, light) / nn).abs()
                 } else {
                     1.0
                 };
                 let z = q.iter().map(|p| p[2]).sum::<f64>() / 4.0;
-                let fill = zcol(z).map(|v| v * shade);
+                let fill = self.zcol(z).map(|v| v * shade);
                 faces.push((
                     depth,
                     format!(
                         r#"<polygon class="face" points="{}" fill="{}" stroke="{}"/>"#,
-                        pts(&u),
+                        self.pts(&u),
                         hex(fill),
                         hex(fill.map(|v| 0.6 * v))
                     ),
@@ -750,14 +840,16 @@ pub fn surface_view(title: &str, labels: [&str; 3], mesh: &Mesh3) -> String {
             let _ = writeln!(s, "{f}");
         }
         let _ = writeln!(s, "</g>");
-    } else {
-        // A curve: its shadow on the floor, then segments coloured by height.
+    }
+
+    /// A one-row mesh: its shadow on the floor, then segments coloured by height.
+    fn curve(&self, s: &mut String, mesh: &Mesh3) {
         let shadow = path_data(
             mesh.points.iter().map(|p| {
-                finite(p).then(|| {
-                    let mut u = norm(*p);
-                    u[2] = far[2];
-                    scr(u)
+                finite3(p).then(|| {
+                    let mut u = self.norm(*p);
+                    u[2] = self.far[2];
+                    self.scr(u)
                 })
             }),
             1,
@@ -771,25 +863,31 @@ pub fn surface_view(title: &str, labels: [&str; 3], mesh: &Mesh3) -> String {
             r#"<g class="curve" stroke-width="2.4" stroke-linecap="round">"#
         );
         for pq in mesh.points.windows(2) {
-            if finite(&pq[0]) && finite(&pq[1]) {
-                let ((x0, y0), (x1, y1)) = (proj(pq[0]), proj(pq[1]));
+            if finite3(&pq[0]) && finite3(&pq[1]) {
+                let (x0, y0) = self.scr(self.norm(pq[0]));
+                let (x1, y1) = self.scr(self.norm(pq[1]));
                 let _ = writeln!(
                     s,
                     r#"<line x1="{x0:.1}" y1="{y0:.1}" x2="{x1:.1}" y2="{y1:.1}" stroke="{}"/>"#,
-                    hex(zcol(0.5 * (pq[0][2] + pq[1][2])))
+                    hex(self.zcol(0.5 * (pq[0][2] + pq[1][2])))
                 );
             }
         }
         let _ = writeln!(s, "</g>");
     }
-    // Ticks and labels: x and y on the floor's front edges, z on the leftmost vertical edge.
-    let floor_centre = scr([0.0, 0.0, far[2]]);
-    let axis_edge = |s: &mut String, a: usize, fixed: [f64; 3], outward: (f64, f64)| {
-        let step = if tk[a].len() > 1 {
-            tk[a][1] - tk[a][0]
-        } else {
-            1.0
-        };
+
+    /// The ticks and the label `label` of axis `a` along the box edge through `fixed`,
+    /// written `outward` (a unit screen direction) from it.
+    fn axis_edge(
+        &self,
+        s: &mut String,
+        a: usize,
+        fixed: [f64; 3],
+        outward: (f64, f64),
+        label: &str,
+    ) {
+        let tk = &self.tk[a];
+        let step = if tk.len() > 1 { tk[1] - tk[0] } else { 1.0 };
         let anchor = if outward.0 > 0.35 {
             "start"
         } else if outward.0 < -0.35 {
@@ -798,10 +896,10 @@ pub fn surface_view(title: &str, labels: [&str; 3], mesh: &Mesh3) -> String {
             "middle"
         };
         let _ = writeln!(s, r##"<g class="axis" font-size="11" fill="#333">"##);
-        for (n, &t) in tk[a].iter().enumerate() {
+        for (n, &t) in tk.iter().enumerate() {
             let mut u = fixed;
-            u[a] = nt(a, t);
-            let (x, y) = scr(u);
+            u[a] = self.nt(a, t);
+            let (x, y) = self.scr(u);
             let _ = writeln!(
                 s,
                 r##"<line x1="{x:.1}" y1="{y:.1}" x2="{:.1}" y2="{:.1}" stroke="#666"/>"##,
@@ -822,8 +920,8 @@ pub fn surface_view(title: &str, labels: [&str; 3], mesh: &Mesh3) -> String {
         }
         // The vertical axis is labelled above its top, the floor's at their middles.
         let mut mid = fixed;
-        mid[a] = if a == 2 { half[2] } else { 0.0 };
-        let (x, y) = scr(mid);
+        mid[a] = if a == 2 { self.half[2] } else { 0.0 };
+        let (x, y) = self.scr(mid);
         let (lx, ly, anchor) = if a == 2 {
             (x, y - 18.0, "middle")
         } else {
@@ -832,29 +930,10 @@ pub fn surface_view(title: &str, labels: [&str; 3], mesh: &Mesh3) -> String {
         let _ = writeln!(
             s,
             r#"<text class="axislabel" x="{lx:.1}" y="{ly:.1}" text-anchor="{anchor}" font-size="14" fill="black">{}</text>"#,
-            esc(labels[a])
+            esc(label)
         );
         let _ = writeln!(s, "</g>");
-    };
-    let outward_from = |u: [f64; 3]| {
-        let (x, y) = scr(u);
-        let (dx, dy) = (x - floor_centre.0, y - floor_centre.1);
-        let n = (dx * dx + dy * dy).sqrt().max(1e-9);
-        (dx / n, dy / n)
-    };
-    let x_edge = [0.0, near[1], far[2]];
-    axis_edge(&mut s, 0, x_edge, outward_from(x_edge));
-    let y_edge = [near[0], 0.0, far[2]];
-    axis_edge(&mut s, 1, y_edge, outward_from(y_edge));
-    let z_edge = [(-1.0, -1.0), (-1.0, 1.0), (1.0, -1.0), (1.0, 1.0)]
-        .into_iter()
-        .map(|(sx, sy)| [sx, sy, 0.0])
-        .min_by(|a, b| scr(*a).0.total_cmp(&scr(*b).0))
-        .expect("four edges");
-    axis_edge(&mut s, 2, z_edge, (-1.0, 0.0));
-    colour_bar(&mut s, (w, h), (lo[2], hi[2]), &tk[2], labels[2]);
-    s.push_str("</svg>\n");
-    s
+    }
 }
 
 /// The colour bar of the surface view: the viridis map of z over `z` = (lo, hi) with the

@@ -1,6 +1,7 @@
 //! The pictures of `bristle surface`: Figs. 11.28–11.30 and 11.35–11.38 of the chapter,
 //! drawn from lines of the grid kept while the rows stream past (memory ∝ Nx + Ny).
 
+use super::svg::fmt;
 use crate::error::Result;
 use crate::model::Tire;
 use crate::render::plot::{family_colour, surface_view, LinePlot, Mesh3, Series};
@@ -102,16 +103,6 @@ fn value_text(name: &str, v: f64) -> String {
         format!("α = {}°", fmt(v))
     } else {
         format!("{name} = {}", fmt(v))
-    }
-}
-
-fn fmt(v: f64) -> String {
-    let s = format!("{v:.4}");
-    let s = s.trim_end_matches('0').trim_end_matches('.').to_string();
-    if s == "-0" {
-        "0".into()
-    } else {
-        s
     }
 }
 

@@ -151,7 +151,9 @@ pub fn field_svg(tire: &Tire, slip: &Slip, field: &Field) -> String {
     s
 }
 
-fn fmt(v: f64) -> String {
+/// `v` with at most 4 decimals, trailing zeros dropped, without a negative zero (the
+/// pictures' labels).
+pub(crate) fn fmt(v: f64) -> String {
     let s = format!("{v:.4}");
     let s = s.trim_end_matches('0').trim_end_matches('.').to_string();
     if s == "-0" {

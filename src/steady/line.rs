@@ -272,6 +272,15 @@ impl Ctx<'_> {
         None
     }
 
+    /// The normal s⊥ of the unit vector s and K⁻¹'s quadratic forms there: (s⊥, s·K⁻¹s,
+    /// s⊥·K⁻¹s, s⊥·K⁻¹s⊥) (the anisotropic sliding direction's terms, (11.62)–(11.67)).
+    fn forms(&self, s: V2) -> (V2, f64, f64, f64) {
+        let sp = V2::new(-s.y, s.x);
+        let ks = self.kinv * s;
+        let ksp = self.kinv * sp;
+        (sp, s.dot(&ks), sp.dot(&ks), sp.dot(&ksp))
+    }
+
     /// Sliding speed (λ − e')·s along s (11.67); sliding lasts while it is > 0 (11.68).
     fn speed(&self, x: f64, s: V2) -> f64 {
         let lam = self.lam(x);
@@ -279,12 +288,7 @@ impl Ctx<'_> {
         if self.iso {
             return lam.dot(&s) + mu1dp * self.kinv[(0, 0)];
         }
-        let sp = V2::new(-s.y, s.x);
-        let ks = self.kinv * s;
-        let ksp = self.kinv * sp;
-        let a = s.dot(&ks);
-        let b = sp.dot(&ks);
-        let d = sp.dot(&ksp);
+        let (sp, a, b, d) = self.forms(s);
         match self.l.model {
             SlidingModel::Algebraic => {
                 // θ' is that of λ's direction.
@@ -387,12 +391,7 @@ impl Ctx<'_> {
         let mu1 = self.l.mu1;
         let mu1dp = mu1 * self.dp(xm);
         let s = rotate(s0, d);
-        let sp = V2::new(-s.y, s.x);
-        let ks = self.kinv * s;
-        let ksp = self.kinv * sp;
-        let a = s.dot(&ks);
-        let b = sp.dot(&ks);
-        let d = sp.dot(&ksp);
+        let (sp, a, b, d) = self.forms(s);
         let n = lam.dot(&sp) + mu1dp * b;
         let dn = -lam.dot(&s) + mu1dp * (d - a);
         let f = n / (mu1 * d);
@@ -923,7 +922,6 @@ pub fn solve_line<O: LineObserver>(l: &Line, obs: &mut O) -> LineForces {
         f: V2::zeros(),
         m: 0.0,
     };
-    let steps = l.steps.max(1) as f64;
 
     enum State {
         Adh {
@@ -1005,7 +1003,7 @@ pub fn solve_line<O: LineObserver>(l: &Line, obs: &mut O) -> LineForces {
             }
             State::Slide {
                 xs,
-                mut st,
+                st,
                 check_start,
             } => {
                 out.signature = mix(out.signature, 2);
@@ -1021,60 +1019,7 @@ pub fn solve_line<O: LineObserver>(l: &Line, obs: &mut O) -> LineForces {
                     };
                     continue;
                 }
-                let len = xs + x0;
-                // ⌈steps·ℓ/2x0⌉, tolerant of the rounding of ℓ/2x0 (a whole line is `steps`).
-                let n = ((steps * len / (2.0 * x0) - 1e-9).ceil() as usize).max(1);
-                let h = len / n as f64;
-                let mut xn = xs;
-                let mut tau_n = ctx.tau(xs);
-                obs.sliding_node(xn, [st.s.x, st.s.y]);
-                let mut readhere = None;
-                // Both ends of the line are singular points (p → 0: the direction relaxes
-                // there like a power of the distance): a step that touches an edge is split
-                // into h/4 at the edge and 3h/4 (the anisotropic model grades inside its
-                // Runge–Kutta march instead).
-                let grade = ctx.iso || l.model != SlidingModel::Exact;
-                let lead = usize::from(grade && xs >= x0);
-                let tail = usize::from(grade);
-                let total = n + lead + tail;
-                for i in 0..total {
-                    let xn1 = if i + 1 == total {
-                        -x0
-                    } else if i < lead {
-                        x0 - 0.25 * h
-                    } else if i + 1 - lead < n {
-                        xs - (i + 1 - lead) as f64 * h
-                    } else {
-                        -x0 + 0.25 * h
-                    };
-                    if xn1 >= xn && xn1 > -x0 {
-                        // A graded node that rounds onto its neighbour (a zone of a few ulps).
-                        continue;
-                    }
-                    let xm = 0.5 * (xn + xn1);
-                    let (tm, tn1) = (ctx.tau(xm), ctx.tau(xn1));
-                    let step = ctx.step_tau(st, xn, xn1, tau_n, tm, tn1);
-                    let mid_stops = ctx.speed(xm, step.mid.s) <= 0.0;
-                    let end_speed = ctx.speed(xn1, step.end.s);
-                    let found = if !last_zone && (mid_stops || (xn1 > -x0 && end_speed <= 0.0)) {
-                        find_readhesion(&ctx, st, xn, xm, xn1, end_speed, x0)
-                    } else {
-                        None
-                    };
-                    if let Some((xr, piece)) = found {
-                        ctx.integrate_step(xn, xr, st, &piece, &mut acc);
-                        obs.sliding_node(xr, [piece.end.s.x, piece.end.s.y]);
-                        readhere = Some((xr, piece.end));
-                        break;
-                    }
-                    ctx.integrate_step(xn, xn1, st, &step, &mut acc);
-                    let next = step.end;
-                    obs.sliding_node(xn1, [next.s.x, next.s.y]);
-                    st = next;
-                    xn = xn1;
-                    tau_n = tn1;
-                }
-                obs.sliding_end();
+                let readhere = ctx.slide_zone(xs, st, last_zone, &mut acc, obs);
                 match readhere {
                     None => break,
                     Some((xr, sr)) => {
@@ -1093,6 +1038,80 @@ pub fn solve_line<O: LineObserver>(l: &Line, obs: &mut O) -> LineForces {
     out.fy = acc.f.y;
     out.mz = acc.m;
     out
+}
+
+impl Ctx<'_> {
+    /// A sliding zone from xs (the state `st` there) in steps of about 2x0/steps, each
+    /// step that touches an edge graded: the forces into `acc`; the re-adhesion point and
+    /// the state there, or None when the zone slides to the trailing edge (or `last_zone`:
+    /// the zone cap reached, it slides on).
+    fn slide_zone<O: LineObserver>(
+        &self,
+        xs: f64,
+        mut st: Slide,
+        last_zone: bool,
+        acc: &mut Acc,
+        obs: &mut O,
+    ) -> Option<(f64, Slide)> {
+        let l = self.l;
+        let x0 = l.x0;
+        let steps = l.steps.max(1) as f64;
+        let len = xs + x0;
+        // ⌈steps·ℓ/2x0⌉, tolerant of the rounding of ℓ/2x0 (a whole line is `steps`).
+        let n = ((steps * len / (2.0 * x0) - 1e-9).ceil() as usize).max(1);
+        let h = len / n as f64;
+        let mut xn = xs;
+        let mut tau_n = self.tau(xs);
+        obs.sliding_node(xn, [st.s.x, st.s.y]);
+        let mut readhere = None;
+        // Both ends of the line are singular points (p → 0: the direction relaxes
+        // there like a power of the distance): a step that touches an edge is split
+        // into h/4 at the edge and 3h/4 (the anisotropic model grades inside its
+        // Runge–Kutta march instead).
+        let grade = self.iso || l.model != SlidingModel::Exact;
+        let lead = usize::from(grade && xs >= x0);
+        let tail = usize::from(grade);
+        let total = n + lead + tail;
+        for i in 0..total {
+            let xn1 = if i + 1 == total {
+                -x0
+            } else if i < lead {
+                x0 - 0.25 * h
+            } else if i + 1 - lead < n {
+                xs - (i + 1 - lead) as f64 * h
+            } else {
+                -x0 + 0.25 * h
+            };
+            if xn1 >= xn && xn1 > -x0 {
+                // A graded node that rounds onto its neighbour (a zone of a few ulps).
+                continue;
+            }
+            let xm = 0.5 * (xn + xn1);
+            let (tm, tn1) = (self.tau(xm), self.tau(xn1));
+            let step = self.step_tau(st, xn, xn1, tau_n, tm, tn1);
+            let mid_stops = self.speed(xm, step.mid.s) <= 0.0;
+            let end_speed = self.speed(xn1, step.end.s);
+            let found = if !last_zone && (mid_stops || (xn1 > -x0 && end_speed <= 0.0)) {
+                find_readhesion(self, st, xn, xm, xn1, end_speed, x0)
+            } else {
+                None
+            };
+            if let Some((xr, piece)) = found {
+                self.integrate_step(xn, xr, st, &piece, acc);
+                obs.sliding_node(xr, [piece.end.s.x, piece.end.s.y]);
+                readhere = Some((xr, piece.end));
+                break;
+            }
+            self.integrate_step(xn, xn1, st, &step, acc);
+            let next = step.end;
+            obs.sliding_node(xn1, [next.s.x, next.s.y]);
+            st = next;
+            xn = xn1;
+            tau_n = tn1;
+        }
+        obs.sliding_end();
+        readhere
+    }
 }
 
 /// The re-adhesion (11.68) in the step from xn to xn1 (midpoint xm) that the plain half

@@ -681,120 +681,127 @@ struct Sample {
     f: LineForces,
 }
 
-fn marched_patch(tire: &Tire, slip: &Slip, disc: &Discretization) -> PatchSums {
-    let map = Map::new(tire);
-    let mut edges = uniform_edges(&map, disc.panels);
-    let mut lines = 0usize;
-    let mut splits = 0usize;
+/// One slip point's lines: what every line solve of the marched patch needs, and the lines
+/// solved so far.
+struct Marcher<'a> {
+    tire: &'a Tire,
+    slip: &'a Slip,
+    disc: &'a Discretization,
+    map: Map,
+    /// Line solves so far.
+    lines: usize,
+}
 
-    // 1. Leading-edge switches: sign changes of a cheap closed-form function, sampled at
-    // mirror-symmetric points and bisected between the end where it is > 0 and the end
-    // where it is not (so that a mirrored problem finds the mirrored switch exactly).
-    let m = 16 * disc.panels;
-    let lm = |v: f64| leading_margin(tire, slip, map.y(v).0);
-    let mut prev_v = map.lo;
-    let mut prev = lm(prev_v);
-    for i in 1..=m {
-        let v = map.symmetric_point(i, m);
-        let cur = lm(v);
-        if (prev > 0.0) != (cur > 0.0) {
-            let (mut pos, mut neg) = if prev > 0.0 { (prev_v, v) } else { (v, prev_v) };
-            for _ in 0..200 {
-                let c = 0.5 * (pos + neg);
-                if c == pos || c == neg {
-                    break;
-                }
-                if lm(c) > 0.0 {
-                    pos = c;
-                } else {
-                    neg = c;
-                }
-            }
-            edges.push(0.5 * (pos + neg));
-            splits += 1;
-        }
-        prev_v = v;
-        prev = cur;
+impl Marcher<'_> {
+    /// The line at v (integration variable) on `disc`: (y, dy/dv, its forces).
+    fn solve_on(&mut self, disc: &Discretization, v: f64) -> (f64, f64, LineForces) {
+        let (y, j) = self.map.y(v);
+        self.lines += 1;
+        let f = solve_line(&make_line(self.tire, self.slip, disc, y), &mut NoObserver);
+        (y, j, f)
     }
-    // 2. The spin centre λ = 0 at (x, y) = (σy/φ, −σx/φ): the line through it turns its
-    // sliding direction by up to π there and the line force has a kink in y that no zone
-    // change marks. Split there when the centre lies in the patch.
-    if let Some(v) = spin_centre(tire, slip, &map) {
-        edges.push(v);
-        splits += 1;
-    }
-    sort_dedup(&mut edges, &map);
 
-    let solve_at = |v: f64, lines: &mut usize| -> (f64, f64, LineForces) {
-        let (y, j) = map.y(v);
-        *lines += 1;
-        (
-            y,
-            j,
-            solve_line(&make_line(tire, slip, disc, y), &mut NoObserver),
-        )
-    };
-    let compute = |edges: &[f64], lines: &mut usize| -> Vec<Sample> {
+    /// The Gauss lines of the panels between `edges`.
+    fn compute(&mut self, edges: &[f64]) -> Vec<Sample> {
+        let disc = self.disc;
         panel_nodes(edges, disc.nodes)
             .into_iter()
             .map(|(v, w)| {
-                let (y, j, f) = solve_at(v, lines);
+                let (y, j, f) = self.solve_on(disc, v);
                 Sample { v, w, y, j, f }
             })
             .collect()
-    };
-    let mut samples = compute(&edges, &mut lines);
+    }
 
-    // 3. Other zone-sequence changes between neighbouring lines: bisect on the signature.
-    // At most to JUMP_TOL of the width; once the bracket is narrower than JUMP_CAP, each
-    // search stops as soon as the forces at its ends (those of the midpoints that moved them:
-    // none at an end not yet moved) show the jump located within the allowance
-    // (`jump_allowance`: at most `jump_error`·F_z in the integral).
-    let tol = JUMP_TOL * (map.hi - map.lo);
-    let cap = jump_cap(tire);
-    let allow = jump_allowance(tire, disc);
-    let mut new_edges = Vec::new();
-    for pair in samples.windows(2) {
-        let (l, r) = (&pair[0], &pair[1]);
-        if l.f.signature == r.f.signature {
-            continue;
+    /// Leading-edge switches (step 1): sign changes of a cheap closed-form function, sampled at
+    /// mirror-symmetric points and bisected between the end where it is > 0 and the end
+    /// where it is not (so that a mirrored problem finds the mirrored switch exactly).
+    fn leading_switches(&self) -> Vec<f64> {
+        let (tire, slip, map) = (self.tire, self.slip, &self.map);
+        let m = 16 * self.disc.panels;
+        let lm = |v: f64| leading_margin(tire, slip, map.y(v).0);
+        let mut found = Vec::new();
+        let mut prev_v = map.lo;
+        let mut prev = lm(prev_v);
+        for i in 1..=m {
+            let v = map.symmetric_point(i, m);
+            let cur = lm(v);
+            if (prev > 0.0) != (cur > 0.0) {
+                let (mut pos, mut neg) = if prev > 0.0 { (prev_v, v) } else { (v, prev_v) };
+                for _ in 0..200 {
+                    let c = 0.5 * (pos + neg);
+                    if c == pos || c == neg {
+                        break;
+                    }
+                    if lm(c) > 0.0 {
+                        pos = c;
+                    } else {
+                        neg = c;
+                    }
+                }
+                found.push(0.5 * (pos + neg));
+            }
+            prev_v = v;
+            prev = cur;
         }
-        if edges.iter().any(|&e| e > l.v && e < r.v) && l.f.leading_slide != r.f.leading_slide {
-            continue; // explained by a leading-edge split already in place
-        }
-        // Bisect from the end with the smaller signature: the rule does not depend on which
-        // end is left, so a mirrored problem finds the mirrored change exactly.
-        let (mut a, mut b, sa) = if l.f.signature <= r.f.signature {
-            (l.v, r.v, l.f.signature)
-        } else {
-            (r.v, l.v, r.f.signature)
-        };
-        let (mut fa, mut fb): (Option<[f64; 3]>, Option<[f64; 3]>) = (None, None);
-        while (b - a).abs() > tol {
-            if let (Some(x), Some(y)) = (fa, fb) {
-                if jump_located(x, y, (b - a).abs(), cap, tire.a, allow) {
-                    break;
+        found
+    }
+
+    /// Other zone-sequence changes between neighbouring lines (step 3): bisect on the signature.
+    /// At most to JUMP_TOL of the width; once the bracket is narrower than JUMP_CAP, each
+    /// search stops as soon as the forces at its ends (those of the midpoints that moved
+    /// them: none at an end not yet moved) show the jump located within the allowance
+    /// (`jump_allowance`: at most `jump_error`·F_z in the integral).
+    fn jump_edges(&mut self, edges: &[f64], samples: &[Sample]) -> Vec<f64> {
+        let tol = JUMP_TOL * (self.map.hi - self.map.lo);
+        let cap = jump_cap(self.tire);
+        let allow = jump_allowance(self.tire, self.disc);
+        let mut new_edges = Vec::new();
+        for pair in samples.windows(2) {
+            let (l, r) = (&pair[0], &pair[1]);
+            if l.f.signature == r.f.signature {
+                continue;
+            }
+            if edges.iter().any(|&e| e > l.v && e < r.v) && l.f.leading_slide != r.f.leading_slide {
+                continue; // explained by a leading-edge split already in place
+            }
+            // Bisect from the end with the smaller signature: the rule does not depend on
+            // which end is left, so a mirrored problem finds the mirrored change exactly.
+            let (mut a, mut b, sa) = if l.f.signature <= r.f.signature {
+                (l.v, r.v, l.f.signature)
+            } else {
+                (r.v, l.v, r.f.signature)
+            };
+            let (mut fa, mut fb): (Option<[f64; 3]>, Option<[f64; 3]>) = (None, None);
+            while (b - a).abs() > tol {
+                if let (Some(x), Some(y)) = (fa, fb) {
+                    if jump_located(x, y, (b - a).abs(), cap, self.tire.a, allow) {
+                        break;
+                    }
+                }
+                let c = 0.5 * (a + b);
+                let (_, _, f) = self.solve_on(self.disc, c);
+                if f.signature == sa {
+                    a = c;
+                    fa = Some([f.fx, f.fy, f.mz]);
+                } else {
+                    b = c;
+                    fb = Some([f.fx, f.fy, f.mz]);
                 }
             }
-            let c = 0.5 * (a + b);
-            let (_, _, f) = solve_at(c, &mut lines);
-            if f.signature == sa {
-                a = c;
-                fa = Some([f.fx, f.fy, f.mz]);
-            } else {
-                b = c;
-                fb = Some([f.fx, f.fy, f.mz]);
-            }
+            new_edges.push(0.5 * (a + b));
         }
-        new_edges.push(0.5 * (a + b));
+        new_edges
     }
-    if !new_edges.is_empty() {
-        splits += new_edges.len();
-        // Recompute only the panels that a new edge splits.
+
+    /// The panels that a new edge of `new_edges` splits, recomputed (the others kept):
+    /// `edges` and `samples` become those of every edge.
+    fn split_panels(&mut self, edges: &mut Vec<f64>, samples: &mut Vec<Sample>, new: &[f64]) {
+        let nodes = self.disc.nodes;
         let mut all = edges.clone();
-        all.extend_from_slice(&new_edges);
-        sort_dedup(&mut all, &map);
-        let mut kept: Vec<Sample> = Vec::with_capacity(samples.len() + 2 * disc.nodes);
+        all.extend_from_slice(new);
+        sort_dedup(&mut all, &self.map);
+        let mut kept: Vec<Sample> = Vec::with_capacity(samples.len() + 2 * nodes);
         for pe in edges.windows(2) {
             let inner: Vec<f64> = all
                 .iter()
@@ -802,19 +809,19 @@ fn marched_patch(tire: &Tire, slip: &Slip, disc: &Discretization) -> PatchSums {
                 .filter(|&e| e >= pe[0] && e <= pe[1])
                 .collect();
             if inner.len() == 2 {
-                kept.extend(samples.drain(..disc.nodes));
+                kept.extend(samples.drain(..nodes));
             } else {
-                samples.drain(..disc.nodes);
-                kept.extend(compute(&inner, &mut lines));
+                samples.drain(..nodes);
+                kept.extend(self.compute(&inner));
             }
         }
-        samples = kept;
-        edges = all;
+        *samples = kept;
+        *edges = all;
     }
 
-    // Sum the mirrored lines in pairs, from the outside in: a mirrored problem gives the
-    // mirrored sums bit for bit, and a problem symmetric in y gives F_y = M_z^D = 0 exactly.
-    let term = |s: &Sample| {
+    /// The line forces' contribution to the sums: F_x, F_y, M_z^D and the adhesion length,
+    /// times the weight and dy/dv.
+    fn term(s: &Sample) -> [f64; 4] {
         debug_assert!(s.y.is_finite());
         let wj = s.w * s.j;
         [
@@ -823,13 +830,123 @@ fn marched_patch(tire: &Tire, slip: &Slip, disc: &Discretization) -> PatchSums {
             s.f.mz * wj,
             s.f.adhesion_length * wj,
         ]
-    };
-    let [fx, fy, mz, adh] = mirrored_sum(&samples, term);
+    }
 
+    /// The line at y on `d`, times `wj`, as a term of the sums (no adhesion length).
+    fn term_at(&mut self, d: &Discretization, y: f64, wj: f64) -> [f64; 4] {
+        self.lines += 1;
+        let f = solve_line(&make_line(self.tire, self.slip, d, y), &mut NoObserver);
+        [f.fx * wj, f.fy * wj, f.mz * wj, 0.0]
+    }
+
+    /// The lines companion (half the uniform panels, the split points kept, at the same
+    /// steps) of the sums `sums` over `edges` and `samples`.
+    fn half_panel_sums(
+        &mut self,
+        half_panels: &Discretization,
+        edges: &[f64],
+        samples: &[Sample],
+        sums: [f64; 4],
+    ) -> [f64; 4] {
+        let disc = self.disc;
+        let map = &self.map;
+        let [fx, fy, mz, adh] = sums;
+        if disc.panels.is_multiple_of(2) {
+            // Half the uniform panels: the fine edges without the uniform ones of odd index.
+            // A panel the two share contributes the same to both: only the merged panels
+            // are solved, against the fine panels they cover.
+            let n = disc.nodes;
+            let odd: Vec<f64> = uniform_edges(map, disc.panels)
+                .into_iter()
+                .skip(1)
+                .step_by(2)
+                .collect();
+            let keep: Vec<usize> = (0..edges.len())
+                .filter(|&i| !odd.contains(&edges[i]))
+                .collect();
+            let merged: Vec<(usize, usize)> = keep
+                .windows(2)
+                .filter(|k| k[1] > k[0] + 1)
+                .map(|k| (k[0], k[1]))
+                .collect();
+            let mut diffs: Vec<[f64; 4]> = Vec::with_capacity(merged.len());
+            for &(i, j) in &merged {
+                let nodes = panel_nodes(&[edges[i], edges[j]], n);
+                let terms: Vec<[f64; 4]> = nodes
+                    .iter()
+                    .map(|&(v, w)| {
+                        let (y, jac) = self.map.y(v);
+                        self.term_at(half_panels, y, w * jac)
+                    })
+                    .collect();
+                let mut d = mirrored_sum(&terms, |t| *t);
+                let covered = mirrored_sum(&samples[i * n..j * n], Self::term);
+                for (dk, ck) in d.iter_mut().zip(covered) {
+                    *dk -= ck;
+                }
+                diffs.push(d);
+            }
+            let d = mirrored_sum(&diffs, |d| *d);
+            [fx + d[0], fy + d[1], mz + d[2], adh]
+        } else {
+            // Odd panels: the companion's uniform edges are not among the fine ones.
+            let uniform = uniform_edges(map, disc.panels);
+            let mut companion_edges: Vec<f64> = edges
+                .iter()
+                .copied()
+                .filter(|e| !uniform.contains(e))
+                .collect();
+            companion_edges.extend(uniform_edges(map, half_panels.panels));
+            sort_dedup(&mut companion_edges, map);
+            let nodes = panel_nodes(&companion_edges, disc.nodes);
+            let terms: Vec<[f64; 4]> = nodes
+                .iter()
+                .map(|&(v, w)| {
+                    let (y, j) = self.map.y(v);
+                    self.term_at(half_panels, y, w * j)
+                })
+                .collect();
+            mirrored_sum(&terms, |t| *t)
+        }
+    }
+}
+
+fn marched_patch(tire: &Tire, slip: &Slip, disc: &Discretization) -> PatchSums {
+    let mut mr = Marcher {
+        tire,
+        slip,
+        disc,
+        map: Map::new(tire),
+        lines: 0,
+    };
+    let mut edges = uniform_edges(&mr.map, disc.panels);
+    // 1. Leading-edge switches.
+    let switches = mr.leading_switches();
+    let mut splits = switches.len();
+    edges.extend(switches);
+    // 2. The spin centre λ = 0 at (x, y) = (σy/φ, −σx/φ): the line through it turns its
+    // sliding direction by up to π there and the line force has a kink in y that no zone
+    // change marks. Split there when the centre lies in the patch.
+    if let Some(v) = spin_centre(tire, slip, &mr.map) {
+        edges.push(v);
+        splits += 1;
+    }
+    sort_dedup(&mut edges, &mr.map);
+    let mut samples = mr.compute(&edges);
+    // 3. Other zone-sequence changes between neighbouring lines.
+    let new_edges = mr.jump_edges(&edges, &samples);
+    if !new_edges.is_empty() {
+        splits += new_edges.len();
+        mr.split_panels(&mut edges, &mut samples, &new_edges);
+    }
+    // Sum the mirrored lines in pairs, from the outside in: a mirrored problem gives the
+    // mirrored sums bit for bit, and a problem symmetric in y gives F_y = M_z^D = 0 exactly.
+    let sums = mirrored_sum(&samples, Marcher::term);
+    let [fx, fy, mz, adh] = sums;
     if !disc.estimate {
         return PatchSums {
-            f: [fx, fy, mz, adh],
-            lines,
+            f: sums,
+            lines: mr.lines,
             splits,
             ..PatchSums::default()
         };
@@ -837,65 +954,12 @@ fn marched_patch(tire: &Tire, slip: &Slip, disc: &Discretization) -> PatchSums {
     // Error estimates, from the two companions (see `companions`): the same lines at half
     // the steps, and half the uniform panels (the split points kept) at the same steps.
     let ((coarse, step_scale), (half_panels, line_scale)) = companions(disc);
-    let term_at = |d: &Discretization, y: f64, wj: f64| {
-        let f = solve_line(&make_line(tire, slip, d, y), &mut NoObserver);
-        [f.fx * wj, f.fy * wj, f.mz * wj, 0.0]
-    };
-    let same_lines = mirrored_sum(&samples, |s| term_at(&coarse, s.y, s.w * s.j));
-    lines += samples.len();
-    let half_lines = if disc.panels.is_multiple_of(2) {
-        // Half the uniform panels: the fine edges without the uniform ones of odd index.
-        // A panel the two share contributes the same to both: only the merged panels are
-        // solved, against the fine panels they cover.
-        let n = disc.nodes;
-        let odd: Vec<f64> = uniform_edges(&map, disc.panels)
-            .into_iter()
-            .skip(1)
-            .step_by(2)
-            .collect();
-        let keep: Vec<usize> = (0..edges.len())
-            .filter(|&i| !odd.contains(&edges[i]))
-            .collect();
-        let merged: Vec<(usize, usize)> = keep
-            .windows(2)
-            .filter(|k| k[1] > k[0] + 1)
-            .map(|k| (k[0], k[1]))
-            .collect();
-        let diffs: Vec<[f64; 4]> = merged
-            .iter()
-            .map(|&(i, j)| {
-                let nodes = panel_nodes(&[edges[i], edges[j]], n);
-                let mut d = mirrored_sum(&nodes, |&(v, w)| {
-                    let (y, jac) = map.y(v);
-                    term_at(&half_panels, y, w * jac)
-                });
-                let covered = mirrored_sum(&samples[i * n..j * n], term);
-                for (dk, ck) in d.iter_mut().zip(covered) {
-                    *dk -= ck;
-                }
-                lines += nodes.len();
-                d
-            })
-            .collect();
-        let d = mirrored_sum(&diffs, |d| *d);
-        [fx + d[0], fy + d[1], mz + d[2], adh]
-    } else {
-        // Odd panels: the companion's uniform edges are not among the fine ones.
-        let uniform = uniform_edges(&map, disc.panels);
-        let mut companion_edges: Vec<f64> = edges
-            .iter()
-            .copied()
-            .filter(|e| !uniform.contains(e))
-            .collect();
-        companion_edges.extend(uniform_edges(&map, half_panels.panels));
-        sort_dedup(&mut companion_edges, &map);
-        let nodes = panel_nodes(&companion_edges, disc.nodes);
-        lines += nodes.len();
-        mirrored_sum(&nodes, |&(v, w)| {
-            let (y, j) = map.y(v);
-            term_at(&half_panels, y, w * j)
-        })
-    };
+    let coarse_terms: Vec<[f64; 4]> = samples
+        .iter()
+        .map(|s| mr.term_at(&coarse, s.y, s.w * s.j))
+        .collect();
+    let same_lines = mirrored_sum(&coarse_terms, |t| *t);
+    let half_lines = mr.half_panel_sums(&half_panels, &edges, &samples, sums);
     let three = |a: [f64; 4]| [a[0], a[1], a[2]];
     let (err_steps, err_lines) = companion_errors(
         [fx, fy, mz],
@@ -905,7 +969,7 @@ fn marched_patch(tire: &Tire, slip: &Slip, disc: &Discretization) -> PatchSums {
     );
     PatchSums {
         f: [fx, fy, mz, adh],
-        lines,
+        lines: mr.lines,
         splits,
         err_steps,
         err_lines,

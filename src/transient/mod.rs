@@ -23,7 +23,7 @@ pub mod sweep;
 use crate::error::{Error, Result};
 use crate::schema::Column;
 pub use engine::{plan_models, CpuEngine, Engine, Models, Plan};
-pub use request::{Drive, Outcome, Request};
+pub use request::{Drive, Outcome, Request, SineSweep};
 use single::Slips;
 
 /// Which component of the slip the input drives.

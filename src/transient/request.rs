@@ -45,18 +45,36 @@ pub enum Drive {
     /// Sine inputs σ = offset + σ0 sin(2π s/L) in one direction for every amplitude σ0 and
     /// wavelength L (m): the first harmonic of the force per pair; the spin `phi` (1/m) held
     /// for the general transient.
-    Sweep {
-        /// The direction.
-        dir: Direction,
-        /// The amplitudes σ0 (non-zero).
-        amplitudes: Vec<f64>,
-        /// The wavelengths L, m.
-        wavelengths: Vec<f64>,
-        /// The mean value of the input.
-        offset: f64,
-        /// The spin of the general transient, 1/m.
-        phi: Option<f64>,
-    },
+    Sweep(SineSweep),
+}
+
+/// The sines of a sweep: σ = offset + σ0 sin(2π s/L) in one direction for every amplitude σ0
+/// and wavelength L (m); the spin `phi` (1/m) held for the general transient.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SineSweep {
+    /// The direction.
+    pub dir: Direction,
+    /// The amplitudes σ0 (non-zero).
+    pub amplitudes: Vec<f64>,
+    /// The wavelengths L, m.
+    pub wavelengths: Vec<f64>,
+    /// The mean value of the input.
+    pub offset: f64,
+    /// The spin of the general transient, 1/m.
+    pub phi: Option<f64>,
+}
+
+impl SineSweep {
+    /// The sine of the amplitude `amplitude` (its wavelength given case by case:
+    /// [`sweep::Sine::at`]).
+    pub fn sine(&self, amplitude: f64) -> sweep::Sine {
+        sweep::Sine {
+            dir: self.dir,
+            amplitude,
+            offset: self.offset,
+            phi: self.phi,
+        }
+    }
 }
 
 /// A transient run: the models, their drive, the rolling distance (m), the cells along the
@@ -199,30 +217,20 @@ impl Request {
                 }
                 Ok(plan)
             }
-            Drive::Sweep {
-                dir,
-                amplitudes,
-                wavelengths,
-                offset,
-                phi,
-            } => {
-                if amplitudes.contains(&0.0) {
+            Drive::Sweep(sw) => {
+                if sw.amplitudes.contains(&0.0) {
                     return Err(request_err("a sine sweep needs non-zero amplitudes"));
                 }
                 self.check_phi()?;
                 let plan = plan_models(self.models, tire, false)?;
                 let lines = batch_lines(&plan, &disc);
-                for &amplitude in amplitudes {
-                    for &wavelength in wavelengths {
-                        let i = Input::Sine {
-                            amplitude,
-                            wavelength,
-                            offset: *offset,
-                        };
+                for &amplitude in &sw.amplitudes {
+                    for &wavelength in &sw.wavelengths {
+                        let i = sw.sine(amplitude).at(wavelength);
                         i.validate()?;
                         let (distance, _) = sweep::sweep_distance(tire, wavelength, 4);
                         single::check(&i, distance, h)?;
-                        let hist = History::along(*dir, i, *phi);
+                        let hist = History::along(sw.dir, i, sw.phi);
                         self.prepare_case(tire, lines.as_ref(), &hist, distance)?;
                     }
                 }
@@ -249,7 +257,8 @@ impl Request {
     /// A held spin belongs to the general transient.
     fn check_phi(&self) -> Result<()> {
         let phi = match &self.drive {
-            Drive::Steps { phi, .. } | Drive::Sweep { phi, .. } => *phi,
+            Drive::Steps { phi, .. } => *phi,
+            Drive::Sweep(sw) => sw.phi,
             Drive::History { .. } => None,
         };
         match phi {
@@ -313,26 +322,18 @@ impl Request {
             Drive::Steps { dir, heights, phi } => {
                 self.steps(tire, &disc, plan, engine, say, (*dir, heights, *phi))
             }
-            Drive::Sweep {
-                dir,
-                amplitudes,
-                wavelengths,
-                offset,
-                phi,
-            } => {
+            Drive::Sweep(sw) => {
                 let mut rows = Vec::new();
-                for &amplitude in amplitudes {
+                for &amplitude in &sw.amplitudes {
                     for &m in &plan.models {
                         let batch = matches!(m, Model::FullPatch | Model::General);
                         let sine = sweep::Sine {
-                            dir: *dir,
-                            amplitude,
-                            offset: *offset,
-                            phi: if batch { *phi } else { None },
+                            phi: if batch { sw.phi } else { None },
+                            ..sw.sine(amplitude)
                         };
-                        let sw = sweep::Sweep {
+                        let cases = sweep::Sweep {
                             sine,
-                            wavelengths,
+                            wavelengths: &sw.wavelengths,
                             cells: self.cells,
                         };
                         let h = if batch {
@@ -341,11 +342,11 @@ impl Request {
                                 m.name(),
                                 engine.name()
                             ));
-                            let h = sweep::sweep_batch(engine, tire, &disc, m, sw)?;
+                            let h = sweep::sweep_batch(engine, tire, &disc, m, cases)?;
                             say_fallbacks(engine, say);
                             h
                         } else {
-                            sweep::sweep_cpu(tire, &disc, m, sw)?
+                            sweep::sweep_cpu(tire, &disc, m, cases)?
                         };
                         rows.push((amplitude, m, h));
                     }
@@ -575,13 +576,13 @@ mod tests {
             Some(crate::options::SolveOption::Tol)
         );
         let sweep = Request {
-            drive: Drive::Sweep {
+            drive: Drive::Sweep(SineSweep {
                 dir: Direction::Y,
                 amplitudes: vec![0.0],
                 wavelengths: vec![0.5],
                 offset: 0.0,
                 phi: None,
-            },
+            }),
             ..request(Models::One(Model::Nonlinear), History::default())
         };
         assert!(sweep
