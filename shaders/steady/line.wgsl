@@ -635,6 +635,21 @@ fn mix_sig(sig: u32, code: u32) -> u32 {
     return (sig ^ code) * 16777619u;
 }
 
+// The line at y (half-length x0) of the slip (sx, sy, phi) in the line's dimensionless
+// units (as the CPU's `Ctx` of solve_line).
+fn line_ctx(y: real, x0: real, sx: real, sy: real, phi: real) -> Ctx {
+    var c: Ctx;
+    c.y = y;
+    c.x0 = x0;
+    c.lx = sx + phi * y;
+    c.sy = sy;
+    c.ph = phi * x0;
+    c.kx = P.kx * x0 / P.p0;
+    c.ky = P.ky * x0 / P.p0;
+    c.iso = P.iso == 1u;
+    return c;
+}
+
 fn solve_line(y: real, sx: real, sy: real, phi: real) -> LineOut {
     var out: LineOut;
     out.fx = 0.0;
@@ -652,15 +667,7 @@ fn solve_line(y: real, sx: real, sy: real, phi: real) -> LineOut {
         out.ok = 1u;
         return out;
     }
-    var c: Ctx;
-    c.y = y;
-    c.x0 = x0;
-    c.lx = sx + phi * y;
-    c.sy = sy;
-    c.ph = phi * x0;
-    c.kx = P.kx * x0 / P.p0;
-    c.ky = P.ky * x0 / P.p0;
-    c.iso = P.iso == 1u;
+    let c = line_ctx(y, x0, sx, sy, phi);
     var acc: Acc;
     acc.f = vec2<real>(0.0, 0.0);
     acc.mu = 0.0;

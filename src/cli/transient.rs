@@ -492,8 +492,9 @@ pub(crate) struct Prepared {
 /// the CSV (main.rs then hands the general transient on one history to `cli/general.rs`,
 /// everything else to [`run`]).
 pub(crate) fn prepare(a: &TransientArgs) -> Result<Prepared> {
-    let tire = load_tire(&a.common)?;
+    // The flags first (the request, its options and history), then the tire they run on.
     let parsed = parse(a)?;
+    let tire = load_tire(&a.common)?;
     let plan = parsed.request.plan(&tire).map_err(super::flagged)?;
     for n in &plan.notes {
         eprintln!("bristle: {n}");
