@@ -126,7 +126,16 @@ sx, sy = np.meshgrid(np.linspace(-0.3, 0.3, 5), np.linspace(-0.3, 0.3, 4))
 show("solve", bristle.solve(tire, sx, sy, phi=1.0, engine="cpu"))
 show("solve-scalar", bristle.solve(tire, 0.1, 0.05, engine="cpu", estimate=False))
 show("surface", bristle.surface(tire, sx="-0.3:0.3:5", alpha_deg="-10:10:3", engine="cpu"))
-show("field", bristle.field(tire, 0.1, 0.05, engine="cpu"))
+show("field", bristle.field(tire, 0.1, 0.05, 0.5, nx=7, ny=5))
+axes = bristle._axes("-0.3:0.3:5", None, "0:1:2", None, "-10:10:3", None)
+opts = bristle._options("cpu", "f32", None, None, None, None, True, "exact")
+show("surface-rows", bristle._bristle.surface(tire, axes, 7, 19, opts))
+print("== surface-parquet", bristle._bristle.surface_parquet(tire, axes, 3, 11, "py.parquet", opts))
+try:
+    show("transient-combined",
+         bristle.transient(tire, "semi-nonlinear", sx=0.05, sy=-0.03, distance=0.1))
+except Exception as e:
+    print("error", type(e).__name__, e)
 show("transient", bristle.transient(tire, "nonlinear", sy=0.05, distance=0.2))
 show("general", bristle.transient(tire, "general", sy=bristle.Sine(0.05, 0.5), phi=1.0,
                                   snapshots=[0.05], distance=0.06, cells=30))

@@ -256,22 +256,28 @@ impl Trace {
     }
 }
 
-/// Runs one model; `h` is the output step of the single-point models, `cells` the
-/// full patch's grid (whose step is 2a/cells).
-#[allow(
-    clippy::too_many_arguments,
-    reason = "the model, the tire, the input and the grids"
-)]
+/// Where a run goes along s: over `distance` (m) with the single-point models' output step
+/// `h` (m) and the full patch's `cells` along 2a (its step 2a/cells).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Grid {
+    /// Rolling distance, m.
+    pub distance: f64,
+    /// Output step of the single-point models, m.
+    pub h: f64,
+    /// Cells of the full patch (and the general transient) along 2a.
+    pub cells: usize,
+}
+
+/// Runs one model in one direction on `grid`.
 pub fn run(
     model: Model,
     tire: &crate::model::Tire,
     disc: &crate::steady::Discretization,
     dir: Direction,
     input: &Input,
-    distance: f64,
-    h: f64,
-    cells: usize,
+    grid: Grid,
 ) -> Result<Trace> {
+    let Grid { distance, h, cells } = grid;
     single::check(input, distance, h)?;
     tire.validate()?;
     Ok(match model {

@@ -144,6 +144,15 @@ impl Request {
         2.0 * tire.a / self.cells as f64
     }
 
+    /// The request's distance and cells with the output step `h` (m).
+    fn grid(&self, h: f64) -> super::Grid {
+        super::Grid {
+            distance: self.distance,
+            h,
+            cells: self.cells,
+        }
+    }
+
     /// Checks the whole request for `tire` (options, grid, inputs and their resolution by the
     /// grid, each model's assumptions) and plans its models; nothing is solved.
     pub fn plan(&self, tire: &Tire) -> Result<Plan> {
@@ -409,7 +418,7 @@ impl Request {
                     _ => single::nonlinear(tire, disc, sig, self.distance, h),
                 }
             } else {
-                super::run(m, tire, disc, dir, input, self.distance, h, self.cells)?
+                super::run(m, tire, disc, dir, input, self.grid(h))?
             };
             traces.push(t);
         }
@@ -460,7 +469,7 @@ impl Request {
                 }
                 _ => {
                     for (v, inp) in heights.iter().zip(&inputs) {
-                        let t = super::run(m, tire, disc, dir, inp, self.distance, h, self.cells)?;
+                        let t = super::run(m, tire, disc, dir, inp, self.grid(h))?;
                         traces.push((*v, t));
                     }
                 }

@@ -143,7 +143,12 @@ pub fn sweep_cpu(
         .par_iter()
         .map(|&wl| {
             let (dist, from) = sweep_distance(tire, wl, 4);
-            let tr = super::run(model, tire, disc, sine.dir, &sine.at(wl), dist, h, cells)?;
+            let grid = super::Grid {
+                distance: dist,
+                h,
+                cells,
+            };
+            let tr = super::run(model, tire, disc, sine.dir, &sine.at(wl), grid)?;
             Ok(harmonic_row(tire, sine.dir, &tr, wl, sine.amplitude, from))
         })
         .collect()
