@@ -192,6 +192,61 @@ fn superellipse_stiffnesses_at_the_characterization_panels() {
     }
 }
 
+/// The line rules of two published Magic Formula readers, written out here (not their code):
+/// MFPy (jmcavalcante/MFPy, `preprocess.read_tir`, MF 5.2) and TyreDyn
+/// (NiekvanRossem/TyreDyn, `io/read_file.read_tir`, MF 6.1). Both strip each line, skip
+/// `$-` rules and `!` comments, open a section at `[NAME]`, and take every other line that
+/// holds `=` for a key: the part before its first `$` (unless the line starts with `$`)
+/// must split at `=` into exactly two parts, inside a section (before the first one MFPy
+/// fails with `KeyError: None`, TyreDyn with `UnboundLocalError`). MFPy also needs FITTYP
+/// in [MODEL]. Python reads LF and CRLF alike (universal newlines), so both line ends are
+/// held to the same rules.
+fn check_readers_rules(text: &str) -> Result<(), String> {
+    for (name, text) in [
+        ("LF", text.to_string()),
+        ("CRLF", text.replace('\n', "\r\n")),
+    ] {
+        let mut section: Option<String> = None;
+        let mut fittyp = false;
+        for (i, raw) in text.split('\n').enumerate() {
+            let l = raw.trim();
+            if l.starts_with("$-") || l.starts_with('!') {
+                continue;
+            }
+            if l.starts_with('[') && l.ends_with(']') {
+                section = Some(l[1..l.len() - 1].to_string());
+                continue;
+            }
+            if !l.contains('=') {
+                continue;
+            }
+            let key_value = match l.split_once('$') {
+                Some((kv, _)) if !l.starts_with('$') => kv,
+                _ => l,
+            };
+            let parts: Vec<&str> = key_value.split('=').collect();
+            if parts.len() != 2 {
+                return Err(format!(
+                    "{name} line {}: `{l}` splits at `=` in {} parts",
+                    i + 1,
+                    parts.len()
+                ));
+            }
+            let Some(sec) = &section else {
+                return Err(format!(
+                    "{name} line {}: `{l}` is a key before any section",
+                    i + 1
+                ));
+            };
+            fittyp |= sec == "MODEL" && parts[0].trim() == "FITTYP";
+        }
+        if !fittyp {
+            return Err(format!("{name}: no FITTYP in [MODEL]"));
+        }
+    }
+    Ok(())
+}
+
 /// The strict shape of a `.tir` line: a section header, a comment, `KEY = value [$comment]`
 /// with a number or a quoted string, or a row of the [SHAPE] table.
 fn check_tir_line(line: &str, section: &str) -> Result<(), String> {
@@ -292,6 +347,8 @@ fn exported_tir_reproduces_the_brush_model() {
                 }
                 check_tir_line(line, &section).unwrap_or_else(|e| panic!("line {}: {e}", i + 1));
             }
+            check_readers_rules(&text)
+                .unwrap_or_else(|e| panic!("{name} MF {}: {e}", version.name()));
             let back = bristle::mf::tir::read(&path).unwrap();
             assert!(back.missing.is_empty(), "{:?}", back.missing);
             assert!(back.unknown.is_empty(), "{:?}", back.unknown);

@@ -66,8 +66,8 @@ keys! {
     USE_MODE Both 4.0 "Tyre use mode switch: 4 = combined force/moment, steady state";
     LONGVL Both 16.7 "Reference speed (m/s; the brush model has no speed dependence)";
     VXLOW Both 1.0 "Lower boundary of slip calculation (m/s)";
-    ROAD_INCREMENT V52 0.01 "Increment in road sampling (m)";
-    ROAD_DIRECTION V52 1.0 "Direction of travelled distance";
+    ROAD_INCREMENT V61 0.01 "Increment in road sampling (m)";
+    ROAD_DIRECTION V61 1.0 "Direction of travelled distance";
     ["DIMENSION"]
     UNLOADED_RADIUS Both 0.3 "Free tyre radius (m)";
     WIDTH Both 0.2 "Nominal section width of the tyre (m)";

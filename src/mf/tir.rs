@@ -41,7 +41,31 @@ fn value_part(rest: &str) -> &str {
     rest.trim()
 }
 
-/// Reads a property file's text; `origin` names it in messages.
+/// The version of a file without `FITTYP` from its `PROPERTY_FILE_FORMAT`: 'PAC2002' (the
+/// Adams/Car MF 5.2 files, e.g. Project Chrono's published samples) is MF 5.2 (FITTYP 6);
+/// another format, or none, is refused naming it.
+fn fittyp_from_format(strings: &[(String, String)], origin: &str) -> Result<f64> {
+    let format = strings
+        .iter()
+        .rev()
+        .find(|(k, _)| k == "PROPERTY_FILE_FORMAT")
+        .map(|(_, v)| v.trim());
+    match format {
+        Some(f) if f.eq_ignore_ascii_case("PAC2002") => Ok(6.0),
+        Some(f) => Err(syntax(
+            origin,
+            0,
+            format!(
+                "no `FITTYP` in [MODEL], and PROPERTY_FILE_FORMAT = '{f}' does not say the \
+                 version: bristle reads FITTYP 6 (MF 5.2) and 61 (MF 6.1) files, and \
+                 PROPERTY_FILE_FORMAT = 'PAC2002' (MF 5.2) without FITTYP"
+            ),
+        )),
+        None => Err(syntax(origin, 0, "no `FITTYP` in [MODEL]".into())),
+    }
+}
+
+/// Reads a property file's text; `origin` names it in messages. Line ends LF or CRLF.
 pub fn parse(text: &str, origin: &str) -> Result<TirFile> {
     let mut section = String::new();
     let mut numbers: Vec<(K, f64)> = Vec::new();
@@ -108,12 +132,10 @@ pub fn parse(text: &str, origin: &str) -> Result<TirFile> {
             None => unknown.push(key),
         }
     }
-    let fittyp = numbers
-        .iter()
-        .rev()
-        .find(|(k, _)| *k == K::FITTYP)
-        .map(|p| p.1)
-        .ok_or_else(|| syntax(origin, 0, "no `FITTYP` in [MODEL]".into()))?;
+    let fittyp = match numbers.iter().rev().find(|(k, _)| *k == K::FITTYP) {
+        Some(&(_, f)) => f,
+        None => fittyp_from_format(&strings, origin)?,
+    };
     let version = Version::from_fittyp(fittyp).ok_or_else(|| {
         syntax(
             origin,
@@ -125,6 +147,9 @@ pub fn parse(text: &str, origin: &str) -> Result<TirFile> {
     })?;
     let mut coefficients = Coefficients::neutral(version);
     let mut seen = vec![false; KEYS.len()];
+    // FITTYP said by PROPERTY_FILE_FORMAT is not missing.
+    coefficients.set(K::FITTYP, fittyp);
+    seen[K::FITTYP as usize] = true;
     for (k, v) in numbers {
         coefficients.set(k, v);
         seen[k as usize] = true;
@@ -193,10 +218,12 @@ pub fn format_value(v: f64) -> String {
     }
 }
 
-/// What the file says about where its numbers come from, in `$`-comment lines above
-/// [MDI_HEADER] and per key (a key's comment: its meaning, plus the note if any).
+/// What the file says about where its numbers come from, in `!`-comment lines above
+/// [MDI_HEADER] and per key (a key's comment: its meaning, plus the note if any). The
+/// header's lines start with `!`, not `$`: published readers (MFPy, TyreDyn) skip `!` lines
+/// but take a `$` line holding `=` for a key, and fail on it before the first section.
 pub struct TirText<'a> {
-    /// Header comment lines (without the leading `$ `).
+    /// Header comment lines (without the leading `! `).
     pub header: &'a [String],
     /// Per-key notes appended to the key's comment (e.g. "fitted", "from the brush model").
     pub notes: &'a [(K, String)],
@@ -208,7 +235,7 @@ pub fn write(c: &Coefficients, text: &TirText<'_>) -> String {
     let v = c.version;
     let mut out = String::new();
     for h in text.header {
-        let _ = writeln!(out, "$ {h}");
+        let _ = writeln!(out, "! {h}");
     }
     let rule = |out: &mut String, name: &str| {
         let _ = writeln!(out, "${:-<70}{name}", "");
@@ -314,6 +341,36 @@ mod tests {
             assert!(back.missing.is_empty(), "{:?}", back.missing);
             assert!(back.unknown.is_empty(), "{:?}", back.unknown);
         }
+    }
+
+    /// CRLF line ends read as LF ones; a file without FITTYP is MF 5.2 when its
+    /// PROPERTY_FILE_FORMAT is 'PAC2002' (Project Chrono's samples), and refused naming
+    /// its format otherwise.
+    #[test]
+    fn line_ends_and_the_pac2002_format() {
+        let c = Coefficients::neutral(Version::V61);
+        let lf = write(
+            &c,
+            &TirText {
+                header: &["a = 1, b = 2".into()],
+                notes: &[],
+            },
+        );
+        let crlf = lf.replace('\n', "\r\n");
+        assert_eq!(
+            parse(&crlf, "crlf").unwrap().coefficients,
+            parse(&lf, "lf").unwrap().coefficients
+        );
+        let pac = "[MODEL]\nPROPERTY_FILE_FORMAT = 'PAC2002'\nUSE_MODE = 4\n[DIMENSION]\n\
+                   UNLOADED_RADIUS = 0.3\n[VERTICAL]\nFNOMIN = 4000\n";
+        let f = parse(pac, "pac").unwrap();
+        assert_eq!(f.coefficients.version, Version::V52);
+        assert_eq!(f.coefficients.get(K::FITTYP), 6.0);
+        assert!(!f.missing.contains(&"FITTYP"), "{:?}", f.missing);
+        let e = parse(&pac.replace("PAC2002", "MF_61"), "t").unwrap_err();
+        assert!(e.to_string().contains("'MF_61'"), "{e}");
+        let e = parse(&pac.replace("PROPERTY_FILE_FORMAT = 'PAC2002'\n", ""), "t").unwrap_err();
+        assert!(e.to_string().contains("no `FITTYP`"), "{e}");
     }
 
     #[test]
