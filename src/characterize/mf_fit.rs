@@ -280,18 +280,21 @@ fn from_brush(
     brush_set(&mut m, K::ALPMAX, alpha_max, "fitted range".into());
     brush_set(&mut m, K::CAMMIN, -FIT_GAMMA, "fitted range".into());
     brush_set(&mut m, K::CAMMAX, FIT_GAMMA, "fitted range".into());
-    brush_set(
-        &mut m,
-        K::PTX1,
-        c.relaxation_length_x / r0,
-        "relaxation length s_x/r_r (11.133)".into(),
-    );
-    brush_set(
-        &mut m,
-        K::PTY1,
-        c.relaxation_length_y / r0,
-        "relaxation length s_y/r_r (11.133)".into(),
-    );
+    if version == Version::V52 {
+        // MF 5.2's relaxation lengths; 6.1 has none (its carcass stiffnesses below).
+        brush_set(
+            &mut m,
+            K::PTX1,
+            c.relaxation_length_x / r0,
+            "relaxation length s_x/r_r (11.133)".into(),
+        );
+        brush_set(
+            &mut m,
+            K::PTY1,
+            c.relaxation_length_y / r0,
+            "relaxation length s_y/r_r (11.133)".into(),
+        );
+    }
     if version == Version::V61 {
         brush_set(
             &mut m,

@@ -213,9 +213,9 @@ keys! {
     REX1 Both 0.0 "Curvature factor of combined Fx";
     REX2 Both 0.0 "Curvature factor of combined Fx with load";
     RHX1 Both 0.0 "Shift factor for combined slip Fx reduction";
-    PTX1 Both 0.0 "Relaxation length SigKap0/Fz at Fznom (per R0)";
-    PTX2 Both 0.0 "Variation of SigKap0/Fz with load";
-    PTX3 Both 0.0 "Variation of SigKap0/Fz with exponent of load";
+    PTX1 V52 0.0 "Relaxation length SigKap0/Fz at Fznom (per R0)";
+    PTX2 V52 0.0 "Variation of SigKap0/Fz with load";
+    PTX3 V52 0.0 "Variation of SigKap0/Fz with exponent of load";
     ["OVERTURNING_COEFFICIENTS"]
     QSX1 Both 0.0 "Overturning moment offset";
     QSX2 Both 0.0 "Camber induced overturning couple";
@@ -276,8 +276,8 @@ keys! {
     RVY4 Both 0.0 "Variation of Svyk/Muy*Fz with alpha";
     RVY5 Both 0.0 "Variation of Svyk/Muy*Fz with kappa";
     RVY6 Both 0.0 "Variation of Svyk/Muy*Fz with atan(kappa)";
-    PTY1 Both 0.0 "Peak value of relaxation length SigAlp0/R0";
-    PTY2 Both 1.0 "Value of Fz/Fznom where SigAlp0 is extreme";
+    PTY1 V52 0.0 "Peak value of relaxation length SigAlp0/R0";
+    PTY2 V52 1.0 "Value of Fz/Fznom where SigAlp0 is extreme";
     ["ROLLING_COEFFICIENTS"]
     QSY1 Both 0.0 "Rolling resistance torque coefficient";
     QSY2 Both 0.0 "Rolling resistance torque depending on Fx";
