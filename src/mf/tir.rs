@@ -373,6 +373,46 @@ mod tests {
         assert!(e.to_string().contains("no `FITTYP`"), "{e}");
     }
 
+    /// The habits of published Adams/Car PAC2002 files, written here as a small file of our
+    /// own: CRLF, `!` info lines, no FITTYP, a tab before a comment, `1e+006`, a
+    /// [TIRE_CONDITIONS] section, string keys outside [MODEL], keys bristle does not
+    /// evaluate (listed as unknown, not refused).
+    #[test]
+    fn pac2002_habits_read() {
+        let text = [
+            "$-----------------------------------------------------info",
+            "! a tire gained from an example file by scaling",
+            "[UNITS]",
+            "LENGTH                     = 'meter'",
+            "PRESSURE                   = 'pascal'",
+            "[MODEL]",
+            "PROPERTY_FILE_FORMAT       = 'PAC2002'            $Tire property type",
+            "USE_MODE                   = 4                    $Tyre use switch (IUSED)",
+            "BELT_DYNAMICS              = 'NO'                 $belt dynamics",
+            "[TIRE_CONDITIONS]",
+            "IP                         = 800000               $Inflation Pressure",
+            "[DIMENSION]",
+            "UNLOADED_RADIUS            = 0.4699               $Free tyre radius (0.548)",
+            "[VERTICAL]",
+            "VERTICAL_STIFFNESS         = 1e+006           \t  $Tyre vertical stiffness",
+            "FNOMIN                     = 35000                $Nominal wheel load",
+            "[LONGITUDINAL_COEFFICIENTS]",
+            "PCX1                       = 1.7204               $Shape factor Cfx",
+            "PTX4                       = 0.1                  $Low speed damping",
+        ]
+        .join("\r\n");
+        let f = parse(&text, "pac").unwrap();
+        let c = &f.coefficients;
+        assert_eq!(c.version, Version::V52);
+        assert_eq!(c.get(K::VERTICAL_STIFFNESS), 1e6);
+        assert_eq!(c.get(K::FNOMIN), 35000.0);
+        assert_eq!(c.get(K::PCX1), 1.7204);
+        for k in ["IP", "PTX4"] {
+            assert!(f.unknown.iter().any(|u| u == k), "{k}: {:?}", f.unknown);
+        }
+        assert!(!f.missing.contains(&"FITTYP"));
+    }
+
     #[test]
     fn bad_files_are_refused_with_the_line() {
         let good =
