@@ -491,77 +491,62 @@ impl Request {
         tire: &Tire,
         solver: &mut dyn Solver,
         cancel: &AtomicBool,
-        sink: S,
-        progress: P,
+        mut sink: S,
+        mut progress: P,
     ) -> Result<()>
     where
         S: FnMut(usize, &[(Slip, Inputs)], &[SteadyResult], usize, usize) -> Result<()>,
         P: FnMut(usize),
     {
-        run_rows(self, tire, solver, cancel, sink, progress)
+        let Request {
+            grid,
+            rows,
+            disc,
+            chunk,
+        } = self;
+        let (rows, chunk) = (rows.clone(), *chunk);
+        grid.validate()?;
+        grid.validate_for(tire)?;
+        tire.validate()?;
+        disc.validate()?;
+        let total = rows.end.min(grid.len());
+        let chunk = chunk.clamp(1, MAX_CHUNK);
+        let (xs, ys, zs) = grid.axis_values();
+        let first = rows.start.min(total);
+        let mut start = first;
+        let mut pts: Vec<(Slip, Inputs)> = Vec::with_capacity(chunk.min(total));
+        let mut slips: Vec<Slip> = Vec::with_capacity(chunk.min(total));
+        while start < total {
+            if cancel.load(Ordering::Relaxed) {
+                return Err(Error::Interrupted);
+            }
+            let end = (start + chunk).min(total);
+            {
+                use rayon::prelude::*;
+                (start..end)
+                    .into_par_iter()
+                    .map(|r| {
+                        let (k, i, j) = grid.index(r);
+                        grid.convert(tire, xs[i], ys[j], zs[k])
+                    })
+                    .collect_into_vec(&mut pts);
+            }
+            slips.clear();
+            slips.extend(pts.iter().map(|p| p.0));
+            let res = solver.solve_batch(tire, disc, &slips)?;
+            for (r, (s, _)) in res.iter().zip(&pts) {
+                r.check_finite(s)?;
+            }
+            sink(
+                start,
+                &pts,
+                &res,
+                solver.fallbacks(),
+                solver.tol_fallbacks(),
+            )?;
+            start = end;
+            progress(start - first);
+        }
+        Ok(())
     }
-}
-
-fn run_rows<S, P>(
-    req: &Request,
-    tire: &Tire,
-    solver: &mut dyn Solver,
-    cancel: &AtomicBool,
-    mut sink: S,
-    mut progress: P,
-) -> Result<()>
-where
-    S: FnMut(usize, &[(Slip, Inputs)], &[SteadyResult], usize, usize) -> Result<()>,
-    P: FnMut(usize),
-{
-    let Request {
-        grid,
-        rows,
-        disc,
-        chunk,
-    } = req;
-    let (rows, chunk) = (rows.clone(), *chunk);
-    grid.validate()?;
-    grid.validate_for(tire)?;
-    tire.validate()?;
-    disc.validate()?;
-    let total = rows.end.min(grid.len());
-    let chunk = chunk.clamp(1, MAX_CHUNK);
-    let (xs, ys, zs) = grid.axis_values();
-    let first = rows.start.min(total);
-    let mut start = first;
-    let mut pts: Vec<(Slip, Inputs)> = Vec::with_capacity(chunk.min(total));
-    let mut slips: Vec<Slip> = Vec::with_capacity(chunk.min(total));
-    while start < total {
-        if cancel.load(Ordering::Relaxed) {
-            return Err(Error::Interrupted);
-        }
-        let end = (start + chunk).min(total);
-        {
-            use rayon::prelude::*;
-            (start..end)
-                .into_par_iter()
-                .map(|r| {
-                    let (k, i, j) = grid.index(r);
-                    grid.convert(tire, xs[i], ys[j], zs[k])
-                })
-                .collect_into_vec(&mut pts);
-        }
-        slips.clear();
-        slips.extend(pts.iter().map(|p| p.0));
-        let res = solver.solve_batch(tire, disc, &slips)?;
-        for (r, (s, _)) in res.iter().zip(&pts) {
-            r.check_finite(s)?;
-        }
-        sink(
-            start,
-            &pts,
-            &res,
-            solver.fallbacks(),
-            solver.tol_fallbacks(),
-        )?;
-        start = end;
-        progress(start - first);
-    }
-    Ok(())
 }

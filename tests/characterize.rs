@@ -199,52 +199,45 @@ fn superellipse_stiffnesses_at_the_characterization_panels() {
 /// holds `=` for a key: the part before its first `$` (unless the line starts with `$`)
 /// must split at `=` into exactly two parts, inside a section (before the first one MFPy
 /// fails with `KeyError: None`, TyreDyn with `UnboundLocalError`). MFPy also needs FITTYP
-/// in [MODEL]. Python reads LF and CRLF alike (universal newlines), so both line ends are
-/// held to the same rules.
+/// in [MODEL]. Both strip the line end, so LF and CRLF files read alike (bristle's own
+/// reader on CRLF: `mf::tir`'s unit tests).
 fn check_readers_rules(text: &str) -> Result<(), String> {
-    for (name, text) in [
-        ("LF", text.to_string()),
-        ("CRLF", text.replace('\n', "\r\n")),
-    ] {
-        let mut section: Option<String> = None;
-        let mut fittyp = false;
-        for (i, raw) in text.split('\n').enumerate() {
-            let l = raw.trim();
-            if l.starts_with("$-") || l.starts_with('!') {
-                continue;
-            }
-            if l.starts_with('[') && l.ends_with(']') {
-                section = Some(l[1..l.len() - 1].to_string());
-                continue;
-            }
-            if !l.contains('=') {
-                continue;
-            }
-            let key_value = match l.split_once('$') {
-                Some((kv, _)) if !l.starts_with('$') => kv,
-                _ => l,
-            };
-            let parts: Vec<&str> = key_value.split('=').collect();
-            if parts.len() != 2 {
-                return Err(format!(
-                    "{name} line {}: `{l}` splits at `=` in {} parts",
-                    i + 1,
-                    parts.len()
-                ));
-            }
-            let Some(sec) = &section else {
-                return Err(format!(
-                    "{name} line {}: `{l}` is a key before any section",
-                    i + 1
-                ));
-            };
-            fittyp |= sec == "MODEL" && parts[0].trim() == "FITTYP";
+    let mut section: Option<String> = None;
+    let mut fittyp = false;
+    for (i, raw) in text.lines().enumerate() {
+        let l = raw.trim();
+        if l.starts_with("$-") || l.starts_with('!') {
+            continue;
         }
-        if !fittyp {
-            return Err(format!("{name}: no FITTYP in [MODEL]"));
+        if l.starts_with('[') && l.ends_with(']') {
+            section = Some(l[1..l.len() - 1].to_string());
+            continue;
         }
+        if !l.contains('=') {
+            continue;
+        }
+        let key_value = match l.split_once('$') {
+            Some((kv, _)) if !l.starts_with('$') => kv,
+            _ => l,
+        };
+        let parts: Vec<&str> = key_value.split('=').collect();
+        if parts.len() != 2 {
+            return Err(format!(
+                "line {}: `{l}` splits at `=` in {} parts",
+                i + 1,
+                parts.len()
+            ));
+        }
+        let Some(sec) = &section else {
+            return Err(format!("line {}: `{l}` is a key before any section", i + 1));
+        };
+        fittyp |= sec == "MODEL" && parts[0].trim() == "FITTYP";
     }
-    Ok(())
+    if fittyp {
+        Ok(())
+    } else {
+        Err("no FITTYP in [MODEL]".into())
+    }
 }
 
 /// The strict shape of a `.tir` line: a section header, a comment, `KEY = value [$comment]`

@@ -724,21 +724,21 @@ fn surface_parquet(
         let mut set = bristle::io::output::OutputSet::new(&[]);
         let file = set.file(&path)?;
         let columns = grid.columns();
-        let meta = serde_json::json!({
-            "grid": grid.to_json(),
-            "rows": {"first_row": rows.start, "end_row": rows.end, "grid_rows": grid.len()},
-            "engine": with_engine(&o, |s| Ok(s.name()))?,
-            "model": o.disc.model.name(),
-            "discretization": {"panels": o.disc.panels, "nodes": o.disc.nodes, "steps": o.disc.steps, "tol": o.disc.tol},
-        })
-        .to_string();
         let n = rows.len();
         with_engine(&o, |solver| {
+            let meta = serde_json::json!({
+                "grid": grid.to_json(),
+                "rows": {"first_row": rows.start, "end_row": rows.end, "grid_rows": grid.len()},
+                "engine": solver.name(),
+                "model": o.disc.model.name(),
+                "discretization": {"panels": o.disc.panels, "nodes": o.disc.nodes, "steps": o.disc.steps, "tol": o.disc.tol},
+            })
+            .to_string();
             set.write_send(&file, |w| {
                 let mut pq = bristle::io::columnar::SurfaceParquet::new(w, &columns)?;
                 let cancel = AtomicBool::new(false);
                 req.run(&tire, solver, &cancel, |_, pts, res, _, _| pq.write_chunk(pts, res), |_| {})?;
-                pq.finish(&[("bristle", meta.clone())])
+                pq.finish(&[("bristle", meta)])
             })
         })?;
         set.commit(&[])?;

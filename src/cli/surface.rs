@@ -323,7 +323,6 @@ struct Meta<'a> {
     a: &'a SurfaceArgs,
     job: &'a Job,
     tire: &'a Tire,
-    disc: &'a Discretization,
     engine: (&'static str, String),
     characteristics: serde_json::Value,
 }
@@ -331,7 +330,7 @@ struct Meta<'a> {
 impl Meta<'_> {
     /// The sidecar's JSON after `elapsed` seconds.
     fn json(&self, sink: &Sink<'_>, elapsed: f64) -> serde_json::Value {
-        let (a, disc) = (self.a, self.disc);
+        let (a, disc) = (self.a, &self.job.req.disc);
         let total = self.job.req.rows.len();
         let columns: Vec<&str> = self.job.req.grid.columns().iter().map(|c| c.name).collect();
         serde_json::json!({
@@ -380,7 +379,6 @@ pub(crate) fn run(a: &SurfaceArgs) -> Result<()> {
         a,
         job: &job,
         tire: &tire,
-        disc: &disc,
         engine: (solver.name(), solver.device()),
         characteristics,
     };

@@ -291,10 +291,9 @@ impl GeneralKernel {
             tol: 1e-11 * fz,
             step_tol: (4.0 * eps).max(1e-15),
         };
-        let tire_bytes = match self.precision {
-            Precision::F32 => bytemuck::bytes_of(&GpuTire::from(&gpu_tire)).to_vec(),
-            Precision::F64 => bytemuck::bytes_of(&gpu_tire).to_vec(),
-        };
+        // The record is twelve reals (checked against the shader's `Tire` by the layout
+        // test), packed as the read-only buffer is.
+        let tire_bytes = pack(bytemuck::cast_slice(&[gpu_tire]), self.precision);
         self.ctx.queue.write_buffer(&self.tire, 0, &tire_bytes);
         let mut shared = Vec::with_capacity(8 * lay.lines.len() + lay.dtau.len());
         for l in &lay.lines {

@@ -832,11 +832,21 @@ impl Marcher<'_> {
         ]
     }
 
-    /// The line at y on `d`, times `wj`, as a term of the sums (no adhesion length).
-    fn term_at(&mut self, d: &Discretization, y: f64, wj: f64) -> [f64; 4] {
-        self.lines += 1;
+    /// The line at y on `d`, times `wj`, as a term of the sums (no adhesion length; the
+    /// caller counts the line).
+    fn term_at(&self, d: &Discretization, y: f64, wj: f64) -> [f64; 4] {
         let f = solve_line(&make_line(self.tire, self.slip, d, y), &mut NoObserver);
         [f.fx * wj, f.fy * wj, f.mz * wj, 0.0]
+    }
+
+    /// The Gauss lines `nodes` (integration variable, weight) on `d`, summed in mirrored
+    /// pairs and counted.
+    fn nodes_sum(&mut self, d: &Discretization, nodes: &[(f64, f64)]) -> [f64; 4] {
+        self.lines += nodes.len();
+        mirrored_sum(nodes, |&(v, w)| {
+            let (y, jac) = self.map.y(v);
+            self.term_at(d, y, w * jac)
+        })
     }
 
     /// The lines companion (half the uniform panels, the split points kept, at the same
@@ -872,14 +882,7 @@ impl Marcher<'_> {
             let mut diffs: Vec<[f64; 4]> = Vec::with_capacity(merged.len());
             for &(i, j) in &merged {
                 let nodes = panel_nodes(&[edges[i], edges[j]], n);
-                let terms: Vec<[f64; 4]> = nodes
-                    .iter()
-                    .map(|&(v, w)| {
-                        let (y, jac) = self.map.y(v);
-                        self.term_at(half_panels, y, w * jac)
-                    })
-                    .collect();
-                let mut d = mirrored_sum(&terms, |t| *t);
+                let mut d = self.nodes_sum(half_panels, &nodes);
                 let covered = mirrored_sum(&samples[i * n..j * n], Self::term);
                 for (dk, ck) in d.iter_mut().zip(covered) {
                     *dk -= ck;
@@ -899,14 +902,7 @@ impl Marcher<'_> {
             companion_edges.extend(uniform_edges(map, half_panels.panels));
             sort_dedup(&mut companion_edges, map);
             let nodes = panel_nodes(&companion_edges, disc.nodes);
-            let terms: Vec<[f64; 4]> = nodes
-                .iter()
-                .map(|&(v, w)| {
-                    let (y, j) = self.map.y(v);
-                    self.term_at(half_panels, y, w * j)
-                })
-                .collect();
-            mirrored_sum(&terms, |t| *t)
+            self.nodes_sum(half_panels, &nodes)
         }
     }
 }
@@ -954,11 +950,8 @@ fn marched_patch(tire: &Tire, slip: &Slip, disc: &Discretization) -> PatchSums {
     // Error estimates, from the two companions (see `companions`): the same lines at half
     // the steps, and half the uniform panels (the split points kept) at the same steps.
     let ((coarse, step_scale), (half_panels, line_scale)) = companions(disc);
-    let coarse_terms: Vec<[f64; 4]> = samples
-        .iter()
-        .map(|s| mr.term_at(&coarse, s.y, s.w * s.j))
-        .collect();
-    let same_lines = mirrored_sum(&coarse_terms, |t| *t);
+    let same_lines = mirrored_sum(&samples, |s| mr.term_at(&coarse, s.y, s.w * s.j));
+    mr.lines += samples.len();
     let half_lines = mr.half_panel_sums(&half_panels, &edges, &samples, sums);
     let three = |a: [f64; 4]| [a[0], a[1], a[2]];
     let (err_steps, err_lines) = companion_errors(
