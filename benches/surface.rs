@@ -21,6 +21,7 @@ fn grid(phi: f64) -> Grid {
         x: XAxis::Sigma(r),
         y: YAxis::Sigma(r),
         z: ZAxis::Phi(Range::single(phi)),
+        fz: None,
     }
 }
 
@@ -33,8 +34,8 @@ fn drive(solver: &mut dyn Solver, g: &Grid) {
             &tire,
             solver,
             &std::sync::atomic::AtomicBool::new(false),
-            |_, pts, res, _, _| {
-                sink.write_all(&format_rows(pts, res)).unwrap();
+            |c| {
+                sink.write_all(&format_rows(c.pts, c.res)).unwrap();
                 Ok(())
             },
             |_| {},
@@ -82,9 +83,9 @@ fn output(c: &mut Criterion) {
             &tire,
             &mut CpuSolver,
             &std::sync::atomic::AtomicBool::new(false),
-            |_, p, r, _, _| {
-                pts.extend_from_slice(p);
-                res.extend_from_slice(r);
+            |c| {
+                pts.extend_from_slice(c.pts);
+                res.extend_from_slice(c.res);
                 Ok(())
             },
             |_| {},

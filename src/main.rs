@@ -3,7 +3,7 @@
 
 mod cli;
 
-use bristle::model::DEFAULT_PARAMS_TOML;
+use bristle::model::{DEFAULT_PARAMS_LOAD_TOML, DEFAULT_PARAMS_TOML};
 use clap::{Parser, Subcommand};
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -35,9 +35,18 @@ enum Command {
     /// The Magic Formula of a .tir property file (MF 5.2 or 6.1) on a slip grid (CSV).
     MfEval(cli::mf_eval::MfEvalArgs),
     /// Print the built-in default parameter file (the data set (11.52)).
-    Params,
+    Params(ParamsArgs),
     /// List the GPU adapters wgpu can see and the engine `auto` would pick.
     Info,
+}
+
+/// Arguments of `bristle params`.
+#[derive(clap::Args)]
+struct ParamsArgs {
+    /// Print it with a `[load]` table filled in: the load model (beyond the chapter) that
+    /// `--fz` needs, with values plausible for the chapter's tire.
+    #[arg(long)]
+    load: bool,
 }
 
 /// SIGINT, SIGTERM and SIGHUP (Ctrl-C, `kill`, `timeout`, a job scheduler, a closed
@@ -68,8 +77,11 @@ fn main() -> std::process::ExitCode {
         }
         Command::Characterize(a) => cli::characterize::run(a),
         Command::MfEval(a) => cli::mf_eval::run(a),
-        Command::Params => {
-            print!("{DEFAULT_PARAMS_TOML}");
+        Command::Params(a) => {
+            match a.load {
+                true => print!("{DEFAULT_PARAMS_LOAD_TOML}"),
+                false => print!("{DEFAULT_PARAMS_TOML}"),
+            }
             Ok(())
         }
         Command::Info => cli::info::run(),

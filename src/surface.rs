@@ -169,7 +169,7 @@ pub enum ZAxis {
     GammaDeg(Range),
 }
 
-/// A slip grid.
+/// A slip grid, optionally over several vertical loads.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Grid {
     /// σx or κx.
@@ -178,6 +178,9 @@ pub struct Grid {
     pub y: YAxis,
     /// φ or γ.
     pub z: ZAxis,
+    /// The vertical loads F_z, N (outermost in the row order; each > 0, and the tire needs
+    /// a load model: [`Tire::at_load`]), or `None`: the tire's own load.
+    pub fz: Option<Range>,
 }
 
 /// The inputs of one grid point in the user's variables (κx, α in degrees, γ in degrees
@@ -212,10 +215,42 @@ impl Grid {
         (x.n, y.n, z.n)
     }
 
-    /// Number of points.
-    pub fn len(&self) -> usize {
+    /// Number of points at one load (Nx·Ny·Nz).
+    pub fn per_load(&self) -> usize {
         let (a, b, c) = self.shape();
         a * b * c
+    }
+
+    /// Number of loads (1 without a load axis).
+    pub fn loads(&self) -> usize {
+        self.fz.map_or(1, |r| r.n)
+    }
+
+    /// The loads of the load axis, N (`None` without one).
+    pub fn load_values(&self) -> Option<Vec<f64>> {
+        self.fz.map(|r| r.values())
+    }
+
+    /// The load index of row r (0 without a load axis).
+    pub fn load_of(&self, r: usize) -> usize {
+        r / self.per_load().max(1)
+    }
+
+    /// Number of points (every load).
+    pub fn len(&self) -> usize {
+        self.per_load() * self.loads()
+    }
+
+    /// The tire at each load of the grid (the tire itself without a load axis).
+    pub fn tires(&self, tire: &Tire) -> Result<Vec<Tire>> {
+        match self.load_values() {
+            None => Ok(vec![tire.clone()]),
+            Some(fzs) => tire.at_loads(&fzs).map_err(|e| Error::InvalidGrid {
+                name: "fz".into(),
+                value: self.fz.map(range_text).unwrap_or_default(),
+                reason: e.to_string(),
+            }),
+        }
     }
 
     /// Whether the grid is empty (never, once validated).
@@ -229,15 +264,32 @@ impl Grid {
         for (name, r) in [(self.x_name(), x), (self.y_name(), y), (self.z_name(), z)] {
             r.check().map_err(|reason| Error::InvalidGrid {
                 name: name.into(),
-                value: format!("{}:{}:{}", num(r.from), num(r.to), r.n),
+                value: range_text(r),
                 reason,
             })?;
         }
-        let total = x.n.saturating_mul(y.n).saturating_mul(z.n);
+        if let Some(f) = self.fz {
+            f.check().map_err(|reason| Error::InvalidGrid {
+                name: "fz".into(),
+                value: range_text(f),
+                reason,
+            })?;
+            if f.from <= 0.0 || f.to > 1e8 {
+                return Err(Error::InvalidGrid {
+                    name: "fz".into(),
+                    value: range_text(f),
+                    reason: "loads must be within (0, 1e8] N".into(),
+                });
+            }
+        }
+        let total =
+            x.n.saturating_mul(y.n)
+                .saturating_mul(z.n)
+                .saturating_mul(self.loads());
         if total > MAX_POINTS {
             return Err(Error::InvalidGrid {
-                name: "sx/sy/phi".into(),
-                value: format!("{} x {} x {}", x.n, y.n, z.n),
+                name: "sx/sy/phi/fz".into(),
+                value: format!("{} x {} x {} x {}", x.n, y.n, z.n, self.loads()),
                 reason: format!("{total} points: allowed at most {MAX_POINTS}"),
             });
         }
@@ -245,7 +297,7 @@ impl Grid {
             if r.to >= 1.0 {
                 return Err(Error::InvalidGrid {
                     name: "kappa".into(),
-                    value: format!("{}:{}:{}", num(r.from), num(r.to), r.n),
+                    value: range_text(r),
                     reason: "practical slip must be < 1".into(),
                 });
             }
@@ -254,7 +306,7 @@ impl Grid {
             if matches!(self.y, YAxis::AlphaDeg(_)) && r.from <= -1.0 {
                 return Err(Error::InvalidGrid {
                     name: "sx".into(),
-                    value: format!("{}:{}:{}", num(r.from), num(r.to), r.n),
+                    value: range_text(r),
                     reason: "with --alpha-deg, sigma_x must be > -1".into(),
                 });
             }
@@ -263,7 +315,7 @@ impl Grid {
             if r.from <= -90.0 || r.to >= 90.0 {
                 return Err(Error::InvalidGrid {
                     name: "alpha-deg".into(),
-                    value: format!("{}:{}:{}", num(r.from), num(r.to), r.n),
+                    value: range_text(r),
                     reason: "slip angle must be within (-90, 90) degrees".into(),
                 });
             }
@@ -273,7 +325,15 @@ impl Grid {
 
     /// Checks that every point of the grid is a slip within its range for `tire` (the
     /// converters are monotone, so the corners bound the grid).
+    /// With a load axis every load's tire is checked (and the load model at every load).
     pub fn validate_for(&self, tire: &Tire) -> Result<()> {
+        for t in self.tires(tire)? {
+            self.corners_for(&t)?;
+        }
+        Ok(())
+    }
+
+    fn corners_for(&self, tire: &Tire) -> Result<()> {
         let (nx, ny, nz) = self.shape();
         for k in [0, nz - 1] {
             for i in [0, nx - 1] {
@@ -309,9 +369,10 @@ impl Grid {
         }
     }
 
-    /// (k, i, j) of row r.
+    /// (k, i, j) of row r (at its load: [`Grid::load_of`]).
     pub fn index(&self, r: usize) -> (usize, usize, usize) {
-        let (nx, ny, _) = self.shape();
+        let (nx, ny, nz) = self.shape();
+        let r = r % (nx * ny * nz).max(1);
         (r / (nx * ny), (r / ny) % nx, r % ny)
     }
 
@@ -383,14 +444,26 @@ impl Grid {
         let (x, y, z) = self.ranges();
         // The keys are the CSV's column names.
         let col = |n: &str| n.replace('-', "_");
-        serde_json::json!({
+        let mut v = serde_json::json!({
             col(self.x_name()): r(x),
             col(self.y_name()): r(y),
             col(self.z_name()): r(z),
             "points": self.len(),
             "order": "phi (or gamma) outermost, then sx (or kappa), then sy (or alpha) innermost: row = (k*Nx + i)*Ny + j",
-        })
+        });
+        if let Some(f) = self.fz {
+            v["fz"] = r(f);
+            v["order"] = serde_json::json!(
+                "fz outermost, then phi (or gamma), then sx (or kappa), then sy (or alpha) innermost: row = ((l*Nz + k)*Nx + i)*Ny + j"
+            );
+        }
+        v
     }
+}
+
+/// `A:B:N` of a range.
+fn range_text(r: Range) -> String {
+    format!("{}:{}:{}", num(r.from), num(r.to), r.n)
 }
 
 /// The columns of the user's variables of a grid in practical slip, slip angle or camber
@@ -480,12 +553,11 @@ impl Request {
         }
     }
 
-    /// Runs the rows in chunks: `sink` receives each chunk's first row (a global row index),
-    /// its points and results in row order, the number of its points the engine handed to
-    /// the CPU reference and how many of those for the tolerance; `progress` the number of
-    /// rows done since `rows.start`. Every input is checked first (the grid, the grid for
-    /// this tire, the tire, the discretization). `cancel` is checked between chunks: once
-    /// set, the run stops with [`Error::Interrupted`].
+    /// Runs the rows in chunks: `sink` receives each [`Chunk`] in row order (a chunk holds
+    /// rows of one load); `progress` the number of rows done since `rows.start`. Every input
+    /// is checked first (the grid, the grid for this tire at each load, the tire, the
+    /// discretization). `cancel` is checked between chunks: once set, the run stops with
+    /// [`Error::Interrupted`].
     pub fn run<S, P>(
         &self,
         tire: &Tire,
@@ -495,7 +567,7 @@ impl Request {
         mut progress: P,
     ) -> Result<()>
     where
-        S: FnMut(usize, &[(Slip, Inputs)], &[SteadyResult], usize, usize) -> Result<()>,
+        S: FnMut(Chunk<'_>) -> Result<()>,
         P: FnMut(usize),
     {
         let Request {
@@ -506,11 +578,13 @@ impl Request {
         } = self;
         let (rows, chunk) = (rows.clone(), *chunk);
         grid.validate()?;
-        grid.validate_for(tire)?;
         tire.validate()?;
+        grid.validate_for(tire)?;
         disc.validate()?;
+        let tires = grid.tires(tire)?;
         let total = rows.end.min(grid.len());
         let chunk = chunk.clamp(1, MAX_CHUNK);
+        let per_load = grid.per_load();
         let (xs, ys, zs) = grid.axis_values();
         let first = rows.start.min(total);
         let mut start = first;
@@ -520,7 +594,10 @@ impl Request {
             if cancel.load(Ordering::Relaxed) {
                 return Err(Error::Interrupted);
             }
-            let end = (start + chunk).min(total);
+            let load = grid.load_of(start);
+            let tire = &tires[load];
+            // A chunk ends at its load's last row.
+            let end = (start + chunk).min(total).min((load + 1) * per_load);
             {
                 use rayon::prelude::*;
                 (start..end)
@@ -537,16 +614,33 @@ impl Request {
             for (r, (s, _)) in res.iter().zip(&pts) {
                 r.check_finite(s)?;
             }
-            sink(
+            sink(Chunk {
+                tire,
                 start,
-                &pts,
-                &res,
-                solver.fallbacks(),
-                solver.tol_fallbacks(),
-            )?;
+                pts: &pts,
+                res: &res,
+                fallbacks: solver.fallbacks(),
+                tol_fallbacks: solver.tol_fallbacks(),
+            })?;
             start = end;
             progress(start - first);
         }
         Ok(())
     }
+}
+
+/// One chunk of a surface run, as [`Request::run`] hands it to its sink.
+pub struct Chunk<'a> {
+    /// The tire at the chunk's load.
+    pub tire: &'a Tire,
+    /// Its first row (a global row index).
+    pub start: usize,
+    /// Its points and the user's inputs there, in row order.
+    pub pts: &'a [(Slip, Inputs)],
+    /// Their results.
+    pub res: &'a [SteadyResult],
+    /// How many of its points the engine handed to the CPU reference.
+    pub fallbacks: usize,
+    /// How many of those for the tolerance.
+    pub tol_fallbacks: usize,
 }

@@ -122,13 +122,16 @@ def engine_info(engine: str = "auto", gpu_precision: str = "f32") -> Dict[str, O
 
 
 def solve(tire: Tire, sx: ArrayLike, sy: ArrayLike, phi: ArrayLike = 0.0, *,
-          engine: str = "auto", gpu_precision: str = "f32", panels: Optional[int] = None,
+          fz: Optional[ArrayLike] = None, engine: str = "auto", gpu_precision: str = "f32", panels: Optional[int] = None,
           nodes: Optional[int] = None, steps: Optional[int] = None, tol: Optional[float] = None,
           estimate: bool = True, sliding_model: str = "exact") -> Dict[str, Any]:
     """Steady-state forces and moments (sect. 11.3–11.6) at the slip points (σx, σy, φ).
 
     ``sx``, ``sy`` (dimensionless) and ``phi`` (1/m) are floats or arrays, broadcast together
-    as NumPy does. Returns a dict keyed by :data:`STEADY_COLUMNS`: ``fx``, ``fy`` (N),
+    as NumPy does; ``fz`` (N, optional) the vertical loads, broadcast with them: each point
+    at its load by the tire's load model (a ``[load]`` table in its parameter file; an
+    extension beyond the chapter), the tire's own load where omitted. Returns a dict keyed
+    by :data:`STEADY_COLUMNS`: ``fx``, ``fy`` (N),
     ``mz_d``, ``mz`` (N·m), ``fz`` (N), ``fx_n``, ``fy_n`` (F/F_z), ``trail`` (m),
     ``adhesion_fraction`` (of the area), ``err_est`` (N) and ``err_est_mz`` (N·m, each point's
     estimate of its discretization error). Arrays of the broadcast shape; floats for scalar
@@ -142,23 +145,27 @@ def solve(tire: Tire, sx: ArrayLike, sy: ArrayLike, phi: ArrayLike = 0.0, *,
     "algebraic" (11.70). Bad input raises ValueError naming the field and its range.
     """
     tire = _check_tire(tire)
-    arrs = [_float_array(n, v) for n, v in (("sx", sx), ("sy", sy), ("phi", phi))]
+    named = [("sx", sx), ("sy", sy), ("phi", phi)] + ([("fz", fz)] if fz is not None else [])
+    arrs = [_float_array(n, v) for n, v in named]
     try:
         b = np.broadcast_arrays(*arrs)
     except ValueError:
         shapes = ", ".join(str(a.shape) for a in arrs)
-        raise ValueError(f"sx, sy and phi cannot be broadcast together: shapes {shapes}") from None
+        names = ", ".join(n for n, _ in named)
+        raise ValueError(f"{names} cannot be broadcast together: shapes {shapes}") from None
     shape = b[0].shape
     flat = [np.ascontiguousarray(a, dtype=np.float64).reshape(-1) for a in b]
     opts = _options(engine, gpu_precision, panels, nodes, steps, tol, estimate, sliding_model)
-    cols = _bristle.solve(tire, flat[0], flat[1], flat[2], opts)
+    cols = _bristle.solve(tire, flat[0], flat[1], flat[2], flat[3] if fz is not None else None,
+                          opts)
     if shape == ():
         return {k: (None if np.isnan(v[0]) else float(v[0])) for k, v in cols.items()}
     return {k: v.reshape(shape) for k, v in cols.items()}
 
 
 def _axes(sx: Optional[Axis], sy: Optional[Axis], phi: Optional[Axis], kappa: Optional[Axis],
-          alpha_deg: Optional[Axis], gamma_deg: Optional[Axis]) -> Tuple[Tuple[str, Axis], ...]:
+          alpha_deg: Optional[Axis], gamma_deg: Optional[Axis],
+          fz: Optional[Axis] = None) -> Tuple[Tuple[str, Axis], ...]:
     def one(a: Tuple[str, Optional[Axis]], b: Tuple[str, Optional[Axis]],
             default: Optional[Axis]) -> Tuple[str, Axis]:
         if a[1] is not None and b[1] is not None:
@@ -171,9 +178,10 @@ def _axes(sx: Optional[Axis], sy: Optional[Axis], phi: Optional[Axis], kappa: Op
             raise ValueError(f"give `{a[0]}` or `{b[0]}` (\"A:B:N\", a number or (A, B, N))")
         return (a[0], default)
 
-    return (one(("sx", sx), ("kappa", kappa), None),
+    axes = (one(("sx", sx), ("kappa", kappa), None),
             one(("sy", sy), ("alpha_deg", alpha_deg), None),
             one(("phi", phi), ("gamma_deg", gamma_deg), 0.0))
+    return axes + ((("fz", fz),) if fz is not None else ())
 
 
 def _frame(cols: Dict[str, np.ndarray], as_frame: bool) -> Any:
@@ -189,7 +197,8 @@ def _frame(cols: Dict[str, np.ndarray], as_frame: bool) -> Any:
 def surface(tire: Tire, sx: Optional[Axis] = None, sy: Optional[Axis] = None,
             phi: Optional[Axis] = None, *, kappa: Optional[Axis] = None,
             alpha_deg: Optional[Axis] = None, gamma_deg: Optional[Axis] = None,
-            as_frame: bool = False, engine: str = "auto", gpu_precision: str = "f32",
+            fz: Optional[Axis] = None, as_frame: bool = False, engine: str = "auto",
+            gpu_precision: str = "f32",
             panels: Optional[int] = None, nodes: Optional[int] = None,
             steps: Optional[int] = None, tol: Optional[float] = None, estimate: bool = True,
             sliding_model: str = "exact") -> Any:
@@ -205,7 +214,7 @@ def surface(tire: Tire, sx: Optional[Axis] = None, sy: Optional[Axis] = None,
     :func:`solve`.
     """
     tire = _check_tire(tire)
-    axes = _axes(sx, sy, phi, kappa, alpha_deg, gamma_deg)
+    axes = _axes(sx, sy, phi, kappa, alpha_deg, gamma_deg, fz)
     opts = _options(engine, gpu_precision, panels, nodes, steps, tol, estimate, sliding_model)
     return _frame(_bristle.surface(tire, axes, None, None, opts), as_frame)
 

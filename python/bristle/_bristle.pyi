@@ -52,7 +52,7 @@ class Tire:
     def __eq__(self, other: object) -> bool: ...
 
 Columns = Dict[str, npt.NDArray[np.float64]]
-Axes = Tuple[Tuple[str, Any], Tuple[str, Any], Tuple[str, Any]]
+Axes = Tuple[Tuple[str, Any], ...]  # (x, y, z) or (x, y, z, ("fz", loads))
 
 def engine_info(options: Dict[str, Any]) -> Dict[str, Optional[str]]: ...
 def solve(
@@ -60,6 +60,7 @@ def solve(
     sx: npt.NDArray[np.float64],
     sy: npt.NDArray[np.float64],
     phi: npt.NDArray[np.float64],
+    fz: Optional[npt.NDArray[np.float64]],
     options: Dict[str, Any],
 ) -> Columns: ...
 def surface(

@@ -44,7 +44,7 @@ def _part_parquet(tire: Tire, axes: tuple, start: int, end: int, path: str,
 def surface(client: Any, tire: Tire, sx: Optional[Axis] = None, sy: Optional[Axis] = None,
             phi: Optional[Axis] = None, *, kappa: Optional[Axis] = None,
             alpha_deg: Optional[Axis] = None, gamma_deg: Optional[Axis] = None,
-            chunk: int = 65536, parquet: Optional[str] = None, as_frame: bool = False,
+            fz: Optional[Axis] = None, chunk: int = 65536, parquet: Optional[str] = None, as_frame: bool = False,
             engine: str = "cpu", gpu_precision: str = "f32", panels: Optional[int] = None,
             nodes: Optional[int] = None, steps: Optional[int] = None,
             tol: Optional[float] = None, estimate: bool = True,
@@ -63,7 +63,7 @@ def surface(client: Any, tire: Tire, sx: Optional[Axis] = None, sy: Optional[Axi
     :func:`bristle.surface`.
     """
     tire = _check_tire(tire)
-    axes = _axes(sx, sy, phi, kappa, alpha_deg, gamma_deg)
+    axes = _axes(sx, sy, phi, kappa, alpha_deg, gamma_deg, fz)
     opts = _options(engine, gpu_precision, panels, nodes, steps, tol, estimate, sliding_model)
     # Checked here, once, with the library's messages (before any task is sent).
     rows = _bristle.surface_len(axes)

@@ -48,7 +48,7 @@ fn value_err(msg: impl Into<String>) -> PyErr {
 // ---------------------------------------------------------------------------------------
 
 /// Keyword arguments of `Tire(...)`: (keyword, section of the parameter file, key).
-const TIRE_KEYS: [(&str, &str, &str); 16] = [
+const TIRE_KEYS: [(&str, &str, &str); 20] = [
     ("shape", "patch", "shape"),
     ("a", "patch", "a"),
     ("b", "patch", "b"),
@@ -65,6 +65,10 @@ const TIRE_KEYS: [(&str, &str, &str); 16] = [
     ("rr", "wheel", "rr"),
     ("eps_r", "wheel", "eps_r"),
     ("c_r", "wheel", "c_r"),
+    ("na", "load", "na"),
+    ("nb", "load", "nb"),
+    ("p_mu", "load", "p_mu"),
+    ("cz", "load", "cz"),
 ];
 
 /// Keys a keyword replaces in the file: `k` replaces `kx`/`ky` and back, `p0` replaces `fz`
@@ -231,6 +235,14 @@ impl Tire {
         ] {
             d.set_item(k, v)?;
         }
+        if let Some(l) = &t.load {
+            d.set_item("na", l.na)?;
+            d.set_item("nb", l.nb)?;
+            d.set_item("p_mu", l.p_mu)?;
+            if let Some(cz) = l.cz {
+                d.set_item("cz", cz)?;
+            }
+        }
         Ok(d)
     }
 
@@ -265,6 +277,17 @@ impl Tire {
             f(t.eps_r),
             f(t.c_r)
         ));
+        if let Some(l) = &t.load {
+            s.push_str(&format!(
+                "\n[load]\nna = {}\nnb = {}\np_mu = {}\n",
+                f(l.na),
+                f(l.nb),
+                f(l.p_mu)
+            ));
+            if let Some(cz) = l.cz {
+                s.push_str(&format!("cz = {}\n", f(cz)));
+            }
+        }
         s
     }
 
@@ -282,8 +305,17 @@ impl Tire {
 
     fn __repr__(&self) -> String {
         let t = &self.inner;
+        let load = t.load.map_or(String::new(), |l| {
+            format!(
+                ", na={:?}, nb={:?}, p_mu={:?}{}",
+                l.na,
+                l.nb,
+                l.p_mu,
+                l.cz.map_or(String::new(), |c| format!(", cz={c:?}"))
+            )
+        });
         format!(
-            "Tire(shape={:?}, a={:?}, b={:?}, p0={:?}, mu0={:?}, chi={:?}, kx={:?}, ky={:?}, wx={:?}, wy={:?}, rr={:?}, eps_r={:?}, c_r={:?})",
+            "Tire(shape={:?}, a={:?}, b={:?}, p0={:?}, mu0={:?}, chi={:?}, kx={:?}, ky={:?}, wx={:?}, wy={:?}, rr={:?}, eps_r={:?}, c_r={:?}{load})",
             t.shape.name(),
             t.a,
             t.b,
@@ -498,45 +530,80 @@ fn columns_dict<'py>(
 /// Most points one `solve` call hands to the engine at a time.
 const SOLVE_CHUNK: usize = 1 << 18;
 
-/// `solve(tire, sx, sy, phi, options)`: steady forces and moments at every point of three
-/// equal-length float64 arrays (the Python side broadcasts). GIL released while solving.
+/// `solve(tire, sx, sy, phi, fz, options)`: steady forces and moments at every point of three
+/// (with the loads `fz`, N: four) equal-length float64 arrays (the Python side broadcasts);
+/// `fz` None: the tire's own load, else each point at its load by the tire's load model.
+/// GIL released while solving.
 #[pyfunction]
+#[pyo3(signature = (tire, sx, sy, phi, fz, options))]
 fn solve<'py>(
     py: Python<'py>,
     tire: &Tire,
     sx: PyReadonlyArray1<'py, f64>,
     sy: PyReadonlyArray1<'py, f64>,
     phi: PyReadonlyArray1<'py, f64>,
+    fz: Option<PyReadonlyArray1<'py, f64>>,
     options: &Bound<'py, PyDict>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let o = Options::parse(options)?;
     let (sx, sy, phi) = (sx.as_array(), sy.as_array(), phi.as_array());
-    if sx.len() != sy.len() || sx.len() != phi.len() {
+    let fz = fz.as_ref().map(|f| f.as_array());
+    let n = sx.len();
+    if sy.len() != n || phi.len() != n || fz.as_ref().is_some_and(|f| f.len() != n) {
         return Err(value_err(format!(
-            "sx, sy and phi must have one length: {}, {}, {}",
-            sx.len(),
+            "sx, sy, phi (and fz) must have one length: {}, {}, {}{}",
+            n,
             sy.len(),
-            phi.len()
+            phi.len(),
+            fz.as_ref()
+                .map_or(String::new(), |f| format!(", {}", f.len()))
         )));
     }
-    let tire = tire.inner.clone();
-    let mut slips = Vec::with_capacity(sx.len());
-    for i in 0..sx.len() {
-        let s = Slip::checked(sx[i], sy[i], phi[i]).map_err(|e| at_point(e, i))?;
-        s.validate_for(&tire).map_err(|e| at_point(e, i))?;
-        slips.push(s);
+    // The points of each load, in the order the loads first appear (one tire per load).
+    let base = tire.inner.clone();
+    let mut groups: Vec<(RsTire, Vec<usize>)> = Vec::new();
+    match &fz {
+        None => groups.push((base, (0..n).collect())),
+        Some(f) => {
+            let mut at: std::collections::HashMap<u64, usize> = Default::default();
+            for i in 0..n {
+                let g = match at.get(&f[i].to_bits()) {
+                    Some(&g) => g,
+                    None => {
+                        let t = base.at_load(f[i]).map_err(|e| at_point(e, i))?;
+                        groups.push((t, Vec::new()));
+                        at.insert(f[i].to_bits(), groups.len() - 1);
+                        groups.len() - 1
+                    }
+                };
+                groups[g].1.push(i);
+            }
+        }
+    }
+    let mut slips = Vec::with_capacity(n);
+    for i in 0..n {
+        slips.push(Slip::checked(sx[i], sy[i], phi[i]).map_err(|e| at_point(e, i))?);
+    }
+    for (t, idx) in &groups {
+        for &i in idx {
+            slips[i].validate_for(t).map_err(|e| at_point(e, i))?;
+        }
     }
     let cols = py
         .detach(|| {
             with_engine(&o, |solver| {
-                let mut res = Vec::with_capacity(slips.len());
-                for c in slips.chunks(SOLVE_CHUNK) {
-                    let r = solver.solve_batch(&tire, &o.disc, c)?;
-                    for (r, s) in r.iter().zip(c) {
-                        r.check_finite(s)?;
+                let mut res = vec![None; n];
+                for (t, idx) in &groups {
+                    for c in idx.chunks(SOLVE_CHUNK) {
+                        let batch: Vec<Slip> = c.iter().map(|&i| slips[i]).collect();
+                        let r = solver.solve_batch(t, &o.disc, &batch)?;
+                        for ((r, s), &i) in r.into_iter().zip(&batch).zip(c) {
+                            r.check_finite(s)?;
+                            res[i] = Some(r);
+                        }
                     }
-                    res.extend(r);
                 }
+                let res: Vec<_> = res.into_iter().flatten().collect();
                 Ok(steady_columns(&slips, &res))
             })
         })
@@ -575,9 +642,17 @@ fn axis(name: &str, spec: &Bound<'_, PyAny>) -> PyResult<Range> {
 type NamedAxis<'py> = (String, Bound<'py, PyAny>);
 
 /// The grid of `surface(...)`: (x, y, z) as (name, spec) with names sx|kappa, sy|alpha_deg,
-/// phi|gamma_deg.
+/// phi|gamma_deg, and optionally a fourth ("fz", spec): the loads.
 fn grid_of(axes: &Bound<'_, PyTuple>) -> PyResult<Grid> {
-    let (x, y, z): (NamedAxis<'_>, NamedAxis<'_>, NamedAxis<'_>) = axes.extract()?;
+    let (x, y, z, fz): (NamedAxis<'_>, NamedAxis<'_>, NamedAxis<'_>, Option<Range>) =
+        if axes.len() == 4 {
+            let (x, y, z, (_, f)): (NamedAxis<'_>, NamedAxis<'_>, NamedAxis<'_>, NamedAxis<'_>) =
+                axes.extract()?;
+            (x, y, z, Some(axis("fz", &f)?))
+        } else {
+            let (x, y, z) = axes.extract()?;
+            (x, y, z, None)
+        };
     // Each axis in its first variable (false) or its second (true).
     let pick = |(name, spec): &NamedAxis<'_>, which: &str, names: [&str; 2]| {
         let second = match name.as_str() {
@@ -605,6 +680,7 @@ fn grid_of(axes: &Bound<'_, PyTuple>) -> PyResult<Grid> {
             (false, r) => ZAxis::Phi(r),
             (true, r) => ZAxis::GammaDeg(r),
         },
+        fz,
     };
     g.validate().map_err(py_err)?;
     Ok(g)
@@ -687,8 +763,12 @@ fn surface<'py>(
                     &tire,
                     solver,
                     &cancel,
-                    |_, pts, res, _, _| {
-                        let rows = pts.iter().zip(res).map(|(p, r)| row_values(&p.0, &p.1, r));
+                    |c| {
+                        let rows = c
+                            .pts
+                            .iter()
+                            .zip(c.res)
+                            .map(|(p, r)| row_values(&p.0, &p.1, r));
                         for (c, v) in cols.iter_mut().zip(rows_to_columns(names.len(), rows)) {
                             c.extend(v);
                         }
@@ -737,7 +817,7 @@ fn surface_parquet(
             set.write_send(&file, |w| {
                 let mut pq = bristle::io::columnar::SurfaceParquet::new(w, &columns)?;
                 let cancel = AtomicBool::new(false);
-                req.run(&tire, solver, &cancel, |_, pts, res, _, _| pq.write_chunk(pts, res), |_| {})?;
+                req.run(&tire, solver, &cancel, |c| pq.write_chunk(c.pts, c.res), |_| {})?;
                 pq.finish(&[("bristle", meta)])
             })
         })?;

@@ -392,3 +392,43 @@ def test_gpu_engine_agrees_with_the_cpu():
     for k in ("fx", "fy"):
         assert np.max(np.abs(g[k] - c[k])) <= 2e-4 * t.fz, k
     assert np.max(np.abs(g["mz_d"] - c["mz_d"])) <= 2e-4 * t.fz * 0.075
+
+
+def load_file(tmp_path, cli):
+    p = tmp_path / "load.toml"
+    p.write_bytes(cli("params", "--load").stdout)
+    return p
+
+
+def test_loads_equal_the_cli(cli, tmp_path):
+    """fz= broadcast like the slips (solve) and as the outermost axis (surface): the command
+    line's numbers at every load, and the tire's own where fz is its load."""
+    params = load_file(tmp_path, cli)
+    tire = bristle.Tire(params)
+    assert tire.params()["na"] == 0.63 and tire.params()["cz"] == 1.24e5
+    assert bristle.Tire(**tire.params()) == tire
+    assert pickle.loads(pickle.dumps(tire)) == tire
+    out = tmp_path / "s.csv"
+    cli("surface", "--engine", "cpu", "--params", params, "--fz", "1680:5040:3",
+        "--sx", "-0.1:0.1:3", "--alpha-deg", "-6:6:4", "--out", out, "--no-plots")
+    want = read_csv(out)
+    got = bristle.surface(tire, sx="-0.1:0.1:3", alpha_deg="-6:6:4", fz="1680:5040:3",
+                          engine="cpu")
+    assert list(got) == list(want) and len(got["fz"]) == 36
+    for k in want:
+        for g, w in zip(got[k], want[k]):
+            assert same(float(g), w), (k, g, w)
+    # solve broadcasts fz: a column of loads against a row of slips.
+    fz = np.array([[1680.0], [3360.0], [5040.0]])
+    r = bristle.solve(tire, np.array([-0.1, 0.0, 0.1]), 0.05, fz=fz, engine="cpu")
+    assert r["fx"].shape == (3, 3)
+    for i, f in enumerate([1680.0, 3360.0, 5040.0]):
+        one = read_json(cli("solve", "--engine", "cpu", "--params", params, "--fz", f,
+                            "--sx", "0.1", "--sy", "0.05").stdout)
+        assert r["fx"][i, 2] == one["fx"] and r["fz"][i, 2] == one["fz"]
+    own = bristle.solve(tire, 0.1, 0.05, fz=tire.fz, engine="cpu")
+    assert own["fx"] == bristle.solve(tire, 0.1, 0.05, engine="cpu")["fx"]
+    with pytest.raises(ValueError, match=r"\[load\]"):
+        bristle.solve(bristle.Tire(), 0.1, 0.0, fz=3000.0)
+    with pytest.raises(ValueError, match="fz"):
+        bristle.surface(tire, sx=0.1, sy=0.0, fz="-5:10:2")

@@ -268,6 +268,14 @@ fn from_brush(
         "the rolling radius r_r".into(),
     );
     brush_set(&mut m, K::WIDTH, 2.0 * tire.b, "the patch width 2b".into());
+    if let Some(cz) = tire.load.and_then(|l| l.cz) {
+        brush_set(
+            &mut m,
+            K::VERTICAL_STIFFNESS,
+            cz,
+            "the load model's C_z (load.cz)".into(),
+        );
+    }
     brush_set(
         &mut m,
         K::FZMAX,

@@ -1,7 +1,7 @@
 //! `bristle characterize`: the tire's characteristic numbers and the four-condition Magic
 //! Formula fit of F_t(σ) (sect. 11.5.1), from the field solver.
 
-use super::{load_tire, Common, Engine, Format};
+use super::{load_tire, Common, Engine, Format, LoadArgs};
 use anyhow::Result;
 use bristle::characterize::{c_sigma_tilde, characterize_with};
 use bristle::steady::Discretization;
@@ -13,6 +13,10 @@ use std::io::Write;
 pub(crate) struct CharacterizeArgs {
     #[command(flatten)]
     pub(crate) common: Common,
+    /// Also the characteristic numbers at each of these loads (JSON `loads`, one object per
+    /// load; a table with one row per load), by the load model of --params.
+    #[command(flatten)]
+    pub(crate) load: LoadArgs,
     /// Output format.
     #[arg(long, value_enum, default_value = "json")]
     pub(crate) format: Format,
@@ -93,7 +97,15 @@ pub(crate) fn run(a: &CharacterizeArgs) -> Result<()> {
         .map(|p| super::Picture::claim(&mut set, p, a.png))
         .transpose()?;
     let tir = a.tir.as_deref().map(|p| set.file(p)).transpose()?;
+    let loads = match a.load.fz {
+        Some(_) => a.load.tires(&tire)?,
+        None => vec![],
+    };
     let c = characterize_with(&tire, &disc, a.mf_asymptote)?;
+    let at_loads = loads
+        .iter()
+        .map(|t| Ok((t, characterize_with(t, &disc, a.mf_asymptote)?)))
+        .collect::<Result<Vec<_>>>()?;
     let tilde = tilde(&tire, &disc, &c)?;
     let fit = bristle::characterize::fit_mf(&tire, &disc, &c, a.mf.version())?;
     let mf = c.magic_formula.as_ref().ok();
@@ -130,9 +142,81 @@ pub(crate) fn run(a: &CharacterizeArgs) -> Result<()> {
         Format::Json => {
             let mut v = to_json(&tire, &c, a.mf_asymptote, &tilde);
             v["mf_fit"] = fit_json(&fit);
+            if a.load.fz.is_some() {
+                v["loads"] = at_loads
+                    .iter()
+                    .map(|(t, c)| load_json(t, c, a.mf_asymptote))
+                    .collect();
+            }
             writeln!(out, "{}", serde_json::to_string_pretty(&v)?)?;
         }
-        Format::Table => print_table(&mut out, &tire, &c, &tilde, &fit)?,
+        Format::Table => {
+            print_table(&mut out, &tire, &c, &tilde, &fit)?;
+            if a.load.fz.is_some() {
+                print_loads(&mut out, &at_loads)?;
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The characteristic numbers at one load, with the patch, pressure and friction the load
+/// model gives there.
+fn load_json(
+    t: &bristle::model::Tire,
+    c: &bristle::characterize::Characteristics,
+    factor: f64,
+) -> serde_json::Value {
+    let mut v = to_json(t, c, factor, &[]);
+    if let Some(o) = v.as_object_mut() {
+        o.remove("c_sigma_tilde");
+        o.remove("units");
+    }
+    v["a"] = t.a.into();
+    v["b"] = t.b.into();
+    v["p0"] = t.p0.into();
+    v["mu0"] = t.mu0.into();
+    v["mu1"] = t.mu1().into();
+    v
+}
+
+/// One row per load: the load, the patch and the main characteristic numbers.
+fn print_loads(
+    out: &mut dyn Write,
+    at: &[(
+        &bristle::model::Tire,
+        bristle::characterize::Characteristics,
+    )],
+) -> Result<()> {
+    writeln!(out)?;
+    writeln!(
+        out,
+        "{:>10} {:>8} {:>8} {:>11} {:>7} {:>12} {:>12} {:>9} {:>8}",
+        "fz (N)",
+        "a (m)",
+        "b (m)",
+        "p0 (Pa)",
+        "mu0",
+        "C_sigma (N)",
+        "C_phi (N·m)",
+        "sigma_p",
+        "mu_p"
+    )?;
+    for (t, c) in at {
+        let sigma_p = c.sigma_p.map_or("no peak".into(), |s| format!("{s:.5}"));
+        writeln!(
+            out,
+            "{:>10.1} {:>8.5} {:>8.5} {:>11.4e} {:>7.4} {:>12.1} {:>12.3} {:>9} {:>8.5}",
+            t.fz(),
+            t.a,
+            t.b,
+            t.p0,
+            t.mu0,
+            c.c_sigma,
+            c.c_phi,
+            sigma_p,
+            c.mu_p
+        )?;
     }
     Ok(())
 }

@@ -1,6 +1,6 @@
 //! `bristle field`: the stress field inside the patch on a display grid.
 
-use super::{discretization, inputs, load_tire, Common, Engine, SlipArgs};
+use super::{discretization, inputs, load_tire, Common, Engine, LoadArgs, SlipArgs};
 use anyhow::{bail, Result};
 use bristle::io::output::{io_err, num, OutputSet};
 use bristle::steady::field::field;
@@ -14,6 +14,8 @@ pub(crate) struct FieldArgs {
     pub(crate) slip: SlipArgs,
     #[command(flatten)]
     pub(crate) common: Common,
+    #[command(flatten)]
+    pub(crate) load: LoadArgs,
     /// CSV output: x,y,state,ex,ey,tx,ty (`-` for standard output).
     #[arg(long)]
     pub(crate) out: PathBuf,
@@ -47,7 +49,9 @@ pub(crate) fn row(p: &bristle::steady::field::FieldPoint) -> String {
 }
 
 pub(crate) fn run(a: &FieldArgs) -> Result<()> {
-    let tire = load_tire(&a.common)?;
+    let tire = a
+        .load
+        .one_tire(&load_tire(&a.common)?, "the field of one patch")?;
     let disc = discretization(&a.common)?;
     let slip = a.slip.slip(&tire)?;
     // Outputs are checked before anything is solved or written.

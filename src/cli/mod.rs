@@ -161,6 +161,43 @@ impl SlipArgs {
     }
 }
 
+/// The vertical-load option of solve, field and characterize.
+#[derive(Args)]
+pub(crate) struct LoadArgs {
+    /// Vertical load F_z, N: one value, or for solve and characterize a grid `A:B:N`. Needs
+    /// a load model: a [load] table in --params (`bristle params --load` prints one)
+    /// [default: the parameter file's load].
+    #[arg(long, allow_hyphen_values = true)]
+    pub(crate) fz: Option<String>,
+}
+
+impl LoadArgs {
+    /// The tire at each load asked for (the tire itself without --fz), each with its load.
+    pub(crate) fn tires(&self, tire: &Tire) -> Result<Vec<Tire>> {
+        let Some(spec) = &self.fz else {
+            return Ok(vec![tire.clone()]);
+        };
+        let r = bristle::surface::Range::parse("fz", spec)?;
+        let grid_of_loads = bristle::surface::Grid {
+            x: bristle::surface::XAxis::Sigma(bristle::surface::Range::single(0.0)),
+            y: bristle::surface::YAxis::Sigma(bristle::surface::Range::single(0.0)),
+            z: bristle::surface::ZAxis::Phi(bristle::surface::Range::single(0.0)),
+            fz: Some(r),
+        };
+        grid_of_loads.validate()?;
+        Ok(grid_of_loads.tires(tire)?)
+    }
+
+    /// The one tire of a command that solves one load (`what` names it in the refusal).
+    pub(crate) fn one_tire(&self, tire: &Tire, what: &str) -> Result<Tire> {
+        let mut t = self.tires(tire)?;
+        if t.len() != 1 {
+            anyhow::bail!("--fz: {what} takes one load (give --fz F, a single value)");
+        }
+        Ok(t.remove(0))
+    }
+}
+
 /// The input files of a command (for the refusal of an output that is an input).
 pub(crate) fn inputs(c: &Common) -> Vec<&std::path::Path> {
     c.params.as_deref().into_iter().collect()

@@ -1,6 +1,6 @@
 //! `bristle solve`: steady-state forces and moments at one slip point.
 
-use super::{discretization, load_tire, open_engine, Common, Format, SlipArgs};
+use super::{discretization, load_tire, open_engine, Common, Format, LoadArgs, SlipArgs};
 use anyhow::{Context, Result};
 use bristle::io::output::num;
 use bristle::steady::STEADY_COLUMNS;
@@ -14,64 +14,99 @@ pub(crate) struct SolveArgs {
     pub(crate) slip: SlipArgs,
     #[command(flatten)]
     pub(crate) common: Common,
-    /// Output format.
+    #[command(flatten)]
+    pub(crate) load: LoadArgs,
+    /// Output format (with a load grid `--fz A:B:N`: a JSON array of one object per load, or
+    /// one table per load).
     #[arg(long, value_enum, default_value = "json")]
     pub(crate) format: Format,
 }
 
 pub(crate) fn run(a: &SolveArgs) -> Result<()> {
-    let tire = load_tire(&a.common)?;
+    let tires = a.load.tires(&load_tire(&a.common)?)?;
     let disc = discretization(&a.common)?;
-    let slip = a.slip.slip(&tire)?;
+    let slips = tires
+        .iter()
+        .map(|t| a.slip.slip(t))
+        .collect::<Result<Vec<_>>>()?;
     let mut solver = open_engine(&a.common)?;
-    let r = solver
-        .solve_batch(&tire, &disc, &[slip])?
-        .pop()
-        .context("internal error: empty result")?;
-    r.check_finite(&slip)?;
-    let fallbacks = solver.fallbacks();
-    let engine = if fallbacks > 0 { "cpu" } else { solver.name() };
-    if solver.tol_fallbacks() > 0 {
-        eprintln!(
-            "bristle: --tol is below what the GPU's precision or arrays support here; the point \
-             was solved by the CPU engine"
-        );
-    } else if fallbacks > 0 {
-        eprintln!("bristle: the GPU could not finish this point; it was solved by the CPU engine");
-    }
-    if !disc.meets_tol(&tire, &r) {
-        eprintln!(
-            "bristle: warning: err_est {:.2e} Fz misses --tol within the refinement limits",
-            r.err_est / r.fz
-        );
-    }
-    let device = solver.device();
-    let z = |v: f64| v + 0.0;
     let mut out = std::io::stdout().lock();
-    match a.format {
-        Format::Json => {
-            // The steady row (null for an empty cell), then what the run adds.
-            let mut v = serde_json::Map::new();
-            for (c, x) in STEADY_COLUMNS.iter().zip(r.row(&slip)) {
-                v.insert(c.name.into(), x.map(z).into());
-            }
-            let run = serde_json::json!({
-                "err_est_parts": r.estimated.then(|| serde_json::json!({"steps": r.err_steps, "lines": r.err_lines})),
-                "engine": engine,
-                "device": device,
-                "cpu_fallback_points": fallbacks,
-                "model": disc.model.name(),
-                "discretization": {"panels": r.panels, "nodes": disc.nodes, "steps": r.steps, "tol": disc.tol},
-                "lines": r.lines,
-            });
-            if let serde_json::Value::Object(run) = run {
-                v.extend(run);
-            }
-            writeln!(out, "{}", serde_json::to_string_pretty(&v)?)?;
+    let mut objects = Vec::new();
+    for (n, (tire, slip)) in tires.iter().zip(&slips).enumerate() {
+        let r = solver
+            .solve_batch(tire, &disc, &[*slip])?
+            .pop()
+            .context("internal error: empty result")?;
+        r.check_finite(slip)?;
+        let fallbacks = solver.fallbacks();
+        let engine = if fallbacks > 0 { "cpu" } else { solver.name() };
+        if solver.tol_fallbacks() > 0 {
+            eprintln!(
+                "bristle: --tol is below what the GPU's precision or arrays support here; the \
+                 point was solved by the CPU engine"
+            );
+        } else if fallbacks > 0 {
+            eprintln!(
+                "bristle: the GPU could not finish this point; it was solved by the CPU engine"
+            );
         }
-        Format::Table => print_table(&mut out, &slip, &r, (engine, &device), &disc)?,
+        if !disc.meets_tol(tire, &r) {
+            eprintln!(
+                "bristle: warning: err_est {:.2e} Fz misses --tol within the refinement limits",
+                r.err_est / r.fz
+            );
+        }
+        let device = solver.device();
+        match a.format {
+            Format::Json => objects.push(json_of(slip, &r, (engine, &device, fallbacks), &disc)),
+            Format::Table => {
+                if n > 0 {
+                    writeln!(out)?;
+                }
+                print_table(&mut out, slip, &r, (engine, &device), &disc)?
+            }
+        }
+    }
+    if a.format == Format::Json {
+        let v = match (a.load.fz.is_some() && objects.len() > 1, objects.pop()) {
+            (false, Some(one)) => one,
+            (true, Some(last)) => {
+                objects.push(last);
+                serde_json::Value::Array(objects)
+            }
+            (_, None) => serde_json::Value::Null,
+        };
+        writeln!(out, "{}", serde_json::to_string_pretty(&v)?)?;
     }
     Ok(())
+}
+
+/// The result as a JSON object: the steady row (null for an empty cell), then what the run
+/// adds ((engine, device, CPU fallbacks), the discretization).
+fn json_of(
+    slip: &bristle::slip::Slip,
+    r: &bristle::steady::SteadyResult,
+    (engine, device, fallbacks): (&str, &str, usize),
+    disc: &bristle::steady::Discretization,
+) -> serde_json::Value {
+    let z = |v: f64| v + 0.0;
+    let mut v = serde_json::Map::new();
+    for (c, x) in STEADY_COLUMNS.iter().zip(r.row(slip)) {
+        v.insert(c.name.into(), x.map(z).into());
+    }
+    let run = serde_json::json!({
+        "err_est_parts": r.estimated.then(|| serde_json::json!({"steps": r.err_steps, "lines": r.err_lines})),
+        "engine": engine,
+        "device": device,
+        "cpu_fallback_points": fallbacks,
+        "model": disc.model.name(),
+        "discretization": {"panels": r.panels, "nodes": disc.nodes, "steps": r.steps, "tol": disc.tol},
+        "lines": r.lines,
+    });
+    if let serde_json::Value::Object(run) = run {
+        v.extend(run);
+    }
+    serde_json::Value::Object(v)
 }
 
 /// The result as an aligned table.

@@ -5,9 +5,7 @@ use super::{discretization, inputs, load_tire, open_engine, plural, Common};
 use anyhow::{bail, Context, Result};
 use bristle::io::output::{io_err, OutputFile, OutputSet};
 use bristle::model::Tire;
-use bristle::slip::Slip;
-use bristle::steady::{Discretization, SteadyResult};
-use bristle::surface::Inputs;
+use bristle::steady::Discretization;
 use bristle::surface::{self as sf, Grid, Range, XAxis, YAxis, ZAxis};
 use clap::Args;
 use std::path::{Path, PathBuf};
@@ -33,6 +31,11 @@ pub(crate) struct SurfaceArgs {
     /// Camber grid in degrees instead of φ (φ = −sin γ (1−ε_r)/r_r).
     #[arg(long = "gamma-deg", allow_hyphen_values = true)]
     pub(crate) gamma_deg: Option<String>,
+    /// Vertical loads F_z, N: a grid `A:B:N` or one value, outermost in the row order (the CSV's
+    /// fz column holds it). Needs a load model: a [load] table in --params (`bristle params
+    /// --load` prints one) [default: the parameter file's load].
+    #[arg(long, allow_hyphen_values = true)]
+    pub(crate) fz: Option<String>,
     /// CSV output (`-` for standard output); the JSON sidecar goes next to a regular file
     /// with the extension .json.
     #[arg(long, default_value = "action_surface.csv")]
@@ -98,6 +101,10 @@ fn tire_json(t: &Tire) -> serde_json::Value {
     if let bristle::model::Shape::Superellipse { n } = t.shape {
         v["n"] = serde_json::json!(n);
     }
+    if let Some(l) = &t.load {
+        v["load"] =
+            serde_json::json!({"fz0": l.fz0, "na": l.na, "nb": l.nb, "p_mu": l.p_mu, "cz": l.cz});
+    }
     v
 }
 
@@ -117,7 +124,8 @@ fn grid(a: &SurfaceArgs) -> Result<Grid> {
         (Some(p), None) => ZAxis::Phi(Range::parse("phi", p)?),
         (None, None) => ZAxis::Phi(Range::single(0.0)),
     };
-    let grid = Grid { x, y, z };
+    let fz = a.fz.as_deref().map(|f| Range::parse("fz", f)).transpose()?;
+    let grid = Grid { x, y, z, fz };
     grid.validate()?;
     Ok(grid)
 }
@@ -270,7 +278,6 @@ impl Outputs {
 /// What every chunk of a run feeds besides its output: the CSV's first lines for the
 /// report, the TYDEX rows, the plots' samples, the CPU fallbacks and the accuracy.
 struct Sink<'a> {
-    tire: &'a Tire,
     disc: &'a Discretization,
     head: Option<Vec<String>>,
     tydex_rows: Option<Vec<Vec<f64>>>,
@@ -280,15 +287,13 @@ struct Sink<'a> {
 }
 
 impl Sink<'_> {
-    /// Takes one chunk: its first row, points and results, the CSV text of its rows where
-    /// it was formatted, its CPU fallbacks and those for --tol.
+    /// Takes one chunk and the CSV text of its rows where it was formatted.
     fn take(
         &mut self,
-        start: usize,
-        pts: &[(Slip, Inputs)],
-        res: &[SteadyResult],
-        (rows_text, fb, tol_fb): (Option<&[u8]>, usize, usize),
+        c: &sf::Chunk<'_>,
+        rows_text: Option<&[u8]>,
     ) -> Result<(), bristle::error::Error> {
+        let (pts, res) = (c.pts, c.res);
         if let Some(head) = self
             .head
             .as_mut()
@@ -308,12 +313,12 @@ impl Sink<'_> {
         }
         if let Some(rows) = self.tydex_rows.as_mut() {
             for ((slip, inp), r) in pts.iter().zip(res) {
-                rows.push(bristle::io::tydex::surface_row(self.tire, slip, inp, r)?);
+                rows.push(bristle::io::tydex::surface_row(c.tire, slip, inp, r)?);
             }
         }
-        self.collector.take(start, pts, res);
-        self.fallbacks += fb;
-        self.accuracy.take(self.tire, self.disc, res, tol_fb);
+        self.collector.take(c);
+        self.fallbacks += c.fallbacks;
+        self.accuracy.take(c.tire, self.disc, res, c.tol_fallbacks);
         Ok(())
     }
 }
@@ -383,7 +388,6 @@ pub(crate) fn run(a: &SurfaceArgs) -> Result<()> {
         characteristics,
     };
     let mut sink = Sink {
-        tire: &tire,
         disc: &disc,
         head: outs.report.is_some().then(|| vec![job.req.grid.header()]),
         tydex_rows: outs.tydex.is_some().then(Vec::new),
@@ -413,7 +417,9 @@ pub(crate) fn run(a: &SurfaceArgs) -> Result<()> {
         set.write_bytes(t, file.write().as_bytes())?;
     }
     let pictures = if plots.is_some() || outs.report.is_some() {
-        sink.collector.render(&tire, &disc, &mut *solver)?
+        // The pictures of one load are drawn at the first one.
+        let first = job.req.grid.tires(&tire)?.swap_remove(0);
+        sink.collector.render(&first, &disc, &mut *solver)?
     } else {
         vec![]
     };
@@ -475,10 +481,10 @@ fn solve_rows(
                 tire,
                 solver,
                 &crate::CANCEL,
-                |start, pts, res, fb, tol_fb| {
-                    let text = sf::format_rows(pts, res);
+                |c| {
+                    let text = sf::format_rows(c.pts, c.res);
                     w.write_all(&text).map_err(&err)?;
-                    sink.take(start, pts, res, (Some(&text), fb, tol_fb))
+                    sink.take(&c, Some(&text))
                 },
                 progress,
             )
@@ -567,9 +573,9 @@ fn write_parquet(
                 meta.tire,
                 solver,
                 &crate::CANCEL,
-                |start, pts, res, fb, tol_fb| {
-                    pq.write_chunk(pts, res)?;
-                    sink.take(start, pts, res, (None, fb, tol_fb))
+                |c| {
+                    pq.write_chunk(c.pts, c.res)?;
+                    sink.take(&c, None)
                 },
                 progress,
             )?;

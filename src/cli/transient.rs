@@ -3,7 +3,7 @@
 //! engine (CPU or GPU). The arguments become one [`Request`] (checked whole before any
 //! output is claimed), the library runs it, and this module writes what it gives.
 
-use super::{inputs, load_tire, plural, push_nums, Common, Picture};
+use super::{inputs, load_tire, plural, push_nums, Common, LoadArgs, Picture};
 use anyhow::{bail, Context, Result};
 use bristle::io::output::{io_err, num, OutputFile, OutputSet};
 use bristle::model::Tire;
@@ -129,6 +129,10 @@ pub(crate) struct TransientArgs {
     pub(crate) cells: usize,
     #[command(flatten)]
     pub(crate) common: Common,
+    /// The vertical load F_z, N, constant over the run (one value), by the load model of
+    /// --params.
+    #[command(flatten)]
+    pub(crate) load: LoadArgs,
 }
 
 /// Two numeric columns of a CSV (a header line and `#` comments allowed).
@@ -494,7 +498,7 @@ pub(crate) struct Prepared {
 pub(crate) fn prepare(a: &TransientArgs) -> Result<Prepared> {
     // The flags first (the request, its options and history), then the tire they run on.
     let parsed = parse(a)?;
-    let tire = load_tire(&a.common)?;
+    let tire = a.load.one_tire(&load_tire(&a.common)?, "a transient run")?;
     let plan = parsed.request.plan(&tire).map_err(super::flagged)?;
     for n in &plan.notes {
         eprintln!("bristle: {n}");

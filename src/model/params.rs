@@ -3,36 +3,23 @@
 //! Every section and key is optional and defaults to the chapter's data set (11.52).
 //! Unknown keys are errors, so a typo never falls back silently to a default.
 
+use super::load::{LoadModel, LOAD_DEFAULTS};
 use super::Shape;
 use crate::error::{Error, Result};
 use serde::Deserialize;
 use std::path::Path;
 
 /// The data set (11.52) written out as a parameter file; bristle's built-in default.
-pub const DEFAULT_PARAMS_TOML: &str = r#"# The data set (11.52) of the chapter: bristle's built-in default.
-[patch]
-shape = "rectangle"   # "rectangle" | "ellipse" | "superellipse" (then n > 2)
-a = 0.075             # half-length, m
-b = 0.056             # half-width, m
+pub const DEFAULT_PARAMS_TOML: &str = include_str!("default_params.toml");
 
-[pressure]
-p0 = 3.0e5            # peak of the parabolic pressure, Pa (give p0 or fz, not both)
-
-[friction]
-mu0 = 1.0             # static coefficient
-chi = 0.2             # mu0 = (1 + chi) mu1
-
-[tread]
-k = 3.0e7             # bristle stiffness, N/m^3 (or kx and ky)
-
-[carcass]
-wx = 5.0e5            # N/m
-wy = 1.25e5           # N/m
-
-[wheel]
-rr = 0.25             # rolling radius, m
-eps_r = 0.0           # camber reduction factor (2.68)
-"#;
+/// The built-in default with a `[load]` table filled in (`bristle params --load`): the load
+/// model of [`LoadModel`], an extension beyond the chapter, with the values of
+/// [`LOAD_DEFAULTS`].
+pub const DEFAULT_PARAMS_LOAD_TOML: &str = concat!(
+    include_str!("default_params.toml"),
+    "\n",
+    include_str!("load_table.toml")
+);
 
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -43,6 +30,16 @@ struct RawFile {
     tread: Option<RawTread>,
     carcass: Option<RawCarcass>,
     wheel: Option<RawWheel>,
+    load: Option<RawLoad>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawLoad {
+    na: Option<f64>,
+    nb: Option<f64>,
+    p_mu: Option<f64>,
+    cz: Option<f64>,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -123,6 +120,9 @@ pub struct Tire {
     pub eps_r: f64,
     /// Lateral offset c_r(γ) of D from O used in M_z (11.75), m (0 unless given).
     pub c_r: f64,
+    /// How the patch, pressure and friction follow the load ([`Tire::at_load`]; an
+    /// extension beyond the chapter), where the parameter file has a `[load]` table.
+    pub load: Option<LoadModel>,
 }
 
 impl Default for Tire {
@@ -142,6 +142,7 @@ impl Default for Tire {
             rr: 0.25,
             eps_r: 0.0,
             c_r: 0.0,
+            load: None,
         }
     }
 }
@@ -261,6 +262,7 @@ impl Tire {
             rr: wheel.rr.unwrap_or(d.rr),
             eps_r: wheel.eps_r.unwrap_or(d.eps_r),
             c_r: wheel.c_r.unwrap_or(d.c_r),
+            load: None,
         };
         let pressure = raw.pressure.unwrap_or_default();
         match (pressure.p0, pressure.fz) {
@@ -295,6 +297,17 @@ impl Tire {
             (None, None) => {}
         }
         tire.validate()?;
+        if let Some(l) = raw.load {
+            let model = LoadModel {
+                fz0: tire.fz(),
+                na: l.na.unwrap_or(LOAD_DEFAULTS.na),
+                nb: l.nb.unwrap_or(LOAD_DEFAULTS.nb),
+                p_mu: l.p_mu.unwrap_or(LOAD_DEFAULTS.p_mu),
+                cz: l.cz,
+            };
+            model.validate()?;
+            tire.load = Some(model);
+        }
         Ok(tire)
     }
 
@@ -369,6 +382,9 @@ impl Tire {
             10.0,
             "a number in [-10, 10] m",
         )?;
+        if let Some(l) = &self.load {
+            l.validate()?;
+        }
         Ok(())
     }
 }

@@ -8,7 +8,7 @@ use crate::render::plot::{family_colour, surface_view, LinePlot, Mesh3, Series};
 use crate::slip::Slip;
 use crate::steady::engine::Solver;
 use crate::steady::{Discretization, SteadyResult};
-use crate::surface::{Grid, Inputs, XAxis, YAxis, ZAxis};
+use crate::surface::{Chunk, Grid, XAxis, YAxis, ZAxis};
 
 /// Up to 7 evenly spaced indices of 0..n, both ends included.
 fn select(n: usize) -> Vec<usize> {
@@ -62,9 +62,16 @@ pub const PLOT_NAMES: &[&str] = &[
     "friction_circle_alpha.png",
     "action_surface.svg",
     "action_surface.png",
+    "fy_vs_sy_loads.svg",
+    "fy_vs_sy_loads.png",
+    "mz_vs_sy_loads.svg",
+    "mz_vs_sy_loads.png",
+    "fx_vs_sx_loads.svg",
+    "fx_vs_sx_loads.png",
 ];
 
-/// Keeps the grid lines the plots need (at the first value of the third axis).
+/// Keeps the grid lines the plots need (at the first value of the third axis and the first
+/// load; with a load axis, also one line each way per selected load: the families per load).
 pub struct PlotCollector {
     grid: Grid,
     sel_x: Vec<usize>,
@@ -77,6 +84,22 @@ pub struct PlotCollector {
     mesh_x: Vec<usize>,
     mesh_y: Vec<usize>,
     mesh: Vec<[f64; 3]>,
+    /// The loads of the load axis (empty without one) and those drawn.
+    loads: Vec<f64>,
+    sel_l: Vec<usize>,
+    /// The grid's x and y indices nearest to zero slip: the lines drawn per load.
+    i0: usize,
+    j0: usize,
+    /// Per selected load: points along j at i0, along i at j0.
+    load_y: Vec<Vec<Pt>>,
+    load_x: Vec<Vec<Pt>>,
+}
+
+/// The index of the value nearest to zero.
+fn nearest_zero(values: &[f64]) -> usize {
+    (0..values.len())
+        .min_by(|&a, &b| values[a].abs().total_cmp(&values[b].abs()))
+        .unwrap_or(0)
 }
 
 /// A line plot as (file name, SVG): its title, (x label, y label), series, equal axes.
@@ -114,8 +137,21 @@ impl PlotCollector {
         let sel_y = select(ny);
         let lines = |other: usize| if other > 1 { MESH_LINES } else { CURVE_POINTS };
         let (mesh_x, mesh_y) = (mesh_select(nx, lines(ny)), mesh_select(ny, lines(nx)));
+        let loads = grid.load_values().unwrap_or_default();
+        let sel_l = if loads.len() > 1 {
+            select(loads.len())
+        } else {
+            vec![]
+        };
+        let (xs, ys, _) = grid.axis_values();
         PlotCollector {
             grid: *grid,
+            i0: nearest_zero(&xs),
+            j0: nearest_zero(&ys),
+            load_y: vec![Vec::with_capacity(ny); sel_l.len()],
+            load_x: vec![Vec::with_capacity(nx); sel_l.len()],
+            loads,
+            sel_l,
             mesh: vec![[f64::NAN; 3]; mesh_x.len() * mesh_y.len()],
             mesh_x,
             mesh_y,
@@ -126,25 +162,31 @@ impl PlotCollector {
         }
     }
 
-    fn xval(&self, s: &Slip, inp: &Inputs) -> f64 {
-        inp.kappa.unwrap_or(s.sx)
-    }
-    fn yval(&self, s: &Slip, inp: &Inputs) -> f64 {
-        inp.alpha_deg.unwrap_or(s.sy)
-    }
-
-    /// Takes the rows of a chunk that starts at row `start`.
-    pub fn take(&mut self, start: usize, pts: &[(Slip, Inputs)], res: &[SteadyResult]) {
-        for (n, ((s, inp), r)) in pts.iter().zip(res).enumerate() {
-            let (k, i, j) = self.grid.index(start + n);
+    /// Takes the rows of a chunk.
+    pub fn take(&mut self, c: &Chunk<'_>) {
+        let load = self.grid.load_of(c.start);
+        let family = self.sel_l.iter().position(|&l| l == load);
+        for (n, ((s, inp), r)) in c.pts.iter().zip(c.res).enumerate() {
+            let (k, i, j) = self.grid.index(c.start + n);
             if k != 0 {
                 continue;
             }
             let p = Pt {
-                x: self.xval(s, inp),
-                y: self.yval(s, inp),
+                x: inp.kappa.unwrap_or(s.sx),
+                y: inp.alpha_deg.unwrap_or(s.sy),
                 r: *r,
             };
+            if let Some(f) = family {
+                if i == self.i0 {
+                    self.load_y[f].push(p);
+                }
+                if j == self.j0 {
+                    self.load_x[f].push(p);
+                }
+            }
+            if load != 0 {
+                continue;
+            }
             if let Some(a) = self.sel_x.iter().position(|&v| v == i) {
                 self.along_y[a].push(p);
             }
@@ -166,10 +208,13 @@ impl PlotCollector {
             YAxis::Sigma(_) => "σy",
             YAxis::AlphaDeg(_) => "α",
         };
-        let z = match self.grid.z {
+        let mut z = match self.grid.z {
             ZAxis::Phi(r) => format!("φ = {} 1/m", fmt(r.value(0))),
             ZAxis::GammaDeg(r) => format!("γ = {}°", fmt(r.value(0))),
         };
+        if let Some(f) = self.loads.first() {
+            z.push_str(&format!(", Fz = {} N", fmt(*f)));
+        }
         (xl, yl, z)
     }
 
@@ -246,7 +291,67 @@ impl PlotCollector {
                 ),
             ));
         }
+        out.extend(self.load_pictures(nx >= 2, ny >= 2));
         Ok(out)
+    }
+
+    /// With a load axis: Fy and Mz along σy (or α) at the σx nearest zero, and Fx along σx
+    /// (or κ) at the σy nearest zero, one curve per load (at most 7 loads).
+    fn load_pictures(&self, along_x: bool, along_y: bool) -> Vec<(String, String)> {
+        if self.sel_l.is_empty() {
+            return vec![];
+        }
+        let (xl, yl, _) = self.labels();
+        let z = match self.grid.z {
+            ZAxis::Phi(r) => format!("φ = {} 1/m", fmt(r.value(0))),
+            ZAxis::GammaDeg(r) => format!("γ = {}°", fmt(r.value(0))),
+        };
+        let (xs, ys, _) = self.grid.axis_values();
+        let per_load = |lines: &[Vec<Pt>], xy: fn(&Pt) -> (f64, f64)| -> Vec<Series> {
+            lines
+                .iter()
+                .zip(&self.sel_l)
+                .enumerate()
+                .map(|(a, (line, &l))| Series {
+                    label: format!("Fz = {} N", fmt(self.loads[l])),
+                    points: line.iter().map(xy).collect(),
+                    dashed: false,
+                    colour: family_colour(a, lines.len()),
+                    end_label: None,
+                })
+                .collect()
+        };
+        let yunit = if yl == "α" { "α (deg)" } else { "σy (-)" };
+        let xunit = if xl == "κx" { "κx (-)" } else { "σx (-)" };
+        let mut out = Vec::new();
+        if along_y {
+            let at = format!("{}; {z}", value_text(xl, xs[self.i0]));
+            out.push(picture(
+                "fy_vs_sy_loads.svg",
+                format!("Fy vs {yl}, one curve per load; {at}"),
+                (yunit, "Fy (N)"),
+                per_load(&self.load_y, |p| (p.y, p.r.fy)),
+                false,
+            ));
+            out.push(picture(
+                "mz_vs_sy_loads.svg",
+                format!("Mz vs {yl}, one curve per load; {at}"),
+                (yunit, "Mz (N·m)"),
+                per_load(&self.load_y, |p| (p.y, p.r.mz)),
+                false,
+            ));
+        }
+        if along_x {
+            let at = format!("{}; {z}", value_text(yl, ys[self.j0]));
+            out.push(picture(
+                "fx_vs_sx_loads.svg",
+                format!("Fx vs {xl}, one curve per load; {at}"),
+                (xunit, "Fx (N)"),
+                per_load(&self.load_x, |p| (p.x, p.r.fx)),
+                false,
+            ));
+        }
+        out
     }
 
     /// One series a line of `lines`, coloured by its place in the family, labelled by
