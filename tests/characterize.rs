@@ -240,6 +240,76 @@ fn check_readers_rules(text: &str) -> Result<(), String> {
     }
 }
 
+/// The rules of Project Chrono's PAC2002 reader (`ChPac02Tire::SetMFParamsByFile`), written
+/// out here (not its code): it reads a line into a 200-byte buffer (a longer line is read as
+/// two, the second parsed as a line of its own), cuts a trailing comment one character
+/// before its `$` (that character must be a blank), takes a [UNITS] key as the text before the
+/// character in front of `=` (a blank there too); it refuses a PROPERTY_FILE_FORMAT other than
+/// 'PAC2002' or 'MF_05', combines the slips by a friction ellipse (ignoring the fitted
+/// combined-slip coefficients) unless FE_METHOD = 'NO', evaluates Mx with QSX1–QSX11 and My
+/// with QSY1–QSY8, and sets the pressure terms to zero without a [TIRE_CONDITIONS] section
+/// (which gives IP and IP_NOM). Only the MF 5.2 file is Chrono's.
+fn check_chrono_rules(text: &str) -> Result<(), String> {
+    let mut section = String::new();
+    let mut keys: Vec<(String, String, String)> = Vec::new();
+    for (i, raw) in text.lines().enumerate() {
+        // fgets(line, 200, fp) holds 199 bytes, the line end (CRLF: two) included.
+        if raw.len() + 2 > 199 {
+            return Err(format!("line {} is {} characters long", i + 1, raw.len()));
+        }
+        let l = raw.trim_start();
+        if l.starts_with('!') || l.starts_with('$') {
+            continue;
+        }
+        if let Some(name) = l.strip_prefix('[') {
+            section = name.trim_end().trim_end_matches(']').to_string();
+            continue;
+        }
+        if let Some(at) = l.find('$') {
+            if !l[..at].ends_with([' ', '\t']) {
+                return Err(format!("line {}: no blank before its `$`", i + 1));
+            }
+        }
+        let Some((k, v)) = l.split('$').next().unwrap().split_once('=') else {
+            continue;
+        };
+        if section == "UNITS" && !k.ends_with(' ') {
+            return Err(format!("line {}: no blank before `=` in [UNITS]", i + 1));
+        }
+        keys.push((section.clone(), k.trim().to_string(), v.trim().to_string()));
+    }
+    let get = |sec: &str, key: &str| {
+        keys.iter()
+            .find(|(s, k, _)| s == sec && k == key)
+            .map(|(_, _, v)| v.as_str())
+    };
+    match get("MODEL", "PROPERTY_FILE_FORMAT") {
+        Some("'PAC2002'") | Some("'MF_05'") => {}
+        other => return Err(format!("PROPERTY_FILE_FORMAT {other:?}")),
+    }
+    if get("MODEL", "FE_METHOD") != Some("'NO'") {
+        return Err("FE_METHOD is not 'NO': Chrono uses a friction ellipse".into());
+    }
+    for n in 1..=11 {
+        get("OVERTURNING_COEFFICIENTS", &format!("QSX{n}")).ok_or(format!("no QSX{n}"))?;
+    }
+    for n in 1..=8 {
+        get("ROLLING_COEFFICIENTS", &format!("QSY{n}")).ok_or(format!("no QSY{n}"))?;
+    }
+    for k in ["IP", "IP_NOM"] {
+        let v: f64 = get("TIRE_CONDITIONS", k)
+            .ok_or(format!("no [TIRE_CONDITIONS] {k}"))?
+            .parse()
+            .map_err(|_| format!("{k} is not a number"))?;
+        if v <= 0.0 {
+            return Err(format!(
+                "{k} = {v}: the pressure ratio would divide by zero"
+            ));
+        }
+    }
+    Ok(())
+}
+
 /// The strict shape of a `.tir` line: a section header, a comment, `KEY = value [$comment]`
 /// with a number or a quoted string, or a row of the [SHAPE] table.
 fn check_tir_line(line: &str, section: &str) -> Result<(), String> {
@@ -342,6 +412,9 @@ fn exported_tir_reproduces_the_brush_model() {
             }
             check_readers_rules(&text)
                 .unwrap_or_else(|e| panic!("{name} MF {}: {e}", version.name()));
+            if version == Version::V52 {
+                check_chrono_rules(&text).unwrap_or_else(|e| panic!("{name} Chrono: {e}"));
+            }
             let back = bristle::mf::tir::read(&path).unwrap();
             assert!(back.missing.is_empty(), "{:?}", back.missing);
             assert!(back.unknown.is_empty(), "{:?}", back.unknown);

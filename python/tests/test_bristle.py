@@ -396,7 +396,7 @@ def test_gpu_engine_agrees_with_the_cpu():
 
 def load_file(tmp_path, cli):
     p = tmp_path / "load.toml"
-    p.write_bytes(cli("params", "--load").stdout)
+    p.write_text(cli("params", "--load").stdout)
     return p
 
 

@@ -77,6 +77,9 @@ keys! {
     ["OPERATING_CONDITIONS"]
     INFLPRES V61 200000.0 "Tyre inflation pressure (Pa; = NOMPRES: no pressure effect)";
     NOMPRES V61 200000.0 "Nominal inflation pressure (Pa, placeholder)";
+    ["TIRE_CONDITIONS"]
+    IP V52 200000.0 "Inflation pressure (Pa; = IP_NOM: no pressure effect)";
+    IP_NOM V52 200000.0 "Nominal inflation pressure (Pa, placeholder)";
     ["INERTIA"]
     MASS V61 10.0 "Tyre mass (kg, placeholder)";
     IXX V61 0.4 "Tyre diametral moment of inertia (kg m^2, placeholder)";
@@ -220,14 +223,14 @@ keys! {
     QSX1 Both 0.0 "Overturning moment offset";
     QSX2 Both 0.0 "Camber induced overturning couple";
     QSX3 Both 0.0 "Fy induced overturning couple";
-    QSX4 V61 0.0 "Mixed load, lateral force and camber on Mx";
-    QSX5 V61 0.0 "Load effect on Mx with lateral force and camber";
-    QSX6 V61 0.0 "B-factor of load with Mx";
-    QSX7 V61 0.0 "Camber with load on Mx";
-    QSX8 V61 0.0 "Lateral force with load on Mx";
-    QSX9 V61 0.0 "B-factor of lateral force with load on Mx";
-    QSX10 V61 0.0 "Vertical force with camber on Mx";
-    QSX11 V61 0.0 "B-factor of vertical force with camber on Mx";
+    QSX4 Both 0.0 "Mixed load, lateral force and camber on Mx";
+    QSX5 Both 0.0 "Load effect on Mx with lateral force and camber";
+    QSX6 Both 0.0 "B-factor of load with Mx";
+    QSX7 Both 0.0 "Camber with load on Mx";
+    QSX8 Both 0.0 "Lateral force with load on Mx";
+    QSX9 Both 0.0 "B-factor of lateral force with load on Mx";
+    QSX10 Both 0.0 "Vertical force with camber on Mx";
+    QSX11 Both 0.0 "B-factor of vertical force with camber on Mx";
     QSX12 V61 0.0 "Camber squared induced overturning moment";
     QSX13 V61 0.0 "Lateral force induced overturning moment";
     QSX14 V61 0.0 "Lateral force induced overturning moment with camber";
@@ -283,10 +286,10 @@ keys! {
     QSY2 Both 0.0 "Rolling resistance torque depending on Fx";
     QSY3 Both 0.0 "Rolling resistance torque depending on speed";
     QSY4 Both 0.0 "Rolling resistance torque depending on speed ^4";
-    QSY5 V61 0.0 "Rolling resistance torque depending on camber squared";
-    QSY6 V61 0.0 "Rolling resistance torque depending on load and camber squared";
-    QSY7 V61 0.0 "Rolling resistance torque coefficient load dependency";
-    QSY8 V61 0.0 "Rolling resistance torque coefficient pressure dependency";
+    QSY5 Both 0.0 "Rolling resistance torque depending on camber squared";
+    QSY6 Both 0.0 "Rolling resistance torque depending on load and camber squared";
+    QSY7 Both 0.0 "Rolling resistance torque coefficient load dependency";
+    QSY8 Both 0.0 "Rolling resistance torque coefficient pressure dependency";
     ["ALIGNING_COEFFICIENTS"]
     QBZ1 Both 10.0 "Trail slope factor for trail Bpt at Fznom";
     QBZ2 Both 0.0 "Variation of slope Bpt with load";

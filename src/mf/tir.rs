@@ -289,6 +289,16 @@ pub fn write(c: &Coefficients, text: &TirText<'_>) -> String {
                     "LEFT",
                     "Position of tyre during measurements",
                 );
+                if v == Version::V52 {
+                    // Project Chrono's PAC2002 reader combines the slips by a friction
+                    // ellipse unless told to use the file's combined-slip coefficients.
+                    string(
+                        &mut out,
+                        "FE_METHOD",
+                        "NO",
+                        "Friction ellipse off: combined slip from the R coefficients",
+                    );
+                }
             }
         }
         let k = super::ALL_KEYS[i];
@@ -407,9 +417,8 @@ mod tests {
         assert_eq!(c.get(K::VERTICAL_STIFFNESS), 1e6);
         assert_eq!(c.get(K::FNOMIN), 35000.0);
         assert_eq!(c.get(K::PCX1), 1.7204);
-        for k in ["IP", "PTX4"] {
-            assert!(f.unknown.iter().any(|u| u == k), "{k}: {:?}", f.unknown);
-        }
+        assert_eq!(c.get(K::IP), 800000.0);
+        assert!(f.unknown.iter().any(|u| u == "PTX4"), "{:?}", f.unknown);
         assert!(!f.missing.contains(&"FITTYP"));
     }
 
