@@ -757,10 +757,18 @@ fn tir_export_and_mf_eval() {
 
 #[test]
 fn surface_tydex_round_trip() {
-    // `surface --tydex`: the TYDEX file reads back with the surface's numbers, ISO signs.
+    // `surface --tydex` over a load sweep: the TYDEX file reads back with the surface's
+    // numbers (each rounded to its 10-character field), ISO signs, FZW the load of each
+    // point, every line at most 80 characters.
     let d = tmpdir("tydex");
-    ok_in(&d, "surface --kappa -0.2:0.2:5 --alpha-deg -4:4:3 --gamma-deg 0:2:2 --tydex s.tdx --no-plots --quiet --engine cpu");
+    std::fs::write(
+        d.join("load.toml"),
+        bristle::model::DEFAULT_PARAMS_LOAD_TOML,
+    )
+    .unwrap();
+    ok_in(&d, "surface --params load.toml --fz 1680:5040:3 --kappa -0.2:0.2:5 --alpha-deg -4:4:3 --gamma-deg 0:2:2 --tydex s.tdx --no-plots --quiet --engine cpu");
     let text = std::fs::read_to_string(d.join("s.tdx")).unwrap();
+    assert!(text.lines().all(|l| l.len() <= 80));
     let t = bristle::io::tydex::Tydex::parse(&text, "s.tdx").unwrap();
     assert_eq!(
         t.write(),
@@ -781,14 +789,25 @@ fn surface_tydex_round_trip() {
         })
         .collect();
     assert_eq!(t.data.len(), rows.len());
+    assert_eq!(rows.len(), 3 * 30);
     let col = |n: &str| t.column(n).unwrap();
     let (sl, fx, fy, mz) = (col("LONGSLIP"), col("FXW"), col("FYW"), col("MZW"));
-    let alpha = col("SLIPANGL");
+    let (alpha, fzw) = (col("SLIPANGL"), col("FZW"));
+    let field = |v: f64| -> f64 {
+        bristle::io::tydex::fit_number(v, bristle::io::tydex::FIELD)
+            .parse()
+            .unwrap()
+    };
     for (i, r) in rows.iter().enumerate() {
         // CSV: sx,sy,phi,fx,fy,mz_d,mz,fz,...,kappa,alpha_deg,gamma_deg (the last three).
         let n = r.len();
-        assert_eq!((fx[i], fy[i], mz[i]), (r[3], r[4], r[6]));
+        assert_eq!(
+            (fx[i], fy[i], mz[i]),
+            (field(r[3]), field(r[4]), field(r[6]))
+        );
         assert_eq!((sl[i], alpha[i]), (-r[n - 3], r[n - 2]));
+        assert_eq!(fzw[i], [1680.0, 3360.0, 5040.0][i / 30]);
+        assert_eq!(fzw[i], r[7]);
         if sl[i] < 0.0 && alpha[i] == 0.0 {
             assert!(fx[i] < 0.0, "braking, ISO SL < 0: Fx < 0");
         }

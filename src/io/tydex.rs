@@ -1,8 +1,15 @@
 //! TYDEX measurement files (TYDEX-Format, Release 1.3): the blocks `**HEADER`, `**COMMENTS`,
-//! `**CONSTANTS`, `**MEASURCHANNELS`, `**MEASURDATA` and `**END`, each header, constant and
-//! channel line in fixed columns — name (10 characters), description (30), unit (10), then
-//! the value (a channel's: conversion factor, measurement offset, physical offset) — and the
-//! data as one row of numbers per measurement point, a column per channel.
+//! `**CONSTANTS`, `**MEASURCHANNELS`, `**MEASURDATA` and `**END`, every line at most 80
+//! characters. Header, constant and channel lines keep the fixed columns: name in columns
+//! 1–10, description 11–40, unit 41–50, value from 51 (a channel's conversion factor,
+//! measurement offset and physical offset in three fields of 10: 51–60, 61–70, 71–80). Each
+//! text sits one blank inside its field (description from column 12, unit from 42), so that
+//! readers that cut at 11–40/41–50 and those that cut at 12–40/42–49 read the same. The data
+//! are one line per measurement point, a field of 11 characters per channel (a blank, then
+//! the number right-aligned in 10: at most 77 characters for the 7 channels of a surface),
+//! each value the shortest decimal that fits 10 characters (8 significant digits for a force
+//! of thousands of newtons, at least 7 from 1e-3 to 1e7 and 5 beyond: far below any rig's
+//! resolution).
 //!
 //! bristle writes its action surfaces this way so that Magic Formula fitting tools take them
 //! as measurements: ISO signs and the W-axis system (`LONGSLIP` > 0 driving, bristle's
@@ -59,9 +66,34 @@ pub struct Tydex {
     pub data: Vec<Vec<f64>>,
 }
 
-/// The columns of a fixed-width line: name, description, unit, value.
+/// The columns of a fixed-width line: name (1–10), description (12–39), unit (42–49), value
+/// (from 51).
 fn fixed(name: &str, description: &str, unit: &str, value: &str) -> String {
-    format!("{name:<10}{description:<30}{unit:<10}{value}")
+    let line = format!("{name:<10} {description:<28}  {unit:<8} {value}");
+    line.trim_end().to_string()
+}
+
+/// Width of a number's field in `**MEASURDATA` (after its separating blank) and of each of a
+/// channel's factor and offsets.
+pub const FIELD: usize = 10;
+
+/// The shortest decimal of `v` that fits `width` characters: its round-trip form where that
+/// fits, else `v` rounded to the most significant digits that do.
+pub fn fit_number(v: f64, width: usize) -> String {
+    let s = crate::mf::tir::format_value(v);
+    if s.len() <= width {
+        return s;
+    }
+    // The most significant digits that fit, in the fixed or the exponent form.
+    for digits in (1..=16).rev() {
+        let r: f64 = format!("{:.*e}", digits - 1, v).parse().unwrap_or(v);
+        for s in [crate::mf::tir::format_value(r), format!("{r:e}")] {
+            if s.len() <= width {
+                return s;
+            }
+        }
+    }
+    s
 }
 
 impl Tydex {
@@ -74,7 +106,9 @@ impl Tydex {
         }
         out.push_str("**COMMENTS\n");
         for c in &self.comments {
-            let _ = writeln!(out, "{c}");
+            for l in wrap(c, 80) {
+                let _ = writeln!(out, "{l}");
+            }
         }
         out.push_str("**CONSTANTS\n");
         for e in &self.constants {
@@ -82,16 +116,21 @@ impl Tydex {
         }
         out.push_str("**MEASURCHANNELS\n");
         for c in &self.channels {
-            let v = format!("{} 0 0", crate::mf::tir::format_value(c.factor));
+            let v = format!(
+                "{:>w$}{:>w$}{:>w$}",
+                fit_number(c.factor, FIELD),
+                0,
+                0,
+                w = FIELD
+            );
             let _ = writeln!(out, "{}", fixed(&c.name, &c.description, &c.unit, &v));
         }
         out.push_str("**MEASURDATA\n");
         for row in &self.data {
-            let line: Vec<String> = row
-                .iter()
-                .map(|v| format!("{:>24}", crate::mf::tir::format_value(*v)))
-                .collect();
-            let _ = writeln!(out, "{}", line.join(" "));
+            for v in row {
+                let _ = write!(out, " {:>w$}", fit_number(*v, FIELD), w = FIELD);
+            }
+            out.push('\n');
         }
         out.push_str("**END\n");
         out
@@ -210,6 +249,23 @@ impl Tydex {
     }
 }
 
+/// `text` in lines of at most `width` characters, broken at blanks (a longer word alone).
+fn wrap(text: &str, width: usize) -> Vec<String> {
+    let mut lines = vec![String::new()];
+    for word in text.split(' ') {
+        let last = lines.last_mut().expect("one line at least");
+        if last.is_empty() {
+            last.push_str(word);
+        } else if last.len() + 1 + word.len() <= width {
+            last.push(' ');
+            last.push_str(word);
+        } else {
+            lines.push(word.to_string());
+        }
+    }
+    lines
+}
+
 /// The channels of a bristle surface: (name, description, unit).
 pub const SURFACE_CHANNELS: [(&str, &str, &str); 7] = [
     ("LONGSLIP", "Longitudinal slip", "-"),
@@ -306,18 +362,100 @@ mod tests {
 
     #[test]
     fn round_trip() {
-        let t = surface_file(
-            &Tire::default(),
+        let rows = vec![
+            vec![-0.1, 2.5, 0.0, 3500.0, -1234.5678901234, 1e-9, 12.0],
+            vec![0.05, -1.0 / 3.0, 1.0, 3500.0, 987.0, -2.0e5, -0.25],
             vec![
-                vec![-0.1, 2.5, 0.0, 3500.0, -1234.5678901234, 1e-9, 12.0],
-                vec![0.05, -1.0 / 3.0, 1.0, 3500.0, 987.0, -2.0e5, -0.25],
+                -1e-12,
+                89.5,
+                -4.0,
+                1.5e7,
+                -12345.678901,
+                0.0,
+                -0.000123456789,
             ],
-        );
+        ];
+        let t = surface_file(&Tire::default(), rows.clone());
         let text = t.write();
-        assert_eq!(Tydex::parse(&text, "t").unwrap(), t);
+        assert!(text.lines().all(|l| l.len() <= 80), "{text}");
+        // Read back: the numbers written, each within 10 characters' precision of the
+        // value; written again, the same text.
+        let back = Tydex::parse(&text, "t").unwrap();
+        assert_eq!(back.write(), text);
+        assert_eq!((&back.header, &back.channels), (&t.header, &t.channels));
+        for (r, w) in back.data.iter().zip(&rows) {
+            for (a, b) in r.iter().zip(w) {
+                // 7 significant digits at least from 1e-3 to 1e7, 5 beyond.
+                let digits = if (1e-3..1e7).contains(&b.abs()) {
+                    5e-7
+                } else {
+                    5e-5
+                };
+                assert!((a - b).abs() <= digits * b.abs() + 1e-12, "{a} vs {b}");
+            }
+        }
+        assert_eq!(back.data[0][4], -1234.5679);
         assert!(Tydex::parse(&text.replace("**END\n", ""), "t").is_err());
-        let short = text.replace("                      12\n", "\n");
+        let short = text.replace("         12\n", "\n");
         assert_ne!(short, text);
         assert!(Tydex::parse(&short, "t").is_err());
+    }
+
+    /// The fixed columns: name 1–10, description 12–39, unit 42–49, the value from 51, a
+    /// channel's factor and offsets in 51–60, 61–70, 71–80; a reader that cuts at those
+    /// widths reads each field alone.
+    #[test]
+    fn fixed_columns() {
+        let t = surface_file(&Tire::default(), vec![vec![0.0; 7]]);
+        let text = t.write();
+        let block = |name: &str| -> Vec<String> {
+            let start = text.find(&format!("**{name}\n")).unwrap() + name.len() + 3;
+            let end = start + text[start..].find("**").unwrap();
+            text[start..end].lines().map(String::from).collect()
+        };
+        let cut =
+            |l: &str, a: usize, b: usize| l.get(a..b.min(l.len())).unwrap_or("").trim().to_string();
+        for l in block("MEASURCHANNELS") {
+            assert_eq!(cut(&l, 10, 11), "", "{l}");
+            assert_eq!(cut(&l, 39, 41), "", "{l}");
+            assert!(
+                !cut(&l, 41, 49).is_empty() && cut(&l, 49, 50).is_empty(),
+                "{l}"
+            );
+            for (a, b, want) in [(50, 60, 1.0), (60, 70, 0.0), (70, 80, 0.0)] {
+                assert_eq!(cut(&l, a, b).parse::<f64>().unwrap(), want, "{l}");
+            }
+        }
+        let fnomin = &block("CONSTANTS")[0];
+        assert_eq!(cut(fnomin, 0, 10), "FNOMIN");
+        assert_eq!(cut(fnomin, 11, 40), "Nominal wheel load");
+        assert_eq!(cut(fnomin, 41, 49), "N");
+        assert_eq!(
+            cut(fnomin, 50, 80).parse::<f64>().unwrap(),
+            Tire::default().fz()
+        );
+        let data = &block("MEASURDATA")[0];
+        assert_eq!(data.len(), 77);
+        for k in 0..7 {
+            assert_eq!(cut(data, 11 * k + 1, 11 * (k + 1)), "0", "{data}");
+        }
+    }
+
+    #[test]
+    fn numbers_fit_their_field() {
+        for (v, s) in [
+            (-1234.5678901234, "-1234.5679"),
+            (0.1, "0.1"),
+            (-0.123456789012, "-0.1234568"),
+            (1.0 / 3.0, "0.33333333"),
+            (-1.5e-9, "-1.5e-9"),
+            (-1.23456789e-9, "-1.2346e-9"),
+            (-0.000123456789, "-1.2346e-4"),
+            (123456789012.0, "1.23457e11"),
+        ] {
+            let f = fit_number(v, FIELD);
+            assert_eq!(f, s, "{v}");
+            assert!(f.len() <= FIELD);
+        }
     }
 }
