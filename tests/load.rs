@@ -265,3 +265,102 @@ fn params_load_and_characterize_per_load() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The Magic Formula fitted across loads (both versions): the load coefficients move, every
+/// fitted coefficient lies within its bounds, each channel's reported residual per load is
+/// the residual there, and at the loads between the fitted ones (midpoints) the file
+/// reproduces the brush model about as well as at the fitted loads. The residual table is
+/// printed (README's).
+#[test]
+fn magic_formula_across_loads() {
+    use bristle::characterize::mf_fit::{bounds, brush_at, fit_mf_at_loads, Output};
+    use bristle::mf::{Version, K};
+    let t = loaded("shape = \"rectangle\"");
+    let d = Discretization {
+        estimate: false,
+        panels: 16,
+        ..Discretization::default()
+    };
+    let c = characterize(&t, &d).unwrap();
+    let fz0 = t.fz();
+    let loads: Vec<f64> = [0.5, 0.75, 1.0, 1.25, 1.5]
+        .iter()
+        .map(|r| if *r == 1.0 { fz0 } else { r * fz0 })
+        .collect();
+    for version in [Version::V52, Version::V61] {
+        let fit = fit_mf_at_loads(&t, &d, &c, version, &loads).unwrap();
+        let m = &fit.coefficients;
+        assert_eq!(m.get(K::FNOMIN), fz0);
+        for k in [K::PDX2, K::PKX2, K::PDY2, K::PKY2, K::QDZ2] {
+            assert_ne!(m.get(k), k.def().neutral, "{} stayed neutral", k.def().name);
+        }
+        // The friction falls with load (p_mu < 0), in both directions.
+        assert!(m.get(K::PDX2) < 0.0 && m.get(K::PDY2) < 0.0);
+        let mids: Vec<f64> = loads.windows(2).map(|w| 0.5 * (w[0] + w[1])).collect();
+        println!(
+            "MF {}: max residual, % of peak, at the fitted loads | at the midpoints",
+            version.name()
+        );
+        for ch in &fit.channels {
+            for k in &ch.fitted {
+                let (lo, hi) = bounds(*k);
+                assert!(
+                    (lo..=hi).contains(&m.get(*k)),
+                    "{} = {}",
+                    k.def().name,
+                    m.get(*k)
+                );
+            }
+            let of = |f: &bristle::mf::MfForces| match ch.output {
+                Output::Fx => f.fx,
+                Output::Fy => f.fy,
+                Output::Mz => f.mz,
+            };
+            let percent = |fz: f64| -> (f64, f64) {
+                let at = if fz == fz0 {
+                    t.clone()
+                } else {
+                    t.at_load(fz).unwrap()
+                };
+                let (mut worst, mut peak) = (0.0_f64, 0.0_f64);
+                for p in &ch.points {
+                    let b = of(&brush_at(&at, &d, p).unwrap());
+                    let v = of(&m.eval(p.sl, p.alpha, p.gamma, fz));
+                    worst = worst.max((v - b).abs());
+                    peak = peak.max(b.abs());
+                }
+                (worst, 100.0 * worst / peak)
+            };
+            for l in &ch.per_load {
+                let (worst, _) = percent(l.fz);
+                assert_eq!(worst, l.residual.max, "{} at {}", ch.name, l.fz);
+            }
+            let fitted = ch
+                .per_load
+                .iter()
+                .fold(0.0_f64, |a, l| a.max(l.max_percent()));
+            let between: Vec<f64> = mids.iter().map(|&f| percent(f).1).collect();
+            println!(
+                "  {:<12} {} | {}",
+                ch.name,
+                ch.per_load
+                    .iter()
+                    .map(|l| format!("{:6.2}", l.max_percent()))
+                    .collect::<Vec<_>>()
+                    .join(" "),
+                between
+                    .iter()
+                    .map(|v| format!("{v:6.2}"))
+                    .collect::<Vec<_>>()
+                    .join(" ")
+            );
+            for v in between {
+                assert!(
+                    v <= 1.2 * fitted + 0.3,
+                    "{}: midpoint {v} % vs {fitted} %",
+                    ch.name
+                );
+            }
+        }
+    }
+}

@@ -13,6 +13,7 @@ use crate::steady::{solve, Discretization, SteadyResult};
 use std::f64::consts::PI;
 
 pub mod mf_fit;
+pub mod mf_plots;
 pub use mf_fit::{fit_mf, MfFit};
 
 /// The Magic Formula y(x) = D sin(C arctan(Bx − E(Bx − arctan Bx))) (2.90).

@@ -14,7 +14,9 @@ pub(crate) struct CharacterizeArgs {
     #[command(flatten)]
     pub(crate) common: Common,
     /// Also the characteristic numbers at each of these loads (JSON `loads`, one object per
-    /// load; a table with one row per load), by the load model of --params.
+    /// load; a table with one row per load), by the load model of --params; with at least 3
+    /// loads, also the loads of the Magic Formula fit (default with a load model: 0.5, 0.75,
+    /// 1, 1.25, 1.5 Fz0).
     #[command(flatten)]
     pub(crate) load: LoadArgs,
     /// Output format.
@@ -32,10 +34,15 @@ pub(crate) struct CharacterizeArgs {
     /// SVG of the brush curve F_t(σ) and both Magic Formula fits (Figs. 11.25–11.26).
     #[arg(long)]
     pub(crate) svg: Option<std::path::PathBuf>,
-    /// Also write each picture as PNG (the same name with .png, 2 pixels per SVG unit), for
-    /// reports and slides.
-    #[arg(long, requires = "svg")]
+    /// Also write each picture (of --svg and --fit-plots) as PNG (the same name with .png, 2
+    /// pixels per SVG unit), for reports and slides.
+    #[arg(long)]
     pub(crate) png: bool,
+    /// Directory for the pictures of the Magic Formula fit: the brush model (solid) and the
+    /// fit (dashed) at each fitted load, for pure Fx, Fy, Mz, combined Mz and camber Mz
+    /// (mf_*.svg; with --png also PNG).
+    #[arg(long = "fit-plots")]
+    pub(crate) fit_plots: Option<std::path::PathBuf>,
     /// Write the fitted Magic Formula as a complete `.tir` property file (every section and
     /// key of the MF 5.2 or 6.1 template; ISO signs: SL > 0 driving, bristle's κx = −SL).
     #[arg(long)]
@@ -89,6 +96,9 @@ pub(crate) fn run(a: &CharacterizeArgs) -> Result<()> {
             bristle::io::output::num(a.mf_asymptote)
         );
     }
+    if a.png && a.svg.is_none() && a.fit_plots.is_none() {
+        anyhow::bail!("--png writes the PNG of a picture: give --svg FILE or --fit-plots DIR");
+    }
     // The picture's file is claimed (checked against the inputs) before anything is solved.
     let mut set = bristle::io::output::OutputSet::new(&super::inputs(&a.common));
     let svg = a
@@ -97,6 +107,11 @@ pub(crate) fn run(a: &CharacterizeArgs) -> Result<()> {
         .map(|p| super::Picture::claim(&mut set, p, a.png))
         .transpose()?;
     let tir = a.tir.as_deref().map(|p| set.file(p)).transpose()?;
+    let fit_plots = a
+        .fit_plots
+        .as_deref()
+        .map(|p| set.plot_dir(p))
+        .transpose()?;
     let loads = match a.load.fz {
         Some(_) => a.load.tires(&tire)?,
         None => vec![],
@@ -107,7 +122,14 @@ pub(crate) fn run(a: &CharacterizeArgs) -> Result<()> {
         .map(|t| Ok((t, characterize_with(t, &disc, a.mf_asymptote)?)))
         .collect::<Result<Vec<_>>>()?;
     let tilde = tilde(&tire, &disc, &c)?;
-    let fit = bristle::characterize::fit_mf(&tire, &disc, &c, a.mf.version())?;
+    let fit_loads = fit_loads(&tire, &loads);
+    let fit = bristle::characterize::mf_fit::fit_mf_at_loads(
+        &tire,
+        &disc,
+        &c,
+        a.mf.version(),
+        &fit_loads,
+    )?;
     let mf = c.magic_formula.as_ref().ok();
     if let Some(m) = mf {
         if m.stiffens_initially() {
@@ -136,7 +158,16 @@ pub(crate) fn run(a: &CharacterizeArgs) -> Result<()> {
         );
         set.write_bytes(tir, text.as_bytes())?;
     }
-    set.commit(&[])?;
+    if let Some(pd) = fit_plots {
+        for (name, svg) in bristle::characterize::mf_plots::fit_pictures(&tire, &disc, &fit)? {
+            set.write_plot(pd, &name, svg.as_bytes())?;
+            if a.png {
+                let png = std::path::Path::new(&name).with_extension("png");
+                set.write_plot(pd, &png.to_string_lossy(), &super::png_of(&svg)?)?;
+            }
+        }
+    }
+    set.commit(bristle::characterize::mf_plots::FIT_PLOT_NAMES)?;
     let mut out = std::io::stdout().lock();
     match a.format {
         Format::Json => {
@@ -158,6 +189,28 @@ pub(crate) fn run(a: &CharacterizeArgs) -> Result<()> {
         }
     }
     Ok(())
+}
+
+/// The loads of the Magic Formula fit: with a load model, the loads of --fz where it gives
+/// at least 3, else 5 from 0.5 to 1.5 F_z0; without one, the tire's own load.
+fn fit_loads(tire: &bristle::model::Tire, asked: &[bristle::model::Tire]) -> Vec<f64> {
+    if tire.load.is_none() {
+        return vec![tire.fz()];
+    }
+    if asked.len() >= 3 {
+        return asked.iter().map(|t| t.fz()).collect();
+    }
+    if !asked.is_empty() {
+        eprintln!(
+            "bristle: the Magic Formula fit across loads takes at least 3 loads: fitting at the \
+             default 0.5, 0.75, 1, 1.25 and 1.5 Fz0"
+        );
+    }
+    let fz0 = tire.fz();
+    [0.5, 0.75, 1.0, 1.25, 1.5]
+        .iter()
+        .map(|r| if *r == 1.0 { fz0 } else { r * fz0 })
+        .collect()
 }
 
 /// The characteristic numbers at one load, with the patch, pressure and friction the load
@@ -280,6 +333,18 @@ fn print_table(
             u = ch.output.unit()
         )?;
     }
+    write!(out, "  max residual, % of peak, at Fz (N) =")?;
+    for f in &fit.loads {
+        write!(out, " {f:>8.0}")?;
+    }
+    writeln!(out)?;
+    for ch in &fit.channels {
+        write!(out, "    {:<34}", ch.name)?;
+        for l in &ch.per_load {
+            write!(out, " {:>8.2}", l.max_percent())?;
+        }
+        writeln!(out)?;
+    }
     match &c.magic_formula_lsq {
         Some((m, r)) => writeln!(
             out,
@@ -370,11 +435,23 @@ pub(crate) fn fit_json(f: &bristle::characterize::MfFit) -> serde_json::Value {
             "rms_residual": ch.residual.rms,
             "max_residual": ch.residual.max,
             "check_points": ch.points.len(),
+            "per_load": ch.per_load.iter().map(|l| serde_json::json!({
+                "fz": l.fz,
+                "rms_residual": l.residual.rms,
+                "max_residual": l.residual.max,
+                "peak": l.peak,
+                "max_percent_of_peak": l.max_percent(),
+            })).collect::<Vec<_>>(),
         })).collect::<Vec<_>>(),
+        "loads": f.loads,
         "range": {"sl": bristle::characterize::mf_fit::FIT_SL,
                   "alpha_rad": f.alpha_max,
                   "gamma_rad": bristle::characterize::mf_fit::FIT_GAMMA},
-        "note": "at the nominal load Fz = FNOMIN (load, pressure and turn-slip coefficients neutral); ISO signs: SL > 0 driving (bristle's kappa = -SL), SA = the chapter's alpha; residuals MF - brush on check grids twice as fine as the fitted ones",
+        "note": if f.loads.len() > 1 {
+            "across the loads `loads` (FNOMIN = the tire's own load; pressure and turn-slip coefficients neutral); bounded least squares; ISO signs: SL > 0 driving (bristle's kappa = -SL), SA = the chapter's alpha; residuals MF - brush on check grids twice as fine as the fitted ones, per load, with the peak |brush| there"
+        } else {
+            "at the nominal load Fz = FNOMIN (load, pressure and turn-slip coefficients neutral); bounded least squares; ISO signs: SL > 0 driving (bristle's kappa = -SL), SA = the chapter's alpha; residuals MF - brush on check grids twice as fine as the fitted ones, with the peak |brush| there"
+        },
     })
 }
 
