@@ -310,6 +310,64 @@ fn check_chrono_rules(text: &str) -> Result<(), String> {
     Ok(())
 }
 
+/// TyreDyn's validation of an MF 6.1 [MODEL] (`utils/tir_validation.ModelSection`, written out
+/// here): FITTYP, TYRESIDE, LONGVL, VXLOW, ROAD_INCREMENT and ROAD_DIRECTION present, and no
+/// string but TYRESIDE and FITTYP.
+fn check_tyredyn_model(text: &str) -> Result<(), String> {
+    let mut in_model = false;
+    let mut seen = Vec::new();
+    for l in text.lines().map(str::trim) {
+        if l.starts_with('[') {
+            in_model = l == "[MODEL]";
+            continue;
+        }
+        if !in_model || l.starts_with('$') || l.starts_with('!') {
+            continue;
+        }
+        let Some((k, v)) = l.split('$').next().unwrap().split_once('=') else {
+            continue;
+        };
+        let (k, v) = (k.trim(), v.trim());
+        if v.starts_with('\'') && k != "TYRESIDE" && k != "FITTYP" {
+            return Err(format!("[MODEL] {k} is a string: TyreDyn wants a number"));
+        }
+        seen.push(k.to_string());
+    }
+    for k in [
+        "FITTYP",
+        "TYRESIDE",
+        "LONGVL",
+        "VXLOW",
+        "ROAD_INCREMENT",
+        "ROAD_DIRECTION",
+    ] {
+        if !seen.iter().any(|s| s == k) {
+            return Err(format!("[MODEL] has no {k}"));
+        }
+    }
+    Ok(())
+}
+
+/// A reader written for CRLF files that drops one character of line end before parsing
+/// (MATLAB MF readers): every line must end in CRLF, or it loses the `]` of a section
+/// header.
+fn check_crlf(text: &str) -> Result<(), String> {
+    let mut pieces: Vec<&str> = text.split('\n').collect();
+    if pieces.pop() != Some("") {
+        return Err("the file does not end with a line end".into());
+    }
+    for (i, p) in pieces.iter().enumerate() {
+        let cut = &p[..p.len().saturating_sub(1)];
+        if !p.ends_with('\r') || cut.contains('\r') {
+            return Err(format!("line {} does not end in CRLF", i + 1));
+        }
+        if p.starts_with('[') && !cut.ends_with(']') {
+            return Err(format!("line {}: `{cut}` lost its `]`", i + 1));
+        }
+    }
+    Ok(())
+}
+
 /// The strict shape of a `.tir` line: a section header, a comment, `KEY = value [$comment]`
 /// with a number or a quoted string, or a row of the [SHAPE] table.
 fn check_tir_line(line: &str, section: &str) -> Result<(), String> {
@@ -412,8 +470,14 @@ fn exported_tir_reproduces_the_brush_model() {
             }
             check_readers_rules(&text)
                 .unwrap_or_else(|e| panic!("{name} MF {}: {e}", version.name()));
-            if version == Version::V52 {
-                check_chrono_rules(&text).unwrap_or_else(|e| panic!("{name} Chrono: {e}"));
+            check_crlf(&text).unwrap_or_else(|e| panic!("{name} MF {}: {e}", version.name()));
+            match version {
+                Version::V52 => {
+                    check_chrono_rules(&text).unwrap_or_else(|e| panic!("{name} Chrono: {e}"))
+                }
+                Version::V61 => {
+                    check_tyredyn_model(&text).unwrap_or_else(|e| panic!("{name} TyreDyn: {e}"))
+                }
             }
             let back = bristle::mf::tir::read(&path).unwrap();
             assert!(back.missing.is_empty(), "{:?}", back.missing);

@@ -73,8 +73,8 @@ impl MfVersion {
     }
 }
 
-pub(crate) fn run(a: &CharacterizeArgs) -> Result<()> {
-    let tire = load_tire(&a.common)?;
+/// The discretization of a characterization, and the options checked.
+fn checked_disc(a: &CharacterizeArgs) -> Result<Discretization> {
     let disc = a
         .common
         .options()
@@ -83,13 +83,6 @@ pub(crate) fn run(a: &CharacterizeArgs) -> Result<()> {
     if a.common.engine == Engine::Gpu {
         eprintln!("bristle: the characterization runs on the CPU reference engine");
     }
-    // The numbers do not use the error estimate; skip it unless --tol asks for it. Panels:
-    // 16 unless given (the superellipse's line ends need them: C_σ within 1e-6 instead of
-    // 2e-5 relative; a characterization is a one-off).
-    let disc = Discretization {
-        estimate: disc.tol.is_some(),
-        ..disc
-    };
     if !(a.mf_asymptote > 0.0 && a.mf_asymptote <= 1.0) {
         anyhow::bail!(
             "--mf-asymptote {}: allowed a fraction in (0, 1] of the asymptote μ1·Fz",
@@ -99,7 +92,19 @@ pub(crate) fn run(a: &CharacterizeArgs) -> Result<()> {
     if a.png && a.svg.is_none() && a.fit_plots.is_none() {
         anyhow::bail!("--png writes the PNG of a picture: give --svg FILE or --fit-plots DIR");
     }
-    // The picture's file is claimed (checked against the inputs) before anything is solved.
+    // The numbers do not use the error estimate; skip it unless --tol asks for it. Panels:
+    // 16 unless given (the superellipse's line ends need them: C_σ within 1e-6 instead of
+    // 2e-5 relative; a characterization is a one-off).
+    Ok(Discretization {
+        estimate: disc.tol.is_some(),
+        ..disc
+    })
+}
+
+pub(crate) fn run(a: &CharacterizeArgs) -> Result<()> {
+    let tire = load_tire(&a.common)?;
+    let disc = checked_disc(a)?;
+    // The outputs are claimed (checked against the inputs) before anything is solved.
     let mut set = bristle::io::output::OutputSet::new(&super::inputs(&a.common));
     let svg = a
         .svg
@@ -122,26 +127,14 @@ pub(crate) fn run(a: &CharacterizeArgs) -> Result<()> {
         .map(|t| Ok((t, characterize_with(t, &disc, a.mf_asymptote)?)))
         .collect::<Result<Vec<_>>>()?;
     let tilde = tilde(&tire, &disc, &c)?;
-    let fit_loads = fit_loads(&tire, &loads);
     let fit = bristle::characterize::mf_fit::fit_mf_at_loads(
         &tire,
         &disc,
         &c,
         a.mf.version(),
-        &fit_loads,
+        &fit_loads(&tire, &loads),
     )?;
-    let mf = c.magic_formula.as_ref().ok();
-    if let Some(m) = mf {
-        if m.stiffens_initially() {
-            eprintln!(
-                "bristle: warning: the four-condition Magic Formula fit has E = {:.3} < -(1 + C²/2) \
-                 = {:.3}: its slope rises before it falls (y'''(0) > 0), which no measured curve \
-                 does (sect. 11.5.1)",
-                m.e,
-                -(1.0 + 0.5 * m.c * m.c)
-            );
-        }
-    }
+    warn_four_conditions(&c);
     if let Some(svg) = &svg {
         let text = c.fit_svg("Brush model F_t(σ) and Magic Formula fits (sect. 11.5.1)");
         svg.write(&mut set, &text)?;
@@ -189,6 +182,21 @@ pub(crate) fn run(a: &CharacterizeArgs) -> Result<()> {
         }
     }
     Ok(())
+}
+
+/// The warning of a four-condition fit whose slope rises before it falls.
+fn warn_four_conditions(c: &bristle::characterize::Characteristics) {
+    if let Ok(m) = c.magic_formula.as_ref() {
+        if m.stiffens_initially() {
+            eprintln!(
+                "bristle: warning: the four-condition Magic Formula fit has E = {:.3} < -(1 + C²/2) \
+                 = {:.3}: its slope rises before it falls (y'''(0) > 0), which no measured curve \
+                 does (sect. 11.5.1)",
+                m.e,
+                -(1.0 + 0.5 * m.c * m.c)
+            );
+        }
+    }
 }
 
 /// The loads of the Magic Formula fit: with a load model, the loads of --fz where it gives

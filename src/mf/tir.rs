@@ -229,7 +229,44 @@ pub struct TirText<'a> {
     pub notes: &'a [(K, String)],
 }
 
-/// The complete property file of `c`: every section and key of the version's template.
+/// One `KEY = 'string' $comment` line.
+fn string_line(out: &mut String, k: &str, s: &str, doc: &str) {
+    use std::fmt::Write;
+    let value = format!("'{s}'");
+    let _ = writeln!(out, "{k:<25}= {value:<25} ${doc}");
+}
+
+/// The string keys of [MODEL]. 5.2: Project Chrono's reader refuses another format than
+/// 'PAC2002' or 'MF_05', and combines the slips by a friction ellipse unless FE_METHOD = 'NO'
+/// tells it to use the file's combined-slip coefficients. 6.1 has no PROPERTY_FILE_FORMAT:
+/// TyreDyn takes no string in [MODEL] but TYRESIDE and FITTYP, and FITTYP says the version.
+fn model_strings(out: &mut String, v: Version) {
+    if v == Version::V52 {
+        string_line(
+            out,
+            "PROPERTY_FILE_FORMAT",
+            "PAC2002",
+            "Tyre model selection",
+        );
+    }
+    string_line(
+        out,
+        "TYRESIDE",
+        "LEFT",
+        "Position of tyre during measurements",
+    );
+    if v == Version::V52 {
+        string_line(
+            out,
+            "FE_METHOD",
+            "NO",
+            "Friction ellipse off: combined slip from the R coefficients",
+        );
+    }
+}
+
+/// The complete property file of `c`: every section and key of the version's template, with
+/// CRLF line ends.
 pub fn write(c: &Coefficients, text: &TirText<'_>) -> String {
     use std::fmt::Write;
     let v = c.version;
@@ -240,10 +277,7 @@ pub fn write(c: &Coefficients, text: &TirText<'_>) -> String {
     let rule = |out: &mut String, name: &str| {
         let _ = writeln!(out, "${:-<70}{name}", "");
     };
-    let string = |out: &mut String, k: &str, s: &str, doc: &str| {
-        let value = format!("'{s}'");
-        let _ = writeln!(out, "{k:<25}= {value:<25} ${doc}");
-    };
+    let string = string_line;
     let _ = writeln!(out, "[MDI_HEADER]");
     string(&mut out, "FILE_TYPE", "tir", "Property file type");
     let _ = writeln!(
@@ -273,32 +307,7 @@ pub fn write(c: &Coefficients, text: &TirText<'_>) -> String {
             rule(&mut out, &section.to_ascii_lowercase());
             let _ = writeln!(out, "[{section}]");
             if section == "MODEL" {
-                let format = match v {
-                    Version::V52 => "PAC2002",
-                    Version::V61 => "MF-TYRE",
-                };
-                string(
-                    &mut out,
-                    "PROPERTY_FILE_FORMAT",
-                    format,
-                    "Tyre model selection",
-                );
-                string(
-                    &mut out,
-                    "TYRESIDE",
-                    "LEFT",
-                    "Position of tyre during measurements",
-                );
-                if v == Version::V52 {
-                    // Project Chrono's PAC2002 reader combines the slips by a friction
-                    // ellipse unless told to use the file's combined-slip coefficients.
-                    string(
-                        &mut out,
-                        "FE_METHOD",
-                        "NO",
-                        "Friction ellipse off: combined slip from the R coefficients",
-                    );
-                }
+                model_strings(&mut out, v);
             }
         }
         let k = super::ALL_KEYS[i];
@@ -325,7 +334,10 @@ pub fn write(c: &Coefficients, text: &TirText<'_>) -> String {
             }
         }
     }
-    out
+    // CRLF, as the published files are: readers that strip each line (MFPy, TyreDyn,
+    // Chrono's) read it as LF, and a reader written for CRLF that drops one character of
+    // line end (MATLAB MF readers) keeps the `]` of every section header.
+    out.replace('\n', "\r\n")
 }
 
 #[cfg(test)]

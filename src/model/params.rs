@@ -164,6 +164,56 @@ fn within(key: &str, v: f64, lo: f64, hi: f64, allowed: &'static str) -> Result<
     }
 }
 
+/// (kx, ky) of the `[tread]` table: `k`, or both `kx` and `ky`, or the default's.
+fn tread_stiffness(tread: &RawTread, d: &Tire) -> Result<(f64, f64)> {
+    Ok(match (tread.k, tread.kx, tread.ky) {
+        (Some(_), Some(_), _) => {
+            return Err(Error::Conflict {
+                first: "tread.k",
+                second: "tread.kx",
+            })
+        }
+        (Some(_), _, Some(_)) => {
+            return Err(Error::Conflict {
+                first: "tread.k",
+                second: "tread.ky",
+            })
+        }
+        (Some(k), None, None) => (k, k),
+        (None, Some(kx), Some(ky)) => (kx, ky),
+        (None, Some(_), None) => {
+            return Err(Error::Missing {
+                key: "tread.ky",
+                why: "tread.kx and tread.ky are required together (anisotropic K = diag(kx, ky)); for an isotropic tread give tread.k",
+            })
+        }
+        (None, None, Some(_)) => {
+            return Err(Error::Missing {
+                key: "tread.kx",
+                why: "tread.kx and tread.ky are required together (anisotropic K = diag(kx, ky)); for an isotropic tread give tread.k",
+            })
+        }
+        (None, None, None) => (d.kx, d.ky),
+    })
+}
+
+/// The load model of a `[load]` table (its keys' defaults: [`LOAD_DEFAULTS`]) for `tire`,
+/// whose load is the nominal F_z0.
+fn load_model(raw: Option<RawLoad>, tire: &Tire) -> Result<Option<LoadModel>> {
+    let Some(l) = raw else {
+        return Ok(None);
+    };
+    let model = LoadModel {
+        fz0: tire.fz(),
+        na: l.na.unwrap_or(LOAD_DEFAULTS.na),
+        nb: l.nb.unwrap_or(LOAD_DEFAULTS.nb),
+        p_mu: l.p_mu.unwrap_or(LOAD_DEFAULTS.p_mu),
+        cz: l.cz,
+    };
+    model.validate()?;
+    Ok(Some(model))
+}
+
 impl Tire {
     /// Kinetic friction coefficient μ1 = μ0 / (1 + χ) (11.19).
     pub fn mu1(&self) -> f64 {
@@ -217,35 +267,7 @@ impl Tire {
         let b = patch.b.unwrap_or(d.b);
         let friction = raw.friction.unwrap_or_default();
         let tread = raw.tread.unwrap_or_default();
-        let (kx, ky) = match (tread.k, tread.kx, tread.ky) {
-            (Some(_), Some(_), _) => {
-                return Err(Error::Conflict {
-                    first: "tread.k",
-                    second: "tread.kx",
-                })
-            }
-            (Some(_), _, Some(_)) => {
-                return Err(Error::Conflict {
-                    first: "tread.k",
-                    second: "tread.ky",
-                })
-            }
-            (Some(k), None, None) => (k, k),
-            (None, Some(kx), Some(ky)) => (kx, ky),
-            (None, Some(_), None) => {
-                return Err(Error::Missing {
-                    key: "tread.ky",
-                    why: "tread.kx and tread.ky are required together (anisotropic K = diag(kx, ky)); for an isotropic tread give tread.k",
-                })
-            }
-            (None, None, Some(_)) => {
-                return Err(Error::Missing {
-                    key: "tread.kx",
-                    why: "tread.kx and tread.ky are required together (anisotropic K = diag(kx, ky)); for an isotropic tread give tread.k",
-                })
-            }
-            (None, None, None) => (d.kx, d.ky),
-        };
+        let (kx, ky) = tread_stiffness(&tread, &d)?;
         let carcass = raw.carcass.unwrap_or_default();
         let wheel = raw.wheel.unwrap_or_default();
         let mut tire = Tire {
@@ -297,17 +319,7 @@ impl Tire {
             (None, None) => {}
         }
         tire.validate()?;
-        if let Some(l) = raw.load {
-            let model = LoadModel {
-                fz0: tire.fz(),
-                na: l.na.unwrap_or(LOAD_DEFAULTS.na),
-                nb: l.nb.unwrap_or(LOAD_DEFAULTS.nb),
-                p_mu: l.p_mu.unwrap_or(LOAD_DEFAULTS.p_mu),
-                cz: l.cz,
-            };
-            model.validate()?;
-            tire.load = Some(model);
-        }
+        tire.load = load_model(raw.load, &tire)?;
         Ok(tire)
     }
 
