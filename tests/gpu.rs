@@ -736,3 +736,55 @@ fn a_moved_kept_piece_is_solved_again_on_the_gpu() {
         assert!(ef <= 2e-4 && em <= 2e-4, "{s:?}: {ef:e} {em:e}");
     }
 }
+
+/// A surface over several loads on the GPU: each chunk's tire is its load's (patch, pressure
+/// and friction from the load model), and the GPU agrees with the CPU reference at every
+/// load to the design's tolerance (2e-4 Fz, 2e-4 Fz·a for the moment).
+#[test]
+fn gpu_surface_across_loads_matches_cpu() {
+    use bristle::surface::{Grid, Range, Request, XAxis, YAxis, ZAxis};
+    let mut g = gpu!();
+    let tire = Tire::from_toml_str(bristle::model::DEFAULT_PARAMS_LOAD_TOML, "<t>").unwrap();
+    let grid = Grid {
+        x: XAxis::Sigma(Range::parse("sx", "-0.3:0.3:7").unwrap()),
+        y: YAxis::Sigma(Range::parse("sy", "-0.2:0.2:5").unwrap()),
+        z: ZAxis::Phi(Range::single(1.5)),
+        fz: Some(Range::parse("fz", "1680:5040:4").unwrap()),
+    };
+    let rows = |solver: &mut dyn Solver| {
+        let mut out = Vec::new();
+        Request::new(grid, Discretization::default(), 13)
+            .run(
+                &tire,
+                solver,
+                &std::sync::atomic::AtomicBool::new(false),
+                |c| {
+                    out.extend(c.res.iter().map(|r| (c.tire.a, *r)));
+                    Ok(())
+                },
+                |_| {},
+            )
+            .unwrap();
+        out
+    };
+    let (gpu, cpu) = (rows(&mut g), rows(&mut CpuSolver));
+    assert_eq!(gpu.len(), 4 * 35);
+    for (i, ((a, r), (_, c))) in gpu.iter().zip(&cpu).enumerate() {
+        assert_eq!(r.fz, c.fz, "row {i}");
+        let tol = 2e-4 * c.fz;
+        assert!(
+            (r.fx - c.fx).abs() <= tol && (r.fy - c.fy).abs() <= tol,
+            "row {i}: GPU ({}, {}) CPU ({}, {})",
+            r.fx,
+            r.fy,
+            c.fx,
+            c.fy
+        );
+        assert!(
+            (r.mz_d - c.mz_d).abs() <= tol * a,
+            "row {i}: M_z^D {} vs {}",
+            r.mz_d,
+            c.mz_d
+        );
+    }
+}
