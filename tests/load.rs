@@ -296,6 +296,32 @@ fn magic_formula_across_loads() {
         }
         // The friction falls with load (p_mu < 0), in both directions.
         assert!(m.get(K::PDX2) < 0.0 && m.get(K::PDY2) < 0.0);
+        // Its property file reads back to the same coefficients, with the load model's
+        // vertical stiffness and every line inside Chrono's 200-byte buffer.
+        let header = bristle::characterize::mf_fit::tir_header(&t, &fit);
+        let notes = bristle::characterize::mf_fit::tir_notes(&fit);
+        let text = bristle::mf::tir::write(
+            m,
+            &bristle::mf::tir::TirText {
+                header: &header,
+                notes: &notes,
+            },
+        );
+        assert!(text.lines().all(|l| l.len() + 2 <= 199), "a line too long");
+        let back = bristle::mf::tir::parse(&text, "fit").unwrap();
+        assert_eq!(&back.coefficients, m);
+        assert_eq!(m.get(K::VERTICAL_STIFFNESS), 1.24e5);
+        if version == Version::V61 {
+            // a = R0 (Q_RA2 x + Q_RA1 √x), x = Fz/(Cz R0): the load model's a at every load
+            // within 1 % (the power law and the MF relation differ in form).
+            let (r0, cz) = (m.get(K::UNLOADED_RADIUS), 1.24e5);
+            for &fz in &loads {
+                let x = fz / (cz * r0);
+                let a = r0 * (m.get(K::Q_RA2) * x + m.get(K::Q_RA1) * x.sqrt());
+                let want = t.at_load(fz).unwrap().a;
+                assert!(rel(a, want) < 0.01, "a({fz}) = {a} vs {want}");
+            }
+        }
         let mids: Vec<f64> = loads.windows(2).map(|w| 0.5 * (w[0] + w[1])).collect();
         println!(
             "MF {}: max residual, % of peak, at the fitted loads | at the midpoints",

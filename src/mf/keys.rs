@@ -90,7 +90,7 @@ keys! {
     GRAVITY V61 -9.81 "Gravity acting on belt in Z direction (m/s^2)";
     ["VERTICAL"]
     FNOMIN Both 4000.0 "Nominal wheel load (N)";
-    VERTICAL_STIFFNESS Both 200000.0 "Tyre vertical stiffness (N/m, placeholder)";
+    VERTICAL_STIFFNESS Both 200000.0 "Tyre vertical stiffness (N/m; a placeholder without load.cz)";
     VERTICAL_DAMPING Both 50.0 "Tyre vertical damping (N s/m, placeholder)";
     MC_CONTOUR_A V61 0.0 "Motorcycle contour ellipse A (0: not a motorcycle contour)";
     MC_CONTOUR_B V61 0.0 "Motorcycle contour ellipse B";
