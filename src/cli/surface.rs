@@ -643,11 +643,19 @@ fn surface_report(
     Ok(Report {
         title: "bristle: tire action surface".into(),
         summary: format!(
-            "{} points of the brush model on the {} engine, {} patch, Fz = {} N.",
+            "{} points of the brush model on the {} engine, {} patch, {}.",
             rows,
             s("engine"),
             tire.shape,
-            sig(tire.fz(), 6)
+            match &meta["grid"]["fz"] {
+                serde_json::Value::Object(f) => format!(
+                    "Fz = {} to {} N ({} loads, by the load model)",
+                    sig(f["from"].as_f64().unwrap_or(f64::NAN), 6),
+                    sig(f["to"].as_f64().unwrap_or(f64::NAN), 6),
+                    f["n"]
+                ),
+                _ => format!("Fz = {} N", sig(tire.fz(), 6)),
+            }
         ),
         sections,
     }
