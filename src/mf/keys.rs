@@ -296,7 +296,6 @@ keys! {
     QBZ3 Both 0.0 "Variation of slope Bpt with load squared";
     QBZ4 Both 0.0 "Variation of slope Bpt with camber";
     QBZ5 Both 0.0 "Variation of slope Bpt with absolute camber";
-    QBZ6 V61 0.0 "Camber influence Bt";
     QBZ9 Both 0.0 "Slope factor Br of residual torque Mzr";
     QBZ10 Both 0.0 "Slope factor Br of residual torque Mzr";
     QCZ1 Both 1.2 "Shape factor Cpt for pneumatic trail";

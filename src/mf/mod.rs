@@ -339,12 +339,11 @@ impl<'a> Eval<'a> {
         let sht = p(K::QHZ1) + p(K::QHZ2) * dfz + (p(K::QHZ3) + p(K::QHZ4) * dfz) * gz;
         let at = a + sht;
         let ar = a + lat.shy + lat.svy / lat.ky;
+        // (4.E40) with QBZ4 and without QBZ6 in 6.1 too, as the MF-Tyre 6.1.2 manual and the
+        // published 6.1 files have it (the book's QBZ6 is in no file; MFeval and TyreDyn drop
+        // it likewise).
         let bt = (p(K::QBZ1) + p(K::QBZ2) * dfz + p(K::QBZ3) * dfz * dfz)
-            * if v61 {
-                1.0 + p(K::QBZ5) * gz.abs() + p(K::QBZ6) * gz * gz
-            } else {
-                1.0 + p(K::QBZ4) * gz + p(K::QBZ5) * gz.abs()
-            }
+            * (1.0 + p(K::QBZ4) * gz + p(K::QBZ5) * gz.abs())
             * p(K::LKY)
             / p(K::LMUY);
         let ct = p(K::QCZ1);
