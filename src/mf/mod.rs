@@ -455,6 +455,40 @@ mod tests {
         }
     }
 
+    /// QBZ4 scales the trail's stiffness factor by (1 + QBZ4 γ*) in both versions (γ* = γ in
+    /// 5.2, sin γ in 6.1): the same moment as QBZ1 scaled by that factor.
+    #[test]
+    fn qbz4_scales_the_trail_stiffness_in_both_versions() {
+        for v in [Version::V52, Version::V61] {
+            let (gamma, q) = (0.05_f64, 0.4);
+            let g_star = if v == Version::V61 {
+                gamma.sin()
+            } else {
+                gamma
+            };
+            let mut with = sample(v);
+            with.set(K::QBZ4, q);
+            let mut scaled = sample(v);
+            scaled.set(K::QBZ1, 8.0 * (1.0 + q * g_star));
+            let fz = with.get(K::FNOMIN);
+            for &al in &[-0.1, 0.03, 0.15] {
+                let (a, b) = (
+                    with.eval(0.0, al, gamma, fz),
+                    scaled.eval(0.0, al, gamma, fz),
+                );
+                assert!(
+                    (a.mz - b.mz).abs() <= 1e-12 * a.mz.abs().max(1.0),
+                    "{v:?} {al}"
+                );
+                assert_ne!(
+                    a.mz,
+                    sample(v).eval(0.0, al, gamma, fz).mz,
+                    "{v:?}: QBZ4 acts"
+                );
+            }
+        }
+    }
+
     #[test]
     fn combined_slip_reduces_both_forces() {
         for v in [Version::V52, Version::V61] {
