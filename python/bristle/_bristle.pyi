@@ -14,7 +14,8 @@ class Tire:
     (docs/parameters.md), SI units: shape ("rectangle" | "ellipse" | "superellipse"), a, b
     (half-length and half-width, m), n (superellipse exponent), p0 (peak pressure, Pa) or fz
     (vertical load, N), mu0, chi (μ0 = (1 + χ) μ1 (11.19)), k (N/m³) or kx and ky, wx, wy
-    (carcass stiffness, N/m), rr (rolling radius, m), eps_r, c_r (m). ``params`` is a
+    (carcass stiffness, N/m), rr (rolling radius, m), eps_r, c_r (m); the load model's na, nb,
+    p_mu, cz (N/m) (a ``[load]`` table, beyond the chapter: ``fz=`` of solve and surface). ``params`` is a
     parameter file whose keys the keywords override. Raises ValueError naming the key and its
     allowed range; OSError for a file that cannot be read."""
 
@@ -38,6 +39,10 @@ class Tire:
         rr: float = ...,
         eps_r: float = ...,
         c_r: float = ...,
+        na: float = ...,
+        nb: float = ...,
+        p_mu: float = ...,
+        cz: float = ...,
     ) -> None: ...
     def params(self) -> Dict[str, Union[str, float]]:
         """The parameters as keywords (p0, kx, ky; exact floats): Tire(**t.params()) == t."""
