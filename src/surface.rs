@@ -243,14 +243,7 @@ impl Grid {
 
     /// The tire at each load of the grid (the tire itself without a load axis).
     pub fn tires(&self, tire: &Tire) -> Result<Vec<Tire>> {
-        match self.load_values() {
-            None => Ok(vec![tire.clone()]),
-            Some(fzs) => tire.at_loads(&fzs).map_err(|e| Error::InvalidGrid {
-                name: "fz".into(),
-                value: self.fz.map(range_text).unwrap_or_default(),
-                reason: e.to_string(),
-            }),
-        }
+        tires_at(tire, self.fz)
     }
 
     /// Whether the grid is empty (never, once validated).
@@ -269,18 +262,7 @@ impl Grid {
             })?;
         }
         if let Some(f) = self.fz {
-            f.check().map_err(|reason| Error::InvalidGrid {
-                name: "fz".into(),
-                value: range_text(f),
-                reason,
-            })?;
-            if f.from <= 0.0 || f.to > 1e8 {
-                return Err(Error::InvalidGrid {
-                    name: "fz".into(),
-                    value: range_text(f),
-                    reason: "loads must be within (0, 1e8] N".into(),
-                });
-            }
+            check_loads(f)?;
         }
         let total =
             x.n.saturating_mul(y.n)
@@ -327,10 +309,16 @@ impl Grid {
     /// converters are monotone, so the corners bound the grid).
     /// With a load axis every load's tire is checked (and the load model at every load).
     pub fn validate_for(&self, tire: &Tire) -> Result<()> {
-        for t in self.tires(tire)? {
-            self.corners_for(&t)?;
+        self.checked_tires(tire).map(|_| ())
+    }
+
+    /// The tire at each load ([`Grid::tires`]), each checked as [`Grid::validate_for`] does.
+    pub fn checked_tires(&self, tire: &Tire) -> Result<Vec<Tire>> {
+        let tires = self.tires(tire)?;
+        for t in &tires {
+            self.corners_for(t)?;
         }
-        Ok(())
+        Ok(tires)
     }
 
     fn corners_for(&self, tire: &Tire) -> Result<()> {
@@ -466,6 +454,34 @@ fn range_text(r: Range) -> String {
     format!("{}:{}:{}", num(r.from), num(r.to), r.n)
 }
 
+/// Checks a load axis: a well-formed range of loads in (0, 1e8] N; the error names `--fz`.
+fn check_loads(f: Range) -> Result<()> {
+    let bad = |reason: String| Error::InvalidGrid {
+        name: "fz".into(),
+        value: range_text(f),
+        reason,
+    };
+    f.check().map_err(bad)?;
+    if f.from <= 0.0 || f.to > 1e8 {
+        return Err(bad("loads must be within (0, 1e8] N".into()));
+    }
+    Ok(())
+}
+
+/// The tire at each load of the load axis `fz`, checked ([`Tire::at_load`]; the error names
+/// `--fz`), or the tire itself without one.
+pub fn tires_at(tire: &Tire, fz: Option<Range>) -> Result<Vec<Tire>> {
+    let Some(f) = fz else {
+        return Ok(vec![tire.clone()]);
+    };
+    check_loads(f)?;
+    tire.at_loads(&f.values()).map_err(|e| Error::InvalidGrid {
+        name: "fz".into(),
+        value: range_text(f),
+        reason: e.to_string(),
+    })
+}
+
 /// The columns of the user's variables of a grid in practical slip, slip angle or camber
 /// (after [`STEADY_COLUMNS`], those of the grid's axes: [`Grid::columns`]).
 pub const INPUT_COLUMNS: [Column; 3] = [
@@ -579,9 +595,8 @@ impl Request {
         let (rows, chunk) = (rows.clone(), *chunk);
         grid.validate()?;
         tire.validate()?;
-        grid.validate_for(tire)?;
+        let tires = grid.checked_tires(tire)?;
         disc.validate()?;
-        let tires = grid.tires(tire)?;
         let total = rows.end.min(grid.len());
         let chunk = chunk.clamp(1, MAX_CHUNK);
         let per_load = grid.per_load();

@@ -285,7 +285,7 @@ fn magic_formula_across_loads() {
     let fz0 = t.fz();
     let loads: Vec<f64> = [0.5, 0.75, 1.0, 1.25, 1.5]
         .iter()
-        .map(|r| if *r == 1.0 { fz0 } else { r * fz0 })
+        .map(|r| r * fz0)
         .collect();
     for version in [Version::V52, Version::V61] {
         let fit = fit_mf_at_loads(&t, &d, &c, version, &loads).unwrap();
@@ -343,11 +343,7 @@ fn magic_formula_across_loads() {
                 Output::Mz => f.mz,
             };
             let percent = |fz: f64| -> (f64, f64) {
-                let at = if fz == fz0 {
-                    t.clone()
-                } else {
-                    t.at_load(fz).unwrap()
-                };
+                let at = t.at_load(fz).unwrap();
                 let (mut worst, mut peak) = (0.0_f64, 0.0_f64);
                 for p in &ch.points {
                     let b = of(&brush_at(&at, &d, p).unwrap());
@@ -380,12 +376,10 @@ fn magic_formula_across_loads() {
                     .collect::<Vec<_>>()
                     .join(" ")
             );
+            // Between the fitted loads no worse than at the worst of them (measured: every
+            // midpoint below it, by 0.4 % of the peak at least).
             for v in between {
-                assert!(
-                    v <= 1.2 * fitted + 0.3,
-                    "{}: midpoint {v} % vs {fitted} %",
-                    ch.name
-                );
+                assert!(v <= fitted, "{}: midpoint {v} % vs {fitted} %", ch.name);
             }
         }
     }

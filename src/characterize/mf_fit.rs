@@ -631,13 +631,7 @@ pub fn fit_mf_at_loads(
     if loads.is_empty() {
         return Err(Error::MagicFormula("no load to fit at".into()));
     }
-    let tires: Vec<Tire> = loads
-        .iter()
-        .map(|&f| match f == tire.fz() {
-            true => Ok(tire.clone()),
-            false => tire.at_load(f),
-        })
-        .collect::<Result<_>>()?;
+    let tires = tire.at_loads(loads)?;
     let across = loads.len() > 1;
     let alpha_max = FIT_ALPHA_DEG
         .to_radians()

@@ -129,14 +129,7 @@ pub fn fit_pictures(
     disc: &Discretization,
     fit: &MfFit,
 ) -> Result<Vec<(String, String)>> {
-    let tires: Vec<Tire> = fit
-        .loads
-        .iter()
-        .map(|&f| match f == tire.fz() {
-            true => Ok(tire.clone()),
-            false => tire.at_load(f),
-        })
-        .collect::<Result<_>>()?;
+    let tires = tire.at_loads(&fit.loads)?;
     let m = &fit.coefficients;
     let mut out = Vec::new();
     for l in lines(fit) {

@@ -214,10 +214,9 @@ fn fit_loads(tire: &bristle::model::Tire, asked: &[bristle::model::Tire]) -> Vec
              default 0.5, 0.75, 1, 1.25 and 1.5 Fz0"
         );
     }
-    let fz0 = tire.fz();
     [0.5, 0.75, 1.0, 1.25, 1.5]
         .iter()
-        .map(|r| if *r == 1.0 { fz0 } else { r * fz0 })
+        .map(|r| r * tire.fz())
         .collect()
 }
 

@@ -178,14 +178,7 @@ impl LoadArgs {
             return Ok(vec![tire.clone()]);
         };
         let r = bristle::surface::Range::parse("fz", spec)?;
-        let grid_of_loads = bristle::surface::Grid {
-            x: bristle::surface::XAxis::Sigma(bristle::surface::Range::single(0.0)),
-            y: bristle::surface::YAxis::Sigma(bristle::surface::Range::single(0.0)),
-            z: bristle::surface::ZAxis::Phi(bristle::surface::Range::single(0.0)),
-            fz: Some(r),
-        };
-        grid_of_loads.validate()?;
-        Ok(grid_of_loads.tires(tire)?)
+        Ok(bristle::surface::tires_at(tire, Some(r))?)
     }
 
     /// The one tire of a command that solves one load (`what` names it in the refusal).

@@ -68,13 +68,10 @@ pub(crate) fn run(a: &SolveArgs) -> Result<()> {
         }
     }
     if a.format == Format::Json {
-        let v = match (a.load.fz.is_some() && objects.len() > 1, objects.pop()) {
-            (false, Some(one)) => one,
-            (true, Some(last)) => {
-                objects.push(last);
-                serde_json::Value::Array(objects)
-            }
-            (_, None) => serde_json::Value::Null,
+        // One load (the file's, or one --fz): the object; several: an array of them.
+        let v = match objects.len() {
+            1 => objects.remove(0),
+            _ => serde_json::Value::Array(objects),
         };
         writeln!(out, "{}", serde_json::to_string_pretty(&v)?)?;
     }

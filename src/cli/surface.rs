@@ -418,7 +418,10 @@ pub(crate) fn run(a: &SurfaceArgs) -> Result<()> {
     }
     let pictures = if plots.is_some() || outs.report.is_some() {
         // The pictures of one load are drawn at the first one.
-        let first = job.req.grid.tires(&tire)?.swap_remove(0);
+        let first = match job.req.grid.load_values() {
+            Some(f) => tire.at_load(f[0])?,
+            None => tire.clone(),
+        };
         sink.collector.render(&first, &disc, &mut *solver)?
     } else {
         vec![]

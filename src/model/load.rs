@@ -130,10 +130,14 @@ impl LoadModel {
 impl Tire {
     /// The tire at the vertical load `fz`, N, by its load model (module docs): a, b, p0, μ0
     /// at that load, everything else unchanged. At the tire's own load ([`Tire::fz`]) it is
-    /// the tire itself, bit for bit. Errors: no load model, a load that is not positive and
-    /// finite, a load where the friction factor falls below 0.1, or where the patch or the
-    /// pressure leave their ranges (docs/parameters.md).
+    /// the tire itself, bit for bit, with or without a load model. Errors: another load
+    /// without a load model, a load that is not positive and finite, a load where the
+    /// friction factor falls below 0.1, or where the patch or the pressure leave their ranges
+    /// (docs/parameters.md).
     pub fn at_load(&self, fz: f64) -> Result<Tire> {
+        if fz == self.fz() {
+            return Ok(self.clone());
+        }
         let model = self.load.ok_or(Error::Missing {
             key: "load",
             why: "a load other than the file's needs a [load] table in the parameter file \
@@ -163,13 +167,11 @@ impl Tire {
         let mut t = self.clone();
         t.a = self.a * r.powf(model.na);
         t.b = self.b * r.powf(model.nb);
-        // F_z = (2/3) p0 · area and area ∝ a b for every shape (11.6), (11.9).
+        // F_z = (2/3) p0 · area and area ∝ a b for every shape (11.6), (11.9); the load
+        // written is the load asked for: p0 within a few ulps gives F_z = fz exactly where
+        // one does.
         t.p0 = self.p0 * r * ((self.a * self.b) / (t.a * t.b));
-        // The load written is the load asked for: p0 within a few ulps gives F_z = fz
-        // exactly where one does (at the tire's own load nothing moves: r = 1).
-        if r != 1.0 {
-            t.p0 = exact_load_pressure(&t, fz);
-        }
+        t.p0 = exact_load_pressure(&t, fz);
         t.mu0 = self.mu0 * (model.friction_factor(fz) / model.friction_factor(own));
         t.validate().map_err(|e| {
             Error::Request(format!(
@@ -271,5 +273,8 @@ mod tests {
         );
         let e = Tire::default().at_load(3000.0).unwrap_err().to_string();
         assert!(e.contains("[load]"), "{e}");
+        // The tire's own load needs no load model.
+        let d = Tire::default();
+        assert_eq!(d.at_load(d.fz()).unwrap(), d);
     }
 }

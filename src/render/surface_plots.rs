@@ -38,6 +38,9 @@ pub const MESH_LINES: usize = 41;
 /// At most this many points on the action surface's curve when the grid has one row.
 pub const CURVE_POINTS: usize = 401;
 
+/// The (x, y) a picture draws of a point.
+type PtXy = fn(&Pt) -> (f64, f64);
+
 #[derive(Clone, Copy)]
 struct Pt {
     x: f64,
@@ -208,10 +211,7 @@ impl PlotCollector {
             YAxis::Sigma(_) => "σy",
             YAxis::AlphaDeg(_) => "α",
         };
-        let mut z = match self.grid.z {
-            ZAxis::Phi(r) => format!("φ = {} 1/m", fmt(r.value(0))),
-            ZAxis::GammaDeg(r) => format!("γ = {}°", fmt(r.value(0))),
-        };
+        let mut z = self.third_axis_text();
         if let Some(f) = self.loads.first() {
             z.push_str(&format!(", Fz = {} N", fmt(*f)));
         }
@@ -295,6 +295,14 @@ impl PlotCollector {
         Ok(out)
     }
 
+    /// "φ = 0.5 1/m" or "γ = 2°": the third axis at its first value (where the pictures are).
+    fn third_axis_text(&self) -> String {
+        match self.grid.z {
+            ZAxis::Phi(r) => format!("φ = {} 1/m", fmt(r.value(0))),
+            ZAxis::GammaDeg(r) => format!("γ = {}°", fmt(r.value(0))),
+        }
+    }
+
     /// With a load axis: Fy and Mz along σy (or α) at the σx nearest zero, and Fx along σx
     /// (or κ) at the σy nearest zero, one curve per load (at most 7 loads).
     fn load_pictures(&self, along_x: bool, along_y: bool) -> Vec<(String, String)> {
@@ -302,12 +310,9 @@ impl PlotCollector {
             return vec![];
         }
         let (xl, yl, _) = self.labels();
-        let z = match self.grid.z {
-            ZAxis::Phi(r) => format!("φ = {} 1/m", fmt(r.value(0))),
-            ZAxis::GammaDeg(r) => format!("γ = {}°", fmt(r.value(0))),
-        };
+        let z = self.third_axis_text();
         let (xs, ys, _) = self.grid.axis_values();
-        let per_load = |lines: &[Vec<Pt>], xy: fn(&Pt) -> (f64, f64)| -> Vec<Series> {
+        let per_load = |lines: &[Vec<Pt>], xy: PtXy| -> Vec<Series> {
             lines
                 .iter()
                 .zip(&self.sel_l)
@@ -326,20 +331,19 @@ impl PlotCollector {
         let mut out = Vec::new();
         if along_y {
             let at = format!("{}; {z}", value_text(xl, xs[self.i0]));
-            out.push(picture(
-                "fy_vs_sy_loads.svg",
-                format!("Fy vs {yl}, one curve per load; {at}"),
-                (yunit, "Fy (N)"),
-                per_load(&self.load_y, |p| (p.y, p.r.fy)),
-                false,
-            ));
-            out.push(picture(
-                "mz_vs_sy_loads.svg",
-                format!("Mz vs {yl}, one curve per load; {at}"),
-                (yunit, "Mz (N·m)"),
-                per_load(&self.load_y, |p| (p.y, p.r.mz)),
-                false,
-            ));
+            let outputs: [(&str, &str, &str, PtXy); 2] = [
+                ("fy_vs_sy_loads.svg", "Fy", "Fy (N)", |p| (p.y, p.r.fy)),
+                ("mz_vs_sy_loads.svg", "Mz", "Mz (N·m)", |p| (p.y, p.r.mz)),
+            ];
+            for (file, name, unit, xy) in outputs {
+                out.push(picture(
+                    file,
+                    format!("{name} vs {yl}, one curve per load; {at}"),
+                    (yunit, unit),
+                    per_load(&self.load_y, xy),
+                    false,
+                ));
+            }
         }
         if along_x {
             let at = format!("{}; {z}", value_text(yl, ys[self.j0]));
