@@ -756,6 +756,72 @@ fn tir_export_and_mf_eval() {
 }
 
 #[test]
+fn mf_eval_equals_mfpy_on_a_published_pac2002_file() {
+    // Project Chrono's HMMWV_Pac02Tire.tir as published (no FITTYP; PROPERTY_FILE_FORMAT =
+    // 'PAC2002'; LFZO = 0.58, camber, load and combined-slip coefficients all non-zero)
+    // against MFPy's evaluation of the same file (tests/data/published/README.md: MFPy with
+    // its three departures from the MF 5.2 equations corrected; scripts/mfpy-reference.py).
+    // F_x and F_y at every camber, M_z at zero camber (MFPy evaluates M_z with the lateral
+    // force at zero camber, PAC2002 readers and bristle at the actual camber).
+    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/published");
+    let tir = data.join("HMMWV_Pac02Tire.tir");
+    let reference = std::fs::read_to_string(data.join("HMMWV_Pac02Tire.mfpy.csv")).unwrap();
+    let key = |sl: f64, alpha: f64, gamma: f64, fz: f64| {
+        [sl, alpha, gamma, fz].map(|v| format!("{:.9}", v + 0.0))
+    };
+    let mut expected = std::collections::HashMap::new();
+    for line in reference.lines().skip(1) {
+        let v: Vec<f64> = line.split(',').map(|x| x.parse().unwrap()).collect();
+        expected.insert(key(v[0], v[1], v[2], v[3]), [v[4], v[5], v[6]]);
+    }
+    assert_eq!(expected.len(), 441);
+    let (mut seen, mut worst) = (0, [0.0f64; 3]);
+    for gamma in ["-3", "0", "3"] {
+        for fz in ["17500", "35000", "52500"] {
+            let o = bristle(&[
+                "mf-eval",
+                "--tir",
+                tir.to_str().unwrap(),
+                "--kappa",
+                "-0.3:0.3:7",
+                "--alpha-deg",
+                "-12:12:7",
+                "--gamma-deg",
+                gamma,
+                "--fz",
+                fz,
+            ]);
+            assert!(o.status.success(), "{}", stderr(&o));
+            let out = String::from_utf8_lossy(&o.stdout).to_string();
+            let rows: Vec<Vec<f64>> = out
+                .lines()
+                .skip(1)
+                .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+                .collect();
+            assert_eq!(rows.len(), 49);
+            let peaks: Vec<f64> = (0..3)
+                .map(|c| rows.iter().fold(0.0f64, |m, r| m.max(r[5 + c].abs())))
+                .collect();
+            for r in &rows {
+                let theirs = expected[&key(r[1], r[2], r[3], r[4])];
+                seen += 1;
+                let channels = if r[3] == 0.0 { 3 } else { 2 };
+                for c in 0..channels {
+                    let d = (r[5 + c] - theirs[c]).abs() / peaks[c];
+                    worst[c] = worst[c].max(d);
+                    assert!(d < 1e-9, "channel {c} at {r:?}: MFPy {}", theirs[c]);
+                }
+            }
+        }
+    }
+    assert_eq!(seen, 441);
+    println!(
+        "largest |mf-eval - MFPy| / peak: fx {:.1e}, fy {:.1e}, mz {:.1e}",
+        worst[0], worst[1], worst[2]
+    );
+}
+
+#[test]
 fn surface_tydex_round_trip() {
     // `surface --tydex` over a load sweep: the TYDEX file reads back with the surface's
     // numbers (each rounded to its 10-character field), ISO signs, FZW the load of each
