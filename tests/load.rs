@@ -231,6 +231,51 @@ fn bad_load_models_and_loads_are_refused_with_no_output() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// `field --fz A:B:N`: a leading fz column, each load's rows those of `field --fz F` at that
+/// load byte for byte, a picture per load; `--svg -` with several loads refused before
+/// anything is written.
+#[test]
+fn the_field_across_loads() {
+    let dir = tmpdir("load", "field");
+    std::fs::write(dir.join("l.toml"), DEFAULT_PARAMS_LOAD_TOML).unwrap();
+    let field = |fz: &str, out: &str, svg: &str| {
+        run_in(
+            &dir,
+            &[
+                "field", "--params", "l.toml", "--sx", "0.05", "--sy", "0.1", "--phi", "1", "--fz",
+                fz, "--nx", "7", "--ny", "5", "--out", out, "--svg", svg,
+            ],
+        )
+    };
+    let o = field("1680:5040:3", "all.csv", "f.svg");
+    assert!(o.status.success(), "{}", stderr(&o));
+    let all = std::fs::read_to_string(dir.join("all.csv")).unwrap();
+    let mut lines = all.lines();
+    assert_eq!(lines.next(), Some("fz,x,y,state,ex,ey,tx,ty"));
+    let rows: Vec<&str> = lines.collect();
+    assert_eq!(rows.len(), 3 * 7 * 5);
+    for (l, fz) in ["1680", "3360", "5040"].iter().enumerate() {
+        let o = field(fz, "one.csv", "one.svg");
+        assert!(o.status.success(), "{}", stderr(&o));
+        let one = std::fs::read_to_string(dir.join("one.csv")).unwrap();
+        let mut want = one.lines();
+        assert_eq!(want.next(), Some("x,y,state,ex,ey,tx,ty"));
+        for (got, want) in rows[l * 35..(l + 1) * 35].iter().zip(want) {
+            assert_eq!(*got, format!("{fz},{want}"));
+        }
+        let picture = std::fs::read(dir.join(format!("f_fz{fz}.svg"))).unwrap();
+        assert_eq!(picture, std::fs::read(dir.join("one.svg")).unwrap());
+    }
+    let o = field("1680:5040:3", "none.csv", "-");
+    assert!(
+        !o.status.success() && stderr(&o).contains("--svg"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!dir.join("none.csv").exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 /// `bristle params --load` prints the default with the `[load]` table the tests use, and
 /// `characterize --fz` gives one object per load whose numbers are the load's.
 #[test]

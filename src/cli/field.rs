@@ -3,9 +3,10 @@
 use super::{discretization, inputs, load_tire, Common, Engine, LoadArgs, SlipArgs};
 use anyhow::{bail, Result};
 use bristle::io::output::{io_err, num, OutputSet};
+use bristle::model::Tire;
 use bristle::steady::field::field;
 use clap::Args;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// Arguments of `bristle field`.
 #[derive(Args)]
@@ -16,10 +17,12 @@ pub(crate) struct FieldArgs {
     pub(crate) common: Common,
     #[command(flatten)]
     pub(crate) load: LoadArgs,
-    /// CSV output: x,y,state,ex,ey,tx,ty (`-` for standard output).
+    /// CSV output: x,y,state,ex,ey,tx,ty (`-` for standard output); with `--fz A:B:N` a
+    /// leading fz column, the loads one after another.
     #[arg(long)]
     pub(crate) out: PathBuf,
-    /// SVG picture of the field.
+    /// SVG picture of the field (with `--fz A:B:N` one per load: `field.svg` at 1680 N is
+    /// `field_fz1680.svg`).
     #[arg(long)]
     pub(crate) svg: Option<PathBuf>,
     /// Also write each picture as PNG (the same name with .png, 2 pixels per SVG unit), for
@@ -48,56 +51,91 @@ pub(crate) fn row(p: &bristle::steady::field::FieldPoint) -> String {
     )
 }
 
+/// The picture of the field at `tire`'s load when a run draws several loads: `field.svg` at
+/// 1680 N is `field_fz1680.svg`.
+fn picture_at(path: &Path, tire: &Tire) -> PathBuf {
+    let stem = path
+        .file_stem()
+        .map_or_else(Default::default, |s| s.to_string_lossy());
+    let ext = path
+        .extension()
+        .map_or_else(|| "svg".into(), |e| e.to_string_lossy());
+    path.with_file_name(format!("{stem}_fz{}.{ext}", num(tire.fz())))
+}
+
 pub(crate) fn run(a: &FieldArgs) -> Result<()> {
-    let tire = a
-        .load
-        .one_tire(&load_tire(&a.common)?, "the field of one patch")?;
+    let tires = a.load.tires(&load_tire(&a.common)?)?;
+    let several = tires.len() > 1;
     let disc = discretization(&a.common)?;
-    let slip = a.slip.slip(&tire)?;
+    let slips = tires
+        .iter()
+        .map(|t| a.slip.slip(t))
+        .collect::<Result<Vec<_>>>()?;
     // Outputs are checked before anything is solved or written.
     let mut set = OutputSet::new(&inputs(&a.common));
     let csv = set.file(&a.out)?;
-    let svg = a
-        .svg
-        .as_deref()
-        .map(|p| super::Picture::claim(&mut set, p, a.png))
-        .transpose()?;
+    let pictures = match &a.svg {
+        None => Vec::new(),
+        Some(p) if several && p.as_os_str() == "-" => {
+            bail!("--svg -: a field at several loads draws a picture per load; give a file name")
+        }
+        Some(p) if several => tires
+            .iter()
+            .map(|t| super::Picture::claim(&mut set, &picture_at(p, t), a.png))
+            .collect::<Result<Vec<_>>>()?,
+        Some(p) => vec![super::Picture::claim(&mut set, p, a.png)?],
+    };
     if a.common.engine == Engine::Gpu {
         eprintln!("bristle: the field is sampled by the CPU reference engine");
     }
-    let f = field(&tire, &slip, &disc, a.nx, a.ny)?;
-    f.result.check_finite(&slip)?;
-    if f.points
-        .iter()
-        .any(|p| !(p.e.iter().chain(&p.t).all(|v| v.is_finite())))
-    {
-        bail!("internal error: non-finite field value; please report this input");
+    let mut fields = Vec::new();
+    for (tire, slip) in tires.iter().zip(&slips) {
+        let f = field(tire, slip, &disc, a.nx, a.ny)?;
+        f.result.check_finite(slip)?;
+        if f.points
+            .iter()
+            .any(|p| !(p.e.iter().chain(&p.t).all(|v| v.is_finite())))
+        {
+            bail!("internal error: non-finite field value; please report this input");
+        }
+        fields.push(f);
     }
     set.write(&csv, |w| {
         let err = io_err(&a.out);
-        writeln!(w, "x,y,state,ex,ey,tx,ty").map_err(&err)?;
-        for p in &f.points {
-            writeln!(w, "{}", row(p)).map_err(&err)?;
+        let lead = if several { "fz," } else { "" };
+        writeln!(w, "{lead}x,y,state,ex,ey,tx,ty").map_err(&err)?;
+        for (tire, f) in tires.iter().zip(&fields) {
+            let lead = if several {
+                format!("{},", num(tire.fz()))
+            } else {
+                String::new()
+            };
+            for p in &f.points {
+                writeln!(w, "{lead}{}", row(p)).map_err(&err)?;
+            }
         }
         Ok(())
     })?;
-    if let Some(svg) = &svg {
-        svg.write(&mut set, &bristle::render::svg::field_svg(&tire, &slip, &f))?;
+    for (((picture, tire), slip), f) in pictures.iter().zip(&tires).zip(&slips).zip(&fields) {
+        picture.write(&mut set, &bristle::render::svg::field_svg(tire, slip, f))?;
     }
     set.commit(&[])?;
-    eprintln!(
-        "bristle: field {}x{} written to {} (Fx/Fz = {:.4}, Fy/Fz = {:.4}, Mz_D = {:.3} N·m{})",
-        a.nx,
-        a.ny,
-        a.out.display(),
-        f.result.fx_n + 0.0,
-        f.result.fy_n + 0.0,
-        f.result.mz_d + 0.0,
-        if f.result.estimated {
-            format!(", err_est {:.1e} N", f.result.err_est)
-        } else {
-            String::new()
-        }
-    );
+    for (tire, f) in tires.iter().zip(&fields) {
+        eprintln!(
+            "bristle: field {}x{}{} written to {} (Fx/Fz = {:.4}, Fy/Fz = {:.4}, Mz_D = {:.3} N·m{})",
+            a.nx,
+            a.ny,
+            if several { format!(" at Fz = {} N", num(tire.fz())) } else { String::new() },
+            a.out.display(),
+            f.result.fx_n + 0.0,
+            f.result.fy_n + 0.0,
+            f.result.mz_d + 0.0,
+            if f.result.estimated {
+                format!(", err_est {:.1e} N", f.result.err_est)
+            } else {
+                String::new()
+            }
+        );
+    }
     Ok(())
 }

@@ -161,11 +161,11 @@ impl SlipArgs {
     }
 }
 
-/// The vertical-load option of solve, field and characterize.
+/// The vertical-load option of solve, field, characterize and transient.
 #[derive(Args)]
 pub(crate) struct LoadArgs {
-    /// Vertical load F_z, N: one value, or for solve and characterize a grid `A:B:N`. Needs
-    /// a load model: a [load] table in --params (`bristle params --load` prints one)
+    /// Vertical load F_z, N: one value, or for solve, field and characterize a grid `A:B:N`.
+    /// Needs a load model: a [load] table in --params (`bristle params --load` prints one)
     /// [default: the parameter file's load].
     #[arg(long, allow_hyphen_values = true)]
     pub(crate) fz: Option<String>,
