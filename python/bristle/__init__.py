@@ -106,6 +106,15 @@ def _check_tire(tire: Any) -> Tire:
     return tire
 
 
+def _at_load(tire: Tire, fz: Any) -> Tire:
+    """The tire at one load ``fz`` (N) by its load model; the tire itself for None."""
+    if fz is None:
+        return tire
+    if isinstance(fz, bool) or not isinstance(fz, (int, float, np.floating, np.integer)):
+        raise ValueError("`fz` must be one number (a load in N) here")
+    return tire.at_load(float(fz))
+
+
 def _float_array(name: str, v: ArrayLike) -> np.ndarray:
     try:
         a = np.asarray(v, dtype=np.float64)
@@ -222,7 +231,7 @@ def surface(tire: Tire, sx: Optional[Axis] = None, sy: Optional[Axis] = None,
 def field(tire: Tire, sx: float, sy: float, phi: float = 0.0, *, nx: int = 25, ny: int = 19,
           panels: Optional[int] = None, nodes: Optional[int] = None,
           steps: Optional[int] = None, tol: Optional[float] = None, estimate: bool = True,
-          sliding_model: str = "exact") -> Dict[str, Any]:
+          sliding_model: str = "exact", fz: Optional[float] = None) -> Dict[str, Any]:
     """The stress field inside the patch at one slip point (``bristle field``), on the CPU.
 
     Samples on ``ny`` rows (cell centres across the width, y ascending) of ``nx`` points (cell
@@ -230,9 +239,10 @@ def field(tire: Tire, sx: float, sy: float, phi: float = 0.0, *, nx: int = 25, n
     ``state`` ("adhesion" | "sliding"), ``ex``, ``ey`` (bristle deflection, m), ``tx``,
     ``ty`` (tangential stress t = K e (11.71), Pa); ``separation_y``, ``separation_x`` (the
     separation line x_s(y): first adhesion → sliding point of each row, m); ``totals``, the
-    patch's forces and moments as :func:`solve` gives them. nx, ny in 1..2000.
+    patch's forces and moments as :func:`solve` gives them. nx, ny in 1..2000. ``fz``: one
+    vertical load (N) by the tire's load model (``Tire.at_load``); default the tire's own.
     """
-    tire = _check_tire(tire)
+    tire = _at_load(_check_tire(tire), fz)
     opts = _options("cpu", "f32", panels, nodes, steps, tol, estimate, sliding_model)
     for name, v in (("sx", sx), ("sy", sy), ("phi", phi)):
         if not isinstance(v, (int, float, np.floating, np.integer)):
@@ -288,7 +298,7 @@ def transient(tire: Tire, model: str = "nonlinear", *, sx: Optional[Input] = Non
               cells: int = 200, from_steady: bool = False,
               snapshots: Sequence[float] = (), panels: Optional[int] = None,
               nodes: Optional[int] = None, steps: Optional[int] = None,
-              sliding_model: str = "exact") -> Dict[str, Any]:
+              sliding_model: str = "exact", fz: Optional[float] = None) -> Dict[str, Any]:
     """One transient model of sect. 11.8 (``bristle transient --model MODEL``), on the CPU.
 
     ``model``: "linear" (11.132)–(11.134), "semi-nonlinear" (11.149), "nonlinear"
@@ -307,9 +317,10 @@ def transient(tire: Tire, model: str = "nonlinear", *, sx: Optional[Input] = Non
     ``s``, ``sigma_x``, ``sigma_y``, ``phi``, ``rho_x``, ``rho_y``, ``fx``, ``fy``, ``mz_d``,
     ``mz`` (N·m), ``adhesion_fraction``, ``newton_iterations`` — and ``snapshots``: for each
     distance of ``snapshots`` (m), the field at the nearest step as a dict of 1-D arrays
-    ``x``, ``y``, ``state``, ``ex``, ``ey``, ``tx``, ``ty`` and its ``s``.
+    ``x``, ``y``, ``state``, ``ex``, ``ey``, ``tx``, ``ty`` and its ``s``. ``fz``: one
+    vertical load (N) by the tire's load model (``Tire.at_load``); default the tire's own.
     """
-    tire = _check_tire(tire)
+    tire = _at_load(_check_tire(tire), fz)
     opts = _options("cpu", "f32", panels, nodes, steps, None, True, sliding_model)
     try:
         snaps = [float(v) for v in snapshots]

@@ -51,6 +51,8 @@ class Tire:
     @property
     def fz(self) -> float:
         """Vertical load F_z = (2/3) p0 · area, N (11.4)."""
+    def at_load(self, fz: float) -> "Tire":
+        """The tire at vertical load ``fz`` (N) by its load model (a ``[load]`` table)."""
     @property
     def mu1(self) -> float:
         """Kinetic friction coefficient μ1 = μ0 / (1 + χ) (11.19)."""

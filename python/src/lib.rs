@@ -297,6 +297,14 @@ impl Tire {
         self.inner.fz()
     }
 
+    /// The tire at vertical load `fz` (N) by its load model (`[load]`, beyond the chapter):
+    /// half-length and half-width by their power laws, p0 from the load (11.6)/(11.9), μ by
+    /// the friction's load degression. At the tire's own load, the tire itself.
+    fn at_load(&self, fz: f64) -> PyResult<Tire> {
+        let inner = self.inner.at_load(fz).map_err(py_err)?;
+        Ok(Tire { inner })
+    }
+
     /// Kinetic friction coefficient μ1 = μ0 / (1 + χ) (11.19).
     #[getter]
     fn mu1(&self) -> f64 {

@@ -432,3 +432,13 @@ def test_loads_equal_the_cli(cli, tmp_path):
         bristle.solve(bristle.Tire(), 0.1, 0.0, fz=3000.0)
     with pytest.raises(ValueError, match="fz"):
         bristle.surface(tire, sx=0.1, sy=0.0, fz="-5:10:2")
+    # field and transient take one load: the tire at that load, as Tire.at_load gives it.
+    at = tire.at_load(5040.0)
+    assert at.fz == 5040.0 and at.params()["a"] > tire.params()["a"]
+    f = bristle.field(tire, 0.05, 0.1, 1.0, nx=5, ny=3, fz=5040.0)
+    assert np.array_equal(f["tx"], bristle.field(at, 0.05, 0.1, 1.0, nx=5, ny=3)["tx"])
+    tr = bristle.transient(tire, "nonlinear", sy=0.05, distance=0.1, cells=20, fz=5040.0)
+    assert np.array_equal(tr["fy"], bristle.transient(at, "nonlinear", sy=0.05, distance=0.1,
+                                                      cells=20)["fy"])
+    with pytest.raises(ValueError, match="one number"):
+        bristle.field(tire, 0.05, 0.1, fz=[1680.0, 3360.0])
