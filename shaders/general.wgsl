@@ -62,7 +62,8 @@ struct Tire {
 // ((steps + 1) × 3: (σx, σy, φ) at s = 0, then at the midpoint of each step).
 @group(0) @binding(1) var<storage, read> RO: array<real>;
 @group(0) @binding(2) var<storage, read_write> FE: array<vec2<real>>;
-// Sliding flags (the same index as FE), then 4 per case: parity, completed steps, snapped
+// Node flags (the same index as FE: bit 0 sliding, bit 1 broken in this step's cascade,
+// bit 2 held beyond the static limit), then 4 per case: parity, completed steps, unbalanced
 // steps, flags (1: started, 2: a loop was cut short). Zero before the first pass.
 @group(0) @binding(3) var<storage, read_write> FU: array<u32>;
 // 4 per case (q, ρ) between passes, then the rows, 8 per sample: ρx, ρy, Fx, Fy, M_z^D,
@@ -73,13 +74,15 @@ const WG: u32 = 64u;
 const MAX_NEWTON: u32 = 60u;
 const PI_G: real = 3.141592653589793;
 
-// The patch totals: Fx, Fy, M_z^D, adhesion area, dF/dρ (row-major), Σ|t| dA.
+// The patch totals: Fx, Fy, M_z^D, adhesion area, dF/dρ (row-major), Σ|t| dA, and the
+// bristles held adhering beyond the static limit (falling friction's cascade).
 struct Sums {
     f: vec2<real>,
     mz: real,
     adh: real,
     jac: vec4<real>,
     abs_t: real,
+    over: u32,
 }
 
 struct Node {
@@ -87,6 +90,7 @@ struct Node {
     t: vec2<real>,     // the trial e*
     d: vec4<real>,     // de/dρ, row-major
     sl: bool,
+    over: bool,        // held adhering beyond the static limit
 }
 
 struct Line {
@@ -106,6 +110,12 @@ var<workgroup> sh_evals: u32;
 var<workgroup> sh_rho: vec2<real>;
 var<workgroup> sh_go: u32;
 var<workgroup> sh_bad: atomic<u32>;
+// Bristles held beyond the static limit in this evaluation.
+var<workgroup> sh_over: atomic<u32>;
+// How an evaluation treats the broken flags of the new field (bit 1 of FU; bit 2 is `over`):
+// 0 the step's first (a bristle beyond the static limit breaks, and is flagged broken), 1 as
+// they stand, 2 also break those `over`.
+var<workgroup> sh_mode: u32;
 
 // The tire, read once per invocation.
 var<private> h: real;
@@ -219,26 +229,28 @@ fn theta_rate(th: real, eps: vec2<real>, ps: real) -> vec2<real> {
 }
 
 // One node's step: from the bristle `e_from` (sliding if `was`) at node m − 1 to node m of
-// line ln with slip rho and spin phi (Patch::node).
-fn node(ln: Line, l: u32, m: u32, e_from: vec2<real>, was: bool, rho: vec2<real>, phi: real) -> Node {
+// line ln with slip rho and spin phi (Patch::node); `stat`: how a bristle that adhered treats
+// the static limit (0 breaks at μ0 p, 1 held adhering, 2 broke in this step's cascade).
+fn node(ln: Line, l: u32, m: u32, e_from: vec2<real>, was: bool, stat: u32, rho: vec2<real>, phi: real) -> Node {
     let xm = x_at(ln, m - 1u) - 0.5 * h;
     let eps = vec2<real>(rho.x + ln.y * phi, rho.y - xm * phi);
     let t = e_from - h * eps;
     let p = p_at(ln, x_at(ln, m));
     let nk = norm_k(t);
     var slide = false;
-    if (was) {
+    if (was || stat == 2u) {
         slide = nk > mu1 * p;
-    } else {
+    } else if (stat == 0u) {
         slide = nk >= mu0 * p && nk > 0.0;
     }
     let adh_d = vec4<real>(-h, 0.0, 0.0, -h);
     if (!slide) {
-        return Node(t, t, adh_d, false);
+        let over = stat == 1u && !was && nk >= mu0 * p && nk > 0.0;
+        return Node(t, t, adh_d, false, over);
     }
     let c = mu1 * p;
     if (c <= 0.0) {
-        return Node(vec2<real>(0.0, 0.0), t, vec4<real>(0.0, 0.0, 0.0, 0.0), true);
+        return Node(vec2<real>(0.0, 0.0), t, vec4<real>(0.0, 0.0, 0.0, 0.0), true, false);
     }
     let dtau = RO[P.dtau_at + l * P.stride + m];
     if (was && P.aniso == 0u) {
@@ -266,7 +278,7 @@ fn node(ln: Line, l: u32, m: u32, e_from: vec2<real>, was: bool, rho: vec2<real>
             let dth = dte * (1.0 - dpsi_dpsi0) + dpsi_dc * dc;
             let perp = vec2<real>(-lim * u.y, lim * u.x);
             return Node(lim * u, t, vec4<real>(perp.x * dth.x, perp.x * dth.y,
-                                               perp.y * dth.x, perp.y * dth.y), true);
+                                               perp.y * dth.x, perp.y * dth.y), true, false);
         }
     }
     if (was) {
@@ -279,7 +291,7 @@ fn node(ln: Line, l: u32, m: u32, e_from: vec2<real>, was: bool, rho: vec2<real>
             let th = th0 + dtau * phi1(fr.y * dtau) * fr.x;
             let e = vec2<real>(c * cos_r(th) / kx, c * sin_r(th) / ky);
             let pr = project(t, c);
-            return Node(e, t, -h * pr.d, true);
+            return Node(e, t, -h * pr.d, true, false);
         }
     }
     if (!was && P.aniso == 1u) {
@@ -289,10 +301,10 @@ fn node(ln: Line, l: u32, m: u32, e_from: vec2<real>, was: bool, rho: vec2<real>
         let g = vec2<real>(kx * kt.x, ky * kt.y) / (nk * nk);
         let d = vec4<real>(s * (1.0 - t.x * g.x), -s * t.x * g.y,
                            -s * t.y * g.x, s * (1.0 - t.y * g.y));
-        return Node(s * t, t, -h * d, true);
+        return Node(s * t, t, -h * d, true, false);
     }
     let pr = project(t, c);
-    return Node(pr.e, t, -h * pr.d, true);
+    return Node(pr.e, t, -h * pr.d, true, false);
 }
 
 // The direction of the stress at a sliding node (from its trial where the stress is 0).
@@ -342,9 +354,12 @@ fn kmul(e: vec2<real>) -> vec2<real> {
 
 // Marches line l of case c from the field copy `src` (or, for the steady state, from the
 // nodes just computed) into `dst`, and returns the line's integrals with its width weight.
-fn march(c: u32, l: u32, src: u32, dst: u32, rho: vec2<real>, phi: real, steady: bool) -> Sums {
+// `mode`: how the broken flags of the new field are read (see sh_mode).
+fn march(c: u32, l: u32, src: u32, dst: u32, rho: vec2<real>, phi: real, steady: bool, mode: u32) -> Sums {
     let ln = line_of(l);
-    var s = Sums(vec2<real>(0.0, 0.0), 0.0, 0.0, vec4<real>(0.0, 0.0, 0.0, 0.0), 0.0);
+    var s = Sums(vec2<real>(0.0, 0.0), 0.0, 0.0, vec4<real>(0.0, 0.0, 0.0, 0.0), 0.0, 0u);
+    let cascade = mu0 > mu1;
+    var over = 0u;
     var acc = vec4<real>(0.0, 0.0, 0.0, 0.0);
     var adh: real = 0.0;
     var jac = vec4<real>(0.0, 0.0, 0.0, 0.0);
@@ -358,13 +373,26 @@ fn march(c: u32, l: u32, src: u32, dst: u32, rho: vec2<real>, phi: real, steady:
     for (; m <= ln.m; m++) {
         var e_from = pe;
         var was = psl;
+        // How the bristle treats the static limit (Patch::step): it breaks at μ0 p (the
+        // steady march; μ0 = μ1), or is held, or broke in this step's cascade.
+        var stat = 0u;
+        var broke = false;
         if (!steady) {
             e_from = FE[fidx(c, src, m - 1u, l)];
-            was = FU[fidx(c, src, m - 1u, l)] != 0u;
+            was = (FU[fidx(c, src, m - 1u, l)] & 1u) != 0u;
+            if (cascade && mode != 0u) {
+                let bits = FU[fidx(c, dst, m, l)];
+                broke = (bits & 2u) != 0u || (mode == 2u && (bits & 4u) != 0u);
+                stat = select(1u, 2u, broke);
+            }
         }
-        let n = node(ln, l, m, e_from, was, rho, phi);
+        let n = node(ln, l, m, e_from, was, stat, rho, phi);
+        // The step's first evaluation breaks the bristles beyond the static limit at the
+        // step's starting ρ (Patch::step).
+        if (cascade && !steady && mode == 0u && n.sl && !was) { broke = true; }
         FE[fidx(c, dst, m, l)] = n.e;
-        FU[fidx(c, dst, m, l)] = select(0u, 1u, n.sl);
+        FU[fidx(c, dst, m, l)] = select(0u, 1u, n.sl) | select(0u, 2u, broke) | select(0u, 4u, n.over);
+        over += select(0u, 1u, n.over);
         var wx = h;
         if (m == ln.m) { wx = 0.5 * (h + ln.r); }
         jac += wx * vec4<real>(kx * n.d.x, kx * n.d.y, ky * n.d.z, ky * n.d.w);
@@ -376,6 +404,15 @@ fn march(c: u32, l: u32, src: u32, dst: u32, rho: vec2<real>, phi: real, steady:
             adh += h;
         } else if (psl && n.sl) {
             acc += sliding_piece(ln, xb, xa, direction(n.e, n.t), direction(pe, pt));
+        } else if (!psl && n.sl && cascade && !steady && was) {
+            // Falling friction, a bristle that slid before behind one that adheres: the two
+            // nodes' stresses (Patch::line_integrals).
+            acc += trap(ln, xa, kmul(pe), xb, kmul(n.e));
+            adh += 0.5 * h;
+        } else if (!psl && n.sl && cascade && norm_k(n.t) < mu0 * p_at(ln, xb)) {
+            // A bristle broken in this step's cascade, its trial below the static limit.
+            acc += trap(ln, xa, kmul(pe), xb, kmul(n.t));
+            adh += h;
         } else if (!psl && n.sl) {
             // Adhesion → sliding inside the interval, where |K e| reaches μ0 p.
             let ga = norm_k(pe) - mu0 * p_at(ln, xa);
@@ -388,6 +425,9 @@ fn march(c: u32, l: u32, src: u32, dst: u32, rho: vec2<real>, phi: real, steady:
             acc += trap(ln, xa, kmul(pe), xs, ps * u);
             adh += xa - xs;
             acc += sliding_piece(ln, xb, xs, direction(n.e, n.t), u);
+            if (cascade && th > 0.0 && th < 1.0) {
+                jac += break_point_jacobian(ln, pe, n.t, ga, gb, xa, xb, xs, u);
+            }
         } else {
             acc += trap(ln, xa, kmul(pe), xb, kmul(n.e));
             adh += 0.5 * h;
@@ -416,21 +456,41 @@ fn march(c: u32, l: u32, src: u32, dst: u32, rho: vec2<real>, phi: real, steady:
     s.adh = ln.wy * adh;
     s.jac = ln.wy * jac;
     s.abs_t = ln.wy * acc.w;
+    s.over = over;
     return s;
+}
+
+// d(force of the interval)/dρ through its break point (Patch::break_point_jacobian).
+fn break_point_jacobian(ln: Line, ea: vec2<real>, tb: vec2<real>, ga: real, gb: real,
+                        xa: real, xb: real, xs: real, u: vec2<real>) -> vec4<real> {
+    let na = norm_k(ea);
+    let nb = norm_k(tb);
+    if (!(na > 0.0 && nb > 0.0)) { return vec4<real>(0.0, 0.0, 0.0, 0.0); }
+    let k2 = vec2<real>(kx * kx, ky * ky);
+    let dga = -h * k2 * ea / na;
+    let dgb = -h * k2 * tb / nb;
+    let dxs = (xb - xa) * (ga * dgb - gb * dga) / ((gb - ga) * (gb - ga));
+    let ps = p_at(ln, xs);
+    let dp = -2.0 * p0 * xs / (ln.x0 * ln.x0);
+    let dfdx = -0.5 * (kmul(ea) + mu0 * ps * u) + 0.5 * (xa - xs) * mu0 * dp * u + mu1 * ps * u;
+    return vec4<real>(dfdx.x * dxs.x, dfdx.x * dxs.y, dfdx.y * dxs.x, dfdx.y * dxs.y);
 }
 
 // Every invocation: marches its lines with sh_rho and reduces the totals into sh_sum.
 fn evaluate(lid: u32, c: u32, src: u32, dst: u32, phi: real, steady: bool) {
+    if (lid == 0u) { atomicStore(&sh_over, 0u); }
     let rho = workgroupUniformLoad(&sh_rho);
+    let mode = workgroupUniformLoad(&sh_mode);
     var a = vec4<real>(0.0, 0.0, 0.0, 0.0);
     var b = vec4<real>(0.0, 0.0, 0.0, 0.0);
     var c1: real = 0.0;
     var done = 0u;
     for (var l = lid; l < P.lines; l += WG) {
-        let s = march(c, l, src, dst, rho, phi, steady);
+        let s = march(c, l, src, dst, rho, phi, steady, mode);
         a += vec4<real>(s.f, s.mz, s.adh);
         b += s.jac;
         c1 += s.abs_t;
+        atomicAdd(&sh_over, s.over);
         done += 1u;
     }
     // Every loop's end is checked: llvmpipe ends loops silently beyond its cap.
@@ -450,7 +510,7 @@ fn evaluate(lid: u32, c: u32, src: u32, dst: u32, phi: real, steady: bool) {
     }
     if (w != 0u) { atomicOr(&sh_bad, 1u); }
     if (lid == 0u) {
-        sh_sum = Sums(red_a[0].xy, red_a[0].z, red_a[0].w, red_b[0], red_c[0]);
+        sh_sum = Sums(red_a[0].xy, red_a[0].z, red_a[0].w, red_b[0], red_c[0], atomicLoad(&sh_over));
         sh_evals += 1u;
     }
     workgroupBarrier();
@@ -472,6 +532,40 @@ var<private> ns_sums: Sums;
 var<private> ns_fn: vec2<real>;
 var<private> ns_mid: vec2<real>;
 var<private> ns_tol: real;
+// Falling friction's cascade: the Newton iterations of the step's earlier rounds, and whether
+// the next evaluation starts a round (its bristles beyond the static limit broken).
+var<private> ns_it_done: u32;
+var<private> ns_restart: bool;
+
+// Where the step's Newton ends: another round of the cascade where bristles are held beyond
+// the static limit (Balance::solve), with them broken; returns whether to evaluate.
+fn round_end() -> bool {
+    if (mu0 > mu1 && ns_sums.over > 0u) {
+        ns_it_done += ns_it;
+        ns_restart = true;
+        ns_final = false;
+        sh_mode = 2u;
+        sh_rho = ns_rho;
+        return true;
+    }
+    return false;
+}
+
+// The Newton state at the evaluation `s` of ns_rho (a step's or a round's start).
+fn start_newton(s: Sums) {
+    ns_sums = s;
+    ns_res = resid(s, ns_rho);
+    ns_best_rho = ns_rho;
+    ns_best = len_r(ns_res);
+    ns_it = 0u;
+    ns_chord = false;
+    ns_stale = false;
+    ns_final = false;
+    ns_d = vec2<real>(0.0, 0.0);
+    ns_lambda = 1.0;
+    // The tolerance, or the rounding of the sums where that is larger (f32).
+    ns_tol = max(tol, 8.0 * EPS_R * (s.abs_t + len_r(ns_fn)));
+}
 
 fn resid(s: Sums, r: vec2<real>) -> vec2<real> {
     return s.f - ns_fn - h * wc * (r - ns_mid);
@@ -498,7 +592,9 @@ fn finalize() -> bool {
 }
 
 fn plan_outer() -> bool {
-    if (len_r(ns_res) > ns_tol && ns_it < MAX_NEWTON) {
+    // A round that will break bristles ends once near its root (Balance::newton).
+    let near = ns_sums.over > 0u && len_r(ns_res) <= 1e5 * tol;
+    if (len_r(ns_res) > ns_tol && ns_it < MAX_NEWTON && !near) {
         ns_it += 1u;
         let j = ns_sums.jac - vec4<real>(h * wc.x, 0.0, 0.0, h * wc.y);
         var d = vec3<real>(0.0, 0.0, 0.0);
@@ -519,7 +615,12 @@ fn plan_outer() -> bool {
 
 fn post(accepted: bool) -> bool {
     ns_stale = !accepted;
-    if (!accepted) { ns_chord = true; }
+    if (!accepted) {
+        ns_chord = true;
+    } else if (ns_chord && mu0 > mu1) {
+        // One chord step, then Newton again (Balance::newton).
+        ns_chord = false;
+    }
     if (len_r(ns_res) < ns_best) {
         ns_best_rho = ns_rho;
         ns_best = len_r(ns_res);
@@ -532,9 +633,16 @@ fn post(accepted: bool) -> bool {
 
 // The result of an evaluation at sh_rho; returns whether to evaluate again.
 fn process(s2: Sums) -> bool {
+    if (ns_restart) {
+        // A new round of the cascade from the last ρ, the broken bristles now sliding.
+        ns_restart = false;
+        sh_mode = 1u;
+        start_newton(s2);
+        return plan_outer() || round_end();
+    }
     if (ns_final) {
         ns_sums = s2;
-        return false;
+        return round_end();
     }
     let trial = sh_rho;
     let r2 = resid(s2, trial);
@@ -542,7 +650,7 @@ fn process(s2: Sums) -> bool {
         ns_rho = trial;
         ns_sums = s2;
         ns_res = r2;
-        return post(true);
+        return post(true) || round_end();
     }
     ns_lambda *= 0.5;
     ns_tries += 1u;
@@ -617,7 +725,7 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_index) 
                 q = vec2<real>(0.0, 0.0);
                 rho = wc * d0.xy / (wc + vec2<real>(kx, ky) * area);
                 put_row(c, 0u, rho, vec2<real>(0.0, 0.0),
-                        Sums(vec2<real>(0.0, 0.0), 0.0, area, vec4<real>(0.0, 0.0, 0.0, 0.0), 0.0),
+                        Sums(vec2<real>(0.0, 0.0), 0.0, area, vec4<real>(0.0, 0.0, 0.0, 0.0), 0.0, 0u),
                         0u, 0.0);
             }
         } else {
@@ -660,24 +768,17 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_index) 
             ns_fn = wc * q;
             ns_mid = mid.xy;
             sh_rho = rho;
+            // The step's first evaluation: no bristle broken yet.
+            sh_mode = 0u;
         }
         evaluate(lid, c, src, dst, mid.z, false);
         if (lid == 0u) {
-            let s = sh_sum;
-            ns_sums = s;
+            sh_mode = 1u;
             ns_rho = rho;
-            ns_res = resid(s, rho);
-            ns_best_rho = rho;
-            ns_best = len_r(ns_res);
-            ns_it = 0u;
-            ns_chord = false;
-            ns_stale = false;
-            ns_final = false;
-            ns_d = vec2<real>(0.0, 0.0);
-            ns_lambda = 1.0;
-            // The tolerance, or the rounding of the sums where that is larger (f32).
-            ns_tol = max(tol, 8.0 * EPS_R * (s.abs_t + len_r(ns_fn)));
-            sh_go = select(0u, 1u, plan_outer());
+            ns_it_done = 0u;
+            ns_restart = false;
+            start_newton(sh_sum);
+            sh_go = select(0u, 1u, plan_outer() || round_end());
         }
         // Every invocation checks that its loop ended by its own test, not cut short.
         var ended = false;
@@ -691,11 +792,12 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_index) 
         }
         if (!ended) { atomicOr(&sh_bad, 1u); }
         if (lid == 0u) {
-            if (ns_best > 1e-6 * fz + ns_tol) { snapped += 1u; }
+            // A step whose balance missed its tolerance (GeneralTrace::unbalanced_steps).
+            if (ns_best > ns_tol) { snapped += 1u; }
             rho = ns_rho;
             // The carcass: W q' = W (ρ − σ) (11.51); F = W q.
             q = q + h * (rho - mid.xy);
-            put_row(c, k, rho, wc * q, ns_sums, ns_it, ns_best);
+            put_row(c, k, rho, wc * q, ns_sums, ns_it_done + ns_it, ns_best);
             parity = dst;
             completed = k;
         }

@@ -97,12 +97,21 @@ fn steady_limit_on_seeded_cases() {
         panels: 16,
         ..Discretization::default()
     };
+    let only: Option<usize> = std::env::var("GENERAL_CASE")
+        .ok()
+        .map(|v| v.parse().unwrap());
     let rows: Vec<(bool, String)> = cases(20)
+        .into_iter()
+        .enumerate()
+        .filter(|(i, _)| only.is_none_or(|o| o == *i))
+        .collect::<Vec<_>>()
         .par_iter()
-        .map(|(tire, sx, sy, phi)| {
+        .map(|(i, (tire, sx, sy, phi))| {
             let hist = steps(*sx, *sy, *phi);
             let dist = 10.0 * relaxation(tire);
+            let t0 = std::time::Instant::now();
             let g = general(tire, &disc, &hist, Span::new(dist, 200)).unwrap();
+            let secs = t0.elapsed().as_secs_f64();
             let st = solve(tire, &bristle::slip::Slip::new(*sx, *sy, *phi), &fine).unwrap();
             let n = g.s.len() - 1;
             let fz = tire.fz();
@@ -114,7 +123,7 @@ fn steady_limit_on_seeded_cases() {
             let close = d.iter().all(|v| v.abs() <= 5e-4);
             let is_stable = stable(tire, *sx, *sy, *phi);
             let line = format!(
-                "{} kx/ky {:.2} chi {:.2} σ ({sx:.3}, {sy:.3}) φ {phi:.2}: ΔFx/Fz {:.1e} ΔFy/Fz {:.1e} ΔMz/(Fz a) {:.1e}, {:.2} Newton iterations a step, {} snapped{}",
+                "{i}: {} kx/ky {:.2} chi {:.2} σ ({sx:.3}, {sy:.3}) φ {phi:.2}: ΔFx/Fz {:.1e} ΔFy/Fz {:.1e} ΔMz/(Fz a) {:.1e}, {:.2} Newton iterations a step, {} steps unbalanced (residual up to {:.1e} Fz), {secs:.1} s{}",
                 tire.shape.name(),
                 tire.kx / tire.ky,
                 tire.chi,
@@ -122,7 +131,8 @@ fn steady_limit_on_seeded_cases() {
                 d[1],
                 d[2],
                 g.iterations.iter().sum::<u32>() as f64 / n as f64,
-                g.snapped_steps,
+                g.unbalanced_steps,
+                g.worst_residual / fz,
                 match (is_stable, close) {
                     (true, _) => "",
                     (false, true) => " — not a stable equilibrium by the linearization (near saturation J is all but singular and its sign means little); it settled",
@@ -171,8 +181,8 @@ fn measure_the_oscillating_case() {
             f64::NAN
         };
         eprintln!(
-            "{panels} panels, {cells} cells: Fy over the last tenth {lo:.1} to {hi:.1} N, period {period:.4} m, {} snapped steps",
-            g.snapped_steps
+            "{panels} panels, {cells} cells: Fy over the last tenth {lo:.1} to {hi:.1} N, period {period:.4} m, {} steps unbalanced",
+            g.unbalanced_steps
         );
     }
 }

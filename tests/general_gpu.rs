@@ -98,7 +98,12 @@ fn histories(rng: &mut Rng) -> Vec<History> {
 /// anisotropic K, μ0 > μ1), five histories each, from the undeformed tire and (every third
 /// tire) from the steady state — on the default grid in `precision`, and returns the largest
 /// |ΔF|/Fz and |ΔM_z^D|/(Fz a) against the CPU reference at any s.
-fn compare(g: &mut GeneralKernel, tol: f64, tires: usize, skip_snapped: bool) -> (usize, f64, f64) {
+fn compare(
+    g: &mut GeneralKernel,
+    tol: f64,
+    tires: usize,
+    skip_unbalanced: bool,
+) -> (usize, f64, f64) {
     let mut rng = Rng(20261215);
     let disc = Discretization {
         panels: bristle::transient::general::DEFAULT_PANELS,
@@ -128,8 +133,8 @@ fn compare(g: &mut GeneralKernel, tol: f64, tires: usize, skip_snapped: bool) ->
             cpu_general_batch(&tire, &disc, &hists, span(distance, cells, start, &snaps)).unwrap();
         let fz = tire.fz();
         for ((h, tg), tc) in hists.iter().zip(&gpu).zip(&cpu) {
-            if skip_snapped && (tg.snapped_steps > 0 || tc.snapped_steps > 0) {
-                eprintln!("tire {i}: a snapped step, left out ({h:?})");
+            if skip_unbalanced && (tg.unbalanced_steps > 0 || tc.unbalanced_steps > 0) {
+                eprintln!("tire {i}: a step whose balance missed its tolerance, left out ({h:?})");
                 continue;
             }
             let (df, dm) = max_diff(tg, tc);
@@ -161,8 +166,9 @@ fn compare(g: &mut GeneralKernel, tol: f64, tires: usize, skip_snapped: bool) ->
 }
 
 /// f32: ≤ 5e-4·Fz (forces) and 5e-4·Fz·a (M_z^D) at every s on the 55 cases (measured on
-/// lavapipe: 4e-6 Fz; the f32 rounding of a node near its switching threshold moves it, and
-/// coarser grids amplify that: 1.1e-4 Fz at 24 lines × 60 cells).
+/// lavapipe: 4.4e-5 Fz, 3.8e-5 Fz·a; the f32 rounding of a node near its switching threshold
+/// moves it — with falling friction a bristle at the static limit breaks in one precision and
+/// not the other — and coarser grids amplify that: 1.1e-4 Fz at 24 lines × 60 cells).
 #[test]
 fn gpu_f32_agrees_with_cpu_on_seeded_cases() {
     let Some(mut g) = kernel(Precision::F32) else {
@@ -174,19 +180,16 @@ fn gpu_f32_agrees_with_cpu_on_seeded_cases() {
 }
 
 /// f64 (where the adapter has SHADER_F64, as lavapipe does): the same discrete steps as the
-/// CPU, so the same result to the rounding of the sums (measured: 1.3e-15 Fz; held to 1e-12) — except after
-/// a snapped step (the balance of a step has no root where a bristle passing the static
-/// limit makes the patch force jump, and the step takes the residual's minimum: a branch
-/// that a rounding difference can change, as on one braking case of tire 7, 1.1 % apart
-/// after its snap; f32 happened to take the CPU's branch there). The first 6 tires (f64 is
-/// slow on lavapipe).
+/// CPU — the falling friction's cascade included, round for round — so the same result to the
+/// rounding of the sums (measured: 1.3e-15 Fz; held to 1e-12) on every case. The first 6
+/// tires (f64 is slow on lavapipe).
 #[test]
 fn gpu_f64_is_the_cpu_reference() {
     let Some(mut g) = kernel(Precision::F64) else {
         return;
     };
-    let (n, f, m) = compare(&mut g, 1e-12, 6, true);
-    assert!(n >= 25, "{n} cases");
+    let (n, f, m) = compare(&mut g, 1e-12, 6, false);
+    assert_eq!(n, 30);
     eprintln!("f64, {n} cases: max |dF|/Fz {f:.2e}, max |dMz|/(Fz a) {m:.2e}");
 }
 

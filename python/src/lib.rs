@@ -1046,7 +1046,8 @@ fn transient<'py>(
 }
 
 /// The general transient's trace as the command line's columns (`s`, then the general
-/// row), its snapshots and its snapped steps.
+/// row), its snapshots, its steps whose balance missed its tolerance and its largest
+/// residual (N).
 fn general_dict<'py>(
     py: Python<'py>,
     g: &tr::general::GeneralTrace,
@@ -1068,7 +1069,8 @@ fn general_dict<'py>(
         snaps.append(sd)?;
     }
     d.set_item("snapshots", snaps)?;
-    d.set_item("snapped_steps", g.snapped_steps)?;
+    d.set_item("unbalanced_steps", g.unbalanced_steps)?;
+    d.set_item("worst_residual", g.worst_residual)?;
     Ok(d)
 }
 

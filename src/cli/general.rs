@@ -237,8 +237,12 @@ pub(crate) fn run(a: &TransientArgs, p: Prepared) -> Result<()> {
         disc.panels * disc.nodes,
         a.cells,
         super::report::sig(iterations_a_step(&tr), 3),
-        if tr.snapped_steps > 0 {
-            format!(", {} snapped", plural(tr.snapped_steps, "step"))
+        if tr.unbalanced_steps > 0 {
+            format!(
+                ", {} whose carcass balance did not reach its tolerance 1e-11·Fz (residual up to {:.1e} N)",
+                plural(tr.unbalanced_steps, "step"),
+                tr.worst_residual
+            )
         } else {
             String::new()
         },
@@ -324,9 +328,14 @@ fn report_html(
             "",
         ),
         value_row(
-            "steps where the patch snapped",
-            tr.snapped_steps.to_string(),
+            "steps whose balance missed its tolerance",
+            tr.unbalanced_steps.to_string(),
             "",
+        ),
+        value_row(
+            "largest balance residual of a step",
+            sig(tr.worst_residual, 3),
+            "N",
         ),
         value_row("run time", sig(elapsed, 4), "s"),
         value_row("engine", engine.into(), ""),

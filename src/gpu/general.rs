@@ -343,6 +343,7 @@ impl GeneralKernel {
                         mz_d: v[4],
                         adhesion: v[5],
                         iterations: v[6] as u32,
+                        residual: v[7],
                     })
                     .collect();
                 let mut tr = general::assemble(tire, &hists[k0], h, &rows, st[2] as usize);
@@ -352,8 +353,10 @@ impl GeneralKernel {
                         .chunks(2)
                         .map(|v| [v[0], v[1]])
                         .collect();
-                    let sliding: Vec<bool> =
-                        f.1[c * n..(c + 1) * n].iter().map(|&v| v != 0).collect();
+                    let sliding: Vec<bool> = f.1[c * n..(c + 1) * n]
+                        .iter()
+                        .map(|&v| v & 1 != 0)
+                        .collect();
                     tr.snapshots
                         .push(general::snapshot(tire, &lay, k as f64 * h, &e, &sliding));
                 }
@@ -366,7 +369,7 @@ impl GeneralKernel {
     /// One chunk: uploads, passes until every case is done (each pass a bounded amount of
     /// work; the per-case state read back after each group of passes), stopping at each
     /// snapshot step to read the field, one readback of the rows. Returns the rows (reals,
-    /// case-major), the 4 u32 of state of each case (parity, completed steps, snapped steps,
+    /// case-major), the 4 u32 of state of each case (parity, completed steps, unbalanced steps,
     /// flags), and at each snapshot step the field (e as reals, node-major per case) and
     /// the sliding flags.
     #[allow(clippy::type_complexity, reason = "rows, states and fields")]

@@ -30,9 +30,19 @@
 //!   kinetic limit, that is where the sliding velocity would reverse;
 //! * the carcass (11.51), W dq/ds = W(ρ − σ) with F = W q: F_patch(ρ) − F_n = h W(ρ − σ),
 //!   one 2-vector equation, solved by Newton with the 2 × 2 Jacobian (from the nodes' exact
-//!   derivatives), with backtracking, and the chord iteration with the all-adhesion
-//!   Jacobian as the fallback where the patch snaps between states (μ0 > μ1 makes F_patch
-//!   jump where a bristle passes the static limit); the iterations are reported.
+//!   derivatives and, with falling friction, the motion of the break points), with
+//!   backtracking, and the chord iteration with the all-adhesion Jacobian as the fallback;
+//!   the iterations are reported, and the steps whose balance missed its tolerance counted;
+//! * falling friction (μ0 > μ1): the patch force jumps where a bristle passes the static
+//!   limit and drops to μ1 p, so F_patch(ρ) is discontinuous and a step's balance may have no
+//!   root (the stick-slip collapse of the adhesion zone within one step). The step resolves
+//!   it as a cascade (`Balance::solve`): the bristles beyond the static limit at the step's
+//!   starting ρ break; then the balance is solved with every other adhering bristle held
+//!   (F_patch continuous), those that end beyond μ0 p break, and the balance is solved
+//!   again, until none is beyond it — the static-to-kinetic jumps in sequence, each followed
+//!   by the carcass's balance. A bristle that broke slides on the kinetic limit while its
+//!   trial is beyond it (continuously in ρ), and the line integrals of a broken or kinetic
+//!   node behind an adhering one are those that keep F_patch continuous in ρ.
 //!
 //! **Patch integrals** on each line: the trapezoid rule between adhering nodes; on sliding
 //! pieces μ1 p times the linearly interpolated direction, by 3-point Gauss–Legendre (exact:
@@ -183,9 +193,12 @@ pub struct GeneralTrace {
     pub adhesion_fraction: Vec<f64>,
     /// Newton iterations of the carcass balance at each step (0 at s = 0).
     pub iterations: Vec<u32>,
-    /// Steps whose balance had no root (the patch snapped between states within the step):
-    /// there the carcass is advanced with the ρ of smallest residual.
-    pub snapped_steps: usize,
+    /// Steps whose carcass balance ended above its tolerance (1e-11·F_z) within the Newton
+    /// iterations (60 a round of the cascade): there the carcass is advanced with the ρ of
+    /// smallest residual. With the cascade of falling friction every tested step balances.
+    pub unbalanced_steps: usize,
+    /// The largest residual of a step's balance at its end, N.
+    pub worst_residual: f64,
     /// The field at the requested distances (each at the nearest step).
     pub snapshots: Vec<Snapshot>,
 }
@@ -278,6 +291,9 @@ struct Patch {
     k: [f64; 2],
     mu0: f64,
     mu1: f64,
+    /// Falling friction (μ0 > μ1): a step's balance holds the adhering bristles' states and
+    /// breaks those beyond the static limit in a cascade (see [`general`]).
+    cascade: bool,
     p0: f64,
     w: [f64; 2],
     /// The pressure at each node, p(x_m, y), Pa (index l.at + m; the same at every step).
@@ -294,6 +310,8 @@ struct Sums {
     adhesion: f64,
     /// dF/dρ (row i, column j: dF_i/dρ_j), from the nodes, N.
     jac: [[f64; 2]; 2],
+    /// Bristles held adhering beyond the static limit (`Static::Hold`).
+    over: usize,
 }
 
 impl Sums {
@@ -314,6 +332,38 @@ struct Field {
     sliding: Vec<bool>,
     /// The trial value e* of each node's last step (the transition's interpolation).
     trial: Vec<[f64; 2]>,
+    /// Whether the bristle slid at the node before, in the field before the step (it slides
+    /// on the kinetic limit; one that did not either adheres or broke in this step).
+    kinetic: Vec<bool>,
+    /// Whether the bristle is held adhering beyond the static limit |K e*| ≥ μ0 p (the
+    /// cascade breaks it before the step ends).
+    over: Vec<bool>,
+}
+
+impl Field {
+    fn new(nodes: usize) -> Field {
+        Field {
+            e: vec![[0.0; 2]; nodes],
+            sliding: vec![false; nodes],
+            trial: vec![[0.0; 2]; nodes],
+            kinetic: vec![false; nodes],
+            over: vec![false; nodes],
+        }
+    }
+}
+
+/// How a bristle that adhered at the node before treats the static limit μ0 p.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Static {
+    /// It breaks where |K e*| ≥ μ0 p: the steady march, and every step where μ0 = μ1
+    /// (then the patch force is continuous in ρ).
+    Break,
+    /// It adheres whatever its trial, and is flagged `over` beyond μ0 p: a step's balance
+    /// with falling friction, the bristle's state held (so that the patch force is
+    /// continuous in ρ) until the cascade breaks it.
+    Hold,
+    /// It broke in this step's cascade: it slides while |K e*| > μ1 p (continuously in ρ).
+    Broke,
 }
 
 impl Patch {
@@ -342,6 +392,7 @@ impl Patch {
             k: [tire.kx, tire.ky],
             mu0: tire.mu0,
             mu1: tire.mu1(),
+            cascade: tire.mu0 > tire.mu1(),
             p0: tire.p0,
             w: [tire.wx, tire.wy],
             p_node: Vec::with_capacity(at),
@@ -405,37 +456,66 @@ impl Patch {
 
     /// One node's step: from the bristle `from` (state `was_sliding`) at node m − 1 to node
     /// m of line `l`, with ε's slip `rho` and spin `phi`: (e, sliding, trial, de/dρ).
-    #[allow(clippy::type_complexity, reason = "one node's four results")]
+    /// `stat`: how a bristle that adhered treats the static limit (`over` is set where a
+    /// held one is beyond it).
+    #[allow(clippy::type_complexity, reason = "one node's five results")]
+    #[allow(
+        clippy::too_many_arguments,
+        reason = "the node, its bristle and the slip"
+    )]
     fn node(
         &self,
         l: &Line,
         m: usize,
         from: [f64; 2],
         was_sliding: bool,
+        stat: Static,
         rho: [f64; 2],
         phi: f64,
-    ) -> ([f64; 2], bool, [f64; 2], [[f64; 2]; 2]) {
+    ) -> ([f64; 2], bool, [f64; 2], [[f64; 2]; 2], bool) {
         let h = self.h;
         let xm = self.x(l, m - 1) - 0.5 * h;
         let eps = [rho[0] + l.y * phi, rho[1] - xm * phi];
         let t = [from[0] - h * eps[0], from[1] - h * eps[1]];
         let p = self.p_node[l.at + m];
         let nk = self.norm_k(t);
-        let slide = if was_sliding {
-            nk > self.mu1 * p
-        } else {
-            nk >= self.mu0 * p && nk > 0.0
+        let slide = match (was_sliding, stat) {
+            (true, _) | (false, Static::Broke) => nk > self.mu1 * p,
+            (false, Static::Break) => nk >= self.mu0 * p && nk > 0.0,
+            (false, Static::Hold) => false,
         };
         if !slide {
-            return (t, false, t, [[-h, 0.0], [0.0, -h]]);
+            let over = stat == Static::Hold && !was_sliding && nk >= self.mu0 * p && nk > 0.0;
+            return (t, false, t, [[-h, 0.0], [0.0, -h]], over);
         }
+        let (e, d) = self.slide(l, m, from, was_sliding, t, nk, eps);
+        (e, true, t, d, false)
+    }
+
+    /// A sliding node's deflection and de/dρ (see [`Patch::node`]).
+    #[allow(
+        clippy::too_many_arguments,
+        reason = "the node, its bristle and its trial"
+    )]
+    fn slide(
+        &self,
+        l: &Line,
+        m: usize,
+        from: [f64; 2],
+        was_sliding: bool,
+        t: [f64; 2],
+        nk: f64,
+        eps: [f64; 2],
+    ) -> ([f64; 2], [[f64; 2]; 2]) {
+        let h = self.h;
+        let p = self.p_node[l.at + m];
         let c = self.mu1 * p;
         if c <= 0.0 {
-            return ([0.0; 2], true, t, [[0.0; 2]; 2]);
+            return ([0.0; 2], [[0.0; 2]; 2]);
         }
         if was_sliding && self.k[0] == self.k[1] {
             if let Some(r) = self.relax(l, m, from, eps, c) {
-                return (r.0, true, t, r.1);
+                return r;
             }
         }
         if was_sliding {
@@ -443,7 +523,7 @@ impl Patch {
                 // The derivative of the implicit return stands in for the update's (the
                 // carcass Newton then converges linearly, in a few more iterations).
                 let (_, d) = self.project(t, c);
-                return (e, true, t, d.map(|r| r.map(|v| -h * v)));
+                return (e, d.map(|r| r.map(|v| -h * v)));
             }
         }
         if !was_sliding && self.k[0] != self.k[1] {
@@ -457,10 +537,10 @@ impl Patch {
                 [s * (1.0 - t[0] * g[0]), -s * t[0] * g[1]],
                 [-s * t[1] * g[0], s * (1.0 - t[1] * g[1])],
             ];
-            return ([s * t[0], s * t[1]], true, t, d.map(|r| r.map(|v| -h * v)));
+            return ([s * t[0], s * t[1]], d.map(|r| r.map(|v| -h * v)));
         }
         let (e, d) = self.project(t, c);
-        (e, true, t, d.map(|r| r.map(|v| -h * v)))
+        (e, d.map(|r| r.map(|v| -h * v)))
     }
 
     /// τ = ∫ ds/p over the step from node m − 1 to node m of line `l` (exact for the
@@ -617,8 +697,14 @@ impl Patch {
 
     /// The integrals of one line's nodes (states, deflections, trials): ∫ t_x, ∫ t_y,
     /// ∫ (x t_y − y t_x), adhesion length.
-    fn line_integrals(&self, l: &Line, f: &Field) -> [f64; 4] {
+    ///
+    /// Also dF/dρ of the line's break points (where the static limit is crossed between an
+    /// adhering node and one that broke in this step), with falling friction: the stress
+    /// jumps there from μ0 p to μ1 p, so that the point's motion moves the force by the jump
+    /// (the nodes' own derivatives, in [`Patch::step`], do not see it).
+    fn line_integrals(&self, l: &Line, f: &Field) -> ([f64; 4], [[f64; 2]; 2]) {
         let h = self.h;
+        let mut jac = [[0.0; 2]; 2];
         let n = |m: usize| l.at + m;
         let t = |m: usize| {
             let e = f.e[n(m)];
@@ -648,6 +734,28 @@ impl Patch {
                     acc[3] += h;
                 }
                 (true, true) => add(&mut acc, self.sliding_piece(l, xb, xa, dir(m + 1), dir(m))),
+                (false, true) if self.cascade && f.kinetic[n(m + 1)] => {
+                    // With falling friction, a bristle that slid before behind one that adheres
+                    // (the adhesion zone's end moving forward): the stresses of the two nodes
+                    // (continuous where the sliding one adheres again).
+                    add(&mut acc, trap(xa, t(m), xb, t(m + 1)));
+                    acc[3] += 0.5 * h;
+                }
+                (false, true)
+                    if self.cascade
+                        && self.norm_k(f.trial[n(m + 1)]) < self.mu0 * self.p(l, xb) =>
+                {
+                    // A bristle that broke in this step's cascade, its trial now below the
+                    // static limit (an iterate of the balance): the trial's stress, which is
+                    // the adhering stress where it adheres again and μ0 p where the crossing
+                    // below takes over, so that the patch force is continuous in ρ.
+                    let tr = f.trial[n(m + 1)];
+                    add(
+                        &mut acc,
+                        trap(xa, t(m), xb, [self.k[0] * tr[0], self.k[1] * tr[1]]),
+                    );
+                    acc[3] += h;
+                }
                 (false, true) => {
                     // Adhesion → sliding inside the interval, where |K e| reaches μ0 p.
                     let ga = self.norm_k(f.e[n(m)]) - self.mu0 * self.p(l, xa);
@@ -663,6 +771,21 @@ impl Patch {
                     add(&mut acc, trap(xa, t(m), xs, [ps * u[0], ps * u[1]]));
                     acc[3] += xa - xs;
                     add(&mut acc, self.sliding_piece(l, xb, xs, dir(m + 1), u));
+                    if self.cascade && th > 0.0 && th < 1.0 {
+                        let d = self.break_point_jacobian(
+                            l,
+                            f.e[n(m)],
+                            f.trial[n(m + 1)],
+                            [ga, gb],
+                            [xa, xb, xs],
+                            u,
+                        );
+                        for (r, dr) in jac.iter_mut().zip(d) {
+                            for (v, dv) in r.iter_mut().zip(dr) {
+                                *v += dv;
+                            }
+                        }
+                    }
                 }
                 (true, false) => {
                     add(&mut acc, trap(xa, t(m), xb, t(m + 1)));
@@ -681,24 +804,84 @@ impl Patch {
                 acc[3] += l.r;
             }
         }
-        acc
+        (acc, jac)
+    }
+
+    /// d(force of the interval)/dρ through its break point x_s = x_a + θ (x_b − x_a),
+    /// θ = −g_a/(g_b − g_a) with g = |K e| − μ0 p at the adhering node `ea` (x_a) and at the
+    /// broken node's trial `tb` (x_b), both −h dρ in ρ: the interval's force
+    /// ½ (x_a − x_s)(t_a + μ0 p(x_s) u) + ∫_{x_b}^{x_s} μ1 p u dx moves by
+    /// −½ (t_a + μ0 p u) + ½ (x_a − x_s) μ0 p'(x_s) u + μ1 p(x_s) u per unit of x_s.
+    fn break_point_jacobian(
+        &self,
+        l: &Line,
+        ea: [f64; 2],
+        tb: [f64; 2],
+        [ga, gb]: [f64; 2],
+        [xa, xb, xs]: [f64; 3],
+        u: [f64; 2],
+    ) -> [[f64; 2]; 2] {
+        let (h, k) = (self.h, self.k);
+        let (na, nb) = (self.norm_k(ea), self.norm_k(tb));
+        if !(na > 0.0 && nb > 0.0) {
+            return [[0.0; 2]; 2];
+        }
+        let den = (gb - ga) * (gb - ga);
+        let dxs: [f64; 2] = [0, 1].map(|j| {
+            let dga = -h * k[j] * k[j] * ea[j] / na;
+            let dgb = -h * k[j] * k[j] * tb[j] / nb;
+            (xb - xa) * (ga * dgb - gb * dga) / den
+        });
+        let ps = self.p(l, xs);
+        let dp = -2.0 * self.p0 * xs / (l.x0 * l.x0);
+        let ta = [k[0] * ea[0], k[1] * ea[1]];
+        let dfdx: [f64; 2] = [0, 1].map(|i| {
+            -0.5 * (ta[i] + self.mu0 * ps * u[i])
+                + 0.5 * (xa - xs) * self.mu0 * dp * u[i]
+                + self.mu1 * ps * u[i]
+        });
+        [0, 1].map(|i| [0, 1].map(|j| dfdx[i] * dxs[j]))
     }
 
     /// Advances every node from `old` with (ρ, φ) into `new`; returns the patch integrals and
     /// dF/dρ (each node's derivative with its trapezoid weight).
-    fn step(&self, old: &Field, rho: [f64; 2], phi: f64, new: &mut Field) -> Sums {
+    /// `broke`: the bristles (by node of `new`) that broke in this step's cascade; on the
+    /// step's `first` evaluation (with falling friction) those beyond the static limit at
+    /// this ρ break and are added to it.
+    fn step(
+        &self,
+        old: &Field,
+        rho: [f64; 2],
+        phi: f64,
+        (broke, first): (&mut [bool], bool),
+        new: &mut Field,
+    ) -> Sums {
         let mut s = Sums::default();
         for l in &self.lines {
             new.e[l.at] = [0.0; 2];
             new.sliding[l.at] = false;
             new.trial[l.at] = [0.0; 2];
+            new.kinetic[l.at] = false;
+            new.over[l.at] = false;
             let mut jac = [[0.0; 2]; 2];
             for m in 1..=l.m {
                 let (i, j) = (l.at + m, l.at + m - 1);
-                let (e, sl, tr, d) = self.node(l, m, old.e[j], old.sliding[j], rho, phi);
+                let stat = match (self.cascade, broke[i], first) {
+                    (false, _, _) | (true, false, true) => Static::Break,
+                    (true, false, false) => Static::Hold,
+                    (true, true, _) => Static::Broke,
+                };
+                let (e, sl, tr, d, over) =
+                    self.node(l, m, old.e[j], old.sliding[j], stat, rho, phi);
+                if self.cascade && first && sl && !old.sliding[j] {
+                    broke[i] = true;
+                }
                 new.e[i] = e;
                 new.sliding[i] = sl;
                 new.trial[i] = tr;
+                new.kinetic[i] = old.sliding[j];
+                new.over[i] = over;
+                s.over += usize::from(over);
                 let wx = if m == l.m {
                     0.5 * (self.h + l.r)
                 } else {
@@ -710,7 +893,13 @@ impl Patch {
                     }
                 }
             }
-            s.add_line(l.wy, self.line_integrals(l, new));
+            let (li, jb) = self.line_integrals(l, new);
+            s.add_line(l.wy, li);
+            for (a, row) in jb.iter().enumerate() {
+                for (b, v) in row.iter().enumerate() {
+                    jac[a][b] += v;
+                }
+            }
             for (row, jr) in s.jac.iter_mut().zip(&jac) {
                 for (v, j) in row.iter_mut().zip(jr) {
                     *v += l.wy * j;
@@ -728,15 +917,17 @@ impl Patch {
             f.trial[l.at] = [0.0; 2];
             for m in 1..=l.m {
                 let j = l.at + m - 1;
-                let (e, sl, tr, _) = self.node(l, m, f.e[j], f.sliding[j], sigma, phi);
+                let (e, sl, tr, _, _) =
+                    self.node(l, m, f.e[j], f.sliding[j], Static::Break, sigma, phi);
                 f.e[j + 1] = e;
                 f.sliding[j + 1] = sl;
                 f.trial[j + 1] = tr;
+                f.kinetic[j + 1] = f.sliding[j];
             }
         }
         let mut s = Sums::default();
         for l in &self.lines {
-            s.add_line(l.wy, self.line_integrals(l, f));
+            s.add_line(l.wy, self.line_integrals(l, f).0);
         }
         s
     }
@@ -935,6 +1126,8 @@ pub struct Row {
     pub adhesion: f64,
     /// Newton iterations of the step.
     pub iterations: u32,
+    /// The step's balance residual at its end (|F_patch − F_n − h W (ρ − σ)|), N.
+    pub residual: f64,
 }
 
 /// The trace of a run from its rows (one per s = k h), as the CPU run records it.
@@ -943,7 +1136,7 @@ pub fn assemble(
     hist: &History,
     h: f64,
     rows: &[Row],
-    snapped_steps: usize,
+    unbalanced_steps: usize,
 ) -> GeneralTrace {
     let area = tire.shape.area(tire.a, tire.b);
     let s: Vec<f64> = (0..rows.len()).map(|k| k as f64 * h).collect();
@@ -961,7 +1154,8 @@ pub fn assemble(
             .map(|r| (r.adhesion / area).clamp(0.0, 1.0))
             .collect(),
         iterations: rows.iter().map(|r| r.iterations).collect(),
-        snapped_steps,
+        unbalanced_steps,
+        worst_residual: rows.iter().fold(0.0, |a, r| a.max(r.residual)),
         snapshots: Vec::new(),
         s,
     }
@@ -993,6 +1187,133 @@ pub fn snapshot(tire: &Tire, lay: &Layout, s: f64, e: &[[f64; 2]], sliding: &[bo
     Snapshot { s, points }
 }
 
+/// The carcass balance (11.51) of one step: F_patch(ρ) − F_n = h W (ρ − σ) at the step's
+/// midpoint input `mid`, with the carcass force F_n = W q before the step.
+struct Balance<'a> {
+    patch: &'a Patch,
+    fn_: [f64; 2],
+    mid: [f64; 3],
+    tol: f64,
+    /// The all-adhesion Jacobian of the residual, −h (K A + W): the chord fallback's.
+    j_adh: [[f64; 2]; 2],
+}
+
+impl Balance<'_> {
+    fn resid(&self, s: &Sums, r: [f64; 2]) -> [f64; 2] {
+        let (h, w) = (self.patch.h, self.patch.w);
+        [0, 1].map(|i| s.f[i] - self.fn_[i] - h * w[i] * (r[i] - self.mid[i]))
+    }
+
+    /// Solves the step from `cur` into `next`, from the guess `rho`: (ρ, the sums of the
+    /// field in `next`, Newton iterations, the smallest residual's norm, N).
+    ///
+    /// With falling friction (μ0 > μ1) the patch force jumps where a bristle passes the
+    /// static limit μ0 p and drops to μ1 p, so that F_patch(ρ) is discontinuous and the balance
+    /// may have no root. The balance is then solved with every adhering bristle's state held
+    /// (F_patch continuous in ρ); the bristles that end beyond μ0 p break (they slide on the
+    /// kinetic limit from then on, `broke`), and the balance is solved again, until none is
+    /// beyond it: the static-to-kinetic jumps taken in sequence within the step, each followed
+    /// by the carcass's balance. A bristle's break loads the ones still adhering (the patch
+    /// force they share is the same), so each round's breaks belong to the step's final set,
+    /// and the rounds end (at most one per bristle; in practice a few) with the balance
+    /// satisfied and no adhering bristle beyond the static limit.
+    fn solve(
+        &self,
+        cur: &Field,
+        mut rho: [f64; 2],
+        broke: &mut [bool],
+        next: &mut Field,
+    ) -> ([f64; 2], Sums, u32, f64) {
+        let mut it_total = 0;
+        let mut rounds = 0usize;
+        loop {
+            rounds += 1;
+            let (r, sums, it, best) = self.newton(cur, rho, (&mut *broke, rounds == 1), next);
+            rho = r;
+            it_total += it;
+            if sums.over == 0 {
+                return (rho, sums, it_total, best);
+            }
+            for (b, &o) in broke.iter_mut().zip(&next.over) {
+                *b |= o;
+            }
+        }
+    }
+
+    /// Newton's iteration on the balance with the bristles' static states held (`broke`),
+    /// with backtracking, and the chord iteration with the all-adhesion Jacobian as the
+    /// fallback; the field of the returned ρ is in `next`.
+    /// On the step's `first` round its first evaluation breaks the bristles beyond the
+    /// static limit at the step's starting ρ (the previous step's: a bristle beyond it as the
+    /// step begins breaks), and the held states of the others are those from there on.
+    fn newton(
+        &self,
+        cur: &Field,
+        mut rho: [f64; 2],
+        (broke, first): (&mut [bool], bool),
+        next: &mut Field,
+    ) -> ([f64; 2], Sums, u32, f64) {
+        let (patch, phi) = (self.patch, self.mid[2]);
+        let (h, w) = (patch.h, patch.w);
+        let norm = |r: [f64; 2]| r[0].hypot(r[1]);
+        let mut sums = patch.step(cur, rho, phi, (&mut *broke, first), next);
+        let mut res = self.resid(&sums, rho);
+        let (mut best_rho, mut best) = (rho, norm(res));
+        let mut it = 0u32;
+        let mut chord = false;
+        // Whether `next` holds a rejected trial instead of the field of `rho`.
+        let mut stale = false;
+        // A round that will break bristles ends once near its root (the next round solves
+        // again): the bristles beyond the static limit there are those of the root.
+        let near = 1e5 * self.tol;
+        while norm(res) > self.tol && it < MAX_NEWTON && !(sums.over > 0 && norm(res) <= near) {
+            it += 1;
+            let jac = [0, 1]
+                .map(|a| [0, 1].map(|b| sums.jac[a][b] - if a == b { h * w[a] } else { 0.0 }));
+            let dir = if chord { None } else { solve2(jac, res) };
+            let d = dir.unwrap_or_else(|| solve2(self.j_adh, res).unwrap_or([0.0; 2]));
+            let mut lambda = 1.0;
+            let mut accepted = false;
+            for _ in 0..12 {
+                let trial = [rho[0] - lambda * d[0], rho[1] - lambda * d[1]];
+                let s2 = patch.step(cur, trial, phi, (&mut *broke, false), next);
+                let r2 = self.resid(&s2, trial);
+                if norm(r2) < norm(res) || chord {
+                    rho = trial;
+                    sums = s2;
+                    res = r2;
+                    accepted = true;
+                    break;
+                }
+                lambda *= 0.5;
+            }
+            stale = !accepted;
+            if !accepted {
+                chord = true;
+            } else if chord && patch.cascade {
+                // With falling friction one chord step, then Newton again: the held states
+                // make the patch force continuous, and Newton's direction is good again once
+                // the iterate has left the kink that stopped it.
+                chord = false;
+            }
+            if norm(res) < best {
+                (best_rho, best) = (rho, norm(res));
+            }
+            if lambda * (d[0].hypot(d[1])) <= 1e-15 * (1.0 + rho[0].hypot(rho[1])) {
+                break;
+            }
+        }
+        if norm(res) > self.tol && best < norm(res) {
+            rho = best_rho;
+            stale = true;
+        }
+        if stale {
+            sums = patch.step(cur, rho, phi, (&mut *broke, false), next);
+        }
+        (rho, sums, it, best)
+    }
+}
+
 /// Runs the general transient on the CPU: the history `hist` on the lines of `disc`
 /// (panels × nodes), as `span` says: over its distance (m) on its cells along 2a, from its
 /// start, the field kept at its snapshot distances (m, each ≤ the distance).
@@ -1013,13 +1334,8 @@ pub fn general(
     let patch = Patch::new(tire, disc, cells);
     let s_grid = super::single::grid(distance, h);
     let fz = tire.fz();
-    let empty = Field {
-        e: vec![[0.0; 2]; patch.nodes],
-        sliding: vec![false; patch.nodes],
-        trial: vec![[0.0; 2]; patch.nodes],
-    };
-    let mut cur = empty.clone();
-    let mut next = empty;
+    let mut cur = Field::new(patch.nodes);
+    let mut next = Field::new(patch.nodes);
     let first = hist.at(0.0);
     let w = patch.w;
     let area = tire.shape.area(tire.a, tire.b);
@@ -1037,29 +1353,31 @@ pub fn general(
     let n = s_grid.len();
     let mut rows: Vec<Row> = Vec::with_capacity(n);
     let mut snaps: Vec<Snapshot> = Vec::new();
-    let mut snapped_steps = 0;
+    let mut unbalanced_steps = 0;
     let snap_steps = snapshot_steps(snapshots, h, n - 1);
-    let mut record = |k: usize, rho: [f64; 2], q: [f64; 2], s: &Sums, it: u32, f: &Field| {
-        rows.push(Row {
-            rho,
-            f: [w[0] * q[0], w[1] * q[1]],
-            mz_d: s.mz,
-            // The undeformed tire adheres everywhere (its sums are empty).
-            adhesion: if start == Start::Undeformed && k == 0 {
-                area
-            } else {
-                s.adhesion
-            },
-            iterations: it,
-        });
-        for _ in snap_steps.iter().filter(|&&st| st == k) {
-            snaps.push(Snapshot {
-                s: s_grid[k],
-                points: patch.points(f),
+    let mut record =
+        |k: usize, rho: [f64; 2], q: [f64; 2], s: &Sums, (it, residual): (u32, f64), f: &Field| {
+            rows.push(Row {
+                residual,
+                rho,
+                f: [w[0] * q[0], w[1] * q[1]],
+                mz_d: s.mz,
+                // The undeformed tire adheres everywhere (its sums are empty).
+                adhesion: if start == Start::Undeformed && k == 0 {
+                    area
+                } else {
+                    s.adhesion
+                },
+                iterations: it,
             });
-        }
-    };
-    record(0, rho0, q, &sums0, 0, &cur);
+            for _ in snap_steps.iter().filter(|&&st| st == k) {
+                snaps.push(Snapshot {
+                    s: s_grid[k],
+                    points: patch.points(f),
+                });
+            }
+        };
+    record(0, rho0, q, &sums0, (0, 0.0), &cur);
     let mut rho = rho0;
     let tol = 1e-11 * fz;
     // The all-adhesion Jacobian of the residual: −h (K A + W), the chord fallback's.
@@ -1067,67 +1385,29 @@ pub fn general(
         [-h * (patch.k[0] * area + w[0]), 0.0],
         [0.0, -h * (patch.k[1] * area + w[1])],
     ];
+    let mut broke = vec![false; patch.nodes];
     for k in 1..n {
         let mid = hist.at(s_grid[k - 1] + 0.5 * h);
         let fn_ = [w[0] * q[0], w[1] * q[1]];
-        let resid =
-            |s: &Sums, r: [f64; 2]| [0, 1].map(|i| s.f[i] - fn_[i] - h * w[i] * (r[i] - mid[i]));
-        let norm = |r: [f64; 2]| r[0].hypot(r[1]);
-        let mut sums = patch.step(&cur, rho, mid[2], &mut next);
-        let mut res = resid(&sums, rho);
-        let (mut best_rho, mut best) = (rho, norm(res));
-        let mut it = 0u32;
-        let mut chord = false;
-        // Whether `next` holds a rejected trial instead of the field of `rho`.
-        let mut stale = false;
-        while norm(res) > tol && it < MAX_NEWTON {
-            it += 1;
-            let jac = [0, 1]
-                .map(|a| [0, 1].map(|b| sums.jac[a][b] - if a == b { h * w[a] } else { 0.0 }));
-            let dir = if chord { None } else { solve2(jac, res) };
-            let d = dir.unwrap_or_else(|| solve2(j_adh, res).unwrap_or([0.0; 2]));
-            let mut lambda = 1.0;
-            let mut accepted = false;
-            for _ in 0..12 {
-                let trial = [rho[0] - lambda * d[0], rho[1] - lambda * d[1]];
-                let s2 = patch.step(&cur, trial, mid[2], &mut next);
-                let r2 = resid(&s2, trial);
-                if norm(r2) < norm(res) || chord {
-                    rho = trial;
-                    sums = s2;
-                    res = r2;
-                    accepted = true;
-                    break;
-                }
-                lambda *= 0.5;
-            }
-            stale = !accepted;
-            if !accepted {
-                chord = true;
-            }
-            if norm(res) < best {
-                (best_rho, best) = (rho, norm(res));
-            }
-            if lambda * (d[0].hypot(d[1])) <= 1e-15 * (1.0 + rho[0].hypot(rho[1])) {
-                break;
-            }
-        }
-        if norm(res) > tol && best < norm(res) {
-            rho = best_rho;
-            stale = true;
-        }
-        if stale {
-            sums = patch.step(&cur, rho, mid[2], &mut next);
-        }
-        if best > 1e-6 * fz {
-            snapped_steps += 1;
+        let bal = Balance {
+            patch: &patch,
+            fn_,
+            mid,
+            tol,
+            j_adh,
+        };
+        broke.fill(false);
+        let (r, sums, it, best) = bal.solve(&cur, rho, &mut broke, &mut next);
+        rho = r;
+        if best > tol {
+            unbalanced_steps += 1;
         }
         std::mem::swap(&mut cur, &mut next);
         // The carcass: W q' = W (ρ − σ) (11.51); F = W q.
         q = [0, 1].map(|i| q[i] + h * (rho[i] - mid[i]));
-        record(k, rho, q, &sums, it, &cur);
+        record(k, rho, q, &sums, (it, best), &cur);
     }
-    let mut tr = assemble(tire, hist, h, &rows, snapped_steps);
+    let mut tr = assemble(tire, hist, h, &rows, unbalanced_steps);
     tr.snapshots = snaps;
     Ok(tr)
 }
