@@ -150,6 +150,130 @@ fn steady_limit_on_seeded_cases() {
     assert!(rows.iter().filter(|r| !r.1.contains("UNSTABLE")).count() >= 18);
 }
 
+/// Falling friction (μ0 > μ1) on ten seeded cases — the stick-slip rectangle, then
+/// random tires of every shape, anisotropic K, spin, χ ≥ 0.15 — held from rest for 15
+/// relaxation lengths (at most 4 m) on the default grid: each settles on the grid's steady
+/// state (`Start::Steady`: within 1e-8·Fz, 1e-8·Fz·a; measured ≤ 8.5e-10) or on a limit
+/// cycle the run reports, whose envelope contains that state's values (the cycle swings about the steady state it
+/// cannot rest in); no step ends with its balance off. The grid's steady state against the
+/// steady solver is printed: the grid's own error (within 5e-4·Fz on every case but the
+/// anisotropic heavy-sliding ellipse 8, 5.1e-4·Fz, first order in the cells: 2.8e-4 at 400,
+/// 1.2e-4 at 800) is the steady limit's subject (`steady_limit_on_seeded_cases`), not the
+/// transient's.
+#[test]
+fn falling_friction_settles_or_cycles() {
+    use bristle::transient::cycle::{settling, Settling};
+    use rayon::prelude::*;
+    struct Steady {
+        fx: f64,
+        fy: f64,
+        mz: f64,
+        mz_d: f64,
+    }
+    let mut rng = Rng(20261224);
+    let mut cases = vec![(
+        Tire {
+            a: 0.06,
+            b: 0.08,
+            p0: 2.5e5,
+            mu0: 1.1,
+            chi: 0.3,
+            kx: 4.5e7,
+            ky: 4.5e7,
+            ..Tire::default()
+        },
+        0.03,
+        -0.12,
+        0.8,
+    )];
+    while cases.len() < 10 {
+        let t = Tire {
+            chi: rng.range(0.15, 0.5),
+            ..common::random_tire(&mut rng)
+        };
+        let slip = (
+            rng.range(-0.2, 0.2),
+            rng.range(-0.2, 0.2),
+            rng.range(-3.0, 3.0),
+        );
+        cases.push((t, slip.0, slip.1, slip.2));
+    }
+    let disc = Discretization {
+        panels: general::DEFAULT_PANELS,
+        ..Discretization::default()
+    };
+    let fine = Discretization {
+        panels: 16,
+        ..Discretization::default()
+    };
+    let rows: Vec<(bool, String)> = cases
+        .par_iter()
+        .enumerate()
+        .map(|(i, (tire, sx, sy, phi))| {
+            let dist = (15.0 * relaxation(tire)).min(4.0);
+            let g = general(tire, &disc, &steps(*sx, *sy, *phi), Span::new(dist, general::DEFAULT_CELLS)).unwrap();
+            let solver = solve(tire, &bristle::slip::Slip::new(*sx, *sy, *phi), &fine).unwrap();
+            let grid = general(
+                tire,
+                &disc,
+                &steps(*sx, *sy, *phi),
+                Span::new(1e-3, general::DEFAULT_CELLS).from(Start::Steady),
+            )
+            .unwrap();
+            let st = Steady {
+                fx: grid.f[0][0],
+                fy: grid.f[0][1],
+                mz: grid.mz[0],
+                mz_d: grid.mz_d[0],
+            };
+            let (fz, a) = (tire.fz(), tire.a);
+            let set = settling(&g, tire);
+            let within = |r: [f64; 2], v: f64, tol: f64| r[0] - tol <= v && v <= r[1] + tol;
+            let n = g.s.len() - 1;
+            let ok = g.unbalanced_steps == 0
+                && match &set {
+                    Settling::Steady(_) => {
+                        (g.f[n][0] - st.fx).abs() <= 1e-8 * fz
+                            && (g.f[n][1] - st.fy).abs() <= 1e-8 * fz
+                            && (g.mz_d[n] - st.mz_d).abs() <= 1e-8 * fz * a
+                    }
+                    Settling::Cycle { envelope: e, .. } => {
+                        within(e.fx, st.fx, 0.0)
+                            && within(e.fy, st.fy, 0.0)
+                            && within(e.mz, st.mz, 0.0)
+                    }
+                    Settling::Moving(_) => false,
+                    Settling::NotHeld => false,
+                };
+            let line = format!(
+                "{i}: {} kx/ky {:.2} chi {:.2} σ ({sx:.3}, {sy:.3}) φ {phi:.2}, {:.2} m: the grid's steady state Fx {:.1} Fy {:.1} Mz {:.2} (ΔF/Fz from the steady solver ({:.1e}, {:.1e})); {}; {} steps unbalanced; at the end ΔF/Fz ({:.1e}, {:.1e}) ΔMz^D/(Fz a) {:.1e}",
+                tire.shape.name(),
+                tire.kx / tire.ky,
+                tire.chi,
+                dist,
+                st.fx,
+                st.fy,
+                st.mz,
+                (st.fx - solver.fx) / fz,
+                (st.fy - solver.fy) / fz,
+                set.describe().unwrap_or_default(),
+                g.unbalanced_steps,
+                (g.f[n][0] - st.fx) / fz,
+                (g.f[n][1] - st.fy) / fz,
+                (g.mz_d[n] - st.mz_d) / (fz * a),
+            );
+            (ok, line)
+        })
+        .collect();
+    for (_, r) in &rows {
+        eprintln!("{r}");
+    }
+    let bad: Vec<&String> = rows.iter().filter(|r| !r.0).map(|r| &r.1).collect();
+    assert!(bad.is_empty(), "{bad:#?}");
+    // The rectangle is a cycle.
+    assert!(rows[0].1.contains("limit cycle"), "{}", rows[0].1);
+}
+
 /// The seeded case whose steady state is an unstable equilibrium (∂F_y/∂σ_y > 0 there):
 /// F_y over the last tenth of 10 relaxation lengths at 200 and 400 cells, 48 and 96 lines —
 /// the same band each time, so the oscillation is the model's, not the grid's.

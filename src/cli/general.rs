@@ -8,6 +8,7 @@ use anyhow::{bail, Result};
 use bristle::io::output::{io_err, num, OutputFile, OutputSet};
 use bristle::model::Tire;
 use bristle::steady::Discretization;
+use bristle::transient::cycle::{settling, Envelope, Settling};
 use bristle::transient::general::{self, GeneralTrace, Snapshot};
 use bristle::transient::{Drive, Outcome, Request, TimeMap};
 use std::path::PathBuf;
@@ -113,6 +114,8 @@ struct Claims {
     report: Option<OutputFile>,
     field_file: Option<(PathBuf, OutputFile)>,
     pictures: Option<(Picture, Vec<Picture>)>,
+    /// The sidecar `<out>.json` of a CSV file: the run's balance and how it settles.
+    sidecar: Option<(PathBuf, OutputFile)>,
 }
 
 impl Claims {
@@ -123,6 +126,12 @@ impl Claims {
         csv: &OutputFile,
     ) -> Result<Claims> {
         let report = a.report.as_deref().map(|p| set.file(p)).transpose()?;
+        let sidecar = if csv.is_regular() {
+            let p = super::surface::sidecar_path(&a.out);
+            Some((p.clone(), set.file(&p)?))
+        } else {
+            None
+        };
         let snaps = match &req.drive {
             Drive::History { snapshots, .. } => snapshots.len(),
             _ => 0,
@@ -154,6 +163,7 @@ impl Claims {
             report,
             field_file,
             pictures,
+            sidecar,
         })
     }
 }
@@ -168,11 +178,17 @@ pub(crate) fn run(a: &TransientArgs, p: Prepared) -> Result<()> {
         report,
         field_file,
         pictures,
+        sidecar,
     } = Claims::of(a, req, &mut set, &csv)?;
     let (out, elapsed, engine) = super::run_transient(&a.common, req, tire, plan)?;
     let Outcome::General(tr) = out else {
         bail!("internal error: the general transient gave no trace")
     };
+    let settled = settling(&tr, tire);
+    if let Some((_, f)) = &sidecar {
+        let json = sidecar_json(a, &tr, &settled, iterations_a_step(&tr));
+        set.write_bytes(f, format!("{json:#}\n").as_bytes())?;
+    }
     let head = write_csv(a, &mut set, &csv, p.parsed.time.as_ref(), &tr)?;
     if let Some((path, f)) = &field_file {
         set.write(f, |w| {
@@ -220,7 +236,7 @@ pub(crate) fn run(a: &TransientArgs, p: Prepared) -> Result<()> {
             a,
             tire,
             &disc,
-            &tr,
+            (&tr, &settled),
             &figures,
             &head,
             elapsed,
@@ -251,7 +267,57 @@ pub(crate) fn run(a: &TransientArgs, p: Prepared) -> Result<()> {
             .as_ref()
             .map_or(String::new(), |(p, _)| format!(", field {}", p.display()))
     );
+    if let Some(d) = settled.describe() {
+        eprintln!("bristle: {d}");
+    }
     Ok(())
+}
+
+/// The sidecar of the CSV: the run, its balance (steps that missed the tolerance, the
+/// largest residual) and how the forces settle where the input is held (`settled`: kind
+/// "steady", "cycle", "moving" or "not held"; the period in m; each channel's [min, max]).
+fn sidecar_json(
+    a: &TransientArgs,
+    tr: &GeneralTrace,
+    settled: &Settling,
+    iterations: f64,
+) -> serde_json::Value {
+    use serde_json::json;
+    let env = |e: &Envelope| {
+        json!({
+            "over_m": e.over,
+            "fx_n": e.fx,
+            "fy_n": e.fy,
+            "mz_nm": e.mz,
+            "adhesion_fraction": e.adhesion,
+        })
+    };
+    let settled = match settled {
+        Settling::Steady(e) => json!({"kind": "steady", "envelope": env(e)}),
+        Settling::Cycle {
+            period,
+            periods,
+            envelope,
+        } => json!({
+            "kind": "cycle",
+            "period_m": period,
+            "periods": periods,
+            "envelope": env(envelope),
+        }),
+        Settling::Moving(e) => json!({"kind": "moving", "envelope": env(e)}),
+        Settling::NotHeld => json!({"kind": "not held"}),
+    };
+    json!({
+        "bristle_version": env!("CARGO_PKG_VERSION"),
+        "model": "general",
+        "distance_m": a.distance,
+        "cells": a.cells,
+        "samples": tr.s.len(),
+        "newton_iterations_a_step": iterations,
+        "unbalanced_steps": tr.unbalanced_steps,
+        "worst_residual_n": tr.worst_residual,
+        "settled": settled,
+    })
 }
 
 /// Newton iterations a step, on average.
@@ -297,7 +363,7 @@ fn report_html(
     a: &TransientArgs,
     tire: &Tire,
     disc: &Discretization,
-    tr: &GeneralTrace,
+    (tr, settled): (&GeneralTrace, &Settling),
     figures: &[(String, String)],
     head: &[String],
     elapsed: f64,
@@ -336,6 +402,13 @@ fn report_html(
             "largest balance residual of a step",
             sig(tr.worst_residual, 3),
             "N",
+        ),
+        value_row(
+            "where the input is held",
+            settled
+                .describe()
+                .unwrap_or_else(|| "not held long enough to tell".into()),
+            "",
         ),
         value_row("run time", sig(elapsed, 4), "s"),
         value_row("engine", engine.into(), ""),

@@ -12,6 +12,7 @@
 //!
 //! Signs as in the steady state: a step of σx = −0.21 (driving) gives a positive Fx.
 
+pub mod cycle;
 pub mod engine;
 pub mod full_patch;
 pub mod general;
