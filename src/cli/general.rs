@@ -203,13 +203,22 @@ pub(crate) fn run(a: &TransientArgs, p: Prepared) -> Result<()> {
         })?;
     }
     let title = format!(
-        "general transient, {} input: {} patch",
+        "general transient, {} input: {} patch{}",
         if a.history.is_some() {
             "history"
         } else {
             a.input_name()
         },
-        tire.shape
+        tire.shape,
+        match &settled {
+            Settling::Cycle { period, .. } => {
+                format!(
+                    " — limit cycle, period {} cm",
+                    super::report::sig(100.0 * period, 3)
+                )
+            }
+            _ => String::new(),
+        }
     );
     let mut figures: Vec<(String, String)> = Vec::new();
     if pictures.is_some() || report.is_some() {
