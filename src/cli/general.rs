@@ -13,7 +13,7 @@ use bristle::transient::general::{self, GeneralTrace, Snapshot};
 use bristle::transient::{Drive, Outcome, Request, TimeMap};
 use std::path::PathBuf;
 
-/// F_x, F_y (kN) and M_z (N·m) against s.
+/// F_x, F_y (kN) and M_z about O (daN·m = 10 N·m) against s.
 fn forces_svg(tr: &GeneralTrace, title: &str) -> String {
     use bristle::render::plot::{LinePlot, Series, PALETTE};
     let s: Vec<f64> = tr.s.iter().map(|s| 100.0 * s).collect();
@@ -21,7 +21,7 @@ fn forces_svg(tr: &GeneralTrace, title: &str) -> String {
         ("Fx (kN)", tr.f.iter().map(|f| f[0] / 1e3).collect(), false),
         ("Fy (kN)", tr.f.iter().map(|f| f[1] / 1e3).collect(), false),
         (
-            "Mz (10 N·m)",
+            "Mz about O (daN·m)",
             tr.mz.iter().map(|m| m / 10.0).collect(),
             true,
         ),
@@ -40,7 +40,7 @@ fn forces_svg(tr: &GeneralTrace, title: &str) -> String {
     LinePlot {
         title: title.into(),
         xlabel: "rolling distance s (cm)".into(),
-        ylabel: "Fx, Fy (kN); Mz (10 N·m)".into(),
+        ylabel: "Fx, Fy (kN); Mz about O (daN·m)".into(),
         series,
         equal_aspect: false,
     }
@@ -202,13 +202,17 @@ pub(crate) fn run(a: &TransientArgs, p: Prepared) -> Result<()> {
             Ok(())
         })?;
     }
+    let [sx, sy, phi] = tr.input[tr.input.len() - 1];
     let title = format!(
-        "general transient, {} input: {} patch{}",
+        "general transient, {} input to (σx, σy, φ) = ({}, {}, {} 1/m): {} patch{}",
         if a.history.is_some() {
             "history"
         } else {
             a.input_name()
         },
+        super::report::sig(sx, 4),
+        super::report::sig(sy, 4),
+        super::report::sig(phi, 4),
         tire.shape,
         match &settled {
             Settling::Cycle { period, .. } => {
