@@ -317,7 +317,9 @@ def transient(tire: Tire, model: str = "nonlinear", *, sx: Optional[Input] = Non
     ``s``, ``sigma_x``, ``sigma_y``, ``phi``, ``rho_x``, ``rho_y``, ``fx``, ``fy``, ``mz_d``,
     ``mz`` (N·m), ``adhesion_fraction``, ``newton_iterations`` — and ``snapshots``: for each
     distance of ``snapshots`` (m), the field at the nearest step as a dict of 1-D arrays
-    ``x``, ``y``, ``state``, ``ex``, ``ey``, ``tx``, ``ty`` and its ``s``. ``fz``: one
+    ``x``, ``y``, ``state``, ``ex``, ``ey``, ``tx``, ``ty`` and its ``s``; and
+    ``unbalanced_steps`` (steps whose carcass balance ended above 1e-11·Fz) and
+    ``worst_residual`` (the largest balance residual at a step's end, N). ``fz``: one
     vertical load (N) by the tire's load model (``Tire.at_load``); default the tire's own.
     """
     tire = _at_load(_check_tire(tire), fz)
