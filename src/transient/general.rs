@@ -734,10 +734,12 @@ impl Patch {
                     acc[3] += h;
                 }
                 (true, true) => add(&mut acc, self.sliding_piece(l, xb, xa, dir(m + 1), dir(m))),
-                (false, true) if self.cascade && f.kinetic[n(m + 1)] => {
-                    // With falling friction, a bristle that slid before behind one that adheres
-                    // (the adhesion zone's end moving forward): the stresses of the two nodes
-                    // (continuous where the sliding one adheres again).
+                // Re-adhesion; and with falling friction a bristle that slid before behind one
+                // that adheres (the adhesion zone's end moving forward): the stresses of the
+                // two nodes (continuous where the sliding one adheres again).
+                (true, false) | (false, true)
+                    if f.sliding[n(m)] || (self.cascade && f.kinetic[n(m + 1)]) =>
+                {
                     add(&mut acc, trap(xa, t(m), xb, t(m + 1)));
                     acc[3] += 0.5 * h;
                 }
@@ -756,8 +758,9 @@ impl Patch {
                     );
                     acc[3] += h;
                 }
-                (false, true) => {
-                    // Adhesion → sliding inside the interval, where |K e| reaches μ0 p.
+                _ => {
+                    // (false, true): adhesion → sliding inside the interval, where |K e|
+                    // reaches μ0 p ((true, false) is the re-adhesion above).
                     let ga = self.norm_k(f.e[n(m)]) - self.mu0 * self.p(l, xa);
                     let gb = self.norm_k(f.trial[n(m + 1)]) - self.mu0 * self.p(l, xb);
                     let th = if gb - ga > 0.0 {
@@ -772,24 +775,10 @@ impl Patch {
                     acc[3] += xa - xs;
                     add(&mut acc, self.sliding_piece(l, xb, xs, dir(m + 1), u));
                     if self.cascade && th > 0.0 && th < 1.0 {
-                        let d = self.break_point_jacobian(
-                            l,
-                            f.e[n(m)],
-                            f.trial[n(m + 1)],
-                            [ga, gb],
-                            [xa, xb, xs],
-                            u,
-                        );
-                        for (r, dr) in jac.iter_mut().zip(d) {
-                            for (v, dv) in r.iter_mut().zip(dr) {
-                                *v += dv;
-                            }
-                        }
+                        let (ea, tb) = (f.e[n(m)], f.trial[n(m + 1)]);
+                        let d = self.break_point_jacobian(l, ea, tb, [ga, gb], [xa, xb, xs], u);
+                        jac = [0, 1].map(|i| [0, 1].map(|j| jac[i][j] + d[i][j]));
                     }
-                }
-                (true, false) => {
-                    add(&mut acc, trap(xa, t(m), xb, t(m + 1)));
-                    acc[3] += 0.5 * h;
                 }
             }
         }
