@@ -20,6 +20,16 @@ fn relaxation(t: &Tire) -> f64 {
     (c.c_sigma_x / t.wx).max(c.c_sigma_y / t.wy)
 }
 
+/// The general transient's default grid across the width, and the steady solver's fine one
+/// the tests compare with.
+fn grids() -> (Discretization, Discretization) {
+    let with = |panels| Discretization {
+        panels,
+        ..Discretization::default()
+    };
+    (with(general::DEFAULT_PANELS), with(16))
+}
+
 /// The seeded cases of the steady limit: random tires (every shape, anisotropic K, μ0 > μ1)
 /// at random slips with spin, plus the book tire in full sliding and in pure spin.
 fn cases(n: usize) -> Vec<(Tire, f64, f64, f64)> {
@@ -89,21 +99,10 @@ fn stable(tire: &Tire, sx: f64, sy: f64, phi: f64) -> bool {
 #[test]
 fn steady_limit_on_seeded_cases() {
     use rayon::prelude::*;
-    let disc = Discretization {
-        panels: general::DEFAULT_PANELS,
-        ..Discretization::default()
-    };
-    let fine = Discretization {
-        panels: 16,
-        ..Discretization::default()
-    };
-    let only: Option<usize> = std::env::var("GENERAL_CASE")
-        .ok()
-        .map(|v| v.parse().unwrap());
+    let (disc, fine) = grids();
     let rows: Vec<(bool, String)> = cases(20)
         .into_iter()
         .enumerate()
-        .filter(|(i, _)| only.is_none_or(|o| o == *i))
         .collect::<Vec<_>>()
         .par_iter()
         .map(|(i, (tire, sx, sy, phi))| {
@@ -198,14 +197,7 @@ fn falling_friction_settles_or_cycles() {
         );
         cases.push((t, slip.0, slip.1, slip.2));
     }
-    let disc = Discretization {
-        panels: general::DEFAULT_PANELS,
-        ..Discretization::default()
-    };
-    let fine = Discretization {
-        panels: 16,
-        ..Discretization::default()
-    };
+    let (disc, fine) = grids();
     let rows: Vec<(bool, String)> = cases
         .par_iter()
         .enumerate()

@@ -202,40 +202,11 @@ pub(crate) fn run(a: &TransientArgs, p: Prepared) -> Result<()> {
             Ok(())
         })?;
     }
-    let [sx, sy, phi] = tr.input[tr.input.len() - 1];
-    let title = format!(
-        "general transient, {} input to (σx, σy, φ) = ({}, {}, {} 1/m): {} patch{}",
-        if a.history.is_some() {
-            "history"
-        } else {
-            a.input_name()
-        },
-        super::report::sig(sx, 4),
-        super::report::sig(sy, 4),
-        super::report::sig(phi, 4),
-        tire.shape,
-        match &settled {
-            Settling::Cycle { period, .. } => {
-                format!(
-                    " — limit cycle, period {} cm",
-                    super::report::sig(100.0 * period, 3)
-                )
-            }
-            _ => String::new(),
-        }
-    );
-    let mut figures: Vec<(String, String)> = Vec::new();
-    if pictures.is_some() || report.is_some() {
-        figures.push(("forces and moment".into(), forces_svg(&tr, &title)));
-        for (i, sn) in tr.snapshots.iter().enumerate() {
-            let what = format!(
-                "the field at s = {} cm (snapshot {})",
-                num(100.0 * sn.s),
-                i + 1
-            );
-            figures.push((what, snapshot_svg(tire, &tr, sn)));
-        }
-    }
+    let figures = if pictures.is_some() || report.is_some() {
+        figures(a, tire, &tr, &settled)
+    } else {
+        Vec::new()
+    };
     if let Some((main, fields)) = &pictures {
         main.write(&mut set, &figures[0].1)?;
         for (p, (_, svg)) in fields.iter().zip(&figures[1..]) {
@@ -331,6 +302,54 @@ fn sidecar_json(
         "worst_residual_n": tr.worst_residual,
         "settled": settled,
     })
+}
+
+/// The pictures of the run (the forces, one field a snapshot), each with what it shows.
+fn figures(
+    a: &TransientArgs,
+    tire: &Tire,
+    tr: &GeneralTrace,
+    settled: &Settling,
+) -> Vec<(String, String)> {
+    let mut figures = vec![(
+        "forces and moment".to_string(),
+        forces_svg(tr, &forces_title(a, tire, tr, settled)),
+    )];
+    for (i, sn) in tr.snapshots.iter().enumerate() {
+        let what = format!(
+            "the field at s = {} cm (snapshot {})",
+            num(100.0 * sn.s),
+            i + 1
+        );
+        figures.push((what, snapshot_svg(tire, tr, sn)));
+    }
+    figures
+}
+
+/// The forces picture's title: the input the run ends at, the patch, a limit cycle.
+fn forces_title(a: &TransientArgs, tire: &Tire, tr: &GeneralTrace, settled: &Settling) -> String {
+    let [sx, sy, phi] = tr.input[tr.input.len() - 1];
+    format!(
+        "general transient, {} input to (σx, σy, φ) = ({}, {}, {} 1/m): {} patch{}",
+        if a.history.is_some() {
+            "history"
+        } else {
+            a.input_name()
+        },
+        super::report::sig(sx, 4),
+        super::report::sig(sy, 4),
+        super::report::sig(phi, 4),
+        tire.shape,
+        match settled {
+            Settling::Cycle { period, .. } => {
+                format!(
+                    " — limit cycle, period {} cm",
+                    super::report::sig(100.0 * period, 3)
+                )
+            }
+            _ => String::new(),
+        }
+    )
 }
 
 /// Newton iterations a step, on average.

@@ -16,64 +16,64 @@ pub const SLIDING_COLOUR: &str = "#d62728";
 /// The patch's scales: ticks in mm along y (below the patch, +y to the left) and along x
 /// (left of it, +x up), at a step of 5, 10, 20, 25 or 50 mm giving 2–6 ticks a half-axis.
 fn ticks(s: &mut String, (a, b): (f64, f64), scale: f64, (cx, cy): (f64, f64)) {
-    let step_for = |half: f64| {
-        let mm = half * 1e3;
-        [5.0, 10.0, 20.0, 25.0, 50.0, 100.0]
-            .into_iter()
-            .find(|st| mm / st <= 6.0)
-            .unwrap_or(100.0)
-    };
     let (base_y, base_x) = (cy + a * scale + 18.0, cx - b * scale - 18.0);
     let _ = writeln!(
         s,
         r##"<g stroke="#333" stroke-width="1" font-size="11" fill="#333">"##
     );
-    let st = step_for(b);
-    let n = (b * 1e3 / st).floor() as i64;
-    for i in -n..=n {
-        let y = i as f64 * st * 1e-3;
-        let px = cx - y * scale;
-        let _ = writeln!(
-            s,
-            r#"<line x1="{px:.1}" y1="{:.1}" x2="{px:.1}" y2="{:.1}"/><text x="{px:.1}" y="{:.1}" text-anchor="middle" stroke="none">{}</text>"#,
+    // y runs left on the page (x_page = cx − y·scale), x runs up (y_page = cy − x·scale).
+    let end = axis(s, b, |v, d| {
+        let px = cx - v * scale;
+        format!(
+            r#"<line x1="{px:.1}" y1="{:.1}" x2="{px:.1}" y2="{:.1}"/><text x="{px:.1}" y="{:.1}" text-anchor="middle" stroke="none">{d}</text>"#,
             base_y - 4.0,
             base_y + 4.0,
-            base_y + 16.0,
-            i as f64 * st
-        );
-    }
+            base_y + 16.0
+        )
+    });
     let _ = writeln!(
         s,
         r#"<line x1="{:.1}" y1="{base_y:.1}" x2="{:.1}" y2="{base_y:.1}"/><text x="{:.1}" y="{:.1}" stroke="none">y (mm)</text><text x="{:.1}" y="{:.1}" text-anchor="end" stroke="none" font-size="13">+y (left)</text>"#,
-        cx - n as f64 * st * 1e-3 * scale,
-        cx + n as f64 * st * 1e-3 * scale,
-        cx + n as f64 * st * 1e-3 * scale + 8.0,
+        cx - end * scale,
+        cx + end * scale,
+        cx + end * scale + 8.0,
         base_y + 4.0,
-        cx - n as f64 * st * 1e-3 * scale - 22.0,
+        cx - end * scale - 22.0,
         base_y + 4.0
     );
-    let st = step_for(a);
-    let n = (a * 1e3 / st).floor() as i64;
-    for i in -n..=n {
-        let x = i as f64 * st * 1e-3;
-        let py = cy - x * scale;
-        let _ = writeln!(
-            s,
-            r#"<line x1="{:.1}" y1="{py:.1}" x2="{:.1}" y2="{py:.1}"/><text x="{:.1}" y="{:.1}" text-anchor="end" stroke="none">{}</text>"#,
+    let end = axis(s, a, |v, d| {
+        let py = cy - v * scale;
+        format!(
+            r#"<line x1="{:.1}" y1="{py:.1}" x2="{:.1}" y2="{py:.1}"/><text x="{:.1}" y="{:.1}" text-anchor="end" stroke="none">{d}</text>"#,
             base_x - 4.0,
             base_x + 4.0,
             base_x - 7.0,
-            py + 4.0,
-            i as f64 * st
-        );
-    }
+            py + 4.0
+        )
+    });
     let _ = writeln!(
         s,
         r#"<line x1="{base_x:.1}" y1="{:.1}" x2="{base_x:.1}" y2="{:.1}"/><text x="{base_x:.1}" y="{:.1}" text-anchor="middle" stroke="none">x (mm)</text></g>"#,
-        cy - n as f64 * st * 1e-3 * scale,
-        cy + n as f64 * st * 1e-3 * scale,
-        cy - n as f64 * st * 1e-3 * scale - 12.0
+        cy - end * scale,
+        cy + end * scale,
+        cy - end * scale - 12.0
     );
+}
+
+/// The ticks of one half-length `half` (m): each drawn by `tick(position m, label mm)`;
+/// returns the outermost tick's position (m).
+fn axis(s: &mut String, half: f64, tick: impl Fn(f64, f64) -> String) -> f64 {
+    let mm = half * 1e3;
+    let st = [5.0, 10.0, 20.0, 25.0, 50.0, 100.0]
+        .into_iter()
+        .find(|st| mm / st <= 6.0)
+        .unwrap_or(100.0);
+    let n = (mm / st).floor() as i64;
+    for i in -n..=n {
+        let d = i as f64 * st;
+        let _ = writeln!(s, "{}", tick(d * 1e-3, d));
+    }
+    n as f64 * st * 1e-3
 }
 
 /// Renders the field as a standalone SVG document.
