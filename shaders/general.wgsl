@@ -148,6 +148,12 @@ fn p_at(ln: Line, x: real) -> real {
     return max(p0 * (1.0 - r * r), 0.0);
 }
 
+// artanh(u), u clamped inside (−1, 1) (Patch::dtau's).
+fn atanh_c(u: real) -> real {
+    let v = clamp(u, -ATANH_LIM_R, ATANH_LIM_R);
+    return 0.5 * log_r((1.0 + v) / (1.0 - v));
+}
+
 fn norm_k(e: vec2<real>) -> real {
     return len_r(vec2<real>(kx * e.x, ky * e.y));
 }
@@ -237,6 +243,10 @@ fn node(ln: Line, l: u32, m: u32, e_from: vec2<real>, was: bool, stat: u32, rho:
     let t = e_from - h * eps;
     let p = p_at(ln, x_at(ln, m));
     let nk = norm_k(t);
+    if (was) {
+        let k = kinetic(ln, l, m, e_from, eps, phi);
+        if (k.ok) { return Node(k.e, t, k.d, k.sliding, false); }
+    }
     var slide = false;
     if (was || stat == 2u) {
         slide = nk > mu1 * p;
@@ -254,57 +264,249 @@ fn node(ln: Line, l: u32, m: u32, e_from: vec2<real>, was: bool, stat: u32, rho:
     }
     let dtau = RO[P.dtau_at + l * P.stride + m];
     if (was && P.aniso == 0u) {
-        // The exact relaxation of the stress direction (Patch::relax).
-        let k = kx;
-        let ne = len_r(eps);
-        if (ne > 0.0 && len_r(e_from) > 0.0) {
-            let te = atan2_r(eps.y, eps.x);
-            let th0 = atan2_r(e_from.y, e_from.x);
-            let a = th0 - te;
-            let psi0 = a - 2.0 * PI_G * floor(a / (2.0 * PI_G)) - PI_G;
-            let cc = k * ne / mu1;
-            let ee = exp_r(-cc * dtau);
-            let sn = sin_r(0.5 * psi0);
-            let cs = cos_r(0.5 * psi0);
-            let psi = 2.0 * atan2_r(sn * ee, cs);
-            let th = te + PI_G + psi;
-            let u = vec2<real>(cos_r(th), sin_r(th));
-            let lim = c / k;
-            let den = cs * cs + sn * sn * ee * ee;
-            let dpsi_dpsi0 = ee / den;
-            let dpsi_dc = -2.0 * sn * cs * dtau * ee / den;
-            let dte = vec2<real>(-eps.y, eps.x) / (ne * ne);
-            let dc = (k / mu1) * eps / ne;
-            let dth = dte * (1.0 - dpsi_dpsi0) + dpsi_dc * dc;
-            let perp = vec2<real>(-lim * u.y, lim * u.x);
-            return Node(lim * u, t, vec4<real>(perp.x * dth.x, perp.x * dth.y,
-                                               perp.y * dth.x, perp.y * dth.y), true, false);
-        }
+        let r = relax_iso(e_from, eps, dtau, c);
+        if (r.ok) { return Node(r.e, t, r.d, true, false); }
     }
     if (was) {
-        // The exponential Rosenbrock–Euler step of the direction (Patch::relax_general).
-        let ke = vec2<real>(kx * e_from.x, ky * e_from.y);
-        if (len_r(ke) > 0.0) {
-            let ps = 2.0 * p0 * xm / (ln.x0 * ln.x0);
-            let th0 = atan2_r(ke.y, ke.x);
-            let fr = theta_rate(th0, eps, ps);
-            let th = th0 + dtau * phi1(fr.y * dtau) * fr.x;
-            let e = vec2<real>(c * cos_r(th) / kx, c * sin_r(th) / ky);
+        let r = relax_aniso(ln, e_from, eps, xm, dtau, c);
+        if (r.ok) {
+            // The implicit return's derivative stands in for the update's.
             let pr = project(t, c);
-            return Node(e, t, -h * pr.d, true, false);
+            return Node(r.e, t, -h * pr.d, true, false);
         }
     }
-    if (!was && P.aniso == 1u) {
-        // Adhesion → sliding: the jump along e* onto the kinetic limit (11.61).
+    if (!was) {
+        // Adhesion → sliding on the bristle's path (Patch::slide); the jump's derivative
+        // (along e* at node m) stands in for the path's.
         let s = c / nk;
         let kt = vec2<real>(kx * t.x, ky * t.y);
         let g = vec2<real>(kx * kt.x, ky * kt.y) / (nk * nk);
         let d = vec4<real>(s * (1.0 - t.x * g.x), -s * t.x * g.y,
                            -s * t.y * g.x, s * (1.0 - t.y * g.y));
+        let r = break_on_path(ln, l, m, e_from, eps, phi, c);
+        if (r.ok) {
+            // de/dρ by central differences in ε (Patch::slide).
+            let dl = FD_R * max(len_r(eps), 1e-2);
+            // No loop: llvmpipe caps the loop work of an invocation.
+            var fd = vec4<real>(0.0, 0.0, 0.0, 0.0);
+            let dx = vec2<real>(dl, 0.0);
+            let dy = vec2<real>(0.0, dl);
+            let ax = break_on_path(ln, l, m, e_from, eps + dx, phi, c);
+            let bx = break_on_path(ln, l, m, e_from, eps - dx, phi, c);
+            if (ax.ok && bx.ok) { let col = (ax.e - bx.e) / (2.0 * dl); fd.x = col.x; fd.z = col.y; }
+            let ay = break_on_path(ln, l, m, e_from, eps + dy, phi, c);
+            let by = break_on_path(ln, l, m, e_from, eps - dy, phi, c);
+            if (ay.ok && by.ok) { let col = (ay.e - by.e) / (2.0 * dl); fd.y = col.x; fd.w = col.y; }
+            return Node(r.e, t, fd, true, false);
+        }
         return Node(s * t, t, -h * d, true, false);
     }
     let pr = project(t, c);
     return Node(pr.e, t, -h * pr.d, true, false);
+}
+
+struct Kin {
+    e: vec2<real>,
+    d: vec4<real>,
+    sliding: bool,
+    ok: bool,
+}
+
+// A bristle that slid at node m − 1 (Patch::kinetic): e, whether it still slides, de/dρ;
+// not ok where the sliding update has no direction.
+fn kinetic(ln: Line, l: u32, m: u32, e_from: vec2<real>, eps: vec2<real>, phi: real) -> Kin {
+    let k = kinetic_path(ln, l, m, e_from, eps, phi);
+    if (!k.ok || k.sliding) { return k; }
+    let dl = FD_R * max(len_r(eps), 1e-2);
+    // No loop: llvmpipe caps the loop work of an invocation.
+    var fd = vec4<real>(-h, 0.0, 0.0, -h);
+    let dx = vec2<real>(dl, 0.0);
+    let dy = vec2<real>(0.0, dl);
+    let ax = kinetic_path(ln, l, m, e_from, eps + dx, phi);
+    let bx = kinetic_path(ln, l, m, e_from, eps - dx, phi);
+    if (ax.ok && !ax.sliding && bx.ok && !bx.sliding) {
+        let col = (ax.e - bx.e) / (2.0 * dl);
+        fd.x = col.x;
+        fd.z = col.y;
+    }
+    let ay = kinetic_path(ln, l, m, e_from, eps + dy, phi);
+    let by = kinetic_path(ln, l, m, e_from, eps - dy, phi);
+    if (ay.ok && !ay.sliding && by.ok && !by.sliding) {
+        let col = (ay.e - by.e) / (2.0 * dl);
+        fd.y = col.x;
+        fd.w = col.y;
+    }
+    return Kin(k.e, fd, false, true);
+}
+
+// The sliding speed on the kinetic limit (Patch::speed); y 1 where e ≠ 0.
+fn speed(e: vec2<real>, eps: vec2<real>, ps: real) -> vec2<real> {
+    let ke = vec2<real>(kx * e.x, ky * e.y);
+    let n = len_r(ke);
+    if (!(n > 0.0)) { return vec2<real>(0.0, 0.0); }
+    let u = ke / n;
+    if (P.aniso == 0u) { return vec2<real>(-(dot(eps, u) + mu1 * ps / kx), 1.0); }
+    let up = vec2<real>(-u.y, u.x);
+    let kuu = u.x * u.x / kx + u.y * u.y / ky;
+    let kup = u.x * up.x / kx + u.y * up.y / ky;
+    let f = theta_rate(atan2_r(ke.y, ke.x), eps, ps).x;
+    return vec2<real>(-(dot(eps, u) + mu1 * (ps * kuu + f * kup)), 1.0);
+}
+
+// The path of a bristle that slid at node m − 1 (Patch::kinetic_path): it slides while its
+// speed stays positive, else adheres again where the speed, linear along the path, vanishes.
+fn kinetic_path(ln: Line, l: u32, m: u32, e_from: vec2<real>, eps: vec2<real>, phi: real) -> Kin {
+    let z2 = vec2<real>(0.0, 0.0);
+    let z4 = vec4<real>(0.0, 0.0, 0.0, 0.0);
+    let c = mu1 * p_at(ln, x_at(ln, m));
+    if (c <= 0.0) { return Kin(z2, z4, false, false); }
+    let xa = x_at(ln, m - 1u);
+    let xb = x_at(ln, m);
+    let xm = xa - 0.5 * h;
+    let dtau = RO[P.dtau_at + l * P.stride + m];
+    var r: Relaxed;
+    if (P.aniso == 0u) {
+        r = relax_iso(e_from, eps, dtau, c);
+    } else {
+        r = relax_aniso(ln, e_from, eps, xm, dtau, c);
+        let pr = project(e_from - h * eps, c);
+        r.d = -h * pr.d;
+    }
+    if (!r.ok) { return Kin(z2, z4, false, false); }
+    let ps_b = 2.0 * p0 * xb / (ln.x0 * ln.x0);
+    let vb = speed(r.e, vec2<real>(eps.x, eps.y - (xb - xm) * phi), ps_b);
+    if (vb.y == 0.0) { return Kin(z2, z4, false, false); }
+    if (vb.x > 0.0) { return Kin(r.e, r.d, true, true); }
+    let ps_a = 2.0 * p0 * xa / (ln.x0 * ln.x0);
+    let va = speed(e_from, vec2<real>(eps.x, eps.y - (xa - xm) * phi), ps_a);
+    if (va.y == 0.0) { return Kin(z2, z4, false, false); }
+    var th: real = 0.0;
+    if (va.x > 0.0) { th = clamp(va.x / (va.x - vb.x), 0.0, 1.0); }
+    let xr = xa - th * h;
+    var er = e_from;
+    if (th > 0.0) {
+        let mid = 0.5 * (xa + xr);
+        let dt = (ln.x0 / p0) * (atanh_c(xa / ln.x0) - atanh_c(xr / ln.x0));
+        let cr = mu1 * p_at(ln, xr);
+        let em = vec2<real>(eps.x, eps.y - (mid - xm) * phi);
+        var q: Relaxed;
+        if (P.aniso == 0u) { q = relax_iso(e_from, em, dt, cr); } else { q = relax_aniso(ln, e_from, em, mid, dt, cr); }
+        if (!q.ok) { return Kin(z2, z4, false, false); }
+        er = q.e;
+    }
+    let x2 = 0.5 * (xr + xb);
+    let ea = vec2<real>(eps.x, eps.y - (x2 - xm) * phi);
+    return Kin(er - (xr - xb) * ea, z4, false, true);
+}
+
+struct Relaxed {
+    e: vec2<real>,
+    d: vec4<real>,
+    ok: bool,
+}
+
+// The exact relaxation of the isotropic stress direction over dtau (Patch::relax): e and
+// de/dρ; not ok where ε or the old deflection is 0.
+fn relax_iso(e_from: vec2<real>, eps: vec2<real>, dtau: real, c: real) -> Relaxed {
+    let k = kx;
+    let ne = len_r(eps);
+    if (!(ne > 0.0 && len_r(e_from) > 0.0)) {
+        return Relaxed(vec2<real>(0.0, 0.0), vec4<real>(0.0, 0.0, 0.0, 0.0), false);
+    }
+    let te = atan2_r(eps.y, eps.x);
+    let th0 = atan2_r(e_from.y, e_from.x);
+    let a = th0 - te;
+    let psi0 = a - 2.0 * PI_G * floor(a / (2.0 * PI_G)) - PI_G;
+    let cc = k * ne / mu1;
+    let ee = exp_r(-cc * dtau);
+    let sn = sin_r(0.5 * psi0);
+    let cs = cos_r(0.5 * psi0);
+    let psi = 2.0 * atan2_r(sn * ee, cs);
+    let th = te + PI_G + psi;
+    let u = vec2<real>(cos_r(th), sin_r(th));
+    let lim = c / k;
+    let den = cs * cs + sn * sn * ee * ee;
+    let dpsi_dpsi0 = ee / den;
+    let dpsi_dc = -2.0 * sn * cs * dtau * ee / den;
+    let dte = vec2<real>(-eps.y, eps.x) / (ne * ne);
+    let dc = (k / mu1) * eps / ne;
+    let dth = dte * (1.0 - dpsi_dpsi0) + dpsi_dc * dc;
+    let perp = vec2<real>(-lim * u.y, lim * u.x);
+    return Relaxed(lim * u, vec4<real>(perp.x * dth.x, perp.x * dth.y,
+                                       perp.y * dth.x, perp.y * dth.y), true);
+}
+
+// The exponential Rosenbrock–Euler step of the anisotropic direction over dtau, ε and p_s
+// frozen at xm (Patch::relax_general); not ok where the old deflection is 0.
+fn relax_aniso(ln: Line, e_from: vec2<real>, eps: vec2<real>, xm: real, dtau: real, c: real) -> Relaxed {
+    let ke = vec2<real>(kx * e_from.x, ky * e_from.y);
+    let z4 = vec4<real>(0.0, 0.0, 0.0, 0.0);
+    if (!(len_r(ke) > 0.0)) { return Relaxed(vec2<real>(0.0, 0.0), z4, false); }
+    let ps = 2.0 * p0 * xm / (ln.x0 * ln.x0);
+    let th0 = atan2_r(ke.y, ke.x);
+    let fr = theta_rate(th0, eps, ps);
+    let th = th0 + dtau * phi1(fr.y * dtau) * fr.x;
+    return Relaxed(vec2<real>(c * cos_r(th) / kx, c * sin_r(th) / ky), z4, true);
+}
+
+// One Newton step of leading_direction on (θ, state): state 0 going, 1 converged, 2 failed.
+fn leading_step(v: vec2<real>, eps: vec2<real>, ps: real) -> vec2<real> {
+    if (v.y != 0.0) { return v; }
+    let fr = theta_rate(v.x, eps, ps);
+    if (!(fr.y < 0.0)) { return vec2<real>(v.x, 2.0); }
+    let d = clamp(-fr.x / fr.y, -0.5, 0.5);
+    if (abs(d) <= TOL_TH_R) { return vec2<real>(v.x + d, 1.0); }
+    return vec2<real>(v.x + d, 0.0);
+}
+
+// The stable root of the anisotropic direction's f(θ) = 0 (Patch::leading_direction), eight
+// Newton steps unrolled (llvmpipe caps an invocation's loop work): x θ, y 1 where found.
+fn leading_direction(eps: vec2<real>, ps: real) -> vec2<real> {
+    if (P.aniso == 0u || !(len_r(eps) > 0.0)) { return vec2<real>(0.0, 0.0); }
+    var v = vec2<real>(atan2_r(-ky * eps.y, -kx * eps.x), 0.0);
+    v = leading_step(v, eps, ps);
+    v = leading_step(v, eps, ps);
+    v = leading_step(v, eps, ps);
+    v = leading_step(v, eps, ps);
+    v = leading_step(v, eps, ps);
+    v = leading_step(v, eps, ps);
+    v = leading_step(v, eps, ps);
+    v = leading_step(v, eps, ps);
+    if (v.y == 1.0) { return v; }
+    return vec2<real>(0.0, 0.0);
+}
+
+// A bristle that adhered at node m − 1 breaks on its way to node m (Patch::break_on_path):
+// at the point of its path where |K e| reaches μ0 p it jumps along itself onto μ1 p and
+// slides on over the rest of the path; not ok where its deflection at the break is 0 and
+// no leading direction is found.
+fn break_on_path(ln: Line, l: u32, m: u32, e_from: vec2<real>, eps: vec2<real>, phi: real, c: real) -> Relaxed {
+    let z4 = vec4<real>(0.0, 0.0, 0.0, 0.0);
+    let xa = x_at(ln, m - 1u);
+    let xb = x_at(ln, m);
+    let xm = xa - 0.5 * h;
+    let ga = norm_k(e_from) - mu0 * p_at(ln, xa);
+    let t = e_from - h * eps;
+    let gb = norm_k(t) - mu0 * p_at(ln, xb);
+    var th: real = 1.0;
+    if (gb > ga) { th = clamp(ga / (ga - gb), 0.0, 1.0); }
+    let xs = xa - th * h;
+    let es = vec2<real>(eps.x, eps.y + 0.5 * th * h * phi - 0.5 * h * phi);
+    let e_s = e_from - th * h * es;
+    let ns = norm_k(e_s);
+    if (!(ns > 0.0)) {
+        let ps = 2.0 * p0 * xm / (ln.x0 * ln.x0);
+        let ld = leading_direction(eps, ps);
+        if (ld.y == 0.0) { return Relaxed(vec2<real>(0.0, 0.0), z4, false); }
+        return Relaxed(vec2<real>(c * cos_r(ld.x) / kx, c * sin_r(ld.x) / ky), z4, true);
+    }
+    let e_j = (mu1 * p_at(ln, xs) / ns) * e_s;
+    if (th >= 1.0) { return Relaxed(e_j, z4, true); }
+    let dtau = (ln.x0 / p0) * (atanh_c(xs / ln.x0) - atanh_c(xb / ln.x0));
+    let x2 = 0.5 * (xs + xb);
+    let e2 = vec2<real>(eps.x, eps.y - (x2 - xm) * phi);
+    if (P.aniso == 0u) { return relax_iso(e_j, e2, dtau, c); }
+    return relax_aniso(ln, e_j, e2, x2, dtau, c);
 }
 
 // The direction of the stress at a sliding node (from its trial where the stress is 0).

@@ -48,6 +48,10 @@ fn cases(n: usize) -> Vec<(Tire, f64, f64, f64)> {
         );
         v.push((t, sx, sy, phi));
     }
+    if n >= 20 {
+        // The rectangle that ended 6.2e-4·Fz off (long and narrow, low friction).
+        v.push((common::hard_rect(), -0.08, 0.02, 1.2));
+    }
     v
 }
 
@@ -91,11 +95,12 @@ fn stable(tire: &Tire, sx: f64, sy: f64, phi: f64) -> bool {
 
 /// A constant slip held for 10 relaxation lengths from the undeformed tire gives the
 /// steady solver's forces and moment within 5e-4·Fz (5e-4·Fz·a) at the default grid
-/// (48 lines, 200 cells), on 20 seeded cases: every shape, anisotropic K, μ0 > μ1, spin,
-/// full sliding. A case whose steady state is not a stable equilibrium of the carcass
-/// ([`stable`]) has no steady limit to reach and is only reported (one of the seeded cases
-/// keeps oscillating, F_y between 3.40 and 4.05 kN at 200 and at 400 cells: the model's
-/// stick–slip, not the numerics).
+/// (48 lines, 200 cells), on 21 seeded cases: every shape, anisotropic K, μ0 > μ1, spin,
+/// full sliding, and the long narrow rectangle (a = 0.1, b = 0.04, μ0 = 0.8,
+/// χ = 0.25 at (−0.08, 0.02, 1.2); measured: worst of all 1.4e-4·Fz). A case whose steady
+/// state is not a stable equilibrium of the carcass ([`stable`]) has no steady limit to reach
+/// and is only reported (one of the seeded cases keeps oscillating, F_y between 3.40 and
+/// 4.05 kN at 200 and at 400 cells: the model's stick–slip, not the numerics).
 #[test]
 fn steady_limit_on_seeded_cases() {
     use rayon::prelude::*;
@@ -155,10 +160,10 @@ fn steady_limit_on_seeded_cases() {
 /// state (`Start::Steady`: within 1e-8·Fz, 1e-8·Fz·a; measured ≤ 8.5e-10) or on a limit
 /// cycle the run reports, whose envelope contains that state's values (the cycle swings about the steady state it
 /// cannot rest in); no step ends with its balance off. The grid's steady state against the
-/// steady solver is printed: the grid's own error (within 5e-4·Fz on every case but the
-/// anisotropic heavy-sliding ellipse 8, 5.1e-4·Fz, first order in the cells: 2.8e-4 at 400,
-/// 1.2e-4 at 800) is the steady limit's subject (`steady_limit_on_seeded_cases`), not the
-/// transient's.
+/// steady solver is printed: the grid's own error (measured ≤ 1.7e-5·Fz on all ten; 5.1e-4
+/// on the anisotropic heavy-sliding ellipse 8 before the break points were placed on the
+/// bristles' paths) is the steady limit's subject (`steady_limit_on_seeded_cases`), and
+/// the ff cases hold it too: within 5e-4·Fz.
 #[test]
 fn falling_friction_settles_or_cycles() {
     use bristle::transient::cycle::{settling, Settling};
@@ -222,7 +227,11 @@ fn falling_friction_settles_or_cycles() {
             let set = settling(&g, tire);
             let within = |r: [f64; 2], v: f64, tol: f64| r[0] - tol <= v && v <= r[1] + tol;
             let n = g.s.len() - 1;
+            let near_solver = (st.fx - solver.fx).abs() <= 5e-4 * fz
+                && (st.fy - solver.fy).abs() <= 5e-4 * fz
+                && (st.mz_d - solver.mz_d).abs() <= 5e-4 * fz * a;
             let ok = g.unbalanced_steps == 0
+                && near_solver
                 && match &set {
                     Settling::Steady(_) => {
                         (g.f[n][0] - st.fx).abs() <= 1e-8 * fz
@@ -306,9 +315,11 @@ fn measure_the_oscillating_case() {
 /// The discrete steady state (`Start::Steady`) converges as the cells are refined (48
 /// lines): the differences between successive refinements 200 → 400 → 800 → 1600 cells
 /// fall over the range (or are below 5e-6·Fz) and end below 5e-5·Fz, a tenth of the steady
-/// limit's tolerance. Orders measured over the range (printed): 2 on the book rectangle,
-/// ≈ 1 on most others, 0.3–0.7 on a few where a line sits at a jump of the zone sequence
-/// across the width (its switching points, located to a node, make the differences noisy).
+/// limit's tolerance; second order on every shape, curved and anisotropic ones included
+/// (measured over the range, printed: 1.84–2.03; the book rectangle in pure spin, whose
+/// differences are below 5e-7·Fz, is noise), at least 1.5 held where the differences are
+/// above the noise. (Before the switching points were placed on the bristles' paths, the
+/// orders on curved and anisotropic patches were 0.3–1.2.)
 #[test]
 fn steady_state_converges_under_refinement() {
     let disc = Discretization {
@@ -354,6 +365,7 @@ fn steady_state_converges_under_refinement() {
         );
         assert!(d[2] <= 5e-5, "{d:?}");
         assert!(d[2] <= 5e-6 || d[2] < d[0], "order {order:.2}: {d:?}");
+        assert!(d[0] <= 2e-6 || order >= 1.5, "order {order:.2}: {d:?}");
     }
 }
 

@@ -8,6 +8,9 @@ const BIG_T_R: real = 1e18;         // tan(δ/2) beyond which δ = π
 const TOL_U_R: real = 1e-6;         // re-adhesion location, in u
 const TOL_EDGE_R: real = 1e-6;      // merging split points, relative to the range
 const TOL_SIG_R: real = 1e-6;       // bisection on the line signature, relative
+const ATANH_LIM_R: real = 0.99999988;  // artanh's argument clamped inside ±this
+const TOL_TH_R: real = 2e-6;        // a sliding direction's Newton step, rad
+const FD_R: real = 4.9215666e-3;   // central differences' step, relative: the cube root of EPS_R
 
 fn sin_r(x: real) -> real { return sin(x); }
 fn cos_r(x: real) -> real { return cos(x); }

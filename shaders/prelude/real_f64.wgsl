@@ -12,6 +12,9 @@ const BIG_T_R: real = 1e100;
 const TOL_U_R: real = 1e-14;
 const TOL_EDGE_R: real = 1e-13;
 const TOL_SIG_R: real = 1e-7;
+const ATANH_LIM_R: real = 0.999999999999999;  // artanh's argument clamped inside ±this
+const TOL_TH_R: real = 1e-14;        // a sliding direction's Newton step, rad
+const FD_R: real = 6.0554544523933395e-6;   // central differences' step, relative: the cube root of EPS_R
 
 const PI_R: real = 3.141592653589793;
 const PIO2_HI: real = 1.5707963267341256;

@@ -13,16 +13,22 @@ use bristle::transient::general::{self, GeneralTrace, Snapshot};
 use bristle::transient::{Drive, Outcome, Request, TimeMap};
 use std::path::PathBuf;
 
-/// F_x, F_y (kN) and M_z about O (daN·m = 10 N·m) against s.
+/// F_x, F_y (kN), M_z about O (11.75) and M_z^D, the stresses' moment about the patch
+/// centre (11.42) (daN·m = 10 N·m), against s.
 fn forces_svg(tr: &GeneralTrace, title: &str) -> String {
     use bristle::render::plot::{LinePlot, Series, PALETTE};
     let s: Vec<f64> = tr.s.iter().map(|s| 100.0 * s).collect();
-    let curves: [(&str, Vec<f64>, bool); 3] = [
+    let curves: [(&str, Vec<f64>, bool); 4] = [
         ("Fx (kN)", tr.f.iter().map(|f| f[0] / 1e3).collect(), false),
         ("Fy (kN)", tr.f.iter().map(|f| f[1] / 1e3).collect(), false),
         (
-            "Mz about O (daN·m)",
+            "Mz, about O (daN·m)",
             tr.mz.iter().map(|m| m / 10.0).collect(),
+            true,
+        ),
+        (
+            "Mz^D, the stresses about the patch centre (daN·m)",
+            tr.mz_d.iter().map(|m| m / 10.0).collect(),
             true,
         ),
     ];
@@ -40,7 +46,7 @@ fn forces_svg(tr: &GeneralTrace, title: &str) -> String {
     LinePlot {
         title: title.into(),
         xlabel: "rolling distance s (cm)".into(),
-        ylabel: "Fx, Fy (kN); Mz about O (daN·m)".into(),
+        ylabel: "Fx, Fy (kN); Mz, Mz^D (daN·m)".into(),
         series,
         equal_aspect: false,
     }
@@ -49,13 +55,15 @@ fn forces_svg(tr: &GeneralTrace, title: &str) -> String {
 
 /// The field of a snapshot as the stress figures draw it (arrows, states, separation).
 fn snapshot_svg(tire: &bristle::model::Tire, tr: &GeneralTrace, snap: &Snapshot) -> String {
-    use bristle::steady::field::{Field, ZoneState};
+    use bristle::steady::field::{Field, ZoneBand, ZoneState};
     let k =
         tr.s.iter()
             .position(|&s| s == snap.s)
             .unwrap_or(tr.s.len() - 1);
-    // Every line's nodes, thinned to about 25 arrows a line; the separation line where a
-    // line's first sliding node is.
+    // The lines' nodes (y ascending); the arrows on a display grid of about 25 a line
+    // (each display row the nearest line, each sample its nearest node: not bunched on the
+    // lines); the separation line where a line's first sliding node is; every adhesion run
+    // of a line as a band between the midpoints to its neighbours (islands included).
     let mut rows: Vec<Vec<bristle::steady::field::FieldPoint>> = Vec::new();
     for p in &snap.points {
         match rows.last_mut() {
@@ -63,17 +71,58 @@ fn snapshot_svg(tire: &bristle::model::Tire, tr: &GeneralTrace, snap: &Snapshot)
             _ => rows.push(vec![*p]),
         }
     }
+    rows.sort_by(|a, b| a[0].y.total_cmp(&b[0].y));
+    let nx = 25;
+    let ny = ((nx as f64 * tire.b / tire.a).round() as usize).clamp(6, 40);
     let mut points = Vec::new();
+    for j in 0..ny {
+        let y = -tire.b + (j as f64 + 0.5) * 2.0 * tire.b / ny as f64;
+        let Some(r) = rows
+            .iter()
+            .min_by(|a, b| (a[0].y - y).abs().total_cmp(&(b[0].y - y).abs()))
+        else {
+            continue;
+        };
+        let x0 = r[0].x;
+        let mut last = usize::MAX;
+        for i in 0..nx {
+            let x = -x0 + (i as f64 + 0.5) * 2.0 * x0 / nx as f64;
+            let m = r
+                .iter()
+                .enumerate()
+                .min_by(|a, b| (a.1.x - x).abs().total_cmp(&(b.1.x - x).abs()))
+                .map_or(0, |(m, _)| m);
+            if m != last {
+                points.push(r[m]);
+                last = m;
+            }
+        }
+    }
     let mut separation = Vec::new();
-    for r in &rows {
-        let every = r.len().div_ceil(25).max(1);
-        points.extend(r.iter().step_by(every).copied());
+    let mut zones = Vec::new();
+    for (j, r) in rows.iter().enumerate() {
+        let y = r[0].y;
         let x0 = r[0].x;
         let xs = r
             .iter()
             .find(|p| p.state == ZoneState::Sliding)
             .map_or(-x0, |p| p.x);
-        separation.push((r[0].y, xs));
+        separation.push((y, xs));
+        let lo = if j == 0 {
+            -tire.b
+        } else {
+            0.5 * (rows[j - 1][0].y + y)
+        };
+        let hi = if j + 1 == rows.len() {
+            tire.b
+        } else {
+            0.5 * (rows[j + 1][0].y + y)
+        };
+        zones.push(ZoneBand {
+            y_lo: lo,
+            y_hi: hi,
+            adhesion: adhesion_runs(r),
+        });
     }
     let input = tr.input[k];
     let fz = tire.fz();
@@ -91,9 +140,10 @@ fn snapshot_svg(tire: &bristle::model::Tire, tr: &GeneralTrace, snap: &Snapshot)
     let field = Field {
         points,
         separation,
-        nx: 25,
-        ny: rows.len(),
+        nx,
+        ny,
         result,
+        zones,
     };
     let slip = bristle::slip::Slip::new(input[0], input[1], input[2]);
     let svg = bristle::render::svg::field_svg(tire, &slip, &field);
@@ -106,6 +156,42 @@ fn snapshot_svg(tire: &bristle::model::Tire, tr: &GeneralTrace, snap: &Snapshot)
         ),
         1,
     )
+}
+
+/// The adhesion intervals (x_lo, x_hi) of one line's nodes (x descending from the leading
+/// edge), m: each run of adhering nodes to the midpoints to its sliding neighbours and to
+/// the line's ends; the entering node alone (e = 0 at the leading edge, 11.44) is no zone.
+fn adhesion_runs(r: &[bristle::steady::field::FieldPoint]) -> Vec<(f64, f64)> {
+    use bristle::steady::field::ZoneState;
+    let adh = |i: usize| r[i].state == ZoneState::Adhesion;
+    let x0 = r[0].x;
+    let mut out = Vec::new();
+    let mut i = 0;
+    while i < r.len() {
+        if !adh(i) {
+            i += 1;
+            continue;
+        }
+        let start = i;
+        while i + 1 < r.len() && adh(i + 1) {
+            i += 1;
+        }
+        let hi = if start == 0 {
+            x0
+        } else {
+            0.5 * (r[start - 1].x + r[start].x)
+        };
+        let lo = if i + 1 == r.len() {
+            -x0
+        } else {
+            0.5 * (r[i].x + r[i + 1].x)
+        };
+        if start != i || start != 0 {
+            out.push((lo, hi));
+        }
+        i += 1;
+    }
+    out
 }
 
 /// The outputs beside the CSV: the report, the field of the snapshots, the pictures (the
@@ -239,7 +325,7 @@ pub(crate) fn run(a: &TransientArgs, p: Prepared) -> Result<()> {
         super::report::sig(iterations_a_step(&tr), 3),
         if tr.unbalanced_steps > 0 {
             format!(
-                ", {} whose carcass balance did not reach its tolerance 1e-11·Fz (residual up to {:.1e} N)",
+                ", {} whose carcass balance did not reach its tolerance 1e-11·Fz (residual up to {:.1e} N: the patch force jumps in ρ there — a bristle at its static limit, or the quadrature switching where one re-adheres — so no ρ closes it; each keeps its best iterate)",
                 plural(tr.unbalanced_steps, "step"),
                 tr.worst_residual
             )

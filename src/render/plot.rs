@@ -177,6 +177,13 @@ fn coincident_groups(series: &[Series], span: (f64, f64)) -> Vec<Group> {
 
 /// One text for the labels of coinciding curves: "Fy, σx = -0.3" and "Fy, σx = 0.3" give
 /// "Fy, σx = -0.3, 0.3" and `suffix`; labels without a common "… = " prefix are joined whole.
+/// Whether every finite value of the series is 0 within 1e-4 of the plot's height `span` (a
+/// twentieth of a pixel; it has at least one).
+fn at_zero(ser: &Series, span: f64) -> bool {
+    let mut ys = ser.points.iter().map(|p| p.1).filter(|y| y.is_finite());
+    ys.clone().next().is_some() && ys.all(|y| y.abs() <= 1e-4 * span)
+}
+
 fn merged_label(labels: &[String], suffix: &str) -> String {
     if labels.len() == 1 {
         return labels[0].clone();
@@ -476,13 +483,33 @@ impl LinePlot {
                     .map(|&(x, y)| (x.is_finite() && y.is_finite()).then(|| (f.px(x), f.py(y)))),
                 2,
             );
+            // A curve that is zero throughout lies on the zero line: drawn wider, with open
+            // markers every 40 px, so that it shows (and the legend says so).
+            let zero = at_zero(ser, f.y1 - f.y0);
             let _ = writeln!(
                 s,
-                r#"<path d="{}" stroke="{}"{}/>"#,
+                r#"<path d="{}" stroke="{}"{}{}/>"#,
                 d,
                 ser.colour,
-                dash(ser)
+                dash(ser),
+                if zero { r#" stroke-width="3""# } else { "" }
             );
+            if zero {
+                let _ = writeln!(s, r#"<g class="zeromarks" stroke="{}">"#, ser.colour);
+                let mut last = f64::NEG_INFINITY;
+                for &(x, y) in ser.points.iter().filter(|(x, _)| x.is_finite()) {
+                    let px = f.px(x);
+                    if px - last >= 40.0 {
+                        let _ = writeln!(
+                            s,
+                            r#"<circle cx="{px:.1}" cy="{:.1}" r="3.5" fill="white"/>"#,
+                            f.py(y)
+                        );
+                        last = px;
+                    }
+                }
+                let _ = writeln!(s, "</g>");
+            }
         }
         let _ = writeln!(s, "</g>");
     }
@@ -540,7 +567,11 @@ impl LinePlot {
         let mut ly = f.mt + 8.0;
         for g in groups.iter().filter(|g| !g.labels.is_empty()) {
             let ser = &self.series[g.first];
-            let lines = wrap(&merged_label(&g.labels, " (coincide)"), LEGEND_WIDTH);
+            let mut label = merged_label(&g.labels, " (coincide)");
+            if at_zero(ser, f.y1 - f.y0) {
+                label.push_str(": zero throughout");
+            }
+            let lines = wrap(&label, LEGEND_WIDTH);
             let _ = writeln!(
                 s,
                 r#"<line class="legendkey" x1="{:.1}" y1="{ly:.1}" x2="{:.1}" y2="{ly:.1}" stroke="{}" stroke-width="2"{}/>"#,

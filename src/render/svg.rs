@@ -143,6 +143,21 @@ pub fn field_svg(tire: &Tire, slip: &Slip, field: &Field) -> String {
         sy(a) - 14.0
     );
     ticks(&mut s, (a, b), scale, (cx, cy));
+    // The adhesion regions, shaded.
+    let _ = writeln!(s, r#"<g fill="{ADHESION_COLOUR}" fill-opacity="0.13">"#);
+    for z in &field.zones {
+        for &(lo, hi) in &z.adhesion {
+            let _ = writeln!(
+                s,
+                r#"<rect x="{:.2}" y="{:.2}" width="{:.2}" height="{:.2}"/>"#,
+                sx(z.y_hi),
+                sy(hi),
+                (z.y_hi - z.y_lo) * scale,
+                (hi - lo) * scale
+            );
+        }
+    }
+    let _ = writeln!(s, "</g>");
     // Arrows: length proportional to |t|, the largest one cell long.
     let tmax = field
         .points
@@ -170,7 +185,7 @@ pub fn field_svg(tire: &Tire, slip: &Slip, field: &Field) -> String {
         let dx = -p.t[1] / mag * len;
         let dy = -p.t[0] / mag * len;
         let (x1, y1) = (x0 + dx, y0 + dy);
-        let hl = (0.3 * len).min(5.0);
+        let hl = (0.3 * len).clamp(2.0, 7.0).min(len);
         let ang = dy.atan2(dx);
         let (h1x, h1y) = (x1 - hl * (ang - 0.45).cos(), y1 - hl * (ang - 0.45).sin());
         let (h2x, h2y) = (x1 - hl * (ang + 0.45).cos(), y1 - hl * (ang + 0.45).sin());
@@ -180,6 +195,12 @@ pub fn field_svg(tire: &Tire, slip: &Slip, field: &Field) -> String {
         );
     }
     let _ = writeln!(s, "</g>");
+    // The boundary of every adhesion region (islands included).
+    let _ = writeln!(
+        s,
+        r#"<path d="{}" fill="none" stroke="{ADHESION_COLOUR}" stroke-width="1.6"/>"#,
+        zone_outline(&field.zones, &sx, &sy)
+    );
     // Separation line.
     let sep: Vec<String> = field
         .separation
@@ -195,18 +216,92 @@ pub fn field_svg(tire: &Tire, slip: &Slip, field: &Field) -> String {
     let ly = h - 16.0;
     let _ = writeln!(
         s,
-        r##"<g font-size="12"><rect x="12" y="{:.1}" width="12" height="4" fill="{ADHESION_COLOUR}"/><text x="30" y="{:.1}">adhesion</text><rect x="100" y="{:.1}" width="12" height="4" fill="{SLIDING_COLOUR}"/><text x="118" y="{:.1}">sliding</text><rect x="180" y="{:.1}" width="12" height="4" fill="#1f3fbf"/><text x="198" y="{:.1}">separation line x_s(y)</text><text x="12" y="{:.1}">arrows: tangential stress t on the tire, longest {:.3} MPa</text></g>"##,
+        r##"<g font-size="12"><rect x="12" y="{:.1}" width="12" height="4" fill="{ADHESION_COLOUR}"/><text x="30" y="{:.1}">adhesion</text><rect x="100" y="{:.1}" width="12" height="4" fill="{SLIDING_COLOUR}"/><text x="118" y="{:.1}">sliding</text><rect x="180" y="{:.1}" width="12" height="4" fill="#1f3fbf"/><text x="198" y="{:.1}">separation line x_s(y)</text><rect x="360" y="{:.1}" width="12" height="8" fill="{ADHESION_COLOUR}" fill-opacity="0.13" stroke="{ADHESION_COLOUR}"/><text x="378" y="{:.1}">adhesion regions</text><text x="12" y="{:.1}">arrows: tangential stress t on the tire, to scale:</text></g>"##,
         ly - 24.0,
         ly - 20.0,
         ly - 24.0,
         ly - 20.0,
         ly - 24.0,
         ly - 20.0,
+        ly - 26.0,
+        ly - 20.0,
+        ly,
+    );
+    // The key: the longest arrow's length and its stress.
+    let kx = 350.0;
+    let _ = writeln!(
+        s,
+        r##"<path d="M{kx:.1},{:.1} L{:.1},{:.1} M{:.1},{:.1} L{:.1},{:.1} L{:.1},{:.1}" stroke="#333" stroke-width="1.6" fill="none"/><text x="{:.1}" y="{:.1}" font-size="12">{:.3} MPa</text>"##,
+        ly - 4.0,
+        kx + cell,
+        ly - 4.0,
+        kx + cell - (0.3 * cell).clamp(3.0, 7.0),
+        ly - 8.0,
+        kx + cell,
+        ly - 4.0,
+        kx + cell - (0.3 * cell).clamp(3.0, 7.0),
+        ly,
+        kx + cell + 6.0,
         ly,
         tmax / 1e6
     );
     s.push_str("</svg>\n");
     s
+}
+
+/// The path of the adhesion regions' boundary: each interval's ends across its band, and
+/// along each edge between bands the stretches of x that one band adheres on and the other
+/// does not (screen coordinates by `sx`(y) and `sy`(x)).
+fn zone_outline(
+    zones: &[crate::steady::field::ZoneBand],
+    sx: &impl Fn(f64) -> f64,
+    sy: &impl Fn(f64) -> f64,
+) -> String {
+    let mut d = String::new();
+    let mut seg = |(y1, x1): (f64, f64), (y2, x2): (f64, f64)| {
+        let _ = write!(
+            d,
+            "M{:.2},{:.2}L{:.2},{:.2}",
+            sx(y1),
+            sy(x1),
+            sx(y2),
+            sy(x2)
+        );
+    };
+    let inside = |iv: &[(f64, f64)], x: f64| iv.iter().any(|&(lo, hi)| lo < x && x < hi);
+    let none: Vec<(f64, f64)> = Vec::new();
+    for (j, z) in zones.iter().enumerate() {
+        for &(lo, hi) in &z.adhesion {
+            seg((z.y_lo, hi), (z.y_hi, hi));
+            seg((z.y_lo, lo), (z.y_hi, lo));
+        }
+        // The edge below this band (against the band before, or nothing), and the last
+        // band's upper edge.
+        let below = if j == 0 {
+            &none
+        } else {
+            &zones[j - 1].adhesion
+        };
+        let mut edges = vec![(z.y_lo, below, &z.adhesion)];
+        if j + 1 == zones.len() {
+            edges.push((z.y_hi, &z.adhesion, &none));
+        }
+        for (y, p, q) in edges {
+            let mut xs: Vec<f64> = p
+                .iter()
+                .chain(q.iter())
+                .flat_map(|&(l, h)| [l, h])
+                .collect();
+            xs.sort_by(f64::total_cmp);
+            for w in xs.windows(2) {
+                let m = 0.5 * (w[0] + w[1]);
+                if w[1] > w[0] && inside(p, m) != inside(q, m) {
+                    seg((y, w[0]), (y, w[1]));
+                }
+            }
+        }
+    }
+    d
 }
 
 /// `v` with at most 4 decimals, trailing zeros dropped, without a negative zero (the

@@ -55,6 +55,20 @@ pub struct Field {
     pub ny: usize,
     /// The patch totals at the solver's discretization.
     pub result: SteadyResult,
+    /// The adhesion regions, every one (islands included), as bands across the width.
+    pub zones: Vec<ZoneBand>,
+}
+
+/// One band of the patch across the width, y_lo ≤ y ≤ y_hi (m), with the intervals of x
+/// (m) where its line adheres: the pictures draw every adhesion region's boundary from them.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ZoneBand {
+    /// Lower edge of the band, m.
+    pub y_lo: f64,
+    /// Upper edge of the band, m.
+    pub y_hi: f64,
+    /// Adhesion intervals (x_lo, x_hi), m, each x_lo < x_hi.
+    pub adhesion: Vec<(f64, f64)>,
 }
 
 #[derive(Default)]
@@ -112,12 +126,24 @@ pub fn field(
     let mu1 = tire.mu1();
     let mut points = Vec::with_capacity(nx * ny);
     let mut separation = Vec::with_capacity(ny);
+    let mut zones = Vec::with_capacity(ny);
+    let dy = 2.0 * tire.b / ny as f64;
     for j in 0..ny {
         let y = -tire.b + (j as f64 + 0.5) * 2.0 * tire.b / ny as f64;
         let line = make_line(tire, slip, disc, y);
         let mut rec = Recorder::default();
         let lf = solve_line(&line, &mut rec);
         separation.push((y, lf.xs));
+        zones.push(ZoneBand {
+            y_lo: y - 0.5 * dy,
+            y_hi: y + 0.5 * dy,
+            adhesion: rec
+                .adh
+                .iter()
+                .filter(|&&(xa, xe, _)| xa > xe)
+                .map(|&(xa, xe, _)| (xe, xa))
+                .collect(),
+        });
         let x0 = line.x0;
         let lx = slip.sx + slip.phi * y;
         for i in 0..nx {
@@ -158,6 +184,7 @@ pub fn field(
         nx,
         ny,
         result,
+        zones,
     })
 }
 

@@ -24,13 +24,22 @@
 //!   equation for δ ≥ 0, convex and decreasing, solved by Newton from δ = 0 (the closest
 //!   point is not the radial one when kx ≠ ky; this one keeps the stress along the sliding
 //!   velocity, which is what (11.50) says);
-//! * switching (the steady line marcher's state machine): an adhering bristle starts to slide
-//!   where |K e*| ≥ μ0 p (the static limit), and then jumps to μ1 p (11.61); a sliding one
-//!   slides on while |K e*| > μ1 p and adheres again where the trial falls inside the
-//!   kinetic limit, that is where the sliding velocity would reverse;
+//! * switching (the steady line marcher's state machine), both on the bristle's path
+//!   within the step, located to second order: an adhering bristle starts to slide where
+//!   |K e*| ≥ μ0 p (the static limit), at the point of its path where |K e| reaches μ0 p
+//!   (linear interpolation), jumps there to μ1 p along itself (11.61) and slides on over the
+//!   rest of the path (jumping at the node instead loses the stress direction's relaxation
+//!   over that piece: an O(h) error in the whole sliding zone, first order in the cells,
+//!   wherever the stress turns as it slides — spin, or anisotropic K); a line sliding from
+//!   the leading edge starts, anisotropic, on the stable direction of its frozen equation
+//!   (not along K ε: that error decays only like a power of the distance, order ≈ 1); a
+//!   sliding one slides on while its sliding speed (11.68) at the node is positive, and
+//!   otherwise adheres again where the speed, linear along the path, vanishes — so that its
+//!   deflection is continuous in ρ as the re-adhesion point passes either end of the path;
 //! * the carcass (11.51), W dq/ds = W(ρ − σ) with F = W q: F_patch(ρ) − F_n = h W(ρ − σ),
-//!   one 2-vector equation, solved by Newton with the 2 × 2 Jacobian (from the nodes' exact
-//!   derivatives and, with falling friction, the motion of the break points), with
+//!   one 2-vector equation, solved by Newton with the 2 × 2 Jacobian (from the nodes'
+//!   derivatives — exact, or by central differences on the paths that break or re-adhere —
+//!   and, with falling friction, the motion of the break points), with
 //!   backtracking, and the chord iteration with the all-adhesion Jacobian as the fallback;
 //!   the iterations are reported, and the steps whose balance missed its tolerance counted;
 //! * falling friction (μ0 > μ1): the patch force jumps where a bristle passes the static
@@ -69,6 +78,17 @@ pub const DEFAULT_CELLS: usize = super::full_patch::DEFAULT_CELLS;
 /// the jumps of the zone sequence across the width as the steady solver does, and twice the
 /// lines keep the jumps' quadrature error under 2e-4·Fz on the tests' seeded cases.
 pub const DEFAULT_PANELS: usize = 8;
+
+/// The central-difference step of a breaking bristle's de/dρ, relative: ∛ε_mach (the
+/// shader's `FD_R` in f64).
+const FD_STEP: f64 = 6.0554544523933395e-6;
+
+/// A kinetic bristle's step ([`Patch::kinetic_path`]): e (m), and de/dρ where it still
+/// slides (`None` where it adheres again).
+type KineticStep = ([f64; 2], Option<[[f64; 2]; 2]>);
+
+/// Most Newton steps of a leading-edge sliding direction ([`Patch::leading_direction`]).
+const LEADING_NEWTON: usize = 8;
 
 /// Most Newton iterations of the carcass balance per step.
 const MAX_NEWTON: u32 = 60;
@@ -479,6 +499,11 @@ impl Patch {
         let t = [from[0] - h * eps[0], from[1] - h * eps[1]];
         let p = self.p_node[l.at + m];
         let nk = self.norm_k(t);
+        if was_sliding {
+            if let Some((e, sl, d)) = self.kinetic(l, m, from, (eps, phi)) {
+                return (e, sl, t, d, false);
+            }
+        }
         let slide = match (was_sliding, stat) {
             (true, _) | (false, Static::Broke) => nk > self.mu1 * p,
             (false, Static::Break) => nk >= self.mu0 * p && nk > 0.0,
@@ -488,11 +513,21 @@ impl Patch {
             let over = stat == Static::Hold && !was_sliding && nk >= self.mu0 * p && nk > 0.0;
             return (t, false, t, [[-h, 0.0], [0.0, -h]], over);
         }
-        let (e, d) = self.slide(l, m, from, was_sliding, t, nk, eps);
+        let (e, d) = self.slide(l, m, from, was_sliding, t, nk, (eps, phi));
         (e, true, t, d, false)
     }
 
-    /// A sliding node's deflection and de/dρ (see [`Patch::node`]).
+    /// A sliding node's deflection and de/dρ (see [`Patch::node`]). `eps` is ε at the step's
+    /// midpoint, `phi` the spin (ε varies along the path as −x̂ φ in y).
+    ///
+    /// A bristle that adhered at node m − 1 breaks on its way: at the point x_s of its path
+    /// where |K e| reaches μ0 p (linear interpolation of |K e| − μ0 p between the bristle at
+    /// node m − 1 and its trial: second order), its deflection there e_s = e_{m−1} − θh ε
+    /// (exact, ε at the partial path's midpoint) jumps along itself onto the kinetic limit
+    /// (11.61), and slides on from x_s to node m by the sliding update over the rest of the
+    /// path. (Jumping at node m instead would lose the direction's relaxation over x_s → x_m,
+    /// an O(h) error in the whole sliding zone behind — first order in the cells — wherever
+    /// the stress turns as it slides: spin or anisotropic K with μ0 > μ1.)
     #[allow(
         clippy::too_many_arguments,
         reason = "the node, its bristle and its trial"
@@ -505,7 +540,7 @@ impl Patch {
         was_sliding: bool,
         t: [f64; 2],
         nk: f64,
-        eps: [f64; 2],
+        (eps, phi): ([f64; 2], f64),
     ) -> ([f64; 2], [[f64; 2]; 2]) {
         let h = self.h;
         let p = self.p_node[l.at + m];
@@ -513,22 +548,42 @@ impl Patch {
         if c <= 0.0 {
             return ([0.0; 2], [[0.0; 2]; 2]);
         }
+        let xm = self.x(l, m - 1) - 0.5 * h;
         if was_sliding && self.k[0] == self.k[1] {
-            if let Some(r) = self.relax(l, m, from, eps, c) {
+            if let Some(r) = self.relax(from, eps, self.dtau_node[l.at + m], c) {
                 return r;
             }
         }
         if was_sliding {
-            if let Some(e) = self.relax_general(l, m, from, eps, c) {
+            let dtau = self.dtau_node[l.at + m];
+            if let Some(e) = self.relax_general(l, from, eps, (xm, dtau), c) {
                 // The derivative of the implicit return stands in for the update's (the
                 // carcass Newton then converges linearly, in a few more iterations).
                 let (_, d) = self.project(t, c);
                 return (e, d.map(|r| r.map(|v| -h * v)));
             }
         }
-        if !was_sliding && self.k[0] != self.k[1] {
-            // Adhesion → sliding: the deflection jumps along itself onto the kinetic limit,
-            // e → (μ1 p / |K e*|) e* (11.61), keeping the stress's direction.
+        if !was_sliding {
+            if let Some(e) = self.break_on_path(l, m, from, (eps, phi), c) {
+                // de/dρ by central differences in ε (ρ enters ε alone), step ∛ε_mach
+                // relative: the path's break point, jump and relaxation all move with ρ.
+                let dl = FD_STEP * eps[0].hypot(eps[1]).max(1e-2);
+                let at = |j: usize, sg: f64| {
+                    let mut ej = eps;
+                    ej[j] += sg * dl;
+                    self.break_on_path(l, m, from, (ej, phi), c)
+                };
+                let mut d = [[0.0; 2]; 2];
+                for j in 0..2 {
+                    if let (Some(a), Some(b)) = (at(j, 1.0), at(j, -1.0)) {
+                        for (row, (ai, bi)) in d.iter_mut().zip(a.iter().zip(&b)) {
+                            row[j] = (ai - bi) / (2.0 * dl);
+                        }
+                    }
+                }
+                return (e, d);
+            }
+            // The jump along the trial at node m, e → (μ1 p/|K e*|) e* (11.61).
             let s = c / nk;
             let kt = [self.k[0] * t[0], self.k[1] * t[1]];
             // d(s e*)/de* = s (I − e* (Kᵀ K e*)ᵀ / |K e*|²).
@@ -543,11 +598,185 @@ impl Patch {
         (e, d.map(|r| r.map(|v| -h * v)))
     }
 
+    /// A bristle that slid at node m − 1 (see [`Patch::kinetic_path`]): (e, whether it
+    /// still slides, de/dρ); `None` where the sliding update has no direction (the node
+    /// rule then decides: it slides while |K e*| > μ1 p).
+    #[allow(clippy::type_complexity, reason = "a node's state and derivative")]
+    fn kinetic(
+        &self,
+        l: &Line,
+        m: usize,
+        from: [f64; 2],
+        (eps, phi): ([f64; 2], f64),
+    ) -> Option<([f64; 2], bool, [[f64; 2]; 2])> {
+        let (e, sliding) = self.kinetic_path(l, m, from, (eps, phi))?;
+        if let Some(d) = sliding {
+            return Some((e, true, d));
+        }
+        // de/dρ by central differences in ε, as at a break.
+        let dl = FD_STEP * eps[0].hypot(eps[1]).max(1e-2);
+        let mut d = [[-self.h, 0.0], [0.0, -self.h]];
+        for j in 0..2 {
+            let at = |sg: f64| {
+                let mut ej = eps;
+                ej[j] += sg * dl;
+                self.kinetic_path(l, m, from, (ej, phi))
+            };
+            if let (Some((a, None)), Some((b, None))) = (at(1.0), at(-1.0)) {
+                for (row, (ai, bi)) in d.iter_mut().zip(a.iter().zip(&b)) {
+                    row[j] = (ai - bi) / (2.0 * dl);
+                }
+            }
+        }
+        Some((e, false, d))
+    }
+
+    /// The sliding speed of a bristle on the kinetic limit, e = μ1 p K⁻¹u:
+    /// v = −(ε·u + μ1 p_s uᵀK⁻¹u + μ1 f(θ) uᵀK⁻¹u⊥) (the sliding velocity −(e_s + ε) along
+    /// u, f = dθ/dτ of [`Patch::theta_rate`]; isotropic −(ε·u + μ1 p_s/k)), m/m; `None` where
+    /// e = 0.
+    fn speed(&self, e: [f64; 2], eps: [f64; 2], ps: f64) -> Option<f64> {
+        let [kx, ky] = self.k;
+        let ke = [kx * e[0], ky * e[1]];
+        let n = ke[0].hypot(ke[1]);
+        if n.is_nan() || n <= 0.0 {
+            return None;
+        }
+        let u = [ke[0] / n, ke[1] / n];
+        if kx == ky {
+            return Some(-(eps[0] * u[0] + eps[1] * u[1] + self.mu1 * ps / kx));
+        }
+        let up = [-u[1], u[0]];
+        let kuu = u[0] * u[0] / kx + u[1] * u[1] / ky;
+        let kup = u[0] * up[0] / kx + u[1] * up[1] / ky;
+        let f = self.theta_rate(ke[1].atan2(ke[0]), eps, ps).0;
+        Some(-(eps[0] * u[0] + eps[1] * u[1] + self.mu1 * (ps * kuu + f * kup)))
+    }
+
+    /// The step of a bristle that slid at node m − 1: it slides on the kinetic limit along
+    /// its path (the sliding update) while its sliding speed ([`Patch::speed`]) stays
+    /// positive; where the speed at node m is not, it adheres again (11.68) at the point
+    /// x_r of its path where the speed, linear between the path's ends, vanishes: slides
+    /// from x_{m−1} to x_r, then adheres, e = e(x_r) − (x_r − x_m) ε. (The deflection is
+    /// continuous in ρ as the re-adhesion point passes either end — the balance then has a
+    /// root — and x_r is placed to second order.) (e, whether it still slides); `None`
+    /// where the sliding update has no direction.
+    fn kinetic_path(
+        &self,
+        l: &Line,
+        m: usize,
+        from: [f64; 2],
+        (eps, phi): ([f64; 2], f64),
+    ) -> Option<KineticStep> {
+        let h = self.h;
+        let p = self.p_node[l.at + m];
+        let c = self.mu1 * p;
+        if c <= 0.0 {
+            return None;
+        }
+        let (xa, xb) = (self.x(l, m - 1), self.x(l, m));
+        let xm = xa - 0.5 * h;
+        let eps_at = |x: f64| [eps[0], eps[1] - (x - xm) * phi];
+        let ps_at = |x: f64| 2.0 * self.p0 * x / (l.x0 * l.x0);
+        let iso = self.k[0] == self.k[1];
+        // The whole path sliding: the sliding update and its de/dρ.
+        let dtau = self.dtau_node[l.at + m];
+        let (e, d) = if iso {
+            self.relax(from, eps, dtau, c)?
+        } else {
+            let e = self.relax_general(l, from, eps, (xm, dtau), c)?;
+            let t = [from[0] - h * eps[0], from[1] - h * eps[1]];
+            // The implicit return's derivative stands in for the update's.
+            let (_, d) = self.project(t, c);
+            (e, d.map(|r| r.map(|v| -h * v)))
+        };
+        let vb = self.speed(e, eps_at(xb), ps_at(xb))?;
+        if vb > 0.0 {
+            return Some((e, Some(d)));
+        }
+        let va = self.speed(from, eps_at(xa), ps_at(xa))?;
+        let th = if va > 0.0 {
+            (va / (va - vb)).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        let xr = xa - th * h;
+        let er = if th > 0.0 {
+            let (mid, dt) = (0.5 * (xa + xr), self.tau_between(l, xa, xr));
+            let cr = self.mu1 * self.p(l, xr);
+            if iso {
+                self.relax(from, eps_at(mid), dt, cr)?.0
+            } else {
+                self.relax_general(l, from, eps_at(mid), (mid, dt), cr)?
+            }
+        } else {
+            from
+        };
+        let ea = eps_at(0.5 * (xr + xb));
+        Some(([er[0] - (xr - xb) * ea[0], er[1] - (xr - xb) * ea[1]], None))
+    }
+
+    /// τ = ∫ ds/p from x1 to x2 < x1 on line `l` (exact: (x0/p0) artanh), m/Pa.
+    fn tau_between(&self, l: &Line, x1: f64, x2: f64) -> f64 {
+        let at = |x: f64| (x / l.x0).clamp(-1.0 + 1e-15, 1.0 - 1e-15).atanh();
+        l.x0 / self.p0 * (at(x1) - at(x2))
+    }
+
+    /// The deflection at node m of a bristle that adhered at node m − 1 and breaks on its
+    /// way (see [`Patch::slide`]); `None` where its deflection at the break is 0.
+    fn break_on_path(
+        &self,
+        l: &Line,
+        m: usize,
+        from: [f64; 2],
+        (eps, phi): ([f64; 2], f64),
+        c: f64,
+    ) -> Option<[f64; 2]> {
+        let h = self.h;
+        let (xa, xb) = (self.x(l, m - 1), self.x(l, m));
+        let xm = xa - 0.5 * h;
+        let eps_at = |x: f64| [eps[0], eps[1] - (x - xm) * phi];
+        let ga = self.norm_k(from) - self.mu0 * self.p_node[l.at + m - 1];
+        let e1 = eps_at(xm);
+        let t = [from[0] - h * e1[0], from[1] - h * e1[1]];
+        let gb = self.norm_k(t) - self.mu0 * self.p_node[l.at + m];
+        let th = if gb > ga {
+            (ga / (ga - gb)).clamp(0.0, 1.0)
+        } else {
+            1.0
+        };
+        let xs = xa - th * h;
+        let es = eps_at(xa - 0.5 * th * h);
+        let e_s = [from[0] - th * h * es[0], from[1] - th * h * es[1]];
+        let ns = self.norm_k(e_s);
+        if ns.is_nan() || ns <= 0.0 {
+            // Sliding from the leading edge (e = 0 there): the direction sits on the stable
+            // equilibrium of its frozen equation, where it started at τ = −∞ (anisotropic;
+            // the isotropic one, −ε, is the trial's).
+            let ps = 2.0 * self.p0 * xm / (l.x0 * l.x0);
+            let th = self.leading_direction(e1, ps)?;
+            let (sn, cs) = th.sin_cos();
+            return Some([c * cs / self.k[0], c * sn / self.k[1]]);
+        }
+        let j = self.mu1 * self.p(l, xs) / ns;
+        let e_j = [j * e_s[0], j * e_s[1]];
+        if th >= 1.0 {
+            return Some(e_j);
+        }
+        let dtau = self.tau_between(l, xs, xb);
+        let x2 = 0.5 * (xs + xb);
+        let e2 = eps_at(x2);
+        if self.k[0] == self.k[1] {
+            self.relax(e_j, e2, dtau, c).map(|r| r.0)
+        } else {
+            self.relax_general(l, e_j, e2, (x2, dtau), c)
+        }
+    }
+
     /// τ = ∫ ds/p over the step from node m − 1 to node m of line `l` (exact for the
     /// parabolic pressure: (x0/p0) [artanh(x/x0)] between the nodes), m/Pa.
     fn dtau(&self, l: &Line, m: usize) -> f64 {
-        let at = |x: f64| (x / l.x0).clamp(-1.0 + 1e-15, 1.0 - 1e-15).atanh();
-        l.x0 / self.p0 * (at(self.x(l, m - 1)) - at(self.x(l, m)))
+        self.tau_between(l, self.x(l, m - 1), self.x(l, m))
     }
 
     /// A sliding bristle's step on the isotropic tire, exact for ε frozen at the step's
@@ -557,10 +786,9 @@ impl Patch {
     /// e = (μ1 p/k) u(θ). Returns e and de/dρ; `None` where ε or the old deflection is 0.
     fn relax(
         &self,
-        l: &Line,
-        m: usize,
         from: [f64; 2],
         eps: [f64; 2],
+        dtau: f64,
         c: f64,
     ) -> Option<([f64; 2], [[f64; 2]; 2])> {
         let k = self.k[0];
@@ -568,7 +796,6 @@ impl Patch {
         if !(ne > 0.0 && from[0].hypot(from[1]) > 0.0) {
             return None;
         }
-        let dtau = self.dtau_node[l.at + m];
         let te = eps[1].atan2(eps[0]);
         let th0 = from[1].atan2(from[0]);
         let wrap = |a: f64| {
@@ -618,19 +845,43 @@ impl Patch {
         (-num / den, -(dnum * den - num * dden) / (den * den))
     }
 
+    /// The anisotropic stress direction of a bristle that slides from the leading edge: the
+    /// stable root θ* of f(θ) = 0 ([`Patch::theta_rate`], f'(θ*) < 0) with ε and p_s frozen,
+    /// by Newton from the stress of the trial's direction K(−ε) (at most [`LEADING_NEWTON`]
+    /// steps, which the GPU kernel unrolls); `None` on the isotropic tire, where ε = 0, or
+    /// where Newton leaves the stable branch or does not converge.
+    fn leading_direction(&self, eps: [f64; 2], ps: f64) -> Option<f64> {
+        if self.k[0] == self.k[1] || eps[0].hypot(eps[1]) <= 0.0 {
+            return None;
+        }
+        let mut th = (-self.k[1] * eps[1]).atan2(-self.k[0] * eps[0]);
+        for _ in 0..LEADING_NEWTON {
+            let (f, j) = self.theta_rate(th, eps, ps);
+            if j.is_nan() || j >= 0.0 {
+                return None;
+            }
+            let d = (-f / j).clamp(-0.5, 0.5);
+            th += d;
+            if d.abs() <= 1e-14 {
+                return Some(th);
+            }
+        }
+        None
+    }
+
     /// A sliding bristle's step on the anisotropic tire: the stress direction θ obeys, in
     /// τ = ∫ ds/p, dθ/dτ = f(θ) = −(u⊥·ε + μ1 p_s u⊥ᵀK⁻¹u)/(μ1 u⊥ᵀK⁻¹u⊥) (from
     /// e = μ1 p K⁻¹u with the sliding velocity −(e_s + ε) along u; p_s = dp/ds), with ε and
-    /// p_s frozen at the step's midpoint; one exponential Rosenbrock–Euler step
+    /// p_s frozen at the midpoint `xm` of the path (over `dtau`); one exponential Rosenbrock–Euler step
     /// θ ← θ + Δτ φ1(J Δτ) f(θ), J = f'(θ) (second order; at a large J Δτ it lands on the
     /// stable direction, like the isotropic update); then e = μ1 p K⁻¹u(θ). `None` where
     /// the old deflection is 0.
     fn relax_general(
         &self,
         l: &Line,
-        m: usize,
         from: [f64; 2],
         eps: [f64; 2],
+        (xm, dtau): (f64, f64),
         c: f64,
     ) -> Option<[f64; 2]> {
         let [kx, ky] = self.k;
@@ -638,9 +889,7 @@ impl Patch {
         if ke[0].hypot(ke[1]) <= 0.0 {
             return None;
         }
-        let xm = self.x(l, m - 1) - 0.5 * self.h;
         let ps = 2.0 * self.p0 * xm / (l.x0 * l.x0);
-        let dtau = self.dtau_node[l.at + m];
         let th0 = ke[1].atan2(ke[0]);
         let (f0, jac) = self.theta_rate(th0, eps, ps);
         let z = jac * dtau;
