@@ -72,32 +72,8 @@ fn snapshot_svg(tire: &bristle::model::Tire, tr: &GeneralTrace, snap: &Snapshot)
         }
     }
     rows.sort_by(|a, b| a[0].y.total_cmp(&b[0].y));
-    let nx = 25;
-    let ny = ((nx as f64 * tire.b / tire.a).round() as usize).clamp(6, 40);
-    let mut points = Vec::new();
-    for j in 0..ny {
-        let y = -tire.b + (j as f64 + 0.5) * 2.0 * tire.b / ny as f64;
-        let Some(r) = rows
-            .iter()
-            .min_by(|a, b| (a[0].y - y).abs().total_cmp(&(b[0].y - y).abs()))
-        else {
-            continue;
-        };
-        let x0 = r[0].x;
-        let mut last = usize::MAX;
-        for i in 0..nx {
-            let x = -x0 + (i as f64 + 0.5) * 2.0 * x0 / nx as f64;
-            let m = r
-                .iter()
-                .enumerate()
-                .min_by(|a, b| (a.1.x - x).abs().total_cmp(&(b.1.x - x).abs()))
-                .map_or(0, |(m, _)| m);
-            if m != last {
-                points.push(r[m]);
-                last = m;
-            }
-        }
-    }
+    let (nx, ny) = (25, ((25.0 * tire.b / tire.a).round() as usize).clamp(6, 40));
+    let points = display_points(&rows, tire, (nx, ny));
     let mut separation = Vec::new();
     let mut zones = Vec::new();
     for (j, r) in rows.iter().enumerate() {
@@ -156,6 +132,40 @@ fn snapshot_svg(tire: &bristle::model::Tire, tr: &GeneralTrace, snap: &Snapshot)
         ),
         1,
     )
+}
+
+/// The arrows of a snapshot on a display grid of `nx` × `ny` samples: each display row the
+/// nearest line of `rows` (y ascending), each sample its nearest node.
+fn display_points(
+    rows: &[Vec<bristle::steady::field::FieldPoint>],
+    tire: &bristle::model::Tire,
+    (nx, ny): (usize, usize),
+) -> Vec<bristle::steady::field::FieldPoint> {
+    let mut points = Vec::new();
+    for j in 0..ny {
+        let y = -tire.b + (j as f64 + 0.5) * 2.0 * tire.b / ny as f64;
+        let Some(r) = rows
+            .iter()
+            .min_by(|a, b| (a[0].y - y).abs().total_cmp(&(b[0].y - y).abs()))
+        else {
+            continue;
+        };
+        let x0 = r[0].x;
+        let mut last = usize::MAX;
+        for i in 0..nx {
+            let x = -x0 + (i as f64 + 0.5) * 2.0 * x0 / nx as f64;
+            let m = r
+                .iter()
+                .enumerate()
+                .min_by(|a, b| (a.1.x - x).abs().total_cmp(&(b.1.x - x).abs()))
+                .map_or(0, |(m, _)| m);
+            if m != last {
+                points.push(r[m]);
+                last = m;
+            }
+        }
+    }
+    points
 }
 
 /// The adhesion intervals (x_lo, x_hi) of one line's nodes (x descending from the leading

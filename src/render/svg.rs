@@ -143,21 +143,7 @@ pub fn field_svg(tire: &Tire, slip: &Slip, field: &Field) -> String {
         sy(a) - 14.0
     );
     ticks(&mut s, (a, b), scale, (cx, cy));
-    // The adhesion regions, shaded.
-    let _ = writeln!(s, r#"<g fill="{ADHESION_COLOUR}" fill-opacity="0.13">"#);
-    for z in &field.zones {
-        for &(lo, hi) in &z.adhesion {
-            let _ = writeln!(
-                s,
-                r#"<rect x="{:.2}" y="{:.2}" width="{:.2}" height="{:.2}"/>"#,
-                sx(z.y_hi),
-                sy(hi),
-                (z.y_hi - z.y_lo) * scale,
-                (hi - lo) * scale
-            );
-        }
-    }
-    let _ = writeln!(s, "</g>");
+    zone_shading(&mut s, &field.zones, (&sx, &sy), scale);
     // Arrows: length proportional to |t|, the largest one cell long.
     let tmax = field
         .points
@@ -212,8 +198,14 @@ pub fn field_svg(tire: &Tire, slip: &Slip, field: &Field) -> String {
         r##"<polyline points="{}" fill="none" stroke="#1f3fbf" stroke-width="2"/>"##,
         sep.join(" ")
     );
-    // Legend.
-    let ly = h - 16.0;
+    legend(&mut s, h - 16.0, cell, tmax);
+    s.push_str("</svg>\n");
+    s
+}
+
+/// The legend below the patch (`ly` its last line, px) and the arrows' key: an arrow
+/// `cell` px long, the longest one's stress `tmax` (Pa).
+fn legend(s: &mut String, ly: f64, cell: f64, tmax: f64) {
     let _ = writeln!(
         s,
         r##"<g font-size="12"><rect x="12" y="{:.1}" width="12" height="4" fill="{ADHESION_COLOUR}"/><text x="30" y="{:.1}">adhesion</text><rect x="100" y="{:.1}" width="12" height="4" fill="{SLIDING_COLOUR}"/><text x="118" y="{:.1}">sliding</text><rect x="180" y="{:.1}" width="12" height="4" fill="#1f3fbf"/><text x="198" y="{:.1}">separation line x_s(y)</text><rect x="360" y="{:.1}" width="12" height="8" fill="{ADHESION_COLOUR}" fill-opacity="0.13" stroke="{ADHESION_COLOUR}"/><text x="378" y="{:.1}">adhesion regions</text><text x="12" y="{:.1}">arrows: tangential stress t on the tire, to scale:</text></g>"##,
@@ -245,8 +237,30 @@ pub fn field_svg(tire: &Tire, slip: &Slip, field: &Field) -> String {
         ly,
         tmax / 1e6
     );
-    s.push_str("</svg>\n");
-    s
+}
+
+/// The adhesion regions shaded, band by band (screen coordinates by `sx`(y) and `sy`(x),
+/// `scale` px per m).
+fn zone_shading(
+    s: &mut String,
+    zones: &[crate::steady::field::ZoneBand],
+    (sx, sy): (&impl Fn(f64) -> f64, &impl Fn(f64) -> f64),
+    scale: f64,
+) {
+    let _ = writeln!(s, r#"<g fill="{ADHESION_COLOUR}" fill-opacity="0.13">"#);
+    for z in zones {
+        for &(lo, hi) in &z.adhesion {
+            let _ = writeln!(
+                s,
+                r#"<rect x="{:.2}" y="{:.2}" width="{:.2}" height="{:.2}"/>"#,
+                sx(z.y_hi),
+                sy(hi),
+                (z.y_hi - z.y_lo) * scale,
+                (hi - lo) * scale
+            );
+        }
+    }
+    let _ = writeln!(s, "</g>");
 }
 
 /// The path of the adhesion regions' boundary: each interval's ends across its band, and
