@@ -148,6 +148,21 @@ fn p_at(ln: Line, x: real) -> real {
     return max(p0 * (1.0 - r * r), 0.0);
 }
 
+// p_s = dp/ds at x on line ln (Patch::ps), Pa/m.
+fn ps_at(ln: Line, x: real) -> real {
+    return 2.0 * p0 * x / (ln.x0 * ln.x0);
+}
+
+// ε at x on a bristle's path from ε at the step's midpoint xm (eps_along).
+fn eps_at(eps: vec2<real>, phi: real, xm: real, x: real) -> vec2<real> {
+    return vec2<real>(eps.x, eps.y - (x - xm) * phi);
+}
+
+// τ = ∫ ds/p from x1 to x2 < x1 on line ln (Patch::tau_between), m/Pa.
+fn tau_between(ln: Line, x1: real, x2: real) -> real {
+    return (ln.x0 / p0) * (atanh_c(x1 / ln.x0) - atanh_c(x2 / ln.x0));
+}
+
 // artanh(u), u clamped inside (−1, 1) (Patch::dtau's).
 fn atanh_c(u: real) -> real {
     let v = clamp(u, -ATANH_LIM_R, ATANH_LIM_R);
@@ -262,47 +277,54 @@ fn node(ln: Line, l: u32, m: u32, e_from: vec2<real>, was: bool, stat: u32, rho:
     if (c <= 0.0) {
         return Node(vec2<real>(0.0, 0.0), t, vec4<real>(0.0, 0.0, 0.0, 0.0), true, false);
     }
-    let dtau = RO[P.dtau_at + l * P.stride + m];
-    if (was && P.aniso == 0u) {
-        let r = relax_iso(e_from, eps, dtau, c);
-        if (r.ok) { return Node(r.e, t, r.d, true, false); }
-    }
-    if (was) {
-        let r = relax_aniso(ln, e_from, eps, xm, dtau, c);
-        if (r.ok) {
-            // The implicit return's derivative stands in for the update's.
-            let pr = project(t, c);
-            return Node(r.e, t, -h * pr.d, true, false);
-        }
-    }
     if (!was) {
-        // Adhesion → sliding on the bristle's path (Patch::slide); the jump's derivative
-        // (along e* at node m) stands in for the path's.
+        // Adhesion → sliding on the bristle's path (Patch::slide).
+        let r = break_on_path(ln, l, m, e_from, eps, phi, c);
+        if (r.ok) {
+            let z4 = vec4<real>(0.0, 0.0, 0.0, 0.0);
+            return Node(r.e, t, path_jacobian(0u, ln, l, m, e_from, eps, phi, c, z4), true, false);
+        }
+        // The jump along e* at node m (11.61).
         let s = c / nk;
         let kt = vec2<real>(kx * t.x, ky * t.y);
         let g = vec2<real>(kx * kt.x, ky * kt.y) / (nk * nk);
         let d = vec4<real>(s * (1.0 - t.x * g.x), -s * t.x * g.y,
                            -s * t.y * g.x, s * (1.0 - t.y * g.y));
-        let r = break_on_path(ln, l, m, e_from, eps, phi, c);
-        if (r.ok) {
-            // de/dρ by central differences in ε (Patch::slide).
-            let dl = FD_R * max(len_r(eps), 1e-2);
-            // No loop: llvmpipe caps the loop work of an invocation.
-            var fd = vec4<real>(0.0, 0.0, 0.0, 0.0);
-            let dx = vec2<real>(dl, 0.0);
-            let dy = vec2<real>(0.0, dl);
-            let ax = break_on_path(ln, l, m, e_from, eps + dx, phi, c);
-            let bx = break_on_path(ln, l, m, e_from, eps - dx, phi, c);
-            if (ax.ok && bx.ok) { let col = (ax.e - bx.e) / (2.0 * dl); fd.x = col.x; fd.z = col.y; }
-            let ay = break_on_path(ln, l, m, e_from, eps + dy, phi, c);
-            let by = break_on_path(ln, l, m, e_from, eps - dy, phi, c);
-            if (ay.ok && by.ok) { let col = (ay.e - by.e) / (2.0 * dl); fd.y = col.x; fd.w = col.y; }
-            return Node(r.e, t, fd, true, false);
-        }
         return Node(s * t, t, -h * d, true, false);
     }
+    // A sliding bristle whose update has no direction (kinetic gave none): the implicit
+    // return onto the kinetic limit.
     let pr = project(t, c);
     return Node(pr.e, t, -h * pr.d, true, false);
+}
+
+// The end of a bristle's path with ε = `eps` (xy; z 1 where it has one): `kind` 0 the
+// path that breaks (break_on_path), 1 the one that adheres again (kinetic_path, where it
+// does). WGSL has no closures: path_jacobian's central differences go through this.
+fn path_end(kind: u32, ln: Line, l: u32, m: u32, e_from: vec2<real>, eps: vec2<real>, phi: real, c: real) -> vec3<real> {
+    if (kind == 0u) {
+        let r = break_on_path(ln, l, m, e_from, eps, phi, c);
+        return vec3<real>(r.e, select(real(0.0), real(1.0), r.ok));
+    }
+    let k = kinetic_path(ln, l, m, e_from, eps, phi);
+    return vec3<real>(k.e, select(real(0.0), real(1.0), k.ok && !k.sliding));
+}
+
+// de/dρ of a path's end by central differences in ε (central_difference): row-major, a
+// column where either side has no end keeps `base`'s. No loop: llvmpipe caps the loop work
+// of an invocation.
+fn path_jacobian(kind: u32, ln: Line, l: u32, m: u32, e_from: vec2<real>, eps: vec2<real>, phi: real, c: real, base: vec4<real>) -> vec4<real> {
+    let dl = FD_R * max(len_r(eps), 1e-2);
+    var fd = base;
+    let dx = vec2<real>(dl, 0.0);
+    let dy = vec2<real>(0.0, dl);
+    let ax = path_end(kind, ln, l, m, e_from, eps + dx, phi, c);
+    let bx = path_end(kind, ln, l, m, e_from, eps - dx, phi, c);
+    if (ax.z == 1.0 && bx.z == 1.0) { let col = (ax.xy - bx.xy) / (2.0 * dl); fd.x = col.x; fd.z = col.y; }
+    let ay = path_end(kind, ln, l, m, e_from, eps + dy, phi, c);
+    let by = path_end(kind, ln, l, m, e_from, eps - dy, phi, c);
+    if (ay.z == 1.0 && by.z == 1.0) { let col = (ay.xy - by.xy) / (2.0 * dl); fd.y = col.x; fd.w = col.y; }
+    return fd;
 }
 
 struct Kin {
@@ -317,25 +339,7 @@ struct Kin {
 fn kinetic(ln: Line, l: u32, m: u32, e_from: vec2<real>, eps: vec2<real>, phi: real) -> Kin {
     let k = kinetic_path(ln, l, m, e_from, eps, phi);
     if (!k.ok || k.sliding) { return k; }
-    let dl = FD_R * max(len_r(eps), 1e-2);
-    // No loop: llvmpipe caps the loop work of an invocation.
-    var fd = vec4<real>(-h, 0.0, 0.0, -h);
-    let dx = vec2<real>(dl, 0.0);
-    let dy = vec2<real>(0.0, dl);
-    let ax = kinetic_path(ln, l, m, e_from, eps + dx, phi);
-    let bx = kinetic_path(ln, l, m, e_from, eps - dx, phi);
-    if (ax.ok && !ax.sliding && bx.ok && !bx.sliding) {
-        let col = (ax.e - bx.e) / (2.0 * dl);
-        fd.x = col.x;
-        fd.z = col.y;
-    }
-    let ay = kinetic_path(ln, l, m, e_from, eps + dy, phi);
-    let by = kinetic_path(ln, l, m, e_from, eps - dy, phi);
-    if (ay.ok && !ay.sliding && by.ok && !by.sliding) {
-        let col = (ay.e - by.e) / (2.0 * dl);
-        fd.y = col.x;
-        fd.w = col.y;
-    }
+    let fd = path_jacobian(1u, ln, l, m, e_from, eps, phi, 0.0, vec4<real>(-h, 0.0, 0.0, -h));
     return Kin(k.e, fd, false, true);
 }
 
@@ -369,16 +373,18 @@ fn kinetic_path(ln: Line, l: u32, m: u32, e_from: vec2<real>, eps: vec2<real>, p
         r = relax_iso(e_from, eps, dtau, c);
     } else {
         r = relax_aniso(ln, e_from, eps, xm, dtau, c);
-        let pr = project(e_from - h * eps, c);
-        r.d = -h * pr.d;
     }
     if (!r.ok) { return Kin(z2, z4, false, false); }
-    let ps_b = 2.0 * p0 * xb / (ln.x0 * ln.x0);
-    let vb = speed(r.e, vec2<real>(eps.x, eps.y - (xb - xm) * phi), ps_b);
+    let vb = speed(r.e, eps_at(eps, phi, xm, xb), ps_at(ln, xb));
     if (vb.y == 0.0) { return Kin(z2, z4, false, false); }
-    if (vb.x > 0.0) { return Kin(r.e, r.d, true, true); }
-    let ps_a = 2.0 * p0 * xa / (ln.x0 * ln.x0);
-    let va = speed(e_from, vec2<real>(eps.x, eps.y - (xa - xm) * phi), ps_a);
+    if (vb.x > 0.0) {
+        if (P.aniso == 1u) {
+            // The implicit return's derivative stands in for the update's.
+            r.d = -h * project(e_from - h * eps, c).d;
+        }
+        return Kin(r.e, r.d, true, true);
+    }
+    let va = speed(e_from, eps_at(eps, phi, xm, xa), ps_at(ln, xa));
     if (va.y == 0.0) { return Kin(z2, z4, false, false); }
     var th: real = 0.0;
     if (va.x > 0.0) { th = clamp(va.x / (va.x - vb.x), 0.0, 1.0); }
@@ -386,16 +392,15 @@ fn kinetic_path(ln: Line, l: u32, m: u32, e_from: vec2<real>, eps: vec2<real>, p
     var er = e_from;
     if (th > 0.0) {
         let mid = 0.5 * (xa + xr);
-        let dt = (ln.x0 / p0) * (atanh_c(xa / ln.x0) - atanh_c(xr / ln.x0));
+        let dt = tau_between(ln, xa, xr);
         let cr = mu1 * p_at(ln, xr);
-        let em = vec2<real>(eps.x, eps.y - (mid - xm) * phi);
+        let em = eps_at(eps, phi, xm, mid);
         var q: Relaxed;
         if (P.aniso == 0u) { q = relax_iso(e_from, em, dt, cr); } else { q = relax_aniso(ln, e_from, em, mid, dt, cr); }
         if (!q.ok) { return Kin(z2, z4, false, false); }
         er = q.e;
     }
-    let x2 = 0.5 * (xr + xb);
-    let ea = vec2<real>(eps.x, eps.y - (x2 - xm) * phi);
+    let ea = eps_at(eps, phi, xm, 0.5 * (xr + xb));
     return Kin(er - (xr - xb) * ea, z4, false, true);
 }
 
@@ -442,7 +447,7 @@ fn relax_aniso(ln: Line, e_from: vec2<real>, eps: vec2<real>, xm: real, dtau: re
     let ke = vec2<real>(kx * e_from.x, ky * e_from.y);
     let z4 = vec4<real>(0.0, 0.0, 0.0, 0.0);
     if (!(len_r(ke) > 0.0)) { return Relaxed(vec2<real>(0.0, 0.0), z4, false); }
-    let ps = 2.0 * p0 * xm / (ln.x0 * ln.x0);
+    let ps = ps_at(ln, xm);
     let th0 = atan2_r(ke.y, ke.x);
     let fr = theta_rate(th0, eps, ps);
     let th = th0 + dtau * phi1(fr.y * dtau) * fr.x;
@@ -491,20 +496,19 @@ fn break_on_path(ln: Line, l: u32, m: u32, e_from: vec2<real>, eps: vec2<real>, 
     var th: real = 1.0;
     if (gb > ga) { th = clamp(ga / (ga - gb), 0.0, 1.0); }
     let xs = xa - th * h;
-    let es = vec2<real>(eps.x, eps.y + 0.5 * th * h * phi - 0.5 * h * phi);
+    let es = eps_at(eps, phi, xm, xa - 0.5 * th * h);
     let e_s = e_from - th * h * es;
     let ns = norm_k(e_s);
     if (!(ns > 0.0)) {
-        let ps = 2.0 * p0 * xm / (ln.x0 * ln.x0);
-        let ld = leading_direction(eps, ps);
+        let ld = leading_direction(eps, ps_at(ln, xm));
         if (ld.y == 0.0) { return Relaxed(vec2<real>(0.0, 0.0), z4, false); }
         return Relaxed(vec2<real>(c * cos_r(ld.x) / kx, c * sin_r(ld.x) / ky), z4, true);
     }
     let e_j = (mu1 * p_at(ln, xs) / ns) * e_s;
     if (th >= 1.0) { return Relaxed(e_j, z4, true); }
-    let dtau = (ln.x0 / p0) * (atanh_c(xs / ln.x0) - atanh_c(xb / ln.x0));
+    let dtau = tau_between(ln, xs, xb);
     let x2 = 0.5 * (xs + xb);
-    let e2 = vec2<real>(eps.x, eps.y - (x2 - xm) * phi);
+    let e2 = eps_at(eps, phi, xm, x2);
     if (P.aniso == 0u) { return relax_iso(e_j, e2, dtau, c); }
     return relax_aniso(ln, e_j, e2, x2, dtau, c);
 }
@@ -673,7 +677,7 @@ fn break_point_jacobian(ln: Line, ea: vec2<real>, tb: vec2<real>, ga: real, gb: 
     let dgb = -h * k2 * tb / nb;
     let dxs = (xb - xa) * (ga * dgb - gb * dga) / ((gb - ga) * (gb - ga));
     let ps = p_at(ln, xs);
-    let dp = -2.0 * p0 * xs / (ln.x0 * ln.x0);
+    let dp = -ps_at(ln, xs);
     let dfdx = -0.5 * (kmul(ea) + mu0 * ps * u) + 0.5 * (xa - xs) * mu0 * dp * u + mu1 * ps * u;
     return vec4<real>(dfdx.x * dxs.x, dfdx.x * dxs.y, dfdx.y * dxs.x, dfdx.y * dxs.y);
 }

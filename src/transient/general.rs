@@ -439,6 +439,11 @@ impl Patch {
         (self.p0 * (1.0 - r * r)).max(0.0)
     }
 
+    /// p_s = dp/ds = −dp/dx at x on line `l` (the parabolic pressure), Pa/m.
+    fn ps(&self, l: &Line, x: f64) -> f64 {
+        2.0 * self.p0 * x / (l.x0 * l.x0)
+    }
+
     fn norm_k(&self, e: [f64; 2]) -> f64 {
         (self.k[0] * e[0]).hypot(self.k[1] * e[1])
     }
@@ -548,39 +553,12 @@ impl Patch {
         if c <= 0.0 {
             return ([0.0; 2], [[0.0; 2]; 2]);
         }
-        let xm = self.x(l, m - 1) - 0.5 * h;
-        if was_sliding && self.k[0] == self.k[1] {
-            if let Some(r) = self.relax(from, eps, self.dtau_node[l.at + m], c) {
-                return r;
-            }
-        }
-        if was_sliding {
-            let dtau = self.dtau_node[l.at + m];
-            if let Some(e) = self.relax_general(l, from, eps, (xm, dtau), c) {
-                // The derivative of the implicit return stands in for the update's (the
-                // carcass Newton then converges linearly, in a few more iterations).
-                let (_, d) = self.project(t, c);
-                return (e, d.map(|r| r.map(|v| -h * v)));
-            }
-        }
         if !was_sliding {
             if let Some(e) = self.break_on_path(l, m, from, (eps, phi), c) {
-                // de/dρ by central differences in ε (ρ enters ε alone), step ∛ε_mach
-                // relative: the path's break point, jump and relaxation all move with ρ.
-                let dl = FD_STEP * eps[0].hypot(eps[1]).max(1e-2);
-                let at = |j: usize, sg: f64| {
-                    let mut ej = eps;
-                    ej[j] += sg * dl;
+                // The path's break point, jump and relaxation all move with ρ.
+                let d = central_difference(eps, [[0.0; 2]; 2], |ej| {
                     self.break_on_path(l, m, from, (ej, phi), c)
-                };
-                let mut d = [[0.0; 2]; 2];
-                for j in 0..2 {
-                    if let (Some(a), Some(b)) = (at(j, 1.0), at(j, -1.0)) {
-                        for (row, (ai, bi)) in d.iter_mut().zip(a.iter().zip(&b)) {
-                            row[j] = (ai - bi) / (2.0 * dl);
-                        }
-                    }
-                }
+                });
                 return (e, d);
             }
             // The jump along the trial at node m, e → (μ1 p/|K e*|) e* (11.61).
@@ -594,6 +572,8 @@ impl Patch {
             ];
             return ([s * t[0], s * t[1]], d.map(|r| r.map(|v| -h * v)));
         }
+        // A sliding bristle whose update has no direction ([`Patch::kinetic`] gave none):
+        // the implicit return onto the kinetic limit.
         let (e, d) = self.project(t, c);
         (e, d.map(|r| r.map(|v| -h * v)))
     }
@@ -613,21 +593,15 @@ impl Patch {
         if let Some(d) = sliding {
             return Some((e, true, d));
         }
-        // de/dρ by central differences in ε, as at a break.
-        let dl = FD_STEP * eps[0].hypot(eps[1]).max(1e-2);
-        let mut d = [[-self.h, 0.0], [0.0, -self.h]];
-        for j in 0..2 {
-            let at = |sg: f64| {
-                let mut ej = eps;
-                ej[j] += sg * dl;
-                self.kinetic_path(l, m, from, (ej, phi))
-            };
-            if let (Some((a, None)), Some((b, None))) = (at(1.0), at(-1.0)) {
-                for (row, (ai, bi)) in d.iter_mut().zip(a.iter().zip(&b)) {
-                    row[j] = (ai - bi) / (2.0 * dl);
-                }
+        // The re-adhesion point moves with ρ (the adhering derivative where a perturbed path
+        // slides on).
+        let h = self.h;
+        let d = central_difference(eps, [[-h, 0.0], [0.0, -h]], |ej| {
+            match self.kinetic_path(l, m, from, (ej, phi)) {
+                Some((a, None)) => Some(a),
+                _ => None,
             }
-        }
+        });
         Some((e, false, d))
     }
 
@@ -676,25 +650,27 @@ impl Patch {
         }
         let (xa, xb) = (self.x(l, m - 1), self.x(l, m));
         let xm = xa - 0.5 * h;
-        let eps_at = |x: f64| [eps[0], eps[1] - (x - xm) * phi];
-        let ps_at = |x: f64| 2.0 * self.p0 * x / (l.x0 * l.x0);
+        let eps_at = |x: f64| eps_along(eps, phi, xm, x);
         let iso = self.k[0] == self.k[1];
-        // The whole path sliding: the sliding update and its de/dρ.
+        // The whole path sliding: the sliding update (isotropic: with its de/dρ).
         let dtau = self.dtau_node[l.at + m];
-        let (e, d) = if iso {
-            self.relax(from, eps, dtau, c)?
+        let (e, d_iso) = if iso {
+            let (e, d) = self.relax(from, eps, dtau, c)?;
+            (e, Some(d))
         } else {
-            let e = self.relax_general(l, from, eps, (xm, dtau), c)?;
-            let t = [from[0] - h * eps[0], from[1] - h * eps[1]];
-            // The implicit return's derivative stands in for the update's.
-            let (_, d) = self.project(t, c);
-            (e, d.map(|r| r.map(|v| -h * v)))
+            (self.relax_general(l, from, eps, (xm, dtau), c)?, None)
         };
-        let vb = self.speed(e, eps_at(xb), ps_at(xb))?;
+        let vb = self.speed(e, eps_at(xb), self.ps(l, xb))?;
         if vb > 0.0 {
+            let d = d_iso.unwrap_or_else(|| {
+                // The implicit return's derivative stands in for the update's (the carcass
+                // Newton then converges linearly, in a few more iterations).
+                let t = [from[0] - h * eps[0], from[1] - h * eps[1]];
+                self.project(t, c).1.map(|r| r.map(|v| -h * v))
+            });
             return Some((e, Some(d)));
         }
-        let va = self.speed(from, eps_at(xa), ps_at(xa))?;
+        let va = self.speed(from, eps_at(xa), self.ps(l, xa))?;
         let th = if va > 0.0 {
             (va / (va - vb)).clamp(0.0, 1.0)
         } else {
@@ -735,7 +711,7 @@ impl Patch {
         let h = self.h;
         let (xa, xb) = (self.x(l, m - 1), self.x(l, m));
         let xm = xa - 0.5 * h;
-        let eps_at = |x: f64| [eps[0], eps[1] - (x - xm) * phi];
+        let eps_at = |x: f64| eps_along(eps, phi, xm, x);
         let ga = self.norm_k(from) - self.mu0 * self.p_node[l.at + m - 1];
         let e1 = eps_at(xm);
         let t = [from[0] - h * e1[0], from[1] - h * e1[1]];
@@ -753,8 +729,7 @@ impl Patch {
             // Sliding from the leading edge (e = 0 there): the direction sits on the stable
             // equilibrium of its frozen equation, where it started at τ = −∞ (anisotropic;
             // the isotropic one, −ε, is the trial's).
-            let ps = 2.0 * self.p0 * xm / (l.x0 * l.x0);
-            let th = self.leading_direction(e1, ps)?;
+            let th = self.leading_direction(e1, self.ps(l, xm))?;
             let (sn, cs) = th.sin_cos();
             return Some([c * cs / self.k[0], c * sn / self.k[1]]);
         }
@@ -889,7 +864,7 @@ impl Patch {
         if ke[0].hypot(ke[1]) <= 0.0 {
             return None;
         }
-        let ps = 2.0 * self.p0 * xm / (l.x0 * l.x0);
+        let ps = self.ps(l, xm);
         let th0 = ke[1].atan2(ke[0]);
         let (f0, jac) = self.theta_rate(th0, eps, ps);
         let z = jac * dtau;
@@ -1071,7 +1046,7 @@ impl Patch {
             (xb - xa) * (ga * dgb - gb * dga) / den
         });
         let ps = self.p(l, xs);
-        let dp = -2.0 * self.p0 * xs / (l.x0 * l.x0);
+        let dp = -self.ps(l, xs);
         let ta = [k[0] * ea[0], k[1] * ea[1]];
         let dfdx: [f64; 2] = [0, 1].map(|i| {
             -0.5 * (ta[i] + self.mu0 * ps * u[i])
@@ -1190,6 +1165,35 @@ impl Patch {
         }
         out
     }
+}
+
+/// ε at x on a bristle's path, from ε at the step's midpoint `xm`: ε_y varies as −x φ.
+fn eps_along(eps: [f64; 2], phi: f64, xm: f64, x: f64) -> [f64; 2] {
+    [eps[0], eps[1] - (x - xm) * phi]
+}
+
+/// de/dρ of a path's end e(ε) by central differences in ε (ρ enters ε alone), step ∛ε_mach
+/// relative ([`FD_STEP`]); a column where `path` has no value at either side keeps `base`'s.
+fn central_difference(
+    eps: [f64; 2],
+    base: [[f64; 2]; 2],
+    path: impl Fn([f64; 2]) -> Option<[f64; 2]>,
+) -> [[f64; 2]; 2] {
+    let dl = FD_STEP * eps[0].hypot(eps[1]).max(1e-2);
+    let mut d = base;
+    for j in 0..2 {
+        let at = |sg: f64| {
+            let mut ej = eps;
+            ej[j] += sg * dl;
+            path(ej)
+        };
+        if let (Some(a), Some(b)) = (at(1.0), at(-1.0)) {
+            for (row, (ai, bi)) in d.iter_mut().zip(a.iter().zip(&b)) {
+                row[j] = (ai - bi) / (2.0 * dl);
+            }
+        }
+    }
+    d
 }
 
 /// The anisotropic return's δ (m) for the trial `t` and a0 = c K⁻¹ (m): e* = (a0 + δ) ∘ u
