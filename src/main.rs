@@ -5,6 +5,7 @@ mod cli;
 
 use bristle::model::{DEFAULT_PARAMS_LOAD_TOML, DEFAULT_PARAMS_TOML};
 use clap::{Parser, Subcommand};
+use std::io::Write;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Set when a signal asks the run to stop (checked by the library between chunks).
@@ -77,13 +78,17 @@ fn main() -> std::process::ExitCode {
         }
         Command::Characterize(a) => cli::characterize::run(a),
         Command::MfEval(a) => cli::mf_eval::run(a),
-        Command::Params(a) => {
-            match a.load {
-                true => print!("{DEFAULT_PARAMS_LOAD_TOML}"),
-                false => print!("{DEFAULT_PARAMS_TOML}"),
-            }
-            Ok(())
-        }
+        Command::Params(a) => bristle::io::output::stdout()
+            .map_err(anyhow::Error::from)
+            .and_then(|mut out| {
+                let text = match a.load {
+                    true => DEFAULT_PARAMS_LOAD_TOML,
+                    false => DEFAULT_PARAMS_TOML,
+                };
+                out.write_all(text.as_bytes())?;
+                out.flush()?;
+                Ok(())
+            }),
         Command::Info => cli::info::run(),
     };
     match res {

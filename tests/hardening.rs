@@ -633,3 +633,132 @@ fn user_facing_text_points_only_at_files_in_the_repository() {
         }
     }
 }
+
+/// Writes that cannot succeed fail: with standard output closed (`>&-`; the standard library
+/// then hands the process /dev/null, read-write, and would report every write done) or full
+/// (/dev/full), every subcommand that writes there exits non-zero with a message naming
+/// standard output, and leaves no file behind; a redirect to /dev/null is a normal run.
+#[cfg(target_os = "linux")]
+#[test]
+fn writes_to_a_closed_or_full_stdout_fail() {
+    let exe = env!("CARGO_BIN_EXE_bristle");
+    let runs = [
+        "params",
+        "info",
+        "solve --sx 0.1 --sy 0.05 --engine cpu",
+        "characterize --engine cpu",
+        "transient --model linear --sx 0.1 --distance 0.05 --out -",
+        "field --sx 0.1 --sy 0.05 --engine cpu --out -",
+        "surface --sx -0.1:0.1:3 --sy 0 --engine cpu --out -",
+    ];
+    for line in runs {
+        let d = tmpdir(&format!("stdout-{}", line.split(' ').next().unwrap()));
+        let closed = Command::new("sh")
+            .current_dir(&d)
+            .arg("-c")
+            .arg("exec \"$0\" \"$@\" >&-")
+            .arg(exe)
+            .args(words(line))
+            .output()
+            .unwrap();
+        let msg = err(&closed);
+        assert_ne!(closed.status.code(), Some(0), "{line} (closed): {msg}");
+        assert!(
+            msg.contains("standard output is closed"),
+            "{line} (closed): {msg}"
+        );
+        assert!(names(&d).is_empty(), "{line} (closed) left {:?}", names(&d));
+        let full = std::fs::OpenOptions::new()
+            .write(true)
+            .open("/dev/full")
+            .unwrap();
+        let o = bin()
+            .current_dir(&d)
+            .args(words(line))
+            .stdout(full)
+            .output()
+            .unwrap();
+        let msg = err(&o);
+        assert_ne!(o.status.code(), Some(0), "{line} (full): {msg}");
+        assert!(
+            msg.contains("cannot write to standard output"),
+            "{line} (full): {msg}"
+        );
+        assert!(names(&d).is_empty(), "{line} (full) left {:?}", names(&d));
+        let null = std::fs::OpenOptions::new()
+            .write(true)
+            .open("/dev/null")
+            .unwrap();
+        let o = bin()
+            .current_dir(&d)
+            .args(words(line))
+            .stdout(null)
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(0), "{line} (/dev/null): {}", err(&o));
+        let _ = std::fs::remove_dir_all(&d);
+    }
+}
+
+/// The temporaries a killed run leaves (SIGKILL gives no chance to remove them) are removed by
+/// the next run on the same target: the hidden `.NAME.PID.N.tmp` file and plot staging of a
+/// process that no longer exists — and nothing else (a live process's, another name's, a
+/// non-hidden or differently ended name, a symlink's target all stay).
+#[cfg(target_os = "linux")]
+#[test]
+fn a_killed_runs_temporaries_are_removed_by_the_next_run() {
+    let d = tmpdir("killed");
+    // A process id that does not exist now (the highest below pid_max without /proc/PID).
+    let max: u32 = std::fs::read_to_string("/proc/sys/kernel/pid_max")
+        .ok()
+        .and_then(|t| t.trim().parse().ok())
+        .unwrap_or(32768);
+    let dead = (2..max)
+        .rev()
+        .find(|p| !Path::new(&format!("/proc/{p}")).exists())
+        .unwrap();
+    let stale = [
+        format!(".s.csv.{dead}.0.tmp"),
+        format!(".s.json.{dead}.1.tmp"),
+    ];
+    for f in &stale {
+        std::fs::write(d.join(f), "half a run").unwrap();
+    }
+    let staging = d.join(format!(".s_plots.{dead}.2.tmp"));
+    std::fs::create_dir(&staging).unwrap();
+    std::fs::write(staging.join("fx_vs_sx.svg"), "<svg/>").unwrap();
+    // Kept: init's (alive), another target's, not hidden, another ending, and a link whose
+    // target is a file of the user's.
+    let keep = [
+        ".s.csv.1.0.tmp".to_string(),
+        format!(".t.csv.{dead}.0.tmp"),
+        format!("s.csv.{dead}.0.tmp"),
+        format!(".s.csv.{dead}.0.tmp.bak"),
+        format!(".s.csv.{dead}.x.tmp"),
+        "mine.txt".to_string(),
+    ];
+    for f in &keep {
+        std::fs::write(d.join(f), "keep").unwrap();
+    }
+    std::os::unix::fs::symlink("mine.txt", d.join(format!(".s.csv.{dead}.3.tmp"))).unwrap();
+    let o = surface(&d, &["--out", "s.csv"]);
+    assert!(o.status.success(), "{}", err(&o));
+    let left = names(&d);
+    for f in &stale {
+        assert!(!left.contains(f), "{f} left: {left:?}");
+    }
+    assert!(
+        !staging.exists(),
+        "the plot staging of the killed run is left"
+    );
+    for f in &keep {
+        assert!(left.contains(f), "{f} removed: {left:?}");
+    }
+    assert_eq!(std::fs::read_to_string(d.join("mine.txt")).unwrap(), "keep");
+    assert!(
+        left.contains(&format!(".s.csv.{dead}.3.tmp")),
+        "the symlink was removed"
+    );
+    assert!(left.contains(&"s.csv".to_string()) && left.contains(&"s_plots".to_string()));
+    let _ = std::fs::remove_dir_all(&d);
+}

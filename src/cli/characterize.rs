@@ -104,6 +104,9 @@ fn checked_disc(a: &CharacterizeArgs) -> Result<Discretization> {
 pub(crate) fn run(a: &CharacterizeArgs) -> Result<()> {
     let tire = load_tire(&a.common)?;
     let disc = checked_disc(a)?;
+    // The report goes to standard output: refused before anything is solved or written if
+    // that is closed.
+    let mut out = bristle::io::output::stdout()?;
     // The outputs are claimed (checked against the inputs) before anything is solved.
     let mut set = bristle::io::output::OutputSet::new(&super::inputs(&a.common));
     let svg = a
@@ -161,7 +164,6 @@ pub(crate) fn run(a: &CharacterizeArgs) -> Result<()> {
         }
     }
     set.commit(bristle::characterize::mf_plots::FIT_PLOT_NAMES)?;
-    let mut out = std::io::stdout().lock();
     match a.format {
         Format::Json => {
             let mut v = to_json(&tire, &c, a.mf_asymptote, &tilde);

@@ -2,16 +2,25 @@
 
 use anyhow::Result;
 use bristle::engine::{self, EngineChoice};
+use std::io::Write;
 
 pub(crate) fn run() -> Result<()> {
+    let mut out = bristle::io::output::stdout()?;
     super::quiet_driver_probe();
     let adapters = engine::list_adapters();
     if adapters.is_empty() {
-        println!("no GPU adapters (the GPU engine needs a Vulkan, Metal or DX12 driver;");
-        println!("for a software one on Debian/Ubuntu: apt-get install mesa-vulkan-drivers)");
+        writeln!(
+            out,
+            "no GPU adapters (the GPU engine needs a Vulkan, Metal or DX12 driver;"
+        )?;
+        writeln!(
+            out,
+            "for a software one on Debian/Ubuntu: apt-get install mesa-vulkan-drivers)"
+        )?;
     }
     for a in &adapters {
-        println!(
+        writeln!(
+            out,
             "{} [{} {}{}] {}; f64 {}, timestamps {}, workgroup memory {} KiB",
             a.name,
             a.backend,
@@ -25,9 +34,15 @@ pub(crate) fn run() -> Result<()> {
                 "no"
             },
             a.workgroup_memory / 1024
-        );
+        )?;
     }
     let (solver, _) = engine::open(EngineChoice::Auto)?;
-    println!("engine auto -> {} ({})", solver.name(), solver.device());
+    writeln!(
+        out,
+        "engine auto -> {} ({})",
+        solver.name(),
+        solver.device()
+    )?;
+    out.flush()?;
     Ok(())
 }

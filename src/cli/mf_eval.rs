@@ -60,7 +60,7 @@ pub(crate) fn run(a: &MfEvalArgs) -> Result<()> {
     if !(fz.is_finite() && fz > 0.0) {
         anyhow::bail!("--fz {fz}: allowed a load > 0 N");
     }
-    let mut out = std::io::stdout().lock();
+    let mut out = bristle::io::output::stdout()?;
     writeln!(out, "kappa,sl,alpha_deg,gamma_deg,fz,fx,fy,mz").context("stdout")?;
     for &g in &gammas {
         for &k in &kappas {

@@ -30,7 +30,7 @@ pub(crate) fn run(a: &SolveArgs) -> Result<()> {
         .map(|t| a.slip.slip(t))
         .collect::<Result<Vec<_>>>()?;
     let mut solver = open_engine(&a.common)?;
-    let mut out = std::io::stdout().lock();
+    let mut out = bristle::io::output::stdout()?;
     let mut objects = Vec::new();
     for (n, (tire, slip)) in tires.iter().zip(&slips).enumerate() {
         let r = solver

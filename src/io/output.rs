@@ -64,6 +64,117 @@ pub fn io_err(path: &Path) -> impl Fn(std::io::Error) -> Error + '_ {
     }
 }
 
+/// Standard output, locked, where it is open: refused with a message where the process was
+/// started with it closed (`>&-`). The standard library discards writes to a closed standard
+/// output and reports them done, so a run would say it wrote what went nowhere. Its write
+/// errors (a full disk, a closed pipe) name standard output.
+pub fn stdout() -> Result<StdoutSink> {
+    if !stdout_is_open() {
+        return Err(Error::Output(
+            "standard output is closed: nothing written there could be kept (redirect it to a \
+             file, or give --out FILE where the command has one)"
+                .into(),
+        ));
+    }
+    Ok(StdoutSink(std::io::stdout().lock()))
+}
+
+/// Whether the process was given a standard output. A closed one (`>&-`) is not seen as
+/// closed: the standard library opens /dev/null in its place as the process starts (so that
+/// no file opened later takes descriptor 1), read-write — where a shell's `> /dev/null`
+/// opens it write-only. On Linux that is told from /proc; elsewhere every standard output
+/// counts as open.
+fn stdout_is_open() -> bool {
+    #[cfg(target_os = "linux")]
+    {
+        let null = std::fs::read_link("/proc/self/fd/1").is_ok_and(|p| p == Path::new("/dev/null"));
+        if null {
+            let flags = std::fs::read_to_string("/proc/self/fdinfo/1")
+                .ok()
+                .and_then(|t| {
+                    t.lines()
+                        .find_map(|l| l.strip_prefix("flags:").map(|v| v.trim().to_owned()))
+                })
+                .and_then(|v| u32::from_str_radix(&v, 8).ok());
+            // O_ACCMODE = 3, O_RDWR = 2.
+            return !matches!(flags, Some(f) if f & 3 == 2);
+        }
+    }
+    true
+}
+
+/// Locked standard output whose errors say that they are standard output's ([`stdout`]).
+pub struct StdoutSink(std::io::StdoutLock<'static>);
+
+impl Write for StdoutSink {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        self.0.write(buf).map_err(stdout_error)
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.0.flush().map_err(stdout_error)
+    }
+}
+
+fn stdout_error(e: std::io::Error) -> std::io::Error {
+    std::io::Error::new(e.kind(), format!("cannot write to standard output: {e}"))
+}
+
+/// Removes the temporaries of `target` that a killed run left (SIGKILL, a power cut): the
+/// hidden `.NAME.PID.N.tmp` files and plot stagings beside it, by bristle's own naming, whose
+/// process no longer exists. Nothing else: not another name, not a live process's (another
+/// run writing the same target now), not our own. Linux only, where /proc tells whether a
+/// process lives; elsewhere they stay.
+fn remove_stale_temporaries(target: &Path) {
+    #[cfg(target_os = "linux")]
+    {
+        let Some(name) = target.file_name().and_then(|n| n.to_str()) else {
+            return;
+        };
+        let dir = match target.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p,
+            _ => Path::new("."),
+        };
+        let Ok(entries) = std::fs::read_dir(dir) else {
+            return;
+        };
+        let prefix = format!(".{name}.");
+        for e in entries.flatten() {
+            let file = e.file_name();
+            let Some(rest) = file.to_str().and_then(|f| f.strip_prefix(&prefix)) else {
+                continue;
+            };
+            let Some(rest) = rest.strip_suffix(".tmp") else {
+                continue;
+            };
+            let mut parts = rest.split('.');
+            let (Some(pid), Some(n), None) = (parts.next(), parts.next(), parts.next()) else {
+                continue;
+            };
+            let digits = |t: &str| !t.is_empty() && t.bytes().all(|b| b.is_ascii_digit());
+            if !(digits(pid) && digits(n)) || pid == std::process::id().to_string() {
+                continue;
+            }
+            if Path::new("/proc").join(pid).exists() {
+                continue;
+            }
+            let p = e.path();
+            // A symlink is never followed: only bristle's own files and directories go.
+            match std::fs::symlink_metadata(&p) {
+                Ok(m) if m.is_file() => {
+                    let _ = std::fs::remove_file(&p);
+                }
+                Ok(m) if m.is_dir() => {
+                    let _ = std::fs::remove_dir_all(&p);
+                }
+                _ => {}
+            }
+        }
+    }
+    #[cfg(not(target_os = "linux"))]
+    let _ = target;
+}
+
 /// The final file a path designates — symlinks followed (also a dangling one, whose
 /// target is then created), relative links resolved against the link's directory — and
 /// whether the path or any link on its way lies in /dev or /proc (standard streams, file
@@ -233,6 +344,7 @@ impl OutputSet {
     /// Adds an output file; nothing is created yet. `-` is standard output.
     pub fn file(&mut self, path: &Path) -> Result<OutputFile> {
         if path.as_os_str() == "-" {
+            drop(stdout()?);
             return Ok(OutputFile {
                 path: path.to_path_buf(),
                 kind: Kind::Stdout,
@@ -258,6 +370,7 @@ impl OutputSet {
             Kind::Through
         } else {
             self.claim(path, file_id(&target), false)?;
+            remove_stale_temporaries(&target);
             let n = COUNTER.fetch_add(1, Ordering::Relaxed);
             let name = target
                 .file_name()
@@ -287,9 +400,9 @@ impl OutputSet {
         match &f.kind {
             Kind::Stdout => {
                 // Streamed (a surface to a pipe can be larger than memory).
-                let mut w = std::io::BufWriter::new(std::io::stdout().lock());
+                let mut w = std::io::BufWriter::new(stdout()?);
                 body(&mut w)?;
-                w.flush().map_err(io_err(&f.path))
+                w.flush().map_err(|e| Error::Output(e.to_string()))
             }
             _ => self.write_send(f, |w| body(w)),
         }
@@ -306,9 +419,10 @@ impl OutputSet {
             Kind::Stdout => {
                 let mut buf: Vec<u8> = Vec::new();
                 body(&mut buf)?;
-                let mut out = std::io::stdout().lock();
-                out.write_all(&buf).map_err(&io)?;
-                out.flush().map_err(io)
+                let mut out = stdout()?;
+                let put = |e: std::io::Error| Error::Output(e.to_string());
+                out.write_all(&buf).map_err(put)?;
+                out.flush().map_err(put)
             }
             Kind::Through => {
                 let file = OpenOptions::new().write(true).open(&f.path).map_err(&io)?;
@@ -343,6 +457,7 @@ impl OutputSet {
             )));
         }
         self.claim(path, file_id(&target), false)?;
+        remove_stale_temporaries(&target);
         let name = target
             .file_name()
             .map_or_else(|| "plots".into(), |n| n.to_os_string());
