@@ -57,7 +57,13 @@ fn install_signal_handler() {
     let _ = ctrlc::set_handler(|| {
         CANCEL.store(true, Ordering::SeqCst);
         bristle::io::output::abort_staged();
-        eprintln!("\nbristle: interrupted: no output written");
+        match bristle::io::output::stdout_lines() {
+            0 => eprintln!("\nbristle: interrupted: no output written"),
+            n => eprintln!(
+                "\nbristle: interrupted: {n} lines already written to standard output (cut \
+                 short); no file written"
+            ),
+        }
         std::process::exit(130);
     });
 }

@@ -741,6 +741,37 @@ fn tir_export_and_mf_eval() {
             stderr(&o)
         );
     }
+    // Coefficients that make the formulas degenerate somewhere on the grid (D = 0, an
+    // overflowing stiffness, an absurd load): refused before the first row — stdout empty.
+    let book = std::fs::read_to_string(d.join("book.tir")).unwrap();
+    let with = |key: &str, value: &str| -> String {
+        book.lines()
+            .map(|l| match l.split_whitespace().next() {
+                Some(k) if k == key => format!("{key} = {value}"),
+                _ => l.to_string(),
+            })
+            .collect::<Vec<_>>()
+            .join("\n")
+    };
+    for (name, text, extra) in [
+        ("d0.tir", with("PDX1", "0"), None),
+        ("k308.tir", with("PKX1", "1e308"), None),
+        ("book.tir", book.clone(), Some("1e300")),
+    ] {
+        write(&d, name, &text);
+        let mut args = vec!["mf-eval", "--tir", name, "--kappa", "-0.2:0.2:5"];
+        if let Some(fz) = extra {
+            args.extend(["--fz", fz]);
+        }
+        let o = in_dir(&d, &args);
+        assert!(!o.status.success(), "{name}: {}", stderr(&o));
+        assert!(stderr(&o).contains("not finite"), "{name}: {}", stderr(&o));
+        assert!(
+            o.stdout.is_empty(),
+            "{name}: wrote {:?}",
+            String::from_utf8_lossy(&o.stdout)
+        );
+    }
     // A partial file evaluates with the neutral values and says which keys it lacked.
     write(
         &d,

@@ -762,3 +762,47 @@ fn a_killed_runs_temporaries_are_removed_by_the_next_run() {
     assert!(left.contains(&"s.csv".to_string()) && left.contains(&"s_plots".to_string()));
     let _ = std::fs::remove_dir_all(&d);
 }
+
+/// A signal after rows went to standard output says so (they cannot be taken back), where a
+/// signal before them says that nothing was written.
+#[cfg(unix)]
+#[test]
+fn an_interrupt_says_what_standard_output_already_has() {
+    use std::io::Read;
+    let d = tmpdir("interrupt-stdout");
+    let o = run_in(&d, &["characterize", "--tir", "t.tir", "--engine", "cpu"]);
+    assert!(o.status.success(), "{}", err(&o));
+    let mut child = bin()
+        .current_dir(&d)
+        .args(words(
+            "mf-eval --tir t.tir --kappa -0.9:0.9:100000 --alpha-deg -10:10:50",
+        ))
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // The first bytes arrive once every point has been checked; the pipe then fills and
+    // the run waits on it.
+    let mut first = [0u8; 64];
+    child
+        .stdout
+        .as_mut()
+        .unwrap()
+        .read_exact(&mut first)
+        .unwrap();
+    assert!(first.starts_with(b"kappa,sl,"));
+    let st = Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(st.success());
+    let o = child.wait_with_output().unwrap();
+    assert_eq!(o.status.code(), Some(130));
+    let msg = err(&o);
+    assert!(
+        msg.contains("lines already written to standard output")
+            && !msg.contains("no output written"),
+        "{msg}"
+    );
+    let _ = std::fs::remove_dir_all(&d);
+}

@@ -1,7 +1,7 @@
 //! `bristle mf-eval`: the Magic Formula of a `.tir` property file (MF 5.2 or 6.1) on a grid
 //! of slips, to compare a fitted file with the brush model or to use any property file.
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use bristle::surface::Range;
 use clap::Args;
 use std::io::Write;
@@ -60,22 +60,46 @@ pub(crate) fn run(a: &MfEvalArgs) -> Result<()> {
     if !(fz.is_finite() && fz > 0.0) {
         anyhow::bail!("--fz {fz}: allowed a load > 0 N");
     }
-    let mut out = bristle::io::output::stdout()?;
-    writeln!(out, "kappa,sl,alpha_deg,gamma_deg,fz,fx,fy,mz").context("stdout")?;
-    for &g in &gammas {
-        for &k in &kappas {
-            for &al in &alphas {
-                let f = c.eval(-k, al.to_radians(), g.to_radians(), fz);
-                if !(f.fx.is_finite() && f.fy.is_finite() && f.mz.is_finite()) {
-                    anyhow::bail!(
-                        "the Magic Formula of {} is not finite at kappa {k}, alpha {al} deg, gamma {g} deg",
-                        a.tir.display()
-                    );
+    let points = gammas.len() * kappas.len() * alphas.len();
+    if points > bristle::surface::MAX_POINTS {
+        anyhow::bail!(
+            "--kappa x --alpha-deg x --gamma-deg: {points} points: allowed at most {}",
+            bristle::surface::MAX_POINTS
+        );
+    }
+    let (gs, ks, als) = (&gammas, &kappas, &alphas);
+    let each = |f: &mut dyn FnMut(f64, f64, f64) -> Result<()>| -> Result<()> {
+        for &g in gs {
+            for &k in ks {
+                for &al in als {
+                    f(g, k, al)?;
                 }
-                writeln!(out, "{k},{},{al},{g},{fz},{},{},{}", -k, f.fx, f.fy, f.mz)
-                    .context("stdout")?;
             }
         }
-    }
+        Ok(())
+    };
+    let eval = |g: f64, k: f64, al: f64| c.eval(-k, al.to_radians(), g.to_radians(), fz);
+    // Every point is evaluated before the first row is written (a file whose formulas
+    // degenerate somewhere on the grid writes nothing), and again as the rows are written
+    // (the same arithmetic: the same numbers), so that no grid needs to fit in memory.
+    each(&mut |g, k, al| {
+        let f = eval(g, k, al);
+        if !(f.fx.is_finite() && f.fy.is_finite() && f.mz.is_finite()) {
+            anyhow::bail!(
+                "the Magic Formula of {} is not finite at kappa {k}, alpha {al} deg, gamma {g} deg \
+                 (nothing written)",
+                a.tir.display()
+            );
+        }
+        Ok(())
+    })?;
+    let mut out = std::io::BufWriter::new(bristle::io::output::stdout()?);
+    writeln!(out, "kappa,sl,alpha_deg,gamma_deg,fz,fx,fy,mz")?;
+    each(&mut |g, k, al| {
+        let f = eval(g, k, al);
+        writeln!(out, "{k},{},{al},{g},{fz},{},{},{}", -k, f.fx, f.fy, f.mz)?;
+        Ok(())
+    })?;
+    out.flush()?;
     Ok(())
 }

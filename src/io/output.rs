@@ -103,12 +103,24 @@ fn stdout_is_open() -> bool {
     true
 }
 
+/// Lines handed to standard output through [`stdout`] so far (what an interrupted run has
+/// written there: a signal cannot take it back).
+static STDOUT_LINES: AtomicU64 = AtomicU64::new(0);
+
+/// The lines written to standard output through [`stdout`] so far.
+pub fn stdout_lines() -> u64 {
+    STDOUT_LINES.load(Ordering::Relaxed)
+}
+
 /// Locked standard output whose errors say that they are standard output's ([`stdout`]).
 pub struct StdoutSink(std::io::StdoutLock<'static>);
 
 impl Write for StdoutSink {
     fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
-        self.0.write(buf).map_err(stdout_error)
+        let n = self.0.write(buf).map_err(stdout_error)?;
+        let lines = buf[..n].iter().filter(|&&b| b == b'\n').count() as u64;
+        STDOUT_LINES.fetch_add(lines, Ordering::Relaxed);
+        Ok(n)
     }
 
     fn flush(&mut self) -> std::io::Result<()> {
