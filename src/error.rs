@@ -18,7 +18,7 @@ pub enum Error {
         source: std::io::Error,
     },
     /// The parameter file is not valid TOML, has an unknown key or a value of the wrong type.
-    #[error("parameter file `{path}`: {message}")]
+    #[error("parameter file `{path}`: {}", clip_message(.message))]
     ParamSyntax {
         /// The file (or `<string>`).
         path: String,
@@ -52,7 +52,7 @@ pub enum Error {
         why: &'static str,
     },
     /// An unknown patch shape name.
-    #[error("unknown patch shape `{0}`: allowed \"rectangle\", \"ellipse\", \"superellipse\"")]
+    #[error("unknown patch shape `{}`: allowed \"rectangle\", \"ellipse\", \"superellipse\"", clip(.0))]
     UnknownShape(String),
     /// A slip or other numeric input is not finite or out of range.
     #[error("input `{name}` = {} is invalid: allowed {allowed}", num(*.value))]
@@ -75,7 +75,7 @@ pub enum Error {
     },
     /// A name that is none of an option's choices (an engine, a precision, a sliding
     /// model).
-    #[error("unknown {} `{value}`: allowed {allowed}", option.noun())]
+    #[error("unknown {} `{}`: allowed {allowed}", option.noun(), clip(.value))]
     UnknownName {
         /// The option.
         option: SolveOption,
@@ -112,7 +112,7 @@ pub enum Error {
     #[error("GPU error: {0}")]
     Gpu(String),
     /// A slip grid `A:B:N` is malformed or out of range.
-    #[error("grid `--{name}` = `{value}`: {reason}")]
+    #[error("grid `--{name}` = `{}`: {reason}", clip(.value))]
     InvalidGrid {
         /// The option, e.g. `sx`.
         name: String,
@@ -125,7 +125,7 @@ pub enum Error {
     #[error("Magic Formula fit: {0}")]
     MagicFormula(String),
     /// A `.tir` property file that cannot be read (line 0: the file as a whole).
-    #[error("property file `{origin}`{}: {message}", line_of(*.line))]
+    #[error("property file `{origin}`{}: {}", line_of(*.line), clip_message(.message))]
     Tir {
         /// The file.
         origin: String,
@@ -135,7 +135,7 @@ pub enum Error {
         message: String,
     },
     /// A TYDEX file that cannot be read (line 0: the file as a whole).
-    #[error("TYDEX file `{origin}`{}: {message}", line_of(*.line))]
+    #[error("TYDEX file `{origin}`{}: {}", line_of(*.line), clip_message(.message))]
     Tydex {
         /// The file.
         origin: String,
@@ -246,6 +246,48 @@ impl Error {
             _ => None,
         }
     }
+}
+
+/// Most characters of a user's value a message quotes ([`clip`]).
+pub const QUOTE_CHARS: usize = 80;
+
+/// A user's value as a message quotes it: whole up to [`QUOTE_CHARS`] characters, else its
+/// start and how long it is (a 50 MB string in a file must not become 50 MB of stderr).
+pub fn clip(value: &str) -> String {
+    let n = value.chars().count();
+    if n <= QUOTE_CHARS {
+        return value.to_string();
+    }
+    let head: String = value.chars().take(QUOTE_CHARS - 20).collect();
+    format!("{head}… ({n} characters)")
+}
+
+/// A message that quotes a user's text (a parser's, with the offending line and names in
+/// backticks): every backticked name and every ` | `-separated part clipped ([`clip`]).
+pub fn clip_message(message: &str) -> String {
+    let quoted: Vec<String> = message
+        .split('`')
+        .enumerate()
+        .map(|(i, part)| {
+            if i % 2 == 1 {
+                clip(part)
+            } else {
+                part.to_string()
+            }
+        })
+        .collect();
+    quoted
+        .join("`")
+        .split(" | ")
+        .map(|part| {
+            if part.chars().count() > 2 * QUOTE_CHARS {
+                clip(part)
+            } else {
+                part.to_string()
+            }
+        })
+        .collect::<Vec<_>>()
+        .join(" | ")
 }
 
 fn line_of(line: usize) -> String {

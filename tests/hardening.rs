@@ -806,3 +806,53 @@ fn an_interrupt_says_what_standard_output_already_has() {
     );
     let _ = std::fs::remove_dir_all(&d);
 }
+
+/// Messages name the key the user wrote (`k = nan` is `tread.k`, not `tread.kx`) and quote
+/// at most ~80 characters of a user's value (a 5 MB string in a parameter file, a 3 MB
+/// number in a property file, a 200-character unknown key: a line of stderr each).
+#[test]
+fn messages_name_the_key_written_and_quote_little() {
+    let d = tmpdir("messages");
+    let params = run_in(&d, &["params"]);
+    let text = String::from_utf8(params.stdout).unwrap();
+    let k = text
+        .lines()
+        .map(|l| {
+            if l.trim_start().starts_with("k ") || l.starts_with("k=") {
+                "k = nan".to_string()
+            } else {
+                l.to_string()
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("\n");
+    assert!(k.contains("k = nan"), "the default file has no `k`");
+    std::fs::write(d.join("k.toml"), &k).unwrap();
+    let huge = text.replacen(
+        "[patch]",
+        &format!("[patch]\ncomment = \"{}\"", "z".repeat(5_000_000)),
+        1,
+    );
+    std::fs::write(d.join("huge.toml"), huge).unwrap();
+    let key = text.replacen("[tread]", &format!("[tread]\n{} = 1", "q".repeat(200)), 1);
+    std::fs::write(d.join("key.toml"), key).unwrap();
+    let shape = text.replacen(
+        "shape = \"rectangle\"",
+        &format!("shape = \"{}\"", "x".repeat(300)),
+        1,
+    );
+    std::fs::write(d.join("shape.toml"), shape).unwrap();
+    for (file, needle) in [
+        ("k.toml", "parameter `tread.k` = NaN"),
+        ("huge.toml", "(5000012 characters)"),
+        ("key.toml", "(200 characters)"),
+        ("shape.toml", "(300 characters)"),
+    ] {
+        let o = run_in(&d, &["solve", "--params", file, "--sx", "0.1", "--sy", "0"]);
+        let msg = err(&o);
+        assert!(!o.status.success(), "{file}");
+        assert!(msg.contains(needle), "{file}: {msg}");
+        assert!(msg.len() < 1000, "{file}: {} bytes of stderr", msg.len());
+    }
+    let _ = std::fs::remove_dir_all(&d);
+}

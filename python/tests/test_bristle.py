@@ -254,6 +254,8 @@ def test_trail_and_estimates_are_empty_where_the_cli_leaves_them():
     (lambda: bristle.Tire(mu0=float("nan")), "friction.mu0"),
     (lambda: bristle.Tire(k=1e7, kx=1e7), "tread.k"),
     (lambda: bristle.Tire(kx=1e7), "tread.ky"),
+    (lambda: bristle.Tire(k=float("nan")), "parameter `tread.k` = NaN"),
+    (lambda: bristle.Tire(shape="x" * 100000), "(100000 characters)"),
     (lambda: bristle.Tire(p0=1e5, fz=3000.0), "pressure.p0"),
     (lambda: bristle.Tire(shape="triangle"), "unknown patch shape `triangle`"),
     (lambda: bristle.Tire(shape=3), "`shape` must be a string"),

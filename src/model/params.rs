@@ -179,7 +179,12 @@ fn tread_stiffness(tread: &RawTread, d: &Tire) -> Result<(f64, f64)> {
                 second: "tread.ky",
             })
         }
-        (Some(k), None, None) => (k, k),
+        // Checked here, where the key the user wrote is known (validate() sees kx = ky
+        // and names `tread.k`, but not where k is NaN, which equals nothing).
+        (Some(k), None, None) => {
+            let k = within("tread.k", k, 1e3, 1e13, "a number in [1e3, 1e13] N/m^3")?;
+            (k, k)
+        }
         (None, Some(kx), Some(ky)) => (kx, ky),
         (None, Some(_), None) => {
             return Err(Error::Missing {
