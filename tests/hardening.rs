@@ -856,3 +856,66 @@ fn messages_name_the_key_written_and_quote_little() {
     }
     let _ = std::fs::remove_dir_all(&d);
 }
+
+/// Snapshot distances that fall on one step are one snapshot (one field, one picture), and
+/// a run whose snapshots would keep more than `MAX_FIELD_POINTS` field points is refused
+/// before it allocates or writes anything, with its estimate.
+#[test]
+fn snapshots_are_merged_by_step_and_bounded() {
+    let d = tmpdir("snapshots");
+    // h = 2a/200 = 0.75 mm on the default tire: 0.015 and 0.0152 fall on step 20, 0.03 and
+    // 0.0301 on step 40.
+    let o = run_in(
+        &d,
+        &words("transient --model general --sx 0.1 --distance 0.04 --snapshots 0.015,0.0152,0.03,0.0301 --out t.csv --svg t.svg --engine cpu"),
+    );
+    assert!(o.status.success(), "{}", err(&o));
+    let field = std::fs::read_to_string(d.join("t_field.csv")).unwrap();
+    let mut steps: Vec<&str> = field
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').next().unwrap())
+        .collect();
+    steps.dedup();
+    assert_eq!(
+        steps,
+        ["0.015", "0.03"],
+        "{:?}",
+        &steps[..steps.len().min(5)]
+    );
+    let svgs: Vec<String> = names(&d)
+        .into_iter()
+        .filter(|n| n.starts_with("t_field_"))
+        .collect();
+    assert_eq!(svgs, ["t_field_1.svg", "t_field_2.svg"]);
+    // 4001 distinct steps of 9648 nodes: refused, nothing written.
+    let e = tmpdir("snapshots-many");
+    let many: Vec<String> = (1..=10_000)
+        .map(|i| format!("{:.4}", 0.0003 * i as f64))
+        .collect();
+    let o = run_in(
+        &e,
+        &[
+            "transient",
+            "--model",
+            "general",
+            "--sx",
+            "0.1",
+            "--distance",
+            "3",
+            "--snapshots",
+            &many.join(","),
+            "--out",
+            "t.csv",
+        ],
+    );
+    assert!(!o.status.success());
+    assert!(
+        err(&o).contains("field points") && err(&o).contains("allowed at most"),
+        "{}",
+        err(&o)
+    );
+    assert!(names(&e).is_empty(), "{:?}", names(&e));
+    let _ = std::fs::remove_dir_all(&d);
+    let _ = std::fs::remove_dir_all(&e);
+}

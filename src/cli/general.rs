@@ -217,6 +217,7 @@ struct Claims {
 impl Claims {
     fn of(
         a: &TransientArgs,
+        tire: &Tire,
         req: &Request,
         set: &mut OutputSet,
         csv: &OutputFile,
@@ -228,8 +229,14 @@ impl Claims {
         } else {
             None
         };
+        // One picture per snapshot kept (distances on the same step are one).
         let snaps = match &req.drive {
-            Drive::History { snapshots, .. } => snapshots.len(),
+            Drive::History { snapshots, .. } => bristle::transient::general::snapshot_count(
+                tire,
+                req.cells,
+                req.distance,
+                snapshots,
+            ),
             _ => 0,
         };
         let field_file = match (&a.field_out, snaps == 0) {
@@ -275,7 +282,7 @@ pub(crate) fn run(a: &TransientArgs, p: Prepared) -> Result<()> {
         field_file,
         pictures,
         sidecar,
-    } = Claims::of(a, req, &mut set, &csv)?;
+    } = Claims::of(a, tire, req, &mut set, &csv)?;
     let (out, elapsed, engine) = super::run_transient(&a.common, req, tire, plan)?;
     let Outcome::General(tr) = out else {
         bail!("internal error: the general transient gave no trace")

@@ -1302,6 +1302,20 @@ pub(crate) fn prepare(
             });
         }
     }
+    // The fields kept, estimated before anything is allocated.
+    let kept = snapshot_count(tire, cells, distance, snapshots);
+    let nodes = Patch::new(tire, disc, cells).nodes;
+    let points = kept.saturating_mul(nodes);
+    if points > MAX_FIELD_POINTS {
+        return Err(Error::Request(format!(
+            "{} snapshots ({kept} distinct steps) of {nodes} nodes each: {points} field points \
+             (about {:.1} GB in memory and {:.1} GB of field CSV): allowed at most \
+             {MAX_FIELD_POINTS} (fewer snapshots, or fewer cells or lines)",
+            snapshots.len(),
+            points as f64 * 64.0 / 1e9,
+            points as f64 * 141.0 / 1e9
+        )));
+    }
     Ok(())
 }
 
@@ -1655,13 +1669,31 @@ pub fn general(
 }
 
 /// The steps whose field a run keeps for the distances `snapshots` (m): the nearest step
-/// to each, at most `steps`.
+/// to each, at most `steps`, each step once (distances that fall on the same step are one
+/// snapshot), in the order first asked for.
 pub fn snapshot_steps(snapshots: &[f64], h: f64, steps: usize) -> Vec<usize> {
-    snapshots
-        .iter()
-        .map(|&s| ((s / h).round() as usize).min(steps))
-        .collect()
+    let mut out: Vec<usize> = Vec::with_capacity(snapshots.len());
+    let mut seen = std::collections::HashSet::new();
+    for &s in snapshots {
+        let k = ((s / h).round() as usize).min(steps);
+        if seen.insert(k) {
+            out.push(k);
+        }
+    }
+    out
 }
+
+/// How many snapshots a run on `cells` cells over `distance` (m) keeps for the distances
+/// `snapshots` ([`snapshot_steps`]: one per step they fall on).
+pub fn snapshot_count(tire: &Tire, cells: usize, distance: f64, snapshots: &[f64]) -> usize {
+    let h = 2.0 * tire.a / cells as f64;
+    let steps = super::single::grid(distance, h).len() - 1;
+    snapshot_steps(snapshots, h, steps).len()
+}
+
+/// Most field points (nodes × snapshots) a run keeps: ≈ 1.3 GB in memory and ≈ 2.8 GB of
+/// field CSV (measured: 141 bytes a row).
+pub const MAX_FIELD_POINTS: usize = 20_000_000;
 
 /// The lines the general transient uses where it runs beside the other models (`--model
 /// all`, batches, sweeps): at least [`DEFAULT_PANELS`] panels.
