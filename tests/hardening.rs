@@ -919,3 +919,22 @@ fn snapshots_are_merged_by_step_and_bounded() {
     let _ = std::fs::remove_dir_all(&d);
     let _ = std::fs::remove_dir_all(&e);
 }
+
+/// A step batch whose traces would pass `MAX_BATCH_ROWS` rows is refused before it runs,
+/// with its estimate, and writes nothing (10^5 heights: 66.7e6 rows, 4.3 GB of memory).
+#[test]
+fn step_batches_are_bounded() {
+    let d = tmpdir("batch-bound");
+    let o = run_in(
+        &d,
+        &words("transient --model linear --sx 0.1 --values 0:0.1:100000 --out v.csv"),
+    );
+    assert!(!o.status.success());
+    assert!(
+        err(&o).contains("66700000 rows") && err(&o).contains("allowed at most"),
+        "{}",
+        err(&o)
+    );
+    assert!(names(&d).is_empty(), "{:?}", names(&d));
+    let _ = std::fs::remove_dir_all(&d);
+}

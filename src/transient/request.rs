@@ -94,6 +94,10 @@ pub struct Request {
     pub options: SolveOptions,
 }
 
+/// Most rows (heights × models × samples) a step batch keeps: ≈ 1.3 GB in memory and
+/// ≈ 1.4 GB of CSV (measured: 65 and 70 bytes a row).
+pub const MAX_BATCH_ROWS: usize = 20_000_000;
+
 /// The full patch's stress pattern: e(x) of the patch at a rolling distance (s, x, e), m.
 pub type PatternSnapshot = (f64, Vec<f64>, Vec<f64>);
 
@@ -217,6 +221,23 @@ impl Request {
                 }
                 self.check_phi()?;
                 let plan = plan_models(self.models, tire, false)?;
+                // The traces a batch keeps, estimated before anything runs.
+                let samples = single::grid(self.distance, h).len();
+                let rows = heights
+                    .len()
+                    .saturating_mul(plan.models.len())
+                    .saturating_mul(samples);
+                if rows > MAX_BATCH_ROWS {
+                    return Err(request_err(&format!(
+                        "{} step heights x {} models x {samples} samples: {rows} rows (about \
+                         {:.1} GB in memory and {:.1} GB of CSV): allowed at most \
+                         {MAX_BATCH_ROWS} (fewer heights, a shorter distance or fewer cells)",
+                        heights.len(),
+                        plan.models.len(),
+                        rows as f64 * 65.0 / 1e9,
+                        rows as f64 * 70.0 / 1e9
+                    )));
+                }
                 let lines = batch_lines(&plan, &disc);
                 for &v in heights {
                     let step = Input::Step { sigma: v };
