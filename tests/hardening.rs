@@ -938,3 +938,44 @@ fn step_batches_are_bounded() {
     assert!(names(&d).is_empty(), "{:?}", names(&d));
     let _ = std::fs::remove_dir_all(&d);
 }
+
+/// One reader for every table: a byte-order mark and CRLF accepted (`--history`, `--table`,
+/// `--speed-table` alike); a duplicated column, a cell that is not a number, a row of the
+/// wrong width refused naming the line and the column; speeds beyond 500 m/s refused;
+/// `--table` without `--input table` refused instead of ignored. No output in any refusal.
+#[test]
+fn tables_are_read_alike_and_completely() {
+    let d = tmpdir("tables");
+    let put = |name: &str, bytes: &[u8]| std::fs::write(d.join(name), bytes).unwrap();
+    put("bom_h.csv", b"\xef\xbb\xbfs,sx\r\n0,0\r\n0.1,0.1\r\n");
+    put("bom_t.csv", b"\xef\xbb\xbfs,sigma\r\n0,0\r\n0.1,0.1\r\n");
+    put("bom_v.csv", b"\xef\xbb\xbft,v\r\n0,10\r\n1,20\r\n");
+    put("dup.csv", b"s,sy,sy\n0,0,0\n0.1,0.1,0.1\n");
+    put("cell.csv", b"s,sigma\n0,0\n0.1,0.1\n0.2,abc\n");
+    put("wide.csv", b"0,0\n0.1,0.1,7\n");
+    put("fast.csv", b"t,v\n0,1e300\n");
+    let ok = [
+        "transient --model general --history bom_h.csv --distance 0.05 --engine cpu --out a.csv",
+        "transient --model linear --sx 1 --input table --table bom_t.csv --distance 0.05 --out b.csv",
+        "transient --model linear --sx 0.1 --speed-table bom_v.csv --distance 0.05 --out c.csv",
+    ];
+    for line in ok {
+        let o = run_in(&d, &words(line));
+        assert!(o.status.success(), "{line}: {}", err(&o));
+    }
+    let before = names(&d);
+    let bad = [
+        ("transient --model general --history dup.csv --distance 0.05 --out x.csv", "column `sy` given twice"),
+        ("transient --model linear --sx 1 --input table --table cell.csv --distance 0.05 --out x.csv", "line 4, column `sigma`: `abc`"),
+        ("transient --model linear --sx 1 --input table --table wide.csv --distance 0.05 --out x.csv", "line 2: 3 values"),
+        ("transient --model linear --sx 0.1 --speed-table fast.csv --distance 0.05 --out x.csv", "at most 500 m/s"),
+        ("transient --model linear --sx 1 --table cell.csv --distance 0.05 --out x.csv", "--input table"),
+    ];
+    for (line, needle) in bad {
+        let o = run_in(&d, &words(line));
+        assert!(!o.status.success(), "{line}");
+        assert!(err(&o).contains(needle), "{line}: {}", err(&o));
+    }
+    assert_eq!(names(&d), before, "a refusal wrote something");
+    let _ = std::fs::remove_dir_all(&d);
+}

@@ -135,34 +135,92 @@ pub(crate) struct TransientArgs {
     pub(crate) load: LoadArgs,
 }
 
-/// Two numeric columns of a CSV (a header line and `#` comments allowed).
-fn read_pairs(path: &std::path::Path) -> Result<(Vec<f64>, Vec<f64>)> {
+/// A numeric table's header (if it has one) and rows ([`read_numeric_csv`]).
+type NumericCsv = (Option<Vec<String>>, Vec<Vec<f64>>);
+
+/// A numeric CSV table as every table reader takes it (`--table`, `--speed-table`,
+/// `--history`): a UTF-8 byte-order mark and CRLF line ends accepted, blank lines and `#`
+/// comments skipped; a first line with a cell that is not a number is the header (its names
+/// trimmed); every other line has the first line's number of cells, each a finite number —
+/// else the message names the file, the line and the column. Returns the header and the
+/// rows.
+fn read_numeric_csv(path: &Path, what: &str) -> Result<NumericCsv> {
     let text = std::fs::read_to_string(path)
-        .with_context(|| format!("cannot read the table `{}`", path.display()))?;
-    let (mut a, mut b) = (Vec::new(), Vec::new());
+        .with_context(|| format!("cannot read the {what} `{}`", path.display()))?;
+    let text = text.strip_prefix('\u{feff}').unwrap_or(&text);
+    let mut header: Option<Vec<String>> = None;
+    let mut width = None;
+    let mut rows = Vec::new();
     for (n, line) in text.lines().enumerate() {
         let line = line.trim();
         if line.is_empty() || line.starts_with('#') {
             continue;
         }
-        let cols: Vec<&str> = line.split(',').map(str::trim).collect();
-        let parsed = (cols.len() >= 2)
-            .then(|| Some((cols[0].parse::<f64>().ok()?, cols[1].parse::<f64>().ok()?)))
-            .flatten();
-        match parsed {
-            Some((x, y)) => {
-                a.push(x);
-                b.push(y);
-            }
-            None if n == 0 => {} // header
-            None => bail!(
-                "table `{}` line {}: expected two numbers separated by a comma, got `{line}`",
+        let cells: Vec<&str> = line.split(',').map(str::trim).collect();
+        let first = width.is_none();
+        let width = *width.get_or_insert(cells.len());
+        if first && cells.iter().any(|c| c.parse::<f64>().is_err()) {
+            header = Some(cells.iter().map(|c| c.to_string()).collect());
+            continue;
+        }
+        if cells.len() != width {
+            bail!(
+                "{what} `{}` line {}: {} values, the {} has {width}",
                 path.display(),
-                n + 1
-            ),
+                n + 1,
+                cells.len(),
+                if header.is_some() {
+                    "header"
+                } else {
+                    "first row"
+                }
+            );
+        }
+        let mut row = Vec::with_capacity(width);
+        for (c, cell) in cells.iter().enumerate() {
+            let name = header
+                .as_ref()
+                .map_or_else(|| format!("{}", c + 1), |h| format!("`{}`", h[c]));
+            let x = cell
+                .parse::<f64>()
+                .ok()
+                .filter(|x| x.is_finite())
+                .with_context(|| {
+                    format!(
+                        "{what} `{}` line {}, column {name}: `{}` is not a finite number",
+                        path.display(),
+                        n + 1,
+                        bristle::error::clip(cell)
+                    )
+                })?;
+            row.push(x);
+        }
+        rows.push(row);
+    }
+    Ok((header, rows))
+}
+
+/// The two numeric columns of a `--table` or `--speed-table` CSV ([`read_numeric_csv`]:
+/// exactly two columns, a header line and `#` comments allowed).
+fn read_pairs(path: &Path) -> Result<(Vec<f64>, Vec<f64>)> {
+    let (header, rows) = read_numeric_csv(path, "table")?;
+    if let Some(h) = &header {
+        if h.len() != 2 {
+            bail!(
+                "table `{}`: {} columns in the header, allowed 2 (the abscissa and the value)",
+                path.display(),
+                h.len()
+            );
         }
     }
-    Ok((a, b))
+    if let Some(r) = rows.first().filter(|r| r.len() != 2) {
+        bail!(
+            "table `{}`: {} values a row, allowed 2 (the abscissa and the value)",
+            path.display(),
+            r.len()
+        );
+    }
+    Ok(rows.into_iter().map(|r| (r[0], r[1])).unzip())
 }
 
 fn read_table(path: &std::path::Path, scale: f64, time: Option<&TimeMap>) -> Result<Input> {
@@ -179,32 +237,36 @@ fn read_table(path: &std::path::Path, scale: f64, time: Option<&TimeMap>) -> Res
     Ok(input)
 }
 
-/// A `--history` table: `s` (or t) and any of sx, sy, phi, named by the header.
+/// A `--history` table: `s` (or t) and any of sx, sy, phi, named by the header (each once;
+/// read by [`read_numeric_csv`]).
 fn read_history(path: &Path, time: Option<&TimeMap>) -> Result<History> {
-    let text = std::fs::read_to_string(path)
-        .with_context(|| format!("cannot read the history `{}`", path.display()))?;
-    let mut lines = text
-        .lines()
-        .enumerate()
-        .filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
-    let Some((_, head)) = lines.next() else {
-        bail!("history `{}`: empty", path.display());
-    };
-    let names: Vec<String> = head.split(',').map(|c| c.trim().to_string()).collect();
+    let (header, rows) = read_numeric_csv(path, "history")?;
     let first = if time.is_some() { "t" } else { "s" };
+    let Some(names) = header else {
+        bail!(
+            "history `{}`: no header: the first line names the columns ({first} and any of \
+             sx, sy, phi)",
+            path.display()
+        );
+    };
     if names.first().map(String::as_str) != Some(first) {
         bail!(
             "history `{}`: the first column must be `{first}` (the header names the columns: \
-             {first} and any of sx, sy, phi), got `{head}`",
-            path.display()
+             {first} and any of sx, sy, phi), got `{}`",
+            path.display(),
+            bristle::error::clip(&names.join(","))
         );
     }
-    for n in &names[1..] {
+    for (i, n) in names.iter().enumerate().skip(1) {
         if !["sx", "sy", "phi"].contains(&n.as_str()) {
             bail!(
-                "history `{}`: unknown column `{n}`: allowed sx, sy, phi",
-                path.display()
+                "history `{}`: unknown column `{}`: allowed sx, sy, phi",
+                path.display(),
+                bristle::error::clip(n)
             );
+        }
+        if names[1..i].contains(n) {
+            bail!("history `{}`: column `{n}` given twice", path.display());
         }
     }
     if names.len() < 2 {
@@ -213,34 +275,12 @@ fn read_history(path: &Path, time: Option<&TimeMap>) -> Result<History> {
             path.display()
         );
     }
-    let mut cols: Vec<Vec<f64>> = vec![Vec::new(); names.len()];
-    for (n, line) in lines {
-        let cells: Vec<&str> = line.split(',').map(str::trim).collect();
-        if cells.len() != names.len() {
-            bail!(
-                "history `{}` line {}: {} values, the header has {}",
-                path.display(),
-                n + 1,
-                cells.len(),
-                names.len()
-            );
-        }
-        for (c, v) in cells.iter().enumerate() {
-            let x: f64 = v
-                .parse()
-                .ok()
-                .filter(|x: &f64| x.is_finite())
-                .with_context(|| {
-                    format!(
-                        "history `{}` line {}: `{v}` in column `{}` is not a finite number",
-                        path.display(),
-                        n + 1,
-                        names[c]
-                    )
-                })?;
-            cols[c].push(x);
-        }
+    if rows.is_empty() {
+        bail!("history `{}`: no rows", path.display());
     }
+    let cols: Vec<Vec<f64>> = (0..names.len())
+        .map(|c| rows.iter().map(|r| r[c]).collect())
+        .collect();
     let s: Vec<f64> = match time {
         Some(m) => cols[0].iter().map(|&t| m.s_of_t(t)).collect(),
         None => cols[0].clone(),
@@ -339,6 +379,12 @@ pub(crate) fn parse(a: &TransientArgs) -> Result<Parsed> {
         bail!(
             "--phi, --history, --snapshots and --from-steady belong to --model general (the \
              whole patch with spin); the other models take --sx/--sy"
+        );
+    }
+    if a.table.is_some() && (a.input != InputKind::Table || a.history.is_some()) {
+        bail!(
+            "--table is the input of --input table (a --history names its own columns): give \
+             --input table, or leave out --table"
         );
     }
     for (name, v) in [("sx", a.sx), ("sy", a.sy), ("phi", a.phi)] {

@@ -307,6 +307,10 @@ pub struct TimeMap {
     s: Vec<f64>,
 }
 
+/// The fastest rolling speed a time map takes, m/s (1800 km/h: beyond any vehicle a
+/// tire carries; a V_r of 1e300 would put every sample at t ≈ 0).
+pub const MAX_SPEED: f64 = 500.0;
+
 impl TimeMap {
     /// Constant rolling speed V_r (m/s).
     pub fn constant(v: f64) -> Result<TimeMap> {
@@ -323,11 +327,14 @@ impl TimeMap {
                 allowed: "at least one (t, V_r) row",
             });
         }
-        if let Some(&bad) = v.iter().find(|x| !(x.is_finite() && **x > 0.0)) {
+        if let Some(&bad) = v
+            .iter()
+            .find(|x| !(x.is_finite() && **x > 0.0 && **x <= MAX_SPEED))
+        {
             return Err(Error::InvalidInput {
                 name: "rolling speed V_r".into(),
                 value: bad,
-                allowed: "finite and > 0 m/s (s(t) must be one-to-one, sect. 11.1.8.1)",
+                allowed: "> 0 and at most 500 m/s (s(t) must be one-to-one, sect. 11.1.8.1)",
             });
         }
         if let Some(&bad) = t.iter().find(|x| !x.is_finite()) {
