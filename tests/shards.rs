@@ -148,3 +148,115 @@ fn bad_shards_are_refused() {
         1 + 3333
     );
 }
+
+/// `merge` verifies what it joins, row by row: two rows swapped, an input edited, an output
+/// that is NaN or not a number, an extra field, a sidecar's row count off by one, shards of
+/// another bristle version — each refused naming the shard and the line, nothing written.
+/// A kappa/alpha grid with loads (other input columns) merges as before.
+#[test]
+fn tampered_shards_are_refused() {
+    let d = tmpdir("shards", "tampered");
+    let small = |extra: &[&str]| {
+        let args = [
+            &[
+                "surface",
+                "--sx",
+                "-0.1:0.1:3",
+                "--sy",
+                "-0.05:0.05:4",
+                "--quiet",
+            ][..],
+            extra,
+            &["--engine", "cpu", "--no-plots"],
+        ]
+        .concat();
+        let (ok, err) = outcome(&d, &args);
+        assert!(ok, "{args:?}: {err}");
+    };
+    small(&["--shard", "1/2", "--out", "a.csv"]);
+    small(&["--shard", "2/2", "--out", "b.csv"]);
+    let (ok, err) = outcome(&d, &words("merge m.csv a.csv b.csv"));
+    assert!(ok, "{err}");
+    let csv = std::fs::read_to_string(d.join("a.csv")).unwrap();
+    let json = std::fs::read_to_string(d.join("a.json")).unwrap();
+    let lines: Vec<&str> = csv.lines().collect();
+    let edit = |f: &dyn Fn(&mut Vec<String>)| {
+        let mut l: Vec<String> = lines.iter().map(|s| s.to_string()).collect();
+        f(&mut l);
+        l.join("\n") + "\n"
+    };
+    let field = |row: usize, col: usize, v: &'static str| {
+        move |l: &mut Vec<String>| {
+            let mut c: Vec<String> = l[row].split(',').map(String::from).collect();
+            c[col] = v.to_string();
+            l[row] = c.join(",");
+        }
+    };
+    let cases: Vec<(&str, String, String, &str)> = vec![
+        (
+            "swapped",
+            edit(&|l| l.swap(1, 2)),
+            json.clone(),
+            "line 2 (row 0)",
+        ),
+        (
+            "edited input",
+            edit(&field(2, 0, "0.777")),
+            json.clone(),
+            "its `sx` is 0.777",
+        ),
+        (
+            "NaN output",
+            edit(&field(3, 3, "NaN")),
+            json.clone(),
+            "its `fx` is `NaN`",
+        ),
+        (
+            "text output",
+            edit(&field(3, 4, "abc")),
+            json.clone(),
+            "its `fy` is `abc`",
+        ),
+        (
+            "extra field",
+            edit(&|l| l[2].push_str(",9")),
+            json.clone(),
+            "15 fields",
+        ),
+        (
+            "rows",
+            csv.clone(),
+            json.replace("\"rows\": 6", "\"rows\": 7"),
+            "sidecar's rows",
+        ),
+        (
+            "version",
+            csv.clone(),
+            json.replace("\"bristle_version\": \"", "\"bristle_version\": \"9."),
+            "written by bristle",
+        ),
+    ];
+    for (what, c, j, needle) in cases {
+        assert!(j != json || c != csv, "{what}: nothing tampered");
+        std::fs::write(d.join("a.csv"), &c).unwrap();
+        std::fs::write(d.join("a.json"), &j).unwrap();
+        let (ok, err) = outcome(&d, &words("merge t.csv a.csv b.csv"));
+        assert!(!ok, "{what}: merged");
+        assert!(err.contains(needle) && err.contains("a."), "{what}: {err}");
+        assert!(!d.join("t.csv").exists(), "{what}: wrote t.csv");
+    }
+    // Other input columns: κ and α with two loads.
+    let params = d.join("p.toml");
+    let text = common::cli::run_in(&d, &["params", "--load"]).stdout;
+    std::fs::write(&params, text).unwrap();
+    for k in 1..=2 {
+        let args = format!(
+            "surface --kappa -0.1:0.1:3 --alpha-deg -2:2:3 --fz 2000:4000:2 --params p.toml --quiet --engine cpu --no-plots --shard {k}/2 --out k{k}.csv"
+        );
+        let (ok, err) = outcome(&d, &words(&args));
+        assert!(ok, "{err}");
+    }
+    let (ok, err) = outcome(&d, &words("merge k.csv k1.csv k2.csv"));
+    assert!(ok, "{err}");
+    let _ = std::fs::remove_dir_all(&d);
+}

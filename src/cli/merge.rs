@@ -5,7 +5,8 @@
 
 use super::surface::sidecar_path;
 use anyhow::{bail, Context, Result};
-use bristle::io::output::{io_err, OutputSet};
+use bristle::io::output::{io_err, num, OutputSet};
+use bristle::surface::Range;
 use clap::Args;
 use std::io::BufRead;
 use std::path::{Path, PathBuf};
@@ -138,7 +139,18 @@ pub(crate) fn run(a: &MergeArgs) -> Result<()> {
         })
         .unwrap_or_default();
     // Checked by streaming (a shard may be larger than memory); copied the same way below.
+    let axes = grid_axes(&first_meta["grid"], &header)?;
+    let width = header.split(',').count();
     for s in &shards {
+        if s.meta["rows"].as_u64() != Some(s.rows.len() as u64) {
+            bail!(
+                "shard {}: its sidecar's rows ({}) are not its split's {}",
+                s.csv.display(),
+                s.meta["rows"],
+                s.rows.len()
+            );
+        }
+        verify_rows(s, &axes, width)?;
         let (head, lines, ends_whole) = scan(&s.csv)?;
         if head != header {
             bail!(
@@ -188,9 +200,114 @@ pub(crate) fn run(a: &MergeArgs) -> Result<()> {
     Ok(())
 }
 
-/// Every shard is held to the first one given: the same surface, the same split.
+/// The grid's axes as the sidecar gives them (`grid`: one `{from, to, n}` per input column,
+/// innermost last: sy or alpha_deg, sx or kappa, phi or gamma_deg, then fz): (the column's
+/// index in the header, the axis).
+fn grid_axes(grid: &serde_json::Value, header: &str) -> Result<Vec<(usize, Range)>> {
+    let cols: Vec<&str> = header.split(',').collect();
+    let mut axes = Vec::new();
+    for names in [
+        ["sy", "alpha_deg"],
+        ["sx", "kappa"],
+        ["phi", "gamma_deg"],
+        ["fz", "fz"],
+    ] {
+        let Some((name, r)) = names.iter().find_map(|n| grid.get(*n).map(|r| (*n, r))) else {
+            if names[0] == "fz" {
+                continue;
+            }
+            bail!(
+                "the shards' sidecars give no `{}` axis in their grid",
+                names[0]
+            );
+        };
+        let get = |k: &str| r[k].as_f64();
+        let (Some(from), Some(to), Some(n)) = (get("from"), get("to"), r["n"].as_u64()) else {
+            bail!("the shards' grid axis `{name}` is not {{from, to, n}}");
+        };
+        let col = cols
+            .iter()
+            .position(|c| *c == name)
+            .with_context(|| format!("the shards' columns have no `{name}` for their grid axis"))?;
+        axes.push((
+            col,
+            Range {
+                from,
+                to,
+                n: n as usize,
+            },
+        ));
+    }
+    Ok(axes)
+}
+
+/// Every row of a shard as its grid has it: as many fields as the header, its input columns
+/// the grid's values at its row (so that a swapped or edited row is refused), every other
+/// field empty or a finite number. Streamed.
+fn verify_rows(s: &Shard, axes: &[(usize, Range)], width: usize) -> Result<()> {
+    let f = std::fs::File::open(&s.csv)
+        .with_context(|| format!("reading shard {}", s.csv.display()))?;
+    let r = std::io::BufReader::with_capacity(1 << 20, f);
+    let inputs: Vec<usize> = axes.iter().map(|(c, _)| *c).collect();
+    for (n, line) in r.lines().enumerate().skip(1) {
+        let line = line.with_context(|| format!("reading shard {}", s.csv.display()))?;
+        let row = s.rows.start + n - 1;
+        let at = || format!("shard {} line {} (row {row})", s.csv.display(), n + 1);
+        let cells: Vec<&str> = line.split(',').collect();
+        if cells.len() != width {
+            bail!("{}: {} fields, the header has {width}", at(), cells.len());
+        }
+        let mut rest = row;
+        for (col, axis) in axes {
+            let i = rest % axis.n;
+            rest /= axis.n;
+            let want = num(axis.value(i));
+            if cells[*col] != want {
+                bail!(
+                    "{}: its `{}` is {}, the grid's at this row is {want} (rows swapped or edited)",
+                    at(),
+                    header_name(s, *col),
+                    bristle::error::clip(cells[*col])
+                );
+            }
+        }
+        for (c, cell) in cells.iter().enumerate() {
+            if inputs.contains(&c) || cell.is_empty() {
+                continue;
+            }
+            if !cell.parse::<f64>().is_ok_and(f64::is_finite) {
+                bail!(
+                    "{}: its `{}` is `{}`, not a finite number",
+                    at(),
+                    header_name(s, c),
+                    bristle::error::clip(cell)
+                );
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The name of column `c` in a shard's sidecar.
+fn header_name(s: &Shard, c: usize) -> String {
+    s.meta["columns"][c].as_str().unwrap_or("?").to_string()
+}
+
+/// Every shard is held to the first one given: the same surface, the same split, and this
+/// bristle's version (a shard of another version may have other columns or numbers).
 fn same_surface(shards: &[Shard]) -> Result<()> {
     let (first_meta, first_csv) = (&shards[0].meta, &shards[0].csv);
+    let ours = env!("CARGO_PKG_VERSION");
+    for s in shards {
+        if s.meta["bristle_version"].as_str() != Some(ours) {
+            bail!(
+                "shard {} was written by bristle {}, this is {ours}: run the shards and the merge \
+                 with one version",
+                s.csv.display(),
+                s.meta["bristle_version"]
+            );
+        }
+    }
     let (count, grid_rows) = (shards[0].count, shards[0].grid_rows);
     for s in &shards[1..] {
         for key in SAME {
