@@ -772,7 +772,9 @@ fn tir_export_and_mf_eval() {
             String::from_utf8_lossy(&o.stdout)
         );
     }
-    // A partial file evaluates with the neutral values and says which keys it lacked.
+    // A file without the force sections, or cut inside one, is refused naming them (its
+    // neutral values would give plausible, wrong forces); one missing keys of a section
+    // that is there evaluates with their neutral values and says which.
     write(
         &d,
         "part.tir",
@@ -780,7 +782,38 @@ fn tir_export_and_mf_eval() {
     );
     let o = in_dir(&d, &["mf-eval", "--tir", "part.tir", "--kappa", "-0.01"]);
     assert!(
-        o.status.success() && stderr(&o).contains("missing"),
+        !o.status.success()
+            && stderr(&o).contains("no [LATERAL_COEFFICIENTS], [ALIGNING_COEFFICIENTS] section"),
+        "{}",
+        stderr(&o)
+    );
+    let book = std::fs::read_to_string(d.join("book.tir")).unwrap();
+    let lines: Vec<&str> = book.lines().collect();
+    let cut = lines[..lines.len() * 2 / 3].join("\n");
+    write(&d, "cut.tir", &cut);
+    let o = in_dir(&d, &["mf-eval", "--tir", "cut.tir"]);
+    assert!(
+        !o.status.success() && stderr(&o).contains("section"),
+        "{}",
+        stderr(&o)
+    );
+    let fewer: String = book
+        .lines()
+        .filter(|l| !l.starts_with("PEY4"))
+        .collect::<Vec<_>>()
+        .join("\n");
+    write(&d, "fewer.tir", &fewer);
+    let o = in_dir(&d, &["mf-eval", "--tir", "fewer.tir", "--kappa", "-0.01"]);
+    assert!(
+        o.status.success() && stderr(&o).contains("missing") && stderr(&o).contains("PEY4"),
+        "{}",
+        stderr(&o)
+    );
+    let mm = book.replace("'meter'", "'mm'");
+    write(&d, "mm.tir", &mm);
+    let o = in_dir(&d, &["mf-eval", "--tir", "mm.tir"]);
+    assert!(
+        !o.status.success() && stderr(&o).contains("LENGTH = 'mm'"),
         "{}",
         stderr(&o)
     );

@@ -38,6 +38,25 @@ pub(crate) fn run(a: &MfEvalArgs) -> Result<()> {
             file.missing.join(" ")
         );
     }
+    if !file.unknown.is_empty() {
+        let shown: Vec<String> = file
+            .unknown
+            .iter()
+            .take(12)
+            .map(|k| bristle::error::clip(k))
+            .collect();
+        eprintln!(
+            "bristle: {}: {} keys bristle does not know, not used: {}{}",
+            a.tir.display(),
+            file.unknown.len(),
+            shown.join(" "),
+            if file.unknown.len() > shown.len() {
+                " …"
+            } else {
+                ""
+            }
+        );
+    }
     let c = &file.coefficients;
     let range = |name: &str, s: &Option<String>| -> Result<Vec<f64>> {
         Ok(match s {

@@ -65,14 +65,70 @@ fn fittyp_from_format(strings: &[(String, String)], origin: &str) -> Result<f64>
     }
 }
 
+/// The sections whose keys the force and moment equations read: a file without one of
+/// them, or that ends inside one of them with its keys missing, is refused (its neutral
+/// values would give forces that look plausible and are wrong).
+const REQUIRED_SECTIONS: [&str; 5] = [
+    "DIMENSION",
+    "VERTICAL",
+    "LONGITUDINAL_COEFFICIENTS",
+    "LATERAL_COEFFICIENTS",
+    "ALIGNING_COEFFICIENTS",
+];
+
+/// The `[UNITS]` a property file may state: SI, the only units bristle reads (its
+/// coefficients are used as they stand; a file in mm or degrees would give wrong forces
+/// without a word): (key, the names of the SI unit).
+const SI_UNITS: [(&str, &[&str]); 5] = [
+    ("LENGTH", &["meter", "metre", "m"]),
+    ("FORCE", &["newton", "n"]),
+    ("ANGLE", &["radians", "radian", "rad"]),
+    ("MASS", &["kg", "kilogram"]),
+    ("TIME", &["second", "sec", "s"]),
+];
+
+/// Refuses a `[UNITS]` entry that is not SI (see [`SI_UNITS`]).
+fn check_unit(key: &str, unit: &str, origin: &str, line: usize) -> Result<()> {
+    if let Some((_, si)) = SI_UNITS.iter().find(|(k, _)| *k == key) {
+        let u = unit.trim().to_ascii_lowercase();
+        if !si.contains(&u.as_str()) {
+            return Err(syntax(
+                origin,
+                line,
+                format!(
+                    "[UNITS] {key} = '{}': bristle reads SI property files ({key} in {}); \
+                     convert the file's coefficients to SI (the keys' dimensions differ, so no \
+                     single factor does it)",
+                    crate::error::clip(unit),
+                    si[0]
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
 /// Reads a property file's text; `origin` names it in messages. Line ends LF or CRLF.
 pub fn parse(text: &str, origin: &str) -> Result<TirFile> {
     let mut section = String::new();
     let mut numbers: Vec<(K, f64)> = Vec::new();
     let mut unknown = Vec::new();
     let mut strings = Vec::new();
+    // Where each key was given (its line), to refuse one given twice; the sections seen.
+    let mut given: std::collections::HashMap<(String, String), usize> = Default::default();
+    let mut sections: Vec<String> = Vec::new();
     for (i, raw) in text.lines().enumerate() {
         let line_no = i + 1;
+        if let Some(c) = raw
+            .chars()
+            .find(|c| c.is_control() && *c != '\t' && *c != '\r')
+        {
+            return Err(syntax(
+                origin,
+                line_no,
+                format!("a control character ({:?}) in the line", c),
+            ));
+        }
         let line = raw.trim();
         if line.is_empty() || line.starts_with('$') || line.starts_with('!') {
             continue;
@@ -86,6 +142,7 @@ pub fn parse(text: &str, origin: &str) -> Result<TirFile> {
                 ));
             };
             section = name.trim().to_ascii_uppercase();
+            sections.push(section.clone());
             continue;
         }
         let Some((key, rest)) = line.split_once('=') else {
@@ -104,8 +161,32 @@ pub fn parse(text: &str, origin: &str) -> Result<TirFile> {
         if value.is_empty() {
             return Err(syntax(origin, line_no, format!("`{key}` has no value")));
         }
+        // Numeric keys are one set whatever their section; strings (and the header's
+        // entries) are per section ([UNITS] MASS = 'kg' beside [INERTIA] MASS = 9.3).
+        let scope = if value.starts_with('\'') || section == "MDI_HEADER" {
+            section.clone()
+        } else {
+            String::new()
+        };
+        if let Some(first) = given.insert((scope, key.clone()), line_no) {
+            return Err(syntax(
+                origin,
+                line_no,
+                format!("`{key}` is given twice: lines {first} and {line_no}"),
+            ));
+        }
         if let Some(s) = value.strip_prefix('\'') {
-            strings.push((key, s.trim_end_matches('\'').to_string()));
+            let Some(s) = s.strip_suffix('\'') else {
+                return Err(syntax(
+                    origin,
+                    line_no,
+                    format!("`{key}`: its quoted string has no closing quote"),
+                ));
+            };
+            if section == "UNITS" {
+                check_unit(&key, s, origin, line_no)?;
+            }
+            strings.push((key, s.to_string()));
             continue;
         }
         if section == "MDI_HEADER" {
@@ -183,12 +264,51 @@ pub fn parse(text: &str, origin: &str) -> Result<TirFile> {
             ));
         }
     }
-    let missing = KEYS
+    let absent: Vec<&str> = REQUIRED_SECTIONS
+        .iter()
+        .copied()
+        .filter(|r| !sections.iter().any(|s| s == r))
+        .collect();
+    if !absent.is_empty() {
+        return Err(syntax(
+            origin,
+            0,
+            format!(
+                "no [{}] section: the Magic Formula's forces need it (a file cut short, or its \
+                 section headers lost?)",
+                absent.join("], [")
+            ),
+        ));
+    }
+    let missing: Vec<&'static str> = KEYS
         .iter()
         .zip(&seen)
         .filter(|(d, s)| !**s && version.has(d))
         .map(|(d, _)| d.name)
         .collect();
+    // A file that ends inside a required section with keys of it missing was cut there.
+    if let Some(last) = sections
+        .last()
+        .filter(|l| REQUIRED_SECTIONS.contains(&l.as_str()))
+    {
+        let cut: Vec<&str> = KEYS
+            .iter()
+            .zip(&seen)
+            .filter(|(d, s)| !**s && version.has(d) && d.section == last)
+            .map(|(d, _)| d.name)
+            .collect();
+        if !cut.is_empty() {
+            return Err(syntax(
+                origin,
+                0,
+                format!(
+                    "the file ends inside [{last}] without {} of its keys ({}…): cut short?",
+                    cut.len(),
+                    cut[..cut.len().min(5)].join(", ")
+                ),
+            ));
+        }
+    }
     Ok(TirFile {
         coefficients,
         missing,
@@ -344,6 +464,28 @@ pub fn write(c: &Coefficients, text: &TirText<'_>) -> String {
 mod tests {
     use super::*;
 
+    /// `text` with the force sections ([`REQUIRED_SECTIONS`]) completed: every key of the
+    /// version's template the text does not give, at its neutral value, in a section of its
+    /// own after the text (small test files are then whole, not cut short).
+    fn complete(text: &str, v: Version) -> String {
+        let has = |name: &str| {
+            text.lines()
+                .any(|l| l.split('=').next().is_some_and(|k| k.trim() == name))
+        };
+        let mut out = text.trim_end().to_string();
+        out.push('\n');
+        for sec in REQUIRED_SECTIONS {
+            out.push_str(&format!("[{sec}]\n"));
+            for d in KEYS
+                .iter()
+                .filter(|d| d.section == sec && v.has(d) && !has(d.name))
+            {
+                out.push_str(&format!("{} = {}\n", d.name, d.neutral));
+            }
+        }
+        out
+    }
+
     #[test]
     fn written_files_read_back_equal() {
         for v in [Version::V52, Version::V61] {
@@ -383,8 +525,11 @@ mod tests {
             parse(&crlf, "crlf").unwrap().coefficients,
             parse(&lf, "lf").unwrap().coefficients
         );
-        let pac = "[MODEL]\nPROPERTY_FILE_FORMAT = 'PAC2002'\nUSE_MODE = 4\n[DIMENSION]\n\
-                   UNLOADED_RADIUS = 0.3\n[VERTICAL]\nFNOMIN = 4000\n";
+        let pac = &complete(
+            "[MODEL]\nPROPERTY_FILE_FORMAT = 'PAC2002'\nUSE_MODE = 4\n[DIMENSION]\n\
+             UNLOADED_RADIUS = 0.3\n[VERTICAL]\nFNOMIN = 4000\n",
+            Version::V52,
+        );
         let f = parse(pac, "pac").unwrap();
         assert_eq!(f.coefficients.version, Version::V52);
         assert_eq!(f.coefficients.get(K::FITTYP), 6.0);
@@ -423,7 +568,7 @@ mod tests {
             "PTX4                       = 0.1                  $Low speed damping",
         ]
         .join("\r\n");
-        let f = parse(&text, "pac").unwrap();
+        let f = parse(&complete(&text, Version::V52), "pac").unwrap();
         let c = &f.coefficients;
         assert_eq!(c.version, Version::V52);
         assert_eq!(c.get(K::VERTICAL_STIFFNESS), 1e6);
@@ -436,8 +581,10 @@ mod tests {
 
     #[test]
     fn bad_files_are_refused_with_the_line() {
-        let good =
-            "[MODEL]\nFITTYP = 6\n[DIMENSION]\nUNLOADED_RADIUS = 0.3\n[VERTICAL]\nFNOMIN = 4000\n";
+        let good = &complete(
+            "[MODEL]\nFITTYP = 6\n[DIMENSION]\nUNLOADED_RADIUS = 0.3\n[VERTICAL]\nFNOMIN = 4000\n",
+            Version::V52,
+        );
         assert!(parse(good, "t").is_ok());
         let e = parse(&good.replace("FNOMIN = 4000", "FNOMIN ="), "t").unwrap_err();
         assert!(
@@ -448,7 +595,41 @@ mod tests {
         assert!(e.to_string().contains("FITTYP"), "{e}");
         let e = parse(&good.replace("FNOMIN = 4000", "FNOMIN = abc"), "t").unwrap_err();
         assert!(e.to_string().contains("not a number"), "{e}");
-        let e = parse(&good.replace("FNOMIN = 4000", "PCX1 = 1"), "t").unwrap_err();
+        let e = parse(&good.replace("FNOMIN = 4000", "QSX1 = 0"), "t").unwrap_err();
         assert!(e.to_string().contains("FNOMIN"), "{e}");
+        // Never a guess: a key given twice (both lines named), a non-SI unit, a section
+        // lost, a file cut inside a force section, an unclosed quote, a control character.
+        let twice = good.replace("FNOMIN = 4000", "FNOMIN = 4000\nFNOMIN = 4100");
+        let e = parse(&twice, "t").unwrap_err().to_string();
+        assert!(e.contains("`FNOMIN` is given twice: lines 6 and 7"), "{e}");
+        for (unit, key) in [("mm", "LENGTH"), ("degrees", "ANGLE"), ("kN", "FORCE")] {
+            let t = format!("[UNITS]\n{key} = '{unit}'\n{good}");
+            let e = parse(&t, "t").unwrap_err().to_string();
+            assert!(
+                e.contains(&format!("{key} = '{unit}'")) && e.contains("SI"),
+                "{e}"
+            );
+        }
+        let si = format!("[UNITS]\nLENGTH = 'meter'\nFORCE = 'newton'\nANGLE = 'radians'\n{good}");
+        assert!(parse(&si, "t").is_ok());
+        let lost = good.replace("[LATERAL_COEFFICIENTS]\n", "");
+        let e = parse(&lost, "t").unwrap_err().to_string();
+        assert!(e.contains("no [LATERAL_COEFFICIENTS] section"), "{e}");
+        let lines: Vec<&str> = good.lines().collect();
+        let cut = lines[..lines.len() - 3].join("\n");
+        let e = parse(&cut, "t").unwrap_err().to_string();
+        assert!(e.contains("ends inside [ALIGNING_COEFFICIENTS]"), "{e}");
+        let quote = format!("[UNITS]\nLENGTH = 'meter\n{good}");
+        let e = parse(&quote, "t").unwrap_err().to_string();
+        assert!(
+            e.contains("line 2") && e.contains("no closing quote"),
+            "{e}"
+        );
+        let nul = good.replace("FNOMIN = 4000", "FNO\0MIN = 4000");
+        let e = parse(&nul, "t").unwrap_err().to_string();
+        assert!(
+            e.contains("line 6") && e.contains("control character"),
+            "{e}"
+        );
     }
 }
