@@ -116,11 +116,26 @@ def _at_load(tire: Tire, fz: Any) -> Tire:
 
 
 def _float_array(name: str, v: ArrayLike) -> np.ndarray:
+    raw = np.asarray(v)
+    # Real numbers only: a complex array would lose its imaginary part, a datetime or bool
+    # array pass for numbers, an object array hide anything.
+    if raw.dtype.kind in "cMmbO":
+        raise TypeError(f"`{name}` must be real numbers (a float or an array of floats), "
+                        f"not an array of {raw.dtype}")
     try:
-        a = np.asarray(v, dtype=np.float64)
+        a = np.asarray(raw, dtype=np.float64)
     except (TypeError, ValueError) as e:
         raise ValueError(f"`{name}` must be numbers (a float or an array of floats): {e}") from None
     return a
+
+
+def _int_option(name: str, v, least: int = 1) -> int:
+    """An integer keyword: an int (not a float, not a bool) of at least ``least``."""
+    if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, np.integer)):
+        raise ValueError(f"`{name}` must be an integer, not {type(v).__name__} {v!r}")
+    if v < least:
+        raise ValueError(f"`{name}` = {v}: allowed an integer >= {least}")
+    return int(v)
 
 
 def engine_info(engine: str = "auto", gpu_precision: str = "f32") -> Dict[str, Optional[str]]:
@@ -247,7 +262,8 @@ def field(tire: Tire, sx: float, sy: float, phi: float = 0.0, *, nx: int = 25, n
     for name, v in (("sx", sx), ("sy", sy), ("phi", phi)):
         if not isinstance(v, (int, float, np.floating, np.integer)):
             raise ValueError(f"`{name}` must be a number (field takes one slip point)")
-    d = _bristle.field(tire, float(sx), float(sy), float(phi), int(nx), int(ny), opts)
+    d = _bristle.field(tire, float(sx), float(sy), float(phi), _int_option("nx", nx),
+                       _int_option("ny", ny), opts)
     rows, cols = d.pop("ny"), d.pop("nx")
     out: Dict[str, Any] = {}
     for k in ("x", "y", "ex", "ey", "tx", "ty"):
@@ -329,7 +345,7 @@ def transient(tire: Tire, model: str = "nonlinear", *, sx: Optional[Input] = Non
     except (TypeError, ValueError):
         raise ValueError("`snapshots` must be a sequence of distances (m)") from None
     out = _bristle.transient(tire, str(model), _input("sx", sx), _input("sy", sy),
-                             _input("phi", phi), float(distance), int(cells),
+                             _input("phi", phi), float(distance), _int_option("cells", cells),
                              bool(from_steady), snaps, opts)
     for sn in out.get("snapshots", []):
         sn["state"] = np.where(sn.pop("sliding") > 0.5, "sliding", "adhesion")

@@ -295,6 +295,23 @@ def test_bad_input_raises_a_clear_value_error(call, match):
         call()
 
 
+@pytest.mark.parametrize("value", [np.array([0.1 + 0.2j]), np.array(["2020-01-01"], dtype="datetime64[D]"),
+                                   np.array([True, False]), np.array([0.1, None], dtype=object)])
+def test_arrays_must_be_real_numbers(value):
+    with pytest.raises(TypeError, match="`sx` must be real numbers"):
+        bristle.solve(bristle.Tire(), value, 0.1, engine="cpu")
+
+
+@pytest.mark.parametrize("kw, match", [({"nx": 5.7}, "`nx` must be an integer"),
+                                       ({"nx": -1}, "`nx` = -1"), ({"ny": True}, "`ny` must be an integer")])
+def test_integer_options_refuse_floats_and_negatives(kw, match):
+    with pytest.raises(ValueError, match=match):
+        bristle.field(bristle.Tire(), 0.1, 0.0, **kw)
+    if "nx" in kw and kw["nx"] == -1:
+        with pytest.raises(ValueError, match="`cells` = -5"):
+            bristle.transient(bristle.Tire(), "linear", sx=0.1, cells=-5)
+
+
 def test_wrong_types_raise():
     with pytest.raises(TypeError, match="bristle.Tire"):
         bristle.solve({"mu0": 1.0}, 0.1, 0.1)
