@@ -213,9 +213,27 @@ pub fn parse(text: &str, origin: &str) -> Result<TirFile> {
             None => unknown.push(key),
         }
     }
+    let (coefficients, seen) = coefficients_of(origin, numbers, &strings)?;
+    let version = coefficients.version;
+    let missing = missing_keys(origin, &sections, &seen, version)?;
+    Ok(TirFile {
+        coefficients,
+        missing,
+        unknown,
+        strings,
+    })
+}
+
+/// The coefficients of a file's numbers (its version from FITTYP or the PAC2002 format; the
+/// keys it must have and their ranges checked), and which keys it gave.
+fn coefficients_of(
+    origin: &str,
+    numbers: Vec<(K, f64)>,
+    strings: &[(String, String)],
+) -> Result<(Coefficients, Vec<bool>)> {
     let fittyp = match numbers.iter().rev().find(|(k, _)| *k == K::FITTYP) {
         Some(&(_, f)) => f,
-        None => fittyp_from_format(&strings, origin)?,
+        None => fittyp_from_format(strings, origin)?,
     };
     let version = Version::from_fittyp(fittyp).ok_or_else(|| {
         syntax(
@@ -264,6 +282,17 @@ pub fn parse(text: &str, origin: &str) -> Result<TirFile> {
             ));
         }
     }
+    Ok((coefficients, seen))
+}
+
+/// The template's keys a file lacks, after refusing a file without a force section or cut
+/// inside one ([`REQUIRED_SECTIONS`]): `sections` in the file's order, `seen` by key.
+fn missing_keys(
+    origin: &str,
+    sections: &[String],
+    seen: &[bool],
+    version: Version,
+) -> Result<Vec<&'static str>> {
     let absent: Vec<&str> = REQUIRED_SECTIONS
         .iter()
         .copied()
@@ -282,7 +311,7 @@ pub fn parse(text: &str, origin: &str) -> Result<TirFile> {
     }
     let missing: Vec<&'static str> = KEYS
         .iter()
-        .zip(&seen)
+        .zip(seen)
         .filter(|(d, s)| !**s && version.has(d))
         .map(|(d, _)| d.name)
         .collect();
@@ -293,7 +322,7 @@ pub fn parse(text: &str, origin: &str) -> Result<TirFile> {
     {
         let cut: Vec<&str> = KEYS
             .iter()
-            .zip(&seen)
+            .zip(seen)
             .filter(|(d, s)| !**s && version.has(d) && d.section == last)
             .map(|(d, _)| d.name)
             .collect();
@@ -309,12 +338,7 @@ pub fn parse(text: &str, origin: &str) -> Result<TirFile> {
             ));
         }
     }
-    Ok(TirFile {
-        coefficients,
-        missing,
-        unknown,
-        strings,
-    })
+    Ok(missing)
 }
 
 /// Reads a property file.
