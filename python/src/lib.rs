@@ -35,8 +35,30 @@ fn py_err(e: bristle::Error) -> PyErr {
     }
     match e {
         bristle::Error::Io { .. } => PyOSError::new_err(msg),
+        bristle::Error::Interrupted => {
+            pyo3::exceptions::PyKeyboardInterrupt::new_err("interrupted: no result")
+        }
         _ => PyValueError::new_err(msg),
     }
+}
+
+/// Whether Ctrl-C (or another signal Python handles) arrived: checked between the chunks of
+/// a long native call (the GIL taken back for the check), so that KeyboardInterrupt comes
+/// within a chunk's time instead of when the call returns.
+fn interrupted() -> bristle::Result<()> {
+    Python::attach(|py| py.check_signals()).map_err(|_| bristle::Error::Interrupted)
+}
+
+/// Refuses a request whose results would not fit in memory with MemoryError (before any of
+/// it is allocated) where the allocator says so (an address-space limit): `bytes` of output.
+fn reserve(bytes: usize, what: &str) -> PyResult<()> {
+    let mut probe: Vec<u8> = Vec::new();
+    probe.try_reserve_exact(bytes).map_err(|_| {
+        pyo3::exceptions::PyMemoryError::new_err(format!(
+            "{what}: its results need about {:.1} GB, which cannot be allocated",
+            bytes as f64 / 1e9
+        ))
+    })
 }
 
 fn value_err(msg: impl Into<String>) -> PyErr {
@@ -535,8 +557,10 @@ fn columns_dict<'py>(
     Ok(d)
 }
 
-/// Most points one `solve` call hands to the engine at a time.
+/// Most points one `solve` call hands to the engine at a time: the GPU's, and the CPU's
+/// (Ctrl-C is looked at between them: about 0.4 s with spin on two cores).
 const SOLVE_CHUNK: usize = 1 << 18;
+const SOLVE_CHUNK_CPU: usize = 1 << 12;
 
 /// `solve(tire, sx, sy, phi, fz, options)`: steady forces and moments at every point of three
 /// (with the loads `fz`, N: four) equal-length float64 arrays (the Python side broadcasts);
@@ -588,6 +612,8 @@ fn solve<'py>(
             }
         }
     }
+    // The slips, the results and their columns.
+    reserve(n.saturating_mul(16 * 8 + 256), "solve")?;
     let mut slips = Vec::with_capacity(n);
     for i in 0..n {
         slips.push(Slip::checked(sx[i], sy[i], phi[i]).map_err(|e| at_point(e, i))?);
@@ -602,13 +628,19 @@ fn solve<'py>(
             with_engine(&o, |solver| {
                 let mut res = vec![None; n];
                 for (t, idx) in &groups {
-                    for c in idx.chunks(SOLVE_CHUNK) {
+                    let chunk = if solver.name() == "cpu" {
+                        SOLVE_CHUNK_CPU
+                    } else {
+                        SOLVE_CHUNK
+                    };
+                    for c in idx.chunks(chunk) {
                         let batch: Vec<Slip> = c.iter().map(|&i| slips[i]).collect();
                         let r = solver.solve_batch(t, &o.disc, &batch)?;
                         for ((r, s), &i) in r.into_iter().zip(&batch).zip(c) {
                             r.check_finite(s)?;
                             res[i] = Some(r);
                         }
+                        interrupted()?;
                     }
                 }
                 let res: Vec<_> = res.into_iter().flatten().collect();
@@ -713,6 +745,15 @@ fn surface_header(axes: &Bound<'_, PyTuple>) -> PyResult<Vec<String>> {
 /// Points per chunk handed to the engine by the surface calls (the command line's default).
 const SURFACE_CHUNK: usize = 1 << 16;
 
+/// A surface's chunk: [`SURFACE_CHUNK`], or a sixteenth of it on the CPU engine (Ctrl-C is
+/// looked at between chunks: about half a second with spin on two cores).
+fn surface_chunk(o: &Options) -> usize {
+    match o.solve.engine {
+        EngineChoice::Cpu => SURFACE_CHUNK / 16,
+        _ => SURFACE_CHUNK,
+    }
+}
+
 fn rows_of(
     grid: &Grid,
     start: Option<usize>,
@@ -741,7 +782,7 @@ fn request_of(
     let rows = rows_of(&grid, start, end)?;
     let req = bristle::surface::Request {
         rows,
-        ..bristle::surface::Request::new(grid, o.disc, SURFACE_CHUNK)
+        ..bristle::surface::Request::new(grid, o.disc, surface_chunk(&o))
     };
     Ok((o, req))
 }
@@ -762,6 +803,7 @@ fn surface<'py>(
     let (o, req) = request_of(axes, start, end, options)?;
     let (tire, rows) = (tire.inner.clone(), req.rows.clone());
     let names: Vec<&str> = req.grid.columns().iter().map(|c| c.name).collect();
+    reserve(rows.len().saturating_mul(names.len() * 8 + 256), "surface")?;
     let cols = py
         .detach(|| {
             with_engine(&o, |solver| {
@@ -780,7 +822,7 @@ fn surface<'py>(
                         for (c, v) in cols.iter_mut().zip(rows_to_columns(names.len(), rows)) {
                             c.extend(v);
                         }
-                        Ok(())
+                        interrupted()
                     },
                     |_| {},
                 )?;

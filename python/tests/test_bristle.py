@@ -461,3 +461,41 @@ def test_loads_equal_the_cli(cli, tmp_path):
                                                       cells=20)["fy"])
     with pytest.raises(ValueError, match="one number"):
         bristle.field(tire, 0.05, 0.1, fz=[1680.0, 3360.0])
+
+
+def test_ctrl_c_interrupts_a_long_solve_and_surface():
+    """Ctrl-C during a long native call raises KeyboardInterrupt within a chunk's time (the
+    call looks at Python's signals between chunks), not when the call returns."""
+    import signal
+    sx = np.linspace(-0.3, 0.3, 400_000)  # ~40 s with spin on two cores
+    for call in (lambda: bristle.solve(bristle.Tire(), sx, 0.05, 0.5, engine="cpu"),
+                 lambda: bristle.surface(bristle.Tire(), sx="-0.3:0.3:800", sy="-0.2:0.2:500",
+                                         phi=0.5, engine="cpu")):
+        timer = threading.Timer(0.5, lambda: signal.raise_signal(signal.SIGINT))
+        t0 = time.monotonic()
+        timer.start()
+        with pytest.raises(KeyboardInterrupt):
+            call()
+        took = time.monotonic() - t0
+        timer.join()
+        assert took < 0.5 + 3.0, f"KeyboardInterrupt after {took:.1f} s"
+
+
+def test_a_request_beyond_memory_raises_memory_error(tmp_path):
+    """Under an address-space limit a request whose results cannot be allocated raises
+    MemoryError (the interpreter goes on), where it aborted the process."""
+    import subprocess
+    import sys
+    code = (
+        "import resource\n"
+        "resource.setrlimit(resource.RLIMIT_AS, (4 << 30, 4 << 30))\n"
+        "import numpy as np, bristle\n"
+        "sx = np.zeros(15_000_000)\n"
+        "try:\n"
+        "    bristle.solve(bristle.Tire(), sx, 0.05, engine='cpu')\n"
+        "except MemoryError as e:\n"
+        "    print('MemoryError:', e)\n"
+    )
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert "MemoryError: solve" in r.stdout, (r.stdout, r.stderr[-2000:])
