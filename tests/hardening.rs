@@ -661,40 +661,26 @@ fn writes_to_a_closed_or_full_stdout_fail() {
             .args(words(line))
             .output()
             .unwrap();
-        let msg = err(&closed);
-        assert_ne!(closed.status.code(), Some(0), "{line} (closed): {msg}");
-        assert!(
-            msg.contains("standard output is closed"),
-            "{line} (closed): {msg}"
+        // A refusal: non-zero, the message, no file.
+        let refused = |o: &Output, how: &str, needle: &str| {
+            let msg = err(o);
+            assert_ne!(o.status.code(), Some(0), "{line} ({how}): {msg}");
+            assert!(msg.contains(needle), "{line} ({how}): {msg}");
+            assert!(names(&d).is_empty(), "{line} ({how}) left {:?}", names(&d));
+        };
+        // The run with its standard output on a device.
+        let into = |dev: &str| {
+            let f = std::fs::OpenOptions::new().write(true).open(dev).unwrap();
+            let cmd = bin().current_dir(&d).args(words(line)).stdout(f).output();
+            cmd.unwrap()
+        };
+        refused(&closed, "closed", "standard output is closed");
+        refused(
+            &into("/dev/full"),
+            "full",
+            "cannot write to standard output",
         );
-        assert!(names(&d).is_empty(), "{line} (closed) left {:?}", names(&d));
-        let full = std::fs::OpenOptions::new()
-            .write(true)
-            .open("/dev/full")
-            .unwrap();
-        let o = bin()
-            .current_dir(&d)
-            .args(words(line))
-            .stdout(full)
-            .output()
-            .unwrap();
-        let msg = err(&o);
-        assert_ne!(o.status.code(), Some(0), "{line} (full): {msg}");
-        assert!(
-            msg.contains("cannot write to standard output"),
-            "{line} (full): {msg}"
-        );
-        assert!(names(&d).is_empty(), "{line} (full) left {:?}", names(&d));
-        let null = std::fs::OpenOptions::new()
-            .write(true)
-            .open("/dev/null")
-            .unwrap();
-        let o = bin()
-            .current_dir(&d)
-            .args(words(line))
-            .stdout(null)
-            .output()
-            .unwrap();
+        let o = into("/dev/null");
         assert_eq!(o.status.code(), Some(0), "{line} (/dev/null): {}", err(&o));
         let _ = std::fs::remove_dir_all(&d);
     }

@@ -478,7 +478,7 @@ def test_ctrl_c_interrupts_a_long_solve_and_surface():
             call()
         took = time.monotonic() - t0
         timer.join()
-        assert took < 0.5 + 3.0, f"KeyboardInterrupt after {took:.1f} s"
+        assert took < 0.5 + 1.5, f"KeyboardInterrupt after {took:.1f} s"
 
 
 def test_a_request_beyond_memory_raises_memory_error(tmp_path):

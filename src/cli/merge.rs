@@ -41,31 +41,6 @@ const SAME: [&str; 5] = [
     "bristle_version",
 ];
 
-/// A shard CSV's header line, the number of lines after it, and whether it ends with a
-/// newline (a whole last row), read in blocks.
-fn scan(csv: &Path) -> Result<(String, usize, bool)> {
-    let f = std::fs::File::open(csv).with_context(|| format!("reading shard {}", csv.display()))?;
-    let mut r = std::io::BufReader::with_capacity(1 << 20, f);
-    let mut head = String::new();
-    r.read_line(&mut head)
-        .with_context(|| format!("reading shard {}", csv.display()))?;
-    let head = head.trim_end_matches('\n').to_string();
-    let (mut lines, mut last) = (0usize, b'\n');
-    loop {
-        let buf = r
-            .fill_buf()
-            .with_context(|| format!("reading shard {}", csv.display()))?;
-        if buf.is_empty() {
-            break;
-        }
-        lines += buf.iter().filter(|&&b| b == b'\n').count();
-        last = buf[buf.len() - 1];
-        let n = buf.len();
-        r.consume(n);
-    }
-    Ok((head, lines, last == b'\n'))
-}
-
 fn read_shard(csv: &Path) -> Result<Shard> {
     let side = sidecar_path(csv);
     let text = std::fs::read_to_string(&side).with_context(|| {
@@ -150,21 +125,7 @@ pub(crate) fn run(a: &MergeArgs) -> Result<()> {
                 s.rows.len()
             );
         }
-        verify_rows(s, &axes, width)?;
-        let (head, lines, ends_whole) = scan(&s.csv)?;
-        if head != header {
-            bail!(
-                "shard {}: its header is not the sidecar's columns ({header})",
-                s.csv.display()
-            );
-        }
-        if lines != s.rows.len() || !ends_whole {
-            bail!(
-                "shard {} is incomplete: {lines} of its {} rows",
-                s.csv.display(),
-                s.rows.len()
-            );
-        }
+        check_rows(s, &header, &axes, width)?;
     }
     let sides: Vec<PathBuf> = shards.iter().map(|s| sidecar_path(&s.csv)).collect();
     let mut ins: Vec<&Path> = shards.iter().map(|s| s.csv.as_path()).collect();
@@ -206,14 +167,19 @@ pub(crate) fn run(a: &MergeArgs) -> Result<()> {
 fn grid_axes(grid: &serde_json::Value, header: &str) -> Result<Vec<(usize, Range)>> {
     let cols: Vec<&str> = header.split(',').collect();
     let mut axes = Vec::new();
-    for names in [
-        ["sy", "alpha_deg"],
-        ["sx", "kappa"],
-        ["phi", "gamma_deg"],
-        ["fz", "fz"],
-    ] {
+    let slips: [&[&str]; 3] = [
+        &["sy", "alpha_deg"],
+        &["sx", "kappa"],
+        &["phi", "gamma_deg"],
+    ];
+    // The slip axes always, the load axis where the grid has one.
+    for (names, required) in slips
+        .map(|n| (n, true))
+        .into_iter()
+        .chain([(&["fz"][..], false)])
+    {
         let Some((name, r)) = names.iter().find_map(|n| grid.get(*n).map(|r| (*n, r))) else {
-            if names[0] == "fz" {
+            if !required {
                 continue;
             }
             bail!(
@@ -241,48 +207,88 @@ fn grid_axes(grid: &serde_json::Value, header: &str) -> Result<Vec<(usize, Range
     Ok(axes)
 }
 
-/// Every row of a shard as its grid has it: as many fields as the header, its input columns
-/// the grid's values at its row (so that a swapped or edited row is refused), every other
-/// field empty or a finite number. Streamed.
-fn verify_rows(s: &Shard, axes: &[(usize, Range)], width: usize) -> Result<()> {
-    let f = std::fs::File::open(&s.csv)
-        .with_context(|| format!("reading shard {}", s.csv.display()))?;
-    let r = std::io::BufReader::with_capacity(1 << 20, f);
+/// A shard read once, streamed (a shard may be larger than memory): its header the sidecar's
+/// columns; exactly its rows, the last one whole; every row as its grid has it — as many
+/// fields as the header, its input columns the grid's values at its row (so that a swapped
+/// or edited row is refused), every other field empty or a finite number.
+fn check_rows(s: &Shard, header: &str, axes: &[(usize, Range)], width: usize) -> Result<()> {
+    let reading = || format!("reading shard {}", s.csv.display());
+    let f = std::fs::File::open(&s.csv).with_context(reading)?;
+    let mut r = std::io::BufReader::with_capacity(1 << 20, f);
+    let mut line = String::new();
+    r.read_line(&mut line).with_context(reading)?;
+    if line.trim_end_matches('\n') != header {
+        bail!(
+            "shard {}: its header is not the sidecar's columns ({header})",
+            s.csv.display()
+        );
+    }
     let inputs: Vec<usize> = axes.iter().map(|(c, _)| *c).collect();
-    for (n, line) in r.lines().enumerate().skip(1) {
-        let line = line.with_context(|| format!("reading shard {}", s.csv.display()))?;
-        let row = s.rows.start + n - 1;
-        let at = || format!("shard {} line {} (row {row})", s.csv.display(), n + 1);
-        let cells: Vec<&str> = line.split(',').collect();
-        if cells.len() != width {
-            bail!("{}: {} fields, the header has {width}", at(), cells.len());
+    let (mut lines, mut whole) = (0usize, true);
+    loop {
+        line.clear();
+        if r.read_line(&mut line).with_context(reading)? == 0 {
+            break;
         }
-        let mut rest = row;
-        for (col, axis) in axes {
-            let i = rest % axis.n;
-            rest /= axis.n;
-            let want = num(axis.value(i));
-            if cells[*col] != want {
-                bail!(
-                    "{}: its `{}` is {}, the grid's at this row is {want} (rows swapped or edited)",
-                    at(),
-                    header_name(s, *col),
-                    bristle::error::clip(cells[*col])
-                );
-            }
+        let Some(text) = line.strip_suffix('\n') else {
+            whole = false;
+            break;
+        };
+        lines += 1;
+        if lines <= s.rows.len() {
+            check_row(s, text, lines, axes, &inputs, width)?;
         }
-        for (c, cell) in cells.iter().enumerate() {
-            if inputs.contains(&c) || cell.is_empty() {
-                continue;
-            }
-            if !cell.parse::<f64>().is_ok_and(f64::is_finite) {
-                bail!(
-                    "{}: its `{}` is `{}`, not a finite number",
-                    at(),
-                    header_name(s, c),
-                    bristle::error::clip(cell)
-                );
-            }
+    }
+    if lines != s.rows.len() || !whole {
+        bail!(
+            "shard {} is incomplete: {lines} of its {} rows",
+            s.csv.display(),
+            s.rows.len()
+        );
+    }
+    Ok(())
+}
+
+/// Row `k` (1-based) of shard `s`, its text `line` ([`check_rows`]).
+fn check_row(
+    s: &Shard,
+    line: &str,
+    k: usize,
+    axes: &[(usize, Range)],
+    inputs: &[usize],
+    width: usize,
+) -> Result<()> {
+    let row = s.rows.start + k - 1;
+    let at = || format!("shard {} line {} (row {row})", s.csv.display(), k + 1);
+    let cells: Vec<&str> = line.split(',').collect();
+    if cells.len() != width {
+        bail!("{}: {} fields, the header has {width}", at(), cells.len());
+    }
+    let mut rest = row;
+    for (col, axis) in axes {
+        let i = rest % axis.n;
+        rest /= axis.n;
+        let want = num(axis.value(i));
+        if cells[*col] != want {
+            bail!(
+                "{}: its `{}` is {}, the grid's at this row is {want} (rows swapped or edited)",
+                at(),
+                header_name(s, *col),
+                bristle::error::clip(cells[*col])
+            );
+        }
+    }
+    for (c, cell) in cells.iter().enumerate() {
+        if inputs.contains(&c) || cell.is_empty() {
+            continue;
+        }
+        if !cell.parse::<f64>().is_ok_and(f64::is_finite) {
+            bail!(
+                "{}: its `{}` is `{}`, not a finite number",
+                at(),
+                header_name(s, c),
+                bristle::error::clip(cell)
+            );
         }
     }
     Ok(())

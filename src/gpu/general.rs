@@ -259,7 +259,7 @@ impl GeneralKernel {
         } = span;
         let lay = general::layout(tire, disc, cells);
         let h = lay.h;
-        let steps = crate::transient::single::grid(distance, h).len() - 1;
+        let steps = crate::transient::single::grid_steps(distance, h);
         let (nl, stride) = (lay.lines.len(), lay.stride);
         let bytes = CaseBytes::new(nl, stride, steps, real_bytes(self.precision));
         let chunk = bytes.chunk(&self.ctx.limits);

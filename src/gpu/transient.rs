@@ -317,7 +317,7 @@ impl crate::transient::Engine for TransientKernel {
         for i in inputs {
             crate::transient::single::check(i, distance, dx)?;
         }
-        let steps = crate::transient::single::grid(distance, dx).len() - 1;
+        let steps = crate::transient::single::grid_steps(distance, dx);
         let (k, w) = match dir {
             Direction::X => (tire.kx, tire.wx),
             Direction::Y => (tire.ky, tire.wy),

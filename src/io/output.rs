@@ -69,14 +69,20 @@ pub fn io_err(path: &Path) -> impl Fn(std::io::Error) -> Error + '_ {
 /// output and reports them done, so a run would say it wrote what went nowhere. Its write
 /// errors (a full disk, a closed pipe) name standard output.
 pub fn stdout() -> Result<StdoutSink> {
-    if !stdout_is_open() {
-        return Err(Error::Output(
-            "standard output is closed: nothing written there could be kept (redirect it to a \
-             file, or give --out FILE where the command has one)"
-                .into(),
-        ));
-    }
+    check_stdout()?;
     Ok(StdoutSink(std::io::stdout().lock()))
+}
+
+/// Refuses a closed standard output ([`stdout`]) without taking it.
+fn check_stdout() -> Result<()> {
+    if stdout_is_open() {
+        return Ok(());
+    }
+    Err(Error::Output(
+        "standard output is closed: nothing written there could be kept (redirect it to a \
+         file, or give --out FILE where the command has one)"
+            .into(),
+    ))
 }
 
 /// Whether the process was given a standard output. A closed one (`>&-`) is not seen as
@@ -356,7 +362,7 @@ impl OutputSet {
     /// Adds an output file; nothing is created yet. `-` is standard output.
     pub fn file(&mut self, path: &Path) -> Result<OutputFile> {
         if path.as_os_str() == "-" {
-            drop(stdout()?);
+            check_stdout()?;
             return Ok(OutputFile {
                 path: path.to_path_buf(),
                 kind: Kind::Stdout,

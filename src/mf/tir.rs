@@ -309,22 +309,21 @@ fn missing_keys(
             ),
         ));
     }
-    let missing: Vec<&'static str> = KEYS
+    let missing: Vec<&'static super::KeyDef> = KEYS
         .iter()
         .zip(seen)
         .filter(|(d, s)| !**s && version.has(d))
-        .map(|(d, _)| d.name)
+        .map(|(d, _)| d)
         .collect();
     // A file that ends inside a required section with keys of it missing was cut there.
     if let Some(last) = sections
         .last()
         .filter(|l| REQUIRED_SECTIONS.contains(&l.as_str()))
     {
-        let cut: Vec<&str> = KEYS
+        let cut: Vec<&str> = missing
             .iter()
-            .zip(seen)
-            .filter(|(d, s)| !**s && version.has(d) && d.section == last)
-            .map(|(d, _)| d.name)
+            .filter(|d| d.section == last)
+            .map(|d| d.name)
             .collect();
         if !cut.is_empty() {
             return Err(syntax(
@@ -338,7 +337,7 @@ fn missing_keys(
             ));
         }
     }
-    Ok(missing)
+    Ok(missing.iter().map(|d| d.name).collect())
 }
 
 /// Reads a property file.

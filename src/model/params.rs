@@ -164,6 +164,11 @@ fn within(key: &str, v: f64, lo: f64, hi: f64, allowed: &'static str) -> Result<
     }
 }
 
+/// A tread stiffness under the key `key`, in its range [1e3, 1e13] N/m³.
+fn tread_k(key: &str, v: f64) -> Result<f64> {
+    within(key, v, 1e3, 1e13, "a number in [1e3, 1e13] N/m^3")
+}
+
 /// (kx, ky) of the `[tread]` table: `k`, or both `kx` and `ky`, or the default's.
 fn tread_stiffness(tread: &RawTread, d: &Tire) -> Result<(f64, f64)> {
     Ok(match (tread.k, tread.kx, tread.ky) {
@@ -182,7 +187,7 @@ fn tread_stiffness(tread: &RawTread, d: &Tire) -> Result<(f64, f64)> {
         // Checked here, where the key the user wrote is known (validate() sees kx = ky
         // and names `tread.k`, but not where k is NaN, which equals nothing).
         (Some(k), None, None) => {
-            let k = within("tread.k", k, 1e3, 1e13, "a number in [1e3, 1e13] N/m^3")?;
+            let k = tread_k("tread.k", k)?;
             (k, k)
         }
         (None, Some(kx), Some(ky)) => (kx, ky),
@@ -363,12 +368,11 @@ impl Tire {
             "a number in [1e-3, 10]",
         )?;
         within("friction.chi", self.chi, 0.0, 10.0, "a number in [0, 10]")?;
-        const K: &str = "a number in [1e3, 1e13] N/m^3";
         if self.is_isotropic() {
-            within("tread.k", self.kx, 1e3, 1e13, K)?;
+            tread_k("tread.k", self.kx)?;
         } else {
-            within("tread.kx", self.kx, 1e3, 1e13, K)?;
-            within("tread.ky", self.ky, 1e3, 1e13, K)?;
+            tread_k("tread.kx", self.kx)?;
+            tread_k("tread.ky", self.ky)?;
             // Far beyond a factor 2 the direction of the sliding stress turns so stiffly
             // under spin that the anisotropic march costs seconds to minutes per point
             // (measured: 13-30 s at 77 and 471, milliseconds at 30); treads differ by a

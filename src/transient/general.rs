@@ -1302,8 +1302,12 @@ pub(crate) fn prepare(
             });
         }
     }
-    // The fields kept, estimated before anything is allocated.
+    // The fields kept, estimated before anything is allocated (the patch laid out only
+    // where there are snapshots: batches check every case here).
     let kept = snapshot_count(tire, cells, distance, snapshots);
+    if kept == 0 {
+        return Ok(());
+    }
     let nodes = Patch::new(tire, disc, cells).nodes;
     let points = kept.saturating_mul(nodes);
     if points > MAX_FIELD_POINTS {
@@ -1687,7 +1691,7 @@ pub fn snapshot_steps(snapshots: &[f64], h: f64, steps: usize) -> Vec<usize> {
 /// `snapshots` ([`snapshot_steps`]: one per step they fall on).
 pub fn snapshot_count(tire: &Tire, cells: usize, distance: f64, snapshots: &[f64]) -> usize {
     let h = 2.0 * tire.a / cells as f64;
-    let steps = super::single::grid(distance, h).len() - 1;
+    let steps = super::single::grid_steps(distance, h);
     snapshot_steps(snapshots, h, steps).len()
 }
 

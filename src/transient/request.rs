@@ -222,7 +222,7 @@ impl Request {
                 self.check_phi()?;
                 let plan = plan_models(self.models, tire, false)?;
                 // The traces a batch keeps, estimated before anything runs.
-                let samples = single::grid(self.distance, h).len();
+                let samples = single::grid_steps(self.distance, h) + 1;
                 let rows = heights
                     .len()
                     .saturating_mul(plan.models.len())

@@ -78,8 +78,14 @@ const SUB: usize = 4;
 /// The output grid s_k = k h, k = 0..=K, with the largest K for which K h does not pass
 /// `distance` (within rounding: K h ≤ distance (1 + 1e-9)); K ≥ 1.
 pub(crate) fn grid(distance: f64, h: f64) -> Vec<f64> {
-    let k = (distance / h * (1.0 + 1e-9)).floor().max(1.0) as usize;
-    (0..=k).map(|i| i as f64 * h).collect()
+    (0..=grid_steps(distance, h))
+        .map(|i| i as f64 * h)
+        .collect()
+}
+
+/// The steps K of [`grid`] (its length less one), without building it.
+pub(crate) fn grid_steps(distance: f64, h: f64) -> usize {
+    (distance / h * (1.0 + 1e-9)).floor().max(1.0) as usize
 }
 
 fn finish(model: Model, tire: &Tire, s: Vec<f64>, rho: Vec<[f64; 2]>, f: Vec<[f64; 2]>) -> Trace {
