@@ -71,6 +71,12 @@ fn install_signal_handler() {
 fn main() -> std::process::ExitCode {
     let cli = Cli::parse();
     install_signal_handler();
+    // Compiled GPU pipelines kept between runs; a software adapter says before it compiles.
+    #[cfg(feature = "gpu")]
+    {
+        bristle::gpu::set_pipeline_cache(bristle::gpu::default_cache_dir());
+        bristle::gpu::set_compile_notice(Some(|m| eprintln!("bristle: {m}")));
+    }
     let res = match &cli.command {
         Command::Solve(a) => cli::solve::run(a),
         Command::Field(a) => cli::field::run(a),

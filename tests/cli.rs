@@ -122,6 +122,76 @@ fn gpu_engine_with_adapter() {
     assert!(String::from_utf8_lossy(&o.stdout).contains("engine auto ->"));
 }
 
+/// The GPU pipeline cache: the first run writes one file for the kernel into
+/// BRISTLE_CACHE_DIR (Vulkan), the next run reads it and gives the same forces; a cache
+/// that cannot be written is said once and the run goes on. On a software adapter the
+/// compile is announced first, with how long it takes.
+#[test]
+fn the_pipeline_cache_and_the_software_compile_notice() {
+    let d = tmpdir("pipeline-cache");
+    let cache = d.join("cache");
+    let run = |dir: &Path| {
+        common::cli::bin()
+            .args(["solve", "--sx", "0.05", "--sy", "0.1", "--engine", "gpu"])
+            .env("BRISTLE_CACHE_DIR", dir)
+            .output()
+            .unwrap()
+    };
+    let first = run(&cache);
+    let ran = first
+        .status
+        .success()
+        .then_some(())
+        .ok_or_else(|| stderr(&first));
+    require_gpu!(common::Need::Adapter, ran);
+    let v: serde_json::Value = serde_json::from_slice(&first.stdout).unwrap();
+    let software = bristle(&["info"]);
+    let software = String::from_utf8_lossy(&software.stdout).contains("software");
+    let notice = "compiling the steady kernel (f32) for";
+    assert_eq!(
+        stderr(&first).contains(notice),
+        software,
+        "software adapter: {software}\n{}",
+        stderr(&first)
+    );
+    let files = |dir: &Path| -> Vec<String> {
+        std::fs::read_dir(dir).map_or(Vec::new(), |r| {
+            r.map(|e| e.unwrap().file_name().into_string().unwrap())
+                .collect()
+        })
+    };
+    let written = files(&cache);
+    if v["device"].as_str().is_some_and(|d| d.contains("Vulkan")) {
+        assert_eq!(written.len(), 1, "{written:?}");
+        assert!(
+            written[0].contains("_steady_f32_") && written[0].ends_with(".bin"),
+            "{written:?}"
+        );
+    }
+    let second = run(&cache);
+    assert!(second.status.success(), "{}", stderr(&second));
+    let w: serde_json::Value = serde_json::from_slice(&second.stdout).unwrap();
+    for k in ["fx", "fy", "mz"] {
+        assert_eq!(v[k], w[k], "{k} with the cache read back");
+    }
+    assert_eq!(files(&cache), written, "the second run adds no file");
+    // A cache directory that is a file: told once, the run still solves.
+    let blocked = write(&d, "not-a-dir", "x");
+    let o = run(Path::new(&blocked));
+    assert!(o.status.success(), "{}", stderr(&o));
+    if !written.is_empty() {
+        assert!(
+            stderr(&o).contains("pipeline cache not saved to")
+                && stderr(&o).contains("BRISTLE_CACHE_DIR"),
+            "{}",
+            stderr(&o)
+        );
+    }
+    let w: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["fy"], w["fy"]);
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
 #[test]
 fn params_roundtrip() {
     let o = bristle(&["params"]);

@@ -1184,6 +1184,11 @@ fn characteristics<'py>(
 #[pymodule]
 fn _bristle(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    // As the command line: compiled GPU pipelines kept between sessions (BRISTLE_CACHE_DIR,
+    // else the user's cache directory), a one-line notice on stderr before a software
+    // adapter compiles a kernel.
+    bristle::gpu::set_pipeline_cache(bristle::gpu::default_cache_dir());
+    bristle::gpu::set_compile_notice(Some(|m| eprintln!("bristle: {m}")));
     m.add_class::<Tire>()?;
     m.add_function(wrap_pyfunction!(engine_info, m)?)?;
     m.add_function(wrap_pyfunction!(solve, m)?)?;

@@ -5,10 +5,17 @@ import json
 import os
 import pathlib
 import subprocess
+import tempfile
 
 import pytest
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
+
+# Tests write only inside temporary directories: the GPU pipeline cache of the module (read
+# when it is imported) and of the command line too.
+os.environ.setdefault(
+    "BRISTLE_CACHE_DIR", str(pathlib.Path(tempfile.gettempdir()) / "bristle-tests-pipeline-cache")
+)
 
 
 def _bristle_bin() -> pathlib.Path:

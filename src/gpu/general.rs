@@ -204,6 +204,7 @@ impl GeneralKernel {
         };
         let (pipeline, layout) = ctx.compute_pipeline(
             "general",
+            precision == Precision::F64,
             &general_source(precision),
             &[
                 buffer_entry(0, T::Uniform, size_of::<GpuGeneralParams>(), false),

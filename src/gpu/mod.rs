@@ -4,6 +4,7 @@
 #[macro_use]
 mod twins;
 
+pub mod cache;
 pub mod codes;
 pub mod compose;
 pub mod general;
@@ -34,6 +35,7 @@ pub(crate) fn buffer_entry(
 }
 
 pub use crate::adapter::AdapterSummary;
+pub use cache::{default_cache_dir, set_compile_notice, set_pipeline_cache};
 
 fn summarize(
     info: &wgpu::AdapterInfo,
@@ -86,6 +88,8 @@ pub struct GpuContext {
     /// The adapter in use.
     pub adapter: AdapterSummary,
     pub(crate) limits: wgpu::Limits,
+    /// What wgpu says of the adapter (the pipeline cache's key).
+    info: wgpu::AdapterInfo,
     /// Whether the device was opened with SHADER_F64.
     pub(crate) f64: bool,
     /// Whether the device was opened with TIMESTAMP_QUERY (kernel-side timing).
@@ -147,6 +151,12 @@ impl GpuContext {
         if timestamps {
             features |= wgpu::Features::TIMESTAMP_QUERY;
         }
+        // Compiled pipelines kept on disk where a cache directory is set (cache.rs).
+        if cache::pipeline_cache_dir().is_some()
+            && adapter.features().contains(wgpu::Features::PIPELINE_CACHE)
+        {
+            features |= wgpu::Features::PIPELINE_CACHE;
+        }
         let desc = wgpu::DeviceDescriptor {
             label: Some("bristle"),
             required_features: features,
@@ -170,6 +180,7 @@ impl GpuContext {
             queue,
             adapter: summarize(&info, adapter.features(), &limits),
             limits,
+            info,
             f64,
             timestamps,
             errors,
@@ -243,11 +254,14 @@ impl GpuContext {
         Ok(((t1 - t0).as_secs_f64(), t1.elapsed().as_secs_f64()))
     }
 
-    /// Builds a compute pipeline (entry point `main`) and its bind group layout from WGSL,
-    /// with validation errors captured into [`Error::Gpu`].
+    /// Builds a compute pipeline (entry point `main`) and its bind group layout from WGSL
+    /// (`f64`: the kernel's real type, for the cache's file and the notice), with validation
+    /// errors captured into [`Error::Gpu`]. Through the pipeline cache where one is set
+    /// ([`cache`]); a software adapter tells the notice first.
     pub(crate) fn compute_pipeline(
         &self,
         label: &str,
+        f64: bool,
         source: &str,
         entries: &[wgpu::BindGroupLayoutEntry],
     ) -> Result<(wgpu::ComputePipeline, wgpu::BindGroupLayout)> {
@@ -266,19 +280,26 @@ impl GpuContext {
             bind_group_layouts: &[Some(&layout)],
             immediate_size: 0,
         });
+        if self.adapter.software {
+            cache::tell_software_compile(&self.adapter.name, label, f64);
+        }
+        let disk = cache::DiskCache::open(device, &self.info, label, f64, source);
         let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
             label: Some(label),
             layout: Some(&pl),
             module: &module,
             entry_point: Some("main"),
             compilation_options: Default::default(),
-            cache: None,
+            cache: disk.as_ref().map(|d| &d.cache),
         });
         if let Some(e) = pollster::block_on(scope.pop()) {
             return Err(Error::Gpu(format!(
                 "building the {label} pipeline: {}",
                 error_chain(&e)
             )));
+        }
+        if let Some(d) = &disk {
+            d.save();
         }
         Ok((pipeline, layout))
     }

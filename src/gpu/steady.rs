@@ -361,6 +361,7 @@ impl SteadyKernel {
         use wgpu::BufferBindingType as T;
         let (pipeline, layout) = ctx.compute_pipeline(
             "steady",
+            precision == Precision::F64,
             &steady_source_layout(precision, counting, wg_layout),
             &[
                 buffer_entry(0, T::Uniform, sp, false),

@@ -121,6 +121,7 @@ impl TransientKernel {
         use wgpu::BufferBindingType as T;
         let (pipeline, layout) = ctx.compute_pipeline(
             "transient",
+            false,
             &transient_source(),
             &[
                 buffer_entry(0, T::Uniform, size_of::<GpuTransientParams>(), false),

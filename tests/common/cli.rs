@@ -5,7 +5,16 @@ use std::process::{Command, Output};
 
 /// The binary, as a command to configure.
 pub(crate) fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_bristle"))
+    let mut c = Command::new(env!("CARGO_BIN_EXE_bristle"));
+    // Tests write only inside temporary directories: the GPU pipeline cache too.
+    c.env("BRISTLE_CACHE_DIR", cache_dir());
+    c
+}
+
+/// The GPU pipeline cache of the tests' runs (shared by the test processes: its files are
+/// renamed into place whole).
+pub(crate) fn cache_dir() -> PathBuf {
+    std::env::temp_dir().join("bristle-tests-pipeline-cache")
 }
 
 /// Runs `bristle args…` in `dir`.
