@@ -38,6 +38,7 @@ pub mod error;
 #[cfg(feature = "gpu")]
 pub mod gpu;
 pub mod io;
+pub mod limits;
 pub mod math;
 pub mod mf;
 pub mod model;

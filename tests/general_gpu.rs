@@ -21,6 +21,7 @@ fn span(distance: f64, cells: usize, start: Start, snapshots: &[f64]) -> Span<'_
         cells,
         start,
         snapshots,
+        max_memory: bristle::limits::DEFAULT_MAX_MEMORY,
     }
 }
 

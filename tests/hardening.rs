@@ -844,8 +844,8 @@ fn messages_name_the_key_written_and_quote_little() {
 }
 
 /// Snapshot distances that fall on one step are one snapshot (one field, one picture), and
-/// a run whose snapshots would keep more than `MAX_FIELD_POINTS` field points is refused
-/// before it allocates or writes anything, with its estimate.
+/// a run whose snapshots would keep more than `--max-memory` (2 GB) is refused before it
+/// allocates or writes anything, with its estimate.
 #[test]
 fn snapshots_are_merged_by_step_and_bounded() {
     let d = tmpdir("snapshots");
@@ -897,7 +897,7 @@ fn snapshots_are_merged_by_step_and_bounded() {
     );
     assert!(!o.status.success());
     assert!(
-        err(&o).contains("field points") && err(&o).contains("allowed at most"),
+        err(&o).contains("field points") && err(&o).contains("over the limit of 2.0 GB"),
         "{}",
         err(&o)
     );
@@ -906,22 +906,66 @@ fn snapshots_are_merged_by_step_and_bounded() {
     let _ = std::fs::remove_dir_all(&e);
 }
 
-/// A step batch whose traces would pass `MAX_BATCH_ROWS` rows is refused before it runs,
-/// with its estimate, and writes nothing (10^5 heights: 66.7e6 rows, 4.3 GB of memory).
+/// Every request that keeps its results is estimated before it runs and refused over
+/// `--max-memory` (2 GB by default) with its estimate, writing nothing: a step batch (10^5
+/// heights: 66.7e6 rows, 4.3 GB), a sine sweep (100 wavelengths to 100 m of the full patch:
+/// 100 traces of 6.7e6 samples, 37.3 GB; it ran on for minutes, growing), every model on one
+/// long history, a field over 100 loads. The flag moves the limit: a small batch that runs
+/// by default is refused under 1 kB, with the same estimate; a bad limit is refused by name.
 #[test]
-fn step_batches_are_bounded() {
-    let d = tmpdir("batch-bound");
+fn requests_are_bounded_in_memory_before_they_run() {
+    let d = tmpdir("memory-bound");
+    std::fs::write(d.join("chi0.toml"), "[friction]\nchi = 0.0\n").unwrap();
+    std::fs::write(
+        d.join("load.toml"),
+        run_in(&d, &["params", "--load"]).stdout,
+    )
+    .unwrap();
+    let refused = [
+        ("transient --model linear --sx 0.1 --values 0:0.1:100000 --out v.csv", "66700000 rows"),
+        ("transient --params chi0.toml --model full-patch --input sine --sy 0.01 --wavelength 1:100:100 --cells 2000 --out s.csv", "100 traces at once of up to 6666667 samples"),
+        ("transient --model all --sx 0.1 --distance 70 --cells 20000 --out a.csv", "4 models x 9333334 samples"),
+        ("field --params load.toml --sx 0.1 --sy 0 --nx 2000 --ny 2000 --fz 1000:5000:100 --out f.csv", "400000000 field points"),
+        ("transient --model linear --sx 0.1 --values 0:0.1:3 --distance 0.05 --out v.csv --max-memory 1e-6", "3 step heights x 1 models x 67 samples: 201 rows"),
+        ("transient --model general --sx 0.1 --distance 0.05 --out g.csv --max-memory 1e-6", "trace of 67 samples"),
+    ];
+    for (line, needle) in refused {
+        let o = run_in(&d, &words(line));
+        assert!(!o.status.success(), "{line}");
+        let m = err(&o);
+        assert!(
+            m.contains(needle)
+                && m.contains("in memory, over the limit of")
+                && m.contains("--max-memory"),
+            "{line}: {m}"
+        );
+        assert!(!m.contains("panicked") && m.len() < 600, "{line}: {m}");
+    }
     let o = run_in(
         &d,
-        &words("transient --model linear --sx 0.1 --values 0:0.1:100000 --out v.csv"),
+        &words("transient --model linear --sx 0.1 --values 0:0.1:3 --distance 0.05 --out v.csv"),
     );
-    assert!(!o.status.success());
-    assert!(
-        err(&o).contains("66700000 rows") && err(&o).contains("allowed at most"),
-        "{}",
-        err(&o)
+    assert!(o.status.success(), "{}", err(&o));
+    for bad in ["0", "-3", "nan", "inf"] {
+        let o = run_in(
+            &d,
+            &words(&format!(
+                "transient --model linear --sx 0.1 --distance 0.05 --out w.csv --max-memory={bad}"
+            )),
+        );
+        assert!(
+            !o.status.success() && err(&o).contains("--max-memory"),
+            "{bad}: {}",
+            err(&o)
+        );
+    }
+    let mut left = names(&d);
+    left.sort();
+    assert_eq!(
+        left,
+        ["chi0.toml", "load.toml", "v.csv"],
+        "only the run that passed wrote"
     );
-    assert!(names(&d).is_empty(), "{:?}", names(&d));
     let _ = std::fs::remove_dir_all(&d);
 }
 

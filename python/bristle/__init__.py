@@ -314,7 +314,8 @@ def transient(tire: Tire, model: str = "nonlinear", *, sx: Optional[Input] = Non
               cells: int = 200, from_steady: bool = False,
               snapshots: Sequence[float] = (), panels: Optional[int] = None,
               nodes: Optional[int] = None, steps: Optional[int] = None,
-              sliding_model: str = "exact", fz: Optional[float] = None) -> Dict[str, Any]:
+              sliding_model: str = "exact", fz: Optional[float] = None,
+              max_memory: float = 2e9) -> Dict[str, Any]:
     """One transient model of sect. 11.8 (``bristle transient --model MODEL``), on the CPU.
 
     ``model``: "linear" (11.132)–(11.134), "semi-nonlinear" (11.149), "nonlinear"
@@ -337,6 +338,8 @@ def transient(tire: Tire, model: str = "nonlinear", *, sx: Optional[Input] = Non
     ``unbalanced_steps`` (steps whose carcass balance ended above 1e-11·Fz) and
     ``worst_residual`` (the largest balance residual at a step's end, N). ``fz``: one
     vertical load (N) by the tire's load model (``Tire.at_load``); default the tire's own.
+    ``max_memory``: what the run may keep (its trace, the snapshots' fields), bytes; a run
+    estimated over it raises ``ValueError`` with the estimate before anything runs.
     """
     tire = _at_load(_check_tire(tire), fz)
     opts = _options("cpu", "f32", panels, nodes, steps, None, True, sliding_model)
@@ -346,7 +349,7 @@ def transient(tire: Tire, model: str = "nonlinear", *, sx: Optional[Input] = Non
         raise ValueError("`snapshots` must be a sequence of distances (m)") from None
     out = _bristle.transient(tire, str(model), _input("sx", sx), _input("sy", sy),
                              _input("phi", phi), float(distance), _int_option("cells", cells),
-                             bool(from_steady), snaps, opts)
+                             bool(from_steady), snaps, opts, float(max_memory))
     for sn in out.get("snapshots", []):
         sn["state"] = np.where(sn.pop("sliding") > 0.5, "sliding", "adhesion")
     return out

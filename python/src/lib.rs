@@ -1005,12 +1005,13 @@ fn input_of(name: &str, spec: &Bound<'_, PyAny>) -> PyResult<Input> {
     Ok(input)
 }
 
-/// `transient(tire, model, sx, sy, phi, distance, cells, from_steady, snapshots, options)`:
+/// `transient(tire, model, sx, sy, phi, distance, cells, from_steady, snapshots, options,
+/// max_memory)`:
 /// one transient model (sect. 11.8) over the rolling distance (m), sampled every 2a/cells;
 /// sx, sy, phi are None or inputs (the command line's request: [`tr::Request`]). GIL
 /// released while solving.
 #[pyfunction]
-#[pyo3(signature = (tire, model, sx, sy, phi, distance, cells, from_steady, snapshots, options))]
+#[pyo3(signature = (tire, model, sx, sy, phi, distance, cells, from_steady, snapshots, options, max_memory))]
 #[allow(
     clippy::too_many_arguments,
     reason = "the model, its inputs and the grids"
@@ -1027,6 +1028,7 @@ fn transient<'py>(
     from_steady: bool,
     snapshots: Vec<f64>,
     options: &Bound<'py, PyDict>,
+    max_memory: f64,
 ) -> PyResult<Bound<'py, PyDict>> {
     let o = Options::parse(options)?;
     let m = Model::parse(model).ok_or_else(|| {
@@ -1055,6 +1057,7 @@ fn transient<'py>(
         distance,
         cells,
         options: o.solve,
+        max_memory,
     };
     // The command line's request, run on the CPU engine.
     let out = py

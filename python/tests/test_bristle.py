@@ -499,3 +499,20 @@ def test_a_request_beyond_memory_raises_memory_error(tmp_path):
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stderr[-2000:]
     assert "MemoryError: solve" in r.stdout, (r.stdout, r.stderr[-2000:])
+
+
+def test_a_transient_beyond_max_memory_is_refused_before_it_runs():
+    """A transient whose trace or snapshots would keep more than ``max_memory`` (bytes; 2 GB
+    by default) raises ValueError with its estimate before anything runs; a bad limit is
+    refused by name."""
+    tire = bristle.Tire()
+    out = bristle.transient(tire, "general", sx=0.1, distance=0.05, cells=200)
+    assert len(out["s"]) == 67
+    with pytest.raises(ValueError, match=r"trace of 67 samples: about 6 kB in memory, over the limit"):
+        bristle.transient(tire, "general", sx=0.1, distance=0.05, cells=200, max_memory=1000)
+    with pytest.raises(ValueError, match=r"snapshots .* field points"):
+        bristle.transient(tire, "general", sx=0.1, distance=0.05, snapshots=[0.01, 0.02],
+                          max_memory=1e5)
+    for bad in (0, -1, float("nan")):
+        with pytest.raises(ValueError, match="max_memory"):
+            bristle.transient(tire, "general", sx=0.1, distance=0.05, max_memory=bad)

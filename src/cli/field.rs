@@ -35,6 +35,10 @@ pub(crate) struct FieldArgs {
     /// Lines on the display grid.
     #[arg(long, default_value_t = 19)]
     pub(crate) ny: usize,
+    /// The memory the fields may keep (every load's grid), GB: estimated before anything
+    /// runs, a run over it refused with its estimate.
+    #[arg(long, value_name = "GB", default_value_t = super::DEFAULT_MAX_MEMORY_GB)]
+    pub(crate) max_memory: f64,
 }
 
 /// One sample of the field as a CSV row `x,y,state,ex,ey,tx,ty` (m, m, state, m, m, Pa, Pa).
@@ -71,6 +75,23 @@ pub(crate) fn run(a: &FieldArgs) -> Result<()> {
         .iter()
         .map(|t| a.slip.slip(t))
         .collect::<Result<Vec<_>>>()?;
+    // The fields are kept until the CSV is written: their memory estimated first (a grid
+    // beyond its range is refused by name below).
+    let grid = 1..=bristle::steady::field::MAX_GRID;
+    let points = tires.len() as f64 * a.nx as f64 * a.ny as f64;
+    if grid.contains(&a.nx) && grid.contains(&a.ny) {
+        bristle::limits::within(
+            points * bristle::limits::FIELD_POINT_BYTES,
+            super::max_memory_bytes(a.max_memory)?,
+            &format!(
+                "{} loads x {} x {} samples: {points:.0} field points",
+                tires.len(),
+                a.nx,
+                a.ny
+            ),
+            "fewer loads or a coarser --nx/--ny",
+        )?;
+    }
     // Outputs are checked before anything is solved or written.
     let mut set = OutputSet::new(&inputs(&a.common));
     let csv = set.file(&a.out)?;

@@ -341,6 +341,17 @@ pub(crate) fn beside(path: &std::path::Path, fallback: &str, suffix: &str) -> Pa
 #[cfg(feature = "png")]
 pub(crate) const PNG_SCALE: f32 = 2.0;
 
+/// `--max-memory`'s default, GB ([`bristle::limits::DEFAULT_MAX_MEMORY`]).
+pub(crate) const DEFAULT_MAX_MEMORY_GB: f64 = bristle::limits::DEFAULT_MAX_MEMORY / 1e9;
+
+/// `--max-memory GB` in bytes, checked.
+pub(crate) fn max_memory_bytes(gb: f64) -> anyhow::Result<f64> {
+    if !(gb.is_finite() && gb > 0.0) {
+        anyhow::bail!("--max-memory {gb}: allowed a positive number of GB");
+    }
+    Ok(gb * 1e9)
+}
+
 /// The PNG of an SVG picture (`--png`), at [`PNG_SCALE`].
 pub(crate) fn png_of(svg: &str) -> Result<Vec<u8>> {
     #[cfg(feature = "png")]

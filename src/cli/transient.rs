@@ -127,6 +127,10 @@ pub(crate) struct TransientArgs {
     /// Cells along the patch for the full-patch model (Δs = 2a/cells for every model).
     #[arg(long, default_value_t = bristle::transient::full_patch::DEFAULT_CELLS)]
     pub(crate) cells: usize,
+    /// The memory the run may keep (its traces, a batch's or a sweep's, the snapshots'
+    /// fields), GB: estimated before anything runs, a run over it refused with its estimate.
+    #[arg(long, value_name = "GB", default_value_t = super::DEFAULT_MAX_MEMORY_GB)]
+    pub(crate) max_memory: f64,
     #[command(flatten)]
     pub(crate) common: Common,
     /// The vertical load F_z, N, constant over the run (one value), by the load model of
@@ -422,6 +426,7 @@ pub(crate) fn parse(a: &TransientArgs) -> Result<Parsed> {
         distance: a.distance,
         cells: a.cells,
         options: a.common.options(),
+        max_memory: super::max_memory_bytes(a.max_memory)?,
     };
     Ok(Parsed {
         request,

@@ -257,6 +257,7 @@ impl GeneralKernel {
             cells,
             start,
             snapshots,
+            ..
         } = span;
         let lay = general::layout(tire, disc, cells);
         let h = lay.h;

@@ -96,8 +96,11 @@ impl LineObserver for Recorder {
     }
 }
 
+/// Most samples a line (`nx`) and lines (`ny`) of a field's display grid.
+pub const MAX_GRID: usize = 2000;
+
 /// Samples the field on an `nx` × `ny` grid (cell centres across the width; on each row,
-/// cell centres of [−x0(y), x0(y)]). nx, ny in 1..=2000.
+/// cell centres of [−x0(y), x0(y)]). nx, ny in 1..=[`MAX_GRID`].
 pub fn field(
     tire: &Tire,
     slip: &Slip,
@@ -109,7 +112,7 @@ pub fn field(
     slip.validate()?;
     disc.validate()?;
     for (name, v) in [("nx", nx), ("ny", ny)] {
-        if !(1..=2000).contains(&v) {
+        if !(1..=MAX_GRID).contains(&v) {
             return Err(Error::InvalidDiscretization {
                 name: if name == "nx" { "nx" } else { "ny" },
                 value: v,

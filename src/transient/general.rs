@@ -151,6 +151,8 @@ pub struct Span<'a> {
     pub start: Start,
     /// Distances of the field snapshots, m.
     pub snapshots: &'a [f64],
+    /// The memory the snapshots may keep, bytes ([`crate::limits`]).
+    pub max_memory: f64,
 }
 
 impl Span<'static> {
@@ -161,6 +163,7 @@ impl Span<'static> {
             cells,
             start: Start::Undeformed,
             snapshots: &[],
+            max_memory: crate::limits::DEFAULT_MAX_MEMORY,
         }
     }
 }
@@ -178,7 +181,13 @@ impl Span<'_> {
             cells: self.cells,
             start: self.start,
             snapshots,
+            max_memory: self.max_memory,
         }
+    }
+
+    /// The same span with the snapshots' memory limited to `max_memory` (bytes).
+    pub fn with_max_memory(self, max_memory: f64) -> Self {
+        Span { max_memory, ..self }
     }
 }
 
@@ -1264,6 +1273,7 @@ pub(crate) fn prepare(
         distance,
         cells,
         snapshots,
+        max_memory,
         ..
     } = span;
     check(tire, disc, cells, distance)?;
@@ -1309,18 +1319,18 @@ pub(crate) fn prepare(
         return Ok(());
     }
     let nodes = Patch::new(tire, disc, cells).nodes;
-    let points = kept.saturating_mul(nodes);
-    if points > MAX_FIELD_POINTS {
-        return Err(Error::Request(format!(
-            "{} snapshots ({kept} distinct steps) of {nodes} nodes each: {points} field points \
-             (about {:.1} GB in memory and {:.1} GB of field CSV): allowed at most \
-             {MAX_FIELD_POINTS} (fewer snapshots, or fewer cells or lines)",
+    let points = kept as f64 * nodes as f64;
+    crate::limits::within(
+        points * crate::limits::FIELD_POINT_BYTES,
+        max_memory,
+        &format!(
+            "{} snapshots ({kept} distinct steps) of {nodes} nodes each: {points:.0} field \
+             points ({} of field CSV)",
             snapshots.len(),
-            points as f64 * 64.0 / 1e9,
-            points as f64 * 141.0 / 1e9
-        )));
-    }
-    Ok(())
+            crate::limits::gb(points * 141.0)
+        ),
+        "fewer snapshots, or fewer cells or lines",
+    )
 }
 
 /// The discretized patch as the GPU kernel takes it: the step h (m), the contact area
@@ -1589,6 +1599,7 @@ pub fn general(
         cells,
         start,
         snapshots,
+        ..
     } = span;
     let h = 2.0 * tire.a / cells as f64;
     let patch = Patch::new(tire, disc, cells);
@@ -1694,10 +1705,6 @@ pub fn snapshot_count(tire: &Tire, cells: usize, distance: f64, snapshots: &[f64
     let steps = super::single::grid_steps(distance, h);
     snapshot_steps(snapshots, h, steps).len()
 }
-
-/// Most field points (nodes × snapshots) a run keeps: ≈ 1.3 GB in memory and ≈ 2.8 GB of
-/// field CSV (measured: 141 bytes a row).
-pub const MAX_FIELD_POINTS: usize = 20_000_000;
 
 /// The lines the general transient uses where it runs beside the other models (`--model
 /// all`, batches, sweeps): at least [`DEFAULT_PANELS`] panels.

@@ -9,6 +9,7 @@ use super::general::{self, GeneralTrace, History, Span, Start};
 use super::sweep::{self, Harmonic};
 use super::{full_patch, single, Direction, Input, Model, Trace};
 use crate::error::{Error, Result};
+use crate::limits;
 use crate::model::Tire;
 use crate::options::SolveOptions;
 use crate::steady::Discretization;
@@ -92,11 +93,10 @@ pub struct Request {
     pub cells: usize,
     /// The options of the solves.
     pub options: SolveOptions,
+    /// The memory the run may keep (its traces, snapshots), bytes: estimated by
+    /// [`Request::plan`] before anything runs ([`crate::limits`]).
+    pub max_memory: f64,
 }
-
-/// Most rows (heights × models × samples) a step batch keeps: ≈ 1.3 GB in memory and
-/// ≈ 1.4 GB of CSV (measured: 65 and 70 bytes a row).
-pub const MAX_BATCH_ROWS: usize = 20_000_000;
 
 /// The full patch's stress pattern: e(x) of the patch at a rolling distance (s, x, e), m.
 pub type PatternSnapshot = (f64, Vec<f64>, Vec<f64>);
@@ -119,6 +119,14 @@ pub enum Outcome {
     Steps(Vec<(f64, Trace)>),
     /// A sweep: (amplitude, model, the harmonics over the wavelengths), models inner.
     Sweep(Vec<(f64, Model, Vec<Harmonic>)>),
+}
+
+/// Bytes a trace of `m` keeps a sample ([`crate::limits`]).
+fn sample_bytes(m: Model) -> f64 {
+    match m {
+        Model::General => limits::GENERAL_SAMPLE_BYTES,
+        _ => limits::TRACE_SAMPLE_BYTES,
+    }
 }
 
 fn request_err(msg: &str) -> Error {
@@ -198,11 +206,20 @@ impl Request {
                 if !general_only && history.sx.is_none() && history.sy.is_none() {
                     return Err(request_err("give the input direction and value: σx or σy"));
                 }
+                let samples = single::grid_steps(self.distance, h) as f64 + 1.0;
                 if self.general_history() {
                     // The general transient's own checks (the inputs and their resolution
-                    // by the grid among them).
-                    let span = Span::new(self.distance, self.cells).with_snapshots(snapshots);
+                    // by the grid among them, its snapshots' memory).
+                    let span = Span::new(self.distance, self.cells)
+                        .with_snapshots(snapshots)
+                        .with_max_memory(self.max_memory);
                     general::prepare(tire, &disc, history, span)?;
+                    limits::within(
+                        samples * limits::GENERAL_SAMPLE_BYTES,
+                        self.max_memory,
+                        &format!("the general transient's trace of {samples:.0} samples"),
+                        "a shorter distance or fewer cells",
+                    )?;
                 } else {
                     history.validate()?;
                     for i in [&history.sx, &history.sy, &history.phi]
@@ -213,7 +230,17 @@ impl Request {
                     }
                 }
                 let combined = history.sx.is_some() && history.sy.is_some();
-                plan_models(self.models, tire, combined)
+                let plan = plan_models(self.models, tire, combined)?;
+                if !self.general_history() {
+                    let per_sample: f64 = plan.models.iter().map(|&m| sample_bytes(m)).sum();
+                    limits::within(
+                        per_sample * samples,
+                        self.max_memory,
+                        &format!("{} models x {samples:.0} samples", plan.models.len()),
+                        "fewer models, a shorter distance or fewer cells",
+                    )?;
+                }
+                Ok(plan)
             }
             Drive::Steps { dir, heights, phi } => {
                 if heights.is_empty() {
@@ -223,21 +250,19 @@ impl Request {
                 let plan = plan_models(self.models, tire, false)?;
                 // The traces a batch keeps, estimated before anything runs.
                 let samples = single::grid_steps(self.distance, h) + 1;
-                let rows = heights
-                    .len()
-                    .saturating_mul(plan.models.len())
-                    .saturating_mul(samples);
-                if rows > MAX_BATCH_ROWS {
-                    return Err(request_err(&format!(
-                        "{} step heights x {} models x {samples} samples: {rows} rows (about \
-                         {:.1} GB in memory and {:.1} GB of CSV): allowed at most \
-                         {MAX_BATCH_ROWS} (fewer heights, a shorter distance or fewer cells)",
+                let rows = heights.len() as f64 * plan.models.len() as f64 * samples as f64;
+                limits::within(
+                    rows * limits::BATCH_ROW_BYTES,
+                    self.max_memory,
+                    &format!(
+                        "{} step heights x {} models x {samples} samples: {rows:.0} rows ({} of \
+                         CSV)",
                         heights.len(),
                         plan.models.len(),
-                        rows as f64 * 65.0 / 1e9,
-                        rows as f64 * 70.0 / 1e9
-                    )));
-                }
+                        limits::gb(rows * 70.0)
+                    ),
+                    "fewer heights, a shorter distance or fewer cells",
+                )?;
                 let lines = batch_lines(&plan, &disc);
                 for &v in heights {
                     let step = Input::Step { sigma: v };
@@ -253,6 +278,7 @@ impl Request {
                 }
                 self.check_phi()?;
                 let plan = plan_models(self.models, tire, false)?;
+                self.check_sweep_memory(tire, &plan, sw)?;
                 let lines = batch_lines(&plan, &disc);
                 for &amplitude in &sw.amplitudes {
                     for &wavelength in &sw.wavelengths {
@@ -267,6 +293,38 @@ impl Request {
                 Ok(plan)
             }
         }
+    }
+
+    /// A sweep's memory: the traces of one batch at a time (an amplitude through one
+    /// model): every wavelength's over the longest distance where the model runs as a batch
+    /// (full patch, general), one a thread where the single-point models run in parallel.
+    fn check_sweep_memory(&self, tire: &Tire, plan: &Plan, sw: &SineSweep) -> Result<()> {
+        let h = self.step(tire);
+        let longest = sw
+            .wavelengths
+            .iter()
+            .map(|&wl| sweep::sweep_distance(tire, wl, 4).0)
+            .fold(0.0, f64::max);
+        let samples = single::grid_steps(longest, h) as f64 + 1.0;
+        let waves = sw.wavelengths.len();
+        for &m in &plan.models {
+            let traces = match m {
+                Model::FullPatch | Model::General => waves,
+                _ => waves.min(rayon::current_num_threads()),
+            };
+            limits::within(
+                traces as f64 * samples * sample_bytes(m),
+                self.max_memory,
+                &format!(
+                    "the {} sweep: {traces} traces at once of up to {samples:.0} samples (the \
+                     longest wavelength's {} m)",
+                    m.name(),
+                    crate::number::num(longest)
+                ),
+                "fewer or shorter wavelengths, or fewer cells",
+            )?;
+        }
+        Ok(())
     }
 
     /// The general transient's own checks of one case of a batch over `distance` (a
@@ -537,6 +595,7 @@ mod tests {
             distance: 0.05,
             cells: 40,
             options: SolveOptions::default(),
+            max_memory: crate::limits::DEFAULT_MAX_MEMORY,
         }
     }
 
