@@ -686,6 +686,51 @@ fn writes_to_a_closed_or_full_stdout_fail() {
     }
 }
 
+/// A write that fails on the disk (here a file-size limit, `ulimit -f`, with SIGXFSZ ignored:
+/// the write fails as on a full disk) names the user's file, never the hidden temporary or
+/// plot staging it was going to — the CSV and a plot alike — and leaves nothing behind.
+#[cfg(target_os = "linux")]
+#[test]
+fn a_failed_disk_write_names_the_users_file() {
+    let exe = env!("CARGO_BIN_EXE_bristle");
+    // Blocks of 512 (dash) or 1024 bytes (bash): 24 of them pass the 1.9 kB CSV and stop the
+    // 16 kB plot; 1 stops the 61 kB CSV.
+    let runs = [
+        (
+            "24",
+            "surface --sx=-0.1:0.1:4 --sy 0:0.1:3 --phi 0 --engine cpu --out s.csv --plots pl",
+            "pl/friction_circle_alpha.svg",
+        ),
+        (
+            "1",
+            "surface --sx=-0.1:0.1:20 --sy 0:0.1:20 --phi 0 --engine cpu --out s.csv --no-plots",
+            "s.csv",
+        ),
+    ];
+    for (blocks, line, named) in runs {
+        let d = tmpdir("disk-write");
+        let o = Command::new("sh")
+            .current_dir(&d)
+            .env("BRISTLE_CACHE_DIR", "")
+            .arg("-c")
+            .arg(format!(
+                "trap '' XFSZ; ulimit -f {blocks}; exec \"$0\" \"$@\""
+            ))
+            .arg(exe)
+            .args(words(line))
+            .output()
+            .unwrap();
+        let msg = err(&o);
+        assert_eq!(o.status.code(), Some(1), "{line}: {msg}");
+        assert!(
+            msg.contains(&format!("`{named}`")) && !msg.contains(".tmp"),
+            "{line}: {msg}"
+        );
+        assert!(names(&d).is_empty(), "{line} left {:?}", names(&d));
+        let _ = std::fs::remove_dir_all(&d);
+    }
+}
+
 /// The temporaries a killed run leaves (SIGKILL gives no chance to remove them) are removed by
 /// the next run on the same target: the hidden `.NAME.PID.N.tmp` file and plot staging of a
 /// process that no longer exists — and nothing else (a live process's, another name's, a

@@ -206,6 +206,18 @@ fn tampered_shards_are_refused() {
             "its `sx` is 0.777",
         ),
         (
+            "a finite output edited",
+            edit(&field(3, 3, "12345")),
+            json.clone(),
+            "checksum csv_fnv1a64",
+        ),
+        (
+            "a number reformatted",
+            edit(&field(2, 0, "-1e-1")),
+            json.clone(),
+            "its `sx` is -1e-1",
+        ),
+        (
             "NaN output",
             edit(&field(3, 3, "NaN")),
             json.clone(),

@@ -5,7 +5,7 @@
 
 use super::surface::sidecar_path;
 use anyhow::{bail, Context, Result};
-use bristle::io::output::{io_err, num, OutputSet};
+use bristle::io::output::{fnv1a, io_err, num, OutputSet, FNV1A_OFFSET};
 use bristle::surface::Range;
 use clap::Args;
 use std::io::BufRead;
@@ -225,11 +225,13 @@ fn check_rows(s: &Shard, header: &str, axes: &[(usize, Range)], width: usize) ->
     }
     let inputs: Vec<usize> = axes.iter().map(|(c, _)| *c).collect();
     let (mut lines, mut whole) = (0usize, true);
+    let mut hash = fnv1a(FNV1A_OFFSET, line.as_bytes());
     loop {
         line.clear();
         if r.read_line(&mut line).with_context(reading)? == 0 {
             break;
         }
+        hash = fnv1a(hash, line.as_bytes());
         let Some(text) = line.strip_suffix('\n') else {
             whole = false;
             break;
@@ -244,6 +246,17 @@ fn check_rows(s: &Shard, header: &str, axes: &[(usize, Range)], width: usize) ->
             "shard {} is incomplete: {lines} of its {} rows",
             s.csv.display(),
             s.rows.len()
+        );
+    }
+    // Every byte as `bristle surface --shard` wrote it (an edited value that is still a
+    // finite number, a changed number format).
+    let written = s.meta["shard"]["csv_fnv1a64"].as_str();
+    if written != Some(format!("{hash:016x}").as_str()) {
+        bail!(
+            "shard {}: its bytes are not those `bristle surface` wrote (its sidecar's checksum \
+             csv_fnv1a64 {}, the file's {hash:016x}): edited after it was written?",
+            s.csv.display(),
+            bristle::error::clip(written.unwrap_or("missing"))
         );
     }
     Ok(())

@@ -284,6 +284,8 @@ struct Sink<'a> {
     collector: bristle::render::surface_plots::PlotCollector,
     fallbacks: usize,
     accuracy: Accuracy,
+    /// FNV-1a of the CSV's bytes as written (a shard's sidecar carries it for `merge`).
+    csv_hash: u64,
 }
 
 impl Sink<'_> {
@@ -293,6 +295,9 @@ impl Sink<'_> {
         c: &sf::Chunk<'_>,
         rows_text: Option<&[u8]>,
     ) -> Result<(), bristle::error::Error> {
+        if let Some(t) = rows_text {
+            self.csv_hash = bristle::io::output::fnv1a(self.csv_hash, t);
+        }
         let (pts, res) = (c.pts, c.res);
         if let Some(head) = self
             .head
@@ -394,6 +399,7 @@ pub(crate) fn run(a: &SurfaceArgs) -> Result<()> {
         collector: bristle::render::surface_plots::PlotCollector::new(&job.req.grid),
         fallbacks: 0,
         accuracy: Accuracy::default(),
+        csv_hash: bristle::io::output::FNV1A_OFFSET,
     };
     let kernel0 = solver.gpu_kernel_seconds();
     let elapsed = solve_rows(a, &job, &mut set, &outs.csv, &mut *solver, &mut sink, &meta)?;
@@ -407,6 +413,7 @@ pub(crate) fn run(a: &SurfaceArgs) -> Result<()> {
             "first_row": job.req.rows.start,
             "end_row": job.req.rows.end,
             "grid_rows": job.req.grid.len(),
+            "csv_fnv1a64": format!("{:016x}", sink.csv_hash),
         });
     }
     if let Some((_, side)) = &outs.side {
@@ -479,7 +486,9 @@ fn solve_rows(
     } else {
         set.write(csv, |w| {
             let err = io_err(&a.out);
-            writeln!(w, "{}", grid.header()).map_err(&err)?;
+            let head = format!("{}\n", grid.header());
+            w.write_all(head.as_bytes()).map_err(&err)?;
+            sink.csv_hash = bristle::io::output::fnv1a(sink.csv_hash, head.as_bytes());
             job.req.run(
                 tire,
                 solver,

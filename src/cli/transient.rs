@@ -6,6 +6,7 @@
 use super::{inputs, load_tire, plural, push_nums, Common, LoadArgs, Picture};
 use anyhow::{bail, Context, Result};
 use bristle::io::output::{io_err, num, OutputFile, OutputSet};
+use bristle::io::table;
 use bristle::model::Tire;
 use bristle::surface::Range;
 use bristle::transient::general::{History, Start};
@@ -139,172 +140,36 @@ pub(crate) struct TransientArgs {
     pub(crate) load: LoadArgs,
 }
 
-/// A numeric table's header (if it has one) and rows ([`read_numeric_csv`]).
-type NumericCsv = (Option<Vec<String>>, Vec<Vec<f64>>);
-
-/// A numeric CSV table as every table reader takes it (`--table`, `--speed-table`,
-/// `--history`): a UTF-8 byte-order mark and CRLF line ends accepted, blank lines and `#`
-/// comments skipped; a first line with a cell that is not a number is the header (its names
-/// trimmed); every other line has the first line's number of cells, each a finite number —
-/// else the message names the file, the line and the column. Returns the header and the
-/// rows.
-fn read_numeric_csv(path: &Path, what: &str) -> Result<NumericCsv> {
-    let text = std::fs::read_to_string(path)
-        .with_context(|| format!("cannot read the {what} `{}`", path.display()))?;
-    let text = text.strip_prefix('\u{feff}').unwrap_or(&text);
-    let mut header: Option<Vec<String>> = None;
-    let mut width = None;
-    let mut rows = Vec::new();
-    for (n, line) in text.lines().enumerate() {
-        let line = line.trim();
-        if line.is_empty() || line.starts_with('#') {
-            continue;
-        }
-        let cells: Vec<&str> = line.split(',').map(str::trim).collect();
-        let first = width.is_none();
-        let width = *width.get_or_insert(cells.len());
-        if first && cells.iter().any(|c| c.parse::<f64>().is_err()) {
-            header = Some(cells.iter().map(|c| c.to_string()).collect());
-            continue;
-        }
-        if cells.len() != width {
-            bail!(
-                "{what} `{}` line {}: {} values, the {} has {width}",
-                path.display(),
-                n + 1,
-                cells.len(),
-                if header.is_some() {
-                    "header"
-                } else {
-                    "first row"
-                }
-            );
-        }
-        let mut row = Vec::with_capacity(width);
-        for (c, cell) in cells.iter().enumerate() {
-            let name = header
-                .as_ref()
-                .map_or_else(|| format!("{}", c + 1), |h| format!("`{}`", h[c]));
-            let x = cell
-                .parse::<f64>()
-                .ok()
-                .filter(|x| x.is_finite())
-                .with_context(|| {
-                    format!(
-                        "{what} `{}` line {}, column {name}: `{}` is not a finite number",
-                        path.display(),
-                        n + 1,
-                        bristle::error::clip(cell)
-                    )
-                })?;
-            row.push(x);
-        }
-        rows.push(row);
-    }
-    Ok((header, rows))
+/// A file's text for a table reader, with the file named when it cannot be read.
+fn table_text(path: &Path, what: &str) -> Result<String> {
+    std::fs::read_to_string(path)
+        .with_context(|| format!("cannot read the {what} `{}`", path.display()))
 }
 
-/// The two numeric columns of a `--table` or `--speed-table` CSV ([`read_numeric_csv`]:
-/// exactly two columns, a header line and `#` comments allowed).
+/// The two columns of a `--table` or `--speed-table` CSV ([`table::pairs`]).
 fn read_pairs(path: &Path) -> Result<(Vec<f64>, Vec<f64>)> {
-    let (header, rows) = read_numeric_csv(path, "table")?;
-    if let Some(h) = &header {
-        if h.len() != 2 {
-            bail!(
-                "table `{}`: {} columns in the header, allowed 2 (the abscissa and the value)",
-                path.display(),
-                h.len()
-            );
-        }
-    }
-    if let Some(r) = rows.first().filter(|r| r.len() != 2) {
-        bail!(
-            "table `{}`: {} values a row, allowed 2 (the abscissa and the value)",
-            path.display(),
-            r.len()
-        );
-    }
-    Ok(rows.into_iter().map(|r| (r[0], r[1])).unzip())
+    let origin = path.display().to_string();
+    Ok(table::pairs(&table_text(path, "table")?, &origin)?)
 }
 
 fn read_table(path: &std::path::Path, scale: f64, time: Option<&TimeMap>) -> Result<Input> {
-    let (x, sigma) = read_pairs(path)?;
-    let s = match time {
-        Some(m) => x.iter().map(|&t| m.s_of_t(t)).collect(),
-        None => x,
-    };
-    let input = Input::Table {
-        s,
-        sigma: sigma.iter().map(|v| v * scale).collect(),
-    };
-    input.validate()?;
-    Ok(input)
+    let origin = path.display().to_string();
+    Ok(table::table_input(
+        &table_text(path, "table")?,
+        &origin,
+        scale,
+        time,
+    )?)
 }
 
-/// A `--history` table: `s` (or t) and any of sx, sy, phi, named by the header (each once;
-/// read by [`read_numeric_csv`]).
+/// A `--history` table ([`table::history`]).
 fn read_history(path: &Path, time: Option<&TimeMap>) -> Result<History> {
-    let (header, rows) = read_numeric_csv(path, "history")?;
-    let first = if time.is_some() { "t" } else { "s" };
-    let Some(names) = header else {
-        bail!(
-            "history `{}`: no header: the first line names the columns ({first} and any of \
-             sx, sy, phi)",
-            path.display()
-        );
-    };
-    if names.first().map(String::as_str) != Some(first) {
-        bail!(
-            "history `{}`: the first column must be `{first}` (the header names the columns: \
-             {first} and any of sx, sy, phi), got `{}`",
-            path.display(),
-            bristle::error::clip(&names.join(","))
-        );
-    }
-    for (i, n) in names.iter().enumerate().skip(1) {
-        if !["sx", "sy", "phi"].contains(&n.as_str()) {
-            bail!(
-                "history `{}`: unknown column `{}`: allowed sx, sy, phi",
-                path.display(),
-                bristle::error::clip(n)
-            );
-        }
-        if names[1..i].contains(n) {
-            bail!("history `{}`: column `{n}` given twice", path.display());
-        }
-    }
-    if names.len() < 2 {
-        bail!(
-            "history `{}`: no input column (sx, sy, phi)",
-            path.display()
-        );
-    }
-    if rows.is_empty() {
-        bail!("history `{}`: no rows", path.display());
-    }
-    let cols: Vec<Vec<f64>> = (0..names.len())
-        .map(|c| rows.iter().map(|r| r[c]).collect())
-        .collect();
-    let s: Vec<f64> = match time {
-        Some(m) => cols[0].iter().map(|&t| m.s_of_t(t)).collect(),
-        None => cols[0].clone(),
-    };
-    let mut h = History::default();
-    for (c, name) in names.iter().enumerate().skip(1) {
-        let input = Input::Table {
-            s: s.clone(),
-            sigma: cols[c].clone(),
-        };
-        input
-            .validate()
-            .with_context(|| format!("history `{}`, column `{name}`", path.display()))?;
-        match name.as_str() {
-            "sx" => h.sx = Some(input),
-            "sy" => h.sy = Some(input),
-            _ => h.phi = Some(input),
-        }
-    }
-    Ok(h)
+    let origin = path.display().to_string();
+    Ok(table::history(
+        &table_text(path, "history")?,
+        &origin,
+        time,
+    )?)
 }
 
 /// The distances of `--snapshots`.

@@ -97,9 +97,7 @@ pub(crate) fn tell_software_compile(adapter: &str, kernel: &str, f64: bool) {
 /// FNV-1a of the kernel source (stable across builds: the file name must not change with
 /// the compiler).
 fn source_hash(source: &str) -> u64 {
-    source.bytes().fold(0xcbf2_9ce4_8422_2325, |h, b| {
-        (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
-    })
+    crate::io::output::fnv1a(crate::io::output::FNV1A_OFFSET, source.as_bytes())
 }
 
 /// One kernel's pipeline cache: the driver's cache object, seeded from its file, and the

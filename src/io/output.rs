@@ -496,7 +496,8 @@ impl OutputSet {
             })?;
         }
         staged().push(staging.clone());
-        std::fs::create_dir(&staging).map_err(io_err(&staging))?;
+        // Errors name the user's directory, not the hidden staging beside it.
+        std::fs::create_dir(&staging).map_err(io_err(path))?;
         self.dirs.push(PlotDir {
             path: path.to_path_buf(),
             target,
@@ -520,7 +521,8 @@ impl OutputSet {
             )));
         }
         let p = d.staging.join(name);
-        std::fs::write(&p, data).map_err(io_err(&p))?;
+        // A full disk names the user's plot, not its staging temporary.
+        std::fs::write(&p, data).map_err(io_err(&d.path.join(name)))?;
         self.dirs[dir].written.push(name.to_string());
         Ok(())
     }
@@ -608,6 +610,18 @@ impl Drop for OutputSet {
             g.retain(|q| q != &d.staging);
         }
     }
+}
+
+/// The FNV-1a 64-bit hash's starting value.
+pub const FNV1A_OFFSET: u64 = 0xcbf2_9ce4_8422_2325;
+
+/// FNV-1a 64 of `bytes` continued from `h` (start at [`FNV1A_OFFSET`]): a checksum that is
+/// the same on every build and machine (a shard's rows in its sidecar, a kernel's source in
+/// the pipeline cache's file name).
+pub fn fnv1a(h: u64, bytes: &[u8]) -> u64 {
+    bytes
+        .iter()
+        .fold(h, |h, &b| (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3))
 }
 
 #[cfg(test)]
