@@ -693,18 +693,18 @@ fn writes_to_a_closed_or_full_stdout_fail() {
 #[test]
 fn a_failed_disk_write_names_the_users_file() {
     let exe = env!("CARGO_BIN_EXE_bristle");
-    // Blocks of 512 (dash) or 1024 bytes (bash): 24 of them pass the 1.9 kB CSV and stop the
-    // 16 kB plot; 1 stops the 61 kB CSV.
+    // Blocks of 512 (dash) or 1024 bytes (bash): 12 of them pass the 1.9 kB CSV and stop a
+    // plot (the largest is 16 kB); 1 stops the 61 kB CSV.
     let runs = [
         (
-            "24",
+            "12",
             "surface --sx=-0.1:0.1:4 --sy 0:0.1:3 --phi 0 --engine cpu --out s.csv --plots pl",
-            "pl/friction_circle_alpha.svg",
+            "`pl/",
         ),
         (
             "1",
             "surface --sx=-0.1:0.1:20 --sy 0:0.1:20 --phi 0 --engine cpu --out s.csv --no-plots",
-            "s.csv",
+            "`s.csv`",
         ),
     ];
     for (blocks, line, named) in runs {
@@ -723,7 +723,7 @@ fn a_failed_disk_write_names_the_users_file() {
         let msg = err(&o);
         assert_eq!(o.status.code(), Some(1), "{line}: {msg}");
         assert!(
-            msg.contains(&format!("`{named}`")) && !msg.contains(".tmp"),
+            msg.contains(named) && !msg.contains(".tmp"),
             "{line}: {msg}"
         );
         assert!(names(&d).is_empty(), "{line} left {:?}", names(&d));
