@@ -43,6 +43,7 @@ __all__ = [
     "surface",
     "field",
     "transient",
+    "GeneralTire",
     "characteristics",
     "engine_info",
     "STEADY_COLUMNS",
@@ -353,6 +354,79 @@ def transient(tire: Tire, model: str = "nonlinear", *, sx: Optional[Input] = Non
     for sn in out.get("snapshots", []):
         sn["state"] = np.where(sn.pop("sliding") > 0.5, "sliding", "adhesion")
     return out
+
+
+def _real(name: str, v: Any) -> float:
+    """A real number argument: an int or float (not a bool, not complex), as float."""
+    if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, float, np.integer, np.floating)):
+        raise TypeError(f"`{name}` must be a real number, not {type(v).__name__} {v!r}")
+    return float(v)
+
+
+class GeneralTire:
+    """The general transient of one tire (the whole patch with spin and combined slip,
+    (11.49)–(11.51)) advanced step by step, for a vehicle simulator: ``step(ds, sx, sy, phi)``
+    rolls ``ds`` metres (V·dt of a time step) with the input held and returns the forces.
+
+    The state lives on the grid s = 0, h, 2h, … with h = 2a/``cells`` (:attr:`cell`): a step
+    advances every cell that ends within the distance given so far, each with the held input
+    at its midpoint (a cell straddling two steps takes the input of the step its midpoint falls
+    in), and carries the rest (``lag`` < h) into the next step; the outputs are those at the
+    last whole cell. Stepping ``ds = cell`` with a history's values at the cells' midpoints
+    gives the same numbers as :func:`transient` ``(model="general")``.
+
+    ``from_steady``: start from the discrete steady state at the first input (``sx``, ``sy``,
+    ``phi`` here), else from the undeformed tire. ``panels``, ``nodes``: the lines across the
+    width (8 × 6 by default, as :func:`transient`). The load is the tire's (``fz``: one load
+    by its load model). :meth:`copy` saves the state; the copy continues with the same bits.
+    """
+
+    def __init__(self, tire: Tire, *, cells: int = 200, from_steady: bool = False,
+                 sx: float = 0.0, sy: float = 0.0, phi: float = 0.0,
+                 panels: Optional[int] = None, nodes: Optional[int] = None,
+                 sliding_model: str = "exact", fz: Optional[float] = None) -> None:
+        tire = _at_load(_check_tire(tire), fz)
+        opts = _options("cpu", "f32", panels, nodes, None, None, False, sliding_model)
+        first = [_real("sx", sx), _real("sy", sy), _real("phi", phi)]
+        self._state = _bristle.GeneralTire(tire, _int_option("cells", cells), bool(from_steady),
+                                           first, opts)
+
+    @property
+    def cell(self) -> float:
+        """The cell length h = 2a/cells, m."""
+        return self._state.cell
+
+    def step(self, ds: float, sx: float = 0.0, sy: float = 0.0, phi: float = 0.0) -> Dict[str, float]:
+        """Rolls ``ds`` m (> 0) with (``sx``, ``sy``, ``phi`` in 1/m) held; returns the outputs at
+        the last whole cell: ``s`` (m), ``lag`` (m given beyond ``s``), the cell's input
+        ``sigma_x``, ``sigma_y``, ``phi``, ``rho_x``, ``rho_y`` (11.33), ``fx``, ``fy`` (N),
+        ``mz_d``, ``mz`` (N·m), ``adhesion_fraction``, ``newton_iterations``, ``residual`` (N).
+        Raises ValueError (the field named) for ds ≤ 0 or a slip that is not finite or out of
+        range; the state is then unchanged."""
+        return self._state.step(_real("ds", ds), _real("sx", sx), _real("sy", sy),
+                                _real("phi", phi))
+
+    def output(self) -> Dict[str, float]:
+        """The outputs at the current grid point (as :meth:`step` returns them)."""
+        return self._state.output()
+
+    def field(self) -> Dict[str, np.ndarray]:
+        """The bristle field now: ``x``, ``y`` (m), ``state`` ("adhesion"/"sliding"), ``ex``,
+        ``ey`` (m), ``tx``, ``ty`` (Pa) at every node."""
+        f = self._state.field()
+        f["state"] = np.where(f.pop("sliding") > 0.5, "sliding", "adhesion")
+        return f
+
+    def copy(self) -> "GeneralTire":
+        """An independent copy of the state: it continues with the same bits."""
+        c = GeneralTire.__new__(GeneralTire)
+        c._state = self._state.copy()
+        return c
+
+    __copy__ = copy
+
+    def __deepcopy__(self, memo: Any) -> "GeneralTire":
+        return self.copy()
 
 
 def characteristics(tire: Tire, *, panels: Optional[int] = None, nodes: Optional[int] = None,

@@ -1183,6 +1183,130 @@ fn characteristics<'py>(
     Ok(d)
 }
 
+// ---------------------------------------------------------------------------------------
+// The general transient step by step.
+// ---------------------------------------------------------------------------------------
+
+/// `GeneralTire(tire, cells, from_steady, first, options)`: the general transient of one tire
+/// advanced step by step ([`tr::general::GeneralState`]); `step(ds, sx, sy, phi)` rolls ds
+/// (m) with the input held and returns the outputs at the last whole cell.
+#[pyclass(module = "bristle._bristle", name = "GeneralTire")]
+#[derive(Clone)]
+struct GeneralTire {
+    inner: tr::general::GeneralState,
+}
+
+fn general_output<'py>(
+    py: Python<'py>,
+    o: &tr::general::GeneralOutput,
+) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    let [sx, sy, phi] = o.input;
+    for (k, v) in [
+        ("s", o.s),
+        ("lag", o.lag),
+        ("sigma_x", sx),
+        ("sigma_y", sy),
+        ("phi", phi),
+        ("rho_x", o.rho[0]),
+        ("rho_y", o.rho[1]),
+        ("fx", o.f[0]),
+        ("fy", o.f[1]),
+        ("mz_d", o.mz_d),
+        ("mz", o.mz),
+        ("adhesion_fraction", o.adhesion_fraction),
+        ("residual", o.residual),
+    ] {
+        d.set_item(k, v)?;
+    }
+    d.set_item("newton_iterations", o.iterations)?;
+    Ok(d)
+}
+
+#[pymethods]
+impl GeneralTire {
+    #[new]
+    #[pyo3(signature = (tire, cells, from_steady, first, options))]
+    fn new(
+        tire: &Tire,
+        cells: usize,
+        from_steady: bool,
+        first: [f64; 3],
+        options: &Bound<'_, PyDict>,
+    ) -> PyResult<GeneralTire> {
+        let o = Options::parse(options)?;
+        let disc = o
+            .solve
+            .discretization_with(tr::general::DEFAULT_PANELS)
+            .map_err(py_err)?;
+        let start = if from_steady {
+            tr::general::Start::Steady
+        } else {
+            tr::general::Start::Undeformed
+        };
+        let inner = tr::general::GeneralState::new(&tire.inner, &disc, cells, start, first)
+            .map_err(py_err)?;
+        Ok(GeneralTire { inner })
+    }
+
+    /// Rolls `ds` (m) with (σx, σy, φ) held; the GIL is released while it solves.
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        ds: f64,
+        sx: f64,
+        sy: f64,
+        phi: f64,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let state = &mut self.inner;
+        let o = py
+            .detach(|| state.step(ds, [sx, sy, phi]))
+            .map_err(py_err)?;
+        general_output(py, &o)
+    }
+
+    /// The outputs at the current grid point.
+    fn output<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        general_output(py, &self.inner.output())
+    }
+
+    /// An independent copy of the state (a saved state).
+    fn copy(&self) -> GeneralTire {
+        self.clone()
+    }
+
+    /// The cell length h = 2a/cells, m.
+    #[getter]
+    fn cell(&self) -> f64 {
+        self.inner.cell()
+    }
+
+    /// The bristle field now: arrays x, y (m), sliding (1/0), ex, ey (m), tx, ty (Pa).
+    fn field<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let pts = self.inner.field();
+        let d = PyDict::new(py);
+        let col = |f: &dyn Fn(&bristle::steady::field::FieldPoint) -> f64| -> Vec<f64> {
+            pts.iter().map(f).collect()
+        };
+        d.set_item("x", col(&|p| p.x).into_pyarray(py))?;
+        d.set_item("y", col(&|p| p.y).into_pyarray(py))?;
+        d.set_item(
+            "sliding",
+            col(&|p| {
+                f64::from(u8::from(
+                    p.state == bristle::steady::field::ZoneState::Sliding,
+                ))
+            })
+            .into_pyarray(py),
+        )?;
+        d.set_item("ex", col(&|p| p.e[0]).into_pyarray(py))?;
+        d.set_item("ey", col(&|p| p.e[1]).into_pyarray(py))?;
+        d.set_item("tx", col(&|p| p.t[0]).into_pyarray(py))?;
+        d.set_item("ty", col(&|p| p.t[1]).into_pyarray(py))?;
+        Ok(d)
+    }
+}
+
 /// The native module.
 #[pymodule]
 fn _bristle(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -1193,6 +1317,7 @@ fn _bristle(m: &Bound<'_, PyModule>) -> PyResult<()> {
     bristle::gpu::set_pipeline_cache(bristle::gpu::default_cache_dir());
     bristle::gpu::set_compile_notice(Some(|m| eprintln!("bristle: {m}")));
     m.add_class::<Tire>()?;
+    m.add_class::<GeneralTire>()?;
     m.add_function(wrap_pyfunction!(engine_info, m)?)?;
     m.add_function(wrap_pyfunction!(solve, m)?)?;
     m.add_function(wrap_pyfunction!(surface, m)?)?;

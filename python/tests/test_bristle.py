@@ -516,3 +516,40 @@ def test_a_transient_beyond_max_memory_is_refused_before_it_runs():
     for bad in (0, -1, float("nan")):
         with pytest.raises(ValueError, match="max_memory"):
             bristle.transient(tire, "general", sx=0.1, distance=0.05, max_memory=bad)
+
+
+def test_general_tire_steps_like_the_whole_run():
+    """GeneralTire stepped a cell at a time with a history's midpoint values gives the same
+    numbers as transient(model="general"); a copy continues with the same numbers; steps
+    that are not whole cells carry the rest; bad steps raise naming the argument."""
+    import copy
+    tire = bristle.Tire()
+    cells, distance = 100, 0.03
+    # Steps held (the midpoint values are the held ones: the same bits; a sine's midpoints
+    # would differ in the last bit between NumPy's sin and Rust's).
+    whole = bristle.transient(tire, "general", sx=0.08, sy=-0.05, phi=1.5,
+                              distance=distance, cells=cells)
+    g = bristle.GeneralTire(tire, cells=cells, sx=0.08, sy=-0.05, phi=1.5)
+    h = g.cell
+    assert h == 2 * tire.params()["a"] / cells
+    outs = [g.output()] + [g.step(h, 0.08, -0.05, 1.5) for _ in range(1, len(whole["s"]))]
+    for col in ("fx", "fy", "mz_d", "mz", "rho_x", "rho_y", "adhesion_fraction"):
+        assert np.array_equal(np.array([o[col] for o in outs]), whole[col]), col
+    saved = copy.copy(g)
+    a = [g.step(2.5 * h, 0.1, -0.02, 0.5)["fy"] for _ in range(8)]
+    b = [saved.step(2.5 * h, 0.1, -0.02, 0.5)["fy"] for _ in range(8)]
+    assert a == b
+    o = saved.output()
+    assert 0 <= o["lag"] < h and o["s"] == pytest.approx(round(o["s"] / h) * h)
+    f = saved.field()
+    assert set(f["state"]) <= {"adhesion", "sliding"} and len(f["x"]) == len(f["ty"])
+    for bad in (0.0, -1e-3, float("nan")):
+        with pytest.raises(ValueError, match="ds"):
+            saved.step(bad, 0.1)
+    with pytest.raises(ValueError, match="sx"):
+        saved.step(1e-3, float("nan"))
+    with pytest.raises(TypeError, match="ds"):
+        saved.step(1j, 0.1)
+    with pytest.raises(ValueError, match="cells"):
+        bristle.GeneralTire(tire, cells=3)
+    assert saved.output() == o, "a refused step leaves the state"

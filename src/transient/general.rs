@@ -62,6 +62,8 @@
 //! (`full_patch.rs`), which the tests check.
 
 use super::Input;
+
+mod stepping;
 use crate::analytic::mz_from_mzd;
 use crate::error::{Error, Result};
 use crate::math::quad::{GL3_W, GL3_X};
@@ -69,6 +71,7 @@ use crate::model::Tire;
 use crate::schema::Column;
 use crate::steady::field::{FieldPoint, ZoneState};
 use crate::steady::Discretization;
+pub use stepping::{GeneralOutput, GeneralState, MAX_CELLS_A_STEP};
 
 /// Cells along the patch length 2a by default (Δs = 2a/200 = 0.75 mm for the data set).
 pub const DEFAULT_CELLS: usize = super::full_patch::DEFAULT_CELLS;
@@ -299,6 +302,7 @@ pub struct Snapshot {
     pub points: Vec<FieldPoint>,
 }
 
+#[derive(Debug, Clone)]
 struct Line {
     y: f64,
     x0: f64,
@@ -313,6 +317,7 @@ struct Line {
 }
 
 /// The discretized patch of one tire.
+#[derive(Debug, Clone)]
 struct Patch {
     lines: Vec<Line>,
     nodes: usize,
@@ -1602,82 +1607,28 @@ pub fn general(
         ..
     } = span;
     let h = 2.0 * tire.a / cells as f64;
-    let patch = Patch::new(tire, disc, cells);
     let s_grid = super::single::grid(distance, h);
-    let fz = tire.fz();
-    let mut cur = Field::new(patch.nodes);
-    let mut next = Field::new(patch.nodes);
-    let first = hist.at(0.0);
-    let w = patch.w;
-    let area = tire.shape.area(tire.a, tire.b);
-    let (mut q, rho0, sums0) = match start {
-        Start::Undeformed => {
-            // The instantaneous balance of the undeformed patch: −K A ρ = W (ρ − σ) (11.147).
-            let rho0 = [0, 1].map(|i| w[i] * first[i] / (w[i] + patch.k[i] * area));
-            ([0.0; 2], rho0, Sums::default())
-        }
-        Start::Steady => {
-            let s = patch.steady([first[0], first[1]], first[2], &mut cur);
-            ([s.f[0] / w[0], s.f[1] / w[1]], [first[0], first[1]], s)
-        }
-    };
+    let mut state = GeneralState::unchecked(tire, disc, cells, start, hist.at(0.0));
     let n = s_grid.len();
     let mut rows: Vec<Row> = Vec::with_capacity(n);
     let mut snaps: Vec<Snapshot> = Vec::new();
-    let mut unbalanced_steps = 0;
     let snap_steps = snapshot_steps(snapshots, h, n - 1);
-    let mut record =
-        |k: usize, rho: [f64; 2], q: [f64; 2], s: &Sums, (it, residual): (u32, f64), f: &Field| {
-            rows.push(Row {
-                residual,
-                rho,
-                f: [w[0] * q[0], w[1] * q[1]],
-                mz_d: s.mz,
-                // The undeformed tire adheres everywhere (its sums are empty).
-                adhesion: if start == Start::Undeformed && k == 0 {
-                    area
-                } else {
-                    s.adhesion
-                },
-                iterations: it,
+    let mut record = |k: usize, state: &GeneralState| {
+        rows.push(state.row());
+        for _ in snap_steps.iter().filter(|&&st| st == k) {
+            snaps.push(Snapshot {
+                s: s_grid[k],
+                points: state.field(),
             });
-            for _ in snap_steps.iter().filter(|&&st| st == k) {
-                snaps.push(Snapshot {
-                    s: s_grid[k],
-                    points: patch.points(f),
-                });
-            }
-        };
-    record(0, rho0, q, &sums0, (0, 0.0), &cur);
-    let mut rho = rho0;
-    let tol = 1e-11 * fz;
-    // The all-adhesion Jacobian of the residual: −h (K A + W), the chord fallback's.
-    let j_adh = [
-        [-h * (patch.k[0] * area + w[0]), 0.0],
-        [0.0, -h * (patch.k[1] * area + w[1])],
-    ];
-    let mut broke = vec![false; patch.nodes];
-    for k in 1..n {
-        let mid = hist.at(s_grid[k - 1] + 0.5 * h);
-        let fn_ = [w[0] * q[0], w[1] * q[1]];
-        let bal = Balance {
-            patch: &patch,
-            fn_,
-            mid,
-            tol,
-            j_adh,
-        };
-        broke.fill(false);
-        let (r, sums, it, best) = bal.solve(&cur, rho, &mut broke, &mut next);
-        rho = r;
-        if best > tol {
-            unbalanced_steps += 1;
         }
-        std::mem::swap(&mut cur, &mut next);
-        // The carcass: W q' = W (ρ − σ) (11.51); F = W q.
-        q = [0, 1].map(|i| q[i] + h * (rho[i] - mid[i]));
-        record(k, rho, q, &sums, (it, best), &cur);
+    };
+    record(0, &state);
+    for k in 1..n {
+        state.advance_cell(hist.at(s_grid[k - 1] + 0.5 * h));
+        record(k, &state);
     }
+    let tol = 1e-11 * tire.fz();
+    let unbalanced_steps = rows.iter().filter(|r| r.residual > tol).count();
     let mut tr = assemble(tire, hist, h, &rows, unbalanced_steps);
     tr.snapshots = snaps;
     Ok(tr)

@@ -1,0 +1,286 @@
+//! The general transient (11.49)–(11.51) advanced step by step, for a vehicle simulator that
+//! needs the tire's forces after each of its time steps: [`GeneralState`].
+//!
+//! The state is the discretized patch's bristle field (every node's deflection and whether it
+//! slides), the carcass deflection q and the transient slip ρ of the last step, on the grid
+//! s = 0, h, 2h, … with h = 2a/cells — the grid of [`super::general`], whose run is a loop of
+//! [`GeneralState::advance_cell`]: stepping a history cell by cell with its inputs at the
+//! cells' midpoints ([`super::drive`]) gives the same bits as [`super::general`].
+//!
+//! **Steps that are not whole cells.** A simulator's step rolls ds = V·dt, rarely a whole
+//! number of cells. [`GeneralState::step`] holds its input (σx, σy, φ) over its interval of
+//! rolling distance [S, S + ds] (a zero-order hold: the input a simulator computed at the
+//! step's start) and advances every cell that ends within S + ds, each with the held input at
+//! its midpoint — so a cell that straddles two calls takes the input of the call its midpoint
+//! falls in; the rest of the interval (less than a cell, [`GeneralOutput::lag`]) is carried
+//! into the next call. The forces returned are those at the last whole cell, s = k h ≤ S + ds:
+//! they lag the simulator by less than h (0.75 mm on the default tire), and the grid's
+//! solution converges to the continuous one as h → 0 (tests/general.rs measures both).
+
+use super::{Balance, Field, Patch, Row, Start, Sums};
+use crate::analytic::mz_from_mzd;
+use crate::error::{Error, Result};
+use crate::model::Tire;
+use crate::steady::field::FieldPoint;
+use crate::steady::Discretization;
+use std::sync::Arc;
+
+/// The outputs of the general transient at one grid point, s = k h.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GeneralOutput {
+    /// Rolling distance of the grid point, m (a whole number of cells).
+    pub s: f64,
+    /// Distance given to [`GeneralState::step`] beyond `s`, m, in [0, h): carried into the
+    /// next call.
+    pub lag: f64,
+    /// The input (σx, σy, φ in 1/m) over the cell that ended at `s` (at s = 0: the first).
+    pub input: [f64; 3],
+    /// Transient slip ρ (11.33) of the cell that ended at `s`.
+    pub rho: [f64; 2],
+    /// Tangential force F = W q (11.13), N.
+    pub f: [f64; 2],
+    /// Vertical moment about the patch centre M_z^D (11.74), N·m.
+    pub mz_d: f64,
+    /// Vertical moment about O, M_z (11.75) with the carcass deflection q, N·m.
+    pub mz: f64,
+    /// Fraction of the patch area in adhesion, in [0, 1].
+    pub adhesion_fraction: f64,
+    /// Newton iterations of the cell's carcass balance (0 at s = 0).
+    pub iterations: u32,
+    /// The cell's balance residual at its end, N.
+    pub residual: f64,
+}
+
+/// The general transient of one tire at constant load, advanced cell by cell or by a
+/// simulator's steps ([`GeneralState::step`]); clone it to save the state, and restore by
+/// assigning the clone back (the continuation is the same bits).
+#[derive(Debug, Clone)]
+pub struct GeneralState {
+    tire: Tire,
+    patch: Arc<Patch>,
+    cur: Field,
+    next: Field,
+    broke: Vec<bool>,
+    q: [f64; 2],
+    rho: [f64; 2],
+    /// Cells advanced.
+    k: usize,
+    /// Distance given beyond the grid point k h, m.
+    ahead: f64,
+    /// The input of the last call (over its interval); before any call, the first input.
+    held: [f64; 3],
+    row: Row,
+    input: [f64; 3],
+    area: f64,
+    tol: f64,
+    j_adh: [[f64; 2]; 2],
+}
+
+/// Most cells one call of [`GeneralState::step`] may advance.
+pub const MAX_CELLS_A_STEP: f64 = 1e7;
+
+fn invalid(name: &str, value: f64, allowed: &'static str) -> Error {
+    Error::InvalidInput {
+        name: name.into(),
+        value,
+        allowed,
+    }
+}
+
+impl GeneralState {
+    /// The state of `tire` on the lines of `disc` (panels × nodes) and `cells` cells along
+    /// 2a, at s = 0 from `start`, with the first input `first` = (σx, σy, φ in 1/m): the
+    /// undeformed tire in the instantaneous balance with it, or its discrete steady state.
+    pub fn new(
+        tire: &Tire,
+        disc: &Discretization,
+        cells: usize,
+        start: Start,
+        first: [f64; 3],
+    ) -> Result<GeneralState> {
+        // One cell is the shortest run the grid's checks allow.
+        super::check(tire, disc, cells, 2.0 * tire.a / cells.max(1) as f64)?;
+        check_input(tire, first)?;
+        Ok(GeneralState::unchecked(tire, disc, cells, start, first))
+    }
+
+    /// [`GeneralState::new`] for inputs already checked ([`super::prepare`]).
+    pub(super) fn unchecked(
+        tire: &Tire,
+        disc: &Discretization,
+        cells: usize,
+        start: Start,
+        first: [f64; 3],
+    ) -> GeneralState {
+        let patch = Patch::new(tire, disc, cells);
+        let mut cur = Field::new(patch.nodes);
+        let next = Field::new(patch.nodes);
+        let w = patch.w;
+        let area = tire.shape.area(tire.a, tire.b);
+        let (q, rho, sums) = match start {
+            Start::Undeformed => {
+                // The instantaneous balance of the undeformed patch: −K A ρ = W (ρ − σ)
+                // (11.147).
+                let rho0 = [0, 1].map(|i| w[i] * first[i] / (w[i] + patch.k[i] * area));
+                ([0.0; 2], rho0, Sums::default())
+            }
+            Start::Steady => {
+                let s = patch.steady([first[0], first[1]], first[2], &mut cur);
+                ([s.f[0] / w[0], s.f[1] / w[1]], [first[0], first[1]], s)
+            }
+        };
+        let h = patch.h;
+        let row = Row {
+            residual: 0.0,
+            rho,
+            f: [w[0] * q[0], w[1] * q[1]],
+            mz_d: sums.mz,
+            // The undeformed tire adheres everywhere (its sums are empty).
+            adhesion: match start {
+                Start::Undeformed => area,
+                Start::Steady => sums.adhesion,
+            },
+            iterations: 0,
+        };
+        // The all-adhesion Jacobian of the residual: −h (K A + W), the chord fallback's.
+        let j_adh = [
+            [-h * (patch.k[0] * area + w[0]), 0.0],
+            [0.0, -h * (patch.k[1] * area + w[1])],
+        ];
+        GeneralState {
+            tire: tire.clone(),
+            broke: vec![false; patch.nodes],
+            patch: Arc::new(patch),
+            cur,
+            next,
+            q,
+            rho,
+            k: 0,
+            ahead: 0.0,
+            held: first,
+            row,
+            input: first,
+            area,
+            tol: 1e-11 * tire.fz(),
+            j_adh,
+        }
+    }
+
+    /// The cell length h = 2a/cells, m.
+    pub fn cell(&self) -> f64 {
+        self.patch.h
+    }
+
+    /// Cells advanced since s = 0.
+    pub fn cells_advanced(&self) -> usize {
+        self.k
+    }
+
+    /// The outputs at the current grid point.
+    pub fn output(&self) -> GeneralOutput {
+        let r = &self.row;
+        GeneralOutput {
+            s: self.k as f64 * self.patch.h,
+            lag: self.ahead,
+            input: self.input,
+            rho: r.rho,
+            f: r.f,
+            mz_d: r.mz_d,
+            mz: mz_from_mzd(&self.tire, r.f[0], r.f[1], r.mz_d),
+            adhesion_fraction: (r.adhesion / self.area).clamp(0.0, 1.0),
+            iterations: r.iterations,
+            residual: r.residual,
+        }
+    }
+
+    /// The row of the current grid point, as [`super::general`] records it.
+    pub(super) fn row(&self) -> Row {
+        self.row
+    }
+
+    /// The bristle field now: every node's position, state, deflection and stress.
+    pub fn field(&self) -> Vec<FieldPoint> {
+        self.patch.points(&self.cur)
+    }
+
+    /// Advances one cell h with the input `mid` = (σx, σy, φ) over it (a history's value
+    /// at the cell's midpoint): the carcass balance (11.51) solved for ρ with the field
+    /// marched one node (11.49)–(11.50), then q' = ρ − σ. Inputs are not checked here
+    /// ([`GeneralState::step`] checks them).
+    pub fn advance_cell(&mut self, mid: [f64; 3]) -> GeneralOutput {
+        let patch = &*self.patch;
+        let (h, w) = (patch.h, patch.w);
+        let fn_ = [w[0] * self.q[0], w[1] * self.q[1]];
+        let bal = Balance {
+            patch,
+            fn_,
+            mid,
+            tol: self.tol,
+            j_adh: self.j_adh,
+        };
+        self.broke.fill(false);
+        let (r, sums, it, best) = bal.solve(&self.cur, self.rho, &mut self.broke, &mut self.next);
+        self.rho = r;
+        std::mem::swap(&mut self.cur, &mut self.next);
+        // The carcass: W q' = W (ρ − σ) (11.51); F = W q.
+        self.q = [0, 1].map(|i| self.q[i] + h * (r[i] - mid[i]));
+        self.k += 1;
+        self.input = mid;
+        self.row = Row {
+            residual: best,
+            rho: r,
+            f: [w[0] * self.q[0], w[1] * self.q[1]],
+            mz_d: sums.mz,
+            adhesion: sums.adhesion,
+            iterations: it,
+        };
+        self.output()
+    }
+
+    /// Rolls `ds` (m, > 0) with the input `slip` = (σx, σy, φ in 1/m) held over it: every
+    /// cell that ends within the distance given so far is advanced, each with the held
+    /// input at its midpoint (the previous call's where its midpoint lies before this call's
+    /// interval); the remainder is carried (see the module's notes). Returns the outputs at
+    /// the last whole cell.
+    pub fn step(&mut self, ds: f64, slip: [f64; 3]) -> Result<GeneralOutput> {
+        let h = self.patch.h;
+        if !(ds.is_finite() && ds > 0.0) {
+            return Err(invalid("ds (m)", ds, "a finite distance > 0"));
+        }
+        if ds / h > MAX_CELLS_A_STEP {
+            return Err(invalid(
+                "ds (m)",
+                ds,
+                "at most 1e7 cells of 2a/cells a step (a shorter step or fewer cells)",
+            ));
+        }
+        check_input(&self.tire, slip)?;
+        let from = self.k as f64 * h + self.ahead;
+        let end = from + ds;
+        while (self.k + 1) as f64 * h <= end + 1e-9 * h {
+            let mid = (self.k as f64 + 0.5) * h;
+            let input = if mid >= from { slip } else { self.held };
+            self.advance_cell(input);
+        }
+        self.ahead = (end - self.k as f64 * h).max(0.0);
+        self.held = slip;
+        Ok(self.output())
+    }
+}
+
+/// The ranges of an input (σx, σy, φ): finite, |σ| ≤ 1e6, |φ|·max(a, b) ≤ 1e4.
+fn check_input(tire: &Tire, v: [f64; 3]) -> Result<()> {
+    for (name, x) in ["sx", "sy"].iter().zip(v) {
+        if !(x.is_finite() && x.abs() <= 1e6) {
+            return Err(invalid(name, x, "a finite number with |value| <= 1e6"));
+        }
+    }
+    if !(v[2].is_finite() && v[2].abs() * tire.a.max(tire.b) <= 1e4) {
+        return Err(invalid(
+            "phi (1/m)",
+            v[2],
+            "finite, |phi| * max(a, b) <= 1e4",
+        ));
+    }
+    Ok(())
+}
