@@ -553,3 +553,24 @@ def test_general_tire_steps_like_the_whole_run():
     with pytest.raises(ValueError, match="cells"):
         bristle.GeneralTire(tire, cells=3)
     assert saved.output() == o, "a refused step leaves the state"
+
+
+def test_the_abs_quarter_car_example_runs(tmp_path):
+    """examples/python/abs_quarter_car.py (0.4 s of braking): the ABS raises the slip past
+    its threshold and releases it, the force stays within the friction limit, the car slows,
+    and the CSV and the picture are written."""
+    import importlib.util
+    path = ROOT / "examples" / "python" / "abs_quarter_car.py"
+    spec = importlib.util.spec_from_file_location("abs_quarter_car", path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    run = mod.main(tmp_path, duration=0.4)
+    k = np.array(run["kappa"])
+    peak = int(np.argmax(k))
+    assert k[peak] > 0.15 and k[-1] < 0.15 and peak < len(k) - 1, "one apply and release"
+    fx_n = np.array(run["fx_n"])
+    assert np.all(fx_n <= 1e-9) and np.all(fx_n >= -1.0)
+    v = np.array(run["v"])
+    assert np.all(np.diff(v) <= 1e-12) and v[-1] < 20.0 - 1.0
+    assert (tmp_path / "abs_quarter_car.csv").stat().st_size > 1000
+    assert (tmp_path / "abs_quarter_car.svg").read_text().startswith("<svg")
