@@ -280,3 +280,63 @@ fn bad_steps_are_refused_by_name() {
         .to_string();
     assert!(m.contains("sx"), "{m}");
 }
+
+/// A batch of 1000 tires stepped together on the CPU threads gives, tire by tire, the bits
+/// of 1000 single runs (random inputs and steps, a coarse grid to keep it short); a bad
+/// input of one tire is refused naming it, and no tire moves.
+#[test]
+fn a_batch_of_a_thousand_tires_is_a_thousand_single_runs() {
+    use bristle::transient::general::GeneralBatch;
+    let tire = Tire::default();
+    let disc = Discretization {
+        panels: 2,
+        nodes: 3,
+        ..Discretization::default()
+    };
+    let cells = 16;
+    let n = 1000;
+    let mut rng = Rng(0xBA7C_0000_0029);
+    let first: Vec<[f64; 3]> = (0..n)
+        .map(|_| {
+            [
+                rng.range(-0.2, 0.2),
+                rng.range(-0.2, 0.2),
+                rng.range(-3.0, 3.0),
+            ]
+        })
+        .collect();
+    let singles: Vec<GeneralState> = first
+        .iter()
+        .map(|&f| GeneralState::new(&tire, &disc, cells, Start::Undeformed, f).unwrap())
+        .collect();
+    let mut batch = GeneralBatch::new(singles.clone());
+    let mut singles = singles;
+    let h = singles[0].cell();
+    for _ in 0..12 {
+        let ds: Vec<f64> = (0..n).map(|_| h * rng.range(0.3, 2.5)).collect();
+        let slips: Vec<[f64; 3]> = (0..n)
+            .map(|_| {
+                [
+                    rng.range(-0.3, 0.3),
+                    rng.range(-0.3, 0.3),
+                    rng.range(-4.0, 4.0),
+                ]
+            })
+            .collect();
+        let got = batch.step(&ds, &slips).unwrap();
+        for i in 0..n {
+            let o = singles[i].step(ds[i], slips[i]).unwrap();
+            assert_eq!(out_of(&got[i]), out_of(&o), "tire {i}");
+            assert_eq!((got[i].s, got[i].lag), (o.s, o.lag), "tire {i}");
+        }
+    }
+    let before: Vec<usize> = batch.states().iter().map(|s| s.cells_advanced()).collect();
+    let mut slips = vec![[0.1, 0.0, 0.0]; n];
+    slips[617][1] = f64::NAN;
+    let m = batch.step(&vec![h; n], &slips).unwrap_err().to_string();
+    assert!(m.contains("tire 617") && m.contains("sy"), "{m}");
+    let m = batch.step(&[h], &slips).unwrap_err().to_string();
+    assert!(m.contains("1000 distances"), "{m}");
+    let after: Vec<usize> = batch.states().iter().map(|s| s.cells_advanced()).collect();
+    assert_eq!(before, after, "a refused batch step moves no tire");
+}

@@ -44,6 +44,7 @@ __all__ = [
     "field",
     "transient",
     "GeneralTire",
+    "GeneralTires",
     "characteristics",
     "engine_info",
     "STEADY_COLUMNS",
@@ -426,6 +427,63 @@ class GeneralTire:
     __copy__ = copy
 
     def __deepcopy__(self, memo: Any) -> "GeneralTire":
+        return self.copy()
+
+
+class GeneralTires:
+    """``n`` tires' general transients stepped together on the CPU threads (one tire's
+    parameters, each its own inputs and steps): :class:`GeneralTire` for many at once, e.g. a
+    fleet of vehicles or the four wheels of several cars. ``step(ds, sx, sy, phi)`` takes
+    arrays of length ``n`` (or scalars, broadcast) and returns a dict of arrays; tire i gives
+    the same bits as a :class:`GeneralTire` stepped alone with its inputs. A bad input of one
+    tire raises ValueError naming it, and no tire moves.
+    """
+
+    def __init__(self, tire: Tire, n: int, *, cells: int = 200, from_steady: bool = False,
+                 sx: ArrayLike = 0.0, sy: ArrayLike = 0.0, phi: ArrayLike = 0.0,
+                 panels: Optional[int] = None, nodes: Optional[int] = None,
+                 sliding_model: str = "exact", fz: Optional[float] = None) -> None:
+        tire = _at_load(_check_tire(tire), fz)
+        self._n = _int_option("n", n)
+        opts = _options("cpu", "f32", panels, nodes, None, None, False, sliding_model)
+        first = [self._column(k, v) for k, v in (("sx", sx), ("sy", sy), ("phi", phi))]
+        self._state = _bristle.GeneralTires(tire, _int_option("cells", cells),
+                                            bool(from_steady), *first, opts)
+
+    def _column(self, name: str, v: ArrayLike) -> np.ndarray:
+        a = _float_array(name, v)
+        try:
+            return np.ascontiguousarray(np.broadcast_to(a, (self._n,)), dtype=np.float64)
+        except ValueError:
+            raise ValueError(f"`{name}` must be a number or an array of length {self._n}, not "
+                             f"shape {a.shape}") from None
+
+    def __len__(self) -> int:
+        return self._n
+
+    def step(self, ds: ArrayLike, sx: ArrayLike = 0.0, sy: ArrayLike = 0.0,
+             phi: ArrayLike = 0.0) -> Dict[str, np.ndarray]:
+        """Steps tire i by ``ds[i]`` m with (``sx[i]``, ``sy[i]``, ``phi[i]``) held; the outputs
+        of :meth:`GeneralTire.step` as arrays."""
+        cols = [self._column(k, v) for k, v in (("ds", ds), ("sx", sx), ("sy", sy),
+                                                 ("phi", phi))]
+        return self._state.step(*cols)
+
+    def tire(self, i: int) -> GeneralTire:
+        """Tire ``i`` alone (a copy of its state)."""
+        g = GeneralTire.__new__(GeneralTire)
+        g._state = self._state.tire(_int_option("i", i, least=0))
+        return g
+
+    def copy(self) -> "GeneralTires":
+        """An independent copy of every state."""
+        c = GeneralTires.__new__(GeneralTires)
+        c._n, c._state = self._n, self._state.copy()
+        return c
+
+    __copy__ = copy
+
+    def __deepcopy__(self, memo: Any) -> "GeneralTires":
         return self.copy()
 
 

@@ -1307,6 +1307,128 @@ impl GeneralTire {
     }
 }
 
+/// `GeneralTires(tire, cells, from_steady, sx, sy, phi, options)`: N tires' general
+/// transients stepped together on the CPU threads ([`tr::general::GeneralBatch`]); N is the
+/// length of the first inputs.
+#[pyclass(module = "bristle._bristle", name = "GeneralTires")]
+#[derive(Clone)]
+struct GeneralTires {
+    inner: tr::general::GeneralBatch,
+}
+
+fn slips_of(
+    sx: &PyReadonlyArray1<'_, f64>,
+    sy: &PyReadonlyArray1<'_, f64>,
+    phi: &PyReadonlyArray1<'_, f64>,
+) -> PyResult<Vec<[f64; 3]>> {
+    let (sx, sy, phi) = (sx.as_slice()?, sy.as_slice()?, phi.as_slice()?);
+    if sx.len() != sy.len() || sx.len() != phi.len() {
+        return Err(value_err(format!(
+            "`sx`, `sy`, `phi` must have one length (got {}, {}, {})",
+            sx.len(),
+            sy.len(),
+            phi.len()
+        )));
+    }
+    Ok((0..sx.len()).map(|i| [sx[i], sy[i], phi[i]]).collect())
+}
+
+#[pymethods]
+impl GeneralTires {
+    #[new]
+    #[pyo3(signature = (tire, cells, from_steady, sx, sy, phi, options))]
+    #[allow(
+        clippy::too_many_arguments,
+        reason = "the tire, its grid, its start and the first inputs"
+    )]
+    fn new(
+        py: Python<'_>,
+        tire: &Tire,
+        cells: usize,
+        from_steady: bool,
+        sx: PyReadonlyArray1<'_, f64>,
+        sy: PyReadonlyArray1<'_, f64>,
+        phi: PyReadonlyArray1<'_, f64>,
+        options: &Bound<'_, PyDict>,
+    ) -> PyResult<GeneralTires> {
+        let first = slips_of(&sx, &sy, &phi)?;
+        let o = Options::parse(options)?;
+        let disc = o
+            .solve
+            .discretization_with(tr::general::DEFAULT_PANELS)
+            .map_err(py_err)?;
+        let start = if from_steady {
+            tr::general::Start::Steady
+        } else {
+            tr::general::Start::Undeformed
+        };
+        let t = &tire.inner;
+        let inner = py
+            .detach(|| tr::general::GeneralBatch::uniform(t, &disc, cells, start, &first))
+            .map_err(py_err)?;
+        Ok(GeneralTires { inner })
+    }
+
+    /// Steps tire i by ds[i] (m) with (sx[i], sy[i], phi[i]) held; the GIL released.
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        ds: PyReadonlyArray1<'_, f64>,
+        sx: PyReadonlyArray1<'_, f64>,
+        sy: PyReadonlyArray1<'_, f64>,
+        phi: PyReadonlyArray1<'_, f64>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let slips = slips_of(&sx, &sy, &phi)?;
+        let ds = ds.as_slice()?.to_vec();
+        let batch = &mut self.inner;
+        let outs = py.detach(|| batch.step(&ds, &slips)).map_err(py_err)?;
+        let d = PyDict::new(py);
+        let col = |f: &dyn Fn(&tr::general::GeneralOutput) -> f64| -> Vec<f64> {
+            outs.iter().map(f).collect()
+        };
+        for (k, v) in [
+            ("s", col(&|o| o.s)),
+            ("lag", col(&|o| o.lag)),
+            ("sigma_x", col(&|o| o.input[0])),
+            ("sigma_y", col(&|o| o.input[1])),
+            ("phi", col(&|o| o.input[2])),
+            ("rho_x", col(&|o| o.rho[0])),
+            ("rho_y", col(&|o| o.rho[1])),
+            ("fx", col(&|o| o.f[0])),
+            ("fy", col(&|o| o.f[1])),
+            ("mz_d", col(&|o| o.mz_d)),
+            ("mz", col(&|o| o.mz)),
+            ("adhesion_fraction", col(&|o| o.adhesion_fraction)),
+            ("newton_iterations", col(&|o| f64::from(o.iterations))),
+            ("residual", col(&|o| o.residual)),
+        ] {
+            d.set_item(k, v.into_pyarray(py))?;
+        }
+        Ok(d)
+    }
+
+    /// The number of tires.
+    fn __len__(&self) -> usize {
+        self.inner.states().len()
+    }
+
+    /// An independent copy of the batch's states.
+    fn copy(&self) -> GeneralTires {
+        self.clone()
+    }
+
+    /// Tire i alone, a copy of its state.
+    fn tire(&self, i: usize) -> PyResult<GeneralTire> {
+        let s = self.inner.states().get(i).ok_or_else(|| {
+            value_err(format!(
+                "tire {i}: the batch has {} tires",
+                self.inner.states().len()
+            ))
+        })?;
+        Ok(GeneralTire { inner: s.clone() })
+    }
+}
+
 /// The native module.
 #[pymodule]
 fn _bristle(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -1318,6 +1440,7 @@ fn _bristle(m: &Bound<'_, PyModule>) -> PyResult<()> {
     bristle::gpu::set_compile_notice(Some(|m| eprintln!("bristle: {m}")));
     m.add_class::<Tire>()?;
     m.add_class::<GeneralTire>()?;
+    m.add_class::<GeneralTires>()?;
     m.add_function(wrap_pyfunction!(engine_info, m)?)?;
     m.add_function(wrap_pyfunction!(solve, m)?)?;
     m.add_function(wrap_pyfunction!(surface, m)?)?;

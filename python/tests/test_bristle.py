@@ -574,3 +574,35 @@ def test_the_abs_quarter_car_example_runs(tmp_path):
     assert np.all(np.diff(v) <= 1e-12) and v[-1] < 20.0 - 1.0
     assert (tmp_path / "abs_quarter_car.csv").stat().st_size > 1000
     assert (tmp_path / "abs_quarter_car.svg").read_text().startswith("<svg")
+
+
+def test_general_tires_step_together_like_single_tires():
+    """GeneralTires: tire i stepped in the batch gives the bits of a GeneralTire stepped
+    alone; scalars broadcast; wrong lengths, NaN and ds <= 0 raise naming the argument (a
+    refused step moves no tire)."""
+    tire = bristle.Tire()
+    n = 40
+    rng = np.random.default_rng(29)
+    sx0 = rng.uniform(-0.2, 0.2, n)
+    batch = bristle.GeneralTires(tire, n, cells=20, sx=sx0, sy=0.05, phi=1.0, panels=2, nodes=3)
+    singles = [bristle.GeneralTire(tire, cells=20, sx=sx0[i], sy=0.05, phi=1.0, panels=2,
+                                   nodes=3) for i in range(n)]
+    h = singles[0].cell
+    for _ in range(5):
+        ds = h * rng.uniform(0.3, 2.5, n)
+        sx = rng.uniform(-0.3, 0.3, n)
+        out = batch.step(ds, sx, 0.05, 1.0)
+        for i in range(n):
+            o = singles[i].step(ds[i], sx[i], 0.05, 1.0)
+            assert out["fx"][i] == o["fx"] and out["mz"][i] == o["mz"], i
+    assert len(batch) == n and batch.tire(3).output()["fx"] == singles[3].output()["fx"]
+    before = batch.copy().step(h, 0.0)["fx"]
+    with pytest.raises(ValueError, match="length 40"):
+        batch.step(np.full(3, h), 0.1)
+    bad = np.zeros(n)
+    bad[7] = np.nan
+    with pytest.raises(ValueError, match="tire 7.*sx"):
+        batch.step(h, bad)
+    with pytest.raises(ValueError, match="ds"):
+        batch.step(0.0, 0.1)
+    assert np.array_equal(batch.step(h, 0.0)["fx"], before), "refused steps moved no tire"

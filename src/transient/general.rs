@@ -71,7 +71,7 @@ use crate::model::Tire;
 use crate::schema::Column;
 use crate::steady::field::{FieldPoint, ZoneState};
 use crate::steady::Discretization;
-pub use stepping::{GeneralOutput, GeneralState, MAX_CELLS_A_STEP};
+pub use stepping::{GeneralBatch, GeneralOutput, GeneralState, MAX_CELLS_A_STEP};
 
 /// Cells along the patch length 2a by default (Δs = 2a/200 = 0.75 mm for the data set).
 pub const DEFAULT_CELLS: usize = super::full_patch::DEFAULT_CELLS;

@@ -243,18 +243,27 @@ impl GeneralState {
     /// interval); the remainder is carried (see the module's notes). Returns the outputs at
     /// the last whole cell.
     pub fn step(&mut self, ds: f64, slip: [f64; 3]) -> Result<GeneralOutput> {
-        let h = self.patch.h;
+        self.check_step(ds, slip)?;
+        Ok(self.step_unchecked(ds, slip))
+    }
+
+    /// Whether [`GeneralState::step`] takes `ds` and `slip` (its refusal otherwise).
+    pub fn check_step(&self, ds: f64, slip: [f64; 3]) -> Result<()> {
         if !(ds.is_finite() && ds > 0.0) {
             return Err(invalid("ds (m)", ds, "a finite distance > 0"));
         }
-        if ds / h > MAX_CELLS_A_STEP {
+        if ds / self.patch.h > MAX_CELLS_A_STEP {
             return Err(invalid(
                 "ds (m)",
                 ds,
                 "at most 1e7 cells of 2a/cells a step (a shorter step or fewer cells)",
             ));
         }
-        check_input(&self.tire, slip)?;
+        check_input(&self.tire, slip)
+    }
+
+    fn step_unchecked(&mut self, ds: f64, slip: [f64; 3]) -> GeneralOutput {
+        let h = self.patch.h;
         let from = self.k as f64 * h + self.ahead;
         let end = from + ds;
         while (self.k + 1) as f64 * h <= end + 1e-9 * h {
@@ -264,7 +273,73 @@ impl GeneralState {
         }
         self.ahead = (end - self.k as f64 * h).max(0.0);
         self.held = slip;
-        Ok(self.output())
+        self.output()
+    }
+}
+
+/// N independent tires' general transients stepped together, in parallel on the CPU
+/// threads (rayon): each state as [`GeneralState::step`] advances it alone, so the outputs
+/// are the same bits for any thread count and as N single runs.
+#[derive(Debug, Clone)]
+pub struct GeneralBatch {
+    states: Vec<GeneralState>,
+}
+
+impl GeneralBatch {
+    /// A batch of the given states.
+    pub fn new(states: Vec<GeneralState>) -> GeneralBatch {
+        GeneralBatch { states }
+    }
+
+    /// `tire` on the lines of `disc` and `cells` cells from `start`, one state for each of
+    /// the first inputs `first` (built in parallel); a refusal names the tire.
+    pub fn uniform(
+        tire: &Tire,
+        disc: &Discretization,
+        cells: usize,
+        start: Start,
+        first: &[[f64; 3]],
+    ) -> Result<GeneralBatch> {
+        use rayon::prelude::*;
+        let states = first
+            .par_iter()
+            .enumerate()
+            .map(|(i, &f)| {
+                GeneralState::new(tire, disc, cells, start, f)
+                    .map_err(|e| Error::Request(format!("tire {i} of the batch: {e}")))
+            })
+            .collect::<Result<Vec<_>>>()?;
+        Ok(GeneralBatch { states })
+    }
+
+    /// The states (index i is tire i).
+    pub fn states(&self) -> &[GeneralState] {
+        &self.states
+    }
+
+    /// Steps tire i by `ds[i]` (m) with `slips[i]` held, for every i; the inputs of every
+    /// tire are checked before any is stepped (a refusal names the tire and leaves every
+    /// state as it was). Returns the outputs in the batch's order.
+    pub fn step(&mut self, ds: &[f64], slips: &[[f64; 3]]) -> Result<Vec<GeneralOutput>> {
+        use rayon::prelude::*;
+        let n = self.states.len();
+        if ds.len() != n || slips.len() != n {
+            return Err(Error::Request(format!(
+                "a batch of {n} tires takes {n} distances and {n} slips (got {} and {})",
+                ds.len(),
+                slips.len()
+            )));
+        }
+        for (i, ((st, &d), &s)) in self.states.iter().zip(ds).zip(slips).enumerate() {
+            st.check_step(d, s)
+                .map_err(|e| Error::Request(format!("tire {i} of the batch: {e}")))?;
+        }
+        Ok(self
+            .states
+            .par_iter_mut()
+            .zip(ds.par_iter().zip(slips))
+            .map(|(st, (&d, &s))| st.step_unchecked(d, s))
+            .collect())
     }
 }
 
