@@ -1356,6 +1356,25 @@ pub struct Layout {
     pub dtau: Vec<f64>,
 }
 
+/// Seconds a node and step of the CPU run takes on one core of the development machine (a
+/// Xeon at 2.2 GHz: the default tire at σy = −0.15 rolls 1 m in 5.2 s, 9648 nodes × 1333
+/// steps, about 2.7 evaluations of the patch a step), for [`estimated_cpu_seconds`].
+pub const CPU_SECONDS_PER_NODE_STEP: f64 = 4.0e-7;
+
+/// The CPU run's estimated time over `distance` (m) on the lines of `disc` and `cells` cells,
+/// s: nodes × steps × [`CPU_SECONDS_PER_NODE_STEP`] (falling friction and switching zones
+/// take more evaluations a step, pure adhesion fewer).
+pub fn estimated_cpu_seconds(
+    tire: &Tire,
+    disc: &Discretization,
+    cells: usize,
+    distance: f64,
+) -> f64 {
+    let patch = Patch::new(tire, disc, cells);
+    let steps = super::single::grid_steps(distance, patch.h);
+    patch.nodes as f64 * steps as f64 * CPU_SECONDS_PER_NODE_STEP
+}
+
 /// The [`Layout`] of `tire`'s patch on the lines of `disc` and `cells` cells.
 pub fn layout(tire: &Tire, disc: &Discretization, cells: usize) -> Layout {
     let patch = Patch::new(tire, disc, cells);

@@ -121,6 +121,15 @@ pub enum Outcome {
     Sweep(Vec<(f64, Model, Vec<Harmonic>)>),
 }
 
+/// `s` seconds in words: "3 min", "2.5 h", "12 days".
+fn duration_words(s: f64) -> String {
+    match s {
+        s if s < 3600.0 => format!("{:.0} min", s / 60.0),
+        s if s < 86_400.0 => format!("{:.1} h", s / 3600.0),
+        s => format!("{:.0} days", s / 86_400.0),
+    }
+}
+
 /// Bytes a trace of `m` keeps a sample ([`crate::limits`]).
 fn sample_bytes(m: Model) -> f64 {
     match m {
@@ -401,6 +410,20 @@ impl Request {
                 let span = Span::new(self.distance, self.cells)
                     .from(*start)
                     .with_snapshots(snapshots);
+                if engine.name() == "cpu" {
+                    let est =
+                        general::estimated_cpu_seconds(tire, &disc, self.cells, self.distance);
+                    if est > 60.0 {
+                        say(format!(
+                            "the general transient's run is estimated at about {} on one core ({} m \
+                             in steps of 2a/cells = {} m; the time grows as cells squared; Ctrl-C \
+                             stops it with nothing written)",
+                            duration_words(est),
+                            crate::number::num(self.distance),
+                            crate::number::num(self.step(tire))
+                        ));
+                    }
+                }
                 let mut v =
                     engine.general_batch(tire, &disc, std::slice::from_ref(history), span)?;
                 say_fallbacks(engine, say);
