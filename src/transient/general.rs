@@ -386,6 +386,50 @@ impl Field {
     }
 }
 
+/// One line's part of a [`Field`] and of the break flags (its nodes 0 … M), for marching
+/// the lines in parallel.
+struct LineSlices<'a> {
+    e: &'a mut [[f64; 2]],
+    sliding: &'a mut [bool],
+    trial: &'a mut [[f64; 2]],
+    kinetic: &'a mut [bool],
+    over: &'a mut [bool],
+    broke: &'a mut [bool],
+}
+
+impl LineSlices<'_> {
+    fn view(&self) -> LineView<'_> {
+        LineView {
+            e: self.e,
+            sliding: self.sliding,
+            trial: self.trial,
+            kinetic: self.kinetic,
+        }
+    }
+}
+
+/// One line's part of a [`Field`] to read (its nodes 0 … M, indexed along the line).
+#[derive(Clone, Copy)]
+struct LineView<'a> {
+    e: &'a [[f64; 2]],
+    sliding: &'a [bool],
+    trial: &'a [[f64; 2]],
+    kinetic: &'a [bool],
+}
+
+impl Field {
+    /// The view of line `l`.
+    fn line(&self, l: &Line) -> LineView<'_> {
+        let r = l.at..=l.at + l.m;
+        LineView {
+            e: &self.e[r.clone()],
+            sliding: &self.sliding[r.clone()],
+            trial: &self.trial[r.clone()],
+            kinetic: &self.kinetic[r],
+        }
+    }
+}
+
 /// How a bristle that adhered at the node before treats the static limit μ0 p.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Static {
@@ -940,10 +984,11 @@ impl Patch {
     /// adhering node and one that broke in this step), with falling friction: the stress
     /// jumps there from μ0 p to μ1 p, so that the point's motion moves the force by the jump
     /// (the nodes' own derivatives, in [`Patch::step`], do not see it).
-    fn line_integrals(&self, l: &Line, f: &Field) -> ([f64; 4], [[f64; 2]; 2]) {
+    fn line_integrals(&self, l: &Line, f: LineView<'_>) -> ([f64; 4], [[f64; 2]; 2]) {
         let h = self.h;
         let mut jac = [[0.0; 2]; 2];
-        let n = |m: usize| l.at + m;
+        // The view's index is the node's along the line.
+        let n = |m: usize| m;
         let t = |m: usize| {
             let e = f.e[n(m)];
             [self.k[0] * e[0], self.k[1] * e[1]]
@@ -1083,44 +1128,34 @@ impl Patch {
         (broke, first): (&mut [bool], bool),
         new: &mut Field,
     ) -> Sums {
+        use rayon::prelude::*;
+        // The lines are independent within a step: marched in parallel (each into its own
+        // slices of the field), then their integrals summed in line order — the same
+        // operations in the same order as one thread, so the same bits for any thread count.
+        type Marched = ([[f64; 2]; 2], usize, [f64; 4], [[f64; 2]; 2]);
+        let line = |(mut ls, l): (LineSlices<'_>, &Line)| -> Marched {
+            let (jac, over) = self.march_line(l, old, rho, phi, first, &mut ls);
+            let (li, jb) = self.line_integrals(l, ls.view());
+            (jac, over, li, jb)
+        };
+        let slices = self.line_slices(new, broke);
+        // One thread: the same per-line work without the pool's hand-offs.
+        let marched: Vec<Marched> = if rayon::current_num_threads() > 1 {
+            slices
+                .into_par_iter()
+                .zip(self.lines.par_iter())
+                .map(line)
+                .collect()
+        } else {
+            slices
+                .into_iter()
+                .zip(self.lines.iter())
+                .map(line)
+                .collect()
+        };
         let mut s = Sums::default();
-        for l in &self.lines {
-            new.e[l.at] = [0.0; 2];
-            new.sliding[l.at] = false;
-            new.trial[l.at] = [0.0; 2];
-            new.kinetic[l.at] = false;
-            new.over[l.at] = false;
-            let mut jac = [[0.0; 2]; 2];
-            for m in 1..=l.m {
-                let (i, j) = (l.at + m, l.at + m - 1);
-                let stat = match (self.cascade, broke[i], first) {
-                    (false, _, _) | (true, false, true) => Static::Break,
-                    (true, false, false) => Static::Hold,
-                    (true, true, _) => Static::Broke,
-                };
-                let (e, sl, tr, d, over) =
-                    self.node(l, m, old.e[j], old.sliding[j], stat, rho, phi);
-                if self.cascade && first && sl && !old.sliding[j] {
-                    broke[i] = true;
-                }
-                new.e[i] = e;
-                new.sliding[i] = sl;
-                new.trial[i] = tr;
-                new.kinetic[i] = old.sliding[j];
-                new.over[i] = over;
-                s.over += usize::from(over);
-                let wx = if m == l.m {
-                    0.5 * (self.h + l.r)
-                } else {
-                    self.h
-                };
-                for a in 0..2 {
-                    for b in 0..2 {
-                        jac[a][b] += wx * self.k[a] * d[a][b];
-                    }
-                }
-            }
-            let (li, jb) = self.line_integrals(l, new);
+        for (l, (mut jac, over, li, jb)) in self.lines.iter().zip(marched) {
+            s.over += over;
             s.add_line(l.wy, li);
             for (a, row) in jb.iter().enumerate() {
                 for (b, v) in row.iter().enumerate() {
@@ -1134,6 +1169,98 @@ impl Patch {
             }
         }
         s
+    }
+
+    /// The field `f` and the break flags `broke` cut into each line's slices (its nodes
+    /// 0 … M), in line order.
+    fn line_slices<'a>(&self, f: &'a mut Field, broke: &'a mut [bool]) -> Vec<LineSlices<'a>> {
+        let Field {
+            e,
+            sliding,
+            trial,
+            kinetic,
+            over,
+        } = f;
+        let (mut e, mut sliding, mut trial) = (&mut e[..], &mut sliding[..], &mut trial[..]);
+        let (mut kinetic, mut over, mut broke) = (&mut kinetic[..], &mut over[..], broke);
+        let mut out = Vec::with_capacity(self.lines.len());
+        let mut at = 0;
+        for l in &self.lines {
+            debug_assert_eq!(l.at, at, "the lines' nodes are contiguous, in line order");
+            let n = l.m + 1;
+            at += n;
+            let (a, r) = std::mem::take(&mut e).split_at_mut(n);
+            e = r;
+            let (b, r) = std::mem::take(&mut sliding).split_at_mut(n);
+            sliding = r;
+            let (c, r) = std::mem::take(&mut trial).split_at_mut(n);
+            trial = r;
+            let (d, r) = std::mem::take(&mut kinetic).split_at_mut(n);
+            kinetic = r;
+            let (g, r) = std::mem::take(&mut over).split_at_mut(n);
+            over = r;
+            let (k, r) = std::mem::take(&mut broke).split_at_mut(n);
+            broke = r;
+            out.push(LineSlices {
+                e: a,
+                sliding: b,
+                trial: c,
+                kinetic: d,
+                over: g,
+                broke: k,
+            });
+        }
+        out
+    }
+
+    /// One line of a step ([`Patch::step`]): its nodes marched from `old` into `ls`;
+    /// returns the nodes' part of dF/dρ (before the line integrals' own) and how many
+    /// bristles are held beyond the static limit.
+    fn march_line(
+        &self,
+        l: &Line,
+        old: &Field,
+        rho: [f64; 2],
+        phi: f64,
+        first: bool,
+        ls: &mut LineSlices<'_>,
+    ) -> ([[f64; 2]; 2], usize) {
+        ls.e[0] = [0.0; 2];
+        ls.sliding[0] = false;
+        ls.trial[0] = [0.0; 2];
+        ls.kinetic[0] = false;
+        ls.over[0] = false;
+        let mut jac = [[0.0; 2]; 2];
+        let mut held = 0;
+        for m in 1..=l.m {
+            let j = l.at + m - 1;
+            let stat = match (self.cascade, ls.broke[m], first) {
+                (false, _, _) | (true, false, true) => Static::Break,
+                (true, false, false) => Static::Hold,
+                (true, true, _) => Static::Broke,
+            };
+            let (e, sl, tr, d, over) = self.node(l, m, old.e[j], old.sliding[j], stat, rho, phi);
+            if self.cascade && first && sl && !old.sliding[j] {
+                ls.broke[m] = true;
+            }
+            ls.e[m] = e;
+            ls.sliding[m] = sl;
+            ls.trial[m] = tr;
+            ls.kinetic[m] = old.sliding[j];
+            ls.over[m] = over;
+            held += usize::from(over);
+            let wx = if m == l.m {
+                0.5 * (self.h + l.r)
+            } else {
+                self.h
+            };
+            for a in 0..2 {
+                for b in 0..2 {
+                    jac[a][b] += wx * self.k[a] * d[a][b];
+                }
+            }
+        }
+        (jac, held)
     }
 
     /// The discrete steady state at (σ, φ): each line marched once with ρ = σ.
@@ -1154,7 +1281,7 @@ impl Patch {
         }
         let mut s = Sums::default();
         for l in &self.lines {
-            s.add_line(l.wy, self.line_integrals(l, f).0);
+            s.add_line(l.wy, self.line_integrals(l, f.line(l)).0);
         }
         s
     }
