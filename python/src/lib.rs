@@ -1196,6 +1196,24 @@ struct GeneralTire {
     inner: tr::general::GeneralState,
 }
 
+/// The lines (`options`: panels, nodes; the general transient's default panels) and the
+/// start of a stepped general transient.
+fn general_grid(
+    options: &Bound<'_, PyDict>,
+    from_steady: bool,
+) -> PyResult<(Discretization, tr::general::Start)> {
+    let o = Options::parse(options)?;
+    let disc = o
+        .solve
+        .discretization_with(tr::general::DEFAULT_PANELS)
+        .map_err(py_err)?;
+    let start = match from_steady {
+        true => tr::general::Start::Steady,
+        false => tr::general::Start::Undeformed,
+    };
+    Ok((disc, start))
+}
+
 fn general_output<'py>(
     py: Python<'py>,
     o: &tr::general::GeneralOutput,
@@ -1234,16 +1252,7 @@ impl GeneralTire {
         first: [f64; 3],
         options: &Bound<'_, PyDict>,
     ) -> PyResult<GeneralTire> {
-        let o = Options::parse(options)?;
-        let disc = o
-            .solve
-            .discretization_with(tr::general::DEFAULT_PANELS)
-            .map_err(py_err)?;
-        let start = if from_steady {
-            tr::general::Start::Steady
-        } else {
-            tr::general::Start::Undeformed
-        };
+        let (disc, start) = general_grid(options, from_steady)?;
         let inner = tr::general::GeneralState::new(&tire.inner, &disc, cells, start, first)
             .map_err(py_err)?;
         Ok(GeneralTire { inner })
@@ -1352,16 +1361,7 @@ impl GeneralTires {
         options: &Bound<'_, PyDict>,
     ) -> PyResult<GeneralTires> {
         let first = slips_of(&sx, &sy, &phi)?;
-        let o = Options::parse(options)?;
-        let disc = o
-            .solve
-            .discretization_with(tr::general::DEFAULT_PANELS)
-            .map_err(py_err)?;
-        let start = if from_steady {
-            tr::general::Start::Steady
-        } else {
-            tr::general::Start::Undeformed
-        };
+        let (disc, start) = general_grid(options, from_steady)?;
         let t = &tire.inner;
         let inner = py
             .detach(|| tr::general::GeneralBatch::uniform(t, &disc, cells, start, &first))

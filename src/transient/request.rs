@@ -186,121 +186,169 @@ impl Request {
                 allowed: "8 to 100000",
             });
         }
-        let h = self.step(tire);
-        let general_only = self.models == Models::One(Model::General);
         match &self.drive {
             Drive::History {
                 history,
                 start,
                 snapshots,
-            } => {
-                let given = [&history.sx, &history.sy, &history.phi];
-                if given.iter().all(|i| i.is_none()) {
-                    return Err(request_err(if general_only {
-                        "give the input: any of σx, σy, φ, or a whole history"
-                    } else {
-                        "give the input direction and value: σx or σy"
-                    }));
-                }
-                if !general_only
-                    && (history.phi.is_some()
-                        || *start != Start::Undeformed
-                        || !snapshots.is_empty())
-                {
-                    return Err(request_err(
-                        "the spin φ, a history, snapshots and the steady start belong to the \
-                         general model (the whole patch with spin); the other models take σx and σy",
-                    ));
-                }
-                if !general_only && history.sx.is_none() && history.sy.is_none() {
-                    return Err(request_err("give the input direction and value: σx or σy"));
-                }
-                let samples = single::grid_steps(self.distance, h) as f64 + 1.0;
-                if self.general_history() {
-                    // The general transient's own checks (the inputs and their resolution
-                    // by the grid among them, its snapshots' memory).
-                    let span = Span::new(self.distance, self.cells)
-                        .with_snapshots(snapshots)
-                        .with_max_memory(self.max_memory);
-                    general::prepare(tire, &disc, history, span)?;
-                    limits::within(
-                        samples * limits::GENERAL_SAMPLE_BYTES,
-                        self.max_memory,
-                        &format!("the general transient's trace of {samples:.0} samples"),
-                        "a shorter distance or fewer cells",
-                    )?;
-                } else {
-                    history.validate()?;
-                    for i in [&history.sx, &history.sy, &history.phi]
-                        .into_iter()
-                        .flatten()
-                    {
-                        single::check(i, self.distance, h)?;
-                    }
-                }
-                let combined = history.sx.is_some() && history.sy.is_some();
-                let plan = plan_models(self.models, tire, combined)?;
-                if !self.general_history() {
-                    let per_sample: f64 = plan.models.iter().map(|&m| sample_bytes(m)).sum();
-                    limits::within(
-                        per_sample * samples,
-                        self.max_memory,
-                        &format!("{} models x {samples:.0} samples", plan.models.len()),
-                        "fewer models, a shorter distance or fewer cells",
-                    )?;
-                }
-                Ok(plan)
-            }
+            } => self.plan_history(tire, &disc, history, *start, snapshots),
             Drive::Steps { dir, heights, phi } => {
-                if heights.is_empty() {
-                    return Err(request_err("a step batch needs at least one step height"));
-                }
-                self.check_phi()?;
-                let plan = plan_models(self.models, tire, false)?;
-                // The traces a batch keeps, estimated before anything runs.
-                let samples = single::grid_steps(self.distance, h) + 1;
-                let rows = heights.len() as f64 * plan.models.len() as f64 * samples as f64;
-                limits::within(
-                    rows * limits::BATCH_ROW_BYTES,
-                    self.max_memory,
-                    &format!(
-                        "{} step heights x {} models x {samples} samples: {rows:.0} rows ({} of \
-                         CSV)",
-                        heights.len(),
-                        plan.models.len(),
-                        limits::gb(rows * 70.0)
-                    ),
-                    "fewer heights, a shorter distance or fewer cells",
-                )?;
-                let lines = batch_lines(&plan, &disc);
-                for &v in heights {
-                    let step = Input::Step { sigma: v };
-                    single::check(&step, self.distance, h)?;
-                    let hist = History::along(*dir, step, *phi);
-                    self.prepare_case(tire, lines.as_ref(), &hist, self.distance)?;
-                }
-                Ok(plan)
+                self.plan_steps(tire, &disc, (*dir, heights, *phi))
             }
-            Drive::Sweep(sw) => {
-                if sw.amplitudes.contains(&0.0) {
-                    return Err(request_err("a sine sweep needs non-zero amplitudes"));
-                }
-                self.check_phi()?;
-                let plan = plan_models(self.models, tire, false)?;
-                self.check_sweep_memory(tire, &plan, sw)?;
-                let lines = batch_lines(&plan, &disc);
-                for &amplitude in &sw.amplitudes {
-                    for &wavelength in &sw.wavelengths {
-                        let i = sw.sine(amplitude).at(wavelength);
-                        i.validate()?;
-                        let (distance, _) = sweep::sweep_distance(tire, wavelength, 4);
-                        single::check(&i, distance, h)?;
-                        let hist = History::along(sw.dir, i, sw.phi);
-                        self.prepare_case(tire, lines.as_ref(), &hist, distance)?;
-                    }
-                }
-                Ok(plan)
+            Drive::Sweep(sw) => self.plan_sweep(tire, &disc, sw),
+        }
+    }
+
+    /// [`Request::plan`] of one history.
+    fn plan_history(
+        &self,
+        tire: &Tire,
+        disc: &Discretization,
+        history: &History,
+        start: Start,
+        snapshots: &[f64],
+    ) -> Result<Plan> {
+        let h = self.step(tire);
+        let general_only = self.models == Models::One(Model::General);
+        let given = [&history.sx, &history.sy, &history.phi];
+        if given.iter().all(|i| i.is_none()) {
+            return Err(request_err(if general_only {
+                "give the input: any of σx, σy, φ, or a whole history"
+            } else {
+                "give the input direction and value: σx or σy"
+            }));
+        }
+        if !general_only
+            && (history.phi.is_some() || start != Start::Undeformed || !snapshots.is_empty())
+        {
+            return Err(request_err(
+                "the spin φ, a history, snapshots and the steady start belong to the \
+                 general model (the whole patch with spin); the other models take σx and σy",
+            ));
+        }
+        if !general_only && history.sx.is_none() && history.sy.is_none() {
+            return Err(request_err("give the input direction and value: σx or σy"));
+        }
+        let samples = single::grid_steps(self.distance, h) as f64 + 1.0;
+        if self.general_history() {
+            // The general transient's own checks (the inputs and their resolution
+            // by the grid among them, its snapshots' memory).
+            let span = Span::new(self.distance, self.cells)
+                .with_snapshots(snapshots)
+                .with_max_memory(self.max_memory);
+            general::prepare(tire, disc, history, span)?;
+            limits::within(
+                samples * limits::GENERAL_SAMPLE_BYTES,
+                self.max_memory,
+                &format!("the general transient's trace of {samples:.0} samples"),
+                "a shorter distance or fewer cells",
+            )?;
+        } else {
+            history.validate()?;
+            for i in [&history.sx, &history.sy, &history.phi]
+                .into_iter()
+                .flatten()
+            {
+                single::check(i, self.distance, h)?;
             }
+        }
+        let combined = history.sx.is_some() && history.sy.is_some();
+        let plan = plan_models(self.models, tire, combined)?;
+        if !self.general_history() {
+            let per_sample: f64 = plan.models.iter().map(|&m| sample_bytes(m)).sum();
+            limits::within(
+                per_sample * samples,
+                self.max_memory,
+                &format!("{} models x {samples:.0} samples", plan.models.len()),
+                "fewer models, a shorter distance or fewer cells",
+            )?;
+        }
+        Ok(plan)
+    }
+
+    /// [`Request::plan`] of a step batch.
+    fn plan_steps(
+        &self,
+        tire: &Tire,
+        disc: &Discretization,
+        (dir, heights, phi): (Direction, &[f64], Option<f64>),
+    ) -> Result<Plan> {
+        let h = self.step(tire);
+        if heights.is_empty() {
+            return Err(request_err("a step batch needs at least one step height"));
+        }
+        self.check_phi()?;
+        let plan = plan_models(self.models, tire, false)?;
+        // The traces a batch keeps, estimated before anything runs.
+        let samples = single::grid_steps(self.distance, h) + 1;
+        let rows = heights.len() as f64 * plan.models.len() as f64 * samples as f64;
+        limits::within(
+            rows * limits::BATCH_ROW_BYTES,
+            self.max_memory,
+            &format!(
+                "{} step heights x {} models x {samples} samples: {rows:.0} rows ({} of \
+                 CSV)",
+                heights.len(),
+                plan.models.len(),
+                limits::gb(rows * 70.0)
+            ),
+            "fewer heights, a shorter distance or fewer cells",
+        )?;
+        let lines = batch_lines(&plan, disc);
+        for &v in heights {
+            let step = Input::Step { sigma: v };
+            single::check(&step, self.distance, h)?;
+            let hist = History::along(dir, step, phi);
+            self.prepare_case(tire, lines.as_ref(), &hist, self.distance)?;
+        }
+        Ok(plan)
+    }
+
+    /// [`Request::plan`] of a sine sweep.
+    fn plan_sweep(&self, tire: &Tire, disc: &Discretization, sw: &SineSweep) -> Result<Plan> {
+        let h = self.step(tire);
+        if sw.amplitudes.contains(&0.0) {
+            return Err(request_err("a sine sweep needs non-zero amplitudes"));
+        }
+        self.check_phi()?;
+        let plan = plan_models(self.models, tire, false)?;
+        self.check_sweep_memory(tire, &plan, sw)?;
+        let lines = batch_lines(&plan, disc);
+        for &amplitude in &sw.amplitudes {
+            for &wavelength in &sw.wavelengths {
+                let i = sw.sine(amplitude).at(wavelength);
+                i.validate()?;
+                let (distance, _) = sweep::sweep_distance(tire, wavelength, 4);
+                single::check(&i, distance, h)?;
+                let hist = History::along(sw.dir, i, sw.phi);
+                self.prepare_case(tire, lines.as_ref(), &hist, distance)?;
+            }
+        }
+        Ok(plan)
+    }
+
+    /// Says (through `say`) that a general-transient run on the CPU engine is estimated at
+    /// more than a minute, with its estimate ([`general::estimated_cpu_seconds`]).
+    fn say_long_run(
+        &self,
+        tire: &Tire,
+        disc: &Discretization,
+        engine: &str,
+        say: &mut dyn FnMut(String),
+    ) {
+        if engine != "cpu" {
+            return;
+        }
+        let est = general::estimated_cpu_seconds(tire, disc, self.cells, self.distance);
+        if est > 60.0 {
+            say(format!(
+                "the general transient's run is estimated at about {} on one core ({} m in steps \
+                 of 2a/cells = {} m; the time grows as cells squared; Ctrl-C stops it with \
+                 nothing written)",
+                duration_words(est),
+                crate::number::num(self.distance),
+                crate::number::num(self.step(tire))
+            ));
         }
     }
 
@@ -410,20 +458,7 @@ impl Request {
                 let span = Span::new(self.distance, self.cells)
                     .from(*start)
                     .with_snapshots(snapshots);
-                if engine.name() == "cpu" {
-                    let est =
-                        general::estimated_cpu_seconds(tire, &disc, self.cells, self.distance);
-                    if est > 60.0 {
-                        say(format!(
-                            "the general transient's run is estimated at about {} on one core ({} m \
-                             in steps of 2a/cells = {} m; the time grows as cells squared; Ctrl-C \
-                             stops it with nothing written)",
-                            duration_words(est),
-                            crate::number::num(self.distance),
-                            crate::number::num(self.step(tire))
-                        ));
-                    }
-                }
+                self.say_long_run(tire, &disc, engine.name(), say);
                 let mut v =
                     engine.general_batch(tire, &disc, std::slice::from_ref(history), span)?;
                 say_fallbacks(engine, say);
