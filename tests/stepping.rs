@@ -340,3 +340,45 @@ fn a_batch_of_a_thousand_tires_is_a_thousand_single_runs() {
     let after: Vec<usize> = batch.states().iter().map(|s| s.cells_advanced()).collect();
     assert_eq!(before, after, "a refused batch step moves no tire");
 }
+
+/// A state saved as bytes and restored from them (the same tire, lines and cells) goes on
+/// with the same bits; bytes of another grid, another format or a damaged copy are refused.
+#[test]
+fn a_state_saved_as_bytes_is_restored() {
+    let tire = Tire::default();
+    let disc = lines();
+    let mut st = GeneralState::new(&tire, &disc, 80, Start::Steady, [0.1, -0.05, 1.0]).unwrap();
+    let h = st.cell();
+    for k in 0..30 {
+        st.step(h * 1.3, [0.12, -0.1 + 0.005 * k as f64, 2.0])
+            .unwrap();
+    }
+    let bytes = st.state_bytes();
+    let mut back = GeneralState::restore(&tire, &disc, 80, &bytes).unwrap();
+    assert_eq!(out_of(&back.output()), out_of(&st.output()));
+    assert_eq!(
+        (back.output().s, back.output().lag),
+        (st.output().s, st.output().lag)
+    );
+    for k in 0..30 {
+        let v = [0.05, 0.1 - 0.003 * k as f64, -1.0];
+        assert_eq!(
+            out_of(&back.step(h * 0.7, v).unwrap()),
+            out_of(&st.step(h * 0.7, v).unwrap())
+        );
+    }
+    assert_eq!(back.field(), st.field());
+    let refused = |b: &[u8], cells: usize, needle: &str| {
+        let m = GeneralState::restore(&tire, &disc, cells, b)
+            .unwrap_err()
+            .to_string();
+        assert!(m.contains(needle), "{m}");
+    };
+    refused(&bytes, 81, "another patch");
+    refused(&bytes[..bytes.len() - 3], 80, "damaged");
+    refused(b"not a state", 80, "format");
+    let mut nan = bytes.clone();
+    let at = bytes.len() - 8 * 5;
+    nan[at..at + 8].copy_from_slice(&f64::NAN.to_le_bytes());
+    refused(&nan, 80, "not finite");
+}

@@ -379,7 +379,8 @@ class GeneralTire:
     ``from_steady``: start from the discrete steady state at the first input (``sx``, ``sy``,
     ``phi`` here), else from the undeformed tire. ``panels``, ``nodes``: the lines across the
     width (8 × 6 by default, as :func:`transient`). The load is the tire's (``fz``: one load
-    by its load model). :meth:`copy` saves the state; the copy continues with the same bits.
+    by its load model). :meth:`copy` saves the state; the copy continues with the same bits; it
+    pickles too (its tire and grid and the state's bytes), to a file and into another process.
     """
 
     def __init__(self, tire: Tire, *, cells: int = 200, from_steady: bool = False,
@@ -389,8 +390,10 @@ class GeneralTire:
         tire = _at_load(_check_tire(tire), fz)
         opts = _options("cpu", "f32", panels, nodes, None, None, False, sliding_model)
         first = [_real("sx", sx), _real("sy", sy), _real("phi", phi)]
-        self._state = _bristle.GeneralTire(tire, _int_option("cells", cells), bool(from_steady),
-                                           first, opts)
+        cells = _int_option("cells", cells)
+        self._state = _bristle.GeneralTire(tire, cells, bool(from_steady), first, opts)
+        # What the state was built on: its pickle rebuilds the patch from them.
+        self._grid = (tire, cells, panels, nodes, sliding_model)
 
     @property
     def cell(self) -> float:
@@ -421,13 +424,27 @@ class GeneralTire:
     def copy(self) -> "GeneralTire":
         """An independent copy of the state: it continues with the same bits."""
         c = GeneralTire.__new__(GeneralTire)
-        c._state = self._state.copy()
+        c._state, c._grid = self._state.copy(), self._grid
         return c
+
+    def __reduce__(self):
+        # Pickled as its tire and grid and the state's bytes: saved to a file and loaded in
+        # another process, it continues with the same bits.
+        return (_restore_general_tire, (*self._grid, bytes(self._state.state_bytes())))
 
     __copy__ = copy
 
     def __deepcopy__(self, memo: Any) -> "GeneralTire":
         return self.copy()
+
+
+def _restore_general_tire(tire: Tire, cells: int, panels: Optional[int], nodes: Optional[int],
+                          sliding_model: str, state: bytes) -> GeneralTire:
+    g = GeneralTire.__new__(GeneralTire)
+    opts = _options("cpu", "f32", panels, nodes, None, None, False, sliding_model)
+    g._state = _bristle.GeneralTire.restore(tire, cells, opts, state)
+    g._grid = (tire, cells, panels, nodes, sliding_model)
+    return g
 
 
 class GeneralTires:
@@ -447,8 +464,9 @@ class GeneralTires:
         self._n = _int_option("n", n)
         opts = _options("cpu", "f32", panels, nodes, None, None, False, sliding_model)
         first = [self._column(k, v) for k, v in (("sx", sx), ("sy", sy), ("phi", phi))]
-        self._state = _bristle.GeneralTires(tire, _int_option("cells", cells),
-                                            bool(from_steady), *first, opts)
+        cells = _int_option("cells", cells)
+        self._state = _bristle.GeneralTires(tire, cells, bool(from_steady), *first, opts)
+        self._grid = (tire, cells, panels, nodes, sliding_model)
 
     def _column(self, name: str, v: ArrayLike) -> np.ndarray:
         a = _float_array(name, v)
@@ -473,12 +491,13 @@ class GeneralTires:
         """Tire ``i`` alone (a copy of its state)."""
         g = GeneralTire.__new__(GeneralTire)
         g._state = self._state.tire(_int_option("i", i, least=0))
+        g._grid = self._grid
         return g
 
     def copy(self) -> "GeneralTires":
         """An independent copy of every state."""
         c = GeneralTires.__new__(GeneralTires)
-        c._n, c._state = self._n, self._state.copy()
+        c._n, c._state, c._grid = self._n, self._state.copy(), self._grid
         return c
 
     __copy__ = copy

@@ -1284,6 +1284,25 @@ impl GeneralTire {
         self.clone()
     }
 
+    /// The state's changing part as bytes ([`tr::general::GeneralState::state_bytes`]).
+    fn state_bytes<'py>(&self, py: Python<'py>) -> Bound<'py, pyo3::types::PyBytes> {
+        pyo3::types::PyBytes::new(py, &self.inner.state_bytes())
+    }
+
+    /// The state saved as `bytes` of `tire` on the grid of `cells` and `options`.
+    #[staticmethod]
+    fn restore(
+        tire: &Tire,
+        cells: usize,
+        options: &Bound<'_, PyDict>,
+        bytes: &[u8],
+    ) -> PyResult<GeneralTire> {
+        let (disc, _) = general_grid(options, false)?;
+        let inner =
+            tr::general::GeneralState::restore(&tire.inner, &disc, cells, bytes).map_err(py_err)?;
+        Ok(GeneralTire { inner })
+    }
+
     /// The cell length h = 2a/cells, m.
     #[getter]
     fn cell(&self) -> f64 {

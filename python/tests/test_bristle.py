@@ -553,6 +553,10 @@ def test_general_tire_steps_like_the_whole_run():
     with pytest.raises(ValueError, match="cells"):
         bristle.GeneralTire(tire, cells=3)
     assert saved.output() == o, "a refused step leaves the state"
+    # Pickled (to bytes, as to a file) and loaded: the same continuation, bit for bit.
+    back = pickle.loads(pickle.dumps(saved))
+    assert [back.step(1.7 * h, 0.05, 0.1, -1.0)["fy"] for _ in range(6)] == \
+        [saved.step(1.7 * h, 0.05, 0.1, -1.0)["fy"] for _ in range(6)]
 
 
 def test_the_abs_quarter_car_example_runs(tmp_path):

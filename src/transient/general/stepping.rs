@@ -76,6 +76,9 @@ pub struct GeneralState {
     j_adh: [[f64; 2]; 2],
 }
 
+/// The first bytes of [`GeneralState::state_bytes`]: the format and its version.
+const STATE_MAGIC: &[u8; 16] = b"bristle-gs-v1\0\0\0";
+
 /// Most cells one call of [`GeneralState::step`] may advance.
 pub const MAX_CELLS_A_STEP: f64 = 1e7;
 
@@ -196,6 +199,106 @@ impl GeneralState {
     /// The row of the current grid point, as [`super::general`] records it.
     pub(super) fn row(&self) -> Row {
         self.row
+    }
+
+    /// The state's changing part as bytes (the field, q, ρ, the position on the grid, the
+    /// held input, the last outputs), to save it beyond the process: [`GeneralState::restore`]
+    /// rebuilds the state from the same tire, lines and cells and these bytes, and it goes on
+    /// with the same bits. Little-endian; the first bytes name the format and its version.
+    pub fn state_bytes(&self) -> Vec<u8> {
+        let mut b = Vec::with_capacity(64 + self.patch.nodes * 50);
+        b.extend_from_slice(STATE_MAGIC);
+        let mut put = |v: f64| b.extend_from_slice(&v.to_le_bytes());
+        put(self.patch.nodes as f64);
+        put(self.k as f64);
+        put(self.ahead);
+        let r = &self.row;
+        for v in self
+            .q
+            .iter()
+            .chain(&self.rho)
+            .chain(&self.held)
+            .chain(&self.input)
+        {
+            put(*v);
+        }
+        for v in r.rho.iter().chain(&r.f) {
+            put(*v);
+        }
+        for v in [r.mz_d, r.adhesion, f64::from(r.iterations), r.residual] {
+            put(v);
+        }
+        let f = &self.cur;
+        for i in 0..self.patch.nodes {
+            for v in f.e[i].iter().chain(&f.trial[i]) {
+                put(*v);
+            }
+            let flags =
+                u8::from(f.sliding[i]) | u8::from(f.kinetic[i]) << 1 | u8::from(f.over[i]) << 2;
+            put(f64::from(flags));
+        }
+        b
+    }
+
+    /// The state saved by [`GeneralState::state_bytes`] of a state of `tire` on the lines of
+    /// `disc` and `cells` cells; refused (naming what does not fit) for bytes of another
+    /// format, another grid or a damaged copy.
+    pub fn restore(
+        tire: &Tire,
+        disc: &Discretization,
+        cells: usize,
+        bytes: &[u8],
+    ) -> Result<GeneralState> {
+        let bad = |what: &str| Error::Request(format!("a saved general-transient state: {what}"));
+        let body = bytes
+            .strip_prefix(STATE_MAGIC)
+            .ok_or_else(|| bad("not bristle's format (or another version of it)"))?;
+        if body.len() % 8 != 0 {
+            return Err(bad("its length is not whole numbers (a damaged copy?)"));
+        }
+        let v: Vec<f64> = body
+            .chunks_exact(8)
+            .map(|c| f64::from_le_bytes(c.try_into().unwrap_or([0; 8])))
+            .collect();
+        let mut st = GeneralState::new(tire, disc, cells, Start::Undeformed, [0.0; 3])?;
+        let nodes = st.patch.nodes;
+        // nodes, k, ahead; q, ρ, held, input; the row (ρ, F, M_z^D, adhesion, iterations,
+        // residual); then 5 values a node.
+        let head = 3 + 10 + 4 + 4;
+        if v.len() != head + 5 * nodes || v[0] != nodes as f64 {
+            return Err(bad(&format!(
+                "saved with another patch ({} nodes; this tire, its lines and cells have {nodes})",
+                v.first().copied().unwrap_or(0.0)
+            )));
+        }
+        if !v.iter().all(|x| x.is_finite()) || v[1] < 0.0 || v[1].fract() != 0.0 {
+            return Err(bad(
+                "values that are not finite or not a position (a damaged copy?)",
+            ));
+        }
+        st.k = v[1] as usize;
+        st.ahead = v[2];
+        let two = |i: usize| [v[i], v[i + 1]];
+        let three = |i: usize| [v[i], v[i + 1], v[i + 2]];
+        (st.q, st.rho, st.held, st.input) = (two(3), two(5), three(7), three(10));
+        st.row = Row {
+            rho: two(13),
+            f: two(15),
+            mz_d: v[17],
+            adhesion: v[18],
+            iterations: v[19] as u32,
+            residual: v[20],
+        };
+        for i in 0..nodes {
+            let n = &v[head + 5 * i..head + 5 * i + 5];
+            let flags = n[4] as u8;
+            st.cur.e[i] = [n[0], n[1]];
+            st.cur.trial[i] = [n[2], n[3]];
+            st.cur.sliding[i] = flags & 1 != 0;
+            st.cur.kinetic[i] = flags & 2 != 0;
+            st.cur.over[i] = flags & 4 != 0;
+        }
+        Ok(st)
     }
 
     /// The bristle field now: every node's position, state, deflection and stress.
