@@ -503,14 +503,14 @@ impl Patch {
     }
 
     fn norm_k(&self, e: [f64; 2]) -> f64 {
-        (self.k[0] * e[0]).hypot(self.k[1] * e[1])
+        norm2(self.k[0] * e[0], self.k[1] * e[1])
     }
 
     /// The sliding return of the trial `t` onto |K e| = c (c > 0, |K t| > c): e and de/de*.
     fn project(&self, t: [f64; 2], c: f64) -> ([f64; 2], [[f64; 2]; 2]) {
         let [kx, ky] = self.k;
         if kx == ky {
-            let n = t[0].hypot(t[1]);
+            let n = norm2(t[0], t[1]);
             let s = c / (kx * n);
             let u = [t[0] / n, t[1] / n];
             let d = [
@@ -670,7 +670,7 @@ impl Patch {
     fn speed(&self, e: [f64; 2], eps: [f64; 2], ps: f64) -> Option<f64> {
         let [kx, ky] = self.k;
         let ke = [kx * e[0], ky * e[1]];
-        let n = ke[0].hypot(ke[1]);
+        let n = norm2(ke[0], ke[1]);
         if n.is_nan() || n <= 0.0 {
             return None;
         }
@@ -825,8 +825,8 @@ impl Patch {
         c: f64,
     ) -> Option<([f64; 2], [[f64; 2]; 2])> {
         let k = self.k[0];
-        let ne = eps[0].hypot(eps[1]);
-        if !(ne > 0.0 && from[0].hypot(from[1]) > 0.0) {
+        let ne = norm2(eps[0], eps[1]);
+        if !(ne > 0.0 && norm2(from[0], from[1]) > 0.0) {
             return None;
         }
         let te = eps[1].atan2(eps[0]);
@@ -884,7 +884,7 @@ impl Patch {
     /// steps, which the GPU kernel unrolls); `None` on the isotropic tire, where ε = 0, or
     /// where Newton leaves the stable branch or does not converge.
     fn leading_direction(&self, eps: [f64; 2], ps: f64) -> Option<f64> {
-        if self.k[0] == self.k[1] || eps[0].hypot(eps[1]) <= 0.0 {
+        if self.k[0] == self.k[1] || norm2(eps[0], eps[1]) <= 0.0 {
             return None;
         }
         let mut th = (-self.k[1] * eps[1]).atan2(-self.k[0] * eps[0]);
@@ -919,7 +919,7 @@ impl Patch {
     ) -> Option<[f64; 2]> {
         let [kx, ky] = self.k;
         let ke = [kx * from[0], ky * from[1]];
-        if ke[0].hypot(ke[1]) <= 0.0 {
+        if norm2(ke[0], ke[1]) <= 0.0 {
             return None;
         }
         let ps = self.ps(l, xm);
@@ -944,12 +944,12 @@ impl Patch {
     /// The direction of the stress at a sliding node (from its trial where the stress is 0).
     fn direction(&self, e: [f64; 2], trial: [f64; 2]) -> [f64; 2] {
         let te = [self.k[0] * e[0], self.k[1] * e[1]];
-        let n = te[0].hypot(te[1]);
+        let n = norm2(te[0], te[1]);
         if n > 0.0 {
             return [te[0] / n, te[1] / n];
         }
         let tt = [self.k[0] * trial[0], self.k[1] * trial[1]];
-        let n = tt[0].hypot(tt[1]);
+        let n = norm2(tt[0], tt[1]);
         if n > 0.0 {
             [tt[0] / n, tt[1] / n]
         } else {
@@ -1308,6 +1308,14 @@ impl Patch {
     }
 }
 
+/// The Euclidean norm of (a, b) without `hypot`'s guards against overflow (a fifth of the
+/// march's time in glibc): every vector here — stresses |K e| ≤ 1e14 Pa·…, slips, forces —
+/// squares far inside f64's range.
+#[inline]
+fn norm2(a: f64, b: f64) -> f64 {
+    (a * a + b * b).sqrt()
+}
+
 /// ε at x on a bristle's path, from ε at the step's midpoint `xm`: ε_y varies as −x φ.
 fn eps_along(eps: [f64; 2], phi: f64, xm: f64, x: f64) -> [f64; 2] {
     [eps[0], eps[1] - (x - xm) * phi]
@@ -1320,7 +1328,7 @@ fn central_difference(
     base: [[f64; 2]; 2],
     path: impl Fn([f64; 2]) -> Option<[f64; 2]>,
 ) -> [[f64; 2]; 2] {
-    let dl = FD_STEP * eps[0].hypot(eps[1]).max(1e-2);
+    let dl = FD_STEP * norm2(eps[0], eps[1]).max(1e-2);
     let mut d = base;
     for j in 0..2 {
         let at = |sg: f64| {
@@ -1342,7 +1350,7 @@ fn central_difference(
 /// Newton from its lower bound max(0, |t| − max a0) (monotone from there); with the
 /// iterations taken (at most 8 on every tested case, which the GPU kernel unrolls).
 fn return_delta(t: [f64; 2], a0: [f64; 2]) -> (f64, u32) {
-    let mut delta = (t[0].hypot(t[1]) - a0[0].max(a0[1])).max(0.0);
+    let mut delta = (norm2(t[0], t[1]) - a0[0].max(a0[1])).max(0.0);
     for it in 1..=100 {
         let q = [a0[0] + delta, a0[1] + delta];
         let u = [t[0] / q[0], t[1] / q[1]];
@@ -1676,7 +1684,7 @@ impl Balance<'_> {
     ) -> ([f64; 2], Sums, u32, f64) {
         let (patch, phi) = (self.patch, self.mid[2]);
         let (h, w) = (patch.h, patch.w);
-        let norm = |r: [f64; 2]| r[0].hypot(r[1]);
+        let norm = |r: [f64; 2]| norm2(r[0], r[1]);
         let mut sums = patch.step(cur, rho, phi, (&mut *broke, first), next);
         let mut res = self.resid(&sums, rho);
         let (mut best_rho, mut best) = (rho, norm(res));
@@ -1720,7 +1728,7 @@ impl Balance<'_> {
             if norm(res) < best {
                 (best_rho, best) = (rho, norm(res));
             }
-            if lambda * (d[0].hypot(d[1])) <= 1e-15 * (1.0 + rho[0].hypot(rho[1])) {
+            if lambda * (norm2(d[0], d[1])) <= 1e-15 * (1.0 + norm2(rho[0], rho[1])) {
                 break;
             }
         }
