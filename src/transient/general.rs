@@ -829,19 +829,28 @@ impl Patch {
         if !(ne > 0.0 && norm2(from[0], from[1]) > 0.0) {
             return None;
         }
-        let te = eps[1].atan2(eps[0]);
-        let th0 = from[1].atan2(from[0]);
-        let wrap = |a: f64| {
-            let pi = std::f64::consts::PI;
-            (a + pi).rem_euclid(2.0 * pi) - pi
-        };
-        let psi0 = wrap(th0 - te - std::f64::consts::PI);
+        // In unit vectors, without trigonometry: b = −ε/|ε| (the direction θ relaxes to) and
+        // a = from/|from|; ψ0 is the angle from b to a, tan(ψ0/2) = sin ψ0 / (1 + cos ψ0)
+        // (or (1 − cos ψ0)/sin ψ0 near ψ0 = ±π, the unstable direction along +ε), and the
+        // relaxed direction is b turned by ψ, cos ψ = (1 − t²)/(1 + t²), sin ψ = 2t/(1 + t²)
+        // with t = tan(ψ0/2) exp(−k|ε|Δτ/μ1).
+        let b = [-eps[0] / ne, -eps[1] / ne];
+        let na = norm2(from[0], from[1]);
+        let a = [from[0] / na, from[1] / na];
+        let (cos0, sin0) = (b[0] * a[0] + b[1] * a[1], b[0] * a[1] - b[1] * a[0]);
         let cc = k * ne / self.mu1;
         let e_ = (-cc * dtau).exp();
-        let tt = (0.5 * psi0).tan();
-        let psi = 2.0 * (tt * e_).atan();
-        let th = te + std::f64::consts::PI + psi;
-        let (sn, cs) = th.sin_cos();
+        let tt = if cos0 > -0.5 {
+            sin0 / (1.0 + cos0)
+        } else if sin0 != 0.0 {
+            (1.0 - cos0) / sin0
+        } else {
+            // Exactly along +ε: tan(±π/2), as the angle form gave it.
+            (0.5 * std::f64::consts::PI).tan()
+        };
+        let t = tt * e_;
+        let (cps, sps) = ((1.0 - t * t) / (1.0 + t * t), 2.0 * t / (1.0 + t * t));
+        let (cs, sn) = (b[0] * cps - b[1] * sps, b[0] * sps + b[1] * cps);
         let lim = c / k;
         let e = [lim * cs, lim * sn];
         // dθ/dε = dθ_ε/dε (1 − dψ/dψ0) + dψ/dc · dc/dε.
