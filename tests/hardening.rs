@@ -276,7 +276,7 @@ fn sigterm_and_sighup_leave_no_file() {
 }
 
 /// A general-transient run estimated at more than a minute on the CPU says so, with its
-/// estimate, before it starts (`--cells 100000` over 0.3 m: about 4 days; it was accepted
+/// estimate, before it starts (`--cells 100000` over 0.3 m: about 2 days; it was accepted
 /// without a word); stopped at once, it leaves nothing.
 #[cfg(unix)]
 #[test]

@@ -1500,10 +1500,11 @@ pub struct Layout {
     pub dtau: Vec<f64>,
 }
 
-/// Seconds a node and step of the CPU run takes on one core of the development machine (a
-/// Xeon at 2.2 GHz: the default tire at σy = −0.15 rolls 1 m in 5.2 s, 9648 nodes × 1333
-/// steps, about 2.7 evaluations of the patch a step), for [`estimated_cpu_seconds`].
-pub const CPU_SECONDS_PER_NODE_STEP: f64 = 4.0e-7;
+/// Seconds a node and step of the CPU run takes on one core of the development machine (2.2
+/// GHz; the default grid, 9648 nodes × 1333 steps a metre, about 2.7 evaluations of the patch
+/// a step: 1.35 s a metre at σy = −0.15, 2.24 s in pure spin φ = 3.33), for
+/// [`estimated_cpu_seconds`].
+pub const CPU_SECONDS_PER_NODE_STEP: f64 = 1.5e-7;
 
 /// The CPU run's estimated time over `distance` (m) on the lines of `disc` and `cells` cells,
 /// s: nodes × steps × [`CPU_SECONDS_PER_NODE_STEP`] (falling friction and switching zones
