@@ -1501,7 +1501,7 @@ pub struct Layout {
 }
 
 /// Seconds a node and step of the CPU run takes on one core of the development machine (2.2
-/// GHz; the default grid, 9648 nodes × 1333 steps a metre, about 2.7 evaluations of the patch
+/// GHz; the default grid, 9648 nodes × 1333 steps a metre, about 2.5 Newton iterations
 /// a step: 1.35 s a metre at σy = −0.15, 2.24 s in pure spin φ = 3.33), for
 /// [`estimated_cpu_seconds`].
 pub const CPU_SECONDS_PER_NODE_STEP: f64 = 1.5e-7;
