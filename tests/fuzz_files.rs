@@ -457,9 +457,7 @@ mod tables {
                     Err(e) => {
                         let m = e.to_string();
                         assert!(
-                            m.contains(&needle)
-                                && (m.contains("`<fuzz>`") || m.contains("table s"))
-                                && m.len() < 400,
+                            m.contains(&needle) && m.contains("`<fuzz>`") && m.len() < 400,
                             "case {case}: `{needle}` not in: {m}\n{text}"
                         );
                     }

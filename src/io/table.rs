@@ -98,7 +98,9 @@ pub fn table_input(text: &str, origin: &str, scale: f64, time: Option<&TimeMap>)
         s,
         sigma: sigma.iter().map(|v| v * scale).collect(),
     };
-    input.validate()?;
+    input
+        .validate()
+        .map_err(|e| err(format!("table `{origin}`: {e}")))?;
     Ok(input)
 }
 
