@@ -191,7 +191,7 @@ fn time_map(a: &TransientArgs) -> Result<Option<TimeMap>> {
         (Some(v), _) => Some(TimeMap::constant(v)?),
         (None, Some(p)) => {
             let (t, v) = read_pairs(p)?;
-            Some(TimeMap::table(&t, &v)?)
+            Some(TimeMap::table(&t, &v).with_context(|| format!("speed table `{}`", p.display()))?)
         }
         (None, None) => None,
     })
