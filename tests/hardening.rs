@@ -277,42 +277,53 @@ fn sigterm_and_sighup_leave_no_file() {
 
 /// A general-transient run estimated at more than a minute on the CPU says so, with its
 /// estimate, before it starts (`--cells 100000` over 0.3 m: about 2 days; it was accepted
-/// without a word); stopped at once, it leaves nothing.
+/// without a word), and so does a long batch (16 step heights over 10 m); stopped at once,
+/// they leave nothing.
 #[cfg(unix)]
 #[test]
 fn a_long_general_run_says_its_estimate_first() {
     use std::io::Read;
-    let d = tmpdir("long-run");
-    let mut child = bin()
-        .current_dir(&d)
-        .args(words(
+    let runs = [
+        (
             "transient --model general --sx 0.1 --distance 0.3 --cells 100000 --engine cpu --out g.csv",
-        ))
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let mut err = child.stderr.take().unwrap();
-    let mut seen = Vec::new();
-    let mut buf = [0u8; 4096];
-    let t0 = std::time::Instant::now();
-    while !String::from_utf8_lossy(&seen).contains("on one core") && t0.elapsed().as_secs() < 60 {
-        let n = err.read(&mut buf).unwrap();
-        if n == 0 {
-            break;
+            "days on one core",
+        ),
+        (
+            "transient --model general --sy 0.1 --values 0.05:0.2:16 --distance 10 --engine cpu --out b.csv",
+            "for its 16 cases",
+        ),
+    ];
+    for (line, needle) in runs {
+        let d = tmpdir("long-run");
+        let mut child = bin()
+            .current_dir(&d)
+            .args(words(line))
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        let mut err = child.stderr.take().unwrap();
+        let mut seen = Vec::new();
+        let mut buf = [0u8; 4096];
+        let t0 = std::time::Instant::now();
+        while !String::from_utf8_lossy(&seen).contains("Ctrl-C") && t0.elapsed().as_secs() < 60 {
+            let n = err.read(&mut buf).unwrap();
+            if n == 0 {
+                break;
+            }
+            seen.extend_from_slice(&buf[..n]);
         }
-        seen.extend_from_slice(&buf[..n]);
+        let _ = Command::new("kill")
+            .args(["-TERM", &child.id().to_string()])
+            .status();
+        let _ = child.wait();
+        let msg = String::from_utf8_lossy(&seen);
+        assert!(
+            msg.contains("estimated at about") && msg.contains(needle),
+            "{line}: {msg}"
+        );
+        assert!(names(&d).is_empty(), "{line}: {:?}", names(&d));
+        let _ = std::fs::remove_dir_all(&d);
     }
-    let _ = Command::new("kill")
-        .args(["-TERM", &child.id().to_string()])
-        .status();
-    let _ = child.wait();
-    let msg = String::from_utf8_lossy(&seen);
-    assert!(
-        msg.contains("estimated at about") && msg.contains("days on one core"),
-        "{msg}"
-    );
-    assert!(names(&d).is_empty(), "{:?}", names(&d));
-    let _ = std::fs::remove_dir_all(&d);
 }
 
 #[test]

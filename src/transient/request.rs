@@ -329,27 +329,55 @@ impl Request {
 
     /// Says (through `say`) that a general-transient run on the CPU engine is estimated at
     /// more than a minute, with its estimate ([`general::estimated_cpu_seconds`]).
+    /// A batch of `cases` over `distance` (m) each is estimated on the threads that share it.
     fn say_long_run(
         &self,
         tire: &Tire,
         disc: &Discretization,
-        engine: &str,
+        (engine, cases, distance): (&str, usize, f64),
         say: &mut dyn FnMut(String),
     ) {
         if engine != "cpu" {
             return;
         }
-        let est = general::estimated_cpu_seconds(tire, disc, self.cells, self.distance);
+        let one = general::estimated_cpu_seconds(tire, disc, self.cells, distance);
+        let threads = rayon::current_num_threads().clamp(1, cases.max(1));
+        let est = one * cases as f64 / threads as f64;
         if est > 60.0 {
+            let on = match cases {
+                1 => "one core".to_string(),
+                n if threads == 1 => format!("one thread for its {n} cases"),
+                n => format!("{threads} threads for its {n} cases"),
+            };
             say(format!(
-                "the general transient's run is estimated at about {} on one core ({} m in steps \
-                 of 2a/cells = {} m; the time grows as cells squared; Ctrl-C stops it with \
-                 nothing written)",
+                "the general transient's run is estimated at about {} on {on} ({} m in steps of \
+                 2a/cells = {} m; the time grows as cells squared; Ctrl-C stops it with nothing \
+                 written)",
                 duration_words(est),
-                crate::number::num(self.distance),
+                crate::number::num(distance),
                 crate::number::num(self.step(tire))
             ));
         }
+    }
+
+    /// [`Request::say_long_run`] for the general transient's sweep: every amplitude's batch
+    /// runs its wavelengths to the longest one's distance.
+    fn say_long_sweep(
+        &self,
+        tire: &Tire,
+        disc: &Discretization,
+        sw: &SineSweep,
+        engine: &str,
+        say: &mut dyn FnMut(String),
+    ) {
+        let longest = sw
+            .wavelengths
+            .iter()
+            .map(|&wl| sweep::sweep_distance(tire, wl, 4).0)
+            .fold(0.0, f64::max);
+        let cases = sw.amplitudes.len() * sw.wavelengths.len();
+        let lines = general::lines_for(disc);
+        self.say_long_run(tire, &lines, (engine, cases, longest), say);
     }
 
     /// A sweep's memory: the traces of one batch at a time (an amplitude through one
@@ -458,7 +486,7 @@ impl Request {
                 let span = Span::new(self.distance, self.cells)
                     .from(*start)
                     .with_snapshots(snapshots);
-                self.say_long_run(tire, &disc, engine.name(), say);
+                self.say_long_run(tire, &disc, (engine.name(), 1, self.distance), say);
                 let mut v =
                     engine.general_batch(tire, &disc, std::slice::from_ref(history), span)?;
                 say_fallbacks(engine, say);
@@ -469,6 +497,9 @@ impl Request {
                 self.steps(tire, &disc, plan, engine, say, (*dir, heights, *phi))
             }
             Drive::Sweep(sw) => {
+                if plan.models.contains(&Model::General) {
+                    self.say_long_sweep(tire, &disc, sw, engine.name(), say);
+                }
                 let mut rows = Vec::new();
                 for &amplitude in &sw.amplitudes {
                     for &m in &plan.models {
@@ -590,12 +621,15 @@ impl Request {
                         "general transient batch on the {} engine",
                         engine.name()
                     ));
+                    let lines = general::lines_for(disc);
+                    let batch = (engine.name(), inputs.len(), self.distance);
+                    self.say_long_run(tire, &lines, batch, say);
                     let hists: Vec<History> = inputs
                         .iter()
                         .map(|i| History::along(dir, i.clone(), phi))
                         .collect();
                     let span = Span::new(self.distance, self.cells);
-                    let ts = engine.general_batch(tire, &general::lines_for(disc), &hists, span)?;
+                    let ts = engine.general_batch(tire, &lines, &hists, span)?;
                     say_fallbacks(engine, say);
                     traces.extend(
                         heights
