@@ -174,21 +174,7 @@ fn falling_friction_settles_or_cycles() {
         mz_d: f64,
     }
     let mut rng = Rng(20261224);
-    let mut cases = vec![(
-        Tire {
-            a: 0.06,
-            b: 0.08,
-            p0: 2.5e5,
-            mu0: 1.1,
-            chi: 0.3,
-            kx: 4.5e7,
-            ky: 4.5e7,
-            ..Tire::default()
-        },
-        0.03,
-        -0.12,
-        0.8,
-    )];
+    let mut cases = vec![(common::falling_rect(), 0.03, -0.12, 0.8)];
     while cases.len() < 10 {
         let t = Tire {
             chi: rng.range(0.15, 0.5),

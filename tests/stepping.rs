@@ -6,9 +6,7 @@ mod common;
 
 use bristle::model::Tire;
 use bristle::steady::Discretization;
-use bristle::transient::general::{
-    self, drive, general, GeneralOutput, GeneralState, GeneralTrace, History, Span, Start,
-};
+use bristle::transient::general::{self, drive, general, GeneralState, History, Span, Start};
 use bristle::transient::Input;
 use common::Rng;
 
@@ -28,31 +26,10 @@ fn step(v: f64) -> Option<Input> {
     Some(Input::Step { sigma: v })
 }
 
-/// The outputs of a trace's row `k`, as the state gives them.
-fn row_of(tr: &GeneralTrace, k: usize) -> [f64; 8] {
-    [
-        tr.rho[k][0],
-        tr.rho[k][1],
-        tr.f[k][0],
-        tr.f[k][1],
-        tr.mz_d[k],
-        tr.mz[k],
-        tr.adhesion_fraction[k],
-        f64::from(tr.iterations[k]),
-    ]
-}
-
-fn out_of(o: &GeneralOutput) -> [f64; 8] {
-    [
-        o.rho[0],
-        o.rho[1],
-        o.f[0],
-        o.f[1],
-        o.mz_d,
-        o.mz,
-        o.adhesion_fraction,
-        f64::from(o.iterations),
-    ]
+/// A row's outputs after its input (ρ, F, M_z^D, M_z, adhesion, iterations): a run's row has
+/// the history's value at s where the state has the cell's input (its midpoint's).
+fn outputs(row: [f64; 11]) -> [f64; 8] {
+    row[3..].try_into().unwrap()
 }
 
 /// Five histories (a lateral step; a longitudinal sine with spin; an ABS-like braking table;
@@ -61,18 +38,7 @@ fn out_of(o: &GeneralOutput) -> [f64; 8] {
 /// bits as the whole run (`--history`).
 #[test]
 fn stepping_a_history_cell_by_cell_is_the_same_bits_as_the_run() {
-    let falling = Tire {
-        a: 0.06,
-        b: 0.08,
-        p0: 2.5e5,
-        mu0: 1.1,
-        chi: 0.3,
-        kx: 4.5e7,
-        ky: 4.5e7,
-        wx: 5e5,
-        wy: 1.25e5,
-        ..Tire::default()
-    };
+    let falling = common::falling_rect();
     let abs = Input::Table {
         s: vec![0.0, 0.01, 0.02, 0.03, 0.04, 0.05, 0.06],
         sigma: vec![0.0, 0.12, 0.03, 0.15, 0.02, 0.13, 0.05],
@@ -133,7 +99,11 @@ fn stepping_a_history_cell_by_cell_is_the_same_bits_as_the_run() {
         let tr = general(tire, &disc, hist, Span::new(*distance, cells).from(*start)).unwrap();
         let mut st = GeneralState::new(tire, &disc, cells, *start, hist.at(0.0)).unwrap();
         let h = st.cell();
-        assert_eq!(out_of(&st.output()), row_of(&tr, 0), "case {i}: s = 0");
+        assert_eq!(
+            outputs(st.output().row()),
+            outputs(tr.row(0)),
+            "case {i}: s = 0"
+        );
         let mids = drive(hist, *distance, h);
         for (k, mid) in mids.iter().enumerate().skip(1) {
             // Every other cell through `step` (its remainder logic), the rest directly.
@@ -143,7 +113,7 @@ fn stepping_a_history_cell_by_cell_is_the_same_bits_as_the_run() {
                 st.advance_cell(*mid)
             };
             assert_eq!(st.cells_advanced(), k, "case {i}");
-            assert_eq!(out_of(&o), row_of(&tr, k), "case {i}: cell {k}");
+            assert_eq!(outputs(o.row()), outputs(tr.row(k)), "case {i}: cell {k}");
             assert_eq!(o.s, tr.s[k], "case {i}: cell {k}");
         }
         assert_eq!(mids.len(), tr.s.len());
@@ -168,7 +138,7 @@ fn a_cloned_state_continues_with_the_same_bits() {
         .collect();
     let first: Vec<[f64; 8]> = inputs
         .iter()
-        .map(|&v| out_of(&st.step(h * 1.5, v).unwrap()))
+        .map(|&v| outputs(st.step(h * 1.5, v).unwrap().row()))
         .collect();
     // The original goes elsewhere; the restored state gives the first continuation again.
     for _ in 0..10 {
@@ -177,7 +147,7 @@ fn a_cloned_state_continues_with_the_same_bits() {
     st = saved.clone();
     let again: Vec<[f64; 8]> = inputs
         .iter()
-        .map(|&v| out_of(&st.step(h * 1.5, v).unwrap()))
+        .map(|&v| outputs(st.step(h * 1.5, v).unwrap().row()))
         .collect();
     assert_eq!(first, again);
     assert_eq!(st.field(), {
@@ -219,7 +189,7 @@ fn steps_that_are_not_whole_cells() {
         while whole.cells_advanced() < split.cells_advanced() {
             whole.advance_cell(input);
         }
-        assert_eq!(out_of(&o), out_of(&whole.output()));
+        assert_eq!(outputs(o.row()), outputs(whole.output().row()));
     }
     // A sine through a simulator's steps of ds, the input held at each step's start, against
     // the history's run (its inputs at the cells' midpoints) at the common grid points.
@@ -326,7 +296,7 @@ fn a_batch_of_a_thousand_tires_is_a_thousand_single_runs() {
         let got = batch.step(&ds, &slips).unwrap();
         for i in 0..n {
             let o = singles[i].step(ds[i], slips[i]).unwrap();
-            assert_eq!(out_of(&got[i]), out_of(&o), "tire {i}");
+            assert_eq!(outputs(got[i].row()), outputs(o.row()), "tire {i}");
             assert_eq!((got[i].s, got[i].lag), (o.s, o.lag), "tire {i}");
         }
     }
@@ -355,7 +325,7 @@ fn a_state_saved_as_bytes_is_restored() {
     }
     let bytes = st.state_bytes();
     let mut back = GeneralState::restore(&tire, &disc, 80, &bytes).unwrap();
-    assert_eq!(out_of(&back.output()), out_of(&st.output()));
+    assert_eq!(outputs(back.output().row()), outputs(st.output().row()));
     assert_eq!(
         (back.output().s, back.output().lag),
         (st.output().s, st.output().lag)
@@ -363,8 +333,8 @@ fn a_state_saved_as_bytes_is_restored() {
     for k in 0..30 {
         let v = [0.05, 0.1 - 0.003 * k as f64, -1.0];
         assert_eq!(
-            out_of(&back.step(h * 0.7, v).unwrap()),
-            out_of(&st.step(h * 0.7, v).unwrap())
+            outputs(back.step(h * 0.7, v).unwrap().row()),
+            outputs(st.step(h * 0.7, v).unwrap().row())
         );
     }
     assert_eq!(back.field(), st.field());

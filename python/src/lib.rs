@@ -1214,29 +1214,29 @@ fn general_grid(
     Ok((disc, start))
 }
 
+/// A stepped output's values by name: `s`, `lag`, the columns of a general-transient row
+/// ([`tr::general::GENERAL_COLUMNS`]), `residual`.
+fn general_values(o: &tr::general::GeneralOutput) -> Vec<(&'static str, f64)> {
+    let mut v = vec![("s", o.s), ("lag", o.lag)];
+    v.extend(
+        tr::general::GENERAL_COLUMNS
+            .iter()
+            .map(|c| c.name)
+            .zip(o.row()),
+    );
+    v.push(("residual", o.residual));
+    v
+}
+
 fn general_output<'py>(
     py: Python<'py>,
     o: &tr::general::GeneralOutput,
 ) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
-    let [sx, sy, phi] = o.input;
-    for (k, v) in [
-        ("s", o.s),
-        ("lag", o.lag),
-        ("sigma_x", sx),
-        ("sigma_y", sy),
-        ("phi", phi),
-        ("rho_x", o.rho[0]),
-        ("rho_y", o.rho[1]),
-        ("fx", o.f[0]),
-        ("fy", o.f[1]),
-        ("mz_d", o.mz_d),
-        ("mz", o.mz),
-        ("adhesion_fraction", o.adhesion_fraction),
-        ("residual", o.residual),
-    ] {
+    for (k, v) in general_values(o) {
         d.set_item(k, v)?;
     }
+    // A count, as Python has it.
     d.set_item("newton_iterations", o.iterations)?;
     Ok(d)
 }
@@ -1402,26 +1402,13 @@ impl GeneralTires {
         let batch = &mut self.inner;
         let outs = py.detach(|| batch.step(&ds, &slips)).map_err(py_err)?;
         let d = PyDict::new(py);
-        let col = |f: &dyn Fn(&tr::general::GeneralOutput) -> f64| -> Vec<f64> {
-            outs.iter().map(f).collect()
-        };
-        for (k, v) in [
-            ("s", col(&|o| o.s)),
-            ("lag", col(&|o| o.lag)),
-            ("sigma_x", col(&|o| o.input[0])),
-            ("sigma_y", col(&|o| o.input[1])),
-            ("phi", col(&|o| o.input[2])),
-            ("rho_x", col(&|o| o.rho[0])),
-            ("rho_y", col(&|o| o.rho[1])),
-            ("fx", col(&|o| o.f[0])),
-            ("fy", col(&|o| o.f[1])),
-            ("mz_d", col(&|o| o.mz_d)),
-            ("mz", col(&|o| o.mz)),
-            ("adhesion_fraction", col(&|o| o.adhesion_fraction)),
-            ("newton_iterations", col(&|o| f64::from(o.iterations))),
-            ("residual", col(&|o| o.residual)),
-        ] {
-            d.set_item(k, v.into_pyarray(py))?;
+        let rows: Vec<Vec<(&str, f64)>> = outs.iter().map(general_values).collect();
+        let names = rows
+            .first()
+            .map_or_else(Vec::new, |r| r.iter().map(|(k, _)| *k).collect());
+        for (c, k) in names.into_iter().enumerate() {
+            let col: Vec<f64> = rows.iter().map(|r| r[c].1).collect();
+            d.set_item(k, col.into_pyarray(py))?;
         }
         Ok(d)
     }

@@ -284,20 +284,26 @@ struct Sink<'a> {
     collector: bristle::render::surface_plots::PlotCollector,
     fallbacks: usize,
     accuracy: Accuracy,
-    /// FNV-1a of the CSV's bytes as written (a shard's sidecar carries it for `merge`).
-    csv_hash: u64,
+    /// FNV-1a of the CSV's bytes as written, for a shard only (its sidecar carries it for
+    /// `merge`; a whole surface's bytes are not hashed).
+    csv_hash: Option<u64>,
 }
 
 impl Sink<'_> {
+    /// Continues the shard's checksum with `bytes` where there is one.
+    fn hash(&mut self, bytes: Option<&[u8]>) {
+        if let (Some(h), Some(b)) = (self.csv_hash.as_mut(), bytes) {
+            *h = bristle::io::output::fnv1a(*h, b);
+        }
+    }
+
     /// Takes one chunk and the CSV text of its rows where it was formatted.
     fn take(
         &mut self,
         c: &sf::Chunk<'_>,
         rows_text: Option<&[u8]>,
     ) -> Result<(), bristle::error::Error> {
-        if let Some(t) = rows_text {
-            self.csv_hash = bristle::io::output::fnv1a(self.csv_hash, t);
-        }
+        self.hash(rows_text);
         let (pts, res) = (c.pts, c.res);
         if let Some(head) = self
             .head
@@ -399,7 +405,7 @@ pub(crate) fn run(a: &SurfaceArgs) -> Result<()> {
         collector: bristle::render::surface_plots::PlotCollector::new(&job.req.grid),
         fallbacks: 0,
         accuracy: Accuracy::default(),
-        csv_hash: bristle::io::output::FNV1A_OFFSET,
+        csv_hash: job.shard.map(|_| bristle::io::output::FNV1A_OFFSET),
     };
     let kernel0 = solver.gpu_kernel_seconds();
     let elapsed = solve_rows(a, &job, &mut set, &outs.csv, &mut *solver, &mut sink, &meta)?;
@@ -413,7 +419,7 @@ pub(crate) fn run(a: &SurfaceArgs) -> Result<()> {
             "first_row": job.req.rows.start,
             "end_row": job.req.rows.end,
             "grid_rows": job.req.grid.len(),
-            "csv_fnv1a64": format!("{:016x}", sink.csv_hash),
+            "csv_fnv1a64": sink.csv_hash.map(|h| format!("{h:016x}")),
         });
     }
     if let Some((_, side)) = &outs.side {
@@ -488,7 +494,7 @@ fn solve_rows(
             let err = io_err(&a.out);
             let head = format!("{}\n", grid.header());
             w.write_all(head.as_bytes()).map_err(&err)?;
-            sink.csv_hash = bristle::io::output::fnv1a(sink.csv_hash, head.as_bytes());
+            sink.hash(Some(head.as_bytes()));
             job.req.run(
                 tire,
                 solver,

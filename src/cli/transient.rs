@@ -146,10 +146,10 @@ fn table_text(path: &Path, what: &str) -> Result<String> {
         .with_context(|| format!("cannot read the {what} `{}`", path.display()))
 }
 
-/// The two columns of a `--table` or `--speed-table` CSV ([`table::pairs`]).
-fn read_pairs(path: &Path) -> Result<(Vec<f64>, Vec<f64>)> {
+/// A `--speed-table` ([`table::speed_table`]).
+fn read_speed_table(path: &Path) -> Result<TimeMap> {
     let origin = path.display().to_string();
-    Ok(table::pairs(&table_text(path, "table")?, &origin)?)
+    Ok(table::speed_table(&table_text(path, "table")?, &origin)?)
 }
 
 fn read_table(path: &std::path::Path, scale: f64, time: Option<&TimeMap>) -> Result<Input> {
@@ -189,10 +189,7 @@ fn snapshot_distances(list: &str) -> Result<Vec<f64>> {
 fn time_map(a: &TransientArgs) -> Result<Option<TimeMap>> {
     Ok(match (a.speed, &a.speed_table) {
         (Some(v), _) => Some(TimeMap::constant(v)?),
-        (None, Some(p)) => {
-            let (t, v) = read_pairs(p)?;
-            Some(TimeMap::table(&t, &v).with_context(|| format!("speed table `{}`", p.display()))?)
-        }
+        (None, Some(p)) => Some(read_speed_table(p)?),
         (None, None) => None,
     })
 }

@@ -104,6 +104,13 @@ pub fn table_input(text: &str, origin: &str, scale: f64, time: Option<&TimeMap>)
     Ok(input)
 }
 
+/// A `--speed-table`: (t in s, V_r in m/s) pairs, checked ([`TimeMap::table`]: t strictly
+/// ascending, 0 < V_r ≤ 500 m/s); a refusal names the table.
+pub fn speed_table(text: &str, origin: &str) -> Result<TimeMap> {
+    let (t, v) = pairs(text, origin)?;
+    TimeMap::table(&t, &v).map_err(|e| err(format!("speed table `{origin}`: {e}")))
+}
+
 /// A `--history` table: `s` (or `t` with `time`) and any of `sx`, `sy`, `phi`, named by the
 /// header (each once), each column a checked table input.
 pub fn history(text: &str, origin: &str, time: Option<&TimeMap>) -> Result<History> {

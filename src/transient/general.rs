@@ -386,6 +386,13 @@ impl Field {
     }
 }
 
+/// The first `n` elements of `rest`, which keeps the others.
+fn take_front<'a, T>(rest: &mut &'a mut [T], n: usize) -> &'a mut [T] {
+    let (head, tail) = std::mem::take(rest).split_at_mut(n);
+    *rest = tail;
+    head
+}
+
 /// One line's part of a [`Field`] and of the break flags (its nodes 0 … M), for marching
 /// the lines in parallel.
 struct LineSlices<'a> {
@@ -445,7 +452,9 @@ enum Static {
 }
 
 impl Patch {
-    fn new(tire: &Tire, disc: &Discretization, cells: usize) -> Patch {
+    /// The lines of `tire`'s patch on the lines of `disc` and `cells` cells, and their nodes
+    /// in all (what sizes a run, without the nodes' own values).
+    fn lines(tire: &Tire, disc: &Discretization, cells: usize) -> (Vec<Line>, usize) {
         let h = 2.0 * tire.a / cells as f64;
         let mut lines = Vec::new();
         let mut at = 0;
@@ -463,6 +472,12 @@ impl Patch {
             });
             at += m + 1;
         }
+        (lines, at)
+    }
+
+    fn new(tire: &Tire, disc: &Discretization, cells: usize) -> Patch {
+        let h = 2.0 * tire.a / cells as f64;
+        let (lines, at) = Patch::lines(tire, disc, cells);
         let mut patch = Patch {
             lines,
             nodes: at,
@@ -1198,25 +1213,13 @@ impl Patch {
             debug_assert_eq!(l.at, at, "the lines' nodes are contiguous, in line order");
             let n = l.m + 1;
             at += n;
-            let (a, r) = std::mem::take(&mut e).split_at_mut(n);
-            e = r;
-            let (b, r) = std::mem::take(&mut sliding).split_at_mut(n);
-            sliding = r;
-            let (c, r) = std::mem::take(&mut trial).split_at_mut(n);
-            trial = r;
-            let (d, r) = std::mem::take(&mut kinetic).split_at_mut(n);
-            kinetic = r;
-            let (g, r) = std::mem::take(&mut over).split_at_mut(n);
-            over = r;
-            let (k, r) = std::mem::take(&mut broke).split_at_mut(n);
-            broke = r;
             out.push(LineSlices {
-                e: a,
-                sliding: b,
-                trial: c,
-                kinetic: d,
-                over: g,
-                broke: k,
+                e: take_front(&mut e, n),
+                sliding: take_front(&mut sliding, n),
+                trial: take_front(&mut trial, n),
+                kinetic: take_front(&mut kinetic, n),
+                over: take_front(&mut over, n),
+                broke: take_front(&mut broke, n),
             });
         }
         out
@@ -1461,13 +1464,13 @@ pub(crate) fn prepare(
             });
         }
     }
-    // The fields kept, estimated before anything is allocated (the patch laid out only
+    // The fields kept, estimated before anything is allocated (the lines laid out only
     // where there are snapshots: batches check every case here).
     let kept = snapshot_count(tire, cells, distance, snapshots);
     if kept == 0 {
         return Ok(());
     }
-    let nodes = Patch::new(tire, disc, cells).nodes;
+    let nodes = Patch::lines(tire, disc, cells).1;
     let points = kept as f64 * nodes as f64;
     crate::limits::within(
         points * crate::limits::FIELD_POINT_BYTES,
@@ -1515,9 +1518,9 @@ pub fn estimated_cpu_seconds(
     cells: usize,
     distance: f64,
 ) -> f64 {
-    let patch = Patch::new(tire, disc, cells);
-    let steps = super::single::grid_steps(distance, patch.h);
-    patch.nodes as f64 * steps as f64 * CPU_SECONDS_PER_NODE_STEP
+    let nodes = Patch::lines(tire, disc, cells).1;
+    let steps = super::single::grid_steps(distance, 2.0 * tire.a / cells as f64);
+    nodes as f64 * steps as f64 * CPU_SECONDS_PER_NODE_STEP
 }
 
 /// The [`Layout`] of `tire`'s patch on the lines of `disc` and `cells` cells.

@@ -370,11 +370,7 @@ impl Request {
         engine: &str,
         say: &mut dyn FnMut(String),
     ) {
-        let longest = sw
-            .wavelengths
-            .iter()
-            .map(|&wl| sweep::sweep_distance(tire, wl, 4).0)
-            .fold(0.0, f64::max);
+        let longest = sweep::longest_distance(tire, &sw.wavelengths);
         let cases = sw.amplitudes.len() * sw.wavelengths.len();
         let lines = general::lines_for(disc);
         self.say_long_run(tire, &lines, (engine, cases, longest), say);
@@ -385,11 +381,7 @@ impl Request {
     /// (full patch, general), one a thread where the single-point models run in parallel.
     fn check_sweep_memory(&self, tire: &Tire, plan: &Plan, sw: &SineSweep) -> Result<()> {
         let h = self.step(tire);
-        let longest = sw
-            .wavelengths
-            .iter()
-            .map(|&wl| sweep::sweep_distance(tire, wl, 4).0)
-            .fold(0.0, f64::max);
+        let longest = sweep::longest_distance(tire, &sw.wavelengths);
         let samples = single::grid_steps(longest, h) as f64 + 1.0;
         let waves = sw.wavelengths.len();
         for &m in &plan.models {

@@ -127,6 +127,15 @@ pub fn sweep_distance(tire: &Tire, wavelength: f64, periods: usize) -> (f64, f64
     (from + periods as f64 * wavelength, from)
 }
 
+/// The longest of the wavelengths' run distances ([`sweep_distance`], 4 periods), m: the
+/// distance a batch runs every case of a sweep to.
+pub fn longest_distance(tire: &Tire, wavelengths: &[f64]) -> f64 {
+    wavelengths
+        .iter()
+        .map(|&wl| sweep_distance(tire, wl, 4).0)
+        .fold(0.0, f64::max)
+}
+
 /// Runs `model` for each wavelength of `sweep` (in parallel on the CPU) and returns the
 /// harmonics.
 pub fn sweep_cpu(
@@ -197,10 +206,7 @@ pub fn sweep_batch(
         cells,
     } = sweep;
     let (dir, phi) = (sine.dir, sine.phi);
-    let dist = wavelengths
-        .iter()
-        .map(|&wl| sweep_distance(tire, wl, 4).0)
-        .fold(0.0, f64::max);
+    let dist = longest_distance(tire, wavelengths);
     let inputs: Vec<Input> = wavelengths.iter().map(|&wl| sine.at(wl)).collect();
     let traces = match model {
         Model::FullPatch if phi.is_none() => engine.full_patch_batch(tire, dir, &inputs, dist, cells)?,

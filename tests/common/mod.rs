@@ -33,6 +33,21 @@ pub(crate) fn ellipse() -> Tire {
     }
 }
 
+/// The falling-friction rectangle of the general-transient issue (μ0 = 1.1, χ = 0.3), held at
+/// (σx, σy) = (0.03, −0.12) by the tests: it settles or cycles.
+pub(crate) fn falling_rect() -> Tire {
+    Tire {
+        a: 0.06,
+        b: 0.08,
+        p0: 2.5e5,
+        mu0: 1.1,
+        chi: 0.3,
+        kx: 4.5e7,
+        ky: 4.5e7,
+        ..Tire::default()
+    }
+}
+
 /// The rectangle of the issue where some lines slide from the leading edge and others
 /// adhere first (the switch near y = 0).
 pub(crate) fn hard_rect() -> Tire {

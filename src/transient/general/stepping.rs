@@ -51,6 +51,28 @@ pub struct GeneralOutput {
     pub residual: f64,
 }
 
+impl GeneralOutput {
+    /// The values in the order of [`super::GENERAL_COLUMNS`], as [`super::GeneralTrace::row`]
+    /// gives a run's row — but the input is the cell's (a history's value at its midpoint),
+    /// where a run's row has the history's value at s.
+    pub fn row(&self) -> [f64; 11] {
+        let [sx, sy, phi] = self.input;
+        [
+            sx,
+            sy,
+            phi,
+            self.rho[0],
+            self.rho[1],
+            self.f[0],
+            self.f[1],
+            self.mz_d,
+            self.mz,
+            self.adhesion_fraction,
+            f64::from(self.iterations),
+        ]
+    }
+}
+
 /// The general transient of one tire at constant load, advanced cell by cell or by a
 /// simulator's steps ([`GeneralState::step`]); clone it to save the state, and restore by
 /// assigning the clone back (the continuation is the same bits).
