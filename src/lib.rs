@@ -12,6 +12,7 @@
 //! * [`transient`]: the transient models of sect. 11.8;
 //! * [`characterize`]: characteristic numbers and Magic Formula fits (sect. 11.5.1);
 //! * [`mf`]: the Magic Formula 5.2 / 6.1 evaluator and `.tir` property files;
+//! * [`fmi`]: the tire as an FMI 2.0 Co-Simulation unit (its variables, description, model);
 //! * [`io`]: output files that never destroy anything, Parquet, TYDEX measurement files;
 //! * [`render`]: SVG plots and fields, the surface's pictures, PNG, the HTML report;
 //! * [`math`]: Gauss–Legendre quadrature, bracketed roots, polynomial roots;
@@ -35,6 +36,7 @@ pub mod analytic;
 pub mod characterize;
 pub mod engine;
 pub mod error;
+pub mod fmi;
 #[cfg(feature = "gpu")]
 pub mod gpu;
 pub mod io;

@@ -35,6 +35,9 @@ enum Command {
     Characterize(cli::characterize::CharacterizeArgs),
     /// The Magic Formula of a .tir property file (MF 5.2 or 6.1) on a slip grid (CSV).
     MfEval(cli::mf_eval::MfEvalArgs),
+    /// The tire as an FMU (FMI 2.0 Co-Simulation) for vehicle simulators: the general
+    /// transient or the steady model, stepped by the master.
+    Fmu(cli::fmu::FmuArgs),
     /// Print the built-in default parameter file (the data set (11.52)).
     Params(ParamsArgs),
     /// List the GPU adapters wgpu can see and the engine `auto` would pick.
@@ -90,6 +93,7 @@ fn main() -> std::process::ExitCode {
         }
         Command::Characterize(a) => cli::characterize::run(a),
         Command::MfEval(a) => cli::mf_eval::run(a),
+        Command::Fmu(a) => cli::fmu::run(a),
         Command::Params(a) => bristle::io::output::stdout()
             .map_err(anyhow::Error::from)
             .and_then(|mut out| {

@@ -4,6 +4,7 @@
 
 pub(crate) mod characterize;
 pub(crate) mod field;
+pub(crate) mod fmu;
 pub(crate) mod general;
 pub(crate) mod info;
 pub(crate) mod merge;

@@ -191,6 +191,11 @@ impl GeneralState {
         }
     }
 
+    /// The tire.
+    pub fn tire(&self) -> &Tire {
+        &self.tire
+    }
+
     /// The cell length h = 2a/cells, m.
     pub fn cell(&self) -> f64 {
         self.patch.h
