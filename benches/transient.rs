@@ -90,5 +90,51 @@ fn general(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, transient, general);
+/// One `fmi2DoStep` of the FMU's model (`bristle::fmi::Instance`, what the shared library
+/// calls): the general transient at the default grid (48 lines × 200 cells) rolling at
+/// 20 m/s with σx = 0.08, σy = −0.05, φ = 1 1/m (in its steady state after the first steps),
+/// a step of 1 ms (26.7 cells) and of one cell (37.5 µs); and the steady model's step.
+fn fmu(c: &mut Criterion) {
+    use bristle::fmi::{FmuConfig, FmuInputs, FmuModel, Instance, Kind};
+    use bristle::model::DEFAULT_PARAMS_TOML;
+    let make = |model| {
+        let mut inst =
+            Instance::new(FmuConfig::new(model, FmuInputs::Slips), DEFAULT_PARAMS_TOML).unwrap();
+        for (vr, v) in [(1, 0.08), (2, -0.05), (3, 1.0), (4, 20.0)] {
+            inst.set(vr, Kind::Real, v).unwrap();
+        }
+        inst.enter_initialization().unwrap();
+        inst.exit_initialization().unwrap();
+        inst
+    };
+    let mut g = c.benchmark_group("fmu_do_step");
+    g.sample_size(10);
+    let one = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    for (name, model, dt) in [
+        ("general_1ms_20mps", FmuModel::General, 1e-3),
+        ("general_one_cell", FmuModel::General, 0.15 / 200.0 / 20.0),
+        ("steady", FmuModel::Steady, 1e-3),
+    ] {
+        for (threads, pool) in [("one_thread", Some(&one)), ("all_threads", None)] {
+            let mut inst = make(model);
+            let mut t = 0.0;
+            g.bench_function(format!("{name}_{threads}"), |bn| {
+                bn.iter(|| {
+                    let mut step = || inst.do_step(t, dt).unwrap();
+                    match pool {
+                        Some(p) => p.install(step),
+                        None => step(),
+                    }
+                    t += dt;
+                })
+            });
+        }
+    }
+    g.finish();
+}
+
+criterion_group!(benches, transient, general, fmu);
 criterion_main!(benches);

@@ -16,26 +16,42 @@ and ``abs_quarter_car.svg`` (wheel slip, F_x/F_z and the adhesion fraction again
 import csv
 import pathlib
 import sys
-from typing import Dict, List
+from typing import Callable, Dict, List, Optional, Sequence, Tuple
 
 import bristle
 
 G = 9.81
 
 
+# How the tire rolls one step: roll(t, dt, V, ω, ωR, σx) -> {"fx": N, "adhesion_fraction":
+# …, any other outputs to record}.
+Roll = Callable[[float, float, float, float, float, float], Dict[str, float]]
+
+
+def general_tire(cells: int = 50) -> Roll:
+    """The tire as ``bristle.GeneralTire``: it rolls ωR·dt with σx held."""
+    state = bristle.GeneralTire(bristle.Tire(), cells=cells)
+
+    def roll(t, dt, v, omega, vr, sigma_x):
+        o = state.step(vr * dt, sx=min(sigma_x, 10.0))
+        return {"fx": o["fx"], "adhesion_fraction": o["adhesion_fraction"]}
+
+    return roll
+
+
 def simulate(duration: float = 1.0, dt: float = 1e-3, v0: float = 20.0, cells: int = 50,
-             radius: float = 0.3, inertia: float = 1.0) -> Dict[str, List[float]]:
+             radius: float = 0.3, inertia: float = 1.0,
+             tire: Optional[Roll] = None) -> Dict[str, List[float]]:
     """The braking run: time series of t (s), V (m/s), ω (rad/s), κ, σx, T_b (N·m), F_x (N),
-    F_x/F_z and the adhesion fraction."""
-    tire = bristle.Tire()
-    fz = tire.fz
+    F_x/F_z, the adhesion fraction and whatever else ``tire`` returns (default:
+    ``general_tire(cells)``)."""
+    fz = bristle.Tire().fz
     mass = fz / G
-    state = bristle.GeneralTire(tire, cells=cells)
+    roll = tire if tire is not None else general_tire(cells)
     v, omega, torque = v0, v0 / radius, 0.0
     applying = True
     out: Dict[str, List[float]] = {k: [] for k in
-                                   ("t", "v", "omega", "kappa", "sigma_x", "torque", "fx",
-                                    "fx_n", "adhesion_fraction")}
+                                   ("t", "v", "omega", "kappa", "sigma_x", "torque", "fx_n")}
     t = 0.0
     while t < duration - 1e-12 and v > 1.0:
         vr = max(omega * radius, 1e-3)
@@ -48,23 +64,26 @@ def simulate(duration: float = 1.0, dt: float = 1e-3, v0: float = 20.0, cells: i
         elif not applying and kappa < 0.05:
             applying = True
         torque = max(0.0, torque + (3000.0 if applying else -6000.0) * dt)
-        o = state.step(vr * dt, sx=min(sigma_x, 10.0))
+        o = roll(t, dt, v, omega, vr, sigma_x)
         fx = o["fx"]
         v += fx / mass * dt
         omega = max(omega + (-radius * fx - torque) / inertia * dt, 0.0)
         t += dt
         for k, x in (("t", t), ("v", v), ("omega", omega), ("kappa", kappa),
-                     ("sigma_x", sigma_x), ("torque", torque), ("fx", fx), ("fx_n", fx / fz),
-                     ("adhesion_fraction", o["adhesion_fraction"])):
-            out[k].append(x)
+                     ("sigma_x", sigma_x), ("torque", torque), ("fx_n", fx / fz), *o.items()):
+            out.setdefault(k, []).append(x)
     return out
 
 
-def svg(run: Dict[str, List[float]]) -> str:
-    """Three panels against time: wheel slip κ, F_x/F_z, the adhesion fraction."""
+PANELS = [("kappa", "wheel slip κ", 0.0, 0.3), ("fx_n", "Fx / Fz", -1.0, 0.0),
+          ("adhesion_fraction", "adhesion fraction", 0.0, 1.0)]
+
+
+def svg(run: Dict[str, List[float]],
+        panels: Sequence[Tuple[str, str, float, float]] = PANELS) -> str:
+    """Panels against time (key, label, low, high): by default wheel slip κ, F_x/F_z, the
+    adhesion fraction."""
     w, h, left, top, gap = 640, 150, 70, 20, 40
-    panels = [("kappa", "wheel slip κ", 0.0, 0.3), ("fx_n", "Fx / Fz", -1.0, 0.0),
-              ("adhesion_fraction", "adhesion fraction", 0.0, 1.0)]
     t = run["t"]
     t1 = t[-1] if t else 1.0
     height = top + len(panels) * (h + gap) + 10

@@ -3,11 +3,16 @@ FMPy: its validation, simulations against `bristle transient --history`, the FMU
 functions, and refusals through the logger."""
 
 import math
+import os
 
 import numpy as np
 import pytest
 
-fmpy = pytest.importorskip("fmpy")
+# FMPy is the master; without it these tests skip, unless BRISTLE_REQUIRE_FMPY=1 (CI).
+if os.environ.get("BRISTLE_REQUIRE_FMPY") == "1":
+    import fmpy
+else:
+    fmpy = pytest.importorskip("fmpy")
 from fmpy.fmi2 import FMU2Slave  # noqa: E402
 from fmpy.validation import validate_fmu  # noqa: E402
 
@@ -236,3 +241,33 @@ def test_the_steady_fmu_is_the_steady_solve(fmus, cli):
 
     j = json.loads(p.stdout)
     assert r["Fx"][-1] == j["fx"] and r["Fy"][-1] == j["fy"] and r["MzD"][-1] == j["mz_d"]
+
+
+def _example(name):
+    import importlib.util
+
+    from conftest import ROOT
+
+    spec = importlib.util.spec_from_file_location(name, ROOT / "examples" / "python" / f"{name}.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def test_the_fmu_quarter_car_example_is_the_stepping_api_s_run(cli, tmp_path):
+    """examples/python/fmu_quarter_car.py (0.3 s): the FMU with kinematic inputs driven by
+    FMPy's FMU2Slave gives the same bits as bristle.GeneralTire in abs_quarter_car.py where
+    the car goes straight; in a turn it writes the CSV and the picture, Fy > 0 for V_cy < 0."""
+    pytest.importorskip("bristle")
+    path = tmp_path / "k.fmu"
+    cli("fmu", "--inputs", "kinematics", "--cells", "50", "--out", path)
+    fq = _example("fmu_quarter_car")
+    straight = fq.FmuTire(str(path), 0.3, 20.0, 0.0)
+    via_fmu = fq.abs_quarter_car.simulate(0.3, tire=straight.roll)
+    straight.close()
+    direct = fq.abs_quarter_car.simulate(0.3)
+    for k in ("fx", "kappa", "v", "omega", "adhesion_fraction"):
+        assert via_fmu[k] == direct[k], k
+    run = fq.main(str(path), tmp_path, duration=0.3)
+    assert min(run["fy_n"][50:]) > 0.1 and max(run["kappa"]) > 0.1
+    assert (tmp_path / "fmu_quarter_car.svg").read_text().startswith("<svg")
