@@ -1026,3 +1026,115 @@ fn surface_tydex_round_trip() {
     );
     assert!(!d.join("bad.tdx").exists() && !d.join("bad.csv").exists());
 }
+
+/// `bristle fmu`: the archive (its entries, a description whose value references are
+/// unique and whose GUID the settings carry, the same bytes twice) from a stand-in library,
+/// and the refusals — a bad parameter file, a grid out of range, a missing library — with
+/// no file written.
+#[test]
+fn the_fmu_archive_and_its_refusals() {
+    let dir = tmpdir("fmu");
+    let lib = dir.join("libstand_in.so");
+    std::fs::write(&lib, b"not a library: packed as it is").unwrap();
+    let libarg = lib.to_str().unwrap();
+    let ok = in_dir(
+        &dir,
+        &[
+            "fmu",
+            "--out",
+            "a.fmu",
+            "--library",
+            libarg,
+            "--inputs",
+            "kinematics",
+        ],
+    );
+    assert!(ok.status.success(), "{}", stderr(&ok));
+    let again = in_dir(
+        &dir,
+        &[
+            "fmu",
+            "--out",
+            "b.fmu",
+            "--library",
+            libarg,
+            "--inputs",
+            "kinematics",
+        ],
+    );
+    assert!(again.status.success());
+    let bytes = std::fs::read(dir.join("a.fmu")).unwrap();
+    assert_eq!(
+        bytes,
+        std::fs::read(dir.join("b.fmu")).unwrap(),
+        "deterministic"
+    );
+    let mut z = zip::ZipArchive::new(std::io::Cursor::new(bytes)).unwrap();
+    let mut names: Vec<String> = z.file_names().map(|n| n.unwrap().to_string()).collect();
+    names.sort();
+    let so = format!(
+        "binaries/linux64/bristle_tire{}",
+        std::env::consts::DLL_SUFFIX
+    );
+    let mut want = vec![
+        "documentation/index.html".to_string(),
+        "modelDescription.xml".into(),
+        "resources/fmu.toml".into(),
+        "resources/params.toml".into(),
+        so.clone(),
+    ];
+    want.sort();
+    assert_eq!(names, want);
+    let read = |z: &mut zip::ZipArchive<_>, n: &str| {
+        let mut s = String::new();
+        std::io::Read::read_to_string(&mut z.by_name(n).unwrap(), &mut s).unwrap();
+        s
+    };
+    let xml = read(&mut z, "modelDescription.xml");
+    let doc = roxmltree::Document::parse(&xml).unwrap();
+    let root = doc.root_element();
+    assert_eq!(root.attribute("fmiVersion"), Some("2.0"));
+    let guid = root.attribute("guid").unwrap();
+    assert!(read(&mut z, "resources/fmu.toml").contains(&format!("guid = \"{guid}\"")));
+    let vars: Vec<_> = doc
+        .descendants()
+        .filter(|n| n.has_tag_name("ScalarVariable"))
+        .collect();
+    let mut vrs: Vec<&str> = vars
+        .iter()
+        .map(|v| v.attribute("valueReference").unwrap())
+        .collect();
+    vrs.sort_unstable();
+    vrs.dedup();
+    assert_eq!(vrs.len(), vars.len());
+    let inputs: Vec<&str> = vars
+        .iter()
+        .filter(|v| v.attribute("causality") == Some("input"))
+        .map(|v| v.attribute("name").unwrap())
+        .collect();
+    assert_eq!(inputs, ["V_cx", "V_cy", "omega", "omega_z", "gamma"]);
+    // Refusals: nothing written.
+    std::fs::write(dir.join("bad.toml"), "[tread]\nk = -1\n").unwrap();
+    for (args, says) in [
+        (vec!["--params", "bad.toml"], "tread.k"),
+        (vec!["--cells", "1"], "--cells"),
+        (vec!["--panels", "0"], "--panels"),
+        (vec!["--v-low", "-1"], "--v-low"),
+        (vec!["--model", "steady", "--from-steady"], "--from-steady"),
+    ] {
+        let mut a = vec!["fmu", "--out", "no.fmu", "--library", libarg];
+        a.extend(args);
+        let o = in_dir(&dir, &a);
+        assert!(!o.status.success());
+        assert!(stderr(&o).contains(says), "{}: {}", says, stderr(&o));
+        assert!(!dir.join("no.fmu").exists());
+    }
+    let o = in_dir(&dir, &["fmu", "--out", "no.fmu", "--library", "missing.so"]);
+    assert!(
+        !o.status.success() && stderr(&o).contains("missing.so"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!dir.join("no.fmu").exists());
+    std::fs::remove_dir_all(dir).unwrap();
+}

@@ -57,7 +57,7 @@ pub(crate) struct FmuArgs {
     #[arg(long)]
     pub(crate) from_steady: bool,
     /// Below this rolling speed (m/s) the model rolls at it: the low-speed rule.
-    #[arg(long, default_value_t = fmi::DEFAULT_V_LOW)]
+    #[arg(long, default_value_t = fmi::DEFAULT_V_LOW, allow_hyphen_values = true)]
     pub(crate) v_low: f64,
     /// The FMU's shared library [default: bristle_tire's beside this executable; or
     /// $BRISTLE_FMU_LIBRARY].
