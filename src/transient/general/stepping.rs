@@ -93,7 +93,6 @@ pub struct GeneralState {
     held: [f64; 3],
     row: Row,
     input: [f64; 3],
-    area: f64,
     tol: f64,
     j_adh: [[f64; 2]; 2],
 }
@@ -185,7 +184,6 @@ impl GeneralState {
             held: first,
             row,
             input: first,
-            area,
             tol: 1e-11 * tire.fz(),
             j_adh,
         }
@@ -208,19 +206,13 @@ impl GeneralState {
 
     /// The outputs at the current grid point.
     pub fn output(&self) -> GeneralOutput {
-        let r = &self.row;
-        GeneralOutput {
-            s: self.k as f64 * self.patch.h,
-            lag: self.ahead,
-            input: self.input,
-            rho: r.rho,
-            f: r.f,
-            mz_d: r.mz_d,
-            mz: mz_from_mzd(&self.tire, r.f[0], r.f[1], r.mz_d),
-            adhesion_fraction: (r.adhesion / self.area).clamp(0.0, 1.0),
-            iterations: r.iterations,
-            residual: r.residual,
-        }
+        output_of(
+            &self.tire,
+            &self.row,
+            self.k as f64 * self.patch.h,
+            self.ahead,
+            self.input,
+        )
     }
 
     /// The row of the current grid point, as [`super::general`] records it.
@@ -393,17 +385,59 @@ impl GeneralState {
     }
 
     fn step_unchecked(&mut self, ds: f64, slip: [f64; 3]) -> GeneralOutput {
-        let h = self.patch.h;
-        let from = self.k as f64 * h + self.ahead;
-        let end = from + ds;
-        while (self.k + 1) as f64 * h <= end + 1e-9 * h {
-            let mid = (self.k as f64 + 0.5) * h;
-            let input = if mid >= from { slip } else { self.held };
+        let (inputs, ahead) = plan_step(self.k, self.ahead, self.held, self.patch.h, ds, slip);
+        for input in inputs {
             self.advance_cell(input);
         }
-        self.ahead = (end - self.k as f64 * h).max(0.0);
+        self.ahead = ahead;
         self.held = slip;
         self.output()
+    }
+}
+
+/// The cells a step of `ds` (m) with `slip` held advances from `k` whole cells of `h` (m)
+/// and `ahead` (m) beyond them, the last step's input `held`: each cell's input (the held
+/// one where the cell's midpoint lies before this step), and the distance carried after
+/// (the rule of [`GeneralState::step`], which the GPU batch follows too).
+pub(crate) fn plan_step(
+    k: usize,
+    ahead: f64,
+    held: [f64; 3],
+    h: f64,
+    ds: f64,
+    slip: [f64; 3],
+) -> (Vec<[f64; 3]>, f64) {
+    let from = k as f64 * h + ahead;
+    let end = from + ds;
+    let mut k = k;
+    let mut inputs = Vec::new();
+    while (k + 1) as f64 * h <= end + 1e-9 * h {
+        let mid = (k as f64 + 0.5) * h;
+        inputs.push(if mid >= from { slip } else { held });
+        k += 1;
+    }
+    (inputs, (end - k as f64 * h).max(0.0))
+}
+
+/// The outputs of the grid row `r` at `s` (m) with `lag` (m) carried and the cell's `input`.
+pub(crate) fn output_of(
+    tire: &Tire,
+    r: &Row,
+    s: f64,
+    lag: f64,
+    input: [f64; 3],
+) -> GeneralOutput {
+    GeneralOutput {
+        s,
+        lag,
+        input,
+        rho: r.rho,
+        f: r.f,
+        mz_d: r.mz_d,
+        mz: mz_from_mzd(tire, r.f[0], r.f[1], r.mz_d),
+        adhesion_fraction: (r.adhesion / tire.shape.area(tire.a, tire.b)).clamp(0.0, 1.0),
+        iterations: r.iterations,
+        residual: r.residual,
     }
 }
 
@@ -474,7 +508,7 @@ impl GeneralBatch {
 }
 
 /// The ranges of an input (σx, σy, φ): finite, |σ| ≤ 1e6, |φ|·max(a, b) ≤ 1e4.
-fn check_input(tire: &Tire, v: [f64; 3]) -> Result<()> {
+pub(crate) fn check_input(tire: &Tire, v: [f64; 3]) -> Result<()> {
     for (name, x) in ["sx", "sy"].iter().zip(v) {
         if !(x.is_finite() && x.abs() <= 1e6) {
             return Err(invalid(name, x, "a finite number with |value| <= 1e6"));
