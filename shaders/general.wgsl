@@ -27,7 +27,7 @@
 struct Params {
     lines: u32,      // L
     stride: u32,     // node slots per line (the longest line's M + 1)
-    steps: u32,      // steps per case (rows = steps + 1)
+    steps: u32,      // rows per case in OUT and inputs in RO, less one
     count: u32,      // cases in this dispatch
     start: u32,      // 0 the undeformed tire, 1 the steady state at the first input
     aniso: u32,      // 1 when kx != ky
@@ -37,6 +37,12 @@ struct Params {
     state_at: u32,   // offset of the per-case u32 state in FU
     budget: u32,     // evaluations per pass (llvmpipe's cap on an invocation's loop work)
     stop: u32,       // the last step to march in this pass (a snapshot's, or steps)
+    step_at: u32,    // offset in FU of each case's (base, target): it marches steps
+                     // base + 1 ..= target, its inputs and rows at k - base (a whole run:
+                     // 0 and steps; a stepped batch: the cells of this call)
+    pad0: u32,
+    pad1: u32,
+    pad2: u32,
 }
 
 // The tire and the run's tolerances (GpuTire on the host).
@@ -867,13 +873,16 @@ fn process(s2: Sums) -> bool {
     return post(false);
 }
 
+// The case's first step less one (its base), shared by the workgroup.
+var<private> base_c: u32;
+
 fn drive(c: u32, k: u32) -> vec3<real> {
-    let b = P.drive_at + (c * (P.steps + 1u) + k) * 3u;
+    let b = P.drive_at + (c * (P.steps + 1u) + k - base_c) * 3u;
     return vec3<real>(RO[b], RO[b + 1u], RO[b + 2u]);
 }
 
 fn put_row(c: u32, k: u32, rho: vec2<real>, f: vec2<real>, s: Sums, it: u32, best: real) {
-    let b = 4u * P.count + (c * (P.steps + 1u) + k) * 8u;
+    let b = 4u * P.count + (c * (P.steps + 1u) + k - base_c) * 8u;
     OUT[b] = rho.x;
     OUT[b + 1u] = rho.y;
     OUT[b + 2u] = f.x;
@@ -888,6 +897,8 @@ fn put_row(c: u32, k: u32, rho: vec2<real>, f: vec2<real>, s: Sums, it: u32, bes
 var<workgroup> sh_more: u32;
 var<workgroup> sh_parity: u32;
 var<workgroup> sh_k0: u32;
+var<workgroup> sh_base: u32;
+var<workgroup> sh_target: u32;
 var<workgroup> sh_init: u32;
 
 @compute @workgroup_size(64)
@@ -916,7 +927,11 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_index) 
         rho = vec2<real>(OUT[4u * c + 2u], OUT[4u * c + 3u]);
         sh_init = select(1u, 0u, (flags & 1u) != 0u);
         sh_k0 = completed + 1u;
+        sh_base = FU[P.step_at + 2u * c];
+        sh_target = FU[P.step_at + 2u * c + 1u];
     }
+    base_c = workgroupUniformLoad(&sh_base);
+    let last = workgroupUniformLoad(&sh_target);
     if (workgroupUniformLoad(&sh_init) == 1u) {
         let d0 = drive(c, 0u);
         if (P.start == 0u) {
@@ -955,7 +970,7 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_index) 
     let k0 = workgroupUniformLoad(&sh_k0);
     var k = k0;
     var stopped = false;
-    for (; k <= min(P.steps, P.stop); k++) {
+    for (; k <= min(last, P.stop); k++) {
         if (lid == 0u) {
             // The first step of a pass always runs; a later one only where the pass's
             // budget still holds a step's worst case (MAX_NEWTON + 14 evaluations).
@@ -1008,7 +1023,7 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_index) 
             completed = k;
         }
     }
-    if (!stopped && k <= min(P.steps, P.stop)) { atomicOr(&sh_bad, 1u); }
+    if (!stopped && k <= min(last, P.stop)) { atomicOr(&sh_bad, 1u); }
     workgroupBarrier();
     if (lid == 0u) {
         OUT[4u * c] = q.x;

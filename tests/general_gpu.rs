@@ -180,6 +180,114 @@ fn gpu_f32_agrees_with_cpu_on_seeded_cases() {
     eprintln!("f32, {n} cases: max |dF|/Fz {f:.2e}, max |dMz|/(Fz a) {m:.2e}");
 }
 
+/// The f32 stepping batch from the undeformed tire on the default grid (48 lines × 200
+/// cells): the f32 bar of the batch runs above. (On 12 lines × 40 cells f32 moves M_z^D by up to 1e-3·Fz·a: the coarse
+/// grid amplifies a node's f32 switch, as the batch runs note.) Three calls: llvmpipe takes
+/// 24–28 s a call for the 1000 tires, the CPU batch 1.3 s on 2 threads.
+#[test]
+fn gpu_f32_stepping_batch_agrees_with_cpu_states() {
+    let Some(g) = kernel(Precision::F32) else {
+        return;
+    };
+    let (f, m) = stepping_batch_agrees(g, Start::Undeformed, 5e-4, (8, 200), 3);
+    eprintln!("f32 stepping batch of 1000 tires: max |dF|/Fz {f:.2e}, max |dMz|/(Fz a) {m:.2e}");
+}
+
+/// The f64 stepping batch from the steady state (12 lines × 40 cells): the CPU's steps to
+/// the rounding of the sums (measured 1.5e-15·Fz).
+#[test]
+fn gpu_f64_stepping_batch_is_the_cpu_states() {
+    let Some(g) = kernel(Precision::F64) else {
+        return;
+    };
+    let (f, m) = stepping_batch_agrees(g, Start::Steady, 1e-12, (2, 40), 6);
+    eprintln!("f64 stepping batch of 1000 tires: max |dF|/Fz {f:.2e}, max |dMz|/(Fz a) {m:.2e}");
+}
+
+/// A GPU stepping batch of 1000 tires (the default tire on `panels` × 6 lines and `cells`
+/// cells; every tire its own slips with spin and its own distance in each of `calls` calls
+/// — from a fifth of a cell to 70 cells, beyond one round of the kernel) against 1000 CPU
+/// states stepped alone, at every call: |dF| ≤ tol·Fz, |dM_z^D| ≤ tol·Fz·a, the same grid point and carried
+/// distance.
+fn stepping_batch_agrees(
+    g: GeneralKernel,
+    start: Start,
+    tol: f64,
+    (panels, cells): (usize, usize),
+    calls: usize,
+) -> (f64, f64) {
+    use bristle::gpu::general_batch::GpuGeneralBatch;
+    use bristle::transient::general::{GeneralBatch, GeneralState};
+    let tire = Tire::default();
+    let disc = Discretization {
+        panels,
+        ..Discretization::default()
+    };
+    let n = 1000;
+    let mut rng = Rng(20261225);
+    let slip = |rng: &mut Rng| {
+        [
+            rng.range(-0.1, 0.1),
+            rng.range(-0.1, 0.1),
+            rng.range(-3.0, 3.0),
+        ]
+    };
+    let firsts: Vec<[f64; 3]> = (0..n).map(|_| slip(&mut rng)).collect();
+    let mut gpu = GpuGeneralBatch::new(g, &tire, &disc, cells, start, &firsts).unwrap();
+    // The CPU states in a GeneralBatch: tire i the bits of a state stepped alone
+    // (tests/stepping.rs), the tires across the threads.
+    let mut cpu = GeneralBatch::uniform(&tire, &disc, cells, start, &firsts).unwrap();
+    let h = cpu.states()[0].cell();
+    let (fz, a) = (tire.fz(), tire.a);
+    let (mut worst_f, mut worst_m) = (0.0f64, 0.0f64);
+    let mut check = |g: &[bristle::transient::general::GeneralOutput],
+                     c: &[bristle::transient::general::GeneralOutput]| {
+        for (i, (x, y)) in g.iter().zip(c).enumerate() {
+            assert_eq!((x.s, x.lag, x.input), (y.s, y.lag, y.input), "tire {i}");
+            let df = (x.f[0] - y.f[0]).abs().max((x.f[1] - y.f[1]).abs());
+            let dm = (x.mz_d - y.mz_d).abs();
+            worst_f = worst_f.max(df / fz);
+            worst_m = worst_m.max(dm / (fz * a));
+            assert!(
+                df <= tol * fz && dm <= tol * fz * a,
+                "tire {i}: dF {df:e} N, dMz {dm:e} N m"
+            );
+        }
+    };
+    let first: Vec<_> = cpu.states().iter().map(GeneralState::output).collect();
+    check(gpu.outputs(), &first);
+    for call in 0..calls {
+        let ds: Vec<f64> = (0..n)
+            .map(|i| match (i + call) % 5 {
+                0 => 0.2 * h,
+                1 => 1.0 * h,
+                2 => 2.7 * h,
+                3 => rng.range(0.1, 6.0) * h,
+                _ if call == 1 && i % 50 == 4 => 70.0 * h,
+                _ => 4.0 * h,
+            })
+            .collect();
+        let slips: Vec<[f64; 3]> = (0..n).map(|_| slip(&mut rng)).collect();
+        let t0 = std::time::Instant::now();
+        let g = gpu.step(&ds, &slips).unwrap();
+        let t1 = std::time::Instant::now();
+        let c = cpu.step(&ds, &slips).unwrap();
+        eprintln!(
+            "call {call}: GPU {:.2} s, CPU {:.2} s",
+            (t1 - t0).as_secs_f64(),
+            t1.elapsed().as_secs_f64()
+        );
+        check(&g, &c);
+    }
+    // Refusals name the tire, and leave every state as it was.
+    let mut ds = vec![h; n];
+    ds[7] = f64::NAN;
+    let e = gpu.step(&ds, &vec![[0.0; 3]; n]).unwrap_err().to_string();
+    assert!(e.contains("tire 7"), "{e}");
+    assert!(gpu.step(&ds[..3], &[[0.0; 3]; 3]).is_err());
+    (worst_f, worst_m)
+}
+
 /// f64 (where the adapter has SHADER_F64, as lavapipe does): the same discrete steps as the
 /// CPU — the falling friction's cascade included, round for round — so the same result to the
 /// rounding of the sums (measured: 1.5e-15 Fz; held to 1e-12) on every case. The first 6

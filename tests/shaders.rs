@@ -166,7 +166,7 @@ fn host_structs_match_naga_layout() {
             GpuGeneralParams,
             [
                 lines, stride, steps, count, start, aniso, lines_at, dtau_at, drive_at, state_at,
-                budget, stop
+                budget, stop, step_at, pad0, pad1, pad2
             ]
         );
     }

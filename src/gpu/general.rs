@@ -47,6 +47,15 @@ pub struct GpuGeneralParams {
     pub budget: u32,
     /// The last step a pass marches to (a snapshot's step, or `steps`).
     pub stop: u32,
+    /// Offset of each case's (base, target) in the flag buffer (u32): it marches steps
+    /// base + 1 ..= target, its inputs and rows at k − base.
+    pub step_at: u32,
+    /// Padding to 16 bytes.
+    pub pad0: u32,
+    /// Padding.
+    pub pad1: u32,
+    /// Padding.
+    pub pad2: u32,
 }
 
 real_twins! {
@@ -81,9 +90,9 @@ real_twins! {
 }
 
 /// Reals per output row (ρx, ρy, Fx, Fy, M_z^D, adhesion area, iterations, best residual).
-const ROW: usize = 8;
+pub(super) const ROW: usize = 8;
 /// Invocations per workgroup (`WG` in the shader).
-const WG: usize = 64;
+pub(super) const WG: usize = 64;
 /// Loop iterations one invocation may do in a pass: llvmpipe counts the iterations of every
 /// loop of an invocation against one limit of 65 535 and ends every loop beyond it (the
 /// shader's inner loops are unrolled; what is left is a node loop per line and evaluation).
@@ -91,7 +100,7 @@ const WG: usize = 64;
 /// snapshots) came out 2 % off the CPU with no loop seen to end early — a cut the shader
 /// could not detect (it checks how every loop of every invocation ended, and at 58 000 and
 /// below the case is exact) — so the budget keeps a factor of two from the limit.
-const WORK_PER_PASS: usize = 30_000;
+pub(super) const WORK_PER_PASS: usize = 30_000;
 /// The most device memory one chunk may take, bytes (the field of every case, the inputs
 /// and the rows), whatever the binding limits allow.
 const MAX_CHUNK_BYTES: u64 = 1 << 30;
@@ -103,7 +112,7 @@ pub struct CaseBytes {
     pub drive: u64,
     /// The field: e at every node, two copies.
     pub field: u64,
-    /// Sliding flags, two copies, and 4 u32 of state.
+    /// Sliding flags, two copies, 4 u32 of state and the (base, target) pair.
     pub flags: u64,
     /// Rows and 4 reals of state.
     pub out: u64,
@@ -120,7 +129,7 @@ impl CaseBytes {
         CaseBytes {
             drive: rows * 3 * r,
             field: 2 * nodes * 2 * r,
-            flags: 2 * nodes * 4 + 16,
+            flags: 2 * nodes * 4 + 24,
             out: (4 + rows * ROW as u64) * r,
             shared: (8 * lines as u64 + nodes) * r,
         }
@@ -146,12 +155,12 @@ impl CaseBytes {
 
 /// The general transient kernel.
 pub struct GeneralKernel {
-    ctx: GpuContext,
-    precision: Precision,
-    pipeline: wgpu::ComputePipeline,
-    layout: wgpu::BindGroupLayout,
-    params: wgpu::Buffer,
-    tire: wgpu::Buffer,
+    pub(super) ctx: GpuContext,
+    pub(super) precision: Precision,
+    pub(super) pipeline: wgpu::ComputePipeline,
+    pub(super) layout: wgpu::BindGroupLayout,
+    pub(super) params: wgpu::Buffer,
+    pub(super) tire: wgpu::Buffer,
     /// Time of the last batch's dispatches (submit and wait), s.
     pub dispatch_seconds: f64,
     /// Cases of the last batch that ran on the CPU instead.
@@ -167,7 +176,7 @@ impl std::fmt::Debug for GeneralKernel {
     }
 }
 
-fn pack(v: &[f64], p: Precision) -> Vec<u8> {
+pub(super) fn pack(v: &[f64], p: Precision) -> Vec<u8> {
     match p {
         Precision::F32 => {
             let f: Vec<f32> = v.iter().map(|&x| x as f32).collect();
@@ -177,7 +186,7 @@ fn pack(v: &[f64], p: Precision) -> Vec<u8> {
     }
 }
 
-fn unpack(b: &[u8], p: Precision) -> Vec<f64> {
+pub(super) fn unpack(b: &[u8], p: Precision) -> Vec<f64> {
     match p {
         Precision::F32 => bytemuck::pod_collect_to_vec::<u8, f32>(b)
             .into_iter()
@@ -239,6 +248,41 @@ impl GeneralKernel {
         format!("{} ({}, {}, {p})", a.name, a.backend, a.device_type)
     }
 
+    /// Writes `tire` (on the grid `lay`) into the tire uniform; returns the shared part of
+    /// the read-only buffer: the lines, then τ.
+    pub(super) fn upload(&self, tire: &Tire, lay: &general::Layout) -> Vec<f64> {
+        let h = lay.h;
+        let fz = tire.fz();
+        let eps = match self.precision {
+            Precision::F32 => f64::from(f32::EPSILON),
+            Precision::F64 => f64::EPSILON,
+        };
+        let gpu_tire = GpuTire64 {
+            h,
+            kx: tire.kx,
+            ky: tire.ky,
+            mu0: tire.mu0,
+            mu1: tire.mu1(),
+            p0: tire.p0,
+            wx: tire.wx,
+            wy: tire.wy,
+            area: lay.area,
+            fz,
+            tol: 1e-11 * fz,
+            step_tol: (4.0 * eps).max(1e-15),
+        };
+        // The record is twelve reals (checked against the shader's `Tire` by the layout
+        // test), packed as the read-only buffer is.
+        let tire_bytes = pack(bytemuck::cast_slice(&[gpu_tire]), self.precision);
+        self.ctx.queue.write_buffer(&self.tire, 0, &tire_bytes);
+        let mut shared = Vec::with_capacity(8 * lay.lines.len() + lay.dtau.len());
+        for l in &lay.lines {
+            shared.extend_from_slice(&[l[0], l[1], l[2], l[3], l[4], 0.0, 0.0, 0.0]);
+        }
+        shared.extend_from_slice(&lay.dtau);
+        shared
+    }
+
     /// Every history of `hists` on the lines of `disc`, each run as `span` says (the CPU's
     /// grid and checks: [`general::general`]; the field of every case at the snapshot
     /// distances, each at the nearest step); traces in the order of `hists`.
@@ -273,35 +317,7 @@ impl GeneralKernel {
                           (fewer --cells or panels, a shorter --distance, or --engine cpu)",
             });
         }
-        // The tire in its uniform; the shared part of the read-only buffer: the lines, τ.
-        let fz = tire.fz();
-        let eps = match self.precision {
-            Precision::F32 => f64::from(f32::EPSILON),
-            Precision::F64 => f64::EPSILON,
-        };
-        let gpu_tire = GpuTire64 {
-            h,
-            kx: tire.kx,
-            ky: tire.ky,
-            mu0: tire.mu0,
-            mu1: tire.mu1(),
-            p0: tire.p0,
-            wx: tire.wx,
-            wy: tire.wy,
-            area: lay.area,
-            fz,
-            tol: 1e-11 * fz,
-            step_tol: (4.0 * eps).max(1e-15),
-        };
-        // The record is twelve reals (checked against the shader's `Tire` by the layout
-        // test), packed as the read-only buffer is.
-        let tire_bytes = pack(bytemuck::cast_slice(&[gpu_tire]), self.precision);
-        self.ctx.queue.write_buffer(&self.tire, 0, &tire_bytes);
-        let mut shared = Vec::with_capacity(8 * lay.lines.len() + lay.dtau.len());
-        for l in &lay.lines {
-            shared.extend_from_slice(&[l[0], l[1], l[2], l[3], l[4], 0.0, 0.0, 0.0]);
-        }
-        shared.extend_from_slice(&lay.dtau);
+        let shared = self.upload(tire, &lay);
         let drives: Vec<Vec<[f64; 3]>> = hists
             .iter()
             .map(|hh| general::drive(hh, distance, h))
@@ -324,6 +340,10 @@ impl GeneralKernel {
                 // An evaluation: a node loop per line of the invocation, the reduction.
                 budget: (WORK_PER_PASS / (nl.div_ceil(WG) * (stride + 1) + 8)) as u32,
                 stop: steps as u32,
+                step_at: (part.len() * (2 * nl * stride + 4)) as u32,
+                pad0: 0,
+                pad1: 0,
+                pad2: 0,
             };
             // The steps whose field is kept (the CPU's nearest step to each distance).
             let snap_steps = general::snapshot_steps(snapshots, h, steps);
@@ -418,9 +438,12 @@ impl GeneralKernel {
         let state_bytes = 4 * n * 4;
         let flags = mk(
             "general flags",
-            state_at + state_bytes,
-            U::STORAGE | U::COPY_SRC,
+            state_at + state_bytes + 8 * n,
+            U::STORAGE | U::COPY_SRC | U::COPY_DST,
         );
+        // Every case marches steps 1 ..= steps, its inputs and rows from 0.
+        let span: Vec<u32> = (0..n).flat_map(|_| [0, params.steps]).collect();
+        q.write_buffer(&flags, state_at + state_bytes, bytemuck::cast_slice(&span));
         let rows_bytes = n * (steps as u64 + 1) * ROW as u64 * r;
         let out = mk(
             "general rows",
@@ -551,7 +574,7 @@ impl GeneralKernel {
     }
 }
 
-fn real_bytes(p: Precision) -> usize {
+pub(super) fn real_bytes(p: Precision) -> usize {
     match p {
         Precision::F32 => 4,
         Precision::F64 => 8,

@@ -8,6 +8,7 @@ pub mod cache;
 pub mod codes;
 pub mod compose;
 pub mod general;
+pub mod general_batch;
 pub mod solver;
 pub mod steady;
 pub mod transient;

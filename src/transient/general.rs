@@ -71,6 +71,8 @@ use crate::model::Tire;
 use crate::schema::Column;
 use crate::steady::field::{FieldPoint, ZoneState};
 use crate::steady::Discretization;
+#[cfg(feature = "gpu")]
+pub(crate) use stepping::{check_input, output_of, plan_step};
 pub use stepping::{GeneralBatch, GeneralOutput, GeneralState, MAX_CELLS_A_STEP};
 
 /// Cells along the patch length 2a by default (Δs = 2a/200 = 0.75 mm for the data set).

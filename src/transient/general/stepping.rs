@@ -420,13 +420,7 @@ pub(crate) fn plan_step(
 }
 
 /// The outputs of the grid row `r` at `s` (m) with `lag` (m) carried and the cell's `input`.
-pub(crate) fn output_of(
-    tire: &Tire,
-    r: &Row,
-    s: f64,
-    lag: f64,
-    input: [f64; 3],
-) -> GeneralOutput {
+pub(crate) fn output_of(tire: &Tire, r: &Row, s: f64, lag: f64, input: [f64; 3]) -> GeneralOutput {
     GeneralOutput {
         s,
         lag,

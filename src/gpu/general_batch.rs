@@ -1,0 +1,452 @@
+//! N independent tires' general transients stepped together on the GPU
+//! ([`GpuGeneralBatch`]): the states stay on the device between calls, each call one round
+//! of passes of `shaders/general.wgsl` per [`ROUND_CELLS`] cells (one dispatch group for a
+//! simulator's usual step), every tire advancing its own cells by the rule of
+//! [`crate::transient::general::GeneralState::step`].
+
+use super::general::WORK_PER_PASS;
+use super::general::{pack, real_bytes, unpack, GeneralKernel, GpuGeneralParams, ROW, WG};
+use crate::error::{Error, Result};
+use crate::model::Tire;
+use crate::steady::Discretization;
+use crate::transient::general::{
+    self, check_input, output_of, plan_step, GeneralOutput, GeneralState, Row, Start,
+    MAX_CELLS_A_STEP,
+};
+
+/// Most cells one round of passes advances a tire; a call that rolls more runs rounds.
+pub const ROUND_CELLS: usize = 64;
+
+/// One dispatch's tires and their buffers on the device.
+struct Chunk {
+    /// The tires' indices.
+    range: std::ops::Range<usize>,
+    ro: wgpu::Buffer,
+    /// The field, held for the bind group.
+    _field: wgpu::Buffer,
+    flags: wgpu::Buffer,
+    out: wgpu::Buffer,
+    staging_state: wgpu::Buffer,
+    staging_rows: wgpu::Buffer,
+    bind: wgpu::BindGroup,
+}
+
+/// N tires' general transients stepped together on the GPU: the same tire and grid, each
+/// its own inputs and rolling distance. Outputs agree with N [`GeneralState`]s stepped on
+/// the CPU to the kernel's bars (f64: the rounding of the sums; f32: ~1e-4·F_z).
+pub struct GpuGeneralBatch {
+    kernel: GeneralKernel,
+    tire: Tire,
+    h: f64,
+    nodes: usize,
+    params: GpuGeneralParams,
+    shared: Vec<f64>,
+    chunks: Vec<Chunk>,
+    k: Vec<usize>,
+    ahead: Vec<f64>,
+    held: Vec<[f64; 3]>,
+    last: Vec<GeneralOutput>,
+    /// Set when a call failed midway: the device's states are no longer the host's.
+    broken: bool,
+}
+
+impl std::fmt::Debug for GpuGeneralBatch {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("GpuGeneralBatch")
+            .field("tires", &self.k.len())
+            .field("kernel", &self.kernel)
+            .finish()
+    }
+}
+
+impl GpuGeneralBatch {
+    /// `firsts.len()` tires of `tire` on the lines of `disc` and `cells` cells from `start`,
+    /// tire i at s = 0 with the first input `firsts[i]` (checked as
+    /// [`GeneralState::new`] checks it; a refusal names the tire).
+    pub fn new(
+        kernel: GeneralKernel,
+        tire: &Tire,
+        disc: &Discretization,
+        cells: usize,
+        start: Start,
+        firsts: &[[f64; 3]],
+    ) -> Result<GpuGeneralBatch> {
+        let Some(&first) = firsts.first() else {
+            return Err(Error::InvalidInput {
+                name: "tires".into(),
+                value: 0.0,
+                allowed: "at least one tire",
+            });
+        };
+        // The tire, grid and first input checked as a CPU state checks them.
+        GeneralState::new(tire, disc, cells, start, first)?;
+        for (i, &f) in firsts.iter().enumerate() {
+            check_input(tire, f).map_err(|e| name_tire(e, i))?;
+        }
+        let lay = general::layout(tire, disc, cells);
+        let (nl, stride) = (lay.lines.len(), lay.stride);
+        let shared = kernel.upload(tire, &lay);
+        let r = real_bytes(kernel.precision);
+        let bytes = super::general::CaseBytes::new(nl, stride, ROUND_CELLS, r);
+        let per = bytes.chunk(&kernel.ctx.limits);
+        if per == 0 {
+            return Err(Error::GpuUnsupported {
+                name: "lines x cells of one tire",
+                value: nl * stride,
+                allowed: "a tire whose field fits the adapter's storage buffer limit (fewer cells or panels, or the CPU batch)",
+            });
+        }
+        let n = firsts.len();
+        let params = GpuGeneralParams {
+            lines: nl as u32,
+            stride: stride as u32,
+            steps: ROUND_CELLS as u32,
+            count: 0,
+            start: u32::from(start == Start::Steady),
+            aniso: u32::from(tire.kx != tire.ky),
+            lines_at: 0,
+            dtau_at: (8 * nl) as u32,
+            drive_at: shared.len() as u32,
+            state_at: 0,
+            budget: (WORK_PER_PASS / (nl.div_ceil(WG) * (stride + 1) + 8)) as u32,
+            stop: u32::MAX,
+            step_at: 0,
+            pad0: 0,
+            pad1: 0,
+            pad2: 0,
+        };
+        let mut batch = GpuGeneralBatch {
+            h: lay.h,
+            nodes: nl * stride,
+            params,
+            shared,
+            chunks: Vec::new(),
+            k: vec![0; n],
+            ahead: vec![0.0; n],
+            held: firsts.to_vec(),
+            last: Vec::with_capacity(n),
+            broken: false,
+            tire: tire.clone(),
+            kernel,
+        };
+        for lo in (0..n).step_by(per) {
+            let c = batch.chunk(lo..(lo + per).min(n));
+            batch.chunks.push(c);
+        }
+        // The first round: no cell, every tire's state at s = 0 from its first input.
+        let plans: Vec<Vec<[f64; 3]>> = firsts.iter().map(|&f| vec![f]).collect();
+        let rows = batch.round(&plans, true)?;
+        batch.last = rows
+            .iter()
+            .zip(firsts)
+            .map(|(r, &f)| output_of(tire, r, 0.0, 0.0, f))
+            .collect();
+        Ok(batch)
+    }
+
+    /// Tires in the batch.
+    pub fn len(&self) -> usize {
+        self.k.len()
+    }
+
+    /// Whether the batch has no tire (never: a batch has at least one).
+    pub fn is_empty(&self) -> bool {
+        self.k.is_empty()
+    }
+
+    /// The adapter and precision, in words.
+    pub fn device(&self) -> String {
+        self.kernel.device()
+    }
+
+    /// Every tire's outputs at its current grid point.
+    pub fn outputs(&self) -> &[GeneralOutput] {
+        &self.last
+    }
+
+    /// The buffers of the tires `range`.
+    fn chunk(&self, range: std::ops::Range<usize>) -> Chunk {
+        use wgpu::BufferUsages as U;
+        let dev = &self.kernel.ctx.device;
+        let r = real_bytes(self.kernel.precision) as u64;
+        let n = range.len() as u64;
+        let nodes = self.nodes as u64;
+        let rows = ROUND_CELLS as u64 + 1;
+        let mk = |label: &str, size: u64, usage: wgpu::BufferUsages| {
+            dev.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size: size.max(16),
+                usage,
+                mapped_at_creation: false,
+            })
+        };
+        let ro = mk(
+            "general batch inputs",
+            (self.shared.len() as u64 + n * rows * 3) * r,
+            U::STORAGE | U::COPY_DST,
+        );
+        let field = mk("general batch field", n * 2 * nodes * 2 * r, U::STORAGE);
+        let flags = mk(
+            "general batch flags",
+            n * (2 * nodes + 6) * 4,
+            U::STORAGE | U::COPY_SRC | U::COPY_DST,
+        );
+        let out = mk(
+            "general batch rows",
+            (4 * n + n * rows * ROW as u64) * r,
+            U::STORAGE | U::COPY_SRC,
+        );
+        let staging_state = mk("general batch state", n * 16, U::MAP_READ | U::COPY_DST);
+        let staging_rows = mk(
+            "general batch staging",
+            n * rows * ROW as u64 * r,
+            U::MAP_READ | U::COPY_DST,
+        );
+        fn entry(binding: u32, buffer: &wgpu::Buffer) -> wgpu::BindGroupEntry<'_> {
+            wgpu::BindGroupEntry {
+                binding,
+                resource: buffer.as_entire_binding(),
+            }
+        }
+        let bind = dev.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("general batch"),
+            layout: &self.kernel.layout,
+            entries: &[
+                entry(0, &self.kernel.params),
+                entry(1, &ro),
+                entry(2, &field),
+                entry(3, &flags),
+                entry(4, &out),
+                entry(5, &self.kernel.tire),
+            ],
+        });
+        Chunk {
+            range,
+            ro,
+            _field: field,
+            flags,
+            out,
+            staging_state,
+            staging_rows,
+            bind,
+        }
+    }
+
+    /// Steps tire i by `ds[i]` (m) with `slips[i]` = (σx, σy, φ in 1/m) held, for every i,
+    /// as [`GeneralState::step`] steps one tire; every input is checked before any tire
+    /// moves (a refusal names the tire). Returns the outputs in the batch's order.
+    pub fn step(&mut self, ds: &[f64], slips: &[[f64; 3]]) -> Result<Vec<GeneralOutput>> {
+        if self.broken {
+            return Err(Error::Gpu(
+                "an earlier step of this GPU batch failed: its states are lost (make a new batch)"
+                    .into(),
+            ));
+        }
+        let n = self.len();
+        for (name, len) in [("ds", ds.len()), ("slips", slips.len())] {
+            if len != n {
+                return Err(Error::InvalidInput {
+                    name: format!("{name} (length)"),
+                    value: len as f64,
+                    allowed: "one value for each tire of the batch",
+                });
+            }
+        }
+        let h = self.h;
+        for (i, (&d, &slip)) in ds.iter().zip(slips).enumerate() {
+            let bad = |allowed| Error::InvalidInput {
+                name: format!("ds (m) of tire {i}"),
+                value: d,
+                allowed,
+            };
+            if !(d.is_finite() && d > 0.0) {
+                return Err(bad("a finite distance > 0"));
+            }
+            if d / h > MAX_CELLS_A_STEP {
+                return Err(bad("at most 1e7 cells of 2a/cells a step"));
+            }
+            check_input(&self.tire, slip).map_err(|e| name_tire(e, i))?;
+        }
+        let plans: Vec<(Vec<[f64; 3]>, f64)> = (0..n)
+            .map(|i| plan_step(self.k[i], self.ahead[i], self.held[i], h, ds[i], slips[i]))
+            .collect();
+        let cells: Vec<&[[f64; 3]]> = plans.iter().map(|(p, _)| p.as_slice()).collect();
+        let longest = cells.iter().map(|c| c.len()).max().unwrap_or(0);
+        let mut rows: Vec<Option<Row>> = vec![None; n];
+        for round in (0..longest).step_by(ROUND_CELLS) {
+            let part: Vec<Vec<[f64; 3]>> = cells
+                .iter()
+                .map(|c| c[round.min(c.len())..(round + ROUND_CELLS).min(c.len())].to_vec())
+                .collect();
+            let got = self
+                .round(&part, false)
+                .inspect_err(|_| self.broken = true)?;
+            for (i, (r, p)) in got.into_iter().zip(&part).enumerate() {
+                if !p.is_empty() {
+                    rows[i] = Some(r);
+                    self.k[i] += p.len();
+                }
+            }
+        }
+        for i in 0..n {
+            self.ahead[i] = plans[i].1;
+            self.held[i] = slips[i];
+            let prev = self.last[i];
+            self.last[i] = match (&rows[i], cells[i].last()) {
+                (Some(r), Some(&input)) => {
+                    output_of(&self.tire, r, self.k[i] as f64 * h, self.ahead[i], input)
+                }
+                _ => GeneralOutput {
+                    lag: self.ahead[i],
+                    ..prev
+                },
+            };
+        }
+        Ok(self.last.clone())
+    }
+
+    /// One round: tire i marches the cells `plans[i]` (at most [`ROUND_CELLS`]; none where
+    /// empty) from its current cell (`init`: no cell, its state at s = 0 from the one input
+    /// given); returns each tire's row at the last cell it marched (where it marched none,
+    /// whatever the buffer holds).
+    fn round(&mut self, plans: &[Vec<[f64; 3]>], init: bool) -> Result<Vec<Row>> {
+        let mut rows = Vec::with_capacity(plans.len());
+        for ci in 0..self.chunks.len() {
+            let range = self.chunks[ci].range.clone();
+            rows.extend(self.round_chunk(ci, &plans[range], init)?);
+        }
+        Ok(rows)
+    }
+
+    fn round_chunk(&mut self, ci: usize, plans: &[Vec<[f64; 3]>], init: bool) -> Result<Vec<Row>> {
+        let ch = &self.chunks[ci];
+        let ctx = &self.kernel.ctx;
+        let (dev, q) = (&ctx.device, &ctx.queue);
+        let p = self.kernel.precision;
+        let r = real_bytes(p) as u64;
+        let n = plans.len();
+        let span = ROUND_CELLS + 1;
+        let first = ch.range.start;
+        // The inputs: cell j of tire c at c·span + 1 + j (at 0 for the first round).
+        let mut ro = self.shared.clone();
+        ro.resize(self.shared.len() + n * span * 3, 0.0);
+        let mut steps = Vec::with_capacity(2 * n);
+        for (c, plan) in plans.iter().enumerate() {
+            let at = self.shared.len() + c * span * 3 + if init { 0 } else { 3 };
+            for (j, v) in plan.iter().enumerate() {
+                ro[at + 3 * j..at + 3 * j + 3].copy_from_slice(v);
+            }
+            let base = self.k[first + c];
+            let last = base + if init { 0 } else { plan.len() };
+            let (Ok(base), Ok(last)) = (u32::try_from(base), u32::try_from(last)) else {
+                return Err(Error::Gpu(format!(
+                    "tire {}: more than 4e9 cells rolled, beyond the GPU batch's counters",
+                    first + c
+                )));
+            };
+            steps.extend([base, last]);
+        }
+        let nodes = self.nodes;
+        let mut params = self.params;
+        params.count = n as u32;
+        params.state_at = (n * 2 * nodes) as u32;
+        params.step_at = (n * (2 * nodes + 4)) as u32;
+        q.write_buffer(&ch.ro, 0, &pack(&ro, p));
+        let state_at = (n * 2 * nodes * 4) as u64;
+        let state_bytes = 16 * n as u64;
+        q.write_buffer(
+            &ch.flags,
+            state_at + state_bytes,
+            bytemuck::cast_slice(&steps),
+        );
+        q.write_buffer(&self.kernel.params, 0, bytemuck::bytes_of(&params));
+        let (gx, gy) = ctx.workgroup_grid(n);
+        let most = plans.iter().map(Vec::len).max().unwrap_or(0);
+        let typical = (params.budget as usize / 6).max(1);
+        let mut group = most.div_ceil(typical) + 1;
+        let mut passes = 0;
+        let mut waited = 0.0;
+        let state = loop {
+            let mut enc = dev.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("general batch"),
+            });
+            {
+                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                    label: Some("general batch"),
+                    timestamp_writes: None,
+                });
+                pass.set_pipeline(&self.kernel.pipeline);
+                pass.set_bind_group(0, &ch.bind, &[]);
+                for _ in 0..group {
+                    pass.dispatch_workgroups(gx, gy, 1);
+                }
+            }
+            passes += group;
+            enc.copy_buffer_to_buffer(&ch.flags, state_at, &ch.staging_state, 0, state_bytes);
+            let mut data: Vec<u32> = Vec::with_capacity(4 * n);
+            let (wait, _) = ctx.submit_and_read(enc, &ch.staging_state, state_bytes, &mut data)?;
+            waited += wait;
+            let left = data
+                .chunks(4)
+                .zip(steps.chunks(2))
+                .filter(|(s, b)| s[1] < b[1] && s[3] & 2 == 0)
+                .count();
+            // Every pass advances every unfinished tire by a cell at least.
+            if left == 0 || passes > most + 1 {
+                break data;
+            }
+            group = group.div_ceil(2).max(1);
+        };
+        let rows_bytes = (n * span * ROW) as u64 * r;
+        let mut enc = dev.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("general batch rows"),
+        });
+        enc.copy_buffer_to_buffer(&ch.out, 4 * n as u64 * r, &ch.staging_rows, 0, rows_bytes);
+        let mut raw: Vec<u8> = Vec::with_capacity(rows_bytes as usize);
+        let (wait, _) = ctx.submit_and_read(enc, &ch.staging_rows, rows_bytes, &mut raw)?;
+        self.kernel.dispatch_seconds += waited + wait;
+        let all = unpack(&raw, p);
+        let mut out = Vec::with_capacity(n);
+        for (c, (st, plan)) in state.chunks(4).zip(plans).enumerate() {
+            let tire = first + c;
+            let want = steps[2 * c + 1];
+            if st[3] & 2 != 0 || st[1] != want || st[3] & 1 == 0 {
+                return Err(Error::Gpu(format!(
+                    "tire {tire}: the GPU kernel could not finish its cells (a march cut short); step this batch on the CPU (GeneralBatch)"
+                )));
+            }
+            let j = if init { 0 } else { plan.len() };
+            let v = &all[(c * span + j) * ROW..(c * span + j + 1) * ROW];
+            if (init || !plan.is_empty()) && v.iter().any(|x| !x.is_finite()) {
+                return Err(Error::Gpu(format!(
+                    "tire {tire}: the GPU kernel gave a non-finite row; step this batch on the CPU (GeneralBatch)"
+                )));
+            }
+            out.push(Row {
+                rho: [v[0], v[1]],
+                f: [v[2], v[3]],
+                mz_d: v[4],
+                adhesion: v[5],
+                iterations: v[6] as u32,
+                residual: v[7],
+            });
+        }
+        Ok(out)
+    }
+}
+
+/// `e` with the tire's index in its name.
+fn name_tire(e: Error, i: usize) -> Error {
+    match e {
+        Error::InvalidInput {
+            name,
+            value,
+            allowed,
+        } => Error::InvalidInput {
+            name: format!("{name} of tire {i}"),
+            value,
+            allowed,
+        },
+        e => e,
+    }
+}
