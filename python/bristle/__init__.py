@@ -454,18 +454,30 @@ class GeneralTires:
     arrays of length ``n`` (or scalars, broadcast) and returns a dict of arrays; tire i gives
     the same bits as a :class:`GeneralTire` stepped alone with its inputs. A bad input of one
     tire raises ValueError naming it, and no tire moves.
+
+    ``engine="gpu"`` steps them on the GPU instead (``gpu_precision`` "f64", the CPU's steps
+    to the rounding of the sums, or "f32"), the states kept on the device: :meth:`tire` and
+    :meth:`copy` need the CPU engine.
     """
 
     def __init__(self, tire: Tire, n: int, *, cells: int = 200, from_steady: bool = False,
                  sx: ArrayLike = 0.0, sy: ArrayLike = 0.0, phi: ArrayLike = 0.0,
                  panels: Optional[int] = None, nodes: Optional[int] = None,
-                 sliding_model: str = "exact", fz: Optional[float] = None) -> None:
+                 sliding_model: str = "exact", fz: Optional[float] = None,
+                 engine: str = "cpu", gpu_precision: str = "f64") -> None:
         tire = _at_load(_check_tire(tire), fz)
         self._n = _int_option("n", n)
         opts = _options("cpu", "f32", panels, nodes, None, None, False, sliding_model)
         first = [self._column(k, v) for k, v in (("sx", sx), ("sy", sy), ("phi", phi))]
         cells = _int_option("cells", cells)
-        self._state = _bristle.GeneralTires(tire, cells, bool(from_steady), *first, opts)
+        if engine == "cpu":
+            self._state = _bristle.GeneralTires(tire, cells, bool(from_steady), *first, opts)
+        elif engine == "gpu":
+            self._state = _bristle.GpuGeneralTires(tire, cells, bool(from_steady), *first, opts,
+                                                   gpu_precision)
+        else:
+            raise ValueError(f"`engine` must be \"cpu\" or \"gpu\", not {engine!r}")
+        self.engine = engine
         self._grid = (tire, cells, panels, nodes, sliding_model)
 
     def _column(self, name: str, v: ArrayLike) -> np.ndarray:
@@ -487,8 +499,14 @@ class GeneralTires:
                                                  ("phi", phi))]
         return self._state.step(*cols)
 
+    def _cpu_only(self, what: str) -> None:
+        if self.engine != "cpu":
+            raise ValueError(f"{what} needs engine=\"cpu\": the GPU batch keeps its states on "
+                             "the device")
+
     def tire(self, i: int) -> GeneralTire:
         """Tire ``i`` alone (a copy of its state)."""
+        self._cpu_only("tire(i)")
         g = GeneralTire.__new__(GeneralTire)
         g._state = self._state.tire(_int_option("i", i, least=0))
         g._grid = self._grid
@@ -496,8 +514,9 @@ class GeneralTires:
 
     def copy(self) -> "GeneralTires":
         """An independent copy of every state."""
+        self._cpu_only("copy()")
         c = GeneralTires.__new__(GeneralTires)
-        c._n, c._state, c._grid = self._n, self._state.copy(), self._grid
+        c._n, c._state, c._grid, c.engine = self._n, self._state.copy(), self._grid, self.engine
         return c
 
     __copy__ = copy

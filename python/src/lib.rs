@@ -1401,16 +1401,7 @@ impl GeneralTires {
         let ds = ds.as_slice()?.to_vec();
         let batch = &mut self.inner;
         let outs = py.detach(|| batch.step(&ds, &slips)).map_err(py_err)?;
-        let d = PyDict::new(py);
-        let rows: Vec<Vec<(&str, f64)>> = outs.iter().map(general_values).collect();
-        let names = rows
-            .first()
-            .map_or_else(Vec::new, |r| r.iter().map(|(k, _)| *k).collect());
-        for (c, k) in names.into_iter().enumerate() {
-            let col: Vec<f64> = rows.iter().map(|r| r[c].1).collect();
-            d.set_item(k, col.into_pyarray(py))?;
-        }
-        Ok(d)
+        general_columns(py, &outs)
     }
 
     /// The number of tires.
@@ -1435,6 +1426,100 @@ impl GeneralTires {
     }
 }
 
+/// `GpuGeneralTires(tire, cells, from_steady, sx, sy, phi, options, precision)`: N tires'
+/// general transients stepped together on the GPU
+/// ([`bristle::gpu::general_batch::GpuGeneralBatch`]), their states on the device.
+#[pyclass(module = "bristle._bristle", name = "GpuGeneralTires", unsendable)]
+struct GpuGeneralTires {
+    inner: bristle::gpu::general_batch::GpuGeneralBatch,
+}
+
+#[pymethods]
+impl GpuGeneralTires {
+    #[new]
+    #[pyo3(signature = (tire, cells, from_steady, sx, sy, phi, options, precision))]
+    #[allow(
+        clippy::too_many_arguments,
+        reason = "the tire, its grid, its start, the first inputs and the precision"
+    )]
+    fn new(
+        py: Python<'_>,
+        tire: &Tire,
+        cells: usize,
+        from_steady: bool,
+        sx: PyReadonlyArray1<'_, f64>,
+        sy: PyReadonlyArray1<'_, f64>,
+        phi: PyReadonlyArray1<'_, f64>,
+        options: &Bound<'_, PyDict>,
+        precision: &str,
+    ) -> PyResult<GpuGeneralTires> {
+        use bristle::gpu::steady::Precision;
+        let first = slips_of(&sx, &sy, &phi)?;
+        let (disc, start) = general_grid(options, from_steady)?;
+        let p = match precision {
+            "f32" => Precision::F32,
+            "f64" => Precision::F64,
+            other => {
+                return Err(value_err(format!(
+                    "`gpu_precision` must be \"f32\" or \"f64\", not {other:?}"
+                )))
+            }
+        };
+        let t = &tire.inner;
+        let inner = py
+            .detach(|| {
+                let ctx = bristle::gpu::GpuContext::open(true, p == Precision::F64)?;
+                let k = bristle::gpu::general::GeneralKernel::new(ctx, p)?;
+                bristle::gpu::general_batch::GpuGeneralBatch::new(k, t, &disc, cells, start, &first)
+            })
+            .map_err(py_err)?;
+        Ok(GpuGeneralTires { inner })
+    }
+
+    /// Steps tire i by ds[i] (m) with (sx[i], sy[i], phi[i]) held; the GIL released.
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        ds: PyReadonlyArray1<'_, f64>,
+        sx: PyReadonlyArray1<'_, f64>,
+        sy: PyReadonlyArray1<'_, f64>,
+        phi: PyReadonlyArray1<'_, f64>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let slips = slips_of(&sx, &sy, &phi)?;
+        let ds = ds.as_slice()?.to_vec();
+        let outs = self.inner.step(&ds, &slips).map_err(py_err)?;
+        general_columns(py, &outs)
+    }
+
+    /// The number of tires.
+    fn __len__(&self) -> usize {
+        self.inner.len()
+    }
+
+    /// The adapter and precision, in words.
+    #[getter]
+    fn device(&self) -> String {
+        self.inner.device()
+    }
+}
+
+/// Stepped outputs as a dict of arrays (the keys of [`general_values`]).
+fn general_columns<'py>(
+    py: Python<'py>,
+    outs: &[tr::general::GeneralOutput],
+) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    let rows: Vec<Vec<(&str, f64)>> = outs.iter().map(general_values).collect();
+    let names = rows
+        .first()
+        .map_or_else(Vec::new, |r| r.iter().map(|(k, _)| *k).collect());
+    for (c, k) in names.into_iter().enumerate() {
+        let col: Vec<f64> = rows.iter().map(|r| r[c].1).collect();
+        d.set_item(k, col.into_pyarray(py))?;
+    }
+    Ok(d)
+}
+
 /// The native module.
 #[pymodule]
 fn _bristle(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -1447,6 +1532,7 @@ fn _bristle(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Tire>()?;
     m.add_class::<GeneralTire>()?;
     m.add_class::<GeneralTires>()?;
+    m.add_class::<GpuGeneralTires>()?;
     m.add_function(wrap_pyfunction!(engine_info, m)?)?;
     m.add_function(wrap_pyfunction!(solve, m)?)?;
     m.add_function(wrap_pyfunction!(surface, m)?)?;

@@ -580,6 +580,40 @@ def test_the_abs_quarter_car_example_runs(tmp_path):
     assert (tmp_path / "abs_quarter_car.svg").read_text().startswith("<svg")
 
 
+def test_general_tires_on_the_gpu_step_like_the_cpu_batch():
+    """GeneralTires(engine="gpu"): the f64 kernel's steps are the CPU batch's to the rounding
+    of the sums; copy() and tire(i) name the CPU engine; a bad input names the tire."""
+    try:
+        bristle.engine_info("gpu")
+    except ValueError as e:
+        if NEEDS_GPU:
+            raise
+        pytest.skip(f"no GPU adapter: {e}")
+    tire = bristle.Tire()
+    n = 12
+    rng = np.random.default_rng(30)
+    sx0 = rng.uniform(-0.1, 0.1, n)
+    kw = dict(cells=20, sx=sx0, sy=-0.05, phi=1.5, panels=2, nodes=3)
+    cpu = bristle.GeneralTires(tire, n, **kw)
+    gpu = bristle.GeneralTires(tire, n, engine="gpu", gpu_precision="f64", **kw)
+    h = 2 * 0.075 / 20
+    for _ in range(4):
+        ds = h * rng.uniform(0.3, 3.5, n)
+        sx = rng.uniform(-0.2, 0.2, n)
+        a, b = cpu.step(ds, sx, -0.05, 1.5), gpu.step(ds, sx, -0.05, 1.5)
+        assert np.array_equal(a["s"], b["s"]) and np.array_equal(a["lag"], b["lag"])
+        for k in ("fx", "fy", "mz_d"):
+            assert np.max(np.abs(a[k] - b[k])) <= 1e-12 * tire.fz, k
+    with pytest.raises(ValueError, match="engine"):
+        gpu.copy()
+    bad = np.zeros(n)
+    bad[5] = np.nan
+    with pytest.raises(ValueError, match="tire 5"):
+        gpu.step(h, bad)
+    with pytest.raises(ValueError, match="engine"):
+        bristle.GeneralTires(tire, 2, engine="tpu")
+
+
 def test_general_tires_step_together_like_single_tires():
     """GeneralTires: tire i stepped in the batch gives the bits of a GeneralTire stepped
     alone; scalars broadcast; wrong lengths, NaN and ds <= 0 raise naming the argument (a
