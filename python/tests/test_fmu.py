@@ -112,9 +112,11 @@ def test_fmpy_simulation_equals_transient_history(fmus, cli, tmp_path, case, cel
         for name, col in zip(OUTPUTS, HISTORY):
             want, got = g[col][j], row[name]
             worst = max(worst, abs(got - want) / max(abs(want), 1e-300) if want != 0 else abs(got))
-    # Whole cells line up: the same bits; 1.37 cells a step: the same cells with the same
-    # inputs (the documented rule: a cell takes the input of the step its midpoint is in).
-    assert worst <= 1e-12, worst
+    # The same bits: whole cells a step line up with the history's cells, and at 1.37 cells a
+    # step every cell gets the same input (the documented rule: a cell takes the input of the
+    # step its midpoint is in; no midpoint falls on a step boundary in these 40 steps).
+    print(f"{case}, {cells_a_step} cells a step: worst relative difference {worst:.1e}")
+    assert worst == 0.0, worst
 
 
 def test_a_shorter_communication_step_converges_to_the_continuous_input(fmus, cli, tmp_path):
