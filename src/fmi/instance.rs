@@ -1,7 +1,7 @@
 //! [`Instance`]: one FMU instance's variables, phase and model, behind the FMI 2.0 calls.
 
 use super::{variables, Causality, FmuConfig, FmuInputs, FmuModel, Kind, Out, Role, Variable};
-use crate::model::{Shape, Tire};
+use crate::model::Tire;
 use crate::slip::Slip;
 use crate::steady::Discretization;
 use crate::transient::general::{GeneralOutput, GeneralState, Start};
@@ -258,22 +258,8 @@ impl Instance {
     fn tire(&self) -> Result<Tire, String> {
         let mut t = self.base.clone();
         for (v, &x) in self.vars.iter().zip(&self.values) {
-            let Role::Tire(key) = v.role else { continue };
-            match key {
-                "patch.a" => t.a = x,
-                "patch.b" => t.b = x,
-                "patch.n" => t.shape = Shape::Superellipse { n: x },
-                "pressure.p0" => t.p0 = x,
-                "friction.mu0" => t.mu0 = x,
-                "friction.chi" => t.chi = x,
-                "tread.kx" => t.kx = x,
-                "tread.ky" => t.ky = x,
-                "carcass.wx" => t.wx = x,
-                "carcass.wy" => t.wy = x,
-                "wheel.rr" => t.rr = x,
-                "wheel.eps_r" => t.eps_r = x,
-                "wheel.c_r" => t.c_r = x,
-                _ => unreachable!("every tire key of the table is handled"),
+            if let Role::Tire(key) = v.role {
+                *super::tire_value(&mut t, key) = x;
             }
         }
         // The load model scales the file's tire with the load; the FMU's load is fixed by

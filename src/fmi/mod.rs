@@ -253,19 +253,367 @@ const UNITS: [(&str, [i32; 4]); 10] = [
     ("N/m3", [1, -2, -2, 0]),
 ];
 
-fn var(
-    name: &'static str,
-    vr: u32,
-    causality: Causality,
-    unit: Option<&'static str>,
-    description: &'static str,
-    start: Option<f64>,
-    role: Role,
-) -> Variable {
+/// A variable of the tables below: name, value reference, unit, description, role.
+type Spec = (&'static str, u32, Option<&'static str>, &'static str, Role);
+
+/// The inputs of `--inputs slips`.
+const SLIP_INPUTS: [Spec; 4] = [
+    (
+        "sigma_x",
+        1,
+        None,
+        "Longitudinal theoretical slip (11.25): > 0 braking",
+        Role::Slip(0),
+    ),
+    (
+        "sigma_y",
+        2,
+        None,
+        "Lateral theoretical slip (11.25): < 0 gives Fy > 0",
+        Role::Slip(1),
+    ),
+    ("phi", 3, Some("1/m"), "Spin slip (11.29)", Role::Slip(2)),
+    (
+        "V_r",
+        4,
+        Some("m/s"),
+        "Rolling speed (11.23); below v_low taken as v_low",
+        Role::RollingSpeed,
+    ),
+];
+
+/// The inputs of `--inputs kinematics`.
+const KINEMATIC_INPUTS: [Spec; 5] = [
+    (
+        "V_cx",
+        11,
+        Some("m/s"),
+        "Travel velocity of the contact point C along the wheel's x (forward)",
+        Role::Kinematic(0),
+    ),
+    (
+        "V_cy",
+        12,
+        Some("m/s"),
+        "Travel velocity of the contact point C along the wheel's y (left)",
+        Role::Kinematic(1),
+    ),
+    (
+        "omega",
+        13,
+        Some("rad/s"),
+        "Spin rate of the wheel omega_c; V_r = omega r_r (2.68)",
+        Role::Kinematic(2),
+    ),
+    (
+        "omega_z",
+        14,
+        Some("rad/s"),
+        "Yaw rate of the wheel (2.65')",
+        Role::Kinematic(3),
+    ),
+    (
+        "gamma",
+        15,
+        Some("rad"),
+        "Camber angle (2.65')",
+        Role::Kinematic(4),
+    ),
+];
+
+/// The outputs of every FMU.
+const OUTPUTS: [Spec; 8] = [
+    (
+        "Fx",
+        101,
+        Some("N"),
+        "Longitudinal force on the tire (11.72)",
+        Role::Out(Out::Fx),
+    ),
+    (
+        "Fy",
+        102,
+        Some("N"),
+        "Lateral force on the tire (11.72)",
+        Role::Out(Out::Fy),
+    ),
+    (
+        "Mz",
+        103,
+        Some("N.m"),
+        "Vertical moment about O (11.75)",
+        Role::Out(Out::Mz),
+    ),
+    (
+        "MzD",
+        104,
+        Some("N.m"),
+        "Vertical moment about the patch centre D (11.74)",
+        Role::Out(Out::MzD),
+    ),
+    (
+        "rho_x",
+        105,
+        None,
+        "Transient slip rho_x (11.33); steady model: sigma_x",
+        Role::Out(Out::RhoX),
+    ),
+    (
+        "rho_y",
+        106,
+        None,
+        "Transient slip rho_y (11.33); steady model: sigma_y",
+        Role::Out(Out::RhoY),
+    ),
+    (
+        "adhesion_fraction",
+        107,
+        None,
+        "Fraction of the patch area in adhesion",
+        Role::Out(Out::Adhesion),
+    ),
+    (
+        "s",
+        108,
+        Some("m"),
+        "Rolling distance (11.23) of the outputs (general transient: the last whole cell)",
+        Role::Out(Out::Distance),
+    ),
+];
+
+/// The outputs of `--inputs kinematics` besides [`OUTPUTS`]: what bristle formed.
+const KINEMATIC_OUTPUTS: [Spec; 4] = [
+    (
+        "sigma_x",
+        111,
+        None,
+        "Longitudinal theoretical slip formed from the inputs (11.25)",
+        Role::Out(Out::Slip(0)),
+    ),
+    (
+        "sigma_y",
+        112,
+        None,
+        "Lateral theoretical slip formed from the inputs (11.25)",
+        Role::Out(Out::Slip(1)),
+    ),
+    (
+        "phi",
+        113,
+        Some("1/m"),
+        "Spin slip formed from the inputs (11.29)",
+        Role::Out(Out::Slip(2)),
+    ),
+    (
+        "V_r",
+        114,
+        Some("m/s"),
+        "Rolling speed omega r_r (2.68)",
+        Role::Out(Out::RollingSpeed),
+    ),
+];
+
+/// The tire's parameters (`patch.n` only for a superellipse), named by their keys in the
+/// parameter file, then `v_low` and the calculated `Fz`.
+const TIRE_PARAMETERS: [Spec; 16] = [
+    (
+        "patch.a",
+        201,
+        Some("m"),
+        "Half-length of the contact patch a",
+        Role::Tire("patch.a"),
+    ),
+    (
+        "patch.b",
+        202,
+        Some("m"),
+        "Half-width of the contact patch b",
+        Role::Tire("patch.b"),
+    ),
+    (
+        "patch.n",
+        203,
+        None,
+        "Superellipse exponent n (> 2)",
+        Role::Tire("patch.n"),
+    ),
+    (
+        "pressure.p0",
+        204,
+        Some("Pa"),
+        "Peak of the parabolic pressure (11.3)",
+        Role::Tire("pressure.p0"),
+    ),
+    (
+        "friction.mu0",
+        205,
+        None,
+        "Static friction coefficient (11.19)",
+        Role::Tire("friction.mu0"),
+    ),
+    (
+        "friction.chi",
+        206,
+        None,
+        "mu0 = (1 + chi) mu1 (11.19)",
+        Role::Tire("friction.chi"),
+    ),
+    (
+        "tread.kx",
+        207,
+        Some("N/m3"),
+        "Longitudinal bristle stiffness (11.21)",
+        Role::Tire("tread.kx"),
+    ),
+    (
+        "tread.ky",
+        208,
+        Some("N/m3"),
+        "Lateral bristle stiffness (11.21)",
+        Role::Tire("tread.ky"),
+    ),
+    (
+        "carcass.wx",
+        209,
+        Some("N/m"),
+        "Longitudinal carcass stiffness (11.14)",
+        Role::Tire("carcass.wx"),
+    ),
+    (
+        "carcass.wy",
+        210,
+        Some("N/m"),
+        "Lateral carcass stiffness (11.14)",
+        Role::Tire("carcass.wy"),
+    ),
+    (
+        "wheel.rr",
+        211,
+        Some("m"),
+        "Rolling radius (2.68)",
+        Role::Tire("wheel.rr"),
+    ),
+    (
+        "wheel.eps_r",
+        212,
+        None,
+        "Camber reduction factor (2.68), in [0, 1)",
+        Role::Tire("wheel.eps_r"),
+    ),
+    (
+        "wheel.c_r",
+        213,
+        Some("m"),
+        "Lateral offset of D from O in Mz (11.75)",
+        Role::Tire("wheel.c_r"),
+    ),
+    (
+        "v_low",
+        220,
+        Some("m/s"),
+        "Below this rolling speed the model rolls at v_low (the low-speed rule)",
+        Role::VLow,
+    ),
+    (
+        "Fz",
+        250,
+        Some("N"),
+        "Vertical load of the pressure (11.6)",
+        Role::Fz,
+    ),
+    (
+        "from_steady",
+        401,
+        None,
+        "Start from the steady state at the first input (else the undeformed tire)",
+        Role::FromSteady,
+    ),
+];
+
+/// The grid's integer parameters: panels, nodes, and cells (general) or steps (steady).
+const GRID: [Spec; 4] = [
+    (
+        "grid.panels",
+        301,
+        None,
+        "Uniform panels across the patch width",
+        Role::Grid(0),
+    ),
+    (
+        "grid.nodes",
+        302,
+        None,
+        "Gauss-Legendre lines per panel",
+        Role::Grid(1),
+    ),
+    (
+        "grid.cells",
+        303,
+        None,
+        "Cells along the patch length 2a (the step of s)",
+        Role::Grid(2),
+    ),
+    (
+        "grid.steps",
+        303,
+        None,
+        "Sliding steps per line length",
+        Role::Grid(2),
+    ),
+];
+
+/// The tire's value under its parameter-file key `key` (mutable: [`Instance`] sets it).
+pub(crate) fn tire_value<'a>(t: &'a mut Tire, key: &str) -> &'a mut f64 {
+    match key {
+        "patch.a" => &mut t.a,
+        "patch.b" => &mut t.b,
+        "pressure.p0" => &mut t.p0,
+        "friction.mu0" => &mut t.mu0,
+        "friction.chi" => &mut t.chi,
+        "tread.kx" => &mut t.kx,
+        "tread.ky" => &mut t.ky,
+        "carcass.wx" => &mut t.wx,
+        "carcass.wy" => &mut t.wy,
+        "wheel.rr" => &mut t.rr,
+        "wheel.eps_r" => &mut t.eps_r,
+        "wheel.c_r" => &mut t.c_r,
+        "patch.n" => match &mut t.shape {
+            Shape::Superellipse { n } => n,
+            _ => unreachable!("patch.n is a variable of superellipse patches only"),
+        },
+        _ => unreachable!("every key of TIRE_PARAMETERS is a tire's"),
+    }
+}
+
+/// The variable of `spec` with its type, causality and start value for `config` and
+/// `tire` (inputs: rolling at 10 m/s without slip; parameters: the tire's and the grid's;
+/// outputs and `Fz`: calculated).
+fn variable(spec: &Spec, config: &FmuConfig, tire: &Tire) -> Variable {
+    let &(name, vr, unit, description, role) = spec;
+    let (kind, causality, start) = match role {
+        Role::Slip(_) | Role::Kinematic(1 | 3 | 4) => (Kind::Real, Causality::Input, Some(0.0)),
+        Role::RollingSpeed | Role::Kinematic(0) => (Kind::Real, Causality::Input, Some(10.0)),
+        Role::Kinematic(_) => (Kind::Real, Causality::Input, Some(10.0 / tire.rr)),
+        Role::Out(_) => (Kind::Real, Causality::Output, None),
+        Role::Tire(key) => {
+            let v = *tire_value(&mut tire.clone(), key);
+            (Kind::Real, Causality::Parameter, Some(v))
+        }
+        Role::VLow => (Kind::Real, Causality::Parameter, Some(config.v_low)),
+        Role::Fz => (Kind::Real, Causality::CalculatedParameter, None),
+        Role::FromSteady => {
+            let on = f64::from(u8::from(config.from_steady));
+            (Kind::Boolean, Causality::Parameter, Some(on))
+        }
+        Role::Grid(i) => {
+            let v = [config.panels, config.nodes, config.cells][i];
+            (Kind::Integer, Causality::Parameter, Some(v as f64))
+        }
+    };
     Variable {
         name,
         vr,
-        kind: Kind::Real,
+        kind,
         causality,
         unit,
         description,
@@ -274,403 +622,40 @@ fn var(
     }
 }
 
-/// The inputs of `config` (start values: rolling at 10 m/s, no slip).
-fn inputs(config: &FmuConfig, tire: &Tire) -> Vec<Variable> {
-    use Causality::Input as I;
-    match config.inputs {
-        FmuInputs::Slips => vec![
-            var(
-                "sigma_x",
-                1,
-                I,
-                None,
-                "Longitudinal theoretical slip (11.25): > 0 braking",
-                Some(0.0),
-                Role::Slip(0),
-            ),
-            var(
-                "sigma_y",
-                2,
-                I,
-                None,
-                "Lateral theoretical slip (11.25): < 0 gives Fy > 0",
-                Some(0.0),
-                Role::Slip(1),
-            ),
-            var(
-                "phi",
-                3,
-                I,
-                Some("1/m"),
-                "Spin slip (11.29)",
-                Some(0.0),
-                Role::Slip(2),
-            ),
-            var(
-                "V_r",
-                4,
-                I,
-                Some("m/s"),
-                "Rolling speed (11.23); below v_low taken as v_low",
-                Some(10.0),
-                Role::RollingSpeed,
-            ),
-        ],
-        FmuInputs::Kinematics => vec![
-            var(
-                "V_cx",
-                11,
-                I,
-                Some("m/s"),
-                "Travel velocity of the contact point C along the wheel's x (forward)",
-                Some(10.0),
-                Role::Kinematic(0),
-            ),
-            var(
-                "V_cy",
-                12,
-                I,
-                Some("m/s"),
-                "Travel velocity of the contact point C along the wheel's y (left)",
-                Some(0.0),
-                Role::Kinematic(1),
-            ),
-            var(
-                "omega",
-                13,
-                I,
-                Some("rad/s"),
-                "Spin rate of the wheel omega_c; V_r = omega r_r (2.68)",
-                Some(10.0 / tire.rr),
-                Role::Kinematic(2),
-            ),
-            var(
-                "omega_z",
-                14,
-                I,
-                Some("rad/s"),
-                "Yaw rate of the wheel (2.65')",
-                Some(0.0),
-                Role::Kinematic(3),
-            ),
-            var(
-                "gamma",
-                15,
-                I,
-                Some("rad"),
-                "Camber angle (2.65')",
-                Some(0.0),
-                Role::Kinematic(4),
-            ),
-        ],
-    }
-}
-
-/// The outputs of `config`.
-fn outputs(config: &FmuConfig) -> Vec<Variable> {
-    use Causality::Output as O;
-    let mut v = vec![
-        var(
-            "Fx",
-            101,
-            O,
-            Some("N"),
-            "Longitudinal force on the tire (11.72)",
-            None,
-            Role::Out(Out::Fx),
-        ),
-        var(
-            "Fy",
-            102,
-            O,
-            Some("N"),
-            "Lateral force on the tire (11.72)",
-            None,
-            Role::Out(Out::Fy),
-        ),
-        var(
-            "Mz",
-            103,
-            O,
-            Some("N.m"),
-            "Vertical moment about O (11.75)",
-            None,
-            Role::Out(Out::Mz),
-        ),
-        var(
-            "MzD",
-            104,
-            O,
-            Some("N.m"),
-            "Vertical moment about the patch centre D (11.74)",
-            None,
-            Role::Out(Out::MzD),
-        ),
-        var(
-            "rho_x",
-            105,
-            O,
-            None,
-            "Transient slip rho_x (11.33); steady model: sigma_x",
-            None,
-            Role::Out(Out::RhoX),
-        ),
-        var(
-            "rho_y",
-            106,
-            O,
-            None,
-            "Transient slip rho_y (11.33); steady model: sigma_y",
-            None,
-            Role::Out(Out::RhoY),
-        ),
-        var(
-            "adhesion_fraction",
-            107,
-            O,
-            None,
-            "Fraction of the patch area in adhesion",
-            None,
-            Role::Out(Out::Adhesion),
-        ),
-        var(
-            "s",
-            108,
-            O,
-            Some("m"),
-            "Rolling distance (11.23) of the outputs (general transient: the last whole cell)",
-            None,
-            Role::Out(Out::Distance),
-        ),
-    ];
-    if config.inputs == FmuInputs::Kinematics {
-        v.extend([
-            var(
-                "sigma_x",
-                111,
-                O,
-                None,
-                "Longitudinal theoretical slip formed from the inputs (11.25)",
-                None,
-                Role::Out(Out::Slip(0)),
-            ),
-            var(
-                "sigma_y",
-                112,
-                O,
-                None,
-                "Lateral theoretical slip formed from the inputs (11.25)",
-                None,
-                Role::Out(Out::Slip(1)),
-            ),
-            var(
-                "phi",
-                113,
-                O,
-                Some("1/m"),
-                "Spin slip formed from the inputs (11.29)",
-                None,
-                Role::Out(Out::Slip(2)),
-            ),
-            var(
-                "V_r",
-                114,
-                O,
-                Some("m/s"),
-                "Rolling speed omega r_r (2.68)",
-                None,
-                Role::Out(Out::RollingSpeed),
-            ),
-        ]);
-    }
-    v
-}
-
-/// The parameters of `config` for `tire` (start values: the tire's and the grid's).
-fn parameters(config: &FmuConfig, tire: &Tire) -> Vec<Variable> {
-    use Causality::Parameter as P;
-    let t = |name, vr, unit, description, start| {
-        var(
-            name,
-            vr,
-            P,
-            unit,
-            description,
-            Some(start),
-            Role::Tire(name),
-        )
-    };
-    let mut v = vec![
-        t(
-            "patch.a",
-            201,
-            Some("m"),
-            "Half-length of the contact patch a",
-            tire.a,
-        ),
-        t(
-            "patch.b",
-            202,
-            Some("m"),
-            "Half-width of the contact patch b",
-            tire.b,
-        ),
-    ];
-    if let Shape::Superellipse { n } = tire.shape {
-        v.push(t("patch.n", 203, None, "Superellipse exponent n (> 2)", n));
-    }
-    v.extend([
-        t(
-            "pressure.p0",
-            204,
-            Some("Pa"),
-            "Peak of the parabolic pressure (11.3)",
-            tire.p0,
-        ),
-        t(
-            "friction.mu0",
-            205,
-            None,
-            "Static friction coefficient (11.19)",
-            tire.mu0,
-        ),
-        t(
-            "friction.chi",
-            206,
-            None,
-            "mu0 = (1 + chi) mu1 (11.19)",
-            tire.chi,
-        ),
-        t(
-            "tread.kx",
-            207,
-            Some("N/m3"),
-            "Longitudinal bristle stiffness (11.21)",
-            tire.kx,
-        ),
-        t(
-            "tread.ky",
-            208,
-            Some("N/m3"),
-            "Lateral bristle stiffness (11.21)",
-            tire.ky,
-        ),
-        t(
-            "carcass.wx",
-            209,
-            Some("N/m"),
-            "Longitudinal carcass stiffness (11.14)",
-            tire.wx,
-        ),
-        t(
-            "carcass.wy",
-            210,
-            Some("N/m"),
-            "Lateral carcass stiffness (11.14)",
-            tire.wy,
-        ),
-        t("wheel.rr", 211, Some("m"), "Rolling radius (2.68)", tire.rr),
-        t(
-            "wheel.eps_r",
-            212,
-            None,
-            "Camber reduction factor (2.68), in [0, 1)",
-            tire.eps_r,
-        ),
-        t(
-            "wheel.c_r",
-            213,
-            Some("m"),
-            "Lateral offset of D from O in Mz (11.75)",
-            tire.c_r,
-        ),
-        var(
-            "v_low",
-            220,
-            P,
-            Some("m/s"),
-            "Below this rolling speed the model rolls at v_low (the low-speed rule)",
-            Some(config.v_low),
-            Role::VLow,
-        ),
-        var(
-            "Fz",
-            250,
-            Causality::CalculatedParameter,
-            Some("N"),
-            "Vertical load of the pressure (11.6)",
-            None,
-            Role::Fz,
-        ),
-    ]);
-    let int = |name, vr, description, start: usize, i| Variable {
-        kind: Kind::Integer,
-        ..var(
-            name,
-            vr,
-            P,
-            None,
-            description,
-            Some(start as f64),
-            Role::Grid(i),
-        )
-    };
-    v.push(int(
-        "grid.panels",
-        301,
-        "Uniform panels across the patch width",
-        config.panels,
-        0,
-    ));
-    v.push(int(
-        "grid.nodes",
-        302,
-        "Gauss-Legendre lines per panel",
-        config.nodes,
-        1,
-    ));
-    match config.model {
-        FmuModel::General => {
-            v.push(int(
-                "grid.cells",
-                303,
-                "Cells along the patch length 2a (the step of s)",
-                config.cells,
-                2,
-            ));
-            v.push(Variable {
-                kind: Kind::Boolean,
-                ..var(
-                    "from_steady",
-                    401,
-                    P,
-                    None,
-                    "Start from the steady state at the first input (else the undeformed tire)",
-                    Some(f64::from(u8::from(config.from_steady))),
-                    Role::FromSteady,
-                )
-            });
-        }
-        FmuModel::Steady => {
-            v.push(int(
-                "grid.steps",
-                303,
-                "Sliding steps per line length",
-                config.cells,
-                2,
-            ));
-        }
-    }
-    v
-}
-
 /// Every variable of an FMU of `tire` with `config`, in the description's order (inputs,
 /// outputs, parameters).
 pub fn variables(config: &FmuConfig, tire: &Tire) -> Vec<Variable> {
-    let mut v = inputs(config, tire);
-    v.extend(outputs(config));
-    v.extend(parameters(config, tire));
-    v
+    let kinematic = config.inputs == FmuInputs::Kinematics;
+    let general = config.model == FmuModel::General;
+    let superellipse = matches!(tire.shape, Shape::Superellipse { .. });
+    let inputs: &[Spec] = match kinematic {
+        true => &KINEMATIC_INPUTS,
+        false => &SLIP_INPUTS,
+    };
+    let extra: &[Spec] = if kinematic { &KINEMATIC_OUTPUTS } else { &[] };
+    let params = TIRE_PARAMETERS.iter().filter(|s| match s.4 {
+        Role::Tire("patch.n") => superellipse,
+        Role::FromSteady => false,
+        _ => true,
+    });
+    // The grid, and the general transient's start last.
+    let grid = GRID.iter().filter(|s| match s.0 {
+        "grid.cells" => general,
+        "grid.steps" => !general,
+        _ => true,
+    });
+    let start = TIRE_PARAMETERS
+        .iter()
+        .filter(|s| s.4 == Role::FromSteady && general);
+    inputs
+        .iter()
+        .chain(&OUTPUTS)
+        .chain(extra)
+        .chain(params)
+        .chain(grid)
+        .chain(start)
+        .map(|s| variable(s, config, tire))
+        .collect()
 }
 
 /// `s` with the five XML specials escaped.

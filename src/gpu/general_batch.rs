@@ -319,15 +319,59 @@ impl GpuGeneralBatch {
     }
 
     fn round_chunk(&mut self, ci: usize, plans: &[Vec<[f64; 3]>], init: bool) -> Result<Vec<Row>> {
+        let steps = self.upload_round(ci, plans, init)?;
+        let most = plans.iter().map(Vec::len).max().unwrap_or(0);
+        let (state, waited) = self.passes(ci, &steps, most)?;
         let ch = &self.chunks[ci];
         let ctx = &self.kernel.ctx;
-        let (dev, q) = (&ctx.device, &ctx.queue);
         let p = self.kernel.precision;
         let r = real_bytes(p) as u64;
-        let n = plans.len();
-        let span = ROUND_CELLS + 1;
-        let first = ch.range.start;
-        // The inputs: cell j of tire c at c·span + 1 + j (at 0 for the first round).
+        let (n, span, first) = (plans.len(), ROUND_CELLS + 1, ch.range.start);
+        let rows_bytes = (n * span * ROW) as u64 * r;
+        let mut enc = ctx
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("general batch rows"),
+            });
+        enc.copy_buffer_to_buffer(&ch.out, 4 * n as u64 * r, &ch.staging_rows, 0, rows_bytes);
+        let mut raw: Vec<u8> = Vec::with_capacity(rows_bytes as usize);
+        let (wait, _) = ctx.submit_and_read(enc, &ch.staging_rows, rows_bytes, &mut raw)?;
+        self.kernel.dispatch_seconds += waited + wait;
+        let all = unpack(&raw, p);
+        let mut out = Vec::with_capacity(n);
+        for (c, (st, plan)) in state.chunks(4).zip(plans).enumerate() {
+            let tire = first + c;
+            if st[3] & 2 != 0 || st[1] != steps[2 * c + 1] || st[3] & 1 == 0 {
+                return Err(Error::Gpu(format!(
+                    "tire {tire}: the GPU kernel could not finish its cells (a march cut short); step this batch on the CPU (GeneralBatch)"
+                )));
+            }
+            let j = if init { 0 } else { plan.len() };
+            let v = &all[(c * span + j) * ROW..(c * span + j + 1) * ROW];
+            if (init || !plan.is_empty()) && v.iter().any(|x| !x.is_finite()) {
+                return Err(Error::Gpu(format!(
+                    "tire {tire}: the GPU kernel gave a non-finite row; step this batch on the CPU (GeneralBatch)"
+                )));
+            }
+            out.push(Row {
+                rho: [v[0], v[1]],
+                f: [v[2], v[3]],
+                mz_d: v[4],
+                adhesion: v[5],
+                iterations: v[6] as u32,
+                residual: v[7],
+            });
+        }
+        Ok(out)
+    }
+
+    /// Writes chunk `ci`'s round: each tire's inputs (cell j at c·span + 1 + j; the first
+    /// input at 0 for the first round), its (base, last) pair and the uniform; returns the
+    /// pairs.
+    fn upload_round(&self, ci: usize, plans: &[Vec<[f64; 3]>], init: bool) -> Result<Vec<u32>> {
+        let ch = &self.chunks[ci];
+        let q = &self.kernel.ctx.queue;
+        let (n, span, first) = (plans.len(), ROUND_CELLS + 1, ch.range.start);
         let mut ro = self.shared.clone();
         ro.resize(self.shared.len() + n * span * 3, 0.0);
         let mut steps = Vec::with_capacity(2 * n);
@@ -351,25 +395,32 @@ impl GpuGeneralBatch {
         params.count = n as u32;
         params.state_at = (n * 2 * nodes) as u32;
         params.step_at = (n * (2 * nodes + 4)) as u32;
-        q.write_buffer(&ch.ro, 0, &pack(&ro, p));
-        let state_at = (n * 2 * nodes * 4) as u64;
-        let state_bytes = 16 * n as u64;
-        q.write_buffer(
-            &ch.flags,
-            state_at + state_bytes,
-            bytemuck::cast_slice(&steps),
-        );
+        q.write_buffer(&ch.ro, 0, &pack(&ro, self.kernel.precision));
+        let pairs_at = (n * (2 * nodes + 4) * 4) as u64;
+        q.write_buffer(&ch.flags, pairs_at, bytemuck::cast_slice(&steps));
         q.write_buffer(&self.kernel.params, 0, bytemuck::bytes_of(&params));
+        Ok(steps)
+    }
+
+    /// Passes over chunk `ci` until every tire reached its last cell (`steps`: the pairs)
+    /// or was flagged; `most` cells the longest plan. Returns the 4 u32 of state of each
+    /// tire and the seconds waited.
+    fn passes(&self, ci: usize, steps: &[u32], most: usize) -> Result<(Vec<u32>, f64)> {
+        let ch = &self.chunks[ci];
+        let ctx = &self.kernel.ctx;
+        let n = ch.range.len();
+        let state_at = (n * 2 * self.nodes * 4) as u64;
+        let state_bytes = 16 * n as u64;
         let (gx, gy) = ctx.workgroup_grid(n);
-        let most = plans.iter().map(Vec::len).max().unwrap_or(0);
-        let typical = (params.budget as usize / 6).max(1);
+        let typical = (self.params.budget as usize / 6).max(1);
         let mut group = most.div_ceil(typical) + 1;
-        let mut passes = 0;
-        let mut waited = 0.0;
-        let state = loop {
-            let mut enc = dev.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                label: Some("general batch"),
-            });
+        let (mut passes, mut waited) = (0, 0.0);
+        loop {
+            let mut enc = ctx
+                .device
+                .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                    label: Some("general batch"),
+                });
             {
                 let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
                     label: Some("general batch"),
@@ -393,45 +444,10 @@ impl GpuGeneralBatch {
                 .count();
             // Every pass advances every unfinished tire by a cell at least.
             if left == 0 || passes > most + 1 {
-                break data;
+                return Ok((data, waited));
             }
             group = group.div_ceil(2).max(1);
-        };
-        let rows_bytes = (n * span * ROW) as u64 * r;
-        let mut enc = dev.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-            label: Some("general batch rows"),
-        });
-        enc.copy_buffer_to_buffer(&ch.out, 4 * n as u64 * r, &ch.staging_rows, 0, rows_bytes);
-        let mut raw: Vec<u8> = Vec::with_capacity(rows_bytes as usize);
-        let (wait, _) = ctx.submit_and_read(enc, &ch.staging_rows, rows_bytes, &mut raw)?;
-        self.kernel.dispatch_seconds += waited + wait;
-        let all = unpack(&raw, p);
-        let mut out = Vec::with_capacity(n);
-        for (c, (st, plan)) in state.chunks(4).zip(plans).enumerate() {
-            let tire = first + c;
-            let want = steps[2 * c + 1];
-            if st[3] & 2 != 0 || st[1] != want || st[3] & 1 == 0 {
-                return Err(Error::Gpu(format!(
-                    "tire {tire}: the GPU kernel could not finish its cells (a march cut short); step this batch on the CPU (GeneralBatch)"
-                )));
-            }
-            let j = if init { 0 } else { plan.len() };
-            let v = &all[(c * span + j) * ROW..(c * span + j + 1) * ROW];
-            if (init || !plan.is_empty()) && v.iter().any(|x| !x.is_finite()) {
-                return Err(Error::Gpu(format!(
-                    "tire {tire}: the GPU kernel gave a non-finite row; step this batch on the CPU (GeneralBatch)"
-                )));
-            }
-            out.push(Row {
-                rho: [v[0], v[1]],
-                f: [v[2], v[3]],
-                mz_d: v[4],
-                adhesion: v[5],
-                iterations: v[6] as u32,
-                residual: v[7],
-            });
         }
-        Ok(out)
     }
 }
 
