@@ -649,6 +649,7 @@ fn user_facing_text_points_only_at_files_in_the_repository() {
         "transient",
         "params",
         "info",
+        "fmu",
     ] {
         let mut c = bin();
         if !cmd.is_empty() {
