@@ -205,6 +205,21 @@ pub(crate) fn run(a: &FmuArgs) -> Result<()> {
         },
         platform()
     );
+    if config.model == FmuModel::General {
+        let disc = bristle::steady::Discretization {
+            panels: config.panels,
+            nodes: config.nodes,
+            ..Default::default()
+        };
+        let per_m =
+            bristle::transient::general::estimated_cpu_seconds(&tire, &disc, config.cells, 1.0);
+        let _ = writeln!(
+            err,
+            "bristle: its general transient costs about {per_m:.2} s of one core a metre rolled \
+             ({:.1}x real time at 20 m/s); fewer --cells or --panels trade accuracy for speed",
+            20.0 * per_m,
+        );
+    }
     Ok(())
 }
 
