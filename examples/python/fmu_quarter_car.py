@@ -18,6 +18,7 @@ against time).
 import csv
 import importlib.util
 import pathlib
+import shutil
 import sys
 from typing import Dict, List
 
@@ -41,7 +42,8 @@ class FmuTire:
     def __init__(self, path: str, radius: float, v0: float, v_cy: float = 0.0):
         md = read_model_description(path)
         self.vr = {v.name: v.valueReference for v in md.modelVariables}
-        self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(path),
+        self.unzipdir = extract(path)
+        self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=self.unzipdir,
                              modelIdentifier=md.coSimulation.modelIdentifier, instanceName="tire")
         self.fmu.instantiate()
         self.fmu.setupExperiment(startTime=0.0)
@@ -62,6 +64,7 @@ class FmuTire:
     def close(self):
         self.fmu.terminate()
         self.fmu.freeInstance()
+        shutil.rmtree(self.unzipdir, ignore_errors=True)
 
 
 def main(fmu_path: str, out_dir: pathlib.Path, duration: float = 1.0,
