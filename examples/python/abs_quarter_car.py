@@ -110,15 +110,21 @@ def svg(run: Dict[str, List[float]],
     return "\n".join(parts) + "\n"
 
 
-def main(out_dir: pathlib.Path, duration: float = 1.0) -> Dict[str, List[float]]:
-    run = simulate(duration)
+def write(run: Dict[str, List[float]], out_dir: pathlib.Path, name: str,
+          panels: Sequence[Tuple[str, str, float, float]] = PANELS) -> None:
+    """The run as ``OUT_DIR/NAME.csv`` (a column a series) and ``NAME.svg``."""
     out_dir.mkdir(parents=True, exist_ok=True)
     keys = list(run)
-    with open(out_dir / "abs_quarter_car.csv", "w", newline="") as f:
+    with open(out_dir / f"{name}.csv", "w", newline="") as f:
         wr = csv.writer(f)
         wr.writerow(keys)
         wr.writerows(zip(*(run[k] for k in keys)))
-    (out_dir / "abs_quarter_car.svg").write_text(svg(run))
+    (out_dir / f"{name}.svg").write_text(svg(run, panels))
+
+
+def main(out_dir: pathlib.Path, duration: float = 1.0) -> Dict[str, List[float]]:
+    run = simulate(duration)
+    write(run, out_dir, "abs_quarter_car")
     return run
 
 

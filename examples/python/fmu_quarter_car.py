@@ -15,7 +15,6 @@ Run it: ``python examples/python/fmu_quarter_car.py tire.fmu [OUT_DIR]`` writes
 against time).
 """
 
-import csv
 import importlib.util
 import pathlib
 import shutil
@@ -76,13 +75,7 @@ def main(fmu_path: str, out_dir: pathlib.Path, duration: float = 1.0,
         run = abs_quarter_car.simulate(duration, v0=v0, radius=radius, tire=tire.roll)
     finally:
         tire.close()
-    out_dir.mkdir(parents=True, exist_ok=True)
-    keys = list(run)
-    with open(out_dir / "fmu_quarter_car.csv", "w", newline="") as f:
-        wr = csv.writer(f)
-        wr.writerow(keys)
-        wr.writerows(zip(*(run[k] for k in keys)))
-    (out_dir / "fmu_quarter_car.svg").write_text(abs_quarter_car.svg(run, PANELS))
+    abs_quarter_car.write(run, out_dir, "fmu_quarter_car", PANELS)
     return run
 
 

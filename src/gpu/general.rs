@@ -248,6 +248,37 @@ impl GeneralKernel {
         format!("{} ({}, {}, {p})", a.name, a.backend, a.device_type)
     }
 
+    /// The bind group of the kernel's uniforms and the four storage buffers: the inputs
+    /// (read-only), the field, the flags and state, the rows.
+    pub(super) fn bind_group(
+        &self,
+        ro: &wgpu::Buffer,
+        field: &wgpu::Buffer,
+        flags: &wgpu::Buffer,
+        out: &wgpu::Buffer,
+    ) -> wgpu::BindGroup {
+        fn entry(binding: u32, buffer: &wgpu::Buffer) -> wgpu::BindGroupEntry<'_> {
+            wgpu::BindGroupEntry {
+                binding,
+                resource: buffer.as_entire_binding(),
+            }
+        }
+        self.ctx
+            .device
+            .create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("general"),
+                layout: &self.layout,
+                entries: &[
+                    entry(0, &self.params),
+                    entry(1, ro),
+                    entry(2, field),
+                    entry(3, flags),
+                    entry(4, out),
+                    entry(5, &self.tire),
+                ],
+            })
+    }
+
     /// Writes `tire` (on the grid `lay`) into the tire uniform; returns the shared part of
     /// the read-only buffer: the lines, then τ.
     pub(super) fn upload(&self, tire: &Tire, lay: &general::Layout) -> Vec<f64> {
@@ -453,24 +484,7 @@ impl GeneralKernel {
         let staging_state = mk("general state", state_bytes, U::MAP_READ | U::COPY_DST);
         let staging = mk("general staging", rows_bytes, U::MAP_READ | U::COPY_DST);
         q.write_buffer(&ro_buf, 0, &ro_bytes);
-        fn entry(binding: u32, buffer: &wgpu::Buffer) -> wgpu::BindGroupEntry<'_> {
-            wgpu::BindGroupEntry {
-                binding,
-                resource: buffer.as_entire_binding(),
-            }
-        }
-        let bind = dev.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("general"),
-            layout: &self.layout,
-            entries: &[
-                entry(0, &self.params),
-                entry(1, &ro_buf),
-                entry(2, &field),
-                entry(3, &flags),
-                entry(4, &out),
-                entry(5, &self.tire),
-            ],
-        });
+        let bind = self.bind_group(&ro_buf, &field, &flags, &out);
         let (gx, gy) = self.ctx.workgroup_grid(drives.len());
         // Passes in groups: the first group as many as a typical run needs (about six
         // evaluations a step), then more until every case is done. Every pass advances

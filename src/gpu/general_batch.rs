@@ -202,24 +202,7 @@ impl GpuGeneralBatch {
             n * rows * ROW as u64 * r,
             U::MAP_READ | U::COPY_DST,
         );
-        fn entry(binding: u32, buffer: &wgpu::Buffer) -> wgpu::BindGroupEntry<'_> {
-            wgpu::BindGroupEntry {
-                binding,
-                resource: buffer.as_entire_binding(),
-            }
-        }
-        let bind = dev.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("general batch"),
-            layout: &self.kernel.layout,
-            entries: &[
-                entry(0, &self.kernel.params),
-                entry(1, &ro),
-                entry(2, &field),
-                entry(3, &flags),
-                entry(4, &out),
-                entry(5, &self.kernel.tire),
-            ],
-        });
+        let bind = self.kernel.bind_group(&ro, &field, &flags, &out);
         Chunk {
             range,
             ro,
