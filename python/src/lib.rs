@@ -1361,6 +1361,17 @@ fn slips_of(
     Ok((0..sx.len()).map(|i| [sx[i], sy[i], phi[i]]).collect())
 }
 
+/// A batch step's distances and slips, checked for one length of sx, sy, phi.
+fn step_inputs(
+    ds: &PyReadonlyArray1<'_, f64>,
+    sx: &PyReadonlyArray1<'_, f64>,
+    sy: &PyReadonlyArray1<'_, f64>,
+    phi: &PyReadonlyArray1<'_, f64>,
+) -> PyResult<(Vec<f64>, Vec<[f64; 3]>)> {
+    let slips = slips_of(sx, sy, phi)?;
+    Ok((ds.as_slice()?.to_vec(), slips))
+}
+
 #[pymethods]
 impl GeneralTires {
     #[new]
@@ -1397,8 +1408,7 @@ impl GeneralTires {
         sy: PyReadonlyArray1<'_, f64>,
         phi: PyReadonlyArray1<'_, f64>,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let slips = slips_of(&sx, &sy, &phi)?;
-        let ds = ds.as_slice()?.to_vec();
+        let (ds, slips) = step_inputs(&ds, &sx, &sy, &phi)?;
         let batch = &mut self.inner;
         let outs = py.detach(|| batch.step(&ds, &slips)).map_err(py_err)?;
         general_columns(py, &outs)
@@ -1485,8 +1495,7 @@ impl GpuGeneralTires {
         sy: PyReadonlyArray1<'_, f64>,
         phi: PyReadonlyArray1<'_, f64>,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let slips = slips_of(&sx, &sy, &phi)?;
-        let ds = ds.as_slice()?.to_vec();
+        let (ds, slips) = step_inputs(&ds, &sx, &sy, &phi)?;
         let outs = self.inner.step(&ds, &slips).map_err(py_err)?;
         general_columns(py, &outs)
     }

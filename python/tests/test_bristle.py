@@ -394,13 +394,18 @@ def test_the_gil_is_released_while_solving():
     assert len(inside) >= 10, (len(inside), t1 - t0)
 
 
-def test_gpu_engine_agrees_with_the_cpu():
+def _gpu_or_skip():
+    """Skips the test where wgpu finds no adapter (fails instead with BRISTLE_REQUIRE_GPU=1)."""
     try:
         bristle.engine_info("gpu")
     except ValueError as e:
         if NEEDS_GPU:
             raise
         pytest.skip(f"no GPU adapter: {e}")
+
+
+def test_gpu_engine_agrees_with_the_cpu():
+    _gpu_or_skip()
     rng = np.random.default_rng(7)
     sx = rng.uniform(-0.4, 0.4, 400)
     sy = rng.uniform(-0.4, 0.4, 400)
@@ -583,12 +588,7 @@ def test_the_abs_quarter_car_example_runs(tmp_path):
 def test_general_tires_on_the_gpu_step_like_the_cpu_batch():
     """GeneralTires(engine="gpu"): the f64 kernel's steps are the CPU batch's to the rounding
     of the sums; copy() and tire(i) name the CPU engine; a bad input names the tire."""
-    try:
-        bristle.engine_info("gpu")
-    except ValueError as e:
-        if NEEDS_GPU:
-            raise
-        pytest.skip(f"no GPU adapter: {e}")
+    _gpu_or_skip()
     tire = bristle.Tire()
     n = 12
     rng = np.random.default_rng(30)

@@ -93,6 +93,32 @@ pub fn slips_from_kinematics(tire: &Tire, v_low: f64, k: [f64; 5]) -> ([f64; 3],
     (slip, v_r, v_eff)
 }
 
+/// A model's refusal as the FMU's message: a slip input named by its FMU variable
+/// (`sigma_x`, `sigma_y`, `phi`) instead of the library's `sx`, `sy`, `phi (1/m)`.
+fn slip_message(e: crate::Error) -> String {
+    match e {
+        crate::Error::InvalidInput {
+            name,
+            value,
+            allowed,
+        } => {
+            let name = match name.as_str() {
+                "sx" => "sigma_x".to_string(),
+                "sy" => "sigma_y".to_string(),
+                n if n.starts_with("phi") => "phi".to_string(),
+                _ => name,
+            };
+            crate::Error::InvalidInput {
+                name,
+                value,
+                allowed,
+            }
+            .to_string()
+        }
+        e => e.to_string(),
+    }
+}
+
 impl Instance {
     /// An instance of the FMU written with `config` for the tire of the parameter file
     /// `params` (its text, as in the FMU's resources); refused for a file that does not
@@ -454,17 +480,16 @@ impl Instance {
                 "currentCommunicationPoint = {t}: allowed a finite time"
             ));
         }
-        let tire = self.sim_tire().clone();
-        let (slip, v_r, v_eff) = self.inputs_now(&tire)?;
+        let (slip, v_r, v_eff) = self.inputs_now(self.sim_tire())?;
         let ds = v_eff * dt;
         match self.sim.as_mut() {
             Some(Sim::General(state)) => {
-                let o = state.step(ds, slip).map_err(|e| e.to_string())?;
+                let o = state.step(ds, slip).map_err(slip_message)?;
                 self.publish_general(&o, slip, v_r);
             }
             Some(Sim::Steady { tire, disc, s }) => {
-                let sl = Slip::checked(slip[0], slip[1], slip[2]).map_err(|e| e.to_string())?;
-                let r = crate::steady::solve(tire, &sl, disc).map_err(|e| e.to_string())?;
+                let sl = Slip::checked(slip[0], slip[1], slip[2]).map_err(slip_message)?;
+                let r = crate::steady::solve(tire, &sl, disc).map_err(slip_message)?;
                 *s += ds;
                 let s = *s;
                 self.publish_steady(&r, slip, v_r, s);

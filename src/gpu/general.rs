@@ -248,6 +248,63 @@ impl GeneralKernel {
         format!("{} ({}, {}, {p})", a.name, a.backend, a.device_type)
     }
 
+    /// Passes over the `n` cases of `bind` in groups until none is left unfinished (`short(c,
+    /// state)`: case c's 4 u32 of state still short of its last step; a flagged case is done): the
+    /// first group as many as a typical run of `steps` steps needs (about six evaluations a
+    /// step of the pass's `budget`), then halving. Every pass advances every unfinished case by
+    /// a step at least, so `steps` + 1 passes always suffice. `bufs` are the flag buffer,
+    /// whose state starts at `state_at` bytes, and its staging copy. Returns the states and
+    /// the seconds waited.
+    pub(super) fn passes(
+        &self,
+        bind: &wgpu::BindGroup,
+        n: usize,
+        [flags, staging]: [&wgpu::Buffer; 2],
+        state_at: u64,
+        (steps, budget): (usize, u32),
+        short: impl Fn(usize, &[u32]) -> bool,
+    ) -> Result<(Vec<u32>, f64)> {
+        let (gx, gy) = self.ctx.workgroup_grid(n);
+        let mut group = steps.div_ceil((budget as usize / 6).max(1)) + 1;
+        let state_bytes = 16 * n as u64;
+        let (mut passes, mut waited) = (0, 0.0);
+        loop {
+            let mut enc = self
+                .ctx
+                .device
+                .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                    label: Some("general"),
+                });
+            {
+                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                    label: Some("general"),
+                    timestamp_writes: None,
+                });
+                pass.set_pipeline(&self.pipeline);
+                pass.set_bind_group(0, bind, &[]);
+                for _ in 0..group {
+                    pass.dispatch_workgroups(gx, gy, 1);
+                }
+            }
+            passes += group;
+            enc.copy_buffer_to_buffer(flags, state_at, staging, 0, state_bytes);
+            let mut data: Vec<u32> = Vec::with_capacity(4 * n);
+            let (wait, _) = self
+                .ctx
+                .submit_and_read(enc, staging, state_bytes, &mut data)?;
+            waited += wait;
+            let left = data
+                .chunks(4)
+                .enumerate()
+                .filter(|(c, s)| short(*c, s) && s[3] & 2 == 0)
+                .count();
+            if left == 0 || passes > steps {
+                return Ok((data, waited));
+            }
+            group = group.div_ceil(2).max(1);
+        }
+    }
+
     /// The bind group of the kernel's uniforms and the four storage buffers: the inputs
     /// (read-only), the field, the flags and state, the rows.
     pub(super) fn bind_group(
@@ -485,11 +542,6 @@ impl GeneralKernel {
         let staging = mk("general staging", rows_bytes, U::MAP_READ | U::COPY_DST);
         q.write_buffer(&ro_buf, 0, &ro_bytes);
         let bind = self.bind_group(&ro_buf, &field, &flags, &out);
-        let (gx, gy) = self.ctx.workgroup_grid(drives.len());
-        // Passes in groups: the first group as many as a typical run needs (about six
-        // evaluations a step), then more until every case is done. Every pass advances
-        // every unfinished case by at least one step, so `steps` passes always suffice.
-        let typical = (params.budget as usize / 6).max(1);
         let mut stops: Vec<usize> = snap_steps.to_vec();
         stops.push(steps);
         stops.sort_unstable();
@@ -502,39 +554,17 @@ impl GeneralKernel {
             let mut pp = *params;
             pp.stop = stop as u32;
             q.write_buffer(&self.params, 0, bytemuck::bytes_of(&pp));
-            let mut group = (stop - done).div_ceil(typical) + 1;
-            let mut passes = 0;
-            state = loop {
-                let mut enc = dev.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                    label: Some("general"),
-                });
-                {
-                    let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                        label: Some("general"),
-                        timestamp_writes: None,
-                    });
-                    pass.set_pipeline(&self.pipeline);
-                    pass.set_bind_group(0, &bind, &[]);
-                    for _ in 0..group {
-                        pass.dispatch_workgroups(gx, gy, 1);
-                    }
-                }
-                passes += group;
-                enc.copy_buffer_to_buffer(&flags, state_at, &staging_state, 0, state_bytes);
-                let mut data: Vec<u32> = Vec::with_capacity(4 * drives.len());
-                let (wait, _) =
-                    self.ctx
-                        .submit_and_read(enc, &staging_state, state_bytes, &mut data)?;
-                self.dispatch_seconds += wait;
-                let left = data
-                    .chunks(4)
-                    .filter(|s| (s[1] as usize) < stop && s[3] & 2 == 0)
-                    .count();
-                if left == 0 || passes > stop - done {
-                    break data;
-                }
-                group = group.div_ceil(2).max(1);
-            };
+            let wanted = |_: usize, s: &[u32]| (s[1] as usize) < stop;
+            let (data, wait) = self.passes(
+                &bind,
+                drives.len(),
+                [&flags, &staging_state],
+                state_at,
+                (stop - done, params.budget),
+                wanted,
+            )?;
+            self.dispatch_seconds += wait;
+            state = data;
             done = stop;
             // The field after `stop` steps is copy stop mod 2 of each case: e then the
             // flags of every case into one staging buffer, one readback for every snapshot

@@ -203,6 +203,8 @@ impl GpuGeneralBatch {
             U::MAP_READ | U::COPY_DST,
         );
         let bind = self.kernel.bind_group(&ro, &field, &flags, &out);
+        let q = &self.kernel.ctx.queue;
+        q.write_buffer(&ro, 0, &pack(&self.shared, self.kernel.precision));
         Chunk {
             range,
             ro,
@@ -304,12 +306,21 @@ impl GpuGeneralBatch {
     fn round_chunk(&mut self, ci: usize, plans: &[Vec<[f64; 3]>], init: bool) -> Result<Vec<Row>> {
         let steps = self.upload_round(ci, plans, init)?;
         let most = plans.iter().map(Vec::len).max().unwrap_or(0);
-        let (state, waited) = self.passes(ci, &steps, most)?;
         let ch = &self.chunks[ci];
+        let n = plans.len();
+        let state_at = (n * 2 * self.nodes * 4) as u64;
+        let (state, waited) = self.kernel.passes(
+            &ch.bind,
+            n,
+            [&ch.flags, &ch.staging_state],
+            state_at,
+            (most + 1, self.params.budget),
+            |c, st| st[1] < steps[2 * c + 1],
+        )?;
         let ctx = &self.kernel.ctx;
         let p = self.kernel.precision;
         let r = real_bytes(p) as u64;
-        let (n, span, first) = (plans.len(), ROUND_CELLS + 1, ch.range.start);
+        let (span, first) = (ROUND_CELLS + 1, ch.range.start);
         let rows_bytes = (n * span * ROW) as u64 * r;
         let mut enc = ctx
             .device
@@ -348,20 +359,20 @@ impl GpuGeneralBatch {
         Ok(out)
     }
 
-    /// Writes chunk `ci`'s round: each tire's inputs (cell j at c·span + 1 + j; the first
-    /// input at 0 for the first round), its (base, last) pair and the uniform; returns the
-    /// pairs.
+    /// Writes chunk `ci`'s round: each tire's inputs (cell j at c·span + 1 + j after the
+    /// shared part; the first input at 0 for the first round), its (base, last) pair and the
+    /// uniform; returns the pairs.
     fn upload_round(&self, ci: usize, plans: &[Vec<[f64; 3]>], init: bool) -> Result<Vec<u32>> {
         let ch = &self.chunks[ci];
         let q = &self.kernel.ctx.queue;
         let (n, span, first) = (plans.len(), ROUND_CELLS + 1, ch.range.start);
-        let mut ro = self.shared.clone();
-        ro.resize(self.shared.len() + n * span * 3, 0.0);
+        // Only the inputs: the shared part (the lines, τ) went in with the buffer.
+        let mut drive = vec![0.0; n * span * 3];
         let mut steps = Vec::with_capacity(2 * n);
         for (c, plan) in plans.iter().enumerate() {
-            let at = self.shared.len() + c * span * 3 + if init { 0 } else { 3 };
+            let at = c * span * 3 + if init { 0 } else { 3 };
             for (j, v) in plan.iter().enumerate() {
-                ro[at + 3 * j..at + 3 * j + 3].copy_from_slice(v);
+                drive[at + 3 * j..at + 3 * j + 3].copy_from_slice(v);
             }
             let base = self.k[first + c];
             let last = base + if init { 0 } else { plan.len() };
@@ -378,59 +389,13 @@ impl GpuGeneralBatch {
         params.count = n as u32;
         params.state_at = (n * 2 * nodes) as u32;
         params.step_at = (n * (2 * nodes + 4)) as u32;
-        q.write_buffer(&ch.ro, 0, &pack(&ro, self.kernel.precision));
+        let p = self.kernel.precision;
+        let drive_at = (self.shared.len() * real_bytes(p)) as u64;
+        q.write_buffer(&ch.ro, drive_at, &pack(&drive, p));
         let pairs_at = (n * (2 * nodes + 4) * 4) as u64;
         q.write_buffer(&ch.flags, pairs_at, bytemuck::cast_slice(&steps));
         q.write_buffer(&self.kernel.params, 0, bytemuck::bytes_of(&params));
         Ok(steps)
-    }
-
-    /// Passes over chunk `ci` until every tire reached its last cell (`steps`: the pairs)
-    /// or was flagged; `most` cells the longest plan. Returns the 4 u32 of state of each
-    /// tire and the seconds waited.
-    fn passes(&self, ci: usize, steps: &[u32], most: usize) -> Result<(Vec<u32>, f64)> {
-        let ch = &self.chunks[ci];
-        let ctx = &self.kernel.ctx;
-        let n = ch.range.len();
-        let state_at = (n * 2 * self.nodes * 4) as u64;
-        let state_bytes = 16 * n as u64;
-        let (gx, gy) = ctx.workgroup_grid(n);
-        let typical = (self.params.budget as usize / 6).max(1);
-        let mut group = most.div_ceil(typical) + 1;
-        let (mut passes, mut waited) = (0, 0.0);
-        loop {
-            let mut enc = ctx
-                .device
-                .create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                    label: Some("general batch"),
-                });
-            {
-                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                    label: Some("general batch"),
-                    timestamp_writes: None,
-                });
-                pass.set_pipeline(&self.kernel.pipeline);
-                pass.set_bind_group(0, &ch.bind, &[]);
-                for _ in 0..group {
-                    pass.dispatch_workgroups(gx, gy, 1);
-                }
-            }
-            passes += group;
-            enc.copy_buffer_to_buffer(&ch.flags, state_at, &ch.staging_state, 0, state_bytes);
-            let mut data: Vec<u32> = Vec::with_capacity(4 * n);
-            let (wait, _) = ctx.submit_and_read(enc, &ch.staging_state, state_bytes, &mut data)?;
-            waited += wait;
-            let left = data
-                .chunks(4)
-                .zip(steps.chunks(2))
-                .filter(|(s, b)| s[1] < b[1] && s[3] & 2 == 0)
-                .count();
-            // Every pass advances every unfinished tire by a cell at least.
-            if left == 0 || passes > most + 1 {
-                return Ok((data, waited));
-            }
-            group = group.div_ceil(2).max(1);
-        }
     }
 }
 
