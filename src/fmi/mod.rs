@@ -709,17 +709,11 @@ fn variable_xml(out: &mut String, v: &Variable) {
     out.push_str("/>\n    </ScalarVariable>\n");
 }
 
-/// 64-bit FNV-1a of `bytes`.
-fn fnv1a(bytes: &[u8], seed: u64) -> u64 {
-    bytes.iter().fold(seed, |h, &b| {
-        (h ^ u64::from(b)).wrapping_mul(0x100_0000_01b3)
-    })
-}
-
 /// A GUID made of the hash of `text`: the same description gives the same GUID.
 fn guid_of(text: &str) -> String {
-    let a = fnv1a(text.as_bytes(), 0xcbf2_9ce4_8422_2325);
-    let b = fnv1a(text.as_bytes(), a ^ 0x9e37_79b9_7f4a_7c15);
+    use crate::io::output::{fnv1a, FNV1A_OFFSET};
+    let a = fnv1a(FNV1A_OFFSET, text.as_bytes());
+    let b = fnv1a(a ^ 0x9e37_79b9_7f4a_7c15, text.as_bytes());
     format!(
         "{{{:08x}-{:04x}-{:04x}-{:04x}-{:012x}}}",
         a >> 32,
