@@ -361,7 +361,8 @@ fn relax_half_angle(s: vec2<real>, u: vec2<real>, e: real) -> vec2<real> {
     let up = vec2<real>(-u.y, u.x);
     if (abs(t) > BIG_T_R) { return -u + up * (2.0 / t); }
     let t2 = t * t;
-    let r = u * ((1.0 - t2) / (1.0 + t2)) + up * (2.0 * t / (1.0 + t2));
+    let inv = 1.0 / (1.0 + t2);
+    let r = u * ((1.0 - t2) * inv) + up * (2.0 * t * inv);
     // |r| = 1 up to rounding: one Newton step for 1/|r| (as the CPU).
     return r * (1.5 - 0.5 * dot(r, r));
 }
@@ -413,11 +414,12 @@ fn advance_dt(c: Ctx, st: Slide, un: real, un1: real, dt: real) -> Slide {
                 g = 0.5 - 1.0 / cc;
             }
         }
-        let beta = c.ph * l.x / (ln * ln);
+        let il = 1.0 / ln;
+        let beta = c.ph * l.x * (il * il);
         let psi = beta * (un - un1) * g;
         let cp = cos_r(psi);
         let sp = sin_r(psi);
-        let u0 = l / ln;
+        let u0 = l * il;
         let u = vec2<real>(u0.x * cp - u0.y * sp, u0.x * sp + u0.y * cp);
         out.s = relax_half_angle(st.s, u, e);
         return out;

@@ -101,7 +101,7 @@ pub(crate) struct Common {
     #[arg(long, value_name = "T", allow_hyphen_values = true)]
     pub(crate) tol: Option<f64>,
     /// Skip the error estimate (err_est, err_est_mz left empty): saves its two companions,
-    /// 0.6–1.6× the time of a solve; not with --tol.
+    /// 0.3–1.2× the time of a solve; not with --tol.
     #[arg(long = "no-estimate")]
     pub(crate) no_estimate: bool,
     /// Sliding model of the steady state: exact (11.62), fictitious-linear (11.69),

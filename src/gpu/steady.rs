@@ -228,7 +228,7 @@ pub struct GpuResult {
     pub splits: u32,
     /// The error estimate's companions (`patch::companions`), each (F_x, F_y, M_z^D) in
     /// N, N, N·m: the same lines at the march companion's steps, and the lines companion's
-    /// pieces (the solution's edges on half the uniform panels) at the same steps. A closed
+    /// pieces (the solution's edges on half the uniform panels) at those steps too. A closed
     /// form (φ = 0, isotropic; not the rectangle) has its companion with half the Gauss nodes
     /// first. Without the estimate, both are the solution's forces.
     pub companions: [[f64; 3]; 2],
@@ -659,11 +659,11 @@ pub const MAX_DISPATCH_WORK: f64 = (1u64 << 30) as f64;
 
 /// A slip point's estimated work, line steps: its uniform lines times the sliding steps; a
 /// spinning point three times that for its zone-change searches; a closed-form point (φ = 0,
-/// isotropic) the lines of its closed form. With the error estimate, a marched point twice
-/// that (its companions: the same lines at half the steps, the half-panel pieces at the
-/// steps).
+/// isotropic) the lines of its closed form. With the error estimate, a marched point 1.75
+/// times that (its companions: the same lines at half the steps, the half-panel pieces at
+/// half the steps).
 pub fn point_work(tire: &Tire, disc: &Discretization, s: &Slip) -> f64 {
-    let companions = if disc.estimate { 2.0 } else { 1.0 };
+    let companions = if disc.estimate { 1.75 } else { 1.0 };
     let march = companions * (disc.panels * disc.nodes * disc.steps.max(1)) as f64;
     if crate::steady::patch::has_closed_form(tire, s) {
         2.0 * disc.nodes.max(12) as f64
@@ -764,6 +764,7 @@ fn dispatch_params(tire: &Tire, disc: &Discretization, cf: usize, n: usize) -> V
         GpuParams64 {
             mode: 2,
             write_edges: 0,
+            steps: companions.1 .0.steps as u32,
             ..p
         },
     ]

@@ -343,7 +343,8 @@ impl Ctx<'_> {
                 // The target direction θ_λ moves along the step (dθ_λ/dξ = φ λx/|λ|²):
                 // relax towards the lagged target of the linearized problem,
                 // θ_λ(mid) + β h g(C), g = 1/2 − 1/C + 1/(e^C − 1) (0 when C → 0, 1/2 when C → ∞).
-                let beta = self.l.phi * lam.x / (ln * ln);
+                let il = 1.0 / ln;
+                let beta = self.l.phi * lam.x * (il * il);
                 // g by its Bernoulli series below 1 (no cancellation; truncation < 6e-13 at
                 // C = 1), above from e = exp(−C) already at hand: 1/(e^C − 1) = e/(1 − e).
                 let g = if c < 1.0 {
@@ -367,7 +368,7 @@ impl Ctx<'_> {
                 } else {
                     psi.sin_cos()
                 };
-                let u0 = lam / ln;
+                let u0 = lam * il;
                 let u = V2::new(u0.x * cp - u0.y * sp, u0.x * sp + u0.y * cp);
                 Slide {
                     s: relax_half_angle(st.s, u, e),
@@ -726,10 +727,23 @@ impl Ctx<'_> {
         let mut f = sa * (-mu1 * w0);
         let mut m = -mu1 * w1 * sa.y;
         let half = 0.5 * (va - vb);
-        let mid = 0.5 * (va + vb);
         let dl = vb - va;
+        // u = tanh(v) at the Gauss points v_mid + half·g, from the ends' u = x/x0 without a
+        // tanh each: tanh(v_mid) = (u_a + u_b)/(1 + u_a u_b + √((1 − u_a²)(1 − u_b²))) and
+        // tanh(v_mid ± d) = (t_m ± t_d)/(1 ± t_m t_d) with t_d = tanh(half·√(3/5)).
+        let (ua, ub) = (xa / x0, xb / x0);
+        let qa = ((x0 - xa) * (x0 + xa)) * i2;
+        let qb = ((x0 - xb) * (x0 + xb)) * i2;
+        let tmid = (ua + ub) / (1.0 + ua * ub + (qa * qb).sqrt());
+        let td = tanh_small(half * GL3_X[2]);
+        // GL3_X = (−g, 0, g).
+        let us = [
+            (tmid - td) / (1.0 - tmid * td),
+            tmid,
+            (tmid + td) / (1.0 + tmid * td),
+        ];
         for g in 0..3 {
-            let u = (mid + half * GL3_X[g]).tanh();
+            let u = us[g];
             let [_, h10, h01, h11] = hermite_basis(0.5 * (1.0 - GL3_X[g]));
             let ds = da * (h10 * dl) + (sb - sa) * h01 + db * (h11 * dl);
             let q = 1.0 - u * u;
@@ -797,6 +811,18 @@ struct Step {
 struct Part {
     f: V2,
     xty: f64,
+}
+
+/// tanh(z), by its Taylor series to z⁹ where |z| < 0.05 (truncation below 1e-15 relative).
+#[inline]
+fn tanh_small(z: f64) -> f64 {
+    if z.abs() < 0.05 {
+        let z2 = z * z;
+        z * (1.0
+            - z2 * (1.0 / 3.0 - z2 * (2.0 / 15.0 - z2 * (17.0 / 315.0 - z2 * (62.0 / 2835.0)))))
+    } else {
+        z.tanh()
+    }
 }
 
 /// The cubic Hermite basis (h00, h10, h01, h11) at w ∈ [0, 1] (values at 0 and 1, slopes
@@ -885,8 +911,9 @@ fn relax_half_angle(s: V2, u: V2, e: f64) -> V2 {
         return -u + up * (2.0 / t);
     }
     let t2 = t * t;
-    let cd = (1.0 - t2) / (1.0 + t2);
-    let sd = 2.0 * t / (1.0 + t2);
+    let inv = 1.0 / (1.0 + t2);
+    let cd = (1.0 - t2) * inv;
+    let sd = 2.0 * t * inv;
     let r = u * cd + up * sd;
     // |r| = 1 up to rounding (cd² + sd² = 1, u ⟂ up unit): one Newton step for 1/|r| instead
     // of a square root and a division (the hot spot of the march).

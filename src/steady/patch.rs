@@ -37,7 +37,7 @@ pub struct Discretization {
     /// [`MAX_TOL_PANELS`]) are reached. Allowed 1e-9 to 0.1.
     pub tol: Option<f64>,
     /// Whether to estimate the discretization error (`err_est`; default true). Off
-    /// (`--no-estimate`) saves the estimate's two companions, 0.6–1.6× a solve, for sweeps
+    /// (`--no-estimate`) saves the estimate's two companions, 0.3–1.2× a solve, for sweeps
     /// that do not need it; `tol` needs it.
     pub estimate: bool,
 }
@@ -320,13 +320,15 @@ pub(crate) fn estimate_parts(
 }
 
 /// The two companions of the error estimate, each with the factor its difference is scaled
-/// by: the same lines at half the steps (twice the steps where there is one), and half the
-/// panels (two where there is one) at the same steps. The march is third order and at least
-/// second near the edges, the lines at least second order once split at the jumps and the
-/// kink: a difference over 3 bounds the error of the finer (over 4/3 times it where the
-/// companion is the finer). The lines' companion keeps the steps: the march's error jumps in
-/// y where a zone's step count changes, and at half the steps those jumps would pass for a
-/// quadrature error.
+/// by: the same lines at half the steps (twice the steps where there is one), the march's
+/// companion; and half the panels (two where there is one) at the march companion's steps,
+/// the lines' companion, compared with the march's companion. The march is third order and
+/// at least second near the edges, the lines at least second order once split at the jumps
+/// and the kink: a difference over 3 bounds the error of the finer (over 4/3 times it where
+/// the companion is the finer). The lines' companion shares the march companion's steps, so
+/// that the two differ only in the lines (a zone's step count changes along y alike in
+/// both); it costs a quarter of a solve instead of a half (the validation set's estimate is
+/// as good: tests/validation.rs).
 pub(crate) fn companions(disc: &Discretization) -> ((Discretization, f64), (Discretization, f64)) {
     let (steps, step_scale) = if disc.steps >= 2 {
         (disc.steps / 2, 1.0 / 3.0)
@@ -340,12 +342,13 @@ pub(crate) fn companions(disc: &Discretization) -> ((Discretization, f64), (Disc
     };
     let plain = Discretization { tol: None, ..*disc };
     let same = Discretization { steps, ..plain };
-    let half = Discretization { panels, ..plain };
+    let half = Discretization { panels, ..same };
     ((same, step_scale), (half, line_scale))
 }
 
 /// The error estimates of (F_x, F_y, M_z^D) from a solution and its two companions (see
-/// [`companions`]): (march part, lines part), each |solution − companion| times its scale.
+/// [`companions`]): (march part, lines part): |solution − march companion| and |march
+/// companion − lines companion|, each times its scale.
 pub(crate) fn companion_errors(
     fine: [f64; 3],
     same_lines: [f64; 3],
@@ -354,7 +357,7 @@ pub(crate) fn companion_errors(
 ) -> ([f64; 3], [f64; 3]) {
     (
         [0, 1, 2].map(|k| (fine[k] - same_lines[k]).abs() * scales.0),
-        [0, 1, 2].map(|k| (fine[k] - half_panels[k]).abs() * scales.1),
+        [0, 1, 2].map(|k| (same_lines[k] - half_panels[k]).abs() * scales.1),
     )
 }
 
@@ -673,6 +676,7 @@ fn spin_centre(tire: &Tire, slip: &Slip, map: &Map) -> Option<f64> {
     (v < map.hi).then_some(if yc < 0.0 { -v } else { v })
 }
 
+#[derive(Clone, Copy)]
 struct Sample {
     v: f64,
     w: f64,
@@ -849,8 +853,9 @@ impl Marcher<'_> {
         })
     }
 
-    /// The lines companion (half the uniform panels, the split points kept, at the same
-    /// steps) of the sums `sums` over `edges` and `samples`.
+    /// The lines companion (half the uniform panels, the split points kept, on
+    /// `half_panels`) of the sums `sums` over `edges` and `samples` (the march companion's
+    /// lines, solved on `half_panels`' steps).
     fn half_panel_sums(
         &mut self,
         half_panels: &Discretization,
@@ -948,11 +953,18 @@ fn marched_patch(tire: &Tire, slip: &Slip, disc: &Discretization) -> PatchSums {
         };
     }
     // Error estimates, from the two companions (see `companions`): the same lines at half
-    // the steps, and half the uniform panels (the split points kept) at the same steps.
+    // the steps, and half the uniform panels (the split points kept) at those steps.
     let ((coarse, step_scale), (half_panels, line_scale)) = companions(disc);
-    let same_lines = mirrored_sum(&samples, |s| mr.term_at(&coarse, s.y, s.w * s.j));
+    let coarse_samples: Vec<Sample> = samples
+        .iter()
+        .map(|s| Sample {
+            f: solve_line(&make_line(tire, slip, &coarse, s.y), &mut NoObserver),
+            ..*s
+        })
+        .collect();
     mr.lines += samples.len();
-    let half_lines = mr.half_panel_sums(&half_panels, &edges, &samples, sums);
+    let same_lines = mirrored_sum(&coarse_samples, Marcher::term);
+    let half_lines = mr.half_panel_sums(&half_panels, &edges, &coarse_samples, same_lines);
     let three = |a: [f64; 4]| [a[0], a[1], a[2]];
     let (err_steps, err_lines) = companion_errors(
         [fx, fy, mz],
