@@ -3,7 +3,7 @@
 mod common;
 
 use common::cli::{run_in as in_dir, stderr, words};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Output;
 
 fn bristle(args: &[&str]) -> Output {
@@ -17,7 +17,7 @@ fn ok_in(dir: &Path, line: &str) -> Output {
     o
 }
 
-fn tmpdir(name: &str) -> PathBuf {
+fn tmpdir(name: &str) -> common::cli::TestDir {
     common::cli::tmpdir("cli", name)
 }
 

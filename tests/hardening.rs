@@ -5,10 +5,10 @@
 mod common;
 
 use common::cli::{bin, run_in, stderr as err, words};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Output, Stdio};
 
-fn tmpdir(name: &str) -> PathBuf {
+fn tmpdir(name: &str) -> common::cli::TestDir {
     common::cli::tmpdir("hard", name)
 }
 

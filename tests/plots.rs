@@ -8,11 +8,11 @@ mod common;
 
 use roxmltree::{Document, Node};
 use std::collections::BTreeSet;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// Runs `bristle surface` on the CPU engine with the grid `sx`, `sy`, `phi`; returns the
 /// plot directory.
-fn plots(name: &str, sx: &str, sy: &str, phi: &str) -> PathBuf {
+fn plots(name: &str, sx: &str, sy: &str, phi: &str) -> common::cli::TestDir {
     let d = common::cli::tmpdir("plots", name);
     let o = common::cli::run_in(
         &d,
@@ -22,7 +22,7 @@ fn plots(name: &str, sx: &str, sy: &str, phi: &str) -> PathBuf {
         ],
     );
     assert!(o.status.success(), "{}", common::cli::stderr(&o));
-    d.join("s_plots")
+    d.into_sub("s_plots")
 }
 
 const GRIDS: [(&str, &str, &str, &str); 4] = [

@@ -9,7 +9,7 @@ use common::cli::words;
 
 use std::path::{Path, PathBuf};
 
-fn tmpdir(name: &str) -> PathBuf {
+fn tmpdir(name: &str) -> common::cli::TestDir {
     common::cli::tmpdir("report", name)
 }
 

@@ -3,7 +3,7 @@
 mod common;
 
 use common::cli::{stderr, words};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Output;
 
 fn bristle_in(dir: &Path, args: &[&str], env: &[(&str, &str)]) -> Output {
@@ -15,7 +15,7 @@ fn bristle_in(dir: &Path, args: &[&str], env: &[(&str, &str)]) -> Output {
     c.output().expect("run bristle")
 }
 
-fn tmpdir(name: &str) -> PathBuf {
+fn tmpdir(name: &str) -> common::cli::TestDir {
     common::cli::tmpdir("surface", name)
 }
 

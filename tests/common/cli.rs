@@ -26,12 +26,53 @@ pub(crate) fn run_in(dir: &Path, args: &[&str]) -> Output {
         .expect("run bristle")
 }
 
-/// A fresh, empty directory of this test process: `bristle-<tag>-<pid>-<name>`.
-pub(crate) fn tmpdir(tag: &str, name: &str) -> PathBuf {
+/// A test's scratch directory: removed with everything in it when dropped, unless the test
+/// is failing (a panic unwinding), when it stays to be looked at. Derefs to the directory
+/// (or to the folder inside it that [`TestDir::into_sub`] names).
+pub(crate) struct TestDir {
+    root: PathBuf,
+    path: PathBuf,
+}
+
+impl TestDir {
+    /// The same scratch directory (still removed as a whole), dereferencing to `name` inside it.
+    pub(crate) fn into_sub(mut self, name: &str) -> TestDir {
+        self.path = self.root.join(name);
+        self
+    }
+}
+
+impl std::ops::Deref for TestDir {
+    type Target = Path;
+    fn deref(&self) -> &Path {
+        &self.path
+    }
+}
+
+impl AsRef<Path> for TestDir {
+    fn as_ref(&self) -> &Path {
+        &self.path
+    }
+}
+
+impl Drop for TestDir {
+    fn drop(&mut self) {
+        if !std::thread::panicking() {
+            let _ = std::fs::remove_dir_all(&self.root);
+        }
+    }
+}
+
+/// A fresh, empty directory of this test process, `bristle-<tag>-<pid>-<name>` in the
+/// system's temporary directory, removed when the test has passed.
+pub(crate) fn tmpdir(tag: &str, name: &str) -> TestDir {
     let d = std::env::temp_dir().join(format!("bristle-{tag}-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).unwrap();
-    d
+    TestDir {
+        root: d.clone(),
+        path: d,
+    }
 }
 
 /// What the run printed on stderr.
