@@ -298,7 +298,8 @@ pub(crate) fn has_closed_form(tire: &Tire, slip: &Slip) -> bool {
 /// its companions' forces `comp` (N, N, N·m), as the CPU makes them: with the closed form,
 /// `comp[0]` is its companion with half the Gauss nodes ([`closed_form_errors`]; none on the
 /// rectangle, whose lines are all one closed form); else the companions of [`companions`],
-/// the same lines at half the steps and the half-panel pieces ([`companion_errors`]). For an
+/// the same lines at half the steps and the half-panel pieces at those steps
+/// ([`companion_errors`]). For an
 /// engine that solves the companions apart from the solution (the GPU's).
 #[cfg(feature = "gpu")]
 pub(crate) fn estimate_parts(

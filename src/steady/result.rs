@@ -45,8 +45,9 @@ pub struct SteadyResult {
     /// The sliding march's part of the force error estimate, N: the same lines marched with
     /// half the steps; the difference over 3 (the march is third order, ≥ 2 near edges).
     pub err_steps: f64,
-    /// The quadrature's part across the lines, N: the same steps on half the uniform panels
-    /// (the splits kept); the difference over 3.
+    /// The quadrature's part across the lines, N: the march companion's half steps on half
+    /// the uniform panels (the splits kept), against the march companion; the difference
+    /// over 3.
     pub err_lines: f64,
     /// Uniform panels across the width used for this point (after `--tol` refinement).
     pub panels: usize,
