@@ -181,16 +181,19 @@ fn gpu_f32_agrees_with_cpu_on_seeded_cases() {
 }
 
 /// The f32 stepping batch from the undeformed tire on the default grid (48 lines × 200
-/// cells): the f32 bar of the batch runs above. (On 12 lines × 40 cells f32 moves M_z^D by up to 1e-3·Fz·a: the coarse
-/// grid amplifies a node's f32 switch, as the batch runs note.) Two calls (the second with
-/// 70 cells for 20 tires): llvmpipe takes 24–28 s a call for the 1000 tires, the CPU batch
-/// 1.3 s on 2 threads.
+/// cells), held to 1e-4·Fz: measured 3.3e-8·Fz and 1.4e-8·Fz·a (f32 rounding, no bristle
+/// switched differently); the bar leaves room for three bristles that f32 rounding puts on
+/// the other side of the static limit (one moves F by ~3e-5·Fz on this grid; the batch runs
+/// above measured up to 8.8e-5·Fz from such switches). (On 12 lines × 40 cells f32 moves
+/// M_z^D by up to 1e-3·Fz·a: the coarse grid amplifies a node's f32 switch, as the batch
+/// runs note.) Two calls (the second with 70 cells for 20 tires): llvmpipe takes 24–28 s a
+/// call for the 1000 tires, the CPU batch 1.3 s on 2 threads.
 #[test]
 fn gpu_f32_stepping_batch_agrees_with_cpu_states() {
     let Some(g) = kernel(Precision::F32) else {
         return;
     };
-    let (f, m) = stepping_batch_agrees(g, Start::Undeformed, 5e-4, (8, 200), 2);
+    let (f, m) = stepping_batch_agrees(g, Start::Undeformed, 1e-4, (8, 200), 2);
     eprintln!("f32 stepping batch of 1000 tires: max |dF|/Fz {f:.2e}, max |dMz|/(Fz a) {m:.2e}");
 }
 

@@ -1466,15 +1466,7 @@ impl GpuGeneralTires {
         use bristle::gpu::steady::Precision;
         let first = slips_of(&sx, &sy, &phi)?;
         let (disc, start) = general_grid(options, from_steady)?;
-        let p = match precision {
-            "f32" => Precision::F32,
-            "f64" => Precision::F64,
-            other => {
-                return Err(value_err(format!(
-                    "`gpu_precision` must be \"f32\" or \"f64\", not {other:?}"
-                )))
-            }
-        };
+        let p: Precision = precision.parse().map_err(py_err)?;
         let t = &tire.inner;
         let inner = py
             .detach(|| {

@@ -502,14 +502,7 @@ impl GeneralKernel {
         for d in drives {
             ro.extend(d.iter().flatten());
         }
-        let mk = |label: &str, size: u64, usage: wgpu::BufferUsages| {
-            dev.create_buffer(&wgpu::BufferDescriptor {
-                label: Some(label),
-                size: size.max(16),
-                usage,
-                mapped_at_creation: false,
-            })
-        };
+        let mk = |label: &str, size: u64, usage| self.ctx.buffer(label, size, usage);
         let ro_bytes = pack(&ro, p);
         let ro_buf = mk(
             "general inputs",

@@ -10,8 +10,8 @@ use crate::error::{Error, Result};
 use crate::model::Tire;
 use crate::steady::Discretization;
 use crate::transient::general::{
-    self, check_input, output_of, plan_step, GeneralOutput, GeneralState, Row, Start,
-    MAX_CELLS_A_STEP,
+    self, check_grid, check_input, check_lengths, check_step_on, of_tire, output_of, plan_step,
+    GeneralOutput, Row, Start,
 };
 
 /// Most cells one round of passes advances a tire; a call that rolls more runs rounds.
@@ -32,7 +32,7 @@ struct Chunk {
 }
 
 /// N tires' general transients stepped together on the GPU: the same tire and grid, each
-/// its own inputs and rolling distance. Outputs agree with N [`GeneralState`]s stepped on
+/// its own inputs and rolling distance. Outputs agree with N [`GeneralState`](crate::transient::general::GeneralState)s stepped on
 /// the CPU to the kernel's bars (f64: the rounding of the sums; f32: ~1e-4·F_z).
 pub struct GpuGeneralBatch {
     kernel: GeneralKernel,
@@ -62,7 +62,7 @@ impl std::fmt::Debug for GpuGeneralBatch {
 impl GpuGeneralBatch {
     /// `firsts.len()` tires of `tire` on the lines of `disc` and `cells` cells from `start`,
     /// tire i at s = 0 with the first input `firsts[i]` (checked as
-    /// [`GeneralState::new`] checks it; a refusal names the tire).
+    /// [`GeneralState::new`](crate::transient::general::GeneralState::new) checks it; a refusal names the tire).
     pub fn new(
         kernel: GeneralKernel,
         tire: &Tire,
@@ -71,17 +71,17 @@ impl GpuGeneralBatch {
         start: Start,
         firsts: &[[f64; 3]],
     ) -> Result<GpuGeneralBatch> {
-        let Some(&first) = firsts.first() else {
+        if firsts.is_empty() {
             return Err(Error::InvalidInput {
                 name: "tires".into(),
                 value: 0.0,
                 allowed: "at least one tire",
             });
-        };
-        // The tire, grid and first input checked as a CPU state checks them.
-        GeneralState::new(tire, disc, cells, start, first)?;
+        }
+        // The tire, grid and first inputs checked as the CPU batch checks them.
+        check_grid(tire, disc, cells)?;
         for (i, &f) in firsts.iter().enumerate() {
-            check_input(tire, f).map_err(|e| name_tire(e, i))?;
+            check_input(tire, f).map_err(|e| of_tire(i, e))?;
         }
         let lay = general::layout(tire, disc, cells);
         let (nl, stride) = (lay.lines.len(), lay.stride);
@@ -167,19 +167,11 @@ impl GpuGeneralBatch {
     /// The buffers of the tires `range`.
     fn chunk(&self, range: std::ops::Range<usize>) -> Chunk {
         use wgpu::BufferUsages as U;
-        let dev = &self.kernel.ctx.device;
         let r = real_bytes(self.kernel.precision) as u64;
         let n = range.len() as u64;
         let nodes = self.nodes as u64;
         let rows = ROUND_CELLS as u64 + 1;
-        let mk = |label: &str, size: u64, usage: wgpu::BufferUsages| {
-            dev.create_buffer(&wgpu::BufferDescriptor {
-                label: Some(label),
-                size: size.max(16),
-                usage,
-                mapped_at_creation: false,
-            })
-        };
+        let mk = |label: &str, size: u64, usage| self.kernel.ctx.buffer(label, size, usage);
         let ro = mk(
             "general batch inputs",
             (self.shared.len() as u64 + n * rows * 3) * r,
@@ -218,7 +210,7 @@ impl GpuGeneralBatch {
     }
 
     /// Steps tire i by `ds[i]` (m) with `slips[i]` = (σx, σy, φ in 1/m) held, for every i,
-    /// as [`GeneralState::step`] steps one tire; every input is checked before any tire
+    /// as [`GeneralState::step`](crate::transient::general::GeneralState::step) steps one tire; every input is checked before any tire
     /// moves (a refusal names the tire). Returns the outputs in the batch's order.
     pub fn step(&mut self, ds: &[f64], slips: &[[f64; 3]]) -> Result<Vec<GeneralOutput>> {
         if self.broken {
@@ -228,29 +220,10 @@ impl GpuGeneralBatch {
             ));
         }
         let n = self.len();
-        for (name, len) in [("ds", ds.len()), ("slips", slips.len())] {
-            if len != n {
-                return Err(Error::InvalidInput {
-                    name: format!("{name} (length)"),
-                    value: len as f64,
-                    allowed: "one value for each tire of the batch",
-                });
-            }
-        }
+        check_lengths(n, ds, slips)?;
         let h = self.h;
         for (i, (&d, &slip)) in ds.iter().zip(slips).enumerate() {
-            let bad = |allowed| Error::InvalidInput {
-                name: format!("ds (m) of tire {i}"),
-                value: d,
-                allowed,
-            };
-            if !(d.is_finite() && d > 0.0) {
-                return Err(bad("a finite distance > 0"));
-            }
-            if d / h > MAX_CELLS_A_STEP {
-                return Err(bad("at most 1e7 cells of 2a/cells a step"));
-            }
-            check_input(&self.tire, slip).map_err(|e| name_tire(e, i))?;
+            check_step_on(&self.tire, h, d, slip).map_err(|e| of_tire(i, e))?;
         }
         let plans: Vec<(Vec<[f64; 3]>, f64)> = (0..n)
             .map(|i| plan_step(self.k[i], self.ahead[i], self.held[i], h, ds[i], slips[i]))
@@ -396,21 +369,5 @@ impl GpuGeneralBatch {
         q.write_buffer(&ch.flags, pairs_at, bytemuck::cast_slice(&steps));
         q.write_buffer(&self.kernel.params, 0, bytemuck::bytes_of(&params));
         Ok(steps)
-    }
-}
-
-/// `e` with the tire's index in its name.
-fn name_tire(e: Error, i: usize) -> Error {
-    match e {
-        Error::InvalidInput {
-            name,
-            value,
-            allowed,
-        } => Error::InvalidInput {
-            name: format!("{name} of tire {i}"),
-            value,
-            allowed,
-        },
-        e => e,
     }
 }

@@ -316,6 +316,16 @@ impl GpuContext {
         (gx, (n as u32).div_ceil(gx))
     }
 
+    /// A buffer of `size` bytes (at least 16: wgpu refuses empty bindings) with `usage`.
+    pub(crate) fn buffer(&self, label: &str, size: u64, usage: wgpu::BufferUsages) -> wgpu::Buffer {
+        self.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some(label),
+            size: size.max(16),
+            usage,
+            mapped_at_creation: false,
+        })
+    }
+
     /// A uniform buffer of `size` bytes, written with `queue.write_buffer`.
     pub(crate) fn uniform_buffer(&self, label: &str, size: usize) -> wgpu::Buffer {
         self.device.create_buffer(&wgpu::BufferDescriptor {

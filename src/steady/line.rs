@@ -534,10 +534,8 @@ impl Ctx<'_> {
         if (df * dtau).abs() > 1.5 || (k1 * dtau).abs() > 0.2 {
             return (th, false);
         }
-        // x0 tanh((artanh ua + artanh ub)/2), without transcendental functions.
         let (ua, ub) = (xa / self.l.x0, xb / self.l.x0);
-        let xh = self.l.x0 * (ua + ub)
-            / (1.0 + ua * ub + ((1.0 - ua * ua) * (1.0 - ub * ub)).max(0.0).sqrt());
+        let xh = self.l.x0 * (ua + ub) / tanh_mean_den(ua, ub, 1.0 - ua * ua, 1.0 - ub * ub);
         let k2 = self.f_at(s0, th + 0.5 * dtau * k1, xh);
         let k3 = self.f_at(s0, th + 0.5 * dtau * k2, xh);
         let k4 = self.f_at(s0, th + dtau * k3, xb);
@@ -729,12 +727,12 @@ impl Ctx<'_> {
         let half = 0.5 * (va - vb);
         let dl = vb - va;
         // u = tanh(v) at the Gauss points v_mid + half·g, from the ends' u = x/x0 without a
-        // tanh each: tanh(v_mid) = (u_a + u_b)/(1 + u_a u_b + √((1 − u_a²)(1 − u_b²))) and
-        // tanh(v_mid ± d) = (t_m ± t_d)/(1 ± t_m t_d) with t_d = tanh(half·√(3/5)).
-        let (ua, ub) = (xa / x0, xb / x0);
+        // tanh each: tanh(v_mid) by `tanh_mean_den`, and tanh(v_mid ± d) = (t_m ± t_d)/(1 ±
+        // t_m t_d) with t_d = tanh(half·√(3/5)).
         let qa = ((x0 - xa) * (x0 + xa)) * i2;
         let qb = ((x0 - xb) * (x0 + xb)) * i2;
-        let tmid = (ua + ub) / (1.0 + ua * ub + (qa * qb).sqrt());
+        let (ua, ub) = (xa / x0, xb / x0);
+        let tmid = (ua + ub) / tanh_mean_den(ua, ub, qa, qb);
         let td = tanh_small(half * GL3_X[2]);
         // GL3_X = (−g, 0, g).
         let us = [
@@ -811,6 +809,14 @@ struct Step {
 struct Part {
     f: V2,
     xty: f64,
+}
+
+/// The denominator of tanh((artanh u_a + artanh u_b)/2) = (u_a + u_b)/(1 + u_a u_b +
+/// √(q_a q_b)), q = 1 − u² (given: the caller knows it best, e.g. from x exactly): the mean
+/// in artanh without transcendental functions.
+#[inline]
+fn tanh_mean_den(ua: f64, ub: f64, qa: f64, qb: f64) -> f64 {
+    1.0 + ua * ub + (qa * qb).max(0.0).sqrt()
 }
 
 /// tanh(z), by its Taylor series to z⁹ where |z| < 0.05 (truncation below 1e-15 relative).

@@ -837,6 +837,18 @@ impl Marcher<'_> {
         ]
     }
 
+    /// The same lines solved on `d` (counted).
+    fn resolved(&mut self, d: &Discretization, samples: &[Sample]) -> Vec<Sample> {
+        self.lines += samples.len();
+        samples
+            .iter()
+            .map(|s| Sample {
+                f: solve_line(&make_line(self.tire, self.slip, d, s.y), &mut NoObserver),
+                ..*s
+            })
+            .collect()
+    }
+
     /// The line at y on `d`, times `wj`, as a term of the sums (no adhesion length; the
     /// caller counts the line).
     fn term_at(&self, d: &Discretization, y: f64, wj: f64) -> [f64; 4] {
@@ -956,14 +968,7 @@ fn marched_patch(tire: &Tire, slip: &Slip, disc: &Discretization) -> PatchSums {
     // Error estimates, from the two companions (see `companions`): the same lines at half
     // the steps, and half the uniform panels (the split points kept) at those steps.
     let ((coarse, step_scale), (half_panels, line_scale)) = companions(disc);
-    let coarse_samples: Vec<Sample> = samples
-        .iter()
-        .map(|s| Sample {
-            f: solve_line(&make_line(tire, slip, &coarse, s.y), &mut NoObserver),
-            ..*s
-        })
-        .collect();
-    mr.lines += samples.len();
+    let coarse_samples = mr.resolved(&coarse, &samples);
     let same_lines = mirrored_sum(&coarse_samples, Marcher::term);
     let half_lines = mr.half_panel_sums(&half_panels, &edges, &coarse_samples, same_lines);
     let three = |a: [f64; 4]| [a[0], a[1], a[2]];

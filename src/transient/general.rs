@@ -72,7 +72,9 @@ use crate::schema::Column;
 use crate::steady::field::{FieldPoint, ZoneState};
 use crate::steady::Discretization;
 #[cfg(feature = "gpu")]
-pub(crate) use stepping::{check_input, output_of, plan_step};
+pub(crate) use stepping::{
+    check_grid, check_input, check_lengths, check_step_on, of_tire, output_of, plan_step,
+};
 pub use stepping::{GeneralBatch, GeneralOutput, GeneralState, MAX_CELLS_A_STEP};
 
 /// Cells along the patch length 2a by default (Δs = 2a/200 = 0.75 mm for the data set).

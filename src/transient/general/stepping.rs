@@ -122,8 +122,7 @@ impl GeneralState {
         start: Start,
         first: [f64; 3],
     ) -> Result<GeneralState> {
-        // One cell is the shortest run the grid's checks allow.
-        super::check(tire, disc, cells, 2.0 * tire.a / cells.max(1) as f64)?;
+        check_grid(tire, disc, cells)?;
         check_input(tire, first)?;
         Ok(GeneralState::unchecked(tire, disc, cells, start, first))
     }
@@ -371,17 +370,7 @@ impl GeneralState {
 
     /// Whether [`GeneralState::step`] takes `ds` and `slip` (its refusal otherwise).
     pub fn check_step(&self, ds: f64, slip: [f64; 3]) -> Result<()> {
-        if !(ds.is_finite() && ds > 0.0) {
-            return Err(invalid("ds (m)", ds, "a finite distance > 0"));
-        }
-        if ds / self.patch.h > MAX_CELLS_A_STEP {
-            return Err(invalid(
-                "ds (m)",
-                ds,
-                "at most 1e7 cells of 2a/cells a step (a shorter step or fewer cells)",
-            ));
-        }
-        check_input(&self.tire, slip)
+        check_step_on(&self.tire, self.patch.h, ds, slip)
     }
 
     fn step_unchecked(&mut self, ds: f64, slip: [f64; 3]) -> GeneralOutput {
@@ -463,8 +452,7 @@ impl GeneralBatch {
             .par_iter()
             .enumerate()
             .map(|(i, &f)| {
-                GeneralState::new(tire, disc, cells, start, f)
-                    .map_err(|e| Error::Request(format!("tire {i} of the batch: {e}")))
+                GeneralState::new(tire, disc, cells, start, f).map_err(|e| of_tire(i, e))
             })
             .collect::<Result<Vec<_>>>()?;
         Ok(GeneralBatch { states })
@@ -480,17 +468,9 @@ impl GeneralBatch {
     /// state as it was). Returns the outputs in the batch's order.
     pub fn step(&mut self, ds: &[f64], slips: &[[f64; 3]]) -> Result<Vec<GeneralOutput>> {
         use rayon::prelude::*;
-        let n = self.states.len();
-        if ds.len() != n || slips.len() != n {
-            return Err(Error::Request(format!(
-                "a batch of {n} tires takes {n} distances and {n} slips (got {} and {})",
-                ds.len(),
-                slips.len()
-            )));
-        }
+        check_lengths(self.states.len(), ds, slips)?;
         for (i, ((st, &d), &s)) in self.states.iter().zip(ds).zip(slips).enumerate() {
-            st.check_step(d, s)
-                .map_err(|e| Error::Request(format!("tire {i} of the batch: {e}")))?;
+            st.check_step(d, s).map_err(|e| of_tire(i, e))?;
         }
         Ok(self
             .states
@@ -499,6 +479,45 @@ impl GeneralBatch {
             .map(|(st, (&d, &s))| st.step_unchecked(d, s))
             .collect())
     }
+}
+
+/// The checks of [`GeneralState::new`] on the tire and the grid (one cell is the shortest
+/// run the grid's checks allow), for a batch that builds no CPU state.
+pub(crate) fn check_grid(tire: &Tire, disc: &Discretization, cells: usize) -> Result<()> {
+    super::check(tire, disc, cells, 2.0 * tire.a / cells.max(1) as f64)
+}
+
+/// Whether a step of `ds` (m) with `slip` held is taken on cells of `h` (m): the refusal of
+/// [`GeneralState::step`] (and of the batches, tire by tire) otherwise.
+pub(crate) fn check_step_on(tire: &Tire, h: f64, ds: f64, slip: [f64; 3]) -> Result<()> {
+    if !(ds.is_finite() && ds > 0.0) {
+        return Err(invalid("ds (m)", ds, "a finite distance > 0"));
+    }
+    if ds / h > MAX_CELLS_A_STEP {
+        return Err(invalid(
+            "ds (m)",
+            ds,
+            "at most 1e7 cells of 2a/cells a step (a shorter step or fewer cells)",
+        ));
+    }
+    check_input(tire, slip)
+}
+
+/// A batch's refusal of tire i's input or state, naming the tire.
+pub(crate) fn of_tire(i: usize, e: Error) -> Error {
+    Error::Request(format!("tire {i} of the batch: {e}"))
+}
+
+/// A batch of `n` tires takes `n` distances and `n` slips a step.
+pub(crate) fn check_lengths(n: usize, ds: &[f64], slips: &[[f64; 3]]) -> Result<()> {
+    if ds.len() != n || slips.len() != n {
+        return Err(Error::Request(format!(
+            "a batch of {n} tires takes {n} distances and {n} slips (got {} and {})",
+            ds.len(),
+            slips.len()
+        )));
+    }
+    Ok(())
 }
 
 /// The ranges of an input (σx, σy, φ): finite, |σ| ≤ 1e6, |φ|·max(a, b) ≤ 1e4.
